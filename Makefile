@@ -1,0 +1,33 @@
+# Two commands do all the set-up: `make demo` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+
+.PHONY: demo test codegen bench clean
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+$(VENV)/.installed: $(VENV)/bin/python pyproject.toml
+	$(PY) -m pip install -q -e .
+	touch $@
+
+$(VENV)/.installed-test: $(VENV)/bin/python pyproject.toml
+	$(PY) -m pip install -q -e '.[test]'
+	touch $@ $(VENV)/.installed
+
+demo: $(VENV)/.installed
+	$(VENV)/bin/autovoyage demo --out out/demo
+
+test: $(VENV)/.installed-test
+	MPLBACKEND=Agg $(PY) -m pytest
+
+codegen: $(VENV)/.installed
+	$(VENV)/bin/autovoyage codegen
+
+bench: $(VENV)/.installed
+	$(PY) benchmarks/bench_plant_rollout.py
+
+clean:
+	rm -rf out .pytest_cache

@@ -1,0 +1,37 @@
+"""AutoVoyage: autonomous ship transit for the CSAD model ship.
+
+The chain: global planner -> local planner (BINN) -> stepwise C^3 path -> guidance ->
+maneuvering control with observer -> thrust allocation -> simulation, with the model, path
+and control laws written in CasADi (:mod:`autovoyage.symbolic`) and run as generated C
+(:mod:`autovoyage.codegen`).
+"""
+
+from autovoyage.codegen import GeneratedFunction as GeneratedFunction
+from autovoyage.codegen import check_generated as check_generated
+from autovoyage.codegen import load_generated as load_generated
+from autovoyage.codegen import write_generated as write_generated
+from autovoyage.errors import AutoVoyageError as AutoVoyageError
+from autovoyage.errors import CodegenError as CodegenError
+from autovoyage.errors import InfeasibleAllocationError as InfeasibleAllocationError
+from autovoyage.errors import InputError as InputError
+from autovoyage.errors import NoPathError as NoPathError
+from autovoyage.sim import OpenWaterResult as OpenWaterResult
+from autovoyage.sim import simulate_open_water as simulate_open_water
+from autovoyage.vessel import CSADParameters as CSADParameters
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AutoVoyageError",
+    "CSADParameters",
+    "CodegenError",
+    "GeneratedFunction",
+    "InfeasibleAllocationError",
+    "InputError",
+    "NoPathError",
+    "OpenWaterResult",
+    "check_generated",
+    "load_generated",
+    "simulate_open_water",
+    "write_generated",
+]

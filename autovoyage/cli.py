@@ -1,0 +1,120 @@
+"""The ``autovoyage`` command line.
+
+Exit status: 0 on success, 1 on bad input or a failed check (one line
+``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from autovoyage.errors import AutoVoyageError
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="autovoyage",
+        description="Autonomous transit of the CSAD model ship: planning, path generation, "
+        "control and simulation through generated C.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    demo = sub.add_parser("demo", help="run the default demonstration and write its plots")
+    demo.add_argument("--out", type=Path, default=Path("out/demo"), help="results folder")
+    demo.add_argument("--duration", type=float, default=120.0, help="simulated time (s)")
+    demo.add_argument("--backend", choices=("c", "c-step", "casadi"), default="c")
+    demo.set_defaults(run=_cmd_demo)
+
+    codegen = sub.add_parser(
+        "codegen", help="write the C of every symbolic function into generated/"
+    )
+    codegen.add_argument(
+        "--out", type=Path, default=None, help="folder of the generated C (default: generated/)"
+    )
+    codegen.add_argument(
+        "--check", action="store_true",
+        help="regenerate into a temporary folder and fail, naming stale files, if --out differs",
+    )  # fmt: skip
+    codegen.set_defaults(run=_cmd_codegen)
+    return parser
+
+
+def _cmd_codegen(args: argparse.Namespace) -> int:
+    from autovoyage.codegen import check_generated, write_generated
+    from autovoyage.codegen.generate import default_generated_dir
+
+    out = args.out or default_generated_dir()
+    if args.check:
+        stale = check_generated(out)
+        if stale:
+            print(
+                f"autovoyage: error: {len(stale)} stale file(s) in {out}: {', '.join(stale)}; "
+                "run `autovoyage codegen`",
+                file=sys.stderr,
+            )
+            return 1
+        print(f"{out} is in sync with autovoyage/symbolic")
+        return 0
+    manifest = write_generated(out)
+    print(f"wrote {len(manifest['functions'])} functions to {out}")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from autovoyage.errors import InputError
+    from autovoyage.sim import default_manoeuvre, plot_open_water, simulate_open_water
+
+    if not (np.isfinite(args.duration) and args.duration > 0):
+        raise InputError(f"`--duration` must be positive, got {args.duration}")
+    dt = 0.02
+    U = default_manoeuvre(args.duration, dt)
+    start = time.perf_counter()
+    result = simulate_open_water(np.zeros(6), U, dt=dt, backend=args.backend)
+    wall = time.perf_counter() - start
+    args.out.mkdir(parents=True, exist_ok=True)
+    plot_open_water(result, args.out / "open_water.png")
+    x = result.x
+    summary = {
+        "scenario": "open-water manoeuvre: ahead, crab to starboard, stop",
+        "backend": args.backend,
+        "steps": int(U.shape[1]),
+        "sim_time_s": float(result.t[-1]),
+        "wall_time_s": wall,
+        "final_state": dict(zip(("x", "y", "psi", "u", "v", "r"), x[:, -1].tolist(), strict=True)),
+        "max_speed_m_s": float(np.max(np.hypot(x[3], x[4]))),
+    }
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(
+        f"simulated {summary['sim_time_s']:.0f} s in {wall * 1e3:.1f} ms "
+        f"({summary['sim_time_s'] / wall:,.0f}x real time); wrote {args.out}/open_water.png "
+        "and summary.json"
+    )
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args))
+    except AutoVoyageError as exc:
+        if args.debug:
+            raise
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"autovoyage: error: {message}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,82 @@
+"""Compile generated C into shared libraries in a cache folder (never in the repository)."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+from autovoyage.codegen.generate import default_generated_dir
+from autovoyage.errors import CodegenError
+
+__all__ = ["CFLAGS", "build_library", "cache_dir"]
+
+# Strict warnings as errors. CasADi's fixed function signature passes work arrays (iw, w,
+# mem) that simple functions never touch, so unused parameters are the one warning allowed.
+CFLAGS = (
+    "-O3",
+    "-fPIC",
+    "-shared",
+    "-std=c99",
+    "-pedantic",
+    "-Wall",
+    "-Wextra",
+    "-Wno-unused-parameter",
+    "-Werror",
+)
+
+
+def cache_dir() -> Path:
+    """Folder of built libraries: ``$AUTOVOYAGE_CACHE`` or ``$XDG_CACHE_HOME/autovoyage``."""
+    env = os.environ.get("AUTOVOYAGE_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "autovoyage"
+
+
+def _compiler() -> str:
+    cc = os.environ.get("CC", "gcc")
+    if shutil.which(cc) is None:
+        raise CodegenError(f"C compiler `{cc}` not found; install gcc or set CC")
+    return cc
+
+
+def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
+    """Compile ``generated/<name>.c`` once and return the path of the shared library.
+
+    The library's file name carries a hash of the source and the flags, so a rebuilt library
+    never shares a path with a stale one that a running process has already loaded.
+
+    Raises
+    ------
+    CodegenError
+        When the source is missing or does not compile; the message holds the compiler's output.
+    """
+    gen = Path(generated_dir) if generated_dir is not None else default_generated_dir()
+    src = gen / f"{name}.c"
+    if not src.is_file():
+        raise CodegenError(f"{src} does not exist; run `autovoyage codegen` to write it")
+    cc = _compiler()
+    digest = hashlib.sha256(src.read_bytes() + " ".join((cc, *CFLAGS)).encode()).hexdigest()
+    out_dir = cache_dir()
+    # The prefix keeps clear of the libraries the solver wheels bundle (libosqp.so, ...).
+    lib = out_dir / f"autovoyage_{name}-{digest[:16]}.so"
+    if lib.is_file():
+        return lib
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=out_dir)
+    os.close(fd)
+    cmd = [cc, *CFLAGS, str(src), "-o", tmp, "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        os.unlink(tmp)
+        lines = [ln for ln in proc.stderr.splitlines() if ": error:" in ln] or [proc.stderr.strip()]
+        raise CodegenError(
+            f"compiling {src.name} failed: {lines[0]}\n`{' '.join(cmd)}` said:\n{proc.stderr}"
+        )
+    os.replace(tmp, lib)  # atomic: a concurrent build never sees half a library
+    return lib

@@ -1,0 +1,90 @@
+"""Load a generated function and call it through ``Function.buffer()`` (no per-call copies).
+
+A plain ``f(numpy, ...)`` call on a ``casadi.external`` costs about 25 us of Python overhead;
+the buffer's trigger costs about 0.1 us, so simulations can afford it once per stretch.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from autovoyage.codegen.build import build_library
+from autovoyage.codegen.generate import default_generated_dir
+from autovoyage.errors import CodegenError
+from autovoyage.types import FloatArray
+
+__all__ = ["GeneratedFunction", "load_generated"]
+
+
+class GeneratedFunction:
+    """A generated C function with preallocated, bound input and output arrays.
+
+    ``inputs[i]`` and ``outputs[i]`` are numpy views in CasADi's column-major layout with the
+    shapes of the Function's I/O; write into ``inputs``, call :meth:`trigger`, read ``outputs``.
+    :meth:`__call__` does the same with copies, for convenience.
+
+    Parameters
+    ----------
+    name : str
+        Target name, e.g. ``"csad_rollout"``.
+    generated_dir : path, optional
+        Folder of the generated C; default :func:`default_generated_dir`.
+
+    Examples
+    --------
+    >>> f = GeneratedFunction("csad_thrust_force")
+    >>> f(np.ones(6), np.zeros(6))[0].ravel().round(4).tolist()
+    [6.0, 0.0, 0.0]
+    """
+
+    def __init__(self, name: str, generated_dir: Path | str | None = None) -> None:
+        self.name = name
+        self.library = build_library(name, generated_dir)
+        self.function = ca.external(name, str(self.library))
+        f = self.function
+        self.name_in = [f.name_in(i) for i in range(f.n_in())]
+        self.name_out = [f.name_out(i) for i in range(f.n_out())]
+        # The FunctionBuffer must outlive its trigger: dropping it segfaults the next call.
+        self._buffer, self._trigger = f.buffer()
+        self.inputs = [self._bind(f.sparsity_in(i), i, True) for i in range(f.n_in())]
+        self.outputs = [self._bind(f.sparsity_out(i), i, False) for i in range(f.n_out())]
+
+    def _bind(self, sp: ca.Sparsity, i: int, is_input: bool) -> FloatArray:
+        if not sp.is_dense():
+            raise CodegenError(f"`{self.name}` has a sparse {'input' if is_input else 'output'}")
+        base = np.zeros((sp.size2(), sp.size1()))  # C order of the transpose = column-major
+        (self._buffer.set_arg if is_input else self._buffer.set_res)(i, memoryview(base))
+        return base.T
+
+    def trigger(self) -> None:
+        """Evaluate with the current contents of ``inputs``, writing ``outputs``."""
+        self._trigger()
+        if self._buffer.ret() != 0:
+            raise CodegenError(f"generated `{self.name}` returned status {self._buffer.ret()}")
+
+    def __call__(self, *args: object) -> tuple[FloatArray, ...]:
+        """Copy ``args`` into the inputs, evaluate, and return copies of all outputs."""
+        if len(args) != len(self.inputs):
+            raise TypeError(f"`{self.name}` takes {len(self.inputs)} inputs {self.name_in}")
+        for dst, name, value in zip(self.inputs, self.name_in, args, strict=True):
+            src = np.asarray(value, dtype=float)
+            if src.size != dst.size:
+                raise ValueError(f"input `{name}` needs {dst.shape}, got {src.shape}")
+            dst[...] = src.reshape(dst.shape, order="F")
+        self.trigger()
+        return tuple(out.copy() for out in self.outputs)
+
+
+_LOADED: dict[tuple[str, str], GeneratedFunction] = {}
+
+
+def load_generated(name: str, generated_dir: Path | str | None = None) -> GeneratedFunction:
+    """Return the process-wide :class:`GeneratedFunction` for ``name`` (built and loaded once)."""
+    gen = str(Path(generated_dir) if generated_dir is not None else default_generated_dir())
+    key = (name, gen)
+    if key not in _LOADED:
+        _LOADED[key] = GeneratedFunction(name, gen)
+    return _LOADED[key]

@@ -1,0 +1,26 @@
+"""The one table of every symbolic function that is code-generated to C.
+
+To add a function: write a pure builder in ``autovoyage/symbolic/`` that returns a named
+``casadi.Function`` with dense inputs and outputs, add one line here (key = the Function's
+name = its C symbol), run ``autovoyage codegen`` and commit ``generated/``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import casadi as ca
+
+from autovoyage.symbolic import csad
+
+__all__ = ["ROLLOUT_STEPS", "TARGETS"]
+
+ROLLOUT_STEPS = 1000  # RK4 steps per call of the generated plant rollout
+
+TARGETS: dict[str, Callable[[], ca.Function]] = {
+    "csad_design_rhs": csad.design_model,
+    "csad_thrust_force": csad.thrust_force,
+    "csad_rhs": csad.maneuvering_rhs,
+    "csad_rk4": csad.rk4_step,
+    "csad_rollout": lambda: csad.rollout(steps=ROLLOUT_STEPS),
+}

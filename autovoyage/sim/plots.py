@@ -1,0 +1,50 @@
+"""Plots of simulation results (saved to files, never shown)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from autovoyage.sim.open_water import OpenWaterResult  # noqa: E402
+from autovoyage.vessel import CSADParameters  # noqa: E402
+
+__all__ = ["hull_outline", "plot_open_water"]
+
+
+def hull_outline(eta: np.ndarray, params: CSADParameters | None = None) -> np.ndarray:
+    """Corners of a pointed-bow hull outline in NED (m), shape (2, 6), for pose ``eta`` (3,)."""
+    h = (params or CSADParameters()).hull
+    half_l, half_b = h.length_pp / 2, h.beam / 2
+    body = np.array(
+        [[half_l, 0.7 * half_l, -half_l, -half_l, 0.7 * half_l, half_l],
+         [0.0, half_b, half_b, -half_b, -half_b, 0.0]]
+    )  # fmt: skip
+    c, s = np.cos(eta[2]), np.sin(eta[2])
+    return np.array([[c, -s], [s, c]]) @ body + np.asarray(eta[:2]).reshape(2, 1)
+
+
+def plot_open_water(result: OpenWaterResult, path: Path | str, *, every_s: float = 20.0) -> None:
+    """North-east track with the hull outline every ``every_s`` seconds, and the velocities."""
+    t, x = result.t, result.x
+    fig, (ax_map, ax_vel) = plt.subplots(1, 2, figsize=(12, 5))
+    ax_map.plot(x[1], x[0], "b-", lw=1, label="track")
+    step = max(1, int(round(every_s / (t[1] - t[0]))))
+    for k in range(0, len(t), step):
+        outline = hull_outline(x[:3, k])
+        ax_map.fill(outline[1], outline[0], fc="none", ec="k", lw=0.8)
+    ax_map.set(xlabel="East y (m)", ylabel="North x (m)", title="CSAD open-water manoeuvre")
+    ax_map.set_aspect("equal")
+    ax_map.legend()
+    for i, label in ((3, "u (m/s)"), (4, "v (m/s)"), (5, "r (rad/s)")):
+        ax_vel.plot(t, x[i], label=label)
+    ax_vel.set(xlabel="t (s)", title="Body velocities")
+    ax_vel.grid(True)
+    ax_vel.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

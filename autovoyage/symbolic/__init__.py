@@ -1,0 +1,5 @@
+"""Symbolic (CasADi) builders: each returns a named ``casadi.Function`` for code generation."""
+
+from autovoyage.symbolic import csad as csad
+
+__all__ = ["csad"]

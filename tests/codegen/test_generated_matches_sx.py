@@ -1,0 +1,66 @@
+"""Every generated function agrees with its CasADi SX function to 1e-12 at random inputs."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from autovoyage.codegen import load_generated
+from autovoyage.codegen.targets import TARGETS
+
+pytestmark = pytest.mark.needs_cc
+
+# Physically meaningful ranges per input name: pose, velocities, forces, angles, current, step.
+RANGES = {
+    "eta": (-50.0, 50.0), "nu": (-0.5, 0.5), "tau": (-10.0, 10.0), "b": (-2.0, 2.0),
+    "thrust": (-1.5, 1.5), "alpha": (-np.pi, np.pi), "v_c": (-0.1, 0.1), "dt": (0.001, 0.1),
+}  # fmt: skip
+
+
+def _inputs(f, seed):
+    rng = np.random.default_rng(seed)
+    args = []
+    for i in range(f.n_in()):
+        name, shape = f.name_in(i), (f.size1_in(i), f.size2_in(i))
+        if name in ("x", "x0"):
+            a = np.vstack([rng.uniform(-50, 50, (2, 1)), rng.uniform(-np.pi, np.pi, (1, 1)),
+                           rng.uniform(-0.3, 0.3, (3, 1))])  # fmt: skip
+        elif name in ("u", "U"):
+            a = np.vstack([rng.uniform(-1.5, 1.5, (6, shape[1])),
+                           rng.uniform(-np.pi, np.pi, (6, shape[1]))])  # fmt: skip
+        else:
+            lo, hi = RANGES[name]
+            a = rng.uniform(lo, hi, shape)
+        args.append(a)
+    return args
+
+
+@pytest.mark.parametrize("name", sorted(TARGETS))
+@given(seed=st.integers(0, 2**32 - 1))
+def test_generated_c_equals_symbolic_function(name, seed):
+    sx = TARGETS[name]()
+    c = load_generated(name)
+    args = _inputs(sx, seed)
+    expected = [np.array(out) for out in sx(*args)] if sx.n_out() > 1 else [np.array(sx(*args))]
+    got = c(*args)
+    for e, g, out_name in zip(expected, got, c.name_out, strict=True):
+        assert g.shape == e.shape
+        err = np.max(np.abs(g - e) / (1.0 + np.abs(e)))
+        assert err <= 1e-12, f"{name}.{out_name} differs by {err:.2e}"
+
+
+def test_buffer_call_reuses_bound_arrays():
+    f = load_generated("csad_thrust_force")
+    thrust_in, alpha_in = f.inputs
+    thrust_in[:, 0] = 1.0
+    alpha_in[:, 0] = np.pi / 2
+    f.trigger()
+    np.testing.assert_allclose(f.outputs[0][:, 0], [0.0, 6.0, -0.21], atol=1e-12)
+
+
+def test_generated_call_checks_arity_and_shapes():
+    f = load_generated("csad_thrust_force")
+    with pytest.raises(TypeError, match="takes 2 inputs"):
+        f(np.ones(6))
+    with pytest.raises(ValueError, match="input `alpha` needs"):
+        f(np.ones(6), np.ones(5))
