@@ -28,6 +28,7 @@ codegen: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_plant_rollout.py
+	$(PY) benchmarks/bench_allocation.py
 
 clean:
 	rm -rf out .pytest_cache

@@ -6,6 +6,9 @@ and control laws written in CasADi (:mod:`autovoyage.symbolic`) and run as gener
 (:mod:`autovoyage.codegen`).
 """
 
+from autovoyage.allocation import Allocation as Allocation
+from autovoyage.allocation import AllocationWeights as AllocationWeights
+from autovoyage.allocation import ThrustAllocator as ThrustAllocator
 from autovoyage.codegen import GeneratedFunction as GeneratedFunction
 from autovoyage.codegen import check_generated as check_generated
 from autovoyage.codegen import load_generated as load_generated
@@ -22,6 +25,8 @@ from autovoyage.vessel import CSADParameters as CSADParameters
 __version__ = "0.1.0"
 
 __all__ = [
+    "Allocation",
+    "AllocationWeights",
     "AutoVoyageError",
     "CSADParameters",
     "CodegenError",
@@ -30,6 +35,7 @@ __all__ = [
     "InputError",
     "NoPathError",
     "OpenWaterResult",
+    "ThrustAllocator",
     "check_generated",
     "load_generated",
     "simulate_open_water",

@@ -9,6 +9,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import casadi
+
 from autovoyage.codegen.generate import default_generated_dir
 from autovoyage.errors import CodegenError
 
@@ -38,6 +40,21 @@ def cache_dir() -> Path:
     return Path(base) / "autovoyage"
 
 
+def _solver_flags(source: bytes) -> list[str]:
+    """Include and link flags for solvers that generated code calls (CasADi's own copies).
+
+    ``casadi.conic('daqp')`` generates calls into DAQP; CasADi's wheel ships its headers and a
+    static library, so the built library is self-contained.
+    """
+    if b"#include <daqp/" not in source:
+        return []
+    root = Path(casadi.__file__).parent
+    static = root / "libdaqpstat.a"
+    if not static.is_file():
+        raise CodegenError(f"generated code calls DAQP but {static} is missing")
+    return [f"-I{root / 'include'}", str(static)]
+
+
 def _compiler() -> str:
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
@@ -61,7 +78,9 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     if not src.is_file():
         raise CodegenError(f"{src} does not exist; run `autovoyage codegen` to write it")
     cc = _compiler()
-    digest = hashlib.sha256(src.read_bytes() + " ".join((cc, *CFLAGS)).encode()).hexdigest()
+    source = src.read_bytes()
+    extra = _solver_flags(source)
+    digest = hashlib.sha256(source + " ".join((cc, *CFLAGS, *extra)).encode()).hexdigest()
     out_dir = cache_dir()
     # The prefix keeps clear of the libraries the solver wheels bundle (libosqp.so, ...).
     lib = out_dir / f"autovoyage_{name}-{digest[:16]}.so"
@@ -70,7 +89,7 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=out_dir)
     os.close(fd)
-    cmd = [cc, *CFLAGS, str(src), "-o", tmp, "-lm"]
+    cmd = [cc, *CFLAGS, str(src), "-o", tmp, *extra, "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         os.unlink(tmp)

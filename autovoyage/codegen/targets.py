@@ -11,7 +11,7 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from autovoyage.symbolic import csad
+from autovoyage.symbolic import allocation, csad
 
 __all__ = ["ROLLOUT_STEPS", "TARGETS"]
 
@@ -23,4 +23,5 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_rhs": csad.maneuvering_rhs,
     "csad_rk4": csad.rk4_step,
     "csad_rollout": lambda: csad.rollout(steps=ROLLOUT_STEPS),
+    "allocation_qp": allocation.allocation_qp,
 }

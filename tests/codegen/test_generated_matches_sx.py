@@ -14,6 +14,7 @@ pytestmark = pytest.mark.needs_cc
 RANGES = {
     "eta": (-50.0, 50.0), "nu": (-0.5, 0.5), "tau": (-10.0, 10.0), "b": (-2.0, 2.0),
     "thrust": (-1.5, 1.5), "alpha": (-np.pi, np.pi), "v_c": (-0.1, 0.1), "dt": (0.001, 0.1),
+    "f_prev": (-1.0, 1.0),
 }  # fmt: skip
 
 
@@ -25,6 +26,9 @@ def _inputs(f, seed):
         if name in ("x", "x0"):
             a = np.vstack([rng.uniform(-50, 50, (2, 1)), rng.uniform(-np.pi, np.pi, (1, 1)),
                            rng.uniform(-0.3, 0.3, (3, 1))])  # fmt: skip
+        elif name == "in_service":  # 0 or 1 per thruster, at least four in service
+            a = np.ones(shape)
+            a[rng.choice(shape[0], size=rng.integers(0, 3), replace=False)] = 0.0
         elif name in ("u", "U"):
             a = np.vstack([rng.uniform(-1.5, 1.5, (6, shape[1])),
                            rng.uniform(-np.pi, np.pi, (6, shape[1]))])  # fmt: skip

@@ -1,0 +1,320 @@
+"""Thrust allocation for CSAD's six azimuths: :class:`ThrustAllocator`.
+
+Each call solves the scaled QP of :mod:`autovoyage.allocation.qp`, checks the result against
+the thrust limits, falls back to a safe projection if the solver failed, converts the force
+vectors to thrust and azimuth angle, and applies the azimuth-rate limit.
+
+Azimuth-rate limit (a documented rule, applied after the QP when ``dt`` is given): an azimuth
+whose QP angle lies more than ``azimuth_rate_max * dt`` from its previous angle turns by that
+much towards it, and its thrust becomes the projection of the QP force on the new direction,
+clipped to [0, f_max]. The QP's smoothing term keeps the rule rarely active; the force
+actually produced is reported in ``Allocation.tau``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linprog
+
+from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp
+from autovoyage.allocation.solvers import StepData, make_solver
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+from autovoyage.vessel import Azimuths
+
+__all__ = ["Allocation", "AllocationStats", "Capacity", "ThrustAllocator"]
+
+_LIMIT_TOL = 1e-6  # scaled: a solver result past the limit by more than this is rejected
+
+
+def _is_csad(thrusters: Azimuths) -> bool:
+    d = Azimuths()
+    return (
+        np.array_equal(thrusters.positions, d.positions)
+        and thrusters.thrust_max == d.thrust_max
+        and thrusters.azimuth_rate_max == d.azimuth_rate_max
+    )
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Result of one allocation.
+
+    Attributes
+    ----------
+    thrust : ndarray, shape (n,)
+        Force of each azimuth (N), 0 <= thrust <= thrust_max.
+    angle : ndarray, shape (n,)
+        Azimuth angle of each thruster (rad, from body x towards starboard, in (-pi, pi]).
+    tau : ndarray, shape (3,)
+        Generalised force actually produced, [X (N), Y (N), N (N m)], body frame.
+    demand : ndarray, shape (3,)
+        The commanded generalised force.
+    unmet : float
+        Fraction sigma of the demand the QP left unmet (0 when attainable).
+    saturated : bool
+        True when the demand was not attainable (sigma > 1e-9).
+    rate_limited : bool
+        True when at least one azimuth was held back by its rate limit.
+    status : str
+        Solver status ("solved", or the solver's failure status).
+    fallback : bool
+        True when the solver failed and the safe projection was used instead.
+    """
+
+    thrust: FloatArray
+    angle: FloatArray
+    tau: FloatArray
+    demand: FloatArray
+    unmet: float
+    saturated: bool
+    rate_limited: bool
+    status: str
+    fallback: bool
+
+
+@dataclass(frozen=True)
+class Capacity:
+    """Largest pure surge force, sway force and yaw moment the thrusters in service can give.
+
+    Attributes
+    ----------
+    X_max, Y_max : float
+        N, the smaller of the ahead/astern (port/starboard) extremes with the other two
+        components zero.
+    N_max : float
+        N m, likewise for the yaw moment.
+    fraction : ndarray, shape (3,)
+        Each of the above relative to all thrusters in service.
+    """
+
+    X_max: float
+    Y_max: float
+    N_max: float
+    fraction: FloatArray
+
+
+@dataclass
+class AllocationStats:
+    """Counters over the life of an allocator."""
+
+    solves: int = 0
+    saturated: int = 0
+    rate_limited: int = 0
+    fallbacks: int = 0
+    max_limit_excess: float = 0.0  # N: largest solver overshoot of a limit, before clipping
+    statuses: dict[str, int] = field(default_factory=dict)
+
+
+class ThrustAllocator:
+    """Allocate a generalised force to azimuth thrusters with a QP.
+
+    Parameters
+    ----------
+    thrusters : Azimuths, optional
+        Thruster geometry and limits; CSAD's six azimuths by default.
+    weights : AllocationWeights, optional
+        QP weights and polygon sides.
+    solver : str, optional
+        "c": the generated allocation (closed form where optimal, else DAQP), CSAD's default
+        thrusters and weights only; "osqp": set up once and updated each step; "daqp" or
+        "quadprog": through qpsolvers. Default: "c" where it applies (fastest in
+        ``benchmarks/bench_allocation.py``), else "osqp".
+    dt : float, optional
+        Time between calls (s). When given, the azimuth-rate limit is applied; when None
+        each call is a static allocation.
+    initial_angle : ndarray, shape (n,), optional
+        Azimuth angles before the first call (rad); zero (all ahead) by default.
+
+    Examples
+    --------
+    >>> alloc = ThrustAllocator()
+    >>> a = alloc.allocate([3.0, 0.0, 0.0])
+    >>> a.tau.round(9).tolist(), a.saturated
+    ([3.0, 0.0, 0.0], False)
+    >>> bool(alloc.allocate([100.0, 0.0, 0.0]).thrust.max() <= 1.5)  # saturates within limits
+    True
+    """
+
+    def __init__(
+        self, thrusters: Azimuths | None = None, *, weights: AllocationWeights | None = None,
+        solver: str | None = None, dt: float | None = None,
+        initial_angle: FloatArray | None = None,
+    ) -> None:  # fmt: skip
+        self.thrusters = thrusters or Azimuths()
+        self.weights = weights or AllocationWeights()
+        if dt is not None and not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"`dt` must be positive or None, got {dt!r}")
+        self.dt = dt
+        n = self.thrusters.count
+        self.qp: ScaledQP = build_qp(self.thrusters, self.weights)
+        self.in_service = np.ones(n, dtype=bool)
+        angle0 = np.zeros(n) if initial_angle is None else np.asarray(initial_angle, float)
+        if angle0.shape != (n,) or not np.all(np.isfinite(angle0)):
+            raise InputError(f"`initial_angle` must be {n} finite angles, got {angle0!r}")
+        self._angle = angle0.copy()
+        self._f_prev = np.zeros(2 * n)  # scaled Cartesian forces applied at the last call
+        generated_applies = _is_csad(self.thrusters) and self.weights == AllocationWeights()
+        if solver is None:
+            solver = "c" if generated_applies else "osqp"
+        if solver == "c" and not generated_applies:
+            raise InputError(
+                "solver `c` is the generated allocation for CSAD's default thrusters and "
+                "weights; use solver='osqp' for others, or regenerate `allocation_qp`"
+            )
+        self.solver = make_solver(solver, self.qp)
+        self.stats = AllocationStats()
+        self._intact = self.capacity()
+
+    # -- thruster failures ---------------------------------------------------------------
+    def fail(self, index: int) -> Capacity:
+        """Take thruster ``index`` (0-based) out of service; return the remaining capacity."""
+        self._check_index(index)
+        self.in_service[index] = False
+        return self.capacity()
+
+    def restore(self, index: int) -> Capacity:
+        """Return thruster ``index`` (0-based) to service; return the capacity."""
+        self._check_index(index)
+        self.in_service[index] = True
+        return self.capacity()
+
+    def _check_index(self, index: int) -> None:
+        if not (isinstance(index, int | np.integer) and 0 <= index < self.thrusters.count):
+            raise InputError(
+                f"thruster `index` must be in 0..{self.thrusters.count - 1}, got {index!r}"
+            )
+
+    def capacity(self) -> Capacity:
+        """Largest pure X, Y and N attainable with the thrusters in service (one LP each)."""
+        qp = self.qp
+        n, m = self.thrusters.count, qp.n_poly
+        _, u = qp.bounds(self.in_service)
+        A_ub = qp.A[3 : 3 + n * m, : 2 * n]
+        extremes = []
+        for j in range(3):
+            others = [k for k in range(3) if k != j]
+            best = np.inf
+            for sign in (1.0, -1.0):
+                res = linprog(
+                    -sign * qp.B[j], A_ub=A_ub, b_ub=u[3 : 3 + n * m], A_eq=qp.B[others],
+                    b_eq=np.zeros(2), bounds=(None, None), method="highs",
+                )  # fmt: skip
+                best = min(best, -res.fun if res.status == 0 else 0.0)
+            extremes.append(best * qp.scale[j])
+        intact = getattr(self, "_intact", None)
+        ref = np.array(extremes) if intact is None else np.array(
+            [intact.X_max, intact.Y_max, intact.N_max]
+        )  # fmt: skip
+        fraction = np.divide(extremes, ref, out=np.zeros(3), where=ref > 0)
+        return Capacity(*extremes, fraction=fraction)
+
+    # -- allocation ----------------------------------------------------------------------
+    def allocate(self, tau: FloatArray) -> Allocation:
+        """Allocate the generalised force ``tau``.
+
+        Parameters
+        ----------
+        tau : ndarray, shape (3,)
+            Commanded [X (N), Y (N), N (N m)] in the body frame.
+
+        Returns
+        -------
+        Allocation
+        """
+        demand = np.asarray(tau, dtype=float).reshape(-1)
+        if demand.shape != (3,) or not np.all(np.isfinite(demand)):
+            raise InputError(f"`tau` must be 3 finite numbers [X, Y, N], got {tau!r}")
+        qp, w = self.qp, self.weights
+        tau_s = demand / qp.scale
+        l, u = qp.bounds(self.in_service)
+        l, u = l.copy(), u.copy()
+        l[:3] = u[:3] = tau_s
+        step = StepData(
+            tau_s, self._f_prev, self.in_service.copy(), qp.linear_cost(self._f_prev, w), l, u
+        )
+        z, status = self.solver.solve(step)
+        f, sigma, fallback = self._check(z)
+        if fallback:
+            f, sigma = self._safe_projection(tau_s)
+        thrust, angle, rate_limited = self._to_azimuths(f)
+        self._angle = angle
+        self._f_prev = np.ravel(np.column_stack([np.cos(angle), np.sin(angle)]) * thrust[:, None])
+        self._f_prev /= self.thrusters.thrust_max
+        produced = self.thrusters.configuration(angle) @ thrust
+        saturated = bool(sigma > 1e-9)
+        self._count(status, saturated, rate_limited, fallback)
+        return Allocation(
+            thrust, angle, produced, demand, float(sigma), saturated, rate_limited, status,
+            fallback,
+        )  # fmt: skip
+
+    def _check(self, z: FloatArray | None) -> tuple[FloatArray, float, bool]:
+        """Accept a solver result only if finite and within limits (up to a tolerance)."""
+        n = self.thrusters.count
+        if z is None or not np.all(np.isfinite(z)):
+            return np.zeros(2 * n), 1.0, True
+        f = np.asarray(z[: 2 * n], dtype=float).copy()
+        norms = np.hypot(f[0::2], f[1::2])
+        excess = max(
+            float(np.max(norms)) - 1.0, float(np.max(norms[~self.in_service], initial=0.0))
+        )
+        self.stats.max_limit_excess = max(
+            self.stats.max_limit_excess, excess * self.thrusters.thrust_max
+        )
+        sigma = float(z[-1])
+        if excess > _LIMIT_TOL or not (-1e-6 <= sigma <= 1.0 + 1e-6):
+            return f, 1.0, True
+        # Clip the solver's tolerance-sized overshoot so the result never exceeds a limit.
+        shrink = np.minimum(1.0, 1.0 / np.maximum(norms, 1e-300))
+        shrink[~self.in_service] = 0.0
+        f[0::2] *= shrink
+        f[1::2] *= shrink
+        return f, min(max(sigma, 0.0), 1.0), False
+
+    def _safe_projection(self, tau_s: FloatArray) -> tuple[FloatArray, float]:
+        """Least-norm forces of the thrusters in service, scaled down uniformly into limits.
+
+        Uniform scaling keeps the direction of the demand, like the QP; the polygon's
+        inradius is the bound, so the projection is inside every thrust limit.
+        """
+        n = self.thrusters.count
+        cols = np.repeat(self.in_service, 2)
+        f = np.zeros(2 * n)
+        if np.any(cols):
+            f[cols] = np.linalg.pinv(self.qp.B[:, cols]) @ tau_s
+        norms = np.hypot(f[0::2], f[1::2])
+        peak = float(np.max(norms, initial=0.0))
+        gamma = min(1.0, self.weights.polygon_radius / peak) if peak > 0 else 1.0
+        produced = self.qp.B @ (gamma * f)
+        attained = float(np.dot(produced, tau_s) / max(np.dot(tau_s, tau_s), 1e-300))
+        return gamma * f, 1.0 - min(max(attained, 0.0), 1.0)
+
+    def _to_azimuths(self, f: FloatArray) -> tuple[FloatArray, FloatArray, bool]:
+        f_max = self.thrusters.thrust_max
+        fx, fy = f[0::2] * f_max, f[1::2] * f_max
+        thrust = np.minimum(np.hypot(fx, fy), f_max)
+        idle = thrust < 1e-9 * f_max
+        angle = np.where(idle, self._angle, np.arctan2(fy, fx))
+        rate_limited = False
+        if self.dt is not None:
+            max_step = self.thrusters.azimuth_rate_max * self.dt
+            step = np.angle(np.exp(1j * (angle - self._angle)))  # wrapped to (-pi, pi]
+            held = np.abs(step) > max_step
+            if np.any(held):
+                rate_limited = True
+                angle = np.where(held, self._angle + np.sign(step) * max_step, angle)
+                along = fx * np.cos(angle) + fy * np.sin(angle)
+                thrust = np.where(held, np.clip(along, 0.0, f_max), thrust)
+        thrust[~self.in_service] = 0.0
+        return thrust, np.angle(np.exp(1j * angle)), rate_limited
+
+    def _count(self, status: str, saturated: bool, rate_limited: bool, fallback: bool) -> None:
+        s = self.stats
+        s.solves += 1
+        s.saturated += saturated
+        s.rate_limited += rate_limited
+        s.fallbacks += fallback
+        s.statuses[status] = s.statuses.get(status, 0) + 1

@@ -1,0 +1,150 @@
+"""The thrust-allocation QP in the extended (Cartesian) formulation, scaled, and its solvers.
+
+Decision variables, scaled: z = [f~ (2n); sigma], with f~_i = (fx_i, fy_i) / f_max the force of
+azimuth i in the body frame, and sigma in [0, 1] the fraction of the demand that is left unmet:
+
+    minimise    (1 + w_p) sum |f~_i|^2 - 2 w_p f~_prev' f~ + w_s sigma + (eps / 2) sigma^2
+    subject to  B~ f~ + s~ = tau~,   s~ = sigma tau~           (equality with a slack along tau)
+                a_k' f~_i <= cos(pi / m)  for k = 1..m           (inscribed m-gon, each thruster)
+                0 <= sigma <= 1
+
+Scaling: forces by f_max and the yaw moment by a reference length L_ref (the largest thruster
+lever arm), so every entry of B~ and tau~ is of order one. The slack is confined to the
+direction of the demand, so the force produced, (1 - sigma) tau, always points along tau: under
+saturation the allocation keeps the direction of [X, Y, N / L_ref] exactly and scales its
+magnitude down to what the thrusters can give. The linear weight w_s makes the penalty exact:
+whenever tau is attainable, sigma = 0 and tau is produced exactly (w_s exceeds the multiplier
+of the equality, which is the thrust cost of the last bit of demand).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+from autovoyage.vessel import Azimuths
+
+__all__ = ["AllocationWeights", "ScaledQP", "build_qp"]
+
+
+@dataclass(frozen=True)
+class AllocationWeights:
+    """Weights and shape of the allocation QP.
+
+    Attributes
+    ----------
+    smoothing : float
+        w_p, weight of |f_i - f_i,prev|^2 relative to |f_i|^2; keeps azimuth angles and thrust
+        changing smoothly from step to step.
+    shortfall : float
+        w_s, linear weight of the unmet fraction sigma of the demand (scaled units). Large
+        enough to be exact: sigma > 0 only where the demand is not attainable.
+    polygon_sides : int
+        m, sides of the regular polygon inscribed in each thrust-limit circle. 16 sides keep
+        at least cos(pi/16) = 98.1 % of the circle's radius in every direction (99.4 % of
+        its area).
+    """
+
+    smoothing: float = 0.1
+    shortfall: float = 1.0e3
+    polygon_sides: int = 16
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.smoothing) and self.smoothing >= 0):
+            raise InputError(f"`smoothing` must be >= 0, got {self.smoothing!r}")
+        if not (np.isfinite(self.shortfall) and self.shortfall > 0):
+            raise InputError(f"`shortfall` must be positive, got {self.shortfall!r}")
+        if self.polygon_sides < 3:
+            raise InputError(f"`polygon_sides` must be at least 3, got {self.polygon_sides}")
+
+    @property
+    def polygon_radius(self) -> float:
+        """Inradius of the inscribed polygon as a fraction of the thrust limit."""
+        return float(np.cos(np.pi / self.polygon_sides))
+
+
+@dataclass(frozen=True)
+class ScaledQP:
+    """Constant data of the scaled QP: 0.5 z'Pz + q'z, l <= A z <= u (OSQP's form).
+
+    Attributes
+    ----------
+    P : scipy.sparse.csc_matrix, shape (2n + 1, 2n + 1)
+        Diagonal Hessian.
+    A : scipy.sparse.csc_matrix, shape (3 + n m + 1, 2n + 1)
+        Rows 0-2: [B~ | tau~] (the tau~ column is rewritten every step); then the polygon rows
+        of each thruster; last row: sigma.
+    l, u : ndarray
+        Bounds for all thrusters in service.
+    B : ndarray, shape (3, 2n)
+        Scaled configuration matrix of the Cartesian forces.
+    scale : ndarray, shape (3,)
+        [f_max, f_max, f_max L_ref]: tau~ = tau / scale.
+    tau_col : ndarray of int, shape (3,)
+        Positions of the tau~ column's three entries in ``A.data`` (for ``Ax_idx`` updates).
+    n_poly : int
+        m, polygon rows per thruster.
+    """
+
+    P: sp.csc_matrix
+    A: sp.csc_matrix
+    l: FloatArray
+    u: FloatArray
+    B: FloatArray
+    scale: FloatArray
+    tau_col: np.ndarray
+    n_poly: int
+
+    @property
+    def n_thrusters(self) -> int:
+        """Number of thrusters n."""
+        return self.B.shape[1] // 2
+
+    def bounds(self, in_service: np.ndarray) -> tuple[FloatArray, FloatArray]:
+        """Bounds with the polygon of every thruster out of service shrunk to the origin."""
+        u = self.u.copy()
+        for i in np.flatnonzero(~np.asarray(in_service, dtype=bool)):
+            u[3 + i * self.n_poly : 3 + (i + 1) * self.n_poly] = 0.0
+        return self.l, u
+
+    def linear_cost(self, f_prev_scaled: FloatArray, weights: AllocationWeights) -> FloatArray:
+        """Return the linear cost q = [-2 w_p f~_prev; w_s]."""
+        return np.append(-2.0 * weights.smoothing * f_prev_scaled, weights.shortfall)
+
+
+def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
+    """Assemble the constant part of the scaled allocation QP for ``thrusters``."""
+    n, m = thrusters.count, weights.polygon_sides
+    lx, ly = thrusters.positions[:, 0], thrusters.positions[:, 1]
+    l_ref = float(np.max(np.hypot(lx, ly)))
+    scale = np.array([thrusters.thrust_max, thrusters.thrust_max, thrusters.thrust_max * l_ref])
+    # Force columns: fx_i -> [1, 0, -ly_i], fy_i -> [0, 1, lx_i] (tau = sum of T(alpha) f).
+    B = np.zeros((3, 2 * n))
+    B[0, 0::2], B[1, 1::2] = 1.0, 1.0
+    B[2, 0::2], B[2, 1::2] = -ly / l_ref, lx / l_ref
+    angles = 2.0 * np.pi * np.arange(m) / m
+    facet = np.column_stack([np.cos(angles), np.sin(angles)])  # outward normals, (m, 2)
+    poly = sp.block_diag([facet] * n)
+    tau_col = np.ones((3, 1))  # placeholder values; the structure must hold all three entries
+    A = sp.bmat(
+        [[sp.csc_matrix(B), sp.csc_matrix(tau_col)],
+         [poly, None],
+         [None, sp.csc_matrix(np.ones((1, 1)))]],
+        format="csc",
+    )  # fmt: skip
+    A.sort_indices()
+    last = A.indptr[2 * n]
+    tau_idx = np.arange(last, last + 3)
+    if not np.array_equal(A.indices[tau_idx], [0, 1, 2]):  # pragma: no cover - layout guard
+        raise RuntimeError("unexpected sparsity layout of the allocation constraint matrix")
+    A.data[tau_idx] = 0.0
+    r = weights.polygon_radius
+    l = np.r_[np.zeros(3), np.full(n * m, -np.inf), 0.0]
+    u = np.r_[np.zeros(3), np.full(n * m, r), 1.0]
+    p_diag = np.r_[np.full(2 * n, 2.0 * (1.0 + weights.smoothing)), 1.0]
+    P = sp.diags(p_diag, format="csc")
+    return ScaledQP(P, A, l, u, B, scale, tau_idx, m)

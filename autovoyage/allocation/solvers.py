@@ -1,0 +1,128 @@
+"""Solver back-ends of the allocation QP.
+
+- ``"c"``: the generated C of :func:`autovoyage.symbolic.allocation.allocation_qp` (closed
+  form where it is optimal, else DAQP, else a safe projection), called through its buffer;
+- ``"osqp"``: OSQP, set up once, updated and warm-started each step;
+- ``"daqp"``, ``"quadprog"`` (or any other solver qpsolvers knows): dense, through qpsolvers.
+
+Each back-end's ``solve(step)`` returns ``(z, status)``: z = [f~; sigma] scaled, or None when
+the solver did not report an optimal solution.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+import qpsolvers
+
+from autovoyage.allocation.qp import ScaledQP
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+
+__all__ = ["SOLVERS", "StepData", "make_solver"]
+
+SOLVERS = ("c", "osqp", "daqp", "quadprog")
+
+
+@dataclass(frozen=True)
+class StepData:
+    """Per-step data of the scaled QP (see :class:`ScaledQP`)."""
+
+    tau: FloatArray  # tau~, shape (3,)
+    f_prev: FloatArray  # f~_prev, shape (2n,)
+    in_service: np.ndarray  # bool, shape (n,)
+    q: FloatArray
+    l: FloatArray
+    u: FloatArray
+
+
+class GeneratedSolver:
+    """The generated C ``allocation_qp``, built for CSAD's default thrusters and weights."""
+
+    name = "c"
+
+    def __init__(self, qp: ScaledQP) -> None:
+        from autovoyage.codegen import load_generated
+
+        self._f = load_generated("allocation_qp")
+        self._scale = qp.scale
+        self.tiers = np.zeros(3, dtype=int)  # calls answered by closed form, DAQP, projection
+
+    def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
+        """Evaluate the generated allocation."""
+        f_max = self._scale[0]
+        tau_in, f_prev_in, in_service_in = self._f.inputs
+        tau_in[:, 0] = step.tau * self._scale
+        f_prev_in[:, 0] = step.f_prev * f_max
+        in_service_in[:, 0] = step.in_service
+        self._f.trigger()
+        f, sigma, tier = (out[:, 0] for out in self._f.outputs)
+        k = int(tier[0])
+        self.tiers[k] += 1
+        if k == 2:  # the generated code's own safe projection: report it as a failure
+            return None, "fallback"
+        return np.append(f / f_max, sigma), ("closed form", "solved")[k]
+
+
+class OSQPSolver:
+    """OSQP with the problem set up once; each step updates q, bounds and the tau~ column.
+
+    OSQP warm-starts from the previous solution; ``polishing`` refines the ADMM iterate with
+    an active-set step, which brings |B f - tau| to machine precision on feasible steps.
+    """
+
+    name = "osqp"
+
+    def __init__(self, qp: ScaledQP) -> None:
+        self._solver = osqp.OSQP()
+        self._solver.setup(
+            P=qp.P, q=np.zeros(qp.P.shape[0]), A=qp.A, l=qp.l, u=qp.u, verbose=False,
+            polishing=True, polish_refine_iter=5, eps_abs=1e-7, eps_rel=1e-7,
+            max_iter=10_000, warm_starting=True,
+        )  # fmt: skip
+        self._tau_idx = qp.tau_col
+
+    def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
+        """Update the step's data and solve."""
+        self._solver.update(q=step.q, l=step.l, u=step.u, Ax=step.tau, Ax_idx=self._tau_idx)
+        res = self._solver.solve(raise_error=False)
+        status = str(res.info.status)
+        return (res.x if status == "solved" else None), status
+
+
+class QpsolversSolver:
+    """A dense solver through ``qpsolvers`` (daqp, quadprog, ...), built anew each step."""
+
+    def __init__(self, qp: ScaledQP, name: str) -> None:
+        if name not in qpsolvers.available_solvers:
+            raise InputError(
+                f"QP solver `{name}` is not installed; available: {qpsolvers.available_solvers}"
+            )
+        self.name = name
+        self._P = qp.P.toarray()
+        self._A = qp.A.toarray()
+
+    def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
+        """Solve with rows 0-2 as equalities and every other row as inequalities."""
+        A = self._A
+        A[:3, -1] = step.tau
+        upper, lower = step.u[3:], step.l[3:]
+        has_lower = np.isfinite(lower)
+        G = np.vstack([A[3:], -A[3:][has_lower]])
+        h = np.r_[upper, -lower[has_lower]]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # solvers warn on converting dense matrices
+            z = qpsolvers.solve_qp(self._P, step.q, G, h, A[:3], step.u[:3], solver=self.name)
+        return z, ("solved" if z is not None else "failed")
+
+
+def make_solver(name: str, qp: ScaledQP) -> GeneratedSolver | OSQPSolver | QpsolversSolver:
+    """Return the back-end ``name`` for ``qp``."""
+    if name == "c":
+        return GeneratedSolver(qp)
+    if name == "osqp":
+        return OSQPSolver(qp)
+    return QpsolversSolver(qp, name)

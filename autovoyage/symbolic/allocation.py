@@ -1,0 +1,146 @@
+"""Thrust allocation as a CasADi Function, for code generation and the generated-C simulator.
+
+The QP is that of :mod:`autovoyage.allocation.qp` (scaled extended formulation, demand-aligned
+slack). The function solves it in three tiers, chosen per call by a ``conditional`` so that
+only one tier runs:
+
+0. closed form: the equality-constrained optimum f = f0 + W B'(B W B')^-1 (tau - B f0), which
+   is the QP's optimum whenever it lies inside every polygon and the shortfall's multiplier
+   condition w_s + lambda' tau >= 0 holds (KKT of the full QP);
+1. otherwise the full QP with DAQP (``casadi.conic('daqp')``, linked from CasADi's wheel);
+2. if DAQP's answer fails the check (residual, limits, failed thrusters), a safe projection:
+   the least-norm forces scaled down uniformly into the polygons.
+
+Output forces are clipped radially to the thrust limit, so no tier can exceed it.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from autovoyage.allocation.qp import AllocationWeights, build_qp
+from autovoyage.vessel import Azimuths
+
+__all__ = ["allocation_qp"]
+
+_TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
+
+
+def _scipy_to_sparsity(M) -> ca.Sparsity:  # noqa: ANN001 - scipy.sparse matrix
+    M = M.tocsc()
+    return ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
+
+
+def allocation_qp(
+    thrusters: Azimuths | None = None, weights: AllocationWeights | None = None, *,
+    plugin: str = "daqp",
+) -> ca.Function:  # fmt: skip
+    """Build the allocation Function ``allocation_qp``.
+
+    Parameters
+    ----------
+    thrusters, weights : optional
+        CSAD's azimuths and the default weights unless given.
+    plugin : str, optional
+        CasADi conic plugin of tier 1. DAQP is the one that code-generates and links from
+        CasADi's wheel; others (``"qrqp"``, ``"osqp"``) serve for comparison.
+
+    Returns
+    -------
+    casadi.Function ``allocation_qp``
+        Inputs ``tau`` (3) demand [X (N), Y (N), N (N m)] body, ``f_prev`` (2n) previous
+        Cartesian forces [fx_1, fy_1, ...] (N), ``in_service`` (n) 1 or 0 per thruster.
+        Outputs ``f`` (2n) Cartesian forces (N), ``sigma`` (1) unmet fraction of the demand,
+        ``tier`` (1) 0 closed form, 1 DAQP, 2 safe projection.
+    """
+    thr = thrusters or Azimuths()
+    w = weights or AllocationWeights()
+    qp = build_qp(thr, w)
+    n, m, r = thr.count, qp.n_poly, w.polygon_radius
+    f_max = thr.thrust_max
+    B = ca.DM(qp.B)
+    facet = ca.DM(qp.A[3 : 3 + m, :2].toarray())  # the m outward normals, same for all
+
+    tau = ca.MX.sym("tau", 3)
+    f_prev = ca.MX.sym("f_prev", 2 * n)
+    in_service = ca.MX.sym("in_service", n)
+    tau_s = tau / ca.DM(qp.scale)
+    W = ca.repmat(in_service.T, 2, 1)
+    W = ca.reshape(W, 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
+
+    # Tier 0: closed form of the equality-constrained problem with sigma = 0.
+    f0 = w.smoothing / (1.0 + w.smoothing) * W * f_prev / f_max
+    G = B @ ca.diag(W) @ B.T
+    det_G = ca.det(G)
+    G_inv = ca.inv(G + 1e-12 * ca.DM.eye(3))
+    mult = G_inv @ (tau_s - B @ f0)
+    f_cf = f0 + W * (B.T @ mult)
+    lam = -2.0 * (1.0 + w.smoothing) * mult
+    cf_ok = ca.logic_and(
+        ca.logic_and(det_G > 1e-9, w.shortfall + ca.dot(lam, tau_s) >= 0),
+        _inside(f_cf, facet, n, r, 0.0),
+    )
+
+    # Tier 1: the full QP with DAQP.
+    sp_h, sp_a = _scipy_to_sparsity(qp.P), _scipy_to_sparsity(qp.A)
+    opts = {"error_on_fail": False}
+    if plugin == "qrqp":
+        opts.update(print_iter=False, print_header=False, print_info=False)
+    solver = ca.conic("allocation_qpsol", plugin, {"h": sp_h, "a": sp_a}, opts)
+    a_nz = ca.MX(ca.DM(qp.A.data))
+    a_nz[qp.tau_col.tolist()] = tau_s
+    poly_u = ca.kron(in_service, ca.DM.ones(m, 1)) * r
+    big = 1e20
+    g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, w.shortfall)
+    sol = solver(
+        h=ca.DM(sp_h, qp.P.data), g=g,
+        a=ca.MX(sp_a, a_nz), lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * m), 0.0),
+        uba=ca.vertcat(tau_s, poly_u, 1.0), lbx=-big * ca.DM.ones(2 * n + 1),
+        ubx=big * ca.DM.ones(2 * n + 1),
+    )  # fmt: skip
+    x = sol["x"]
+    f_qp, sigma_qp = x[: 2 * n], x[2 * n]
+    residual = ca.mmax(ca.fabs(B @ f_qp + sigma_qp * tau_s - tau_s))
+    failed_force = ca.mmax(ca.fabs((1 - W) * f_qp))
+    qp_ok = ca.logic_and(
+        ca.logic_and(residual <= _TOL, failed_force <= _TOL),
+        ca.logic_and(ca.logic_and(sigma_qp >= -_TOL, sigma_qp <= 1 + _TOL),
+                     _inside(f_qp, facet, n, r, _TOL)),
+    )  # fmt: skip
+
+    # Tier 2: least-norm forces, scaled uniformly into the polygons (keeps the direction).
+    f_ln = W * (B.T @ G_inv @ tau_s)
+    peak = ca.mmax(_norms(f_ln, n))
+    gamma = ca.fmin(1.0, r / ca.fmax(peak, 1e-300))
+    f_sp = gamma * f_ln
+    produced = B @ f_sp
+    attained = ca.dot(produced, tau_s) / ca.fmax(ca.dot(tau_s, tau_s), 1e-300)
+    sigma_sp = 1.0 - ca.fmin(1.0, ca.fmax(0.0, attained))
+
+    # Only the chosen tier is evaluated: DAQP runs only when the closed form is not optimal.
+    f_12 = ca.if_else(qp_ok, f_qp, f_sp, True)
+    sigma_12 = ca.if_else(qp_ok, ca.fmin(1.0, ca.fmax(0.0, sigma_qp)), sigma_sp, True)
+    tier_12 = ca.if_else(qp_ok, 1.0, 2.0)
+    f_out = ca.if_else(cf_ok, f_cf, f_12, True)
+    sigma_out = ca.if_else(cf_ok, 0.0, sigma_12, True)
+    tier = ca.if_else(cf_ok, 0.0, tier_12, True)
+    # Radial clip of solver tolerance, and exact zero for thrusters out of service.
+    norms = _norms(f_out, n)
+    shrink = ca.fmin(1.0, 1.0 / ca.fmax(norms, 1e-300))
+    shrink2 = ca.reshape(ca.repmat(shrink.T, 2, 1), 2 * n, 1)
+    f_out = W * shrink2 * f_out * f_max
+    return ca.Function(
+        "allocation_qp", [tau, f_prev, in_service], [f_out, sigma_out, tier],
+        ["tau", "f_prev", "in_service"], ["f", "sigma", "tier"],
+    )  # fmt: skip
+
+
+def _norms(f: ca.MX, n: int) -> ca.MX:
+    F = ca.reshape(f, 2, n)
+    return ca.sqrt(ca.sum1(F * F)).T
+
+
+def _inside(f: ca.MX, facet: ca.DM, n: int, r: float, tol: float) -> ca.MX:
+    """Return whether every force vector satisfies all facets a_k' f_i <= r + tol."""
+    F = ca.reshape(f, 2, n)  # column i is f_i
+    return ca.mmax(facet @ F) <= r + tol
