@@ -11,7 +11,7 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from autovoyage.symbolic import allocation, csad
+from autovoyage.symbolic import allocation, csad, pathgen
 
 __all__ = ["ROLLOUT_STEPS", "TARGETS"]
 
@@ -24,4 +24,10 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_rk4": csad.rk4_step,
     "csad_rollout": lambda: csad.rollout(steps=ROLLOUT_STEPS),
     "allocation_qp": allocation.allocation_qp,
+    "path_segment": pathgen.segment,
+    "path_point": pathgen.path_point,
+    "path_heading": pathgen.heading,
+    "path_speed": pathgen.speed,
+    "path_reference": pathgen.reference,
+    "guidance_s_dot": pathgen.guidance,
 }

@@ -2,5 +2,6 @@
 
 from autovoyage.symbolic import allocation as allocation
 from autovoyage.symbolic import csad as csad
+from autovoyage.symbolic import pathgen as pathgen
 
-__all__ = ["allocation", "csad"]
+__all__ = ["allocation", "csad", "pathgen"]

@@ -43,9 +43,7 @@ def test_attainable_demand_is_produced_exactly(allocator, seed):
 
 
 @given(seed=st.integers(0, 2**32 - 1), factor=st.floats(1.5, 20.0))
-def test_unattainable_demand_saturates_within_limits_keeping_its_direction(
-    allocator, seed, factor
-):
+def test_unattainable_demand_saturates_within_limits_keeping_its_direction(allocator, seed, factor):
     # Scaled coordinates [X/f_max, Y/f_max, N/(f_max L_ref)]: the produced force is the demand
     # times (1 - unmet), so its direction is kept exactly and its size is what is attainable.
     rng = np.random.default_rng(seed)

@@ -1,0 +1,302 @@
+"""Stepwise (online) C^3 path generation through waypoints (thesis ch. 7.2).
+
+A :class:`StepwisePath` starts at p0 and is extended one waypoint at a time, as the local
+planner decides. Segment i joins q_0,i to q_t,i; its start slope is the previous segment's end
+slope (lambda times its unit chord), so p, p', p'' and p''' are continuous at every joint
+(p'' = p''' = 0 at both ends of every segment), including the joints where one global leg hands
+over to the next: the path object does not know about legs at all, which is what makes the
+transfer bumpless. Batch generation (:func:`generate_path`) is the same code called repeatedly.
+
+The segment coefficients and every evaluation come from the generated C of
+:mod:`autovoyage.symbolic.pathgen` (``backend="c"``) or its CasADi functions (``"casadi"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import casadi as ca
+import numpy as np
+
+from autovoyage.errors import InputError
+from autovoyage.symbolic import pathgen as sym_pathgen
+from autovoyage.types import FloatArray
+
+__all__ = ["PathReference", "PathSegment", "StepwisePath", "generate_path"]
+
+_ORDER = sym_pathgen.ORDER
+
+
+@cache
+def _function(name: str, backend: str):  # noqa: ANN202 - GeneratedFunction or ca.Function
+    if backend == "c":
+        from autovoyage.codegen import load_generated
+
+        return load_generated(name)
+    builders = {
+        "path_segment": sym_pathgen.segment,
+        "path_point": sym_pathgen.path_point,
+        "path_heading": sym_pathgen.heading,
+        "path_reference": sym_pathgen.reference,
+    }
+    return builders[name]()
+
+
+def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
+    out = _function(name, backend)(*args)
+    if isinstance(out, ca.DM):
+        out = (out,)
+    return [np.array(o, dtype=float).reshape(-1) for o in out]
+
+
+@dataclass(frozen=True)
+class PathSegment:
+    """One 7th-order segment.
+
+    Attributes
+    ----------
+    index : int
+        i, 1-based as in the thesis: the segment active for s in [i - 1, i).
+    q0, qt : ndarray, shape (2,)
+        Start and end waypoints (m, NED).
+    c : ndarray, shape (17,)
+        [a_0..a_7, b_0..b_7, psi0]: x and y coefficients and the unwrapped start heading.
+    """
+
+    index: int
+    q0: FloatArray
+    qt: FloatArray
+    c: FloatArray
+
+
+@dataclass(frozen=True)
+class PathReference:
+    """The path at one s (eq. 8.41-8.45).
+
+    Attributes
+    ----------
+    s : float
+        Path parameter; segment i = floor(s) + 1, theta = s - floor(s).
+    eta_d, eta_d_s, eta_d_ss : ndarray, shape (3,)
+        [x_d, y_d, psi_d] (m, m, rad) and its first and second s-derivatives.
+    v_s, v_s_t, v_s_s : float
+        Speed assignment (1/s) and its t- and s-derivatives, for the given u_d.
+    """
+
+    s: float
+    eta_d: FloatArray
+    eta_d_s: FloatArray
+    eta_d_ss: FloatArray
+    v_s: float
+    v_s_t: float
+    v_s_s: float
+
+
+def _finite_point(q: object, name: str) -> FloatArray:
+    arr = np.asarray(q, dtype=float).reshape(-1)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise InputError(f"`{name}` must be a finite point (x, y), got {q!r}")
+    return arr
+
+
+class StepwisePath:
+    """A C^3 path from p0 that grows one waypoint at a time.
+
+    Parameters
+    ----------
+    p0 : array_like, shape (2,)
+        Point of departure (m, NED).
+    lam : float, optional
+        lambda of eq. 7.5 (m per unit theta), the slope at intermediate waypoints; 0.5 as in
+        the thesis' results.
+    heading : float, optional
+        Heading (rad) that psi_d should start closest to (e.g. the vessel's); psi_d is
+        unwrapped from there. Default: in (-pi, pi].
+    backend : {"c", "casadi"}, optional
+        Generated C (default) or CasADi's functions.
+
+    Examples
+    --------
+    A repeated waypoint is an error, not a NaN:
+
+    >>> path = StepwisePath([0.0, 0.0])
+    >>> _ = path.extend([10.0, 0.0]); _ = path.extend([10.0, 10.0])
+    >>> path.reference(1.0).eta_d.round(6).tolist()   # the joint at waypoint 2, heading north
+    [10.0, 0.0, 0.0]
+    >>> path.extend([10.0, 10.0])
+    Traceback (most recent call last):
+    ...
+    autovoyage.errors.InputError: waypoint 4 (10, 10) coincides with waypoint 3; ...
+    """
+
+    def __init__(
+        self, p0: FloatArray, *, lam: float = 0.5, heading: float | None = None,
+        backend: str = "c",
+    ) -> None:  # fmt: skip
+        if not (np.isfinite(lam) and lam > 0):
+            raise InputError(f"`lam` must be positive, got {lam!r}")
+        if backend not in ("c", "casadi"):
+            raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
+        if heading is not None and not np.isfinite(heading):
+            raise InputError(f"`heading` must be finite, got {heading!r}")
+        self.lam = float(lam)
+        self.backend = backend
+        self._heading0 = heading
+        self._waypoints = [_finite_point(p0, "p0")]
+        self._segments: list[PathSegment] = []
+
+    @property
+    def waypoints(self) -> FloatArray:
+        """Waypoints so far, shape (n + 1, 2)."""
+        return np.array(self._waypoints)
+
+    @property
+    def segments(self) -> tuple[PathSegment, ...]:
+        """Segments so far, in order."""
+        return tuple(self._segments)
+
+    @property
+    def s_max(self) -> float:
+        """End of the path parameter: the number of segments."""
+        return float(len(self._segments))
+
+    def extend(self, q: FloatArray) -> PathSegment:
+        """Append a segment from the last waypoint to ``q`` and return it.
+
+        Raises
+        ------
+        InputError
+            When ``q`` is not finite, coincides with the last waypoint, or would make the
+            path stop (a cusp, |p_d^theta| = 0, as in a 180-degree reversal) or turn through
+            more than pi inside one segment.
+        """
+        qt = _finite_point(q, "q")
+        q0 = self._waypoints[-1]
+        k = len(self._waypoints) + 1  # 1-based number of the new waypoint
+        chord = qt - q0
+        spread = max(float(np.max(np.abs(np.array(self._waypoints + [qt])))), 1.0)
+        if np.linalg.norm(chord) <= 1e-12 * spread:
+            raise InputError(
+                f"waypoint {k} ({qt[0]:.6g}, {qt[1]:.6g}) coincides with waypoint {k - 1}; "
+                "a segment needs a nonzero chord"
+            )
+        if not self._segments:  # eq. 7.4: the first segment starts along its chord
+            slope0 = chord / np.linalg.norm(chord)
+            psi0 = float(np.arctan2(slope0[1], slope0[0]))
+            if self._heading0 is not None:
+                psi0 += 2 * np.pi * np.round((self._heading0 - psi0) / (2 * np.pi))
+        else:  # eq. 7.5: lambda T_0,i, the previous segment's end slope
+            prev = self._segments[-1]
+            prev_chord = prev.qt - prev.q0
+            slope0 = self.lam * prev_chord / np.linalg.norm(prev_chord)
+            psi0 = float(_call("path_heading", self.backend, prev.c, 1.0)[0][0])
+        (c,) = _call("path_segment", self.backend, q0, qt, slope0, self.lam, psi0)
+        _check_segment(c, k, chord, self.lam)
+        segment = PathSegment(len(self._segments) + 1, q0.copy(), qt, c)
+        for arr in (segment.q0, segment.qt, segment.c):
+            arr.setflags(write=False)
+        self._segments.append(segment)
+        self._waypoints.append(qt)
+        return segment
+
+    def locate(self, s: float) -> tuple[int, float]:
+        """Hybrid parametrisation, eq. 8.41: s -> (i, theta), with s clamped to [0, s_max]."""
+        if not self._segments:
+            raise InputError("the path has no segment yet; call `extend` first")
+        if not np.isfinite(s):
+            raise InputError(f"`s` must be finite, got {s!r}")
+        s = min(max(float(s), 0.0), self.s_max)
+        i = min(int(np.floor(s)) + 1, len(self._segments))
+        return i, s - (i - 1)
+
+    def reference(self, s: float, u_d: float = 0.1, u_d_dot: float = 0.0) -> PathReference:
+        """eta_d and its s-derivatives, and the speed assignment for u_d (m/s), at ``s``."""
+        i, theta = self.locate(s)
+        c = self._segments[i - 1].c
+        eta_d, eta_s, eta_ss, v_s, v_t, v_ss = _call(
+            "path_reference", self.backend, c, theta, u_d, u_d_dot
+        )
+        return PathReference(float(s), eta_d, eta_s, eta_ss, float(v_s[0]), float(v_t[0]),
+                             float(v_ss[0]))  # fmt: skip
+
+    def sample(self, per_segment: int = 50) -> dict[str, FloatArray]:
+        """Path, heading and curvature at ``per_segment`` points of every segment (plots).
+
+        Returns
+        -------
+        dict
+            ``s`` (N,), ``p`` (2, N) m, ``psi`` (N,) rad, ``curvature`` (N,) 1/m.
+        """
+        s_all, p_all, psi_all, kappa_all = [], [], [], []
+        for seg in self._segments:
+            for theta in np.linspace(0.0, 1.0, per_segment, endpoint=seg is self._segments[-1]):
+                p, p1, _, _ = _call("path_point", self.backend, seg.c, theta)
+                psi, psi_t, _ = _call("path_heading", self.backend, seg.c, theta)
+                s_all.append(seg.index - 1 + theta)
+                p_all.append(p)
+                psi_all.append(psi[0])
+                kappa_all.append(psi_t[0] / np.linalg.norm(p1))
+        return {"s": np.array(s_all), "p": np.array(p_all).T, "psi": np.array(psi_all),
+                "curvature": np.array(kappa_all)}  # fmt: skip
+
+    def joint_jumps(self) -> FloatArray:
+        """Largest jump of p, p', p'', p''' and psi_d over all joints, shape (5,).
+
+        Jumps of p... p''' are relative to the waypoint spread (max |waypoint|, at least 1 m).
+        """
+        jumps = np.zeros(5)
+        spread = max(float(np.max(np.abs(self.waypoints))), 1.0)
+        for prev, nxt in zip(self._segments, self._segments[1:], strict=False):
+            end = _call("path_point", self.backend, prev.c, 1.0)
+            start = _call("path_point", self.backend, nxt.c, 0.0)
+            for j in range(4):
+                jumps[j] = max(jumps[j], float(np.max(np.abs(end[j] - start[j]))) / spread)
+            psi_end = _call("path_heading", self.backend, prev.c, 1.0)[0][0]
+            psi_start = _call("path_heading", self.backend, nxt.c, 0.0)[0][0]
+            jumps[4] = max(jumps[4], abs(psi_end - psi_start))
+        return jumps
+
+
+def _check_segment(c: FloatArray, k: int, chord: FloatArray, lam: float) -> None:
+    """Reject a segment whose tangent vanishes (a cusp) or turns through more than pi."""
+    a, b = c[: _ORDER + 1], c[_ORDER + 1 : 2 * _ORDER + 2]
+    da = np.polynomial.polynomial.polyder(a)
+    db = np.polynomial.polynomial.polyder(b)
+    speed2 = np.polynomial.polynomial.polyadd(
+        np.polynomial.polynomial.polymul(da, da), np.polynomial.polynomial.polymul(db, db)
+    )
+    crit = np.polynomial.polynomial.polyroots(np.polynomial.polynomial.polyder(speed2))
+    real = crit[(np.abs(crit.imag) < 1e-9) & (crit.real > 0) & (crit.real < 1)].real
+    thetas = np.concatenate([[0.0, 1.0], real])
+    min_speed = float(np.sqrt(max(np.min(np.polynomial.polynomial.polyval(thetas, speed2)), 0.0)))
+    length = float(np.linalg.norm(chord))
+    where = f"the segment to waypoint {k} (chord {length:.3g} m, lam {lam:g})"
+    if min_speed <= 1e-6 * max(length, float(np.hypot(a[1], b[1]))):
+        raise InputError(
+            f"{where} reverses direction: |p_d^theta| falls to {min_speed:.2e}, so the path "
+            "stops and psi_d is undefined (a 180-degree turn, or a chord much shorter than "
+            "lam); add a waypoint beside the turn, drop the waypoint or reduce `lam`"
+        )
+    grid = np.linspace(0.0, 1.0, 257)
+    tx = np.polynomial.polynomial.polyval(grid, da)
+    ty = np.polynomial.polynomial.polyval(grid, db)
+    turn = np.arctan2(a[1] * ty - b[1] * tx, a[1] * tx + b[1] * ty)
+    if np.max(np.abs(np.diff(turn))) > np.pi:
+        raise InputError(
+            f"{where} turns through more than 180 degrees; add a waypoint or reduce `lam`"
+        )
+
+
+def generate_path(
+    waypoints: FloatArray, *, lam: float = 0.5, heading: float | None = None,
+    backend: str = "c",
+) -> StepwisePath:  # fmt: skip
+    """Batch generation: a :class:`StepwisePath` extended through all ``waypoints`` (n, 2)."""
+    wp = np.asarray(waypoints, dtype=float)
+    if wp.ndim != 2 or wp.shape[1] != 2 or len(wp) < 2:
+        raise InputError(f"`waypoints` must have shape (n >= 2, 2), got {wp.shape}")
+    path = StepwisePath(wp[0], lam=lam, heading=heading, backend=backend)
+    for q in wp[1:]:
+        path.extend(q)
+    return path

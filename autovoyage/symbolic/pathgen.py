@@ -1,0 +1,233 @@
+"""Stepwise C^3 path segments (thesis ch. 7.2) and the guidance law (ch. 8.3) in CasADi.
+
+A segment i is a 7th-order polynomial in theta in [0, 1] per coordinate,
+x_i(theta) = sum_k a_k theta^k, y_i(theta) = sum_k b_k theta^k, whose coefficients solve the
+eight conditions 7.3-7.7: position at both ends, slope at both ends, and second and third
+derivatives zero at both ends. The 8 x 8 system is constant, so it is solved once here and
+each segment costs one constant 8 x 4 matrix product per coordinate.
+
+Coefficients travel as one vector ``c`` of 17 numbers: [a_0..a_7, b_0..b_7, psi0], where psi0
+is the unwrapped heading of the segment's start tangent (the unwrap offset, kept with the
+segment so that psi_d is continuous across segments).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import casadi as ca
+import numpy as np
+
+__all__ = [
+    "ORDER",
+    "SEGMENT_SIZE",
+    "boundary_inverse",
+    "boundary_matrix",
+    "guidance",
+    "heading",
+    "path_point",
+    "reference",
+    "segment",
+    "speed",
+]
+
+ORDER = 7
+SEGMENT_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
+
+
+def boundary_matrix() -> np.ndarray:
+    """Rows: d^j/dtheta^j of [1, theta, ..., theta^7] at theta = 0 and 1, j = 0..3 (8 x 8).
+
+    Row order: p(0), p(1), p'(0), p'(1), p''(0), p''(1), p'''(0), p'''(1).
+    """
+    k = np.arange(ORDER + 1)
+    rows = []
+    for j in range(4):
+        falling = np.array([np.prod(np.arange(kk - j + 1, kk + 1)) if kk >= j else 0 for kk in k])
+        at0 = np.where(k == j, falling, 0.0)
+        at1 = falling.astype(float)
+        rows += [at0, at1]
+    return np.array(rows, dtype=float)
+
+
+def boundary_inverse() -> np.ndarray:
+    """Exact inverse of :func:`boundary_matrix`, by Gauss-Jordan elimination in fractions.
+
+    Its entries are small rationals, exact in binary floating point, so the solved conditions
+    hold to rounding (a floating-point inverse would carry the matrix's condition, 5e4).
+    """
+    n = ORDER + 1
+    rows = [[Fraction(int(v)) for v in r] + [Fraction(int(i == j)) for j in range(n)]
+            for i, r in enumerate(boundary_matrix())]  # fmt: skip
+    for col in range(n):
+        pivot = next(r for r in range(col, n) if rows[r][col] != 0)
+        rows[col], rows[pivot] = rows[pivot], rows[col]
+        rows[col] = [v / rows[col][col] for v in rows[col]]
+        for r in range(n):
+            if r != col and rows[r][col] != 0:
+                factor = rows[r][col]
+                rows[r] = [a - factor * b for a, b in zip(rows[r], rows[col], strict=True)]
+    return np.array([[float(v) for v in r[n:]] for r in rows])
+
+
+def segment(*, sym: type = ca.SX) -> ca.Function:
+    """Coefficients of one segment from its boundary conditions, eq. 7.3-7.7.
+
+    Returns
+    -------
+    casadi.Function ``path_segment``
+        Inputs ``q0`` (2) start waypoint, ``qt`` (2) end waypoint (m, NED), ``slope0`` (2)
+        start slope p^theta(0) (lambda T_0 in eq. 7.5; the unit chord for the first segment,
+        eq. 7.4), ``lam`` (1) lambda, ``psi0`` (1) unwrapped heading of ``slope0`` (rad).
+        Output ``c`` (17): [a; b; psi0], with end slope lambda (qt - q0) / |qt - q0|.
+    """
+    q0, qt, slope0 = sym.sym("q0", 2), sym.sym("qt", 2), sym.sym("slope0", 2)
+    lam, psi0 = sym.sym("lam"), sym.sym("psi0")
+    chord = qt - q0
+    slope1 = lam * chord / ca.norm_2(chord)  # eq. 7.5, end slope
+    inverse = ca.DM(boundary_inverse())  # the 8 x 8 conditions, solved once
+    zeros = ca.DM.zeros(4)
+    coeffs = []
+    for d in range(2):
+        # eq. 7.3 (positions), 7.4-7.5 (slopes), 7.6-7.7 (2nd, 3rd derivatives zero), solved
+        # relative to q0 so that the chord, not the absolute position, sets the rounding.
+        rhs = ca.vertcat(0, chord[d], slope0[d], slope1[d], zeros)
+        coeffs.append(inverse @ rhs + ca.vertcat(q0[d], ca.DM.zeros(ORDER)))
+    c = ca.vertcat(coeffs[0], coeffs[1], psi0)
+    return ca.Function(
+        "path_segment", [q0, qt, slope0, lam, psi0], [c],
+        ["q0", "qt", "slope0", "lam", "psi0"], ["c"],
+    )  # fmt: skip
+
+
+def _derivatives(c: ca.SX, theta: ca.SX) -> list[ca.SX]:
+    """[p, p^theta, p^theta2, p^theta3] of the segment, each (2,), eq. 7.8-7.9."""
+    out = []
+    for j in range(4):
+        basis = []
+        for k in range(ORDER + 1):
+            factor = float(np.prod(np.arange(k - j + 1, k + 1))) if k >= j else 0.0
+            basis.append(factor * theta ** max(k - j, 0) if k >= j else 0.0)
+        row = ca.horzcat(*basis)
+        out.append(ca.vertcat(row @ c[0 : ORDER + 1], row @ c[ORDER + 1 : 2 * ORDER + 2]))
+    return out
+
+
+def path_point(*, sym: type = ca.SX) -> ca.Function:
+    """Desired position and its theta-derivatives up to order 3, eq. 7.8-7.9.
+
+    Returns
+    -------
+    casadi.Function ``path_point``
+        Inputs ``c`` (17), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
+    """
+    c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
+    p, p1, p2, p3 = _derivatives(c, theta)
+    return ca.Function(
+        "path_point", [c, theta], [p, p1, p2, p3], ["c", "theta"], ["p", "p_t", "p_tt", "p_ttt"]
+    )
+
+
+def _heading(c: ca.SX, p1: ca.SX, p2: ca.SX, p3: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """psi_d, psi_d^theta, psi_d^theta2: eq. 7.10-7.12 with their typos corrected.
+
+    Eq. 7.10 with a four-quadrant angle measured from the segment's start tangent t0 =
+    (a_1, b_1) and added to its unwrapped heading psi0, so psi_d is continuous inside the
+    segment (the tangent turns less than pi in a segment without a cusp) and across joints.
+    Eq. 7.12's denominators are (x')^2 + (y')^2, squared in the second term.
+    """
+    x1, y1, x2, y2, x3, y3 = p1[0], p1[1], p2[0], p2[1], p3[0], p3[1]
+    t0x, t0y, psi0 = c[1], c[ORDER + 2], c[2 * ORDER + 2]
+    psi = psi0 + ca.atan2(t0x * y1 - t0y * x1, t0x * x1 + t0y * y1)  # eq. 7.10
+    speed2 = x1**2 + y1**2
+    cross = x1 * y2 - x2 * y1
+    psi_t = cross / speed2  # eq. 7.11
+    psi_tt = (x1 * y3 - x3 * y1) / speed2 - 2 * cross * (x1 * x2 + y1 * y2) / speed2**2  # 7.12
+    return psi, psi_t, psi_tt
+
+
+def heading(*, sym: type = ca.SX) -> ca.Function:
+    """Desired heading along the path and its theta-derivatives (eq. 7.10-7.12, corrected).
+
+    Returns
+    -------
+    casadi.Function ``path_heading``
+        Inputs ``c`` (17), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
+    """
+    c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
+    _, p1, p2, p3 = _derivatives(c, theta)
+    psi, psi_t, psi_tt = _heading(c, p1, p2, p3)
+    return ca.Function(
+        "path_heading", [c, theta], [psi, psi_t, psi_tt], ["c", "theta"],
+        ["psi", "psi_t", "psi_tt"],
+    )  # fmt: skip
+
+
+def _speed(p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    norm = ca.norm_2(p1)
+    v_s = u_d / norm  # eq. 7.13
+    v_s_t = u_d_dot / norm  # eq. 7.14
+    v_s_theta = -ca.dot(p1, p2) / norm**3 * u_d  # eq. 7.15
+    return v_s, v_s_t, v_s_theta
+
+
+def speed(*, sym: type = ca.SX) -> ca.Function:
+    """Speed assignment of eq. 7.13-7.15: the path speed that moves the point at u_d.
+
+    Returns
+    -------
+    casadi.Function ``path_speed``
+        Inputs ``c`` (17), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
+        Outputs ``v_s`` (1/s), ``v_s_t`` (1/s^2), ``v_s_theta`` (1/s).
+    """
+    c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
+    u_d, u_d_dot = sym.sym("u_d"), sym.sym("u_d_dot")
+    _, p1, p2, _ = _derivatives(c, theta)
+    out = _speed(p1, p2, u_d, u_d_dot)
+    return ca.Function(
+        "path_speed", [c, theta, u_d, u_d_dot], list(out), ["c", "theta", "u_d", "u_d_dot"],
+        ["v_s", "v_s_t", "v_s_theta"],
+    )  # fmt: skip
+
+
+def reference(*, sym: type = ca.SX) -> ca.Function:
+    """Everything the controller needs at one s, eq. 8.41-8.45.
+
+    Returns
+    -------
+    casadi.Function ``path_reference``
+        Inputs ``c`` (17) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
+        ``eta_d``, ``eta_d_s``, ``eta_d_ss`` (3 each: [p; psi] and s-derivatives; with the
+        hybrid parametrisation d/ds = d/dtheta), ``v_s``, ``v_s_t``, ``v_s_s``.
+    """
+    c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
+    u_d, u_d_dot = sym.sym("u_d"), sym.sym("u_d_dot")
+    p, p1, p2, p3 = _derivatives(c, theta)
+    psi, psi_t, psi_tt = _heading(c, p1, p2, p3)
+    v_s, v_s_t, v_s_s = _speed(p1, p2, u_d, u_d_dot)
+    return ca.Function(
+        "path_reference", [c, theta, u_d, u_d_dot],
+        [ca.vertcat(p, psi), ca.vertcat(p1, psi_t), ca.vertcat(p2, psi_tt), v_s, v_s_t, v_s_s],
+        ["c", "theta", "u_d", "u_d_dot"],
+        ["eta_d", "eta_d_s", "eta_d_ss", "v_s", "v_s_t", "v_s_s"],
+    )  # fmt: skip
+
+
+def guidance(*, sym: type = ca.SX) -> ca.Function:
+    """Path-parameter dynamics with the unit-tangent gradient update, eq. 8.40.
+
+    s' = v_s + mu (eta_d^s)' (eta - eta_d) / |eta_d^s|, mu >= 0.
+
+    Returns
+    -------
+    casadi.Function ``guidance_s_dot``
+        Inputs ``eta`` (3), ``eta_d`` (3), ``eta_d_s`` (3), ``v_s`` (1), ``mu`` (1).
+        Output ``s_dot`` (1/s).
+    """
+    eta, eta_d, eta_d_s = sym.sym("eta", 3), sym.sym("eta_d", 3), sym.sym("eta_d_s", 3)
+    v_s, mu = sym.sym("v_s"), sym.sym("mu")
+    s_dot = v_s + mu * ca.dot(eta_d_s, eta - eta_d) / ca.norm_2(eta_d_s)  # eq. 8.40
+    return ca.Function(
+        "guidance_s_dot", [eta, eta_d, eta_d_s, v_s, mu], [s_dot],
+        ["eta", "eta_d", "eta_d_s", "v_s", "mu"], ["s_dot"],
+    )  # fmt: skip
