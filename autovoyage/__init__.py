@@ -10,6 +10,9 @@ from autovoyage.allocation import Allocation as Allocation
 from autovoyage.allocation import AllocationWeights as AllocationWeights
 from autovoyage.allocation import ThrustAllocator as ThrustAllocator
 from autovoyage.codegen import GeneratedFunction as GeneratedFunction
+from autovoyage.control import BacksteppingGains as BacksteppingGains
+from autovoyage.control import ObserverGains as ObserverGains
+from autovoyage.control import PIDGains as PIDGains
 from autovoyage.codegen import check_generated as check_generated
 from autovoyage.codegen import load_generated as load_generated
 from autovoyage.codegen import write_generated as write_generated
@@ -18,6 +21,8 @@ from autovoyage.errors import CodegenError as CodegenError
 from autovoyage.errors import InfeasibleAllocationError as InfeasibleAllocationError
 from autovoyage.errors import InputError as InputError
 from autovoyage.errors import NoPathError as NoPathError
+from autovoyage.pathgen import StepwisePath as StepwisePath
+from autovoyage.pathgen import generate_path as generate_path
 from autovoyage.sim import OpenWaterResult as OpenWaterResult
 from autovoyage.sim import simulate_open_water as simulate_open_water
 from autovoyage.vessel import CSADParameters as CSADParameters
@@ -28,15 +33,20 @@ __all__ = [
     "Allocation",
     "AllocationWeights",
     "AutoVoyageError",
+    "BacksteppingGains",
     "CSADParameters",
     "CodegenError",
     "GeneratedFunction",
     "InfeasibleAllocationError",
     "InputError",
     "NoPathError",
+    "ObserverGains",
     "OpenWaterResult",
+    "PIDGains",
+    "StepwisePath",
     "ThrustAllocator",
     "check_generated",
+    "generate_path",
     "load_generated",
     "simulate_open_water",
     "write_generated",

@@ -11,7 +11,7 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from autovoyage.symbolic import allocation, csad, pathgen
+from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid
 
 __all__ = ["ROLLOUT_STEPS", "TARGETS"]
 
@@ -30,4 +30,8 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "path_speed": pathgen.speed,
     "path_reference": pathgen.reference,
     "guidance_s_dot": pathgen.guidance,
+    "backstepping_tau": backstepping.backstepping_law,
+    "pid_tau": pid.pid_law,
+    "observer_rhs": observer.observer_rhs,
+    "observer_step": observer.observer_step,
 }

@@ -19,6 +19,10 @@ RANGES = {
     "slope0": (-1.0, 1.0), "lam": (0.1, 1.0), "psi0": (-np.pi, np.pi), "u_d": (0.0, 0.3),
     "u_d_dot": (-0.01, 0.01), "eta_d": (-50.0, 50.0), "eta_d_s": (-5.0, 5.0),
     "v_s": (0.0, 1.0), "mu": (0.0, 1.0),
+    "eta_d_ss": (-5.0, 5.0), "v_s_t": (-0.01, 0.01), "v_s_s": (-0.5, 0.5), "b_hat": (-2.0, 2.0),
+    "K1": (0.01, 1.0), "K2": (1.0, 200.0), "kappa1": (0.0, 2.0), "xi": (-10.0, 10.0),
+    "Kp": (0.01, 1.0), "Ki": (0.0, 0.1), "Kd": (0.1, 2.0), "y": (-50.0, 50.0),
+    "K3": (1.0, 30.0), "K4": (10.0, 200.0), "T": (100.0, 2000.0), "t_resume": (0.5, 5.0),
 }  # fmt: skip
 
 
@@ -30,6 +34,10 @@ def _inputs(f, seed):
         if name in ("x", "x0"):
             a = np.vstack([rng.uniform(-50, 50, (2, 1)), rng.uniform(-np.pi, np.pi, (1, 1)),
                            rng.uniform(-0.3, 0.3, (3, 1))])  # fmt: skip
+        elif name == "valid":
+            a = np.full(shape, float(rng.integers(0, 2)))
+        elif name == "x_hat":  # estimates and the confidence in [0, 1]
+            a = np.vstack([rng.uniform(-10, 10, (9, 1)), rng.uniform(0, 1, (1, 1))])
         elif name == "in_service":  # 0 or 1 per thruster, at least four in service
             a = np.ones(shape)
             a[rng.choice(shape[0], size=rng.integers(0, 3), replace=False)] = 0.0

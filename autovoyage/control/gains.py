@@ -1,0 +1,186 @@
+"""Controller and observer gains: frozen dataclasses with thesis defaults.
+
+They are read from and written to TOML, one table each (``[backstepping]``, ``[pid]``,
+``[observer]``) of one file.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, Self
+
+import numpy as np
+import tomli_w
+
+from autovoyage.errors import InputError
+from autovoyage.vessel import CSADParameters
+
+__all__ = ["BacksteppingGains", "ObserverGains", "PIDGains", "read_gains", "write_gains"]
+
+
+def _vector3(value: object, name: str, *, positive: bool = True) -> tuple[float, float, float]:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise InputError(f"gain `{name}` must be 3 finite numbers (a diagonal), got {value!r}")
+    if positive and not np.all(arr > 0):
+        raise InputError(f"gain `{name}` must be positive definite (all > 0), got {arr.tolist()}")
+    return (float(arr[0]), float(arr[1]), float(arr[2]))
+
+
+class _Gains:
+    """TOML round trip shared by the gain dataclasses (fields are floats or 3-tuples)."""
+
+    TABLE = ""
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Self:
+        """Build from a TOML table; unknown keys are an error that names them."""
+        known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise InputError(
+                f"unknown key(s) {unknown} in [{cls.TABLE}]; expected some of {sorted(known)}"
+            )
+        return cls(**data)
+
+    @classmethod
+    def from_toml(cls, path: Path | str) -> Self:
+        """Read the ``[TABLE]`` of a gains file (defaults for keys it leaves out)."""
+        return read_gains(path, cls)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict for TOML (tuples as lists)."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+@dataclass(frozen=True)
+class BacksteppingGains(_Gains):
+    """Gains of the backstepping maneuvering law (ch. 8.2); thesis values (ch. 9) by default.
+
+    Attributes
+    ----------
+    K1 : tuple of 3 float
+        Diagonal of K1 = K1' > 0, eq. 8.10 [1/s].
+    K2 : tuple of 3 float
+        Diagonal of K2 = K2' > 0, eq. 8.34 [N s/m, N s/m, N m s].
+    kappa1 : float
+        Young's-inequality weight of eq. 8.13, >= 0 (the thesis uses 0).
+    mu : float
+        Gain of the unit-tangent gradient update law, eq. 8.19, >= 0.
+    """
+
+    TABLE = "backstepping"
+    K1: tuple[float, float, float] = (0.05, 0.05, 0.035)
+    K2: tuple[float, float, float] = (99.6, 99.6, 24.9)
+    kappa1: float = 0.0
+    mu: float = 0.2
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "K1", _vector3(self.K1, "K1"))
+        object.__setattr__(self, "K2", _vector3(self.K2, "K2"))
+        for name in ("kappa1", "mu"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise InputError(f"gain `{name}` must be >= 0, got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+
+@dataclass(frozen=True)
+class PIDGains(_Gains):
+    """Gains of the PID tracking law (eq. 8.46-8.48), per axis of the M-normalised loop.
+
+    The thesis gives no values (they were tuned in the lab). Default: the rule of
+    :meth:`from_bandwidth` with omega = 0.2 rad/s, a triple pole of each axis.
+    """
+
+    TABLE = "pid"
+    Kp: tuple[float, float, float] = (0.12, 0.12, 0.12)
+    Ki: tuple[float, float, float] = (0.008, 0.008, 0.008)
+    Kd: tuple[float, float, float] = (0.6, 0.6, 0.6)
+
+    def __post_init__(self) -> None:
+        for name in ("Kp", "Ki", "Kd"):
+            object.__setattr__(self, name, _vector3(getattr(self, name), name))
+
+    @classmethod
+    def from_bandwidth(cls, omega: float) -> PIDGains:
+        """Triple pole at -omega of each axis: (s + w)^3 = s^3 + 3w s^2 + 3w^2 s + w^3."""
+        if not (np.isfinite(omega) and omega > 0):
+            raise InputError(f"`omega` must be positive, got {omega!r}")
+        return cls(Kp=(3 * omega**2,) * 3, Ki=(omega**3,) * 3, Kd=(3 * omega,) * 3)
+
+
+def _observer_rule(omega: float, params: CSADParameters | None = None) -> tuple[tuple, ...]:
+    """(K2, K3, K4) placing each axis' error dynamics at a triple pole -omega; see below."""
+    if not (np.isfinite(omega) and omega > 0):
+        raise InputError(f"`omega` must be positive, got {omega!r}")
+    p = params or CSADParameters()
+    m, d = np.diag(p.M()), np.diag(p.D())
+    k2 = 3 * omega - d / m
+    k4 = 3 * m * omega**2 - d * k2
+    k3 = m * omega**3
+    return tuple(map(float, k2)), tuple(map(float, k3)), tuple(map(float, k4))
+
+
+_OBSERVER_DEFAULT = _observer_rule(0.5)
+
+
+@dataclass(frozen=True)
+class ObserverGains(_Gains):
+    """Gains of the passive observer, eq. 8.1-8.3. Default: :meth:`from_bandwidth` (0.5 rad/s).
+
+    Attributes
+    ----------
+    K2 : tuple of 3 float
+        [1/s]. K3 : [N/(m s)]. K4 : [N/m]. T : bias time constants [s].
+    t_resume : float
+        Time constant (s) with which measurements regain full weight after a dropout.
+    """
+
+    TABLE = "observer"
+    K2: tuple[float, float, float] = _OBSERVER_DEFAULT[0]
+    K3: tuple[float, float, float] = _OBSERVER_DEFAULT[1]
+    K4: tuple[float, float, float] = _OBSERVER_DEFAULT[2]
+    T: tuple[float, float, float] = (1000.0, 1000.0, 1000.0)
+    t_resume: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ("K2", "K3", "K4", "T"):
+            object.__setattr__(self, name, _vector3(getattr(self, name), name))
+        if not (np.isfinite(self.t_resume) and self.t_resume > 0):
+            raise InputError(f"`t_resume` must be positive, got {self.t_resume!r}")
+
+    @classmethod
+    def from_bandwidth(
+        cls, omega: float = 0.5, params: CSADParameters | None = None, *, T: float = 1000.0
+    ) -> ObserverGains:
+        """Place the error dynamics of each axis at a triple pole -omega (rad/s).
+
+        Per axis, with m and d the diagonals of M and D and T -> infinity, the linearised
+        error dynamics (psi frozen) have the characteristic polynomial
+        m s^3 + (m k2 + d) s^2 + (d k2 + k4) s + k3; matching m (s + omega)^3 gives
+        k2 = 3 omega - d/m, k4 = 3 m omega^2 - d k2, k3 = m omega^3. This meets the passivity
+        conditions of Fossen and Strand (1999), 1/T << K3/K4 < K2 (here K3/K4 = omega/3
+        roughly, K2 = 3 omega), which ``notebooks/03_observer.py`` checks.
+        """
+        k2, k3, k4 = _observer_rule(omega, params)
+        return cls(K2=k2, K3=k3, K4=k4, T=(T, T, T))
+
+
+def read_gains(path: Path | str, cls: type[_Gains]) -> Any:
+    """Read the ``[cls.TABLE]`` table of a TOML file into ``cls`` (defaults if absent)."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"cannot read gains file {path}: {exc}") from exc
+    table = data.get(cls.TABLE, {})
+    if not isinstance(table, dict):
+        raise InputError(f"[{cls.TABLE}] in {path} must be a table")
+    return cls.from_dict(table)
+
+
+def write_gains(path: Path | str, *gains: _Gains) -> None:
+    """Write each gain set as its own table of one TOML file."""
+    Path(path).write_text(tomli_w.dumps({g.TABLE: g.to_dict() for g in gains}))
