@@ -10,12 +10,12 @@ from autovoyage.allocation import Allocation as Allocation
 from autovoyage.allocation import AllocationWeights as AllocationWeights
 from autovoyage.allocation import ThrustAllocator as ThrustAllocator
 from autovoyage.codegen import GeneratedFunction as GeneratedFunction
-from autovoyage.control import BacksteppingGains as BacksteppingGains
-from autovoyage.control import ObserverGains as ObserverGains
-from autovoyage.control import PIDGains as PIDGains
 from autovoyage.codegen import check_generated as check_generated
 from autovoyage.codegen import load_generated as load_generated
 from autovoyage.codegen import write_generated as write_generated
+from autovoyage.control import BacksteppingGains as BacksteppingGains
+from autovoyage.control import ObserverGains as ObserverGains
+from autovoyage.control import PIDGains as PIDGains
 from autovoyage.errors import AutoVoyageError as AutoVoyageError
 from autovoyage.errors import CodegenError as CodegenError
 from autovoyage.errors import InfeasibleAllocationError as InfeasibleAllocationError
@@ -23,6 +23,11 @@ from autovoyage.errors import InputError as InputError
 from autovoyage.errors import NoPathError as NoPathError
 from autovoyage.pathgen import StepwisePath as StepwisePath
 from autovoyage.pathgen import generate_path as generate_path
+from autovoyage.planning import GlobalPlanner as GlobalPlanner
+from autovoyage.planning import Map as Map
+from autovoyage.planning import Route as Route
+from autovoyage.planning import load_geojson as load_geojson
+from autovoyage.planning import plan_route as plan_route
 from autovoyage.sim import OpenWaterResult as OpenWaterResult
 from autovoyage.sim import simulate_open_water as simulate_open_water
 from autovoyage.vessel import CSADParameters as CSADParameters
@@ -36,18 +41,23 @@ __all__ = [
     "BacksteppingGains",
     "CSADParameters",
     "CodegenError",
+    "GlobalPlanner",
     "GeneratedFunction",
     "InfeasibleAllocationError",
     "InputError",
+    "Map",
     "NoPathError",
     "ObserverGains",
     "OpenWaterResult",
     "PIDGains",
+    "Route",
     "StepwisePath",
     "ThrustAllocator",
     "check_generated",
     "generate_path",
     "load_generated",
+    "load_geojson",
+    "plan_route",
     "simulate_open_water",
     "write_generated",
 ]

@@ -33,6 +33,17 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--backend", choices=("c", "c-step", "casadi"), default="c")
     demo.set_defaults(run=_cmd_demo)
 
+    plan = sub.add_parser("plan", help="plan a global route on a GeoJSON map")
+    plan.add_argument("map", type=Path, metavar="MAP.geojson", help="map, local NED metres")
+    plan.add_argument("--start", type=_point_arg, required=True, metavar="X,Y",
+                      help="point of departure p0 (m, north, east)")  # fmt: skip
+    plan.add_argument("--goal", type=_point_arg, required=True, metavar="X,Y",
+                      help="destination pt (m, north, east)")  # fmt: skip
+    plan.add_argument("--clearance", type=float, default=1.0, help="clearance to obstacles (m)")
+    plan.add_argument("--out", type=Path, default=Path("out/plan"), help="results folder")
+    plan.add_argument("--json", action="store_true", help="also print route.json to stdout")
+    plan.set_defaults(run=_cmd_plan)
+
     codegen = sub.add_parser(
         "codegen", help="write the C of every symbolic function into generated/"
     )
@@ -45,6 +56,38 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     codegen.set_defaults(run=_cmd_codegen)
     return parser
+
+
+def _point_arg(text: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two numbers), got {text!r}") from None
+    return x, y
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from autovoyage.planning import GlobalPlanner, load_geojson
+    from autovoyage.planning.global_.plot import plot_route
+
+    world = load_geojson(args.map)
+    t0 = time.perf_counter()
+    planner = GlobalPlanner(world, args.clearance)
+    route = planner.plan(args.start, args.goal)
+    result = route.to_json()
+    result["plan_time_s"] = time.perf_counter() - t0  # roadmap included
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "route.json").write_text(json.dumps(result, indent=2) + "\n")
+    plot_route(planner, route, args.out / "route.png")
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(
+            f"route of {len(route.waypoints)} waypoints, {route.length:.2f} m, clearance "
+            f"{route.clearance:.2f} m, planned in {result['plan_time_s'] * 1e3:.1f} ms; "
+            f"wrote {args.out}/route.json and route.png"
+        )
+    return 0
 
 
 def _cmd_codegen(args: argparse.Namespace) -> int:

@@ -237,8 +237,8 @@ class CSADParameters:
     Examples
     --------
     >>> p = CSADParameters()
-    >>> p.M().round(3)[0, 0]
-    np.float64(131.21)
+    >>> round(float(p.M()[0, 0]), 2)   # m - X_udot (kg)
+    131.21
     >>> bool(np.all(np.linalg.eigvalsh(p.M()) > 0))
     True
     """

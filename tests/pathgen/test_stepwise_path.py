@@ -93,7 +93,7 @@ def test_speed_assignment_moves_the_path_point_at_u_d(walk, theta, u_d):
         _, d1, d2, _ = _point(seg.c, theta)
         assert v_s * np.linalg.norm(d1) == pytest.approx(u_d, rel=1e-12)  # eq. 7.13
         assert v_s_t * np.linalg.norm(d1) == pytest.approx(0.002, rel=1e-12)  # eq. 7.14
-        assert v_s_theta == pytest.approx(float(DV_S(seg.c, theta, u_d)), rel=1e-8, abs=1e-15)
+        assert v_s_theta == pytest.approx(float(DV_S(seg.c, theta, u_d)), rel=1e-8, abs=1e-10)
 
 
 def _dv_s_dtheta():

@@ -1,0 +1,85 @@
+"""Clearance of straight legs, done geometrically (Algorithm 2 without binary images).
+
+A leg keeps clearance c when the leg buffered by c touches no obstacle and stays inside the
+boundary: its distance to every obstacle is at least c and it lies in the boundary shrunk by c.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely import STRtree
+
+from autovoyage.planning.global_.maps import Map
+from autovoyage.types import FloatArray
+
+__all__ = ["ClearanceChecker"]
+
+
+class ClearanceChecker:
+    """Answers "does this leg keep clearance c?" for one map, with an STRtree of obstacles.
+
+    Parameters
+    ----------
+    world : Map
+        Boundary and obstacles.
+    clearance : float
+        Required distance c (m) from every leg to every obstacle and to the boundary.
+    """
+
+    def __init__(self, world: Map, clearance: float) -> None:
+        self.world = world
+        self.clearance = float(clearance)
+        self._obstacles = np.array(world.obstacles, dtype=object)
+        self._tree = STRtree(self._obstacles) if len(self._obstacles) else None
+        inner = world.boundary.buffer(-self.clearance) if self.clearance > 0 else world.boundary
+        self._inner = inner
+        shapely.prepare(self._inner)
+
+    def legs_ok(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
+        """Vectorised check of legs ``starts[k] -> ends[k]`` (each (K, 2)); bool (K,)."""
+        starts, ends = np.atleast_2d(starts), np.atleast_2d(ends)
+        lines = shapely.linestrings(np.stack([starts, ends], axis=1))
+        ok = shapely.covers(self._inner, lines)
+        if self._tree is not None and np.any(ok):
+            if self.clearance > 0:
+                hits = self._tree.query(lines, predicate="dwithin", distance=self.clearance)
+            else:
+                hits = self._tree.query(lines, predicate="intersects")
+            # dwithin counts a distance of exactly c as a hit; touching at c is allowed.
+            if hits.size:
+                d = shapely.distance(lines[hits[0]], self._obstacles[hits[1]])
+                bad = hits[0][d < self.clearance * (1 - 1e-12)] if self.clearance > 0 else hits[0]
+                ok[np.unique(bad)] = False
+        return ok
+
+    def leg_ok(self, a: FloatArray, b: FloatArray) -> bool:
+        """Check one leg a -> b."""
+        return bool(self.legs_ok(np.asarray(a, float)[None], np.asarray(b, float)[None])[0])
+
+    def first_violation(self, waypoints: FloatArray) -> int | None:
+        """Index k of the first leg waypoints[k] -> waypoints[k+1] that violates, or None."""
+        wp = np.asarray(waypoints, dtype=float)
+        ok = self.legs_ok(wp[:-1], wp[1:])
+        bad = np.flatnonzero(~ok)
+        return int(bad[0]) if bad.size else None
+
+    def point_ok(self, p: FloatArray) -> bool:
+        """Whether a point keeps the clearance to every obstacle and the boundary."""
+        pt = shapely.points(np.asarray(p, dtype=float))
+        if not shapely.covers(self._inner, pt):
+            return False
+        if self._tree is None:
+            return True
+        if self.clearance == 0:
+            return not np.any(self._tree.query(pt, predicate="intersects"))
+        near = self._tree.query(pt, predicate="dwithin", distance=self.clearance)
+        d = shapely.distance(pt, self._obstacles[near])
+        return not np.any(d < self.clearance * (1 - 1e-12))
+
+    def min_distance(self, waypoints: FloatArray) -> float:
+        """Smallest distance (m) from any leg of the route to any obstacle (inf if none)."""
+        if self._tree is None:
+            return float("inf")
+        route = shapely.linestrings(np.asarray(waypoints, dtype=float))
+        return float(np.min(shapely.distance(route, self._obstacles)))

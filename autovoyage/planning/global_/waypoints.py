@@ -1,0 +1,99 @@
+"""Waypoint processing: collinear removal, reduction (Algorithm 3) and a shortening pass.
+
+Every step keeps the clearance: a waypoint is removed or moved only when the legs that result
+pass :class:`ClearanceChecker`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from autovoyage.planning.global_.clearance import ClearanceChecker
+from autovoyage.types import FloatArray
+
+__all__ = ["path_length", "reduce_waypoints", "remove_collinear", "shorten"]
+
+
+def path_length(waypoints: FloatArray) -> float:
+    """Length (m) of the polyline through ``waypoints`` (n, 2)."""
+    wp = np.asarray(waypoints, dtype=float)
+    return float(np.sum(np.linalg.norm(np.diff(wp, axis=0), axis=1)))
+
+
+def remove_collinear(
+    waypoints: FloatArray, checker: ClearanceChecker, *, angle_tol: float = np.deg2rad(3.0)
+) -> FloatArray:
+    """Drop waypoints where the route turns by less than ``angle_tol`` (rad), if legal."""
+    wp = [np.asarray(p, dtype=float) for p in waypoints]
+    out = [wp[0]]
+    for k in range(1, len(wp) - 1):
+        a, b, c = out[-1], wp[k], wp[k + 1]
+        u, v = b - a, c - b
+        nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+        if nu < 1e-12 or nv < 1e-12:
+            continue  # a repeated point
+        turn = np.arccos(np.clip(np.dot(u, v) / (nu * nv), -1.0, 1.0))
+        if turn < angle_tol and checker.leg_ok(a, c):
+            continue
+        out.append(b)
+    out.append(wp[-1])
+    return np.array(out)
+
+
+def reduce_waypoints(waypoints: FloatArray, checker: ClearanceChecker) -> FloatArray:
+    """Algorithm 3: remove P between Q1 and Q2 whenever the leg Q1 -> Q2 is legal."""
+    wp = [np.asarray(p, dtype=float) for p in waypoints]
+    i = 0
+    while i + 2 < len(wp):
+        if checker.leg_ok(wp[i], wp[i + 2]):
+            del wp[i + 1]
+        else:
+            i += 1
+    return np.array(wp)
+
+
+def shorten(
+    waypoints: FloatArray, checker: ClearanceChecker, *, passes: int = 30, tol: float = 1e-3
+) -> FloatArray:
+    """Go past the thesis: pull the route taut without breaking the clearance.
+
+    1. Visibility pass: from each kept waypoint jump to the farthest later waypoint that is
+       reachable by a legal leg.
+    2. Corner pulling: move each interior waypoint towards the chord of its neighbours as far
+       as the clearance allows (bisection), dropping it when it reaches the chord; repeat
+       until the length changes by less than ``tol`` (m).
+    """
+    wp = [np.asarray(p, dtype=float) for p in waypoints]
+    taut = [wp[0]]
+    i = 0
+    while i < len(wp) - 1:
+        j = len(wp) - 1
+        while j > i + 1 and not checker.leg_ok(wp[i], wp[j]):
+            j -= 1
+        taut.append(wp[j])
+        i = j
+    wp = taut
+    for _ in range(passes):
+        before = path_length(np.array(wp))
+        k = 1
+        while k < len(wp) - 1:
+            a, p, b = wp[k - 1], wp[k], wp[k + 1]
+            ab = b - a
+            t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
+            target = a + t * ab
+            if checker.leg_ok(a, b):
+                del wp[k]
+                continue
+            lo, hi = 0.0, 1.0
+            for _ in range(20):
+                mid = 0.5 * (lo + hi)
+                q = p + mid * (target - p)
+                if checker.leg_ok(a, q) and checker.leg_ok(q, b):
+                    lo = mid
+                else:
+                    hi = mid
+            wp[k] = p + lo * (target - p)
+            k += 1
+        if before - path_length(np.array(wp)) < tol:
+            break
+    return np.array(wp)
