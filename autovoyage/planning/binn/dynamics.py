@@ -1,0 +1,195 @@
+"""The bio-inspired neural network: the shunting equation 6.1 as an explicit ODE on a grid.
+
+    dx_i/dt = -A x_i + (B - x_i) ([I_i]^+ + sum_j w_ij [x_j]^+) - (D + x_i) [I_i]^-    (6.1)
+
+with I_i = E at the target, -E at obstacles, 0 elsewhere (6.2), and w_ij = mu / d_ij for the
+8 neighbours within r0 (6.3-6.4).
+
+Representation. Positive activity falls by a factor of several per cell away from the target,
+so it leaves float64's range a few hundred cells out and the gradient would vanish. Free cells
+(I_i >= 0, hence x_i >= 0) therefore carry z_i = log x_i. With a step no larger than the
+positivity bound dt <= 1 / (A + E + B sum w), explicit Euler reads
+
+    x_i+ = a_i x_i + b_i,  a_i = 1 - dt (A + P_i) >= 0,  b_i = dt B P_i,
+    P_i = [I_i]^+ + sum_j w_ij x_j
+
+and in logs z_i+ = logaddexp(z_i + log a_i, log b_i), log P_i a log-sum-exp over neighbours:
+the same Euler scheme, with no cancellation and no underflow. Obstacle cells (x_i <= 0, no
+positive output) keep their activity linearly. The explicit-Euler stability bound is twice the
+positivity bound; both are checked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+
+__all__ = ["BINNParameters", "ShuntingNetwork"]
+
+_DIRECTIONS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+_FLOOR = -60.0  # exp(-60) ~ 1e-26: a term that much smaller than the largest is dropped
+
+
+def _exp_small(t: FloatArray) -> FloatArray:
+    """exp(t) for t <= 0, with arguments below -60 flushed to exactly 0.
+
+    numpy's exp is an order of magnitude slower on arguments that underflow; the terms
+    flushed are below 1e-26 of the sum they enter.
+    """
+    out = np.exp(np.maximum(t, _FLOOR))
+    out[t < _FLOOR] = 0.0
+    return out
+
+
+def _logaddexp(x: FloatArray, y: FloatArray) -> FloatArray:
+    """log(e^x + e^y), with -inf for empty and the same flush as :func:`_exp_small`."""
+    hi, lo = np.maximum(x, y), np.minimum(x, y)
+    finite = hi > -np.inf
+    gap = np.where(finite, lo - np.where(finite, hi, 0.0), -np.inf)
+    return np.where(finite, hi + np.log1p(_exp_small(gap)), -np.inf)
+
+
+@dataclass(frozen=True)
+class BINNParameters:
+    """Parameters of the network, Table 6.1 by default.
+
+    Attributes
+    ----------
+    A : passive decay rate. B : upper bound of activity. D : lower bound is -D; Table 6.1
+    prints D = -1, but in eq. 6.1 the activity is bounded below by -D, so D = 1.
+    E : external input magnitude (E >> B). mu : weight constant of eq. 6.4.
+    lam : heading weight lambda of eq. 6.6. r0 : neighbour radius (m); None = just past the
+    cell diagonal (the 8 neighbours). dt : Euler step (s); None = the positivity bound.
+    """
+
+    A: float = 50.0
+    B: float = 1.0
+    D: float = 1.0
+    E: float = 70.0
+    mu: float = 1.0
+    lam: float = 0.1
+    r0: float | None = None
+    dt: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("A", "B", "D", "E", "mu"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise InputError(f"BINN parameter `{name}` must be positive, got {value!r}")
+        if not 0.0 <= self.lam <= 1.0:
+            raise InputError(f"heading weight `lam` must be in [0, 1], got {self.lam!r}")
+
+
+class ShuntingNetwork:
+    """Eq. 6.1 on an (n_across, n_along) grid of cells ``cell = (along, across)`` metres.
+
+    Parameters
+    ----------
+    shape : (int, int)
+    cell : (float, float)
+        Cell size (along, across) (m): sets d_ij.
+    params : BINNParameters
+    """
+
+    def __init__(self, shape: tuple[int, int], cell: tuple[float, float],
+                 params: BINNParameters | None = None) -> None:  # fmt: skip
+        self.params = p = params or BINNParameters()
+        along, across = cell
+        r0 = p.r0 if p.r0 is not None else 1.01 * np.hypot(along, across)
+        self._log_w = []
+        for di, dj in _DIRECTIONS:
+            d = np.hypot(di * across, dj * along)
+            self._log_w.append(np.log(p.mu / d) if d < r0 else -np.inf)
+        w_sum = float(np.sum(np.exp(self._log_w)))
+        self.dt_stability = 2.0 / (p.A + p.E + p.B * w_sum)
+        self.dt_positivity = 0.5 * self.dt_stability
+        dt = self.dt_positivity if p.dt is None else float(p.dt)
+        if not dt > 0:
+            raise InputError(f"`dt` must be positive, got {dt!r}")
+        if dt > self.dt_stability:
+            raise InputError(
+                f"`dt` = {dt:g} s is above the explicit-Euler stability bound "
+                f"2 / (A + E + B sum w) = {self.dt_stability:.4g} s; use dt <= "
+                f"{self.dt_positivity:.4g} s"
+            )
+        if dt > self.dt_positivity * (1 + 1e-12):
+            raise InputError(
+                f"`dt` = {dt:g} s is above the positivity bound 1 / (A + E + B sum w) = "
+                f"{self.dt_positivity:.4g} s that the log-activity form needs "
+                f"(Euler itself is stable up to {self.dt_stability:.4g} s)"
+            )
+        self.dt = dt
+        self.shape = tuple(shape)
+        self.z = np.full(self.shape, -np.inf)  # log of positive activity (free cells)
+        self.x_obstacle = np.zeros(self.shape)  # activity of obstacle cells (<= 0)
+        self.obstacle = np.zeros(self.shape, dtype=bool)
+        self.target = np.zeros(self.shape, dtype=bool)
+        self._pad = np.full((self.shape[0] + 2, self.shape[1] + 2), -np.inf)
+        self._buf = np.empty((len(_DIRECTIONS), *self.shape))
+        self._top = np.empty(self.shape)
+        self._log_target = np.full(self.shape, -np.inf)
+        self._log_dtb = float(np.log(dt * p.B))
+        self.steps = 0
+
+    def set_inputs(self, target: np.ndarray, obstacle: np.ndarray) -> None:
+        """Set the external inputs (eq. 6.2) from boolean masks.
+
+        A cell that turns into an obstacle loses its positive activity; one that is freed
+        starts from zero.
+        """
+        target, obstacle = np.asarray(target, bool), np.asarray(obstacle, bool)
+        freed = self.obstacle & ~obstacle
+        self.x_obstacle[freed] = 0.0
+        self.z[obstacle] = -np.inf
+        self.obstacle, self.target = obstacle.copy(), target & ~obstacle
+        self._log_target = np.where(self.target, np.log(self.params.E), -np.inf)
+
+    def _log_neighbour_sum(self) -> FloatArray:
+        """Return log sum_j w_ij [x_j]^+ for every cell (-inf where no neighbour is active).
+
+        A log-sum-exp over the 8 shifted copies of the padded grid, in preallocated buffers.
+        """
+        n, m = self.shape
+        pad, buf, top = self._pad, self._buf, self._top
+        np.copyto(pad[1:-1, 1:-1], self.z)
+        pad[1:-1, 1:-1][self.obstacle] = -np.inf
+        for k, ((di, dj), lw) in enumerate(zip(_DIRECTIONS, self._log_w, strict=True)):
+            np.add(pad[1 + di : 1 + di + n, 1 + dj : 1 + dj + m], lw, out=buf[k])
+        np.max(buf, axis=0, out=top)
+        active = top > -np.inf
+        shift = np.where(active, top, 0.0)
+        np.subtract(buf, shift, out=buf)
+        np.maximum(buf, _FLOOR, out=buf)  # flushed terms are < 1e-26 of the largest
+        np.exp(buf, out=buf)
+        total = buf.sum(axis=0)
+        with np.errstate(divide="ignore"):
+            return np.where(active, shift + np.log(total), -np.inf)
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` explicit Euler steps of eq. 6.1."""
+        p, dt = self.params, self.dt
+        e_target = np.where(self.target, p.E, 0.0)
+        for _ in range(n):
+            log_s = self._log_neighbour_sum()
+            s = _exp_small(log_s)  # linear sum: only where it is not negligible beside A
+            log_excite = _logaddexp(log_s, self._log_target)  # log P_i, kept in logs
+            a = 1.0 - dt * (p.A + s + e_target)
+            with np.errstate(divide="ignore"):
+                z_new = _logaddexp(self.z + np.log(np.maximum(a, 0.0)), self._log_dtb + log_excite)
+            xo = self.x_obstacle
+            xo_new = xo + dt * (-p.A * xo + (p.B - xo) * s - (p.D + xo) * p.E)
+            self.z = np.where(self.obstacle, -np.inf, z_new)
+            self.x_obstacle = np.where(self.obstacle, xo_new, 0.0)
+            self.steps += 1
+
+    def activity(self) -> FloatArray:
+        """Activity x in linear form (it underflows to 0 far from the target), in [-D, B]."""
+        return np.where(self.obstacle, self.x_obstacle, np.exp(self.z))
+
+    def log_activity(self) -> FloatArray:
+        """Return log x of free cells, -inf at obstacles and where activity has not arrived."""
+        return np.where(self.obstacle, -np.inf, self.z)

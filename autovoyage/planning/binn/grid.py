@@ -1,0 +1,151 @@
+"""The local frame between two global waypoints and its grid of rectangular cells (ch. 6.2).
+
+Local frame (eq. 6.7-6.8): origin p_k, y axis towards p_k+1, x axis 90 degrees to port of it
+(so that (x, y) is right-handed like NED's (north, east)). A point is
+p = p_k + x_l e_x + y_l e_y. The operation area is X_w wide across the leg and reaches
+``extension`` metres past both ends; cells are ``cell = (along, across)`` metres, longer along
+the leg (the thesis' 4 m x 1 m). Arrays are indexed [i across, j along].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+
+__all__ = ["LocalGrid"]
+
+
+@dataclass(frozen=True)
+class LocalGrid:
+    """Grid of cells in the local frame from ``p_k`` to ``p_next``.
+
+    Parameters
+    ----------
+    p_k, p_next : ndarray, shape (2,)
+        Global waypoints (m, NED).
+    cell : (float, float)
+        Cell size (along, across) the leg (m).
+    width : float
+        X_w, width of the operation area across the leg (m).
+    extension : float
+        How far the area reaches past each end of the leg (m).
+    """
+
+    p_k: FloatArray
+    p_next: FloatArray
+    cell: tuple[float, float] = (4.0, 1.0)
+    width: float = 20.0
+    extension: float = 5.0
+
+    def __post_init__(self) -> None:
+        p_k = np.asarray(self.p_k, dtype=float).reshape(2)
+        p_next = np.asarray(self.p_next, dtype=float).reshape(2)
+        if not (np.all(np.isfinite(p_k)) and np.all(np.isfinite(p_next))):
+            raise InputError("the leg's waypoints must be finite")
+        length = float(np.linalg.norm(p_next - p_k))
+        along, across = (float(c) for c in self.cell)
+        if not (along > 0 and across > 0):
+            raise InputError(f"`cell` sizes must be positive, got {self.cell}")
+        if length <= 0:
+            raise InputError("the leg has zero length: p_k equals p_k+1")
+        if along > length or across > self.width:
+            raise InputError(
+                f"cell {along:g} m x {across:g} m is larger than the leg ({length:.3g} m long, "
+                f"{self.width:g} m wide); use smaller cells"
+            )
+        object.__setattr__(self, "p_k", p_k)
+        object.__setattr__(self, "p_next", p_next)
+
+    @property
+    def length(self) -> float:
+        """Length of the leg (m)."""
+        return float(np.linalg.norm(self.p_next - self.p_k))
+
+    @property
+    def e_y(self) -> FloatArray:
+        """Unit vector along the leg (NED)."""
+        return (self.p_next - self.p_k) / self.length
+
+    @property
+    def e_x(self) -> FloatArray:
+        """Unit vector across the leg, 90 degrees to port of e_y (NED)."""
+        ey = self.e_y
+        return np.array([ey[1], -ey[0]])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(n_across, n_along)."""
+        along, across = self.cell
+        n_along = int(np.ceil((self.length + 2 * self.extension) / along - 1e-9))
+        n_across = int(np.ceil(self.width / across - 1e-9))
+        return n_across, n_along
+
+    def _origin(self) -> FloatArray:
+        """Local coordinates (x_l, y_l) of the corner of cell [0, 0]."""
+        n_across, n_along = self.shape
+        along, across = self.cell
+        span_y = n_along * along
+        y0 = 0.5 * self.length - 0.5 * span_y  # centred on the leg
+        x0 = -0.5 * n_across * across
+        return np.array([x0, y0])
+
+    def to_ned(self, local: FloatArray) -> FloatArray:
+        """Local (..., 2) [x_l, y_l] to NED (..., 2), eq. 6.7."""
+        local = np.asarray(local, dtype=float)
+        return self.p_k + local[..., :1] * self.e_x + local[..., 1:2] * self.e_y
+
+    def to_local(self, ned: FloatArray) -> FloatArray:
+        """NED (..., 2) to local (..., 2)."""
+        d = np.asarray(ned, dtype=float) - self.p_k
+        return np.stack([d @ self.e_x, d @ self.e_y], axis=-1)
+
+    def centre(self, i: int, j: int) -> FloatArray:
+        """NED centre of cell [i, j]."""
+        along, across = self.cell
+        x0, y0 = self._origin()
+        return self.to_ned(np.array([x0 + (i + 0.5) * across, y0 + (j + 0.5) * along]))
+
+    def centres(self) -> FloatArray:
+        """NED centres of all cells, shape (n_across, n_along, 2)."""
+        n_across, n_along = self.shape
+        along, across = self.cell
+        x0, y0 = self._origin()
+        xl = x0 + (np.arange(n_across) + 0.5) * across
+        yl = y0 + (np.arange(n_along) + 0.5) * along
+        local = np.stack(np.meshgrid(xl, yl, indexing="ij"), axis=-1)
+        return self.to_ned(local)
+
+    def cell_of(self, p: FloatArray) -> tuple[int, int] | None:
+        """Cell [i, j] containing the NED point ``p``, or None outside the area."""
+        along, across = self.cell
+        x0, y0 = self._origin()
+        xl, yl = self.to_local(np.asarray(p, dtype=float))
+        i, j = int(np.floor((xl - x0) / across)), int(np.floor((yl - y0) / along))
+        n_across, n_along = self.shape
+        return (i, j) if 0 <= i < n_across and 0 <= j < n_along else None
+
+    def cell_boxes(self) -> np.ndarray:
+        """Shapely polygons of all cells in NED, shape (n_across, n_along)."""
+        n_across, n_along = self.shape
+        along, across = self.cell
+        x0, y0 = self._origin()
+        xs = x0 + np.arange(n_across + 1) * across
+        ys = y0 + np.arange(n_along + 1) * along
+        corners = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1)
+        quad = np.stack([corners[:-1, :-1], corners[1:, :-1], corners[1:, 1:], corners[:-1, 1:]],
+                        axis=2)  # fmt: skip
+        return shapely.polygons(self.to_ned(quad))
+
+    def touched_by(self, geometry: shapely.Geometry) -> np.ndarray:
+        """Boolean mask (n_across, n_along) of the cells that a geometry touches."""
+        boxes = self.cell_boxes()
+        tree = shapely.STRtree(boxes.ravel())
+        hits = tree.query(geometry, predicate="intersects")
+        mask = np.zeros(boxes.size, dtype=bool)
+        mask[np.asarray(hits).ravel()] = True
+        return mask.reshape(boxes.shape)

@@ -1,0 +1,107 @@
+"""Moving obstacles in the activity landscape, and the COLREG zones the local planner adds.
+
+A moving obstacle (another vessel) is a rectangle L x B around its position, aligned with its
+heading, represented ``inflate`` times larger than it is (ch. 6.2.2) so that the vessel reacts
+earlier. Past the thesis, the encounter rules are written into the landscape as extra
+obstacle cells on the side a rule forbids:
+
+- head-on (COLREG rule 14: the other vessel is ahead and on a near-reciprocal course): the
+  own ship must turn to starboard and pass port to port, so the water on the own ship's port
+  side of the other vessel is closed;
+- crossing from starboard (rule 15: the other vessel is on the own ship's starboard side and
+  its course crosses the own ship's from right to left): the own ship gives way and passes
+  astern of it, so the water ahead of the other vessel is closed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from autovoyage.errors import InputError
+from autovoyage.types import FloatArray
+
+__all__ = ["MovingObstacle", "colreg_zones", "encounter"]
+
+HEAD_ON_SECTOR = np.deg2rad(22.5)  # bearing and reciprocal-course tolerance of rule 14
+CROSSING_SECTOR = (np.deg2rad(5.0), np.deg2rad(112.5))  # starboard bearings of rule 15
+
+
+def _wrap(a: float) -> float:
+    return float(np.angle(np.exp(1j * a)))
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    """Another vessel: position (m, NED), heading (rad), speed (m/s), size (L, B) in m."""
+
+    position: FloatArray
+    heading: float
+    speed: float
+    size: tuple[float, float] = (2.5, 0.4)
+    inflate: float = 2.0
+
+    def __post_init__(self) -> None:
+        pos = np.asarray(self.position, dtype=float).reshape(-1)
+        if pos.shape != (2,) or not np.all(np.isfinite(pos)):
+            raise InputError(f"moving obstacle `position` must be (x, y), got {self.position!r}")
+        if not (np.isfinite(self.heading) and np.isfinite(self.speed) and self.speed >= 0):
+            raise InputError("moving obstacle `heading` and `speed` must be finite, speed >= 0")
+        if min(self.size) <= 0 or self.inflate < 1:
+            raise InputError(f"`size` must be positive and `inflate` >= 1, got {self.size}, "
+                             f"{self.inflate}")  # fmt: skip
+        object.__setattr__(self, "position", pos)
+
+    @property
+    def velocity(self) -> FloatArray:
+        """NED velocity (m/s)."""
+        return self.speed * np.array([np.cos(self.heading), np.sin(self.heading)])
+
+    def moved(self, dt: float) -> MovingObstacle:
+        """Return the obstacle ``dt`` seconds later (constant velocity)."""
+        return MovingObstacle(self.position + dt * self.velocity, self.heading, self.speed,
+                              self.size, self.inflate)  # fmt: skip
+
+    def footprint(self, *, ahead: float = 0.0, side: float = 0.0) -> Polygon:
+        """Return the inflated rectangle, optionally grown forward or sideways.
+
+        ``ahead`` (m) grows it forward; ``side`` (m) to its port side (negative: starboard).
+        """
+        length, beam = (self.inflate * s for s in self.size)
+        fwd = np.array([np.cos(self.heading), np.sin(self.heading)])
+        stb = np.array([-fwd[1], fwd[0]])  # starboard: heading + 90 degrees in NED
+        back, front = -length / 2, length / 2 + ahead
+        left, right = -beam / 2 - max(side, 0.0), beam / 2 + max(-side, 0.0)
+        corners = [(back, left), (front, left), (front, right), (back, right)]
+        return Polygon([self.position + a * fwd + b * stb for a, b in corners])
+
+
+def encounter(own_position: FloatArray, own_heading: float, other: MovingObstacle) -> str:
+    """Classify: "head-on", "crossing-starboard" or "none"."""
+    d = other.position - np.asarray(own_position, dtype=float)
+    bearing = _wrap(np.arctan2(d[1], d[0]) - own_heading)  # relative, + to starboard
+    course = _wrap(other.heading - own_heading)
+    if other.speed <= 0:
+        return "none"
+    if abs(bearing) < HEAD_ON_SECTOR and abs(abs(course) - np.pi) < HEAD_ON_SECTOR:
+        return "head-on"
+    lo, hi = CROSSING_SECTOR
+    # crossing from starboard: it sits to starboard and heads across to port (course ~ -90)
+    if lo < bearing < hi and -np.pi + HEAD_ON_SECTOR < course < -HEAD_ON_SECTOR:
+        return "crossing-starboard"
+    return "none"
+
+
+def colreg_zones(own_position: FloatArray, own_heading: float, other: MovingObstacle, *,
+                 reach: float = 8.0) -> list[Polygon]:  # fmt: skip
+    """Extra obstacle polygons that make the landscape obey rules 14 and 15 (``reach`` m)."""
+    kind = encounter(own_position, own_heading, other)
+    if kind == "head-on":
+        # close the own ship's port side of the other vessel: on the other vessel, that is
+        # its starboard side (the two headings are reciprocal)
+        return [other.footprint(side=-reach)]
+    if kind == "crossing-starboard":
+        return [other.footprint(ahead=reach)]  # pass astern: close the water ahead of it
+    return []

@@ -1,0 +1,215 @@
+"""The local planner between two global waypoints: grid, BINN landscape and next-neuron choice.
+
+At each circle of acceptance (eq. 6.5) the next waypoint is the neighbour cell (8-connected,
+diagonals included) that maximises eq. 6.6,
+
+    (1 - diff(theta_n, theta_j) / pi) lambda x_j + (1 - lambda) x_j
+        = x_j (1 - lambda diff(theta_n, theta_j) / pi),
+
+compared in logs: log x_j + log(1 - lambda diff / pi). The heading term is a factor in
+[1 - lambda, 1], so it attenuates turns but can never outweigh an activity that is larger by
+more than 1 / (1 - lambda); added as a constant it would swamp activities that span many
+orders of magnitude.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from autovoyage.errors import InputError, NoPathError
+from autovoyage.planning.binn.dynamics import BINNParameters, ShuntingNetwork
+from autovoyage.planning.binn.grid import LocalGrid
+from autovoyage.planning.binn.obstacles import MovingObstacle, colreg_zones
+from autovoyage.types import FloatArray
+
+__all__ = ["Decision", "LocalPlanner"]
+
+_NEIGHBOURS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Outcome of one next-neuron choice.
+
+    Attributes
+    ----------
+    status : {"move", "reached", "wait"}
+        "move": go to ``waypoint``; "reached": ``waypoint`` is p_k+1, the end of the leg;
+        "wait": every neighbour is blocked for now (a moving obstacle): hold position.
+    waypoint : ndarray, shape (2,)
+        Next local waypoint (m, NED): a cell centre, or p_k+1 itself.
+    cell : (int, int)
+        Its cell [i across, j along].
+    steps : int
+        Euler steps spent on this decision.
+    """
+
+    status: str
+    waypoint: FloatArray
+    cell: tuple[int, int]
+    steps: int
+
+
+class LocalPlanner:
+    """BINN planner on the local frame from ``p_k`` to ``p_next``.
+
+    Parameters
+    ----------
+    p_k, p_next : array_like, shape (2,)
+        The leg's global waypoints (m, NED); the target neuron is the cell of p_next.
+    cell : (float, float), optional
+        Cell size (along, across) the leg (m).
+    width, extension : float, optional
+        X_w across the leg, and the reach past each end (m).
+    obstacles : sequence of shapely geometries, optional
+        Static obstacles (m, NED); every cell they touch is an obstacle neuron.
+    params : BINNParameters, optional
+    decision_steps : int, optional
+        Euler steps before each warm-started decision.
+    """
+
+    def __init__(
+        self, p_k: FloatArray, p_next: FloatArray, *, cell: tuple[float, float] = (4.0, 1.0),
+        width: float = 20.0, extension: float = 5.0, obstacles: tuple = (),
+        params: BINNParameters | None = None, decision_steps: int = 100,
+    ) -> None:  # fmt: skip
+        self.grid = LocalGrid(np.asarray(p_k, float), np.asarray(p_next, float), tuple(cell),
+                              width, extension)  # fmt: skip
+        self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, params)
+        self.decision_steps = int(decision_steps)
+        target = self.grid.cell_of(self.grid.p_next)
+        if target is None:  # pragma: no cover - p_next is inside the area by construction
+            raise InputError("p_k+1 lies outside the local operation area")
+        self.target_cell = target
+        static = [g for g in obstacles if g is not None and not g.is_empty]
+        self._static = (
+            self.grid.touched_by(shapely.union_all(static))
+            if static else np.zeros(self.grid.shape, dtype=bool)
+        )  # fmt: skip
+        if self._static[target]:
+            raise InputError(
+                f"the target p_k+1 = ({self.grid.p_next[0]:g}, {self.grid.p_next[1]:g}) lies "
+                "in an obstacle cell; move the waypoint or use smaller cells"
+            )
+        self._moving = np.zeros(self.grid.shape, dtype=bool)
+        self._update_inputs()
+        self._prime()
+
+    # -- landscape -----------------------------------------------------------------------
+    @property
+    def obstacle(self) -> np.ndarray:
+        """Obstacle neurons now (static and moving), shape (n_across, n_along)."""
+        return self._static | self._moving
+
+    def _update_inputs(self) -> None:
+        target = np.zeros(self.grid.shape, dtype=bool)
+        target[self.target_cell] = True
+        self.net.set_inputs(target, self.obstacle)
+
+    def _prime(self) -> None:
+        """Run a fresh network until its activity has reached every cell it can reach."""
+        n_across, n_along = self.grid.shape
+        limit = 4 * (n_across + n_along) + 50
+        reached = -1
+        for _ in range(limit):
+            self.net.step(1)
+            now = int(np.count_nonzero(np.isfinite(self.net.z)))
+            if now == reached:
+                break
+            reached = now
+        self.net.step(self.decision_steps)  # let the landscape settle around the front
+
+    def set_moving_obstacles(
+        self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float
+    ) -> None:
+        """Mark the cells of moving obstacles, inflated, with the COLREG zones of each."""
+        shapes = []
+        for other in others:
+            shapes.append(other.footprint())
+            shapes += colreg_zones(own_position, own_heading, other)
+        self._moving = (
+            self.grid.touched_by(shapely.union_all(shapes)) if shapes
+            else np.zeros(self.grid.shape, dtype=bool)
+        )  # fmt: skip
+        own = self.grid.cell_of(own_position)
+        if own is not None:
+            self._moving[own] = False  # the own ship's cell is never its own obstacle
+        self._moving[self.target_cell] = False
+        self._update_inputs()
+
+    # -- decisions -----------------------------------------------------------------------
+    def decide(self, position: FloatArray, heading: float) -> Decision:
+        """Choose the next waypoint from the cell of ``position`` (m, NED), heading (rad).
+
+        Raises
+        ------
+        InputError
+            ``position`` outside the local operation area.
+        NoPathError
+            No activity reaches the vessel's cell with only static obstacles around: the
+            target cannot be reached.
+        """
+        here = self.grid.cell_of(position)
+        if here is None:
+            raise InputError(
+                f"position ({position[0]:g}, {position[1]:g}) is outside the local area"
+            )
+        if here == self.target_cell:
+            return Decision("reached", self.grid.p_next.copy(), here, 0)
+        self.net.step(self.decision_steps)  # warm start: the landscape carries over
+        logx = self.net.log_activity()
+        n_across, n_along = self.grid.shape
+        best, best_score = None, -np.inf
+        for di, dj in _NEIGHBOURS:
+            i, j = here[0] + di, here[1] + dj
+            if not (0 <= i < n_across and 0 <= j < n_along) or self.obstacle[i, j]:
+                continue
+            if (
+                di
+                and dj
+                and (self.obstacle[here[0] + di, here[1]] or self.obstacle[here[0], here[1] + dj])
+            ):
+                continue  # a diagonal step past an obstacle corner would clip it
+            if not np.isfinite(logx[i, j]):
+                continue
+            d = self.grid.centre(i, j) - self.grid.centre(*here)
+            theta_j = np.arctan2(d[1], d[0])
+            diff = abs(np.angle(np.exp(1j * (theta_j - heading))))
+            score = logx[i, j] + np.log1p(-self.net.params.lam * diff / np.pi)  # eq. 6.6
+            if score > best_score:
+                best, best_score = (i, j), score
+        if best is None:
+            if self._moving.any():
+                return Decision("wait", np.asarray(position, float).copy(), here,
+                                self.decision_steps)  # fmt: skip
+            raise NoPathError(
+                "no path: the target p_k+1 cannot be reached from "
+                f"({position[0]:g}, {position[1]:g}) around the static obstacles"
+            )
+        if best == self.target_cell:
+            return Decision("reached", self.grid.p_next.copy(), best, self.decision_steps)
+        return Decision("move", self.grid.centre(*best), best, self.decision_steps)
+
+    def plan_static(self, start: FloatArray, heading: float, *, max_waypoints: int = 10_000
+                    ) -> FloatArray:  # fmt: skip
+        """All waypoints from ``start`` to p_k+1 when nothing moves (each decision warm)."""
+        points = [np.asarray(start, float)]
+        pos, hdg = points[0], float(heading)
+        visited = set()
+        for _ in range(max_waypoints):
+            dec = self.decide(pos, hdg)
+            if dec.status == "wait":  # pragma: no cover - nothing moves here
+                raise NoPathError("the static plan is blocked")
+            d = dec.waypoint - pos
+            hdg = float(np.arctan2(d[1], d[0]))
+            pos = dec.waypoint
+            points.append(pos)
+            if dec.status == "reached":
+                return np.array(points)
+            if dec.cell in visited:
+                raise NoPathError(f"the BINN path revisits cell {dec.cell}: no progress")
+            visited.add(dec.cell)
+        raise NoPathError(f"no arrival after {max_waypoints} waypoints")
