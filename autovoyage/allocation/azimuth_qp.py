@@ -21,6 +21,7 @@ from scipy.optimize import linprog
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp
 from autovoyage.allocation.solvers import StepData, make_solver
 from autovoyage.errors import InputError
+from autovoyage.symbolic.allocation import azimuth_command
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
@@ -167,6 +168,14 @@ class ThrustAllocator:
         self.solver = make_solver(solver, self.qp)
         self.stats = AllocationStats()
         self._intact = self.capacity()
+        # One implementation of the azimuth-rate rule: the symbolic one (the generated C for
+        # CSAD, CasADi's own evaluation for other geometries).
+        if generated_applies:
+            from autovoyage.codegen import load_generated
+
+            self._azimuths = load_generated("allocation_azimuths")
+        else:
+            self._azimuths = azimuth_command(self.thrusters)
 
     # -- thruster failures ---------------------------------------------------------------
     def fail(self, index: int) -> Capacity:
@@ -293,23 +302,15 @@ class ThrustAllocator:
         return gamma * f, 1.0 - min(max(attained, 0.0), 1.0)
 
     def _to_azimuths(self, f: FloatArray) -> tuple[FloatArray, FloatArray, bool]:
-        f_max = self.thrusters.thrust_max
-        fx, fy = f[0::2] * f_max, f[1::2] * f_max
-        thrust = np.minimum(np.hypot(fx, fy), f_max)
-        idle = thrust < 1e-9 * f_max
-        angle = np.where(idle, self._angle, np.arctan2(fy, fx))
-        rate_limited = False
-        if self.dt is not None:
-            max_step = self.thrusters.azimuth_rate_max * self.dt
-            step = np.angle(np.exp(1j * (angle - self._angle)))  # wrapped to (-pi, pi]
-            held = np.abs(step) > max_step
-            if np.any(held):
-                rate_limited = True
-                angle = np.where(held, self._angle + np.sign(step) * max_step, angle)
-                along = fx * np.cos(angle) + fy * np.sin(angle)
-                thrust = np.where(held, np.clip(along, 0.0, f_max), thrust)
-        thrust[~self.in_service] = 0.0
-        return thrust, np.angle(np.exp(1j * angle)), rate_limited
+        """Thrust, angle and rate-limit flag by the rule of ``allocation_azimuths``."""
+        thrust, angle, _, held = (
+            np.asarray(o, dtype=float).ravel()
+            for o in self._azimuths(
+                f * self.thrusters.thrust_max, self._angle, self.in_service.astype(float),
+                -1.0 if self.dt is None else self.dt,
+            )
+        )  # fmt: skip
+        return thrust, angle, bool(held[0] > 0.5)
 
     def _count(self, status: str, saturated: bool, rate_limited: bool, fallback: bool) -> None:
         s = self.stats

@@ -24,6 +24,7 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_rk4": csad.rk4_step,
     "csad_rollout": lambda: csad.rollout(steps=ROLLOUT_STEPS),
     "allocation_qp": allocation.allocation_qp,
+    "allocation_azimuths": allocation.azimuth_command,
     "path_segment": pathgen.segment,
     "path_point": pathgen.path_point,
     "path_heading": pathgen.heading,

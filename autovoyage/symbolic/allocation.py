@@ -21,7 +21,7 @@ import casadi as ca
 from autovoyage.allocation.qp import AllocationWeights, build_qp
 from autovoyage.vessel import Azimuths
 
-__all__ = ["allocation_qp"]
+__all__ = ["allocation_qp", "azimuth_command"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
 
@@ -144,3 +144,44 @@ def _inside(f: ca.MX, facet: ca.DM, n: int, r: float, tol: float) -> ca.MX:
     """Return whether every force vector satisfies all facets a_k' f_i <= r + tol."""
     F = ca.reshape(f, 2, n)  # column i is f_i
     return ca.mmax(facet @ F) <= r + tol
+
+
+def azimuth_command(thrusters: Azimuths | None = None) -> ca.Function:
+    """Thrust and azimuth angle from Cartesian forces, with the azimuth-rate rule.
+
+    An azimuth whose force direction lies more than ``azimuth_rate_max * dt`` from its
+    previous angle turns by that much towards it and gives the projection of its force on
+    the new direction, clipped to [0, f_max]; ``dt <= 0`` applies no rate limit. A thruster
+    with (almost) no force keeps its angle; one out of service gives no thrust.
+
+    Returns
+    -------
+    casadi.Function ``allocation_azimuths``
+        Inputs ``f`` (2n) Cartesian forces (N), ``alpha_prev`` (n) rad, ``in_service`` (n),
+        ``dt`` (s). Outputs ``thrust`` (n) N, ``alpha`` (n) rad in (-pi, pi], ``tau`` (3)
+        produced [N, N, N m], ``rate_limited`` (1 if any azimuth was held back).
+    """
+    thr = thrusters or Azimuths()
+    n, f_max = thr.count, thr.thrust_max
+    f, alpha_prev = ca.SX.sym("f", 2 * n), ca.SX.sym("alpha_prev", n)
+    in_service, dt = ca.SX.sym("in_service", n), ca.SX.sym("dt")
+    fx, fy = f[0::2], f[1::2]
+    norm = ca.sqrt(fx**2 + fy**2)
+    thrust = ca.fmin(norm, f_max)
+    idle = norm < 1e-9 * f_max
+    angle = ca.if_else(idle, alpha_prev, ca.atan2(fy, fx))
+    step = ca.atan2(ca.sin(angle - alpha_prev), ca.cos(angle - alpha_prev))  # wrapped
+    max_step = thr.azimuth_rate_max * dt
+    held = ca.logic_and(dt > 0, ca.fabs(step) > max_step)
+    angle = ca.if_else(held, alpha_prev + ca.sign(step) * max_step, angle)
+    along = fx * ca.cos(angle) + fy * ca.sin(angle)
+    thrust = ca.if_else(held, ca.fmin(ca.fmax(along, 0.0), f_max), thrust) * in_service
+    angle = ca.atan2(ca.sin(angle), ca.cos(angle))
+    lx, ly = ca.DM(thr.positions[:, 0]), ca.DM(thr.positions[:, 1])
+    gx, gy = thrust * ca.cos(angle), thrust * ca.sin(angle)
+    tau = ca.vertcat(ca.sum1(gx), ca.sum1(gy), ca.sum1(lx * gy - ly * gx))
+    return ca.Function(
+        "allocation_azimuths", [f, alpha_prev, in_service, dt],
+        [thrust, angle, tau, ca.mmax(held)], ["f", "alpha_prev", "in_service", "dt"],
+        ["thrust", "alpha", "tau", "rate_limited"],
+    )  # fmt: skip
