@@ -27,11 +27,25 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    demo = sub.add_parser("demo", help="run the default demonstration and write its plots")
+    demo = sub.add_parser("demo", help="run the default voyage and write its plots and summary")
     demo.add_argument("--out", type=Path, default=Path("out/demo"), help="results folder")
-    demo.add_argument("--duration", type=float, default=120.0, help="simulated time (s)")
-    demo.add_argument("--backend", choices=("c", "c-step", "casadi"), default="c")
+    demo.add_argument("--backend", choices=("c", "casadi"), default="c")
     demo.set_defaults(run=_cmd_demo)
+
+    simulate = sub.add_parser("simulate", help="run the voyage of a scenario file")
+    simulate.add_argument("scenario", type=Path, metavar="SCENARIO.toml")
+    simulate.add_argument("--out", type=Path, default=Path("out/simulate"), help="results folder")
+    simulate.add_argument("--backend", choices=("c", "casadi"), default="c",
+                          help="generated C (default) or CasADi step by step")  # fmt: skip
+    simulate.add_argument("--gains", type=Path, default=None, metavar="GAINS.toml",
+                          help="gains file ([backstepping], [pid], [observer] tables)")  # fmt: skip
+    simulate.set_defaults(run=_cmd_simulate)
+
+    openwater = sub.add_parser("open-water", help="open-water manoeuvre of CSAD, no controller")
+    openwater.add_argument("--out", type=Path, default=Path("out/open-water"))
+    openwater.add_argument("--duration", type=float, default=120.0, help="simulated time (s)")
+    openwater.add_argument("--backend", choices=("c", "c-step", "casadi"), default="c")
+    openwater.set_defaults(run=_cmd_open_water)
 
     plan = sub.add_parser("plan", help="plan a global route on a GeoJSON map")
     plan.add_argument("map", type=Path, metavar="MAP.geojson", help="map, local NED metres")
@@ -111,7 +125,40 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     return 0
 
 
+DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "complete_fig9_7.toml"
+
+
+def _run_voyage(scenario_path: Path, out: Path, backend: str, gains: Path | None) -> int:
+    from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
+    from autovoyage.sim.report import write_outputs
+    from autovoyage.sim.scenario import load_scenario
+    from autovoyage.sim.voyage import simulate_voyage
+
+    scn = load_scenario(scenario_path)
+    kw = {}
+    if gains is not None:
+        kw = {"backstepping": BacksteppingGains.from_toml(gains), "pid": PIDGains.from_toml(gains),
+              "observer": ObserverGains.from_toml(gains)}  # fmt: skip
+    result = simulate_voyage(scn, backend=backend, **kw)
+    summary = write_outputs(result, out)
+    print(
+        f"{scn.name}: {summary['reason']} after {summary['sim_time_s']:.1f} s simulated in "
+        f"{summary['wall_time_s']:.2f} s ({summary['real_time_factor']:,.0f}x real time, "
+        f"{backend}); max cross-track {summary['max_cross_track_error_m']:.3f} m; wrote "
+        f"{out}/summary.json, trajectory.csv, map.png, timeseries.png"
+    )
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
+    return _run_voyage(DEFAULT_SCENARIO, args.out, args.backend, None)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    return _run_voyage(args.scenario, args.out, args.backend, args.gains)
+
+
+def _cmd_open_water(args: argparse.Namespace) -> int:
     import numpy as np
 
     from autovoyage.errors import InputError

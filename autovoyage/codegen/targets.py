@@ -11,11 +11,12 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid
+from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid, voyage
 
 __all__ = ["ROLLOUT_STEPS", "TARGETS"]
 
 ROLLOUT_STEPS = 1000  # RK4 steps per call of the generated plant rollout
+STRETCH_STEPS = 250  # closed-loop steps per call of the generated voyage stretch
 
 TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_design_rhs": csad.design_model,
@@ -35,4 +36,6 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "pid_tau": pid.pid_law,
     "observer_rhs": observer.observer_rhs,
     "observer_step": observer.observer_step,
+    "voyage_stretch_backstepping": lambda: voyage.stretch("backstepping", STRETCH_STEPS),
+    "voyage_stretch_pid": lambda: voyage.stretch("pid", STRETCH_STEPS),
 }

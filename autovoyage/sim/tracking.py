@@ -127,7 +127,8 @@ class _Loop:
 
     def control(self, eta, nu, b_hat, s, xi):  # noqa: ANN001, ANN201
         """tau, s_dot, xi_dot, z1, z2, eta_d, v_s at one instant."""
-        ref = self.path.reference(s, self.cfg.u_d)
+        # at the end of the path the path point stops: u_d = 0 there
+        ref = self.path.reference(s, self.cfg.u_d if s < self.path.s_max else 0.0)
         if self.cfg.law == "backstepping":
             g = self.cfg.backstepping
             tau, s_dot, z1, z2 = _call(

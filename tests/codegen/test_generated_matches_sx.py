@@ -51,7 +51,12 @@ def _inputs(f, seed):
     return args
 
 
-@pytest.mark.parametrize("name", sorted(TARGETS))
+# The voyage stretches (250 closed-loop steps) are compared trajectory against trajectory,
+# C backend against the CasADi backend, in tests/sim/test_voyage.py.
+POINTWISE = sorted(t for t in TARGETS if not t.startswith("voyage_stretch"))
+
+
+@pytest.mark.parametrize("name", POINTWISE)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_generated_c_equals_symbolic_function(name, seed):
     sx = TARGETS[name]()

@@ -3,7 +3,8 @@
     dx_i/dt = -A x_i + (B - x_i) ([I_i]^+ + sum_j w_ij [x_j]^+) - (D + x_i) [I_i]^-    (6.1)
 
 with I_i = E at the target, -E at obstacles, 0 elsewhere (6.2), and w_ij = mu / d_ij for the
-8 neighbours within r0 (6.3-6.4).
+8 neighbours within r0 (6.3-6.4). A diagonal neighbour that lies past the corner of an obstacle
+cell is disconnected, so activity flows only along moves the vessel may make.
 
 Representation. Positive activity falls by a factor of several per cell away from the target,
 so it leaves float64's range a few hundred cells out and the gradient would vanish. Free cells
@@ -132,6 +133,7 @@ class ShuntingNetwork:
         self._buf = np.empty((len(_DIRECTIONS), *self.shape))
         self._top = np.empty(self.shape)
         self._log_target = np.full(self.shape, -np.inf)
+        self._diag_block: dict[int, FloatArray] = {}
         self._log_dtb = float(np.log(dt * p.B))
         self.steps = 0
 
@@ -147,6 +149,16 @@ class ShuntingNetwork:
         self.z[obstacle] = -np.inf
         self.obstacle, self.target = obstacle.copy(), target & ~obstacle
         self._log_target = np.where(self.target, np.log(self.params.E), -np.inf)
+        # A diagonal neighbour whose step would pass an obstacle cell's corner is no
+        # neighbour: activity then flows only where the vessel may move (no corner cutting).
+        pad = np.zeros((self.shape[0] + 2, self.shape[1] + 2), dtype=bool)
+        pad[1:-1, 1:-1] = obstacle
+        n, m = self.shape
+        self._diag_block = {}
+        for k, (di, dj) in enumerate(_DIRECTIONS):
+            if di and dj:
+                side = pad[1 + di : 1 + di + n, 1 : 1 + m] | pad[1 : 1 + n, 1 + dj : 1 + dj + m]
+                self._diag_block[k] = np.where(side, -np.inf, 0.0)
 
     def _log_neighbour_sum(self) -> FloatArray:
         """Return log sum_j w_ij [x_j]^+ for every cell (-inf where no neighbour is active).
@@ -159,6 +171,8 @@ class ShuntingNetwork:
         pad[1:-1, 1:-1][self.obstacle] = -np.inf
         for k, ((di, dj), lw) in enumerate(zip(_DIRECTIONS, self._log_w, strict=True)):
             np.add(pad[1 + di : 1 + di + n, 1 + dj : 1 + dj + m], lw, out=buf[k])
+            if k in self._diag_block:
+                buf[k] += self._diag_block[k]
         np.max(buf, axis=0, out=top)
         active = top > -np.inf
         shift = np.where(active, top, 0.0)

@@ -6,7 +6,10 @@ diagonals included) that maximises eq. 6.6,
     (1 - diff(theta_n, theta_j) / pi) lambda x_j + (1 - lambda) x_j
         = x_j (1 - lambda diff(theta_n, theta_j) / pi),
 
-compared in logs: log x_j + log(1 - lambda diff / pi). The heading term is a factor in
+compared in logs: log x_j + log(1 - lambda diff / pi), among the neighbours whose activity is
+above the current cell's (gradient ascent: the landscape has no local maxima off the target,
+so one always exists once it has settled, and the path cannot cycle). The heading term is a
+factor in
 [1 - lambda, 1], so it attenuates turns but can never outweigh an activity that is larger by
 more than 1 / (1 - lambda); added as a constant it would swamp activities that span many
 orders of magnitude.
@@ -89,11 +92,15 @@ class LocalPlanner:
             self.grid.touched_by(shapely.union_all(static))
             if static else np.zeros(self.grid.shape, dtype=bool)
         )  # fmt: skip
-        if self._static[target]:
+        goal = shapely.Point(self.grid.p_next)
+        if any(g.covers(goal) for g in static):
             raise InputError(
                 f"the target p_k+1 = ({self.grid.p_next[0]:g}, {self.grid.p_next[1]:g}) lies "
-                "in an obstacle cell; move the waypoint or use smaller cells"
+                "inside an obstacle; move the waypoint"
             )
+        # The target is free (the global planner kept it clear): its cell is the target
+        # neuron even where a static obstacle touches the cell's far corner.
+        self._static[target] = False
         self._moving = np.zeros(self.grid.shape, dtype=bool)
         self._update_inputs()
         self._prime()
@@ -163,6 +170,7 @@ class LocalPlanner:
         logx = self.net.log_activity()
         n_across, n_along = self.grid.shape
         best, best_score = None, -np.inf
+        reverse, reverse_score = None, -np.inf  # turns above 135 degrees: a last resort
         for di, dj in _NEIGHBOURS:
             i, j = here[0] + di, here[1] + dj
             if not (0 <= i < n_across and 0 <= j < n_along) or self.obstacle[i, j]:
@@ -173,14 +181,20 @@ class LocalPlanner:
                 and (self.obstacle[here[0] + di, here[1]] or self.obstacle[here[0], here[1] + dj])
             ):
                 continue  # a diagonal step past an obstacle corner would clip it
-            if not np.isfinite(logx[i, j]):
-                continue
+            if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
+                continue  # climb only: the path's activity rises strictly, so it cannot cycle
             d = self.grid.centre(i, j) - self.grid.centre(*here)
             theta_j = np.arctan2(d[1], d[0])
             diff = abs(np.angle(np.exp(1j * (theta_j - heading))))
             score = logx[i, j] + np.log1p(-self.net.params.lam * diff / np.pi)  # eq. 6.6
-            if score > best_score:
+            if diff > 0.75 * np.pi:
+                # A reversal makes the C^3 path double back through a cusp; take it only when
+                # nothing else is open.
+                if score > reverse_score:
+                    reverse, reverse_score = (i, j), score
+            elif score > best_score:
                 best, best_score = (i, j), score
+        best = best if best is not None else reverse
         if best is None:
             if self._moving.any():
                 return Decision("wait", np.asarray(position, float).copy(), here,

@@ -114,7 +114,7 @@ def test_unreachable_target_is_reported_not_wandered():
     [
         (
             {"obstacles": [box(18, -2, 22, 2)]},
-            r"target p_k\+1 = \(20, 0\) lies in an obstacle cell",
+            r"target p_k\+1 = \(20, 0\) lies inside an obstacle",
         ),
         ({"cell": (40.0, 1.0)}, r"cell 40 m x 1 m is larger than the leg"),
     ],

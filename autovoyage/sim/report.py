@@ -1,0 +1,181 @@
+"""Summary, trajectory CSV and plots of a voyage (as the thesis' Fig. 9.7 and 9.8)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import shapely  # noqa: E402
+from shapely.geometry import Polygon  # noqa: E402
+
+from autovoyage.sim.plots import hull_outline  # noqa: E402
+from autovoyage.sim.voyage import VoyageResult  # noqa: E402
+from autovoyage.symbolic.voyage import LOG_NAMES  # noqa: E402
+from autovoyage.vessel import Azimuths  # noqa: E402
+
+__all__ = ["summarize", "write_outputs"]
+
+_L = {name: i for i, name in enumerate(LOG_NAMES)}
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return np.angle(np.exp(1j * a))
+
+
+def _outline_distances(r: VoyageResult, every: int = 10) -> tuple[float, float]:
+    """Smallest distance (m) from the hull outline to static and to moving obstacles."""
+    static = list(r.world.obstacles) if r.world is not None else []
+    static += list(r.local_obstacles)
+    union = shapely.union_all(static) if static else None
+    d_static, d_moving = np.inf, np.inf
+    for k in range(0, r.X.shape[1], every):
+        hull = Polygon(hull_outline(r.X[0:3, k]).T)
+        if union is not None:
+            d_static = min(d_static, hull.distance(union))
+        for j in range(r.moving.shape[0]):
+            spec = r.scenario.moving_obstacles[j]
+            from autovoyage.planning.binn import MovingObstacle
+
+            other = MovingObstacle(r.moving[j, k], spec.heading, spec.speed, spec.size, 1.0)
+            d_moving = min(d_moving, hull.distance(other.footprint()))
+    return d_static, d_moving
+
+
+def summarize(r: VoyageResult) -> dict[str, object]:
+    """Return the summary.json content."""
+    eta, log = r.X[0:3], r.log
+    n = log.shape[1]
+    p_d = log[[_L["x_d"], _L["y_d"]]]
+    err = eta[:2, :n] - p_d
+    tangent = np.gradient(p_d, axis=1)
+    norm = np.linalg.norm(tangent, axis=0)
+    ok = norm > 1e-12
+    cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]
+    heading_err = _wrap(eta[2, :n] - log[_L["psi_d"]])
+    d_static, d_moving = _outline_distances(r)
+    thrust = log[[_L[f"thrust_{i}"] for i in range(1, 7)]]
+    jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
+    steps = r.X.shape[1] - 1
+    sim_time = float(r.t[-1])
+    return {
+        "scenario": r.scenario.name,
+        "reached": bool(r.reached),
+        "reason": r.reason,
+        "backend": r.backend,
+        "sim_time_s": sim_time,
+        "wall_time_s": r.wall_time_s,
+        "real_time_factor": sim_time / r.wall_time_s if r.wall_time_s > 0 else None,
+        "steps": int(steps),
+        "path_length_m": float(np.sum(np.linalg.norm(np.diff(eta[:2], axis=1), axis=0))),
+        "route_waypoints": len(r.route),
+        "local_waypoints": len(r.waypoints),
+        # None where there is no such obstacle (JSON has no infinity)
+        "min_obstacle_distance_m": float(d_static) if np.isfinite(d_static) else None,
+        "min_moving_obstacle_distance_m": float(d_moving) if np.isfinite(d_moving) else None,
+        "max_cross_track_error_m": float(np.max(cross)) if cross.size else 0.0,
+        "max_position_error_m": float(np.max(np.linalg.norm(err, axis=0))) if n else 0.0,
+        "rms_heading_error_rad": float(np.sqrt(np.mean(heading_err**2))) if n else 0.0,
+        "continuity": dict(
+            zip(("p", "p_s", "p_ss", "p_sss", "psi_d"), map(float, jumps), strict=True)
+        ),  # fmt: skip
+        "allocation": {
+            "saturated_steps": int(np.sum(log[_L["unmet"]] > 1e-9)),
+            "failures": int(np.sum(log[_L["tier"]] > 1.5)),
+            "qp_steps": int(np.sum(np.abs(log[_L["tier"]] - 1.0) < 0.5)),
+            "largest_limit_violation_N": float(
+                max(np.max(thrust, initial=0.0) - Azimuths().thrust_max, 0.0)
+            ),  # fmt: skip
+        },
+        "events": [{"t": t, "kind": kind, "text": text} for t, kind, text in r.events],
+    }
+
+
+def _trajectory_csv(r: VoyageResult, path: Path) -> None:
+    n = r.log.shape[1]
+    cols = {"t": r.t[:n], "x": r.X[0, :n], "y": r.X[1, :n], "psi": r.X[2, :n], "u": r.X[3, :n],
+            "v": r.X[4, :n], "r": r.X[5, :n], "x_d": r.log[_L["x_d"]], "y_d": r.log[_L["y_d"]],
+            "psi_d": r.log[_L["psi_d"]], "s": r.X[16, :n], "tau_X": r.log[_L["tau_X"]],
+            "tau_Y": r.log[_L["tau_Y"]], "tau_N": r.log[_L["tau_N"]]}  # fmt: skip
+    for i in range(1, 7):
+        cols[f"thrust_{i}"] = r.log[_L[f"thrust_{i}"]]
+        cols[f"alpha_{i}"] = r.log[_L[f"alpha_{i}"]]
+    cols.update({"x_hat": r.X[6, :n], "y_hat": r.X[7, :n], "psi_hat": r.X[8, :n],
+                 "unmet": r.log[_L["unmet"]]})  # fmt: skip
+    data = np.column_stack(list(cols.values()))
+    np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+
+
+def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
+    fig, ax = plt.subplots(figsize=(8, 8))
+    if r.world is not None:
+        bx, by = r.world.boundary.exterior.xy
+        ax.plot(by, bx, "k-", lw=1)
+        for i, o in enumerate(r.world.obstacles):
+            ox, oy = o.exterior.xy
+            ax.fill(oy, ox, fc="0.6", ec="0.3", label="obstacles" if i == 0 else None)
+    for i, o in enumerate(r.local_obstacles):
+        ox, oy = o.exterior.xy
+        ax.fill(oy, ox, fc="tab:orange", ec="k", alpha=0.6,
+                label="unknown to the global planner" if i == 0 else None)  # fmt: skip
+    ax.plot(r.route[:, 1], r.route[:, 0], "k--o", lw=0.8, ms=4, label="global route")
+    ax.plot(r.waypoints[:, 1], r.waypoints[:, 0], "g.", ms=5, label="local waypoints")
+    n = r.log.shape[1]
+    ax.plot(r.log[_L["y_d"]], r.log[_L["x_d"]], "c-", lw=1, label="path p_d(s)")
+    ax.plot(r.X[1], r.X[0], "b-", lw=1.2, label="CSAD")
+    step = max(1, int(round(every_s / r.scenario.dt)))
+    for k in range(0, n + 1, step):
+        hull = hull_outline(r.X[0:3, k])
+        ax.fill(hull[1], hull[0], fc="none", ec="b", lw=0.7)
+        for j in range(r.moving.shape[0]):
+            ax.plot(r.moving[j, k, 1], r.moving[j, k, 0], "rs", ms=3)
+    for j in range(r.moving.shape[0]):
+        ax.plot(r.moving[j, :, 1], r.moving[j, :, 0], "r:", lw=1,
+                label="moving obstacle" if j == 0 else None)  # fmt: skip
+    ax.set(xlabel="East y (m)", ylabel="North x (m)",
+           title=f"{r.scenario.name}: {'reached' if r.reached else r.reason}")  # fmt: skip
+    ax.set_aspect("equal")
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_series(r: VoyageResult, path: Path) -> None:
+    n = r.log.shape[1]
+    t = r.t[:n]
+    fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    err = r.X[0:2, :n] - r.log[[_L["x_d"], _L["y_d"]]]
+    axes[0].plot(t, err[0], label="x - x_d")
+    axes[0].plot(t, err[1], label="y - y_d")
+    axes[0].set(ylabel="position error (m)")
+    axes[1].plot(t, _wrap(r.X[2, :n] - r.log[_L["psi_d"]]), label="psi - psi_d")
+    axes[1].set(ylabel="heading error (rad)")
+    speed = np.hypot(r.X[3, :n], r.X[4, :n])
+    axes[2].plot(t, speed, label="|nu_xy| (m/s)")
+    axes[2].axhline(r.scenario.speed, color="k", ls="--", lw=0.8, label="u_d")
+    axes[2].set(ylabel="speed (m/s)")
+    for name in ("tau_X", "tau_Y", "tau_N"):
+        axes[3].plot(t, r.log[_L[name]], label=name)
+    axes[3].set(ylabel="commanded tau (N, N m)", xlabel="t (s)")
+    for ax in axes:
+        ax.grid(True)
+        ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_outputs(r: VoyageResult, out: Path) -> dict[str, object]:
+    """Write summary.json, trajectory.csv, map.png and timeseries.png into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    summary = summarize(r)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _trajectory_csv(r, out / "trajectory.csv")
+    _plot_map(r, out / "map.png")
+    _plot_series(r, out / "timeseries.png")
+    return summary

@@ -1,0 +1,228 @@
+"""Scenario files (TOML): what a voyage is made of, validated key by key.
+
+Every key has a default that follows the thesis; an unknown key, a value of the wrong type or
+shape is an :class:`InputError` that names the key. See README "Scenario files".
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from autovoyage.errors import InputError
+
+__all__ = ["MovingObstacleSpec", "Scenario", "load_scenario"]
+
+
+def _num(value: Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
+        raise InputError(f"`{key}` must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _vec(value: Any, key: str, n: int) -> tuple[float, ...]:
+    if not isinstance(value, list | tuple) or len(value) != n:
+        raise InputError(f"`{key}` must be a list of {n} numbers, got {value!r}")
+    return tuple(_num(v, f"{key}[{i}]") for i, v in enumerate(value))
+
+
+def _polygons(value: Any, key: str) -> tuple[tuple[tuple[float, float], ...], ...]:
+    if not isinstance(value, list):
+        raise InputError(f"`{key}` must be a list of polygons [[[x, y], ...], ...]")
+    out = []
+    for i, ring in enumerate(value):
+        if not isinstance(ring, list) or len(ring) < 3:
+            raise InputError(f"`{key}[{i}]` must be a polygon of at least 3 points [[x, y], ...]")
+        out.append(tuple(_vec(p, f"{key}[{i}][{j}]", 2) for j, p in enumerate(ring)))
+    return tuple(out)
+
+
+def _table(data: dict[str, Any], name: str, allowed: set[str]) -> dict[str, Any]:
+    table = data.get(name, {})
+    if not isinstance(table, dict):
+        raise InputError(f"[{name}] must be a table")
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise InputError(f"unknown key `{name}.{unknown[0]}`; [{name}] takes {sorted(allowed)}")
+    return table
+
+
+@dataclass(frozen=True)
+class MovingObstacleSpec:
+    """A [[moving_obstacles]] entry: start (m), heading (rad), speed (m/s), size L x B (m)."""
+
+    start: tuple[float, float]
+    heading: float = 0.0
+    speed: float = 0.1
+    size: tuple[float, float] = (2.5, 0.4)
+    inflate: float = 2.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A voyage scenario; see the README for each key's meaning and unit."""
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    heading: float = 0.0
+    speed: float = 0.1
+    boundary: tuple | None = None
+    obstacles: tuple = ()
+    map_file: Path | None = None
+    local_obstacles: tuple = ()
+    use_global: bool = True
+    clearance: float = 1.0
+    cell: tuple[float, float] = (4.0, 1.0)
+    acceptance_radius: float = 0.3
+    local_area: tuple[float, float] = (20.0, 5.0)
+    lam: float = 0.5
+    moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
+    current: tuple[float, float] = (0.0, 0.0)
+    law: str = "backstepping"
+    position_noise: float = 0.0
+    heading_noise: float = 0.0
+    dropouts: tuple[tuple[float, float], ...] = ()
+    failures: tuple[tuple[int, float], ...] = ()
+    dt: float = 0.02
+    duration: float = 3000.0
+    seed: int = 0
+    name: str = "scenario"
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def has_map(self) -> bool:
+        """Whether a map (inline or file) is given."""
+        return bool(self.obstacles) or self.boundary is not None or self.map_file is not None
+
+
+_TABLES = {
+    "map": {"boundary", "obstacles", "file", "local_obstacles"},
+    "voyage": {"start", "goal", "heading", "speed"},
+    "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda"},
+    "environment": {"current"},
+    "control": {"law"},
+    "sensors": {"position_noise", "heading_noise", "dropouts", "seed"},
+    "thrusters": {"failures"},
+    "simulation": {"dt", "duration"},
+}
+_MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
+
+
+def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
+                       name: str = "scenario") -> Scenario:  # fmt: skip
+    """Validate a parsed TOML document into a :class:`Scenario`."""
+    unknown = sorted(set(data) - set(_TABLES) - {"moving_obstacles"})
+    if unknown:
+        raise InputError(f"unknown table or key `{unknown[0]}`; expected {sorted(_TABLES)}"
+                         " and [[moving_obstacles]]")  # fmt: skip
+    t = {k: _table(data, k, v) for k, v in _TABLES.items()}
+    voyage, mp, pl = t["voyage"], t["map"], t["planner"]
+    if "start" not in voyage or "goal" not in voyage:
+        raise InputError("[voyage] needs `start` and `goal`")
+    kw: dict[str, Any] = {
+        "start": _vec(voyage["start"], "voyage.start", 2),
+        "goal": _vec(voyage["goal"], "voyage.goal", 2), "name": name,
+    }  # fmt: skip
+    for key in ("heading", "speed"):
+        if key in voyage:
+            kw[key] = _num(voyage[key], f"voyage.{key}")
+    if kw.get("speed", 0.1) <= 0:
+        raise InputError("`voyage.speed` must be positive")
+    if "boundary" in mp:
+        kw["boundary"] = _polygons([mp["boundary"]], "map.boundary")[0]
+    if "obstacles" in mp:
+        kw["obstacles"] = _polygons(mp["obstacles"], "map.obstacles")
+    if "local_obstacles" in mp:
+        kw["local_obstacles"] = _polygons(mp["local_obstacles"], "map.local_obstacles")
+    if "file" in mp:
+        if not isinstance(mp["file"], str):
+            raise InputError("`map.file` must be a path string")
+        kw["map_file"] = (base or Path(".")) / mp["file"]
+    if "global" in pl:
+        if not isinstance(pl["global"], bool):
+            raise InputError(f"`planner.global` must be true or false, got {pl['global']!r}")
+        kw["use_global"] = pl["global"]
+    for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
+                        ("lambda", "lam")):  # fmt: skip
+        if key in pl:
+            kw[target] = _num(pl[key], f"planner.{key}")
+            if kw[target] <= 0 and key != "clearance":
+                raise InputError(f"`planner.{key}` must be positive")
+    for key in ("cell", "local_area"):
+        if key in pl:
+            kw[key] = _vec(pl[key], f"planner.{key}", 2)
+            if min(kw[key]) <= 0:
+                raise InputError(f"`planner.{key}` must be positive")
+    if "current" in t["environment"]:
+        kw["current"] = _vec(t["environment"]["current"], "environment.current", 2)
+    if "law" in t["control"]:
+        if t["control"]["law"] not in ("backstepping", "pid"):
+            raise InputError(f"`control.law` must be \"backstepping\" or \"pid\", got "
+                             f"{t['control']['law']!r}")  # fmt: skip
+        kw["law"] = t["control"]["law"]
+    sn = t["sensors"]
+    for key in ("position_noise", "heading_noise"):
+        if key in sn:
+            kw[key] = _num(sn[key], f"sensors.{key}")
+            if kw[key] < 0:
+                raise InputError(f"`sensors.{key}` must be >= 0")
+    if "seed" in sn:
+        kw["seed"] = int(_num(sn["seed"], "sensors.seed"))
+    if "dropouts" in sn:
+        windows = [_vec(w, f"sensors.dropouts[{i}]", 2) for i, w in enumerate(sn["dropouts"])]
+        if any(b <= a for a, b in windows):
+            raise InputError(
+                "each `sensors.dropouts` window must be [t_start, t_end], t_end > t_start"
+            )
+        kw["dropouts"] = tuple(windows)
+    if "failures" in t["thrusters"]:
+        fails = []
+        for i, f in enumerate(t["thrusters"]["failures"]):
+            idx, when = _vec(f, f"thrusters.failures[{i}]", 2)
+            if idx != int(idx) or not 1 <= idx <= 6:
+                raise InputError(
+                    f"`thrusters.failures[{i}]`: thruster index must be 1-6, got {idx:g}"
+                )
+            fails.append((int(idx), when))
+        kw["failures"] = tuple(fails)
+    sim = t["simulation"]
+    for key in ("dt", "duration"):
+        if key in sim:
+            kw[key] = _num(sim[key], f"simulation.{key}")
+            if kw[key] <= 0:
+                raise InputError(f"`simulation.{key}` must be positive")
+    moving = data.get("moving_obstacles", [])
+    if not isinstance(moving, list):
+        raise InputError("[[moving_obstacles]] must be an array of tables")
+    specs = []
+    for i, m in enumerate(moving):
+        extra = sorted(set(m) - _MOVING_KEYS)
+        if extra:
+            raise InputError(f"unknown key `moving_obstacles[{i}].{extra[0]}`")
+        if "start" not in m:
+            raise InputError(f"`moving_obstacles[{i}]` needs `start`")
+        spec = {"start": _vec(m["start"], f"moving_obstacles[{i}].start", 2)}
+        for key in ("heading", "speed", "inflate"):
+            if key in m:
+                spec[key] = _num(m[key], f"moving_obstacles[{i}].{key}")
+        if "size" in m:
+            spec["size"] = _vec(m["size"], f"moving_obstacles[{i}].size", 2)
+        specs.append(MovingObstacleSpec(**spec))
+    kw["moving_obstacles"] = tuple(specs)
+    return Scenario(**kw)
+
+
+def load_scenario(path: Path | str) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise InputError(f"cannot read scenario {path}: {exc.strerror}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"scenario {path} is not valid TOML: {exc}") from exc
+    return scenario_from_dict(data, base=path.parent, name=path.stem)
