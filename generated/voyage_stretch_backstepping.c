@@ -63,40 +63,32 @@ extern "C" {
 #define casadi_f10_decref CASADI_PREFIX(f10_decref)
 #define casadi_f10_incref CASADI_PREFIX(f10_incref)
 #define casadi_f11 CASADI_PREFIX(f11)
+#define casadi_f11_decref CASADI_PREFIX(f11_decref)
+#define casadi_f11_incref CASADI_PREFIX(f11_incref)
 #define casadi_f12 CASADI_PREFIX(f12)
+#define casadi_f12_alloc_mem CASADI_PREFIX(f12_alloc_mem)
+#define casadi_f12_checkout CASADI_PREFIX(f12_checkout)
 #define casadi_f12_decref CASADI_PREFIX(f12_decref)
+#define casadi_f12_free_mem CASADI_PREFIX(f12_free_mem)
 #define casadi_f12_incref CASADI_PREFIX(f12_incref)
+#define casadi_f12_init_mem CASADI_PREFIX(f12_init_mem)
+#define casadi_f12_mem CASADI_PREFIX(f12_mem)
+#define casadi_f12_mem_counter CASADI_PREFIX(f12_mem_counter)
+#define casadi_f12_ref_counter CASADI_PREFIX(f12_ref_counter)
+#define casadi_f12_release CASADI_PREFIX(f12_release)
+#define casadi_f12_unused_stack CASADI_PREFIX(f12_unused_stack)
+#define casadi_f12_unused_stack_counter CASADI_PREFIX(f12_unused_stack_counter)
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
-#define casadi_f14_decref CASADI_PREFIX(f14_decref)
-#define casadi_f14_incref CASADI_PREFIX(f14_incref)
 #define casadi_f15 CASADI_PREFIX(f15)
-#define casadi_f15_decref CASADI_PREFIX(f15_decref)
-#define casadi_f15_incref CASADI_PREFIX(f15_incref)
 #define casadi_f16 CASADI_PREFIX(f16)
-#define casadi_f16_decref CASADI_PREFIX(f16_decref)
-#define casadi_f16_incref CASADI_PREFIX(f16_incref)
 #define casadi_f17 CASADI_PREFIX(f17)
 #define casadi_f18 CASADI_PREFIX(f18)
 #define casadi_f18_decref CASADI_PREFIX(f18_decref)
 #define casadi_f18_incref CASADI_PREFIX(f18_incref)
-#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f1_decref CASADI_PREFIX(f1_decref)
 #define casadi_f1_incref CASADI_PREFIX(f1_incref)
 #define casadi_f2 CASADI_PREFIX(f2)
-#define casadi_f20 CASADI_PREFIX(f20)
-#define casadi_f20_decref CASADI_PREFIX(f20_decref)
-#define casadi_f20_incref CASADI_PREFIX(f20_incref)
-#define casadi_f21 CASADI_PREFIX(f21)
-#define casadi_f21_decref CASADI_PREFIX(f21_decref)
-#define casadi_f21_incref CASADI_PREFIX(f21_incref)
-#define casadi_f22 CASADI_PREFIX(f22)
-#define casadi_f23 CASADI_PREFIX(f23)
-#define casadi_f24 CASADI_PREFIX(f24)
-#define casadi_f25 CASADI_PREFIX(f25)
-#define casadi_f26 CASADI_PREFIX(f26)
-#define casadi_f26_decref CASADI_PREFIX(f26_decref)
-#define casadi_f26_incref CASADI_PREFIX(f26_incref)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
@@ -157,6 +149,7 @@ extern "C" {
 #define casadi_s14 CASADI_PREFIX(s14)
 #define casadi_s15 CASADI_PREFIX(s15)
 #define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -385,12 +378,38 @@ static int casadi_f9_unused_stack[CASADI_MAX_NUM_THREADS];
 static struct casadi_daqp_data casadi_f9_mem[CASADI_MAX_NUM_THREADS];
 
 static int casadi_f9_ref_counter = 0;
+static int casadi_f12_mem_counter = 0;
+static int casadi_f12_unused_stack_counter = -1;
+static int casadi_f12_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f12_mem[CASADI_MAX_NUM_THREADS];
+
+static int casadi_f12_ref_counter = 0;
 void casadi_fill(casadi_real* x, casadi_int n, casadi_real alpha) {
   casadi_int i;
   if (x) {
     for (i=0; i<n; ++i) *x++ = alpha;
   }
 }
+
+void casadi_kron_dense(const casadi_real* a, casadi_int mA, casadi_int nA,
+                       const casadi_real* b, casadi_int mB, casadi_int nB,
+                       casadi_real* r) {
+    casadi_int j, s, i, rr, k;
+    casadi_real a_val;
+    k = 0;
+    for (j=0; j<nA; ++j) {
+      for (s=0; s<nB; ++s) {
+        for (i=0; i<mA; ++i) {
+          a_val = a[j*mA + i];
+          for (rr=0; rr<mB; ++rr) {
+            r[k++] = a_val * b[s*mB + rr];
+          }
+        }
+      }
+    }
+}
+
+#define casadi_to_int(x) ((casadi_int) x)
 
 void casadi_mtimes_dense_sparse(const casadi_real* x, casadi_int nrow_x,
     const casadi_real* y, const casadi_int* sp_y, casadi_real* z) {
@@ -644,26 +663,6 @@ casadi_real casadi_fmin(casadi_real x, casadi_real y) {
 #endif
 }
 
-void casadi_kron_dense(const casadi_real* a, casadi_int mA, casadi_int nA,
-                       const casadi_real* b, casadi_int mB, casadi_int nB,
-                       casadi_real* r) {
-    casadi_int j, s, i, rr, k;
-    casadi_real a_val;
-    k = 0;
-    for (j=0; j<nA; ++j) {
-      for (s=0; s<nB; ++s) {
-        for (i=0; i<mA; ++i) {
-          a_val = a[j*mA + i];
-          for (rr=0; rr<mB; ++rr) {
-            r[k++] = a_val * b[s*mB + rr];
-          }
-        }
-      }
-    }
-}
-
-#define casadi_to_int(x) ((casadi_int) x)
-
 casadi_real casadi_det(const casadi_int* sp_v, const casadi_real* nz_v,
               const casadi_int* sp_r, const casadi_real* nz_r, const casadi_real* beta) {
   casadi_int ncol, c, k;
@@ -697,7 +696,51 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_casadi_int_size(void) { ret
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_max_num_threads(void) { return CASADI_MAX_NUM_THREADS; }
 
-static const casadi_int casadi_s0[234] = 
+static const casadi_int casadi_s0[302] = 
+  {22, 13, 0, 22, 44, 66, 88, 110,
+  132, 154, 176, 198, 220, 242, 264, 286,
+  0, 1, 2, 3, 4, 5, 6, 7,
+  8, 9, 10, 11, 12, 13, 14, 15,
+  16, 17, 18, 19, 20, 21, 0, 1,
+  2, 3, 4, 5, 6, 7, 8, 9,
+  10, 11, 12, 13, 14, 15, 16, 17,
+  18, 19, 20, 21, 0, 1, 2, 3,
+  4, 5, 6, 7, 8, 9, 10, 11,
+  12, 13, 14, 15, 16, 17, 18, 19,
+  20, 21, 0, 1, 2, 3, 4, 5,
+  6, 7, 8, 9, 10, 11, 12, 13,
+  14, 15, 16, 17, 18, 19, 20, 21,
+  0, 1, 2, 3, 4, 5, 6, 7,
+  8, 9, 10, 11, 12, 13, 14, 15,
+  16, 17, 18, 19, 20, 21, 0, 1,
+  2, 3, 4, 5, 6, 7, 8, 9,
+  10, 11, 12, 13, 14, 15, 16, 17,
+  18, 19, 20, 21, 0, 1, 2, 3,
+  4, 5, 6, 7, 8, 9, 10, 11,
+  12, 13, 14, 15, 16, 17, 18, 19,
+  20, 21, 0, 1, 2, 3, 4, 5,
+  6, 7, 8, 9, 10, 11, 12, 13,
+  14, 15, 16, 17, 18, 19, 20, 21,
+  0, 1, 2, 3, 4, 5, 6, 7,
+  8, 9, 10, 11, 12, 13, 14, 15,
+  16, 17, 18, 19, 20, 21, 0, 1,
+  2, 3, 4, 5, 6, 7, 8, 9,
+  10, 11, 12, 13, 14, 15, 16, 17,
+  18, 19, 20, 21, 0, 1, 2, 3,
+  4, 5, 6, 7, 8, 9, 10, 11,
+  12, 13, 14, 15, 16, 17, 18, 19,
+  20, 21, 0, 1, 2, 3, 4, 5,
+  6, 7, 8, 9, 10, 11, 12, 13,
+  14, 15, 16, 17, 18, 19, 20, 21,
+  0, 1, 2, 3, 4, 5, 6, 7,
+  8, 9, 10, 11, 12, 13, 14, 15,
+  16, 17, 18, 19, 20, 21};
+static const casadi_int casadi_s1[29] = 
+  {13, 13, 0, 1, 2, 3, 4, 5,
+  6, 7, 8, 9, 10, 11, 12, 13,
+  0, 1, 2, 3, 4, 5, 6, 7,
+  8, 9, 10, 11, 12};
+static const casadi_int casadi_s2[234] = 
   {100, 13, 0, 17, 35, 53, 71, 89,
   107, 124, 142, 160, 178, 196, 214, 218,
   0, 3, 4, 5, 6, 7, 8, 9,
@@ -728,60 +771,36 @@ static const casadi_int casadi_s0[234] =
   85, 86, 87, 88, 89, 90, 91, 92,
   93, 94, 95, 96, 97, 98, 0, 1,
   2, 99};
-static const casadi_int casadi_s1[29] = 
-  {13, 13, 0, 1, 2, 3, 4, 5,
-  6, 7, 8, 9, 10, 11, 12, 13,
-  0, 1, 2, 3, 4, 5, 6, 7,
-  8, 9, 10, 11, 12};
-static const casadi_int casadi_s2[27] = 
+static const casadi_int casadi_s3[27] = 
   {12, 12, 0, 1, 2, 3, 4, 5,
   6, 7, 8, 9, 10, 11, 12, 0,
   1, 2, 3, 4, 5, 6, 7, 8,
   9, 10, 11};
-static const casadi_int casadi_s3[3] = {0, 1, 2};
-static const casadi_int casadi_s4[15] = 
+static const casadi_int casadi_s4[3] = {0, 1, 2};
+static const casadi_int casadi_s5[15] = 
   {3, 3, 0, 3, 6, 9, 0, 1,
   2, 0, 1, 2, 0, 1, 2};
-static const casadi_int casadi_s5[12] = 
+static const casadi_int casadi_s6[12] = 
   {3, 3, 0, 3, 5, 6, 0, 1,
   2, 1, 2, 2};
-static const casadi_int casadi_s6[12] = 
+static const casadi_int casadi_s7[12] = 
   {3, 3, 0, 1, 3, 6, 0, 0,
   1, 0, 1, 2};
-static const casadi_int casadi_s7[3] = {39, 1, 1};
-static const casadi_int casadi_s8[3] = {3, 250, 1};
-static const casadi_int casadi_s9[3] = {1, 250, 1};
-static const casadi_int casadi_s10[3] = {6, 250, 1};
-static const casadi_int casadi_s11[3] = {17, 3, 1};
-static const casadi_int casadi_s12[3] = {1, 1, 1};
-static const casadi_int casadi_s13[3] = {2, 1, 1};
-static const casadi_int casadi_s14[3] = {30, 1, 1};
-static const casadi_int casadi_s15[3] = {39, 250, 1};
-static const casadi_int casadi_s16[3] = {22, 250, 1};
+static const casadi_int casadi_s8[3] = {39, 1, 1};
+static const casadi_int casadi_s9[3] = {3, 250, 1};
+static const casadi_int casadi_s10[3] = {1, 250, 1};
+static const casadi_int casadi_s11[3] = {6, 250, 1};
+static const casadi_int casadi_s12[3] = {17, 3, 1};
+static const casadi_int casadi_s13[3] = {1, 1, 1};
+static const casadi_int casadi_s14[3] = {2, 1, 1};
+static const casadi_int casadi_s15[3] = {30, 1, 1};
+static const casadi_int casadi_s16[3] = {39, 250, 1};
+static const casadi_int casadi_s17[3] = {22, 250, 1};
 
-static const casadi_real casadi_c0[36] = 
-  {1., 0., 1., 0., 1., 0., 1., 0.,
-  1., 0., 1., 0., 0., 1., 0., 1.,
-  0., 1., 0., 1., 0., 1., 0., 1.,
-  0., 9.1703881827550671e-01, -9.4469254551700438e-02, 8.0247337684644449e-01, 9.4469254551700438e-02, 8.0247337684644449e-01, 0., -1.,
-  1.4118859498454137e-01, -8.5116798351082090e-01, -1.4118859498454137e-01, -8.5116798351082090e-01};
-static const casadi_real casadi_c1[9] = 
-  {1., 0., 0., 0., 1., 0., 0., 0.,
-  1.};
-static const casadi_real casadi_c2[9] = 
-  {9.9999999999999998e-13, 0., 0., 0., 9.9999999999999998e-13, 0., 0., 0.,
-  9.9999999999999998e-13};
-static const casadi_real casadi_c3[36] = 
-  {1., 0., 0., 0., 1., 9.1703881827550671e-01, 1., 0.,
-  -9.4469254551700438e-02, 0., 1., 8.0247337684644449e-01, 1., 0., 9.4469254551700438e-02, 0.,
-  1., 8.0247337684644449e-01, 1., 0., 0., 0., 1., -1.,
-  1., 0., 1.4118859498454137e-01, 0., 1., -8.5116798351082090e-01, 1., 0.,
-  -1.4118859498454137e-01, 0., 1., -8.5116798351082090e-01};
-static const casadi_real casadi_c4[3] = {1.5000000000000000e+00, 1.5000000000000000e+00, 1.7466000000000002e+00};
-static const casadi_real casadi_c5[13] = 
+static const casadi_real casadi_c0[13] = 
   {2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00,
   2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 1.};
-static const casadi_real casadi_c6[218] = 
+static const casadi_real casadi_c1[218] = 
   {1., 1., 9.2387953251128674e-01, 7.0710678118654757e-01, 3.8268343236508984e-01, 6.1232339957367660e-17, -3.8268343236508973e-01, -7.0710678118654746e-01,
   -9.2387953251128674e-01, -1., -9.2387953251128685e-01, -7.0710678118654768e-01, -3.8268343236509034e-01, -1.8369701987210297e-16, 3.8268343236509000e-01, 7.0710678118654735e-01,
   9.2387953251128652e-01, 1., 9.1703881827550671e-01, 0., 3.8268343236508978e-01, 7.0710678118654746e-01, 9.2387953251128674e-01, 1.,
@@ -810,6 +829,25 @@ static const casadi_real casadi_c6[218] =
   7.0710678118654746e-01, 9.2387953251128674e-01, 1., 9.2387953251128674e-01, 7.0710678118654757e-01, 3.8268343236508989e-01, 1.2246467991473532e-16, -3.8268343236508967e-01,
   -7.0710678118654746e-01, -9.2387953251128652e-01, -1., -9.2387953251128663e-01, -7.0710678118654768e-01, -3.8268343236509039e-01, 0., 0.,
   0., 1.};
+static const casadi_real casadi_c2[3] = {1.5000000000000000e+00, 1.5000000000000000e+00, 1.7466000000000002e+00};
+static const casadi_real casadi_c3[36] = 
+  {1., 0., 0., 0., 1., 9.1703881827550671e-01, 1., 0.,
+  -9.4469254551700438e-02, 0., 1., 8.0247337684644449e-01, 1., 0., 9.4469254551700438e-02, 0.,
+  1., 8.0247337684644449e-01, 1., 0., 0., 0., 1., -1.,
+  1., 0., 1.4118859498454137e-01, 0., 1., -8.5116798351082090e-01, 1., 0.,
+  -1.4118859498454137e-01, 0., 1., -8.5116798351082090e-01};
+static const casadi_real casadi_c4[36] = 
+  {1., 0., 1., 0., 1., 0., 1., 0.,
+  1., 0., 1., 0., 0., 1., 0., 1.,
+  0., 1., 0., 1., 0., 1., 0., 1.,
+  0., 9.1703881827550671e-01, -9.4469254551700438e-02, 8.0247337684644449e-01, 9.4469254551700438e-02, 8.0247337684644449e-01, 0., -1.,
+  1.4118859498454137e-01, -8.5116798351082090e-01, -1.4118859498454137e-01, -8.5116798351082090e-01};
+static const casadi_real casadi_c5[9] = 
+  {1., 0., 0., 0., 1., 0., 0., 0.,
+  1.};
+static const casadi_real casadi_c6[9] = 
+  {9.9999999999999998e-13, 0., 0., 0., 9.9999999999999998e-13, 0., 0., 0.,
+  9.9999999999999998e-13};
 static const casadi_real casadi_c7[32] = 
   {1., 9.2387953251128674e-01, 7.0710678118654757e-01, 3.8268343236508984e-01, 6.1232339957367660e-17, -3.8268343236508973e-01, -7.0710678118654746e-01, -9.2387953251128674e-01,
   -1., -9.2387953251128685e-01, -7.0710678118654768e-01, -3.8268343236509034e-01, -1.8369701987210297e-16, 3.8268343236509000e-01, 7.0710678118654735e-01, 9.2387953251128652e-01,
@@ -1268,7 +1306,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* allocation_qpsol:(h[13x13,13nz],g[13],a[100x13,218nz],lba[100],uba[100],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[100],q[],p[])->(x[13],cost,lam_a[100],lam_x[13]) */
+/* allocation_qpsol_near:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
 static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   struct casadi_daqp_data* d=&casadi_f9_mem[mem];
   struct casadi_daqp_prob p;
@@ -1358,142 +1396,102 @@ void casadi_f9_decref(void) {
   }
 }
 
-/* f_false:(i0[6],i1[12],i2[3])->(o0[12]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, w01, w02, *w03=w+21, *w04=w+27, *w05=w+29, *w06=w+35;
-  casadi_real *w07=w+47, *w08=w+59, *w10=w+95, *w11=w+104, *w12=w+113, *w13=w+122, *w15=w+158, *w16=w+170, *w17=w+173, w18;
-  const casadi_real *cr, *cs, *ss, *wr09, *wr10, *wr11, *wr14;
-  /* #0: @0 = 1 */
-  w00 = 1.;
-  /* #1: @1 = 0.980785 */
-  w01 = 9.8078528040323043e-01;
-  /* #2: @2 = 1e-300 */
-  w02 = 1.0000000000000000e-300;
-  /* #3: @3 = zeros(1x6) */
-  casadi_clear(w03, 6);
-  /* #4: @4 = ones(1x2) */
-  casadi_fill(w04, 2, 1.);
-  /* #5: @5 = input[0][0] */
-  casadi_copy(arg[0], 6, w05);
-  /* #6: @6 = horzcat(@5, @5) */
-  rr=w06;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  /* #7: @7 = @6' */
-  for (i=0, rr=w07, cs=w06; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #8: @7 = vec(@7) */
-  /* #9: @6 = zeros(12x1) */
-  casadi_clear(w06, 12);
-  /* #10: @8 = zeros(12x3) */
-  casadi_clear(w08, 36);
-  /* #11: @9 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr09 = casadi_c0;
-  /* #12: @10 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr10 = casadi_c1;
-  /* #13: @11 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr11 = casadi_c2;
-  /* #14: @12 = zeros(3x3) */
-  casadi_clear(w12, 9);
-  /* #15: @13 = zeros(3x12) */
-  casadi_clear(w13, 36);
-  /* #16: @14 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr14 = casadi_c3;
-  /* #17: @15 = sparsity_cast(@7) */
-  casadi_copy(w07, 12, w15);
-  /* #18: @13 = mac(@14,@15,@13) */
-  casadi_mtimes_dense_sparse(wr14, 3, w15, casadi_s2, w13);
-  /* #19: @14 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr14 = casadi_c0;
-  /* #20: @12 = mac(@13,@14,@12) */
-  casadi_mtimes_dense(w13, 3, 12, wr14, 3, w12, 0);
-  /* #21: @11 = (@11+@12) */
-  for (i=0, rr=w11, cr=wr11, cs=w12; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #22: @10 = (@11\@10) */
-  rr = w10;
-  ss = w11;
-  casadi_copy(wr10, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s4, ss, qr_w, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3);
-  casadi_qr_solve(rr, 3, 0, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3, qr_w);
-  /* #23: @8 = mac(@9,@10,@8) */
-  casadi_mtimes_dense(wr09, 12, 3, w10, 3, w08, 0);
-  /* #24: @16 = input[2][0] */
-  casadi_copy(arg[2], 3, w16);
-  /* #25: @17 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w17);
-  /* #26: @16 = (@16/@17) */
-  for (i=0, rr=w16, cs=w17; i<3; ++i) (*rr++) /= (*cs++);
-  /* #27: @6 = mac(@8,@16,@6) */
-  casadi_mtimes_dense(w08, 12, 3, w16, 1, w06, 0);
-  /* #28: @7 = (@7*@6) */
-  for (i=0, rr=w07, cs=w06; i<12; ++i) (*rr++) *= (*cs++);
-  /* #29: @6 = reshape(@7) */
-  casadi_copy(w07, 12, w06);
-  /* #30: @6 = sq(@6) */
-  for (i=0, rr=w06, cs=w06; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #31: @3 = mac(@4,@6,@3) */
-  casadi_mtimes_dense(w04, 1, 2, w06, 6, w03, 0);
-  /* #32: @3 = sqrt(@3) */
-  for (i=0, rr=w03, cs=w03; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #33: @3 = @3' */
-  /* #34: @18 = max(@3) */
-  w18 = casadi_mmax(w03, 6, 1);
-  /* #35: @2 = fmax(@2,@18) */
-  w02  = casadi_fmax(w02,w18);
-  /* #36: @1 = (@1/@2) */
-  w01 /= w02;
-  /* #37: @0 = fmin(@0,@1) */
-  w00  = casadi_fmin(w00,w01);
-  /* #38: @7 = (@0*@7) */
-  for (i=0, rr=w07, cs=w07; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #39: output[0][0] = @7 */
-  casadi_copy(w07, 12, res[0]);
+/* allocation_qpsol:(h[13x13,13nz],g[13],a[100x13,218nz],lba[100],uba[100],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[100],q[],p[])->(x[13],cost,lam_a[100],lam_x[13]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f12_mem[mem];
+  struct casadi_daqp_prob p;
+  struct casadi_qp_data d_qp;
+  struct casadi_qp_prob p_qp;
+  d_qp.prob = &p_qp;
+  p_qp.sp_a = casadi_s2;
+  p_qp.sp_h = casadi_s1;
+  casadi_qp_setup(&p_qp);
+  casadi_qp_set_work(&d_qp, &arg, &res, &iw, &w);
+  d_qp.h = arg[0];
+  d_qp.g = arg[1];
+  d_qp.a = arg[2];
+  d_qp.lbx = arg[5];
+  d_qp.ubx = arg[6];
+  d_qp.lba = arg[3];
+  d_qp.uba = arg[4];
+  d_qp.x0 = arg[7];
+  d_qp.lam_x0 = arg[8];
+  d_qp.lam_a0 = arg[9];
+  d_qp.f = res[1];
+  d_qp.x = res[0];
+  d_qp.lam_x = res[3];
+  d_qp.lam_a = res[2];
+  p.qp = &p_qp;
+  daqp_default_settings(&p.settings);
+  p.integrality = 0;
+  casadi_daqp_setup(&p);
+  d->prob = &p;
+  d->qp = &d_qp;
+  casadi_daqp_set_work(d, &arg, &res, &iw, &w);
+  casadi_daqp_solve(d, arg, res, iw, w);
+  if (!d_qp.success) {
+    return -1;
+  }
+  return 0;
   return 0;
 }
 
-/* f_true:(i0[6],i1[12],i2[3])->(o0[12]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+int casadi_f12_alloc_mem(void) {
+  return casadi_f12_mem_counter++;
+}
+
+int casadi_f12_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f12_mem[mem]);
+  return 0;
+}
+
+void casadi_f12_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f12_mem[mem]);
+}
+
+int casadi_f12_checkout(void) {
+  int mid;
+  if (casadi_f12_unused_stack_counter>=0) {
+    return casadi_f12_unused_stack[casadi_f12_unused_stack_counter--];
+  } else {
+    if (casadi_f12_mem_counter==CASADI_MAX_NUM_THREADS) {
+      return -1;
+    }
+    mid = casadi_f12_alloc_mem();
+    if (mid<0) {
+      return -1;
+    }
+    if (casadi_f12_init_mem(mid)) {
+      return -1;
+    }
+    return mid;
+  }
+}
+
+void casadi_f12_release(int mem) {
+  casadi_f12_unused_stack[++casadi_f12_unused_stack_counter] = mem;
+  return;
+}
+
+void casadi_f12_incref(void) {
+  casadi_f12_ref_counter++;
+}
+
+void casadi_f12_decref(void) {
+  casadi_f12_ref_counter--;
+  if (casadi_f12_ref_counter==0) {
+    while (casadi_f12_mem_counter>0) {
+      casadi_f12_free_mem(--casadi_f12_mem_counter);
+    }
+  }
+}
+
+/* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, w01, *w02=w+1808, *w03=w+1814, *w04=w+1826, *w05=w+1838, *w06=w+1851, *w07=w+2069, *w08=w+2072, *w09=w+2075, *w10=w+2171;
   casadi_real *w11=w+2271, *w12=w+2287, *w13=w+2387, *w14=w+2400, *w15=w+2413, *w16=w+2426, *w17=w+2439, *w19=w+2539;
-  const casadi_real **arg1=arg+3, *cs, *wr00, *wr03, *wr06;
+  const casadi_real **arg1=arg+4, *cs, *wr00, *wr03, *wr06;
   int flag, mid;
   /* #0: @0 = sparse: 13-by-13, 13 nnz
    (0, 0) -> 2.2
@@ -1509,11 +1507,11 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
    (10, 10) -> 2.2
    (11, 11) -> 2.2
    (12, 12) -> 1 */
-  wr00 = casadi_c5;
+  wr00 = casadi_c0;
   /* #1: @1 = -0.2 */
   w01 = -2.0000000000000001e-01;
-  /* #2: @2 = input[0][0] */
-  casadi_copy(arg[0], 6, w02);
+  /* #2: @2 = input[2][0] */
+  casadi_copy(arg[2], 6, w02);
   /* #3: @3 = horzcat(@2, @2) */
   rr=w03;
   for (i=0, cs=w02; i<6; ++i) *rr++ = *cs++;
@@ -1538,11 +1536,11 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   for (i=0, cs=w04; i<12; ++i) *rr++ = *cs++;
   *rr++ = w01;
   /* #13: @6 = [1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.917039, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -1, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 0, 0, 0, 1] */
-  wr06 = casadi_c6;
-  /* #14: @7 = input[2][0] */
-  casadi_copy(arg[2], 3, w07);
+  wr06 = casadi_c1;
+  /* #14: @7 = input[0][0] */
+  casadi_copy(arg[0], 3, w07);
   /* #15: @8 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w08);
+  casadi_copy(casadi_c2, 3, w08);
   /* #16: @7 = (@7/@8) */
   for (i=0, rr=w07, cs=w08; i<3; ++i) (*rr++) /= (*cs++);
   /* #17: (@6[214:217] = @7) */
@@ -1601,30 +1599,38 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f12_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f12(arg1, res1, iw, w, mid);
+  casadi_f12_release(mid);
   if (flag) return 1;
-  /* #35: @4 = @19[:12] */
-  for (rr=w04, cs=w19+0; cs!=w19+12; cs+=1) *rr++ = *cs;
-  /* #36: output[0][0] = @4 */
-  casadi_copy(w04, 12, res[0]);
+  /* #35: output[0][0] = @19 */
+  casadi_copy(w19, 13, res[0]);
   return 0;
 }
 
-void casadi_f12_incref(void) {
-  casadi_f9_incref();
+void casadi_f11_incref(void) {
+  casadi_f12_incref();
 }
 
-void casadi_f12_decref(void) {
-  casadi_f9_decref();
+void casadi_f11_decref(void) {
+  casadi_f12_decref();
 }
 
-/* switch:(i0,i1[6],i2[12],i3[3])->(o0[12]) */
+/* allocation_keep_near:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 13, res[0]);
+  return 0;
+}
+
+/* allocation_near_or_full:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f12(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
   } else {
     if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
   }
@@ -1632,20 +1638,24 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 void casadi_f10_incref(void) {
-  casadi_f12_incref();
+  casadi_f11_incref();
 }
 
 void casadi_f10_decref(void) {
-  casadi_f12_decref();
+  casadi_f11_decref();
 }
 
-/* f_false:(i0[6],i1[12],i2[3])->(o0[12]) */
+/* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+1, *rr, *w00=w+2566, w03, *w04=w+2569, *w05=w+2575, *w06=w+2587, *w08=w+2599, *w09=w+2612, *w10=w+2830, *w11=w+2833, *w12=w+2836;
-  casadi_real *w13=w+2932, *w14=w+3032, *w15=w+3048, *w16=w+3148, *w17=w+3161, *w18=w+3174, *w19=w+3187, *w20=w+3200, *w22=w+3300, *w23=w+3313, w24, w25;
-  casadi_real *w26=w+3316, w27;
-  const casadi_real **arg1=arg+3, *cr, *cs, *wr01, *wr02, *wr07, *wr09, *wr28;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+2566, *w01=w+2569, *w02=w+2605, *w04=w+2608, w05, *w06=w+2621;
+  casadi_real *w07=w+2627, *w08=w+2639, *w09=w+2651, *w10=w+2663, *w12=w+2676, *w13=w+2679, *w14=w+2682, *w15=w+2721, w16, w17, w18, *w19=w+2760;
+  casadi_real *w20=w+2772, *w21=w+2775, *w22=w+2784, *w23=w+2793, *w24=w+2802, *w26=w+2838, *w27=w+2850, w28, *w29=w+2853, *w30=w+2864, *w31=w+2877, *w32=w+2890;
+  casadi_real *w33=w+2903, *w34=w+2905, *w35=w+2918, *w36=w+2931, *w37=w+2944, *w38=w+2948, *w39=w+2955, *w40=w+2968, *w41=w+2981, *w42=w+2994, *w43=w+3000, *w44=w+3005;
+  casadi_real *w45=w+3018, *w46=w+3031, *w47=w+3044, *w48=w+3052, *w49=w+3065, *w50=w+3078, *w51=w+3091, *w52=w+3101, *w53=w+3114, *w54=w+3127, *w55=w+3140, *w56=w+3153;
+  casadi_real *w57=w+3439, *w58=w+3725, *w59=w+3743, *w60=w+3765, *w61=w+3787, *w63=w+3809, *w65=w+3905, w66, w67, *w68=w+3919;
+  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr09, *wr11, *wr21, *wr22, *wr24;
+  const casadi_real *wr25, *wr64;
   int flag, mid;
   /* #0: @0 = zeros(3x1) */
   casadi_clear(w00, 3);
@@ -1654,7 +1664,14 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
    [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
   wr01 = casadi_c3;
-  /* #2: @2 = sparse: 13-by-13, 13 nnz
+  /* #2: @2 = zeros(3x1) */
+  casadi_clear(w02, 3);
+  /* #3: @3 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr03 = casadi_c3;
+  /* #4: @4 = sparse: 13-by-13, 13 nnz
    (0, 0) -> 2.2
    (1, 1) -> 2.2
    (2, 2) -> 2.2
@@ -1668,95 +1685,817 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    (10, 10) -> 2.2
    (11, 11) -> 2.2
    (12, 12) -> 1 */
-  wr02 = casadi_c5;
-  /* #3: @3 = -0.2 */
-  w03 = -2.0000000000000001e-01;
-  /* #4: @4 = input[0][0] */
-  casadi_copy(arg[0], 6, w04);
-  /* #5: @5 = horzcat(@4, @4) */
-  rr=w05;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  /* #6: @6 = @5' */
-  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #7: @6 = vec(@6) */
-  /* #8: @5 = (@3*@6) */
-  for (i=0, rr=w05, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
-  /* #9: @7 = input[1][0] */
-  wr07 = arg[1] ? arg[1] : casadi_zeros;
-  /* #10: @5 = (@5*@7) */
-  for (i=0, rr=w05, cs=wr07; i<12; ++i) (*rr++) *= (*cs++);
-  /* #11: @3 = 1.5 */
-  w03 = 1.5000000000000000e+00;
-  /* #12: @5 = (@5/@3) */
-  for (i=0, rr=w05; i<12; ++i) (*rr++) /= w03;
-  /* #13: @3 = 1000 */
-  w03 = 1000.;
-  /* #14: @8 = vertcat(@5, @3) */
-  rr=w08;
-  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #15: @9 = [1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.917039, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -1, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 0, 0, 0, 1] */
-  wr09 = casadi_c6;
-  /* #16: @10 = input[2][0] */
-  casadi_copy(arg[2], 3, w10);
-  /* #17: @11 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w11);
-  /* #18: @11 = (@10/@11) */
-  for (i=0, rr=w11, cr=w10, cs=w11; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
-  /* #19: (@9[214:217] = @11) */
-  casadi_copy(wr09, 218, w09);
-  for (rr=w09+214, cs=w11; rr!=w09+217; rr+=1) *rr = *cs++;
-  /* #20: @9 = sparsity_cast(@9) */
-  /* #21: @12 = all_-1e+20(96x1) */
-  casadi_fill(w12, 96, -1.0000000000000000e+20);
-  /* #22: @3 = 0 */
-  w03 = 0.;
-  /* #23: @13 = vertcat(@11, @12, @3) */
-  rr=w13;
-  for (i=0, cs=w11; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #24: @3 = 0.980785 */
-  w03 = 9.8078528040323043e-01;
-  /* #25: @14 = ones(16x1) */
-  casadi_fill(w14, 16, 1.);
-  /* #26: @12 = kron(@4, @14) */
-  casadi_kron_dense(w04, 6, 1, w14, 16, 1, w12);
-  /* #27: @12 = (@3*@12) */
-  for (i=0, rr=w12, cs=w12; i<96; ++i) (*rr++)  = (w03*(*cs++));
-  /* #28: @3 = 1 */
-  w03 = 1.;
-  /* #29: @15 = vertcat(@11, @12, @3) */
-  rr=w15;
-  for (i=0, cs=w11; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #30: @16 = all_-1e+20(13x1) */
-  casadi_fill(w16, 13, -1.0000000000000000e+20);
-  /* #31: @17 = all_1e+20(13x1) */
-  casadi_fill(w17, 13, 1.0000000000000000e+20);
-  /* #32: @18 = zeros(13x1) */
-  casadi_clear(w18, 13);
-  /* #33: @19 = zeros(13x1) */
-  casadi_clear(w19, 13);
-  /* #34: @20 = zeros(100x1) */
-  casadi_clear(w20, 100);
-  /* #35: @21 = 0x0 */
-  /* #36: {@22, NULL, NULL, NULL} = allocation_qpsol(@2, @8, @9, @13, @15, @16, @17, @18, @19, @20, @21, @21) */
-  arg1[0]=wr02;
-  arg1[1]=w08;
-  arg1[2]=w09;
-  arg1[3]=w13;
-  arg1[4]=w15;
-  arg1[5]=w16;
-  arg1[6]=w17;
-  arg1[7]=w18;
-  arg1[8]=w19;
-  arg1[9]=w20;
+  wr04 = casadi_c0;
+  /* #5: @5 = -0.2 */
+  w05 = -2.0000000000000001e-01;
+  /* #6: @6 = input[2][0] */
+  casadi_copy(arg[2], 6, w06);
+  /* #7: @7 = horzcat(@6, @6) */
+  rr=w07;
+  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
+  /* #8: @8 = @7' */
+  for (i=0, rr=w08, cs=w07; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #9: @8 = vec(@8) */
+  /* #10: @7 = (@5*@8) */
+  for (i=0, rr=w07, cs=w08; i<12; ++i) (*rr++)  = (w05*(*cs++));
+  /* #11: @9 = input[1][0] */
+  wr09 = arg[1] ? arg[1] : casadi_zeros;
+  /* #12: @7 = (@7*@9) */
+  for (i=0, rr=w07, cs=wr09; i<12; ++i) (*rr++) *= (*cs++);
+  /* #13: @5 = 1.5 */
+  w05 = 1.5000000000000000e+00;
+  /* #14: @7 = (@7/@5) */
+  for (i=0, rr=w07; i<12; ++i) (*rr++) /= w05;
+  /* #15: @5 = 1000 */
+  w05 = 1000.;
+  /* #16: @10 = vertcat(@7, @5) */
+  rr=w10;
+  for (i=0, cs=w07; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  /* #17: @11 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr11 = casadi_c3;
+  /* #18: @12 = input[0][0] */
+  casadi_copy(arg[0], 3, w12);
+  /* #19: @13 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w13);
+  /* #20: @13 = (@12/@13) */
+  for (i=0, rr=w13, cr=w12, cs=w13; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
+  /* #21: @14 = horzcat(@11, @13) */
+  rr=w14;
+  for (i=0, cs=wr11; i<36; ++i) *rr++ = *cs++;
+  for (i=0, cs=w13; i<3; ++i) *rr++ = *cs++;
+  /* #22: @15 = @14' */
+  for (i=0, rr=w15, cs=w14; i<13; ++i) for (j=0; j<3; ++j) rr[i+j*13] = *cs++;
+  /* #23: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #24: @16 = -1 */
+  w16 = -1.;
+  /* #25: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #26: @18 = 0.0909091 */
+  w18 = 9.0909090909090912e-02;
+  /* #27: @7 = (@18*@8) */
+  for (i=0, rr=w07, cs=w08; i<12; ++i) (*rr++)  = (w18*(*cs++));
+  /* #28: @7 = (@7*@9) */
+  for (i=0, rr=w07, cs=wr09; i<12; ++i) (*rr++) *= (*cs++);
+  /* #29: @18 = 1.5 */
+  w18 = 1.5000000000000000e+00;
+  /* #30: @7 = (@7/@18) */
+  for (i=0, rr=w07; i<12; ++i) (*rr++) /= w18;
+  /* #31: @19 = zeros(12x1) */
+  casadi_clear(w19, 12);
+  /* #32: @11 = 
+  [[1, 0, -0], 
+   [0, 1, 0.917039], 
+   [1, 0, -0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, 0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, -0], 
+   [0, 1, -1], 
+   [1, 0, 0.141189], 
+   [0, 1, -0.851168], 
+   [1, 0, -0.141189], 
+   [0, 1, -0.851168]] */
+  wr11 = casadi_c4;
+  /* #33: @20 = zeros(3x1) */
+  casadi_clear(w20, 3);
+  /* #34: @21 = 
+  [[1, 0, 0], 
+   [0, 1, 0], 
+   [0, 0, 1]] */
+  wr21 = casadi_c5;
+  /* #35: @22 = 
+  [[1e-12, 0, 0], 
+   [0, 1e-12, 0], 
+   [0, 0, 1e-12]] */
+  wr22 = casadi_c6;
+  /* #36: @23 = zeros(3x3) */
+  casadi_clear(w23, 9);
+  /* #37: @24 = zeros(3x12) */
+  casadi_clear(w24, 36);
+  /* #38: @25 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr25 = casadi_c3;
+  /* #39: @26 = sparsity_cast(@8) */
+  casadi_copy(w08, 12, w26);
+  /* #40: @24 = mac(@25,@26,@24) */
+  casadi_mtimes_dense_sparse(wr25, 3, w26, casadi_s3, w24);
+  /* #41: @25 = 
+  [[1, 0, -0], 
+   [0, 1, 0.917039], 
+   [1, 0, -0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, 0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, -0], 
+   [0, 1, -1], 
+   [1, 0, 0.141189], 
+   [0, 1, -0.851168], 
+   [1, 0, -0.141189], 
+   [0, 1, -0.851168]] */
+  wr25 = casadi_c4;
+  /* #42: @23 = mac(@24,@25,@23) */
+  casadi_mtimes_dense(w24, 3, 12, wr25, 3, w23, 0);
+  /* #43: @22 = (@22+@23) */
+  for (i=0, rr=w22, cr=wr22, cs=w23; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
+  /* #44: @21 = (@22\@21) */
+  rr = w21;
+  ss = w22;
+  casadi_copy(wr21, 9, rr);
+  qr_v = w;
+  qr_r = w+6;
+  qr_beta = w+12;
+  qr_w = w+15;
+  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
+  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
+  /* #45: @27 = zeros(3x1) */
+  casadi_clear(w27, 3);
+  /* #46: @24 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr24 = casadi_c3;
+  /* #47: @27 = mac(@24,@7,@27) */
+  casadi_mtimes_dense(wr24, 3, 12, w07, 1, w27, 0);
+  /* #48: @27 = (@13-@27) */
+  for (i=0, rr=w27, cr=w13, cs=w27; i<3; ++i) (*rr++)  = ((*cr++)-(*cs++));
+  /* #49: @20 = mac(@21,@27,@20) */
+  casadi_mtimes_dense(w21, 3, 3, w27, 1, w20, 0);
+  /* #50: @19 = mac(@11,@20,@19) */
+  casadi_mtimes_dense(wr11, 12, 3, w20, 1, w19, 0);
+  /* #51: @19 = (@8*@19) */
+  for (i=0, rr=w19, cr=w08, cs=w19; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
+  /* #52: @7 = (@7+@19) */
+  for (i=0, rr=w07, cs=w19; i<12; ++i) (*rr++) += (*cs++);
+  /* #53: @7 = reshape(@7) */
+  /* #54: @18 = @7[1] */
+  for (rr=(&w18), cs=w07+1; cs!=w07+2; cs+=1) *rr++ = *cs;
+  /* #55: @28 = @7[0] */
+  for (rr=(&w28), cs=w07+0; cs!=w07+1; cs+=1) *rr++ = *cs;
+  /* #56: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #57: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #58: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #59: @17 = (@17+@18) */
+  w17 += w18;
+  /* #60: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #61: @16 = (@16+@17) */
+  w16 += w17;
+  /* #62: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #63: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #64: @16 = 16 */
+  w16 = 16.;
+  /* #65: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #66: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #67: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #68: @29 = zeros(1x11) */
+  casadi_clear(w29, 11);
+  /* #69: @30 = horzcat(@16, @5, @29) */
+  rr=w30;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w29; i<11; ++i) *rr++ = *cs++;
+  /* #70: @30 = @30' */
+  /* #71: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #72: @5 = (2.*@17) */
+  w05 = (2.* w17 );
+  /* #73: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #74: @5 = 16 */
+  w05 = 16.;
+  /* #75: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #76: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #77: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #78: @29 = zeros(1x11) */
+  casadi_clear(w29, 11);
+  /* #79: @31 = horzcat(@5, @16, @29) */
+  rr=w31;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w29; i<11; ++i) *rr++ = *cs++;
+  /* #80: @31 = @31' */
+  /* #81: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #82: @16 = 1 */
+  w16 = 1.;
+  /* #83: @16 = (@16+@17) */
+  w16 += w17;
+  /* #84: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #85: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #86: @16 = 16 */
+  w16 = 16.;
+  /* #87: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #88: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #89: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #90: @29 = zeros(1x11) */
+  casadi_clear(w29, 11);
+  /* #91: @32 = horzcat(@16, @5, @29) */
+  rr=w32;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w29; i<11; ++i) *rr++ = *cs++;
+  /* #92: @32 = @32' */
+  /* #93: @33 = zeros(1x2) */
+  casadi_clear(w33, 2);
+  /* #94: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #95: @5 = -1 */
+  w05 = -1.;
+  /* #96: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #97: @18 = @7[3] */
+  for (rr=(&w18), cs=w07+3; cs!=w07+4; cs+=1) *rr++ = *cs;
+  /* #98: @28 = @7[2] */
+  for (rr=(&w28), cs=w07+2; cs!=w07+3; cs+=1) *rr++ = *cs;
+  /* #99: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #100: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #101: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #102: @17 = (@17+@18) */
+  w17 += w18;
+  /* #103: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #104: @5 = (@5+@17) */
+  w05 += w17;
+  /* #105: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #106: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #107: @5 = 16 */
+  w05 = 16.;
+  /* #108: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #109: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #110: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #111: @22 = zeros(1x9) */
+  casadi_clear(w22, 9);
+  /* #112: @34 = horzcat(@33, @5, @16, @22) */
+  rr=w34;
+  for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  /* #113: @34 = @34' */
+  /* #114: @33 = zeros(1x2) */
+  casadi_clear(w33, 2);
+  /* #115: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #116: @16 = (2.*@17) */
+  w16 = (2.* w17 );
+  /* #117: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #118: @16 = 16 */
+  w16 = 16.;
+  /* #119: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #120: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #121: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #122: @22 = zeros(1x9) */
+  casadi_clear(w22, 9);
+  /* #123: @35 = horzcat(@33, @16, @5, @22) */
+  rr=w35;
+  for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  /* #124: @35 = @35' */
+  /* #125: @33 = zeros(1x2) */
+  casadi_clear(w33, 2);
+  /* #126: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #127: @5 = 1 */
+  w05 = 1.;
+  /* #128: @5 = (@5+@17) */
+  w05 += w17;
+  /* #129: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #130: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #131: @5 = 16 */
+  w05 = 16.;
+  /* #132: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #133: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #134: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #135: @22 = zeros(1x9) */
+  casadi_clear(w22, 9);
+  /* #136: @36 = horzcat(@33, @5, @16, @22) */
+  rr=w36;
+  for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  /* #137: @36 = @36' */
+  /* #138: @37 = zeros(1x4) */
+  casadi_clear(w37, 4);
+  /* #139: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #140: @16 = -1 */
+  w16 = -1.;
+  /* #141: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #142: @18 = @7[5] */
+  for (rr=(&w18), cs=w07+5; cs!=w07+6; cs+=1) *rr++ = *cs;
+  /* #143: @28 = @7[4] */
+  for (rr=(&w28), cs=w07+4; cs!=w07+5; cs+=1) *rr++ = *cs;
+  /* #144: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #145: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #146: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #147: @17 = (@17+@18) */
+  w17 += w18;
+  /* #148: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #149: @16 = (@16+@17) */
+  w16 += w17;
+  /* #150: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #151: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #152: @16 = 16 */
+  w16 = 16.;
+  /* #153: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #154: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #155: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #156: @38 = zeros(1x7) */
+  casadi_clear(w38, 7);
+  /* #157: @39 = horzcat(@37, @16, @5, @38) */
+  rr=w39;
+  for (i=0, cs=w37; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w38; i<7; ++i) *rr++ = *cs++;
+  /* #158: @39 = @39' */
+  /* #159: @37 = zeros(1x4) */
+  casadi_clear(w37, 4);
+  /* #160: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #161: @5 = (2.*@17) */
+  w05 = (2.* w17 );
+  /* #162: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #163: @5 = 16 */
+  w05 = 16.;
+  /* #164: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #165: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #166: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #167: @38 = zeros(1x7) */
+  casadi_clear(w38, 7);
+  /* #168: @40 = horzcat(@37, @5, @16, @38) */
+  rr=w40;
+  for (i=0, cs=w37; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w38; i<7; ++i) *rr++ = *cs++;
+  /* #169: @40 = @40' */
+  /* #170: @37 = zeros(1x4) */
+  casadi_clear(w37, 4);
+  /* #171: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #172: @16 = 1 */
+  w16 = 1.;
+  /* #173: @16 = (@16+@17) */
+  w16 += w17;
+  /* #174: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #175: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #176: @16 = 16 */
+  w16 = 16.;
+  /* #177: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #178: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #179: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #180: @38 = zeros(1x7) */
+  casadi_clear(w38, 7);
+  /* #181: @41 = horzcat(@37, @16, @5, @38) */
+  rr=w41;
+  for (i=0, cs=w37; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w38; i<7; ++i) *rr++ = *cs++;
+  /* #182: @41 = @41' */
+  /* #183: @42 = zeros(1x6) */
+  casadi_clear(w42, 6);
+  /* #184: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #185: @5 = -1 */
+  w05 = -1.;
+  /* #186: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #187: @18 = @7[7] */
+  for (rr=(&w18), cs=w07+7; cs!=w07+8; cs+=1) *rr++ = *cs;
+  /* #188: @28 = @7[6] */
+  for (rr=(&w28), cs=w07+6; cs!=w07+7; cs+=1) *rr++ = *cs;
+  /* #189: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #190: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #191: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #192: @17 = (@17+@18) */
+  w17 += w18;
+  /* #193: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #194: @5 = (@5+@17) */
+  w05 += w17;
+  /* #195: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #196: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #197: @5 = 16 */
+  w05 = 16.;
+  /* #198: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #199: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #200: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #201: @43 = zeros(1x5) */
+  casadi_clear(w43, 5);
+  /* #202: @44 = horzcat(@42, @5, @16, @43) */
+  rr=w44;
+  for (i=0, cs=w42; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w43; i<5; ++i) *rr++ = *cs++;
+  /* #203: @44 = @44' */
+  /* #204: @42 = zeros(1x6) */
+  casadi_clear(w42, 6);
+  /* #205: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #206: @16 = (2.*@17) */
+  w16 = (2.* w17 );
+  /* #207: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #208: @16 = 16 */
+  w16 = 16.;
+  /* #209: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #210: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #211: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #212: @43 = zeros(1x5) */
+  casadi_clear(w43, 5);
+  /* #213: @45 = horzcat(@42, @16, @5, @43) */
+  rr=w45;
+  for (i=0, cs=w42; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w43; i<5; ++i) *rr++ = *cs++;
+  /* #214: @45 = @45' */
+  /* #215: @42 = zeros(1x6) */
+  casadi_clear(w42, 6);
+  /* #216: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #217: @5 = 1 */
+  w05 = 1.;
+  /* #218: @5 = (@5+@17) */
+  w05 += w17;
+  /* #219: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #220: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #221: @5 = 16 */
+  w05 = 16.;
+  /* #222: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #223: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #224: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #225: @43 = zeros(1x5) */
+  casadi_clear(w43, 5);
+  /* #226: @46 = horzcat(@42, @5, @16, @43) */
+  rr=w46;
+  for (i=0, cs=w42; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w43; i<5; ++i) *rr++ = *cs++;
+  /* #227: @46 = @46' */
+  /* #228: @47 = zeros(1x8) */
+  casadi_clear(w47, 8);
+  /* #229: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #230: @16 = -1 */
+  w16 = -1.;
+  /* #231: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #232: @18 = @7[9] */
+  for (rr=(&w18), cs=w07+9; cs!=w07+10; cs+=1) *rr++ = *cs;
+  /* #233: @28 = @7[8] */
+  for (rr=(&w28), cs=w07+8; cs!=w07+9; cs+=1) *rr++ = *cs;
+  /* #234: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #235: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #236: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #237: @17 = (@17+@18) */
+  w17 += w18;
+  /* #238: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #239: @16 = (@16+@17) */
+  w16 += w17;
+  /* #240: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #241: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #242: @16 = 16 */
+  w16 = 16.;
+  /* #243: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #244: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #245: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #246: @20 = zeros(1x3) */
+  casadi_clear(w20, 3);
+  /* #247: @48 = horzcat(@47, @16, @5, @20) */
+  rr=w48;
+  for (i=0, cs=w47; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w20; i<3; ++i) *rr++ = *cs++;
+  /* #248: @48 = @48' */
+  /* #249: @47 = zeros(1x8) */
+  casadi_clear(w47, 8);
+  /* #250: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #251: @5 = (2.*@17) */
+  w05 = (2.* w17 );
+  /* #252: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #253: @5 = 16 */
+  w05 = 16.;
+  /* #254: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #255: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #256: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #257: @20 = zeros(1x3) */
+  casadi_clear(w20, 3);
+  /* #258: @49 = horzcat(@47, @5, @16, @20) */
+  rr=w49;
+  for (i=0, cs=w47; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  for (i=0, cs=w20; i<3; ++i) *rr++ = *cs++;
+  /* #259: @49 = @49' */
+  /* #260: @47 = zeros(1x8) */
+  casadi_clear(w47, 8);
+  /* #261: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #262: @16 = 1 */
+  w16 = 1.;
+  /* #263: @16 = (@16+@17) */
+  w16 += w17;
+  /* #264: @16 = (2.*@16) */
+  w16 = (2.* w16 );
+  /* #265: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #266: @16 = 16 */
+  w16 = 16.;
+  /* #267: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #268: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #269: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #270: @20 = zeros(1x3) */
+  casadi_clear(w20, 3);
+  /* #271: @50 = horzcat(@47, @16, @5, @20) */
+  rr=w50;
+  for (i=0, cs=w47; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  for (i=0, cs=w20; i<3; ++i) *rr++ = *cs++;
+  /* #272: @50 = @50' */
+  /* #273: @51 = zeros(1x10) */
+  casadi_clear(w51, 10);
+  /* #274: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #275: @5 = -1 */
+  w05 = -1.;
+  /* #276: @17 = 0.5 */
+  w17 = 5.0000000000000000e-01;
+  /* #277: @18 = @7[11] */
+  for (rr=(&w18), cs=w07+11; cs!=w07+12; cs+=1) *rr++ = *cs;
+  /* #278: @28 = @7[10] */
+  for (rr=(&w28), cs=w07+10; cs!=w07+11; cs+=1) *rr++ = *cs;
+  /* #279: @18 = atan2(@18,@28) */
+  w18  = atan2(w18,w28);
+  /* #280: @28 = 0.392699 */
+  w28 = 3.9269908169872414e-01;
+  /* #281: @18 = (@18/@28) */
+  w18 /= w28;
+  /* #282: @17 = (@17+@18) */
+  w17 += w18;
+  /* #283: @17 = floor(@17) */
+  w17 = floor( w17 );
+  /* #284: @5 = (@5+@17) */
+  w05 += w17;
+  /* #285: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #286: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #287: @5 = 16 */
+  w05 = 16.;
+  /* #288: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #289: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #290: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #291: @18 = 0 */
+  w18 = 0.;
+  /* #292: @52 = horzcat(@51, @5, @16, @18) */
+  rr=w52;
+  for (i=0, cs=w51; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  *rr++ = w18;
+  /* #293: @52 = @52' */
+  /* #294: @51 = zeros(1x10) */
+  casadi_clear(w51, 10);
+  /* #295: @5 = 3.14159 */
+  w05 = 3.1415926535897931e+00;
+  /* #296: @16 = (2.*@17) */
+  w16 = (2.* w17 );
+  /* #297: @5 = (@5*@16) */
+  w05 *= w16;
+  /* #298: @16 = 16 */
+  w16 = 16.;
+  /* #299: @5 = (@5/@16) */
+  w05 /= w16;
+  /* #300: @16 = cos(@5) */
+  w16 = cos( w05 );
+  /* #301: @5 = sin(@5) */
+  w05 = sin( w05 );
+  /* #302: @18 = 0 */
+  w18 = 0.;
+  /* #303: @53 = horzcat(@51, @16, @5, @18) */
+  rr=w53;
+  for (i=0, cs=w51; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  *rr++ = w05;
+  *rr++ = w18;
+  /* #304: @53 = @53' */
+  /* #305: @51 = zeros(1x10) */
+  casadi_clear(w51, 10);
+  /* #306: @16 = 3.14159 */
+  w16 = 3.1415926535897931e+00;
+  /* #307: @5 = 1 */
+  w05 = 1.;
+  /* #308: @5 = (@5+@17) */
+  w05 += w17;
+  /* #309: @5 = (2.*@5) */
+  w05 = (2.* w05 );
+  /* #310: @16 = (@16*@5) */
+  w16 *= w05;
+  /* #311: @5 = 16 */
+  w05 = 16.;
+  /* #312: @16 = (@16/@5) */
+  w16 /= w05;
+  /* #313: @5 = cos(@16) */
+  w05 = cos( w16 );
+  /* #314: @16 = sin(@16) */
+  w16 = sin( w16 );
+  /* #315: @17 = 0 */
+  w17 = 0.;
+  /* #316: @54 = horzcat(@51, @5, @16, @17) */
+  rr=w54;
+  for (i=0, cs=w51; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  *rr++ = w17;
+  /* #317: @54 = @54' */
+  /* #318: @7 = zeros(1x12) */
+  casadi_clear(w07, 12);
+  /* #319: @5 = 1 */
+  w05 = 1.;
+  /* #320: @55 = horzcat(@7, @5) */
+  rr=w55;
+  for (i=0, cs=w07; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  /* #321: @55 = @55' */
+  /* #322: @56 = horzcat(@15, @30, @31, @32, @34, @35, @36, @39, @40, @41, @44, @45, @46, @48, @49, @50, @52, @53, @54, @55) */
+  rr=w56;
+  for (i=0, cs=w15; i<39; ++i) *rr++ = *cs++;
+  for (i=0, cs=w30; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w31; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w32; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w34; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w35; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w36; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w39; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w40; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w41; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w44; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w45; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w46; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w48; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w49; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w50; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w52; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w53; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w54; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w55; i<13; ++i) *rr++ = *cs++;
+  /* #323: @57 = @56' */
+  for (i=0, rr=w57, cs=w56; i<22; ++i) for (j=0; j<13; ++j) rr[i+j*22] = *cs++;
+  /* #324: @58 = all_-1e+20(18x1) */
+  casadi_fill(w58, 18, -1.0000000000000000e+20);
+  /* #325: @5 = 0 */
+  w05 = 0.;
+  /* #326: @59 = vertcat(@13, @58, @5) */
+  rr=w59;
+  for (i=0, cs=w13; i<3; ++i) *rr++ = *cs++;
+  for (i=0, cs=w58; i<18; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  /* #327: @5 = 0.980785 */
+  w05 = 9.8078528040323043e-01;
+  /* #328: @20 = ones(3x1) */
+  casadi_fill(w20, 3, 1.);
+  /* #329: @58 = kron(@6, @20) */
+  casadi_kron_dense(w06, 6, 1, w20, 3, 1, w58);
+  /* #330: @58 = (@5*@58) */
+  for (i=0, rr=w58, cs=w58; i<18; ++i) (*rr++)  = (w05*(*cs++));
+  /* #331: @5 = 1 */
+  w05 = 1.;
+  /* #332: @60 = vertcat(@13, @58, @5) */
+  rr=w60;
+  for (i=0, cs=w13; i<3; ++i) *rr++ = *cs++;
+  for (i=0, cs=w58; i<18; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  /* #333: @30 = all_-1e+20(13x1) */
+  casadi_fill(w30, 13, -1.0000000000000000e+20);
+  /* #334: @31 = all_1e+20(13x1) */
+  casadi_fill(w31, 13, 1.0000000000000000e+20);
+  /* #335: @32 = zeros(13x1) */
+  casadi_clear(w32, 13);
+  /* #336: @34 = zeros(13x1) */
+  casadi_clear(w34, 13);
+  /* #337: @61 = zeros(22x1) */
+  casadi_clear(w61, 22);
+  /* #338: @62 = 0x0 */
+  /* #339: {@35, NULL, NULL, NULL} = allocation_qpsol_near(@4, @10, @57, @59, @60, @30, @31, @32, @34, @61, @62, @62) */
+  arg1[0]=wr04;
+  arg1[1]=w10;
+  arg1[2]=w57;
+  arg1[3]=w59;
+  arg1[4]=w60;
+  arg1[5]=w30;
+  arg1[6]=w31;
+  arg1[7]=w32;
+  arg1[8]=w34;
+  arg1[9]=w61;
   arg1[10]=0;
   arg1[11]=0;
-  res1[0]=w22;
+  res1[0]=w35;
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
@@ -1765,55 +2504,55 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   flag = casadi_f9(arg1, res1, iw, w, mid);
   casadi_f9_release(mid);
   if (flag) return 1;
-  /* #37: @5 = @22[:12] */
-  for (rr=w05, cs=w22+0; cs!=w22+12; cs+=1) *rr++ = *cs;
-  /* #38: @0 = mac(@1,@5,@0) */
-  casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
-  /* #39: @3 = @22[12] */
-  for (rr=(&w03), cs=w22+12; cs!=w22+13; cs+=1) *rr++ = *cs;
-  /* #40: @23 = (@3*@11) */
-  for (i=0, rr=w23, cs=w11; i<3; ++i) (*rr++)  = (w03*(*cs++));
-  /* #41: @0 = (@0+@23) */
-  for (i=0, rr=w00, cs=w23; i<3; ++i) (*rr++) += (*cs++);
-  /* #42: @0 = (@0-@11) */
-  for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) -= (*cs++);
-  /* #43: @0 = fabs(@0) */
-  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #44: @24 = max(@0) */
-  w24 = casadi_mmax(w00, 3, 1);
-  /* #45: @25 = 1e-06 */
-  w25 = 9.9999999999999995e-07;
-  /* #46: @24 = (@24<=@25) */
-  w24  = (w24<=w25);
-  /* #47: @26 = ones(12x1) */
-  casadi_fill(w26, 12, 1.);
-  /* #48: @26 = (@26-@6) */
-  for (i=0, rr=w26, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
-  /* #49: @26 = (@26*@5) */
-  for (i=0, rr=w26, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
-  /* #50: @26 = fabs(@26) */
-  for (i=0, rr=w26, cs=w26; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #51: @25 = max(@26) */
-  w25 = casadi_mmax(w26, 12, 1);
-  /* #52: @27 = 1e-06 */
-  w27 = 9.9999999999999995e-07;
-  /* #53: @25 = (@25<=@27) */
-  w25  = (w25<=w27);
-  /* #54: @24 = (@24&&@25) */
-  w24  = (w24&&w25);
-  /* #55: @25 = -1e-06 */
-  w25 = -9.9999999999999995e-07;
-  /* #56: @25 = (@25<=@3) */
-  w25  = (w25<=w03);
-  /* #57: @27 = 1 */
-  w27 = 1.0000009999999999e+00;
-  /* #58: @3 = (@3<=@27) */
-  w03  = (w03<=w27);
-  /* #59: @25 = (@25&&@3) */
-  w25  = (w25&&w03);
-  /* #60: @12 = zeros(16x6) */
-  casadi_clear(w12, 96);
-  /* #61: @28 = 
+  /* #340: @7 = @35[:12] */
+  for (rr=w07, cs=w35+0; cs!=w35+12; cs+=1) *rr++ = *cs;
+  /* #341: @2 = mac(@3,@7,@2) */
+  casadi_mtimes_dense(wr03, 3, 12, w07, 1, w02, 0);
+  /* #342: @5 = @35[12] */
+  for (rr=(&w05), cs=w35+12; cs!=w35+13; cs+=1) *rr++ = *cs;
+  /* #343: @20 = (@5*@13) */
+  for (i=0, rr=w20, cs=w13; i<3; ++i) (*rr++)  = (w05*(*cs++));
+  /* #344: @2 = (@2+@20) */
+  for (i=0, rr=w02, cs=w20; i<3; ++i) (*rr++) += (*cs++);
+  /* #345: @2 = (@2-@13) */
+  for (i=0, rr=w02, cs=w13; i<3; ++i) (*rr++) -= (*cs++);
+  /* #346: @2 = fabs(@2) */
+  for (i=0, rr=w02, cs=w02; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #347: @16 = max(@2) */
+  w16 = casadi_mmax(w02, 3, 1);
+  /* #348: @17 = 1e-06 */
+  w17 = 9.9999999999999995e-07;
+  /* #349: @16 = (@16<=@17) */
+  w16  = (w16<=w17);
+  /* #350: @19 = ones(12x1) */
+  casadi_fill(w19, 12, 1.);
+  /* #351: @19 = (@19-@8) */
+  for (i=0, rr=w19, cs=w08; i<12; ++i) (*rr++) -= (*cs++);
+  /* #352: @19 = (@19*@7) */
+  for (i=0, rr=w19, cs=w07; i<12; ++i) (*rr++) *= (*cs++);
+  /* #353: @19 = fabs(@19) */
+  for (i=0, rr=w19, cs=w19; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #354: @17 = max(@19) */
+  w17 = casadi_mmax(w19, 12, 1);
+  /* #355: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #356: @17 = (@17<=@18) */
+  w17  = (w17<=w18);
+  /* #357: @16 = (@16&&@17) */
+  w16  = (w16&&w17);
+  /* #358: @17 = -1e-06 */
+  w17 = -9.9999999999999995e-07;
+  /* #359: @17 = (@17<=@5) */
+  w17  = (w17<=w05);
+  /* #360: @18 = 1 */
+  w18 = 1.0000009999999999e+00;
+  /* #361: @5 = (@5<=@18) */
+  w05  = (w05<=w18);
+  /* #362: @17 = (@17&&@5) */
+  w17  = (w17&&w05);
+  /* #363: @63 = zeros(16x6) */
+  casadi_clear(w63, 96);
+  /* #364: @64 = 
   [[1, 0], 
    [0.92388, 0.382683], 
    [0.707107, 0.707107], 
@@ -1830,29 +2569,227 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0.382683, -0.92388], 
    [0.707107, -0.707107], 
    [0.92388, -0.382683]] */
-  wr28 = casadi_c7;
-  /* #62: @5 = reshape(@5) */
-  /* #63: @12 = mac(@28,@5,@12) */
-  casadi_mtimes_dense(wr28, 16, 2, w05, 6, w12, 0);
-  /* #64: @3 = max(@12) */
-  w03 = casadi_mmax(w12, 96, 1);
-  /* #65: @27 = 0.980786 */
-  w27 = 9.8078628040323046e-01;
-  /* #66: @3 = (@3<=@27) */
-  w03  = (w03<=w27);
-  /* #67: @25 = (@25&&@3) */
-  w25  = (w25&&w03);
-  /* #68: @24 = (@24&&@25) */
-  w24  = (w24&&w25);
-  /* #69: @5 = switch(@24, @4, @7, @10) */
-  arg1[0]=(&w24);
-  arg1[1]=w04;
-  arg1[2]=wr07;
-  arg1[3]=w10;
-  res1[0]=w05;
+  wr64 = casadi_c7;
+  /* #365: @7 = reshape(@7) */
+  /* #366: @63 = mac(@64,@7,@63) */
+  casadi_mtimes_dense(wr64, 16, 2, w07, 6, w63, 0);
+  /* #367: @5 = max(@63) */
+  w05 = casadi_mmax(w63, 96, 1);
+  /* #368: @18 = 0.980786 */
+  w18 = 9.8078628040323046e-01;
+  /* #369: @5 = (@5<=@18) */
+  w05  = (w05<=w18);
+  /* #370: @17 = (@17&&@5) */
+  w17  = (w17&&w05);
+  /* #371: @16 = (@16&&@17) */
+  w16  = (w16&&w17);
+  /* #372: @4 = allocation_near_or_full(@16, @12, @9, @6, @35) */
+  arg1[0]=(&w16);
+  arg1[1]=w12;
+  arg1[2]=wr09;
+  arg1[3]=w06;
+  arg1[4]=w35;
+  res1[0]=w04;
   if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
-  /* #70: output[0][0] = @5 */
-  casadi_copy(w05, 12, res[0]);
+  /* #373: @9 = @4[:12] */
+  for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
+  /* #374: @0 = mac(@1,@9,@0) */
+  casadi_mtimes_dense(wr01, 3, 12, w09, 1, w00, 0);
+  /* #375: @16 = @4[12] */
+  for (rr=(&w16), cs=w04+12; cs!=w04+13; cs+=1) *rr++ = *cs;
+  /* #376: @12 = (@16*@13) */
+  for (i=0, rr=w12, cs=w13; i<3; ++i) (*rr++)  = (w16*(*cs++));
+  /* #377: @0 = (@0+@12) */
+  for (i=0, rr=w00, cs=w12; i<3; ++i) (*rr++) += (*cs++);
+  /* #378: @0 = (@0-@13) */
+  for (i=0, rr=w00, cs=w13; i<3; ++i) (*rr++) -= (*cs++);
+  /* #379: @0 = fabs(@0) */
+  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #380: @17 = max(@0) */
+  w17 = casadi_mmax(w00, 3, 1);
+  /* #381: @5 = 1e-06 */
+  w05 = 9.9999999999999995e-07;
+  /* #382: @17 = (@17<=@5) */
+  w17  = (w17<=w05);
+  /* #383: @7 = ones(12x1) */
+  casadi_fill(w07, 12, 1.);
+  /* #384: @7 = (@7-@8) */
+  for (i=0, rr=w07, cs=w08; i<12; ++i) (*rr++) -= (*cs++);
+  /* #385: @7 = (@7*@9) */
+  for (i=0, rr=w07, cs=w09; i<12; ++i) (*rr++) *= (*cs++);
+  /* #386: @7 = fabs(@7) */
+  for (i=0, rr=w07, cs=w07; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #387: @5 = max(@7) */
+  w05 = casadi_mmax(w07, 12, 1);
+  /* #388: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #389: @5 = (@5<=@18) */
+  w05  = (w05<=w18);
+  /* #390: @17 = (@17&&@5) */
+  w17  = (w17&&w05);
+  /* #391: @5 = -1e-06 */
+  w05 = -9.9999999999999995e-07;
+  /* #392: @5 = (@5<=@16) */
+  w05  = (w05<=w16);
+  /* #393: @18 = 1 */
+  w18 = 1.0000009999999999e+00;
+  /* #394: @16 = (@16<=@18) */
+  w16  = (w16<=w18);
+  /* #395: @5 = (@5&&@16) */
+  w05  = (w05&&w16);
+  /* #396: @63 = zeros(16x6) */
+  casadi_clear(w63, 96);
+  /* #397: @64 = 
+  [[1, 0], 
+   [0.92388, 0.382683], 
+   [0.707107, 0.707107], 
+   [0.382683, 0.92388], 
+   [6.12323e-17, 1], 
+   [-0.382683, 0.92388], 
+   [-0.707107, 0.707107], 
+   [-0.92388, 0.382683], 
+   [-1, 1.22465e-16], 
+   [-0.92388, -0.382683], 
+   [-0.707107, -0.707107], 
+   [-0.382683, -0.92388], 
+   [-1.83697e-16, -1], 
+   [0.382683, -0.92388], 
+   [0.707107, -0.707107], 
+   [0.92388, -0.382683]] */
+  wr64 = casadi_c7;
+  /* #398: @9 = reshape(@9) */
+  /* #399: @63 = mac(@64,@9,@63) */
+  casadi_mtimes_dense(wr64, 16, 2, w09, 6, w63, 0);
+  /* #400: @16 = max(@63) */
+  w16 = casadi_mmax(w63, 96, 1);
+  /* #401: @18 = 0.980786 */
+  w18 = 9.8078628040323046e-01;
+  /* #402: @16 = (@16<=@18) */
+  w16  = (w16<=w18);
+  /* #403: @5 = (@5&&@16) */
+  w05  = (w05&&w16);
+  /* #404: @17 = (@17&&@5) */
+  w17  = (w17&&w05);
+  /* #405: @9 = @4[:12] */
+  for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
+  /* #406: @5 = 1 */
+  w05 = 1.;
+  /* #407: @16 = 0 */
+  w16 = 0.;
+  /* #408: @18 = @4[12] */
+  for (rr=(&w18), cs=w04+12; cs!=w04+13; cs+=1) *rr++ = *cs;
+  /* #409: @16 = fmax(@16,@18) */
+  w16  = casadi_fmax(w16,w18);
+  /* #410: @5 = fmin(@5,@16) */
+  w05  = casadi_fmin(w05,w16);
+  /* #411: @16 = 1 */
+  w16 = 1.;
+  /* #412: @65 = vertcat(@9, @5, @16) */
+  rr=w65;
+  for (i=0, cs=w09; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  /* #413: @65 = (@17?@65:0) */
+  for (i=0, rr=w65, cs=w65; i<14; ++i) (*rr++)  = (w17?cs[i]:0);
+  /* #414: @17 = (!@17) */
+  w17 = (! w17 );
+  /* #415: @5 = 1 */
+  w05 = 1.;
+  /* #416: @16 = 0.980785 */
+  w16 = 9.8078528040323043e-01;
+  /* #417: @18 = 1e-300 */
+  w18 = 1.0000000000000000e-300;
+  /* #418: @6 = zeros(1x6) */
+  casadi_clear(w06, 6);
+  /* #419: @33 = ones(1x2) */
+  casadi_fill(w33, 2, 1.);
+  /* #420: @9 = zeros(12x1) */
+  casadi_clear(w09, 12);
+  /* #421: @1 = zeros(12x3) */
+  casadi_clear(w01, 36);
+  /* #422: @3 = 
+  [[1, 0, -0], 
+   [0, 1, 0.917039], 
+   [1, 0, -0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, 0.0944693], 
+   [0, 1, 0.802473], 
+   [1, 0, -0], 
+   [0, 1, -1], 
+   [1, 0, 0.141189], 
+   [0, 1, -0.851168], 
+   [1, 0, -0.141189], 
+   [0, 1, -0.851168]] */
+  wr03 = casadi_c4;
+  /* #423: @1 = mac(@3,@21,@1) */
+  casadi_mtimes_dense(wr03, 12, 3, w21, 3, w01, 0);
+  /* #424: @9 = mac(@1,@13,@9) */
+  casadi_mtimes_dense(w01, 12, 3, w13, 1, w09, 0);
+  /* #425: @8 = (@8*@9) */
+  for (i=0, rr=w08, cs=w09; i<12; ++i) (*rr++) *= (*cs++);
+  /* #426: @9 = reshape(@8) */
+  casadi_copy(w08, 12, w09);
+  /* #427: @9 = sq(@9) */
+  for (i=0, rr=w09, cs=w09; i<12; ++i) *rr++ = casadi_sq( *cs++ );
+  /* #428: @6 = mac(@33,@9,@6) */
+  casadi_mtimes_dense(w33, 1, 2, w09, 6, w06, 0);
+  /* #429: @6 = sqrt(@6) */
+  for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
+  /* #430: @6 = @6' */
+  /* #431: @28 = max(@6) */
+  w28 = casadi_mmax(w06, 6, 1);
+  /* #432: @18 = fmax(@18,@28) */
+  w18  = casadi_fmax(w18,w28);
+  /* #433: @16 = (@16/@18) */
+  w16 /= w18;
+  /* #434: @5 = fmin(@5,@16) */
+  w05  = casadi_fmin(w05,w16);
+  /* #435: @8 = (@5*@8) */
+  for (i=0, rr=w08, cs=w08; i<12; ++i) (*rr++)  = (w05*(*cs++));
+  /* #436: @5 = 1 */
+  w05 = 1.;
+  /* #437: @16 = 1 */
+  w16 = 1.;
+  /* #438: @18 = 0 */
+  w18 = 0.;
+  /* #439: @0 = zeros(3x1) */
+  casadi_clear(w00, 3);
+  /* #440: @1 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr01 = casadi_c3;
+  /* #441: @0 = mac(@1,@8,@0) */
+  casadi_mtimes_dense(wr01, 3, 12, w08, 1, w00, 0);
+  /* #442: @28 = dot(@0, @13) */
+  w28 = casadi_dot(3, w00, w13);
+  /* #443: @66 = 1e-300 */
+  w66 = 1.0000000000000000e-300;
+  /* #444: @67 = dot(@13, @13) */
+  w67 = casadi_dot(3, w13, w13);
+  /* #445: @66 = fmax(@66,@67) */
+  w66  = casadi_fmax(w66,w67);
+  /* #446: @28 = (@28/@66) */
+  w28 /= w66;
+  /* #447: @18 = fmax(@18,@28) */
+  w18  = casadi_fmax(w18,w28);
+  /* #448: @16 = fmin(@16,@18) */
+  w16  = casadi_fmin(w16,w18);
+  /* #449: @5 = (@5-@16) */
+  w05 -= w16;
+  /* #450: @16 = 2 */
+  w16 = 2.;
+  /* #451: @68 = vertcat(@8, @5, @16) */
+  rr=w68;
+  for (i=0, cs=w08; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w05;
+  *rr++ = w16;
+  /* #452: @68 = (@17?@68:0) */
+  for (i=0, rr=w68, cs=w68; i<14; ++i) (*rr++)  = (w17?cs[i]:0);
+  /* #453: @65 = (@65+@68) */
+  for (i=0, rr=w65, cs=w68; i<14; ++i) (*rr++) += (*cs++);
+  /* #454: output[0][0] = @65 */
+  casadi_copy(w65, 14, res[0]);
   return 0;
 }
 
@@ -1866,16 +2803,16 @@ void casadi_f8_decref(void) {
   casadi_f10_decref();
 }
 
-/* f_true:(i0[6],i1[12],i2[3])->(o0[12]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
   casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
   const casadi_real *cr, *cs, *ss, *wr04, *wr05, *wr07, *wr08, *wr10, *wr11;
   /* #0: @0 = 0.0909091 */
   w00 = 9.0909090909090912e-02;
-  /* #1: @1 = input[0][0] */
-  casadi_copy(arg[0], 6, w01);
+  /* #1: @1 = input[2][0] */
+  casadi_copy(arg[2], 6, w01);
   /* #2: @2 = horzcat(@1, @1) */
   rr=w02;
   for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
@@ -1908,19 +2845,19 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
    [0, 1, -0.851168], 
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
-  wr05 = casadi_c0;
+  wr05 = casadi_c4;
   /* #12: @6 = zeros(3x1) */
   casadi_clear(w06, 3);
   /* #13: @7 = 
   [[1, 0, 0], 
    [0, 1, 0], 
    [0, 0, 1]] */
-  wr07 = casadi_c1;
+  wr07 = casadi_c5;
   /* #14: @8 = 
   [[1e-12, 0, 0], 
    [0, 1e-12, 0], 
    [0, 0, 1e-12]] */
-  wr08 = casadi_c2;
+  wr08 = casadi_c6;
   /* #15: @9 = zeros(3x3) */
   casadi_clear(w09, 9);
   /* #16: @10 = zeros(3x12) */
@@ -1933,7 +2870,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #18: @12 = sparsity_cast(@3) */
   casadi_copy(w03, 12, w12);
   /* #19: @10 = mac(@11,@12,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w12, casadi_s2, w10);
+  casadi_mtimes_dense_sparse(wr11, 3, w12, casadi_s3, w10);
   /* #20: @11 = 
   [[1, 0, -0], 
    [0, 1, 0.917039], 
@@ -1947,7 +2884,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
    [0, 1, -0.851168], 
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
-  wr11 = casadi_c0;
+  wr11 = casadi_c4;
   /* #21: @9 = mac(@10,@11,@9) */
   casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
   /* #22: @8 = (@8+@9) */
@@ -1960,12 +2897,12 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   qr_r = w+6;
   qr_beta = w+12;
   qr_w = w+15;
-  casadi_qr(casadi_s4, ss, qr_w, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3);
-  casadi_qr_solve(rr, 3, 0, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3, qr_w);
-  /* #24: @13 = input[2][0] */
-  casadi_copy(arg[2], 3, w13);
+  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
+  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
+  /* #24: @13 = input[0][0] */
+  casadi_copy(arg[0], 3, w13);
   /* #25: @14 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w14);
+  casadi_copy(casadi_c2, 3, w14);
   /* #26: @13 = (@13/@14) */
   for (i=0, rr=w13, cs=w14; i<3; ++i) (*rr++) /= (*cs++);
   /* #27: @14 = zeros(3x1) */
@@ -1989,13 +2926,21 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++) += (*cs++);
   /* #35: output[0][0] = @2 */
   casadi_copy(w02, 12, res[0]);
+  /* #36: @0 = 0 */
+  w00 = 0.;
+  /* #37: output[0][1] = @0 */
+  if (res[0]) res[0][12] = w00;
+  /* #38: @0 = 0 */
+  w00 = 0.;
+  /* #39: output[0][2] = @0 */
+  if (res[0]) res[0][13] = w00;
   return 0;
 }
 
-/* switch:(i0,i1[6],i2[12],i3[3])->(o0[12]) */
+/* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
   } else {
     if (casadi_f8(arg+1, res, iw, w, 0)) return 1;
   }
@@ -2010,846 +2955,12 @@ void casadi_f7_decref(void) {
   casadi_f8_decref();
 }
 
-/* f_false:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, w01, w02, *w03=w+21, w05, w06, w07;
-  casadi_real *w08=w+24, *w09=w+30, *w10=w+32, *w11=w+38, *w12=w+50, *w13=w+62, *w15=w+98, *w16=w+107, *w17=w+116, *w18=w+125, *w20=w+161, *w21=w+173;
-  casadi_real *w22=w+176, w23;
-  const casadi_real *cr, *cs, *ss, *wr04, *wr14, *wr15, *wr16, *wr19;
-  /* #0: @0 = 1 */
-  w00 = 1.;
-  /* #1: @1 = 1 */
-  w01 = 1.;
-  /* #2: @2 = 0 */
-  w02 = 0.;
-  /* #3: @3 = zeros(3x1) */
-  casadi_clear(w03, 3);
-  /* #4: @4 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr04 = casadi_c3;
-  /* #5: @5 = 1 */
-  w05 = 1.;
-  /* #6: @6 = 0.980785 */
-  w06 = 9.8078528040323043e-01;
-  /* #7: @7 = 1e-300 */
-  w07 = 1.0000000000000000e-300;
-  /* #8: @8 = zeros(1x6) */
-  casadi_clear(w08, 6);
-  /* #9: @9 = ones(1x2) */
-  casadi_fill(w09, 2, 1.);
-  /* #10: @10 = input[0][0] */
-  casadi_copy(arg[0], 6, w10);
-  /* #11: @11 = horzcat(@10, @10) */
-  rr=w11;
-  for (i=0, cs=w10; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w10; i<6; ++i) *rr++ = *cs++;
-  /* #12: @12 = @11' */
-  for (i=0, rr=w12, cs=w11; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #13: @12 = vec(@12) */
-  /* #14: @11 = zeros(12x1) */
-  casadi_clear(w11, 12);
-  /* #15: @13 = zeros(12x3) */
-  casadi_clear(w13, 36);
-  /* #16: @14 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr14 = casadi_c0;
-  /* #17: @15 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr15 = casadi_c1;
-  /* #18: @16 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr16 = casadi_c2;
-  /* #19: @17 = zeros(3x3) */
-  casadi_clear(w17, 9);
-  /* #20: @18 = zeros(3x12) */
-  casadi_clear(w18, 36);
-  /* #21: @19 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr19 = casadi_c3;
-  /* #22: @20 = sparsity_cast(@12) */
-  casadi_copy(w12, 12, w20);
-  /* #23: @18 = mac(@19,@20,@18) */
-  casadi_mtimes_dense_sparse(wr19, 3, w20, casadi_s2, w18);
-  /* #24: @19 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr19 = casadi_c0;
-  /* #25: @17 = mac(@18,@19,@17) */
-  casadi_mtimes_dense(w18, 3, 12, wr19, 3, w17, 0);
-  /* #26: @16 = (@16+@17) */
-  for (i=0, rr=w16, cr=wr16, cs=w17; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #27: @15 = (@16\@15) */
-  rr = w15;
-  ss = w16;
-  casadi_copy(wr15, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s4, ss, qr_w, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3);
-  casadi_qr_solve(rr, 3, 0, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3, qr_w);
-  /* #28: @13 = mac(@14,@15,@13) */
-  casadi_mtimes_dense(wr14, 12, 3, w15, 3, w13, 0);
-  /* #29: @21 = input[2][0] */
-  casadi_copy(arg[2], 3, w21);
-  /* #30: @22 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w22);
-  /* #31: @21 = (@21/@22) */
-  for (i=0, rr=w21, cs=w22; i<3; ++i) (*rr++) /= (*cs++);
-  /* #32: @11 = mac(@13,@21,@11) */
-  casadi_mtimes_dense(w13, 12, 3, w21, 1, w11, 0);
-  /* #33: @12 = (@12*@11) */
-  for (i=0, rr=w12, cs=w11; i<12; ++i) (*rr++) *= (*cs++);
-  /* #34: @11 = reshape(@12) */
-  casadi_copy(w12, 12, w11);
-  /* #35: @11 = sq(@11) */
-  for (i=0, rr=w11, cs=w11; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #36: @8 = mac(@9,@11,@8) */
-  casadi_mtimes_dense(w09, 1, 2, w11, 6, w08, 0);
-  /* #37: @8 = sqrt(@8) */
-  for (i=0, rr=w08, cs=w08; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #38: @8 = @8' */
-  /* #39: @23 = max(@8) */
-  w23 = casadi_mmax(w08, 6, 1);
-  /* #40: @7 = fmax(@7,@23) */
-  w07  = casadi_fmax(w07,w23);
-  /* #41: @6 = (@6/@7) */
-  w06 /= w07;
-  /* #42: @5 = fmin(@5,@6) */
-  w05  = casadi_fmin(w05,w06);
-  /* #43: @12 = (@5*@12) */
-  for (i=0, rr=w12, cs=w12; i<12; ++i) (*rr++)  = (w05*(*cs++));
-  /* #44: @3 = mac(@4,@12,@3) */
-  casadi_mtimes_dense(wr04, 3, 12, w12, 1, w03, 0);
-  /* #45: @5 = dot(@3, @21) */
-  w05 = casadi_dot(3, w03, w21);
-  /* #46: @6 = 1e-300 */
-  w06 = 1.0000000000000000e-300;
-  /* #47: @7 = dot(@21, @21) */
-  w07 = casadi_dot(3, w21, w21);
-  /* #48: @6 = fmax(@6,@7) */
-  w06  = casadi_fmax(w06,w07);
-  /* #49: @5 = (@5/@6) */
-  w05 /= w06;
-  /* #50: @2 = fmax(@2,@5) */
-  w02  = casadi_fmax(w02,w05);
-  /* #51: @1 = fmin(@1,@2) */
-  w01  = casadi_fmin(w01,w02);
-  /* #52: @0 = (@0-@1) */
-  w00 -= w01;
-  /* #53: output[0][0] = @0 */
-  if (res[0]) res[0][0] = w00;
-  return 0;
-}
-
-/* f_true:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+1, *rr, w00, w01, w03, *w04=w+1808, *w05=w+1814, *w06=w+1826, *w07=w+1838, *w08=w+1851, *w09=w+2069, *w10=w+2072;
-  casadi_real *w11=w+2075, *w12=w+2171, *w13=w+2271, *w14=w+2287, *w15=w+2387, *w16=w+2400, *w17=w+2413, *w18=w+2426, *w19=w+2439, *w21=w+2539;
-  const casadi_real **arg1=arg+3, *cs, *wr02, *wr05, *wr08;
-  int flag, mid;
-  /* #0: @0 = 1 */
-  w00 = 1.;
-  /* #1: @1 = 0 */
-  w01 = 0.;
-  /* #2: @2 = sparse: 13-by-13, 13 nnz
-   (0, 0) -> 2.2
-   (1, 1) -> 2.2
-   (2, 2) -> 2.2
-   (3, 3) -> 2.2
-   (4, 4) -> 2.2
-   (5, 5) -> 2.2
-   (6, 6) -> 2.2
-   (7, 7) -> 2.2
-   (8, 8) -> 2.2
-   (9, 9) -> 2.2
-   (10, 10) -> 2.2
-   (11, 11) -> 2.2
-   (12, 12) -> 1 */
-  wr02 = casadi_c5;
-  /* #3: @3 = -0.2 */
-  w03 = -2.0000000000000001e-01;
-  /* #4: @4 = input[0][0] */
-  casadi_copy(arg[0], 6, w04);
-  /* #5: @5 = horzcat(@4, @4) */
-  rr=w05;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  /* #6: @6 = @5' */
-  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #7: @6 = vec(@6) */
-  /* #8: @6 = (@3*@6) */
-  for (i=0, rr=w06, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
-  /* #9: @5 = input[1][0] */
-  wr05 = arg[1] ? arg[1] : casadi_zeros;
-  /* #10: @6 = (@6*@5) */
-  for (i=0, rr=w06, cs=wr05; i<12; ++i) (*rr++) *= (*cs++);
-  /* #11: @3 = 1.5 */
-  w03 = 1.5000000000000000e+00;
-  /* #12: @6 = (@6/@3) */
-  for (i=0, rr=w06; i<12; ++i) (*rr++) /= w03;
-  /* #13: @3 = 1000 */
-  w03 = 1000.;
-  /* #14: @7 = vertcat(@6, @3) */
-  rr=w07;
-  for (i=0, cs=w06; i<12; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #15: @8 = [1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.917039, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -1, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 0, 0, 0, 1] */
-  wr08 = casadi_c6;
-  /* #16: @9 = input[2][0] */
-  casadi_copy(arg[2], 3, w09);
-  /* #17: @10 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w10);
-  /* #18: @9 = (@9/@10) */
-  for (i=0, rr=w09, cs=w10; i<3; ++i) (*rr++) /= (*cs++);
-  /* #19: (@8[214:217] = @9) */
-  casadi_copy(wr08, 218, w08);
-  for (rr=w08+214, cs=w09; rr!=w08+217; rr+=1) *rr = *cs++;
-  /* #20: @8 = sparsity_cast(@8) */
-  /* #21: @11 = all_-1e+20(96x1) */
-  casadi_fill(w11, 96, -1.0000000000000000e+20);
-  /* #22: @3 = 0 */
-  w03 = 0.;
-  /* #23: @12 = vertcat(@9, @11, @3) */
-  rr=w12;
-  for (i=0, cs=w09; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w11; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #24: @3 = 0.980785 */
-  w03 = 9.8078528040323043e-01;
-  /* #25: @13 = ones(16x1) */
-  casadi_fill(w13, 16, 1.);
-  /* #26: @11 = kron(@4, @13) */
-  casadi_kron_dense(w04, 6, 1, w13, 16, 1, w11);
-  /* #27: @11 = (@3*@11) */
-  for (i=0, rr=w11, cs=w11; i<96; ++i) (*rr++)  = (w03*(*cs++));
-  /* #28: @3 = 1 */
-  w03 = 1.;
-  /* #29: @14 = vertcat(@9, @11, @3) */
-  rr=w14;
-  for (i=0, cs=w09; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w11; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #30: @15 = all_-1e+20(13x1) */
-  casadi_fill(w15, 13, -1.0000000000000000e+20);
-  /* #31: @16 = all_1e+20(13x1) */
-  casadi_fill(w16, 13, 1.0000000000000000e+20);
-  /* #32: @17 = zeros(13x1) */
-  casadi_clear(w17, 13);
-  /* #33: @18 = zeros(13x1) */
-  casadi_clear(w18, 13);
-  /* #34: @19 = zeros(100x1) */
-  casadi_clear(w19, 100);
-  /* #35: @20 = 0x0 */
-  /* #36: {@21, NULL, NULL, NULL} = allocation_qpsol(@2, @7, @8, @12, @14, @15, @16, @17, @18, @19, @20, @20) */
-  arg1[0]=wr02;
-  arg1[1]=w07;
-  arg1[2]=w08;
-  arg1[3]=w12;
-  arg1[4]=w14;
-  arg1[5]=w15;
-  arg1[6]=w16;
-  arg1[7]=w17;
-  arg1[8]=w18;
-  arg1[9]=w19;
-  arg1[10]=0;
-  arg1[11]=0;
-  res1[0]=w21;
-  res1[1]=0;
-  res1[2]=0;
-  res1[3]=0;
-  mid = casadi_f9_checkout();
-  if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
-  if (flag) return 1;
-  /* #37: @3 = @21[12] */
-  for (rr=(&w03), cs=w21+12; cs!=w21+13; cs+=1) *rr++ = *cs;
-  /* #38: @1 = fmax(@1,@3) */
-  w01  = casadi_fmax(w01,w03);
-  /* #39: @0 = fmin(@0,@1) */
-  w00  = casadi_fmin(w00,w01);
-  /* #40: output[0][0] = @0 */
-  if (res[0]) res[0][0] = w00;
-  return 0;
-}
-
-void casadi_f18_incref(void) {
-  casadi_f9_incref();
-}
-
-void casadi_f18_decref(void) {
-  casadi_f9_decref();
-}
-
-/* switch:(i0,i1[6],i2[12],i3[3])->(o0) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f17(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f16_incref(void) {
-  casadi_f18_incref();
-}
-
-void casadi_f16_decref(void) {
-  casadi_f18_decref();
-}
-
-/* f_false:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+1, *rr, *w00=w+2568, w03, *w04=w+2571, *w05=w+2577, *w06=w+2589, *w08=w+2601, *w09=w+2614, *w10=w+2832, *w11=w+2835, *w12=w+2838;
-  casadi_real *w13=w+2934, *w14=w+3034, *w15=w+3050, *w16=w+3150, *w17=w+3163, *w18=w+3176, *w19=w+3189, *w20=w+3202, *w22=w+3302, *w23=w+3315, w24, w25;
-  casadi_real *w26=w+3318, w27;
-  const casadi_real **arg1=arg+3, *cr, *cs, *wr01, *wr02, *wr07, *wr09, *wr28;
-  int flag, mid;
-  /* #0: @0 = zeros(3x1) */
-  casadi_clear(w00, 3);
-  /* #1: @1 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr01 = casadi_c3;
-  /* #2: @2 = sparse: 13-by-13, 13 nnz
-   (0, 0) -> 2.2
-   (1, 1) -> 2.2
-   (2, 2) -> 2.2
-   (3, 3) -> 2.2
-   (4, 4) -> 2.2
-   (5, 5) -> 2.2
-   (6, 6) -> 2.2
-   (7, 7) -> 2.2
-   (8, 8) -> 2.2
-   (9, 9) -> 2.2
-   (10, 10) -> 2.2
-   (11, 11) -> 2.2
-   (12, 12) -> 1 */
-  wr02 = casadi_c5;
-  /* #3: @3 = -0.2 */
-  w03 = -2.0000000000000001e-01;
-  /* #4: @4 = input[0][0] */
-  casadi_copy(arg[0], 6, w04);
-  /* #5: @5 = horzcat(@4, @4) */
-  rr=w05;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  /* #6: @6 = @5' */
-  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #7: @6 = vec(@6) */
-  /* #8: @5 = (@3*@6) */
-  for (i=0, rr=w05, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
-  /* #9: @7 = input[1][0] */
-  wr07 = arg[1] ? arg[1] : casadi_zeros;
-  /* #10: @5 = (@5*@7) */
-  for (i=0, rr=w05, cs=wr07; i<12; ++i) (*rr++) *= (*cs++);
-  /* #11: @3 = 1.5 */
-  w03 = 1.5000000000000000e+00;
-  /* #12: @5 = (@5/@3) */
-  for (i=0, rr=w05; i<12; ++i) (*rr++) /= w03;
-  /* #13: @3 = 1000 */
-  w03 = 1000.;
-  /* #14: @8 = vertcat(@5, @3) */
-  rr=w08;
-  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #15: @9 = [1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.917039, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -1, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 0, 0, 0, 1] */
-  wr09 = casadi_c6;
-  /* #16: @10 = input[2][0] */
-  casadi_copy(arg[2], 3, w10);
-  /* #17: @11 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w11);
-  /* #18: @11 = (@10/@11) */
-  for (i=0, rr=w11, cr=w10, cs=w11; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
-  /* #19: (@9[214:217] = @11) */
-  casadi_copy(wr09, 218, w09);
-  for (rr=w09+214, cs=w11; rr!=w09+217; rr+=1) *rr = *cs++;
-  /* #20: @9 = sparsity_cast(@9) */
-  /* #21: @12 = all_-1e+20(96x1) */
-  casadi_fill(w12, 96, -1.0000000000000000e+20);
-  /* #22: @3 = 0 */
-  w03 = 0.;
-  /* #23: @13 = vertcat(@11, @12, @3) */
-  rr=w13;
-  for (i=0, cs=w11; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #24: @3 = 0.980785 */
-  w03 = 9.8078528040323043e-01;
-  /* #25: @14 = ones(16x1) */
-  casadi_fill(w14, 16, 1.);
-  /* #26: @12 = kron(@4, @14) */
-  casadi_kron_dense(w04, 6, 1, w14, 16, 1, w12);
-  /* #27: @12 = (@3*@12) */
-  for (i=0, rr=w12, cs=w12; i<96; ++i) (*rr++)  = (w03*(*cs++));
-  /* #28: @3 = 1 */
-  w03 = 1.;
-  /* #29: @15 = vertcat(@11, @12, @3) */
-  rr=w15;
-  for (i=0, cs=w11; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #30: @16 = all_-1e+20(13x1) */
-  casadi_fill(w16, 13, -1.0000000000000000e+20);
-  /* #31: @17 = all_1e+20(13x1) */
-  casadi_fill(w17, 13, 1.0000000000000000e+20);
-  /* #32: @18 = zeros(13x1) */
-  casadi_clear(w18, 13);
-  /* #33: @19 = zeros(13x1) */
-  casadi_clear(w19, 13);
-  /* #34: @20 = zeros(100x1) */
-  casadi_clear(w20, 100);
-  /* #35: @21 = 0x0 */
-  /* #36: {@22, NULL, NULL, NULL} = allocation_qpsol(@2, @8, @9, @13, @15, @16, @17, @18, @19, @20, @21, @21) */
-  arg1[0]=wr02;
-  arg1[1]=w08;
-  arg1[2]=w09;
-  arg1[3]=w13;
-  arg1[4]=w15;
-  arg1[5]=w16;
-  arg1[6]=w17;
-  arg1[7]=w18;
-  arg1[8]=w19;
-  arg1[9]=w20;
-  arg1[10]=0;
-  arg1[11]=0;
-  res1[0]=w22;
-  res1[1]=0;
-  res1[2]=0;
-  res1[3]=0;
-  mid = casadi_f9_checkout();
-  if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
-  if (flag) return 1;
-  /* #37: @5 = @22[:12] */
-  for (rr=w05, cs=w22+0; cs!=w22+12; cs+=1) *rr++ = *cs;
-  /* #38: @0 = mac(@1,@5,@0) */
-  casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
-  /* #39: @3 = @22[12] */
-  for (rr=(&w03), cs=w22+12; cs!=w22+13; cs+=1) *rr++ = *cs;
-  /* #40: @23 = (@3*@11) */
-  for (i=0, rr=w23, cs=w11; i<3; ++i) (*rr++)  = (w03*(*cs++));
-  /* #41: @0 = (@0+@23) */
-  for (i=0, rr=w00, cs=w23; i<3; ++i) (*rr++) += (*cs++);
-  /* #42: @0 = (@0-@11) */
-  for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) -= (*cs++);
-  /* #43: @0 = fabs(@0) */
-  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #44: @24 = max(@0) */
-  w24 = casadi_mmax(w00, 3, 1);
-  /* #45: @25 = 1e-06 */
-  w25 = 9.9999999999999995e-07;
-  /* #46: @24 = (@24<=@25) */
-  w24  = (w24<=w25);
-  /* #47: @26 = ones(12x1) */
-  casadi_fill(w26, 12, 1.);
-  /* #48: @26 = (@26-@6) */
-  for (i=0, rr=w26, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
-  /* #49: @26 = (@26*@5) */
-  for (i=0, rr=w26, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
-  /* #50: @26 = fabs(@26) */
-  for (i=0, rr=w26, cs=w26; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #51: @25 = max(@26) */
-  w25 = casadi_mmax(w26, 12, 1);
-  /* #52: @27 = 1e-06 */
-  w27 = 9.9999999999999995e-07;
-  /* #53: @25 = (@25<=@27) */
-  w25  = (w25<=w27);
-  /* #54: @24 = (@24&&@25) */
-  w24  = (w24&&w25);
-  /* #55: @25 = -1e-06 */
-  w25 = -9.9999999999999995e-07;
-  /* #56: @25 = (@25<=@3) */
-  w25  = (w25<=w03);
-  /* #57: @27 = 1 */
-  w27 = 1.0000009999999999e+00;
-  /* #58: @3 = (@3<=@27) */
-  w03  = (w03<=w27);
-  /* #59: @25 = (@25&&@3) */
-  w25  = (w25&&w03);
-  /* #60: @12 = zeros(16x6) */
-  casadi_clear(w12, 96);
-  /* #61: @28 = 
-  [[1, 0], 
-   [0.92388, 0.382683], 
-   [0.707107, 0.707107], 
-   [0.382683, 0.92388], 
-   [6.12323e-17, 1], 
-   [-0.382683, 0.92388], 
-   [-0.707107, 0.707107], 
-   [-0.92388, 0.382683], 
-   [-1, 1.22465e-16], 
-   [-0.92388, -0.382683], 
-   [-0.707107, -0.707107], 
-   [-0.382683, -0.92388], 
-   [-1.83697e-16, -1], 
-   [0.382683, -0.92388], 
-   [0.707107, -0.707107], 
-   [0.92388, -0.382683]] */
-  wr28 = casadi_c7;
-  /* #62: @5 = reshape(@5) */
-  /* #63: @12 = mac(@28,@5,@12) */
-  casadi_mtimes_dense(wr28, 16, 2, w05, 6, w12, 0);
-  /* #64: @3 = max(@12) */
-  w03 = casadi_mmax(w12, 96, 1);
-  /* #65: @27 = 0.980786 */
-  w27 = 9.8078628040323046e-01;
-  /* #66: @3 = (@3<=@27) */
-  w03  = (w03<=w27);
-  /* #67: @25 = (@25&&@3) */
-  w25  = (w25&&w03);
-  /* #68: @24 = (@24&&@25) */
-  w24  = (w24&&w25);
-  /* #69: @25 = switch(@24, @4, @7, @10) */
-  arg1[0]=(&w24);
-  arg1[1]=w04;
-  arg1[2]=wr07;
-  arg1[3]=w10;
-  res1[0]=(&w25);
-  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
-  /* #70: output[0][0] = @25 */
-  if (res[0]) res[0][0] = w25;
-  return 0;
-}
-
-void casadi_f15_incref(void) {
-  casadi_f9_incref();
-  casadi_f16_incref();
-}
-
-void casadi_f15_decref(void) {
-  casadi_f9_decref();
-  casadi_f16_decref();
-}
-
-/* f_true:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real w0;
-  /* #0: @0 = 0 */
-  w0 = 0.;
-  /* #1: output[0][0] = @0 */
-  if (res[0]) res[0][0] = w0;
-  return 0;
-}
-
-/* switch:(i0,i1[6],i2[12],i3[3])->(o0) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f14_incref(void) {
-  casadi_f15_incref();
-}
-
-void casadi_f14_decref(void) {
-  casadi_f15_decref();
-}
-
-/* f_false:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+1, *rr, *w00=w+1808, w03, *w04=w+1811, *w05=w+1817, *w06=w+1829, *w07=w+1841, *w08=w+1853, *w09=w+1866, *w10=w+2084, *w11=w+2087;
-  casadi_real *w12=w+2090, *w13=w+2186, *w14=w+2286, *w15=w+2302, *w16=w+2402, *w17=w+2415, *w18=w+2428, *w19=w+2441, *w20=w+2454, *w22=w+2554, w23, w24;
-  casadi_real w25;
-  const casadi_real **arg1=arg+3, *cs, *wr01, *wr02, *wr07, *wr09, *wr26;
-  int flag, mid;
-  /* #0: @0 = zeros(3x1) */
-  casadi_clear(w00, 3);
-  /* #1: @1 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr01 = casadi_c3;
-  /* #2: @2 = sparse: 13-by-13, 13 nnz
-   (0, 0) -> 2.2
-   (1, 1) -> 2.2
-   (2, 2) -> 2.2
-   (3, 3) -> 2.2
-   (4, 4) -> 2.2
-   (5, 5) -> 2.2
-   (6, 6) -> 2.2
-   (7, 7) -> 2.2
-   (8, 8) -> 2.2
-   (9, 9) -> 2.2
-   (10, 10) -> 2.2
-   (11, 11) -> 2.2
-   (12, 12) -> 1 */
-  wr02 = casadi_c5;
-  /* #3: @3 = -0.2 */
-  w03 = -2.0000000000000001e-01;
-  /* #4: @4 = input[0][0] */
-  casadi_copy(arg[0], 6, w04);
-  /* #5: @5 = horzcat(@4, @4) */
-  rr=w05;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
-  /* #6: @6 = @5' */
-  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #7: @6 = vec(@6) */
-  /* #8: @5 = (@3*@6) */
-  for (i=0, rr=w05, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
-  /* #9: @7 = input[1][0] */
-  wr07 = arg[1] ? arg[1] : casadi_zeros;
-  /* #10: @5 = (@5*@7) */
-  for (i=0, rr=w05, cs=wr07; i<12; ++i) (*rr++) *= (*cs++);
-  /* #11: @3 = 1.5 */
-  w03 = 1.5000000000000000e+00;
-  /* #12: @5 = (@5/@3) */
-  for (i=0, rr=w05; i<12; ++i) (*rr++) /= w03;
-  /* #13: @3 = 1000 */
-  w03 = 1000.;
-  /* #14: @8 = vertcat(@5, @3) */
-  rr=w08;
-  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #15: @9 = [1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.917039, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.0944693, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, 0.802473, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -1, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, 0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 1, -0.141189, 1, 0.92388, 0.707107, 0.382683, 6.12323e-17, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, -1.83697e-16, 0.382683, 0.707107, 0.92388, 1, -0.851168, 0, 0.382683, 0.707107, 0.92388, 1, 0.92388, 0.707107, 0.382683, 1.22465e-16, -0.382683, -0.707107, -0.92388, -1, -0.92388, -0.707107, -0.382683, 0, 0, 0, 1] */
-  wr09 = casadi_c6;
-  /* #16: @10 = input[2][0] */
-  casadi_copy(arg[2], 3, w10);
-  /* #17: @11 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w11);
-  /* #18: @10 = (@10/@11) */
-  for (i=0, rr=w10, cs=w11; i<3; ++i) (*rr++) /= (*cs++);
-  /* #19: (@9[214:217] = @10) */
-  casadi_copy(wr09, 218, w09);
-  for (rr=w09+214, cs=w10; rr!=w09+217; rr+=1) *rr = *cs++;
-  /* #20: @9 = sparsity_cast(@9) */
-  /* #21: @12 = all_-1e+20(96x1) */
-  casadi_fill(w12, 96, -1.0000000000000000e+20);
-  /* #22: @3 = 0 */
-  w03 = 0.;
-  /* #23: @13 = vertcat(@10, @12, @3) */
-  rr=w13;
-  for (i=0, cs=w10; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #24: @3 = 0.980785 */
-  w03 = 9.8078528040323043e-01;
-  /* #25: @14 = ones(16x1) */
-  casadi_fill(w14, 16, 1.);
-  /* #26: @12 = kron(@4, @14) */
-  casadi_kron_dense(w04, 6, 1, w14, 16, 1, w12);
-  /* #27: @12 = (@3*@12) */
-  for (i=0, rr=w12, cs=w12; i<96; ++i) (*rr++)  = (w03*(*cs++));
-  /* #28: @3 = 1 */
-  w03 = 1.;
-  /* #29: @15 = vertcat(@10, @12, @3) */
-  rr=w15;
-  for (i=0, cs=w10; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w12; i<96; ++i) *rr++ = *cs++;
-  *rr++ = w03;
-  /* #30: @16 = all_-1e+20(13x1) */
-  casadi_fill(w16, 13, -1.0000000000000000e+20);
-  /* #31: @17 = all_1e+20(13x1) */
-  casadi_fill(w17, 13, 1.0000000000000000e+20);
-  /* #32: @18 = zeros(13x1) */
-  casadi_clear(w18, 13);
-  /* #33: @19 = zeros(13x1) */
-  casadi_clear(w19, 13);
-  /* #34: @20 = zeros(100x1) */
-  casadi_clear(w20, 100);
-  /* #35: @21 = 0x0 */
-  /* #36: {@22, NULL, NULL, NULL} = allocation_qpsol(@2, @8, @9, @13, @15, @16, @17, @18, @19, @20, @21, @21) */
-  arg1[0]=wr02;
-  arg1[1]=w08;
-  arg1[2]=w09;
-  arg1[3]=w13;
-  arg1[4]=w15;
-  arg1[5]=w16;
-  arg1[6]=w17;
-  arg1[7]=w18;
-  arg1[8]=w19;
-  arg1[9]=w20;
-  arg1[10]=0;
-  arg1[11]=0;
-  res1[0]=w22;
-  res1[1]=0;
-  res1[2]=0;
-  res1[3]=0;
-  mid = casadi_f9_checkout();
-  if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
-  if (flag) return 1;
-  /* #37: @5 = @22[:12] */
-  for (rr=w05, cs=w22+0; cs!=w22+12; cs+=1) *rr++ = *cs;
-  /* #38: @0 = mac(@1,@5,@0) */
-  casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
-  /* #39: @3 = @22[12] */
-  for (rr=(&w03), cs=w22+12; cs!=w22+13; cs+=1) *rr++ = *cs;
-  /* #40: @11 = (@3*@10) */
-  for (i=0, rr=w11, cs=w10; i<3; ++i) (*rr++)  = (w03*(*cs++));
-  /* #41: @0 = (@0+@11) */
-  for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) += (*cs++);
-  /* #42: @0 = (@0-@10) */
-  for (i=0, rr=w00, cs=w10; i<3; ++i) (*rr++) -= (*cs++);
-  /* #43: @0 = fabs(@0) */
-  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #44: @23 = max(@0) */
-  w23 = casadi_mmax(w00, 3, 1);
-  /* #45: @24 = 1e-06 */
-  w24 = 9.9999999999999995e-07;
-  /* #46: @23 = (@23<=@24) */
-  w23  = (w23<=w24);
-  /* #47: @7 = ones(12x1) */
-  casadi_fill(w07, 12, 1.);
-  /* #48: @7 = (@7-@6) */
-  for (i=0, rr=w07, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
-  /* #49: @7 = (@7*@5) */
-  for (i=0, rr=w07, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
-  /* #50: @7 = fabs(@7) */
-  for (i=0, rr=w07, cs=w07; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #51: @24 = max(@7) */
-  w24 = casadi_mmax(w07, 12, 1);
-  /* #52: @25 = 1e-06 */
-  w25 = 9.9999999999999995e-07;
-  /* #53: @24 = (@24<=@25) */
-  w24  = (w24<=w25);
-  /* #54: @23 = (@23&&@24) */
-  w23  = (w23&&w24);
-  /* #55: @24 = -1e-06 */
-  w24 = -9.9999999999999995e-07;
-  /* #56: @24 = (@24<=@3) */
-  w24  = (w24<=w03);
-  /* #57: @25 = 1 */
-  w25 = 1.0000009999999999e+00;
-  /* #58: @3 = (@3<=@25) */
-  w03  = (w03<=w25);
-  /* #59: @24 = (@24&&@3) */
-  w24  = (w24&&w03);
-  /* #60: @12 = zeros(16x6) */
-  casadi_clear(w12, 96);
-  /* #61: @26 = 
-  [[1, 0], 
-   [0.92388, 0.382683], 
-   [0.707107, 0.707107], 
-   [0.382683, 0.92388], 
-   [6.12323e-17, 1], 
-   [-0.382683, 0.92388], 
-   [-0.707107, 0.707107], 
-   [-0.92388, 0.382683], 
-   [-1, 1.22465e-16], 
-   [-0.92388, -0.382683], 
-   [-0.707107, -0.707107], 
-   [-0.382683, -0.92388], 
-   [-1.83697e-16, -1], 
-   [0.382683, -0.92388], 
-   [0.707107, -0.707107], 
-   [0.92388, -0.382683]] */
-  wr26 = casadi_c7;
-  /* #62: @5 = reshape(@5) */
-  /* #63: @12 = mac(@26,@5,@12) */
-  casadi_mtimes_dense(wr26, 16, 2, w05, 6, w12, 0);
-  /* #64: @3 = max(@12) */
-  w03 = casadi_mmax(w12, 96, 1);
-  /* #65: @25 = 0.980786 */
-  w25 = 9.8078628040323046e-01;
-  /* #66: @3 = (@3<=@25) */
-  w03  = (w03<=w25);
-  /* #67: @24 = (@24&&@3) */
-  w24  = (w24&&w03);
-  /* #68: @23 = (@23&&@24) */
-  w23  = (w23&&w24);
-  /* #69: @24 = 1 */
-  w24 = 1.;
-  /* #70: @24 = (@23?@24:0) */
-  w24  = (w23?w24:0);
-  /* #71: @23 = (!@23) */
-  w23 = (! w23 );
-  /* #72: @3 = 2 */
-  w03 = 2.;
-  /* #73: @23 = (@23?@3:0) */
-  w23  = (w23?w03:0);
-  /* #74: @24 = (@24+@23) */
-  w24 += w23;
-  /* #75: output[0][0] = @24 */
-  if (res[0]) res[0][0] = w24;
-  return 0;
-}
-
-void casadi_f21_incref(void) {
-  casadi_f9_incref();
-}
-
-void casadi_f21_decref(void) {
-  casadi_f9_decref();
-}
-
-/* f_true:(i0[6],i1[12],i2[3])->(o0) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real w0;
-  /* #0: @0 = 0 */
-  w0 = 0.;
-  /* #1: output[0][0] = @0 */
-  if (res[0]) res[0][0] = w0;
-  return 0;
-}
-
-/* switch:(i0,i1[6],i2[12],i3[3])->(o0) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f22(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f21(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f20_incref(void) {
-  casadi_f21_incref();
-}
-
-void casadi_f20_decref(void) {
-  casadi_f21_decref();
-}
-
 /* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+3427, *w02=w+3433, *w03=w+3445, w04, *w05=w+3457;
-  casadi_real *w06=w+3463, *w07=w+3469, w08, *w09=w+3471, *w10=w+3480, w12, w13, w14, *w15=w+3516, *w16=w+3519, *w17=w+3528, *w18=w+3537;
-  casadi_real *w19=w+3540, *w20=w+3543, w21, *w23=w+3546, *w25=w+3642, *w26=w+3654;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+4080, *w02=w+4086, *w03=w+4098, w04, *w05=w+4110;
+  casadi_real *w06=w+4116, *w07=w+4122, w08, *w09=w+4124, *w10=w+4133, w12, w13, w14, *w15=w+4169, *w16=w+4172, *w17=w+4181, *w18=w+4190;
+  casadi_real *w19=w+4193, *w20=w+4196, w21, *w22=w+4199, *w23=w+4211, *w25=w+4307, *w26=w+4319;
   const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr16, *wr17, *wr22, *wr24;
   /* #0: @0 = 1.5 */
   w00 = 1.5000000000000000e+00;
@@ -2884,7 +2995,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #13: @2 = sparsity_cast(@3) */
   casadi_copy(w03, 12, w02);
   /* #14: @10 = mac(@11,@2,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w02, casadi_s2, w10);
+  casadi_mtimes_dense_sparse(wr11, 3, w02, casadi_s3, w10);
   /* #15: @11 = 
   [[1, 0, -0], 
    [0, 1, 0.917039], 
@@ -2898,7 +3009,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0, 1, -0.851168], 
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
-  wr11 = casadi_c0;
+  wr11 = casadi_c4;
   /* #16: @9 = mac(@10,@11,@9) */
   casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
   /* #17: @12 = det(@9) */
@@ -2906,8 +3017,8 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   qr_r = w+6;
   qr_beta = w+12;
   qr_w = w+15;
-  casadi_qr(casadi_s4, w09, qr_w, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3);
-  w12 = casadi_det(casadi_s5, qr_v, casadi_s6, qr_r, qr_beta);
+  casadi_qr(casadi_s5, w09, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
+  w12 = casadi_det(casadi_s6, qr_v, casadi_s7, qr_r, qr_beta);
   /* #18: @8 = (@8<@12) */
   w08  = (w08<w12);
   /* #19: @12 = 0 */
@@ -2922,12 +3033,12 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   [[1, 0, 0], 
    [0, 1, 0], 
    [0, 0, 1]] */
-  wr16 = casadi_c1;
+  wr16 = casadi_c5;
   /* #24: @17 = 
   [[1e-12, 0, 0], 
    [0, 1e-12, 0], 
    [0, 0, 1e-12]] */
-  wr17 = casadi_c2;
+  wr17 = casadi_c6;
   /* #25: @17 = (@17+@9) */
   for (i=0, rr=w17, cr=wr17, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
   /* #26: @16 = (@17\@16) */
@@ -2938,12 +3049,12 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   qr_r = w+6;
   qr_beta = w+12;
   qr_w = w+15;
-  casadi_qr(casadi_s4, ss, qr_w, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3);
-  casadi_qr_solve(rr, 3, 0, casadi_s5, qr_v, casadi_s6, qr_r, qr_beta, casadi_s3, casadi_s3, qr_w);
+  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
+  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
   /* #27: @18 = input[0][0] */
   casadi_copy(arg[0], 3, w18);
   /* #28: @19 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c4, 3, w19);
+  casadi_copy(casadi_c2, 3, w19);
   /* #29: @19 = (@18/@19) */
   for (i=0, rr=w19, cr=w18, cs=w19; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
   /* #30: @20 = zeros(3x1) */
@@ -3016,7 +3127,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0, 1, -0.851168], 
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
-  wr10 = casadi_c0;
+  wr10 = casadi_c4;
   /* #50: @25 = mac(@10,@15,@25) */
   casadi_mtimes_dense(wr10, 12, 3, w15, 1, w25, 0);
   /* #51: @25 = (@3*@25) */
@@ -3034,78 +3145,66 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w12  = (w12<=w13);
   /* #58: @8 = (@8&&@12) */
   w08  = (w08&&w12);
-  /* #59: @2 = switch(@8, @1, @22, @18) */
+  /* #59: @26 = allocation_select(@8, @18, @22, @1) */
   arg1[0]=(&w08);
-  arg1[1]=w01;
+  arg1[1]=w18;
   arg1[2]=wr22;
-  arg1[3]=w18;
-  res1[0]=w02;
+  arg1[3]=w01;
+  res1[0]=w26;
   if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
-  /* #60: @25 = reshape(@2) */
-  casadi_copy(w02, 12, w25);
-  /* #61: @25 = sq(@25) */
-  for (i=0, rr=w25, cs=w25; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #62: @6 = mac(@7,@25,@6) */
-  casadi_mtimes_dense(w07, 1, 2, w25, 6, w06, 0);
-  /* #63: @6 = sqrt(@6) */
+  /* #60: @22 = @26[:12] */
+  for (rr=w22, cs=w26+0; cs!=w26+12; cs+=1) *rr++ = *cs;
+  /* #61: @2 = reshape(@22) */
+  casadi_copy(w22, 12, w02);
+  /* #62: @2 = sq(@2) */
+  for (i=0, rr=w02, cs=w02; i<12; ++i) *rr++ = casadi_sq( *cs++ );
+  /* #63: @6 = mac(@7,@2,@6) */
+  casadi_mtimes_dense(w07, 1, 2, w02, 6, w06, 0);
+  /* #64: @6 = sqrt(@6) */
   for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #64: @6 = @6' */
-  /* #65: @5 = fmax(@5,@6) */
+  /* #65: @6 = @6' */
+  /* #66: @5 = fmax(@5,@6) */
   for (i=0, rr=w05, cr=w05, cs=w06; i<6; ++i) (*rr++)  = casadi_fmax((*cr++),(*cs++));
-  /* #66: @5 = (1./@5) */
+  /* #67: @5 = (1./@5) */
   for (i=0, rr=w05, cs=w05; i<6; ++i) *rr++ = (1./ *cs++ );
-  /* #67: @5 = fmin(@4,@5) */
+  /* #68: @5 = fmin(@4,@5) */
   for (i=0, rr=w05, cs=w05; i<6; ++i) (*rr++)  = casadi_fmin(w04,(*cs++));
-  /* #68: @25 = horzcat(@5, @5) */
-  rr=w25;
+  /* #69: @2 = horzcat(@5, @5) */
+  rr=w02;
   for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  /* #69: @26 = @25' */
-  for (i=0, rr=w26, cs=w25; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #70: @26 = vec(@26) */
-  /* #71: @3 = (@3*@26) */
-  for (i=0, rr=w03, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
-  /* #72: @3 = (@3*@2) */
-  for (i=0, rr=w03, cs=w02; i<12; ++i) (*rr++) *= (*cs++);
-  /* #73: @3 = (@0*@3) */
+  /* #70: @25 = @2' */
+  for (i=0, rr=w25, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #71: @25 = vec(@25) */
+  /* #72: @3 = (@3*@25) */
+  for (i=0, rr=w03, cs=w25; i<12; ++i) (*rr++) *= (*cs++);
+  /* #73: @3 = (@3*@22) */
+  for (i=0, rr=w03, cs=w22; i<12; ++i) (*rr++) *= (*cs++);
+  /* #74: @3 = (@0*@3) */
   for (i=0, rr=w03, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #74: output[0][0] = @3 */
+  /* #75: output[0][0] = @3 */
   casadi_copy(w03, 12, res[0]);
-  /* #75: @0 = switch(@8, @1, @22, @18) */
-  arg1[0]=(&w08);
-  arg1[1]=w01;
-  arg1[2]=wr22;
-  arg1[3]=w18;
-  res1[0]=(&w00);
-  if (casadi_f14(arg1, res1, iw, w, 0)) return 1;
-  /* #76: output[1][0] = @0 */
+  /* #76: @0 = @26[12] */
+  for (rr=(&w00), cs=w26+12; cs!=w26+13; cs+=1) *rr++ = *cs;
+  /* #77: output[1][0] = @0 */
   if (res[1]) res[1][0] = w00;
-  /* #77: @0 = switch(@8, @1, @22, @18) */
-  arg1[0]=(&w08);
-  arg1[1]=w01;
-  arg1[2]=wr22;
-  arg1[3]=w18;
-  res1[0]=(&w00);
-  if (casadi_f20(arg1, res1, iw, w, 0)) return 1;
-  /* #78: output[2][0] = @0 */
+  /* #78: @0 = @26[13] */
+  for (rr=(&w00), cs=w26+13; cs!=w26+14; cs+=1) *rr++ = *cs;
+  /* #79: output[2][0] = @0 */
   if (res[2]) res[2][0] = w00;
   return 0;
 }
 
 void casadi_f6_incref(void) {
   casadi_f7_incref();
-  casadi_f14_incref();
-  casadi_f20_incref();
 }
 
 void casadi_f6_decref(void) {
   casadi_f7_decref();
-  casadi_f14_decref();
-  casadi_f20_decref();
 }
 
 /* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25;
@@ -3471,7 +3570,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* csad_rk4:(x[6],u[12],v_c[2],dt)->(x_next[6]) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -4006,7 +4105,7 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* observer_step:(x_hat[10],y[3],valid,tau[3],K2[3],K3[3],K4[3],T[3],t_resume,dt)->(x_hat_next[10],dropout) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -4595,9 +4694,9 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
 /* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],dt,gains[30])->(X_next[39],log[22]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+3753, w02, *w03=w+3792, *w04=w+3794, w05, *w07=w+3796, *w08=w+3835, *w09=w+3841, *w10=w+3844;
-  casadi_real w11, w12, w13, w14, w15, *w17=w+3847, *w18=w+3864, *w19=w+3881, *w20=w+3898, *w21=w+3901, *w22=w+3904, w23;
-  casadi_real w28, *w29=w+3907, w30, *w31=w+3910, *w32=w+3922, *w33=w+3928, *w34=w+3940, *w35=w+3946, *w36=w+3952, *w38=w+3958;
+  casadi_real **res1=res+2, *rr, w00, *w01=w+4408, w02, *w03=w+4447, *w04=w+4449, w05, *w07=w+4451, *w08=w+4490, *w09=w+4496, *w10=w+4499;
+  casadi_real w11, w12, w13, w14, w15, *w17=w+4502, *w18=w+4519, *w19=w+4536, *w20=w+4553, *w21=w+4556, *w22=w+4559, w23;
+  casadi_real w28, *w29=w+4562, w30, *w31=w+4565, *w32=w+4577, *w33=w+4583, *w34=w+4595, *w35=w+4601, *w36=w+4607, *w38=w+4613;
   const casadi_real **arg1=arg+13, *cr, *cs, *wr01, *wr03, *wr06, *wr08, *wr09, *wr10, *wr16, *wr17, *wr18;
   const casadi_real *wr19, *wr21, *wr22, *wr24, *wr25, *wr26, *wr27, *wr31, *wr34, *wr37;
   /* #0: @0 = 0.5 */
@@ -4782,7 +4881,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=w36;
   res1[2]=w09;
   res1[3]=0;
-  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
   /* #70: @33 = vertcat(@35, @36) */
   rr=w33;
   for (i=0, cs=w35; i<6; ++i) *rr++ = *cs++;
@@ -4795,7 +4894,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[2]=w03;
   arg1[3]=(&w23);
   res1[0]=w34;
-  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
   /* #73: @37 = @1[6:16] */
   wr37 = wr01+6;
   /* #74: @10 = @1[:3] */
@@ -4829,7 +4928,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[9]=(&w23);
   res1[0]=w38;
   res1[1]=0;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
   /* #84: @23 = (@23*@30) */
   w23 *= w30;
   /* #85: @23 = (@12?@23:0) */
@@ -4903,8 +5002,8 @@ void casadi_f3_decref(void) {
 
 /* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[17x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],dt[1x10],gains[30x10])->(X_next[39x10],log[22x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4117, *w01=w+4156, w02, *w03=w+4159, w05, w06, *w07=w+4165, w08, w09, *w10=w+4167, w11;
-  casadi_real *w13=w+4169, *w14=w+4208, *w15=w+4230, *w16=w+4252, *w17=w+4274, *w18=w+4296, *w19=w+4318, *w20=w+4340, *w21=w+4362, *w22=w+4384, *w23=w+4406;
+  casadi_real **res1=res+2, *w00=w+4772, *w01=w+4811, w02, *w03=w+4814, w05, w06, *w07=w+4820, w08, w09, *w10=w+4822, w11;
+  casadi_real *w13=w+4824, *w14=w+4863, *w15=w+4885, *w16=w+4907, *w17=w+4929, *w18=w+4951, *w19=w+4973, *w20=w+4995, *w21=w+5017, *w22=w+5039, *w23=w+5061;
   const casadi_real **arg1=arg+13, *wr00, *wr04, *wr12;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -5370,9 +5469,9 @@ void casadi_f2_decref(void) {
 }
 
 /* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[17x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],dt[1x100],gains[30x100])->(X_next[39x100],log[22x100]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4515, *w13=w+4554, *w14=w+4944, *w15=w+5164, *w16=w+5384, *w17=w+5604, *w18=w+5824, *w19=w+6044, *w20=w+6264, *w21=w+6484, *w22=w+6704;
-  casadi_real *w23=w+6924;
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real **res1=res+2, *w00=w+5170, *w13=w+5209, *w14=w+5599, *w15=w+5819, *w16=w+6039, *w17=w+6259, *w18=w+6479, *w19=w+6699, *w20=w+6919, *w21=w+7139, *w22=w+7359;
+  casadi_real *w23=w+7579;
   const casadi_real **arg1=arg+13, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12;
   /* #0: @0 = input[0][0] */
@@ -5848,17 +5947,17 @@ static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-void casadi_f26_incref(void) {
+void casadi_f18_incref(void) {
   casadi_f2_incref();
 }
 
-void casadi_f26_decref(void) {
+void casadi_f18_decref(void) {
   casadi_f2_decref();
 }
 
 /* voyage_acc_backstepping:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[17x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],dt[1x250],gains[30x250])->(X_next[39x250],log[22x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+8144, *w13=w+8183, *w14=w+8573, *w15=w+8793, *w16=w+9013, *w17=w+9233, *w18=w+9453, *w30=w+9673, *w31=w+13573, *w32=w+15773;
+  casadi_real **res1=res+2, *w00=w+8799, *w13=w+8838, *w14=w+9228, *w15=w+9448, *w16=w+9668, *w17=w+9888, *w18=w+10108, *w30=w+10328, *w31=w+14228, *w32=w+16428;
   const casadi_real **arg1=arg+13, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr19, *wr20, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29;
@@ -6129,7 +6228,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[12]=wr29;
   res1[0]=w30;
   res1[1]=w31;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
   /* #89: output[0][5] = @30 */
   if (res[0]) casadi_copy(w30, 3900, res[0]+1950);
   /* #90: {NULL, @0} = horzsplit(@30) */
@@ -6174,7 +6273,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[12]=wr29;
   res1[0]=w30;
   res1[1]=w32;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
   /* #104: output[0][6] = @30 */
   if (res[0]) casadi_copy(w30, 3900, res[0]+5850);
   /* #105: output[1][0] = @14 */
@@ -6196,19 +6295,19 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 void casadi_f1_incref(void) {
   casadi_f2_incref();
-  casadi_f26_incref();
+  casadi_f18_incref();
 }
 
 void casadi_f1_decref(void) {
   casadi_f2_decref();
-  casadi_f26_decref();
+  casadi_f18_decref();
 }
 
 /* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],dt,gains[30])->(X[39x250],log[22x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+28673, w06, *w07=w+41423, *w08=w+41673, *w09=w+41923, *w10=w+41925, *w11=w+42425, *w12=w+42675, *w13=w+42925, *w14=w+43425, *w16=w+43675;
-  casadi_real *w17=w+51175, *w18=w+60925;
+  casadi_real **res1=res+2, *w05=w+29328, w06, *w07=w+42078, *w08=w+42328, *w09=w+42578, *w10=w+42580, *w11=w+43080, *w12=w+43330, *w13=w+43580, *w14=w+44080, *w16=w+44330;
+  casadi_real *w17=w+51830, *w18=w+61580;
   const casadi_real **arg1=arg+13, *wr00, *wr01, *wr02, *wr03, *wr04, *wr15;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -6362,44 +6461,44 @@ CASADI_SYMBOL_EXPORT const char* voyage_stretch_backstepping_name_out(casadi_int
 
 CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s7;
-    case 1: return casadi_s8;
-    case 2: return casadi_s9;
-    case 3: return casadi_s10;
-    case 4: return casadi_s11;
-    case 5: return casadi_s12;
-    case 6: return casadi_s12;
-    case 7: return casadi_s13;
-    case 8: return casadi_s12;
-    case 9: return casadi_s12;
-    case 10: return casadi_s13;
-    case 11: return casadi_s12;
-    case 12: return casadi_s14;
+    case 0: return casadi_s8;
+    case 1: return casadi_s9;
+    case 2: return casadi_s10;
+    case 3: return casadi_s11;
+    case 4: return casadi_s12;
+    case 5: return casadi_s13;
+    case 6: return casadi_s13;
+    case 7: return casadi_s14;
+    case 8: return casadi_s13;
+    case 9: return casadi_s13;
+    case 10: return casadi_s14;
+    case 11: return casadi_s13;
+    case 12: return casadi_s15;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s15;
-    case 1: return casadi_s16;
+    case 0: return casadi_s16;
+    case 1: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 94;
+  if (sz_arg) *sz_arg = 96;
   if (sz_res) *sz_res = 21;
   if (sz_iw) *sz_iw = 113;
-  if (sz_w) *sz_w = 66425;
+  if (sz_w) *sz_w = 67080;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 94*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 96*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 21*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 113*sizeof(casadi_int);
-  if (sz_w) *sz_w = 66425*sizeof(casadi_real);
+  if (sz_w) *sz_w = 67080*sizeof(casadi_real);
   return 0;
 }
 

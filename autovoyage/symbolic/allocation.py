@@ -81,32 +81,62 @@ def allocation_qp(
         _inside(f_cf, facet, n, r, 0.0),
     )
 
-    # Tier 1: the full QP with DAQP.
-    sp_h, sp_a = _scipy_to_sparsity(qp.P), _scipy_to_sparsity(qp.A)
+    # Tier 1: the QP with DAQP. First with only the 3 facets of each polygon nearest the
+    # closed-form force's direction (22 rows instead of 100: DAQP's set-up cost, which
+    # CasADi's interface pays on every call, scales with them); the answer is the QP's
+    # optimum when it also meets every other facet, else the full QP is solved.
     opts = {"error_on_fail": False}
     if plugin == "qrqp":
         opts.update(print_iter=False, print_header=False, print_info=False)
-    solver = ca.conic("allocation_qpsol", plugin, {"h": sp_h, "a": sp_a}, opts)
+    big = 1e20
+    h = ca.DM(_scipy_to_sparsity(qp.P), qp.P.data)
+    free = {"lbx": -big * ca.DM.ones(2 * n + 1), "ubx": big * ca.DM.ones(2 * n + 1)}
+    args = [tau, f_prev, in_service]
+    g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, w.shortfall)
+
+    def check(x: ca.MX) -> ca.MX:
+        f_x, sigma_x = x[: 2 * n], x[2 * n]
+        residual = ca.mmax(ca.fabs(B @ f_x + sigma_x * tau_s - tau_s))
+        failed_force = ca.mmax(ca.fabs((1 - W) * f_x))
+        return ca.logic_and(
+            ca.logic_and(residual <= _TOL, failed_force <= _TOL),
+            ca.logic_and(ca.logic_and(sigma_x >= -_TOL, sigma_x <= 1 + _TOL),
+                         _inside(f_x, facet, n, r, _TOL)),
+        )  # fmt: skip
+
+    near = 3
+    rows = [ca.horzcat(B, tau_s)]
+    F_cf = ca.reshape(f_cf, 2, n)
+    for i in range(n):
+        k_i = ca.floor(ca.atan2(F_cf[1, i], F_cf[0, i]) / (2 * ca.pi / m) + 0.5)
+        for d in (-1, 0, 1):
+            phi = (k_i + d) * 2 * ca.pi / m
+            rows.append(ca.horzcat(ca.MX.zeros(1, 2 * i), ca.cos(phi), ca.sin(phi),
+                                   ca.MX.zeros(1, 2 * n + 1 - 2 * i - 2)))  # fmt: skip
+    rows.append(ca.horzcat(ca.MX.zeros(1, 2 * n), 1.0))
+    a_near = ca.densify(ca.vertcat(*rows))
+    near_qp = ca.conic("allocation_qpsol_near", plugin,
+                       {"h": h.sparsity(), "a": a_near.sparsity()}, opts)  # fmt: skip
+    x_near = near_qp(
+        h=h, g=g, a=a_near, lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * near), 0.0),
+        uba=ca.vertcat(tau_s, ca.kron(in_service, ca.DM.ones(near, 1)) * r, 1.0), **free,
+    )["x"]  # fmt: skip
+
+    sp_a = _scipy_to_sparsity(qp.A)
+    full_qp = ca.conic("allocation_qpsol", plugin, {"h": h.sparsity(), "a": sp_a}, opts)
     a_nz = ca.MX(ca.DM(qp.A.data))
     a_nz[qp.tau_col.tolist()] = tau_s
-    poly_u = ca.kron(in_service, ca.DM.ones(m, 1)) * r
-    big = 1e20
-    g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, w.shortfall)
-    sol = solver(
-        h=ca.DM(sp_h, qp.P.data), g=g,
-        a=ca.MX(sp_a, a_nz), lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * m), 0.0),
-        uba=ca.vertcat(tau_s, poly_u, 1.0), lbx=-big * ca.DM.ones(2 * n + 1),
-        ubx=big * ca.DM.ones(2 * n + 1),
-    )  # fmt: skip
-    x = sol["x"]
-    f_qp, sigma_qp = x[: 2 * n], x[2 * n]
-    residual = ca.mmax(ca.fabs(B @ f_qp + sigma_qp * tau_s - tau_s))
-    failed_force = ca.mmax(ca.fabs((1 - W) * f_qp))
-    qp_ok = ca.logic_and(
-        ca.logic_and(residual <= _TOL, failed_force <= _TOL),
-        ca.logic_and(ca.logic_and(sigma_qp >= -_TOL, sigma_qp <= 1 + _TOL),
-                     _inside(f_qp, facet, n, r, _TOL)),
-    )  # fmt: skip
+    x_full = full_qp(
+        h=h, g=g, a=ca.MX(sp_a, a_nz), lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * m), 0.0),
+        uba=ca.vertcat(tau_s, ca.kron(in_service, ca.DM.ones(m, 1)) * r, 1.0), **free,
+    )["x"]  # fmt: skip
+    # Explicit conditionals, so that each QP is solved at most once and only when needed
+    # (an if_else(..., True) per output would solve the same QP once per output).
+    x_in = ca.MX.sym("x_near", 2 * n + 1)
+    solve_full = ca.Function("allocation_full_qp", [*args, x_in], [x_full])
+    keep = ca.Function("allocation_keep_near", [*args, x_in], [x_in])
+    pick = ca.Function.conditional("allocation_near_or_full", [solve_full], keep)
+    x_qp = pick(check(x_near), *args, x_near)  # case 0: near answer fails -> full QP
 
     # Tier 2: least-norm forces, scaled uniformly into the polygons (keeps the direction).
     f_ln = W * (B.T @ G_inv @ tau_s)
@@ -116,14 +146,17 @@ def allocation_qp(
     produced = B @ f_sp
     attained = ca.dot(produced, tau_s) / ca.fmax(ca.dot(tau_s, tau_s), 1e-300)
     sigma_sp = 1.0 - ca.fmin(1.0, ca.fmax(0.0, attained))
-
-    # Only the chosen tier is evaluated: DAQP runs only when the closed form is not optimal.
-    f_12 = ca.if_else(qp_ok, f_qp, f_sp, True)
-    sigma_12 = ca.if_else(qp_ok, ca.fmin(1.0, ca.fmax(0.0, sigma_qp)), sigma_sp, True)
-    tier_12 = ca.if_else(qp_ok, 1.0, 2.0)
-    f_out = ca.if_else(cf_ok, f_cf, f_12, True)
-    sigma_out = ca.if_else(cf_ok, 0.0, sigma_12, True)
-    tier = ca.if_else(cf_ok, 0.0, tier_12, True)
+    qp_ok = check(x_qp)
+    tier12 = ca.if_else(
+        qp_ok,
+        ca.vertcat(x_qp[: 2 * n], ca.fmin(1.0, ca.fmax(0.0, x_qp[2 * n])), 1.0),
+        ca.vertcat(f_sp, sigma_sp, 2.0),
+    )  # cheap values: no short circuit needed
+    solve12 = ca.Function("allocation_tier12", args, [tier12])
+    closed = ca.Function("allocation_closed_form", args, [ca.vertcat(f_cf, 0.0, 0.0)])
+    select = ca.Function.conditional("allocation_select", [solve12], closed)
+    out = select(cf_ok, *args)  # case 0: the closed form is not optimal -> QP tiers
+    f_out, sigma_out, tier = out[: 2 * n], out[2 * n], out[2 * n + 1]
     # Radial clip of solver tolerance, and exact zero for thrusters out of service.
     norms = _norms(f_out, n)
     shrink = ca.fmin(1.0, 1.0 / ca.fmax(norms, 1e-300))

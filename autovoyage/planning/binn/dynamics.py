@@ -200,6 +200,25 @@ class ShuntingNetwork:
             self.x_obstacle = np.where(self.obstacle, xo_new, 0.0)
             self.steps += 1
 
+    def settle(self, max_steps: int, *, tol: float = 1e-9, chunk: int = 10) -> int:
+        """Step until the landscape has settled, at most ``max_steps``; return the steps.
+
+        Settled: no log-activity changes by more than ``tol`` per step and no cell gains or
+        loses activity. A settled landscape costs nothing more.
+        """
+        taken = 0
+        while taken < max_steps:
+            before = self.z.copy()
+            n = min(chunk, max_steps - taken)
+            self.step(n)
+            taken += n
+            finite = np.isfinite(self.z) & np.isfinite(before)
+            if np.array_equal(np.isfinite(self.z), np.isfinite(before)) and (
+                not finite.any() or np.max(np.abs(self.z[finite] - before[finite])) < tol * n
+            ):
+                break
+        return taken
+
     def activity(self) -> FloatArray:
         """Activity x in linear form (it underflows to 0 far from the target), in [-D, B]."""
         return np.where(self.obstacle, self.x_obstacle, np.exp(self.z))

@@ -71,7 +71,7 @@ class LocalPlanner:
         Static obstacles (m, NED); every cell they touch is an obstacle neuron.
     params : BINNParameters, optional
     decision_steps : int, optional
-        Euler steps before each warm-started decision.
+        Most Euler steps before each warm-started decision (fewer once it has settled).
     """
 
     def __init__(
@@ -127,7 +127,7 @@ class LocalPlanner:
             if now == reached:
                 break
             reached = now
-        self.net.step(self.decision_steps)  # let the landscape settle around the front
+        self.net.settle(self.decision_steps)  # let the landscape settle around the front
 
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float
@@ -166,7 +166,8 @@ class LocalPlanner:
             )
         if here == self.target_cell:
             return Decision("reached", self.grid.p_next.copy(), here, 0)
-        self.net.step(self.decision_steps)  # warm start: the landscape carries over
+        # warm start: the landscape carries over; a settled one needs no more steps
+        steps = self.net.settle(self.decision_steps)
         logx = self.net.log_activity()
         n_across, n_along = self.grid.shape
         best, best_score = None, -np.inf
@@ -197,15 +198,14 @@ class LocalPlanner:
         best = best if best is not None else reverse
         if best is None:
             if self._moving.any():
-                return Decision("wait", np.asarray(position, float).copy(), here,
-                                self.decision_steps)  # fmt: skip
+                return Decision("wait", np.asarray(position, float).copy(), here, steps)
             raise NoPathError(
                 "no path: the target p_k+1 cannot be reached from "
                 f"({position[0]:g}, {position[1]:g}) around the static obstacles"
             )
         if best == self.target_cell:
-            return Decision("reached", self.grid.p_next.copy(), best, self.decision_steps)
-        return Decision("move", self.grid.centre(*best), best, self.decision_steps)
+            return Decision("reached", self.grid.p_next.copy(), best, steps)
+        return Decision("move", self.grid.centre(*best), best, steps)
 
     def plan_static(self, start: FloatArray, heading: float, *, max_waypoints: int = 10_000
                     ) -> FloatArray:  # fmt: skip
