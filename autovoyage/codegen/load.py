@@ -6,6 +6,7 @@ the buffer's trigger costs about 0.1 us, so simulations can afford it once per s
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 import casadi as ca
@@ -16,7 +17,7 @@ from autovoyage.codegen.generate import default_generated_dir
 from autovoyage.errors import CodegenError
 from autovoyage.types import FloatArray
 
-__all__ = ["GeneratedFunction", "load_generated"]
+__all__ = ["GeneratedFunction", "call", "load_generated", "target_function"]
 
 
 class GeneratedFunction:
@@ -88,3 +89,26 @@ def load_generated(name: str, generated_dir: Path | str | None = None) -> Genera
     if key not in _LOADED:
         _LOADED[key] = GeneratedFunction(name, gen)
     return _LOADED[key]
+
+
+@cache
+def target_function(name: str, backend: str = "c") -> GeneratedFunction | ca.Function:
+    """Return target ``name``: its generated C (``"c"``) or its CasADi Function (``"casadi"``).
+
+    Built or loaded once per process.
+    """
+    if backend == "c":
+        return load_generated(name)
+    if backend != "casadi":
+        raise ValueError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
+    from autovoyage.codegen.targets import TARGETS
+
+    return TARGETS[name]()
+
+
+def call(name: str, backend: str, *args: object) -> list[FloatArray]:
+    """Evaluate target ``name`` with either backend; every output as a flat float array."""
+    out = target_function(name, backend)(*args)
+    if isinstance(out, ca.DM):
+        out = (out,)
+    return [np.array(o, dtype=float).reshape(-1) for o in out]

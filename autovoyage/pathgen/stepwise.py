@@ -14,9 +14,7 @@ The segment coefficients and every evaluation come from the generated C of
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 
-import casadi as ca
 import numpy as np
 
 from autovoyage.errors import InputError
@@ -28,26 +26,10 @@ __all__ = ["PathReference", "PathSegment", "StepwisePath", "generate_path"]
 _ORDER = sym_pathgen.ORDER
 
 
-@cache
-def _function(name: str, backend: str):  # noqa: ANN202 - GeneratedFunction or ca.Function
-    if backend == "c":
-        from autovoyage.codegen import load_generated
-
-        return load_generated(name)
-    builders = {
-        "path_segment": sym_pathgen.segment,
-        "path_point": sym_pathgen.path_point,
-        "path_heading": sym_pathgen.heading,
-        "path_reference": sym_pathgen.reference,
-    }
-    return builders[name]()
-
-
 def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
-    out = _function(name, backend)(*args)
-    if isinstance(out, ca.DM):
-        out = (out,)
-    return [np.array(o, dtype=float).reshape(-1) for o in out]
+    from autovoyage.codegen.load import call  # late: codegen's targets import symbolic
+
+    return call(name, backend, *args)
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 from shapely.geometry import Polygon  # noqa: E402
 
+from autovoyage.planning.binn import MovingObstacle  # noqa: E402
 from autovoyage.sim.plots import hull_outline  # noqa: E402
 from autovoyage.sim.voyage import VoyageResult  # noqa: E402
 from autovoyage.symbolic.voyage import LOG_NAMES  # noqa: E402
@@ -39,8 +40,6 @@ def _outline_distances(r: VoyageResult, every: int = 10) -> tuple[float, float]:
             d_static = min(d_static, hull.distance(union))
         for j in range(r.moving.shape[0]):
             spec = r.scenario.moving_obstacles[j]
-            from autovoyage.planning.binn import MovingObstacle
-
             other = MovingObstacle(r.moving[j, k], spec.heading, spec.speed, spec.size, 1.0)
             d_moving = min(d_moving, hull.distance(other.footprint()))
     return d_static, d_moving

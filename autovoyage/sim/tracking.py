@@ -17,41 +17,17 @@ from Python: this loop is a reference, not the fast simulator.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 
-import casadi as ca
 import numpy as np
 
 from autovoyage.allocation import ThrustAllocator
+from autovoyage.codegen.load import call as _call
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.errors import InputError
 from autovoyage.pathgen import StepwisePath
-from autovoyage.symbolic import backstepping, csad, observer, pid
 from autovoyage.types import FloatArray
 
 __all__ = ["TrackingConfig", "TrackingResult", "simulate_tracking"]
-
-
-@cache
-def _fn(name: str, backend: str):  # noqa: ANN202
-    if backend == "c":
-        from autovoyage.codegen import load_generated
-
-        return load_generated(name)
-    return {
-        "backstepping_tau": backstepping.backstepping_law,
-        "pid_tau": pid.pid_law,
-        "observer_step": observer.observer_step,
-        "csad_design_rhs": csad.design_model,
-        "csad_rk4": csad.rk4_step,
-    }[name]()
-
-
-def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
-    out = _fn(name, backend)(*args)
-    if isinstance(out, ca.DM):
-        out = (out,)
-    return [np.array(o, dtype=float).reshape(-1) for o in out]
 
 
 @dataclass(frozen=True)

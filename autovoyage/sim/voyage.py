@@ -173,8 +173,7 @@ def simulate_voyage(
         route = GlobalPlanner(world, scn.clearance).plan(start, goal).waypoints
     else:
         if world is not None:  # still validate start and goal against the map
-            GlobalPlanner(world, scn.clearance)._check_endpoint(start, "p0")
-            GlobalPlanner(world, scn.clearance)._check_endpoint(goal, "pt")
+            GlobalPlanner(world, scn.clearance).check_endpoints(start, goal)
         route = np.array([start, goal])
     # The local planner sees every static obstacle grown by half the hull's beam, so that a
     # path through the centres of free cells keeps the hull itself off the obstacles.

@@ -92,6 +92,15 @@ class GlobalPlanner:
         self._adjacency = self.roadmap.adjacency()
         self.build_time_s = time.perf_counter() - t0
 
+    def check_endpoints(self, p0: FloatArray, pt: FloatArray) -> None:
+        """Check that p0 and pt can start and end a route.
+
+        Raises :class:`InputError` unless both lie inside the boundary, outside every
+        obstacle and at least the clearance from both.
+        """
+        self._check_endpoint(_point(p0, "p0"), "p0")
+        self._check_endpoint(_point(pt, "pt"), "pt")
+
     def _check_endpoint(self, p: FloatArray, name: str) -> None:
         pt = Point(p)
         label = "start" if name == "p0" else "goal"
@@ -132,8 +141,7 @@ class GlobalPlanner:
         """
         t0 = time.perf_counter()
         p0, pt = _point(p0, "p0"), _point(pt, "pt")
-        self._check_endpoint(p0, "p0")
-        self._check_endpoint(pt, "pt")
+        self.check_endpoints(p0, pt)
         if self.checker.leg_ok(p0, pt):
             direct = np.array([p0, pt])
             return self._route(direct, direct, direct, t0)
