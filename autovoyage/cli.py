@@ -41,6 +41,18 @@ def _parser() -> argparse.ArgumentParser:
                           help="gains file ([backstepping], [pid], [observer] tables)")  # fmt: skip
     simulate.set_defaults(run=_cmd_simulate)
 
+    tune = sub.add_parser("tune", help="tune controller gains on a scenario by optimisation")
+    tune.add_argument("scenario", type=Path, metavar="SCENARIO.toml")
+    tune.add_argument("--out", type=Path, default=Path("out/tune"), help="results folder")
+    tune.add_argument("--law", choices=("backstepping", "pid"), default=None,
+                      help="law to tune (default: the scenario's)")  # fmt: skip
+    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="nelder-mead",
+                      help="exact gradients of a smooth twin (L-BFGS-B), or scipy's simplex "
+                      "on the voyage itself")  # fmt: skip
+    tune.add_argument("--horizon", type=float, default=None, help="tune on the first S seconds")
+    tune.add_argument("--maxiter", type=int, default=30, help="optimiser iterations")
+    tune.set_defaults(run=_cmd_tune)
+
     openwater = sub.add_parser("open-water", help="open-water manoeuvre of CSAD, no controller")
     openwater.add_argument("--out", type=Path, default=Path("out/open-water"))
     openwater.add_argument("--duration", type=float, default=120.0, help="simulated time (s)")
@@ -156,6 +168,23 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     return _run_voyage(args.scenario, args.out, args.backend, args.gains)
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from autovoyage.sim.scenario import load_scenario
+    from autovoyage.tuning.report import write_tuning
+    from autovoyage.tuning.tune import tune
+
+    scn = load_scenario(args.scenario)
+    result = tune(scn, law=args.law, method=args.method, horizon=args.horizon,
+                  maxiter=args.maxiter)  # fmt: skip
+    write_tuning(result, args.out)
+    print(
+        f"{result.law} gains by {result.method}: cost {result.cost_before:.4g} -> "
+        f"{result.cost_after:.4g} in {result.iterations} iterations, "
+        f"{result.wall_time_s:.1f} s; wrote {args.out}/gains.toml, tuning.json, convergence.png"
+    )
+    return 0
 
 
 def _cmd_open_water(args: argparse.Namespace) -> int:

@@ -13,7 +13,13 @@ import casadi as ca
 from autovoyage.codegen.targets import TARGETS
 from autovoyage.errors import CodegenError
 
-__all__ = ["MANIFEST", "check_generated", "default_generated_dir", "write_generated"]
+__all__ = [
+    "MANIFEST",
+    "check_generated",
+    "default_generated_dir",
+    "generate_function",
+    "write_generated",
+]
 
 MANIFEST = "MANIFEST.json"
 
@@ -125,3 +131,18 @@ def check_generated(generated_dir: Path | str | None = None) -> list[str]:
     present = {p.name: p.read_bytes() for p in gen.iterdir() if p.suffix in {".c", ".h", ".json"}}
     names = sorted(set(fresh) | set(present))
     return [n for n in names if fresh.get(n) != present.get(n)]
+
+
+def generate_function(f: ca.Function, out_dir: Path | str) -> Path:
+    """Generate the C of one Function (not a registered target) into ``out_dir``.
+
+    For functions whose shape depends on a run (a tuning horizon, a path's length): the C goes
+    to a cache folder, not to ``generated/``; :func:`~autovoyage.codegen.build.build_library`
+    then compiles it under the same strict flags.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cg = ca.CodeGenerator(f"{f.name()}.c", CODEGEN_OPTIONS)
+    cg.add(f)
+    cg.generate(str(out) + os.sep)
+    return out / f"{f.name()}.c"

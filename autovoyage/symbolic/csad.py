@@ -18,6 +18,7 @@ __all__ = [
     "design_model",
     "maneuvering_rhs",
     "rk4_step",
+    "rk4_step_tau",
     "rollout",
     "rotation",
     "thrust_force",
@@ -159,6 +160,12 @@ def rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.F
     v_c, dt = sym.sym("v_c", 2), sym.sym("dt")
 
     tau = _tau_thrusters(p, u[:n], u[n:])
+    x_next = _rk4(p, x, tau, v_c, dt)
+    return ca.Function("csad_rk4", [x, u, v_c, dt], [x_next], ["x", "u", "v_c", "dt"], ["x_next"])
+
+
+def _rk4(p, x, tau, v_c, dt):  # noqa: ANN001, ANN202 - symbolic helper
+    """RK4 step of the manoeuvring model for a generalised force held over the step."""
 
     def f(xk: ca.SX) -> ca.SX:
         eta_dot, nu_dot = _rhs(p, xk[:3], xk[3:], tau, v_c)
@@ -168,8 +175,21 @@ def rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.F
     k2 = f(x + dt / 2 * k1)
     k3 = f(x + dt / 2 * k2)
     k4 = f(x + dt * k3)
-    x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("csad_rk4", [x, u, v_c, dt], [x_next], ["x", "u", "v_c", "dt"], ["x_next"])
+    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def rk4_step_tau(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
+    """RK4 step of the manoeuvring model driven by a generalised force (ideal actuators).
+
+    Returns
+    -------
+    casadi.Function ``csad_rk4_tau``
+        Inputs ``x`` (6), ``tau`` (3) [N, N, N m] body, ``v_c`` (2), ``dt``. Output ``x_next``.
+    """
+    p = params or CSADParameters()
+    x, tau, v_c, dt = sym.sym("x", 6), sym.sym("tau", 3), sym.sym("v_c", 2), sym.sym("dt")
+    return ca.Function("csad_rk4_tau", [x, tau, v_c, dt], [_rk4(p, x, tau, v_c, dt)],
+                       ["x", "tau", "v_c", "dt"], ["x_next"])  # fmt: skip
 
 
 def rollout(params: CSADParameters | None = None, *, steps: int = 1000) -> ca.Function:
