@@ -186,18 +186,26 @@ class ShuntingNetwork:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` explicit Euler steps of eq. 6.1."""
         p, dt = self.params, self.dt
-        e_target = np.where(self.target, p.E, 0.0)
+        targets = np.flatnonzero(self.target)
+        obstacles = np.flatnonzero(self.obstacle)
+        log_e = np.log(p.E)
         for _ in range(n):
             log_s = self._log_neighbour_sum()
             s = _exp_small(log_s)  # linear sum: only where it is not negligible beside A
-            log_excite = _logaddexp(log_s, self._log_target)  # log P_i, kept in logs
-            a = 1.0 - dt * (p.A + s + e_target)
+            # log P_i = log(sum w x_j + [I]^+): the input E enters only at the target cells
+            log_excite = log_s
+            lt = log_excite.reshape(-1)
+            lt[targets] = np.logaddexp(lt[targets], log_e)
+            a = 1.0 - dt * (p.A + s)
+            a.reshape(-1)[targets] -= dt * p.E
             with np.errstate(divide="ignore"):
                 z_new = _logaddexp(self.z + np.log(np.maximum(a, 0.0)), self._log_dtb + log_excite)
-            xo = self.x_obstacle
-            xo_new = xo + dt * (-p.A * xo + (p.B - xo) * s - (p.D + xo) * p.E)
-            self.z = np.where(self.obstacle, -np.inf, z_new)
-            self.x_obstacle = np.where(self.obstacle, xo_new, 0.0)
+            z_new.reshape(-1)[obstacles] = -np.inf
+            # obstacle cells (few): their activity, linearly
+            xo = self.x_obstacle.reshape(-1)
+            xs, ss = xo[obstacles], s.reshape(-1)[obstacles]
+            xo[obstacles] = xs + dt * (-p.A * xs + (p.B - xs) * ss - (p.D + xs) * p.E)
+            self.z = z_new
             self.steps += 1
 
     def settle(self, max_steps: int, *, tol: float = 1e-9, chunk: int = 10) -> int:
