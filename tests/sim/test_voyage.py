@@ -4,7 +4,6 @@ import json
 
 import numpy as np
 import pytest
-import shapely
 
 from autovoyage import InputError
 from autovoyage.cli import main
@@ -111,12 +110,10 @@ def test_start_inside_an_obstacle_is_a_one_line_error(tmp_path, capsys):
 
 
 def test_blocked_goal_is_reported_not_hung():
-    ring = shapely.box(10, -10, 24, 10).difference(shapely.box(12, -8, 22, 8))
-    doc = {"map": {"local_obstacles": [list(ring.exterior.coords)[:-1]]},
+    # A wall unknown to any global planner closes the local area from side to side.
+    doc = {"map": {"local_obstacles": [[[8, -14], [10, -14], [10, 14], [8, 14]]]},
            "voyage": {"start": [0.0, 0.0], "goal": [30.0, 0.0]},
            "planner": {"global": False, "cell": [1.0, 1.0], "local_area": [30.0, 3.0]},
            "simulation": {"duration": 100.0}}  # fmt: skip
-    # the ring's interior is not an obstacle, but the wall around the goal side is closed
-    doc["map"]["local_obstacles"] = [[[8, -14], [10, -14], [10, 14], [8, 14]]]
     r = simulate_voyage(scenario_from_dict(doc))
     assert not r.reached and r.reason.startswith("cannot proceed: no path")
