@@ -6,9 +6,10 @@ Cost of a voyage over [0, T] (the integrand is :func:`cost_rate`):
 
 The rollout is the voyage's closed loop on a fixed path (no planner events) with the one part
 that is not differentiable replaced by a smooth substitute: thrust allocation (a QP with
-saturation) becomes ideal actuators with the generalised force saturated smoothly,
-tau_ref tanh(tau / tau_ref). Gains enter as their logarithms, so any step of an optimiser
-keeps them positive definite. CasADi differentiates J through every step.
+saturation) becomes ideal actuators whose force keeps the demand's direction and is cut
+smoothly to an ellipsoid of capacity (the azimuth-rate limit is not modelled). The effort term
+uses the commanded tau, as the voyage's cost does. Gains enter as their logarithms, so any step
+of an optimiser keeps them positive definite. CasADi differentiates J through every step.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from autovoyage.symbolic import backstepping, csad, observer, pathgen, pid
 __all__ = ["TAU_REF", "cost_rate", "n_theta", "rollout_cost", "theta_to_gains"]
 
 TAU_REF = (9.0, 9.0, 9.0)  # N, N, N m: about the capacity of the six azimuths
+CAPACITY = (8.83, 8.72, 9.11)  # N, N, N m: ThrustAllocator().capacity(), pure X, Y, N
 
 
 def cost_rate() -> ca.Function:
@@ -86,13 +88,16 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     else:
         tau, xi_dot, s_dot = pid.pid_law()(eta_hat, nu_hat, xi, eta_d, eta_d_s, v_s, *gains)
     s_dot = ca.if_else(moving, s_dot, 0.0)
-    ref = ca.DM(TAU_REF)
-    tau_sat = ref * ca.tanh(tau / ref)  # smooth substitute for allocation and saturation
+    # Smooth substitute for allocation and saturation: the allocation keeps the direction of
+    # the demand and cuts its size to the capacity; here the capacity is an ellipsoid with the
+    # pure-axis extremes of the six azimuths as semi-axes, and the cut a smooth maximum.
+    ratio = ca.norm_2(tau / ca.DM(CAPACITY))
+    tau_sat = tau / (1 + ratio**8) ** (1 / 8)
     x_next = csad.rk4_step_tau()(x, tau_sat, v_c, dt)
     x_hat_next, _ = observer.observer_step()(
         x_hat, x[0:3], 1.0, tau_sat, obs[0:3], obs[3:6], obs[6:9], obs[9:12], obs[12], dt
     )
-    rate = cost_rate()(x[0:3], eta_d, tau_sat, w)
+    rate = cost_rate()(x[0:3], eta_d, tau, w)  # effort on the commanded tau, as the voyage
     X_next = ca.vertcat(x_next, x_hat_next, ca.fmin(s + dt * s_dot, s_end), xi + dt * xi_dot,
                         J + dt * rate)  # fmt: skip
     step = ca.Function("tuning_step", [X, theta, C, u_d, v_c, dt, obs, w], [X_next])

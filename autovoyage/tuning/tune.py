@@ -90,8 +90,9 @@ def _surrogate(law: str, steps: int, n_segments: int) -> GeneratedFunction:
     f = sym.rollout_cost(law, steps, n_segments)
     key = hashlib.sha256(f"{law}-{steps}-{n_segments}".encode()).hexdigest()[:12]
     folder = cache_dir() / "tuning" / key
-    if not (folder / f"{f.name()}.c").is_file():
-        generate_function(f, folder)
+    # Regenerate every time (tens of ms): the library name carries the source's hash, so a
+    # changed twin is rebuilt and an unchanged one is taken from the cache.
+    generate_function(f, folder)
     build_library(f.name(), folder)
     return GeneratedFunction(f.name(), folder)
 
