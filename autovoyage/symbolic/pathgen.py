@@ -29,6 +29,7 @@ __all__ = [
     "reference",
     "segment",
     "speed",
+    "window_reference",
 ]
 
 ORDER = 7
@@ -211,6 +212,32 @@ def reference(*, sym: type = ca.SX) -> ca.Function:
         ["c", "theta", "u_d", "u_d_dot"],
         ["eta_d", "eta_d_s", "eta_d_ss", "v_s", "v_s_t", "v_s_s"],
     )  # fmt: skip
+
+
+def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float,
+                     u_d: ca.MX) -> tuple:  # fmt: skip
+    """Evaluate the path at s from a window of segments, for closed loops in CasADi.
+
+    ``C`` (17, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
+    chosen by floor(s), clamped to the window. At the end of the known path the path point
+    stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of settling where
+    -K1 z1 balances a path speed that goes nowhere.
+
+    Returns
+    -------
+    tuple
+        eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, and ``moving`` (s < s_end).
+    """
+    k_max = C.size2() - 1
+    idx = ca.fmin(ca.fmax(ca.floor(s) - i0, 0), k_max)
+    c = C[:, k_max]
+    for k in range(k_max - 1, -1, -1):
+        c = ca.if_else(idx == k, C[:, k], c)
+    theta = ca.fmin(ca.fmax(s - (i0 + idx), 0.0), 1.0)
+    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s = reference()(c, theta, u_d, 0.0)
+    moving = s < s_end
+    v_s, v_s_t, v_s_s = (ca.if_else(moving, v, 0.0) for v in (v_s, v_s_t, v_s_s))
+    return eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving
 
 
 def guidance(*, sym: type = ca.SX) -> ca.Function:

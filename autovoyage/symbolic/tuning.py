@@ -70,14 +70,9 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     v_c, dt, obs, w = ca.MX.sym("v_c", 2), ca.MX.sym("dt"), ca.MX.sym("obs", 13), ca.MX.sym("w", 3)
     x, x_hat, s, xi, J = X[0:6], X[6:16], X[16], X[17:20], X[20]
     s_end = float(n_segments)
-    idx = ca.fmin(ca.fmax(ca.floor(s), 0), n_segments - 1)
-    c = C[:, n_segments - 1]
-    for k in range(n_segments - 2, -1, -1):
-        c = ca.if_else(idx == k, C[:, k], c)
-    moving = s < s_end
-    th = ca.fmin(ca.fmax(s - idx, 0.0), 1.0)
-    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s = pathgen.reference()(c, th, u_d, 0.0)
-    v_s, v_s_t, v_s_s = (ca.if_else(moving, v, 0.0) for v in (v_s, v_s_t, v_s_s))
+    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = pathgen.window_reference(
+        C, 0.0, s, s_end, u_d
+    )
     gains = theta_to_gains(theta, law)
     eta_hat, nu_hat, b_hat = x_hat[0:3], x_hat[3:6], x_hat[6:9]
     if law == "backstepping":

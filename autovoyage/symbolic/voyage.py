@@ -54,17 +54,9 @@ def voyage_step(law: str = "backstepping") -> ca.Function:
     x, x_hat, s, xi = X[0:6], X[6:16], X[16], X[17:20]
     f_prev, alpha_prev, done = X[20:32], X[32:38], X[38]
 
-    # The active segment of the window (eq. 8.41), clamped to it.
-    idx = ca.fmin(ca.fmax(ca.floor(s) - i0, 0), K_SEGMENTS - 1)
-    c = C[:, K_SEGMENTS - 1]
-    for k in range(K_SEGMENTS - 2, -1, -1):
-        c = ca.if_else(idx == k, C[:, k], c)
-    theta = ca.fmin(ca.fmax(s - (i0 + idx), 0.0), 1.0)
-    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s = pathgen.reference()(c, theta, u_d, 0.0)
-    # At the end of the known path the path point stops (v_s = 0), so the vessel converges
-    # onto it instead of settling where -K1 z1 balances a path speed that goes nowhere.
-    moving = s < s_end
-    v_s, v_s_t, v_s_s = (ca.if_else(moving, v, 0.0) for v in (v_s, v_s_t, v_s_s))
+    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = pathgen.window_reference(
+        C, i0, s, s_end, u_d
+    )
 
     eta_hat, nu_hat, b_hat = x_hat[0:3], x_hat[3:6], x_hat[6:9]
     if law == "backstepping":
