@@ -4,7 +4,9 @@
 
 with I_i = E at the target, -E at obstacles, 0 elsewhere (6.2), and w_ij = mu / d_ij for the
 8 neighbours within r0 (6.3-6.4). A diagonal neighbour that lies past the corner of an obstacle
-cell is disconnected, so activity flows only along moves the vessel may make.
+cell is disconnected, so activity flows only along moves the vessel may make (the neighbours,
+weights and corner rule are those of :mod:`autovoyage.planning.binn.neighbours`, which the
+next-neuron choice uses too).
 
 Representation. Positive activity falls by a factor of several per cell away from the target,
 so it leaves float64's range a few hundred cells out and the gradient would vanish. Free cells
@@ -27,11 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from autovoyage.errors import InputError
+from autovoyage.planning.binn.neighbours import DIRECTIONS, corner_cut, log_weights, open_neighbours
 from autovoyage.types import FloatArray
 
 __all__ = ["BINNParameters", "ShuntingNetwork"]
 
-_DIRECTIONS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 _FLOOR = -60.0  # exp(-60) ~ 1e-26: a term that much smaller than the largest is dropped
 
 
@@ -99,12 +101,7 @@ class ShuntingNetwork:
     def __init__(self, shape: tuple[int, int], cell: tuple[float, float],
                  params: BINNParameters | None = None) -> None:  # fmt: skip
         self.params = p = params or BINNParameters()
-        along, across = cell
-        r0 = p.r0 if p.r0 is not None else 1.01 * np.hypot(along, across)
-        self._log_w = []
-        for di, dj in _DIRECTIONS:
-            d = np.hypot(di * across, dj * along)
-            self._log_w.append(np.log(p.mu / d) if d < r0 else -np.inf)
+        self._log_w = log_weights(cell, p.mu, p.r0)
         w_sum = float(np.sum(np.exp(self._log_w)))
         self.dt_stability = 2.0 / (p.A + p.E + p.B * w_sum)
         self.dt_positivity = 0.5 * self.dt_stability
@@ -130,9 +127,10 @@ class ShuntingNetwork:
         self.obstacle = np.zeros(self.shape, dtype=bool)
         self.target = np.zeros(self.shape, dtype=bool)
         self._pad = np.full((self.shape[0] + 2, self.shape[1] + 2), -np.inf)
-        self._buf = np.empty((len(_DIRECTIONS), *self.shape))
+        self._buf = np.empty((len(DIRECTIONS), *self.shape))
         self._top = np.empty(self.shape)
         self._log_target = np.full(self.shape, -np.inf)
+        self._corner_cut: dict[int, np.ndarray] = {}
         self._diag_block: dict[int, FloatArray] = {}
         self._log_dtb = float(np.log(dt * p.B))
         self.steps = 0
@@ -151,14 +149,28 @@ class ShuntingNetwork:
         self._log_target = np.where(self.target, np.log(self.params.E), -np.inf)
         # A diagonal neighbour whose step would pass an obstacle cell's corner is no
         # neighbour: activity then flows only where the vessel may move (no corner cutting).
-        pad = np.zeros((self.shape[0] + 2, self.shape[1] + 2), dtype=bool)
-        pad[1:-1, 1:-1] = obstacle
-        n, m = self.shape
-        self._diag_block = {}
-        for k, (di, dj) in enumerate(_DIRECTIONS):
-            if di and dj:
-                side = pad[1 + di : 1 + di + n, 1 : 1 + m] | pad[1 : 1 + n, 1 + dj : 1 + dj + m]
-                self._diag_block[k] = np.where(side, -np.inf, 0.0)
+        self._corner_cut = corner_cut(obstacle)
+        self._diag_block = {k: np.where(c, -np.inf, 0.0) for k, c in self._corner_cut.items()}
+
+    def neighbours(self, cell: tuple[int, int]) -> list[tuple[int, int]]:
+        """Return the neighbours of ``cell`` it is connected to: the vessel's moves from it.
+
+        Activity reaches ``cell`` from these cells only (those with a nonzero weight within
+        ``r0``; by default all 8 neighbours have one).
+
+        Parameters
+        ----------
+        cell : (int, int)
+            The cell [i across, j along].
+
+        Returns
+        -------
+        list of (int, int)
+            Its neighbours inside the grid that are no obstacle cells and whose step from
+            ``cell`` passes no obstacle corner, in the order of
+            :data:`autovoyage.planning.binn.neighbours.DIRECTIONS`.
+        """
+        return open_neighbours(self.obstacle, self._corner_cut, cell)
 
     def _log_neighbour_sum(self) -> FloatArray:
         """Return log sum_j w_ij [x_j]^+ for every cell (-inf where no neighbour is active).
@@ -169,7 +181,7 @@ class ShuntingNetwork:
         pad, buf, top = self._pad, self._buf, self._top
         np.copyto(pad[1:-1, 1:-1], self.z)
         pad[1:-1, 1:-1][self.obstacle] = -np.inf
-        for k, ((di, dj), lw) in enumerate(zip(_DIRECTIONS, self._log_w, strict=True)):
+        for k, ((di, dj), lw) in enumerate(zip(DIRECTIONS, self._log_w, strict=True)):
             np.add(pad[1 + di : 1 + di + n, 1 + dj : 1 + dj + m], lw, out=buf[k])
             if k in self._diag_block:
                 buf[k] += self._diag_block[k]

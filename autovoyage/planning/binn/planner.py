@@ -30,8 +30,6 @@ from autovoyage.types import FloatArray
 
 __all__ = ["Decision", "LocalPlanner"]
 
-_NEIGHBOURS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
-
 
 @dataclass(frozen=True)
 class Decision:
@@ -169,19 +167,10 @@ class LocalPlanner:
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
         logx = self.net.log_activity()
-        n_across, n_along = self.grid.shape
         best, best_score = None, -np.inf
         reverse, reverse_score = None, -np.inf  # turns above 135 degrees: a last resort
-        for di, dj in _NEIGHBOURS:
-            i, j = here[0] + di, here[1] + dj
-            if not (0 <= i < n_across and 0 <= j < n_along) or self.obstacle[i, j]:
-                continue
-            if (
-                di
-                and dj
-                and (self.obstacle[here[0] + di, here[1]] or self.obstacle[here[0], here[1] + dj])
-            ):
-                continue  # a diagonal step past an obstacle corner would clip it
+        # the network's own neighbours: free, inside the area, no corner cut past an obstacle
+        for i, j in self.net.neighbours(here):
             if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
                 continue  # climb only: the path's activity rises strictly, so it cannot cycle
             d = self.grid.centre(i, j) - self.grid.centre(*here)

@@ -170,3 +170,42 @@ def test_crossing_from_starboard_gives_way_and_passes_astern():
     # when the own ship crosses the other's track (its x), the other is already west of it
     k = int(np.argmin(np.abs(own[:, 0] - 12.0)))
     assert theirs[k][1] < own[k][1]  # the other has passed ahead: the own ship went astern
+
+
+@given(seed=st.integers(0, 2**32 - 1))
+def test_activity_flows_exactly_along_the_moves_without_corner_cutting(seed):
+    # One neighbour rule for the network and the next-neuron choice: a free neighbour is a
+    # move unless it is diagonal and one of the two cells beside the step is an obstacle
+    # (the step would clip that cell's corner). The rule is symmetric, and after two Euler
+    # steps from rest the target's activity has reached exactly the target and its moves.
+    rng = np.random.default_rng(seed)
+    n, m = 6, 7
+    obstacle = rng.uniform(size=(n, m)) < 0.35
+    target_cell = (int(rng.integers(n)), int(rng.integers(m)))
+    obstacle[target_cell] = False
+    net = ShuntingNetwork((n, m), (float(rng.uniform(0.5, 4.0)), 1.0))
+    target = np.zeros((n, m), bool)
+    target[target_cell] = True
+    net.set_inputs(target, obstacle)
+
+    def free(i, j):
+        return 0 <= i < n and 0 <= j < m and not obstacle[i, j]
+
+    for i in range(n):
+        for j in range(m):
+            if obstacle[i, j]:
+                continue
+            expected = {
+                (i + di, j + dj)
+                for di in (-1, 0, 1)
+                for dj in (-1, 0, 1)
+                if (di, dj) != (0, 0)
+                and free(i + di, j + dj)
+                and (not (di and dj) or (free(i + di, j) and free(i, j + dj)))
+            }
+            moves = net.neighbours((i, j))
+            assert len(moves) == len(set(moves)) and set(moves) == expected
+            assert all((i, j) in net.neighbours(c) for c in moves)  # symmetric
+    net.step(2)
+    reached = {tuple(int(v) for v in c) for c in np.argwhere(np.isfinite(net.log_activity()))}
+    assert reached == {target_cell, *net.neighbours(target_cell)}
