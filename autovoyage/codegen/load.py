@@ -12,12 +12,12 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from autovoyage.codegen.build import build_library
-from autovoyage.codegen.generate import default_generated_dir
+from autovoyage.codegen.build import build_library, cache_dir
+from autovoyage.codegen.generate import default_generated_dir, generate_function
 from autovoyage.errors import CodegenError
 from autovoyage.types import FloatArray
 
-__all__ = ["GeneratedFunction", "call", "load_generated", "target_function"]
+__all__ = ["GeneratedFunction", "call", "load_generated", "runtime_generated", "target_function"]
 
 
 class GeneratedFunction:
@@ -89,6 +89,29 @@ def load_generated(name: str, generated_dir: Path | str | None = None) -> Genera
     if key not in _LOADED:
         _LOADED[key] = GeneratedFunction(name, gen)
     return _LOADED[key]
+
+
+def runtime_generated(f: ca.Function) -> GeneratedFunction:
+    """Generate, build (once) and load a Function that is not a registered target.
+
+    For functions whose shape depends on a run (a tuning horizon and path, a variant of the
+    closed-loop step): the C goes to ``<cache>/runtime/<name>/``, not to ``generated/``, and
+    is compiled under the same strict flags. The C is written anew on every call (tens of
+    milliseconds); the library's name carries the source's hash, so a changed function is
+    rebuilt and an unchanged one is taken from the cache.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        Dense inputs and outputs; its name is its C symbol.
+
+    Returns
+    -------
+    GeneratedFunction
+    """
+    folder = cache_dir() / "runtime" / f.name()
+    generate_function(f, folder)
+    return GeneratedFunction(f.name(), folder)
 
 
 @cache

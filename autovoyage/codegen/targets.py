@@ -11,9 +11,9 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid, voyage
+from autovoyage.symbolic import allocation, backstepping, closed_loop, csad, observer, pathgen, pid
 
-__all__ = ["ROLLOUT_STEPS", "TARGETS"]
+__all__ = ["ROLLOUT_STEPS", "STRETCH_STEPS", "TARGETS"]
 
 ROLLOUT_STEPS = 1000  # RK4 steps per call of the generated plant rollout
 STRETCH_STEPS = 250  # closed-loop steps per call of the generated voyage stretch
@@ -36,6 +36,8 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "pid_tau": pid.pid_law,
     "observer_rhs": observer.observer_rhs,
     "observer_step": observer.observer_step,
-    "voyage_stretch_backstepping": lambda: voyage.stretch("backstepping", STRETCH_STEPS),
-    "voyage_stretch_pid": lambda: voyage.stretch("pid", STRETCH_STEPS),
+    "voyage_stretch_backstepping": lambda: closed_loop.stretch(
+        closed_loop.LoopOptions("backstepping"), STRETCH_STEPS
+    ),
+    "voyage_stretch_pid": lambda: closed_loop.stretch(closed_loop.LoopOptions("pid"), STRETCH_STEPS),
 }

@@ -15,9 +15,19 @@ import numpy as np
 import tomli_w
 
 from autovoyage.errors import InputError
+from autovoyage.symbolic.layout import GAINS
+from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
 
-__all__ = ["BacksteppingGains", "ObserverGains", "PIDGains", "read_gains", "write_gains"]
+__all__ = [
+    "BacksteppingGains",
+    "ObserverGains",
+    "PIDGains",
+    "pack_gains",
+    "read_gains",
+    "unpack_gains",
+    "write_gains",
+]
 
 
 def _vector3(value: object, name: str, *, positive: bool = True) -> tuple[float, float, float]:
@@ -184,3 +194,67 @@ def read_gains(path: Path | str, cls: type[_Gains]) -> Any:
 def write_gains(path: Path | str, *gains: _Gains) -> None:
     """Write each gain set as its own table of one TOML file."""
     Path(path).write_text(tomli_w.dumps({g.TABLE: g.to_dict() for g in gains}))
+
+
+# The gain vector of the closed-loop step: each dataclass's fields under their own names,
+# the observer's with the prefix "obs_" (layout GAINS).
+_PREFIX = {"backstepping": "", "pid": "", "observer": "obs_"}
+
+
+def pack_gains(
+    backstepping: BacksteppingGains | None = None, pid: PIDGains | None = None,
+    observer: ObserverGains | None = None,
+) -> FloatArray:  # fmt: skip
+    """Return the gain vector of the closed-loop step (layout ``symbolic.layout.GAINS``).
+
+    Parameters
+    ----------
+    backstepping, pid, observer : gain dataclasses, optional
+        Defaults where left out.
+
+    Returns
+    -------
+    numpy.ndarray (30,)
+
+    Examples
+    --------
+    >>> g = pack_gains(PIDGains(Kp=(1.0, 2.0, 3.0)))
+    >>> GAINS.get(g, "Kp").tolist()
+    [1.0, 2.0, 3.0]
+    """
+    values = {}
+    for gains in (backstepping or BacksteppingGains(), pid or PIDGains(),
+                  observer or ObserverGains()):  # fmt: skip
+        for f in fields(gains):
+            values[_PREFIX[gains.TABLE] + f.name] = getattr(gains, f.name)
+    return GAINS.pack(**values)
+
+
+def unpack_gains(vector: FloatArray) -> tuple[BacksteppingGains, PIDGains, ObserverGains]:
+    """Return the three gain sets of a gain vector (the inverse of :func:`pack_gains`).
+
+    Parameters
+    ----------
+    vector : array_like (30,)
+        Gains in the layout ``symbolic.layout.GAINS``.
+
+    Returns
+    -------
+    tuple of BacksteppingGains, PIDGains, ObserverGains
+
+    Raises
+    ------
+    InputError
+        The vector has the wrong size, or a gain is not valid (e.g. not positive).
+    """
+    v = np.asarray(vector, dtype=float).reshape(-1)
+    if v.size != GAINS.size:
+        raise InputError(f"a gain vector has {GAINS.size} elements, got {v.size}")
+    out = []
+    for cls in (BacksteppingGains, PIDGains, ObserverGains):
+        kwargs = {}
+        for f in fields(cls):
+            value = GAINS.get(v, _PREFIX[cls.TABLE] + f.name)
+            kwargs[f.name] = tuple(map(float, value)) if np.ndim(value) else float(value)
+        out.append(cls(**kwargs))
+    return out[0], out[1], out[2]

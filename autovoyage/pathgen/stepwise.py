@@ -143,6 +143,28 @@ class StepwisePath:
         """End of the path parameter: the number of segments."""
         return float(len(self._segments))
 
+    def window(self, i0: int, k: int) -> FloatArray:
+        """Coefficients of segments i0 .. i0 + k - 1 (0-based) as columns, for a closed loop.
+
+        Past the last segment the window repeats it (the step never selects those columns:
+        ``symbolic.pathgen.window_reference`` clamps to the segments that exist).
+
+        Parameters
+        ----------
+        i0 : int
+            Index of the first segment of the window.
+        k : int
+            Columns of the window.
+
+        Returns
+        -------
+        numpy.ndarray (17, k)
+        """
+        if not self._segments:
+            raise InputError("the path has no segment yet; call `extend` first")
+        last = len(self._segments) - 1
+        return np.column_stack([self._segments[min(i0 + j, last)].c for j in range(k)])
+
     def extend(self, q: FloatArray) -> PathSegment:
         """Append a segment from the last waypoint to ``q`` and return it.
 

@@ -5,23 +5,18 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import shapely  # noqa: E402
-from shapely.geometry import Polygon  # noqa: E402
-
-from autovoyage.planning.binn import MovingObstacle  # noqa: E402
-from autovoyage.sim.plots import hull_outline  # noqa: E402
-from autovoyage.sim.voyage import VoyageResult  # noqa: E402
-from autovoyage.symbolic.voyage import LOG_NAMES  # noqa: E402
-from autovoyage.vessel import Azimuths  # noqa: E402
+from autovoyage.planning.binn import MovingObstacle
+from autovoyage.sim.plots import hull_outline
+from autovoyage.sim.voyage import VoyageResult
+from autovoyage.symbolic.layout import LOG, STATE
+from autovoyage.vessel import Azimuths
 
 __all__ = ["summarize", "write_outputs"]
-
-_L = {name: i for i, name in enumerate(LOG_NAMES)}
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -35,7 +30,7 @@ def _outline_distances(r: VoyageResult, every: int = 10) -> tuple[float, float]:
     union = shapely.union_all(static) if static else None
     d_static, d_moving = np.inf, np.inf
     for k in range(0, r.X.shape[1], every):
-        hull = Polygon(hull_outline(r.X[0:3, k]).T)
+        hull = Polygon(hull_outline(r.eta[:, k]).T)
         if union is not None:
             d_static = min(d_static, hull.distance(union))
         for j in range(r.moving.shape[0]):
@@ -46,18 +41,29 @@ def _outline_distances(r: VoyageResult, every: int = 10) -> tuple[float, float]:
 
 
 def summarize(r: VoyageResult) -> dict[str, object]:
-    """Return the summary.json content."""
-    eta, log = r.X[0:3], r.log
-    n = log.shape[1]
-    p_d = log[[_L["x_d"], _L["y_d"]]]
+    """Return the summary.json content.
+
+    Parameters
+    ----------
+    r : VoyageResult
+
+    Returns
+    -------
+    dict
+        Whether and why the voyage ended, times, path length, closest approaches, tracking
+        errors, C^3 continuity at joints, allocation statistics and events.
+    """
+    eta = r.eta
+    n = r.log.shape[1]
+    p_d = r.eta_d[:2]
     err = eta[:2, :n] - p_d
     tangent = np.gradient(p_d, axis=1)
     norm = np.linalg.norm(tangent, axis=0)
     ok = norm > 1e-12
     cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]
-    heading_err = _wrap(eta[2, :n] - log[_L["psi_d"]])
+    heading_err = _wrap(eta[2, :n] - r.eta_d[2])
     d_static, d_moving = _outline_distances(r)
-    thrust = log[[_L[f"thrust_{i}"] for i in range(1, 7)]]
+    thrust = r.thrust
     jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
     steps = r.X.shape[1] - 1
     sim_time = float(r.t[-1])
@@ -83,9 +89,9 @@ def summarize(r: VoyageResult) -> dict[str, object]:
             zip(("p", "p_s", "p_ss", "p_sss", "psi_d"), map(float, jumps), strict=True)
         ),  # fmt: skip
         "allocation": {
-            "saturated_steps": int(np.sum(log[_L["unmet"]] > 1e-9)),
-            "failures": int(np.sum(log[_L["tier"]] > 1.5)),
-            "qp_steps": int(np.sum(np.abs(log[_L["tier"]] - 1.0) < 0.5)),
+            "saturated_steps": int(np.sum(r.unmet > 1e-9)),
+            "failures": int(np.sum(r.tier > 1.5)),
+            "qp_steps": int(np.sum(np.abs(r.tier - 1.0) < 0.5)),
             "largest_limit_violation_N": float(
                 max(np.max(thrust, initial=0.0) - Azimuths().thrust_max, 0.0)
             ),  # fmt: skip
@@ -94,17 +100,18 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     }
 
 
+# trajectory.csv: (layout, field) per group of columns; the column names are the layouts'
+# element labels (x, y, psi, ..., tau_X, thrust_1, ...).
+_CSV = ((STATE, "eta"), (STATE, "nu"), (LOG, "eta_d"), (STATE, "s"), (LOG, "tau_commanded"),
+        (LOG, "thrust"), (LOG, "alpha"), (STATE, "eta_hat"), (LOG, "unmet"))  # fmt: skip
+
+
 def _trajectory_csv(r: VoyageResult, path: Path) -> None:
     n = r.log.shape[1]
-    cols = {"t": r.t[:n], "x": r.X[0, :n], "y": r.X[1, :n], "psi": r.X[2, :n], "u": r.X[3, :n],
-            "v": r.X[4, :n], "r": r.X[5, :n], "x_d": r.log[_L["x_d"]], "y_d": r.log[_L["y_d"]],
-            "psi_d": r.log[_L["psi_d"]], "s": r.X[16, :n], "tau_X": r.log[_L["tau_X"]],
-            "tau_Y": r.log[_L["tau_Y"]], "tau_N": r.log[_L["tau_N"]]}  # fmt: skip
-    for i in range(1, 7):
-        cols[f"thrust_{i}"] = r.log[_L[f"thrust_{i}"]]
-        cols[f"alpha_{i}"] = r.log[_L[f"alpha_{i}"]]
-    cols.update({"x_hat": r.X[6, :n], "y_hat": r.X[7, :n], "psi_hat": r.X[8, :n],
-                 "unmet": r.log[_L["unmet"]]})  # fmt: skip
+    cols = {"t": r.t[:n]}
+    for layout, name in _CSV:
+        rows = np.atleast_2d(getattr(r, name))[:, :n]
+        cols.update(zip(layout.labels_of(name), rows, strict=True))
     data = np.column_stack(list(cols.values()))
     np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
 
@@ -124,11 +131,11 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
     ax.plot(r.route[:, 1], r.route[:, 0], "k--o", lw=0.8, ms=4, label="global route")
     ax.plot(r.waypoints[:, 1], r.waypoints[:, 0], "g.", ms=5, label="local waypoints")
     n = r.log.shape[1]
-    ax.plot(r.log[_L["y_d"]], r.log[_L["x_d"]], "c-", lw=1, label="path p_d(s)")
-    ax.plot(r.X[1], r.X[0], "b-", lw=1.2, label="CSAD")
+    ax.plot(r.eta_d[1], r.eta_d[0], "c-", lw=1, label="path p_d(s)")
+    ax.plot(r.eta[1], r.eta[0], "b-", lw=1.2, label="CSAD")
     step = max(1, int(round(every_s / r.scenario.dt)))
     for k in range(0, n + 1, step):
-        hull = hull_outline(r.X[0:3, k])
+        hull = hull_outline(r.eta[:, k])
         ax.fill(hull[1], hull[0], fc="none", ec="b", lw=0.7)
         for j in range(r.moving.shape[0]):
             ax.plot(r.moving[j, k, 1], r.moving[j, k, 0], "rs", ms=3)
@@ -148,18 +155,18 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
     n = r.log.shape[1]
     t = r.t[:n]
     fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
-    err = r.X[0:2, :n] - r.log[[_L["x_d"], _L["y_d"]]]
+    err = r.eta[:2, :n] - r.eta_d[:2]
     axes[0].plot(t, err[0], label="x - x_d")
     axes[0].plot(t, err[1], label="y - y_d")
     axes[0].set(ylabel="position error (m)")
-    axes[1].plot(t, _wrap(r.X[2, :n] - r.log[_L["psi_d"]]), label="psi - psi_d")
+    axes[1].plot(t, _wrap(r.eta[2, :n] - r.eta_d[2]), label="psi - psi_d")
     axes[1].set(ylabel="heading error (rad)")
-    speed = np.hypot(r.X[3, :n], r.X[4, :n])
+    speed = np.hypot(r.nu[0, :n], r.nu[1, :n])
     axes[2].plot(t, speed, label="|nu_xy| (m/s)")
     axes[2].axhline(r.scenario.speed, color="k", ls="--", lw=0.8, label="u_d")
     axes[2].set(ylabel="speed (m/s)")
-    for name in ("tau_X", "tau_Y", "tau_N"):
-        axes[3].plot(t, r.log[_L[name]], label=name)
+    for name, row in zip(("tau_X", "tau_Y", "tau_N"), r.tau_commanded, strict=True):
+        axes[3].plot(t, row, label=name)
     axes[3].set(ylabel="commanded tau (N, N m)", xlabel="t (s)")
     for ax in axes:
         ax.grid(True)
@@ -170,7 +177,19 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
 
 
 def write_outputs(r: VoyageResult, out: Path) -> dict[str, object]:
-    """Write summary.json, trajectory.csv, map.png and timeseries.png into ``out``."""
+    """Write summary.json, trajectory.csv, map.png and timeseries.png into ``out``.
+
+    Parameters
+    ----------
+    r : VoyageResult
+    out : Path
+        Folder; created if missing.
+
+    Returns
+    -------
+    dict
+        The summary (as :func:`summarize`).
+    """
     out.mkdir(parents=True, exist_ok=True)
     summary = summarize(r)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

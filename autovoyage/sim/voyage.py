@@ -13,37 +13,81 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
-from functools import cache
-
-import casadi as ca
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
+from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.pathgen import StepwisePath
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
+from autovoyage.sim.loop import LoopRunner
 from autovoyage.sim.scenario import Scenario
-from autovoyage.symbolic import voyage as sym
+from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
+from autovoyage.symbolic.layout import LOG, STATE, Layout
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
 
 __all__ = ["STRETCH_STEPS", "VoyageResult", "simulate_voyage"]
 
-_K = sym.K_SEGMENTS
+
+class _View:
+    """A named field of a packed time series, as a read-only attribute of the result."""
+
+    def __init__(self, layout: Layout, array: str, doc: str) -> None:
+        self.layout, self.array, self.__doc__ = layout, array, doc
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.field = name
+
+    def __get__(self, obj: object, owner: type | None = None) -> FloatArray:
+        if obj is None:
+            return self  # type: ignore[return-value]
+        return self.layout.get(getattr(obj, self.array), self.field)
+
+
+def _state(doc: str) -> _View:
+    return _View(STATE, "X", doc)
+
+
+def _log(doc: str) -> _View:
+    return _View(LOG, "log", doc)
 
 
 @dataclass
 class VoyageResult:
     """A voyage's trajectory and events (time series component-major).
 
-    ``X`` (39, N + 1) the closed-loop state (see :mod:`autovoyage.symbolic.voyage`), ``log``
-    (22, N) per-step outputs (``sym.LOG_NAMES``), ``t`` (N + 1,), ``waypoints`` the local
-    waypoints (n, 2), ``route`` the global route, ``moving`` (k, N + 1, 2) positions of the
-    moving obstacles, ``events`` (time, kind, text), ``reached``, ``reason``.
+    The packed arrays ``X`` (39, N + 1) and ``log`` (33, N) follow the layouts ``STATE`` and
+    ``LOG`` of :mod:`autovoyage.symbolic.layout`; read them through the named views
+    (``result.eta``, ``result.eta_hat``, ``result.tau_commanded``, ...), not by row.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    backend : {"c", "casadi"}
+    t : (N + 1,)
+        Time of each state [s].
+    X : (39, N + 1)
+        Closed-loop state after each step (column 0: the start).
+    log : (33, N)
+        Per-step outputs, at the start of each step.
+    waypoints : (n, 2)
+        The local waypoints [m].
+    route : (m, 2)
+        The global route [m].
+    path : StepwisePath
+    moving : (k, N + 1, 2)
+        Positions of the moving obstacles [m].
+    world : Map or None
+    local_obstacles : list of shapely Polygons
+    reached : bool
+    reason : str
+    wall_time_s : float
+    events : list of (time, kind, text)
     """
 
     scenario: Scenario
@@ -62,16 +106,21 @@ class VoyageResult:
     wall_time_s: float
     events: list = field(default_factory=list)
 
-
-def gain_vector(bs: BacksteppingGains, pid: PIDGains, obs: ObserverGains) -> FloatArray:
-    """Return the 30 gains in the order of :mod:`autovoyage.symbolic.voyage`."""
-    return np.array([*bs.K1, *bs.K2, bs.kappa1, bs.mu, *pid.Kp, *pid.Ki, *pid.Kd,
-                     *obs.K2, *obs.K3, *obs.K4, *obs.T, obs.t_resume])  # fmt: skip
-
-
-@cache
-def _step_function(law: str) -> ca.Function:
-    return sym.voyage_step(law)
+    eta = _state("Pose [x_n, y_e, psi] (3, N + 1) [m, m, rad].")
+    nu = _state("Body velocity [u, v, r] (3, N + 1) [m/s, m/s, rad/s].")
+    eta_hat = _state("Observer's pose estimate (3, N + 1).")
+    nu_hat = _state("Observer's velocity estimate (3, N + 1).")
+    b_hat = _state("Observer's bias estimate (3, N + 1) [N, N, N m] NED.")
+    s = _state("Path parameter (N + 1,).")
+    xi = _state("PID integral state (3, N + 1).")
+    tau_commanded = _log("The law's demand (3, N) [N, N, N m] body.")
+    tau_produced = _log("What the actuators produce (3, N) [N, N, N m] body.")
+    thrust = _log("Thrust of each azimuth (6, N) [N].")
+    alpha = _log("Angle of each azimuth (6, N) [rad].")
+    eta_d = _log("Path point [x_d, y_d, psi_d] at s (3, N).")
+    s_dot = _log("s' (N,) [1/s].")
+    unmet = _log("Unmet fraction of the demand (N,): 0 when it is attainable.")
+    tier = _log("Allocation tier (N,): 0 closed form, 1 QP, 2 safe projection.")
 
 
 def _world(scn: Scenario) -> tuple[Map | None, list[Polygon]]:
@@ -109,49 +158,30 @@ class _Progress:
             sys.stderr.write("\n")
 
 
-class _Runner:
-    """Runs stretches of the closed loop with one backend."""
-
-    def __init__(self, scn: Scenario, backend: str, gains: FloatArray) -> None:
-        if backend not in ("c", "casadi"):
-            raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
-        self.scn, self.backend, self.gains = scn, backend, gains
-        if backend == "c":
-            from autovoyage.codegen import load_generated
-
-            self.f = load_generated(f"voyage_stretch_{scn.law}")
-        else:
-            self.f = _step_function(scn.law)
-
-    def run(self, X0, noise, valid, in_service, consts):  # noqa: ANN001, ANN201
-        """Return (X (39, n), log (22, n)) for n = noise.shape[1] steps."""
-        n = noise.shape[1]
-        if self.backend == "c":
-            f = self.f
-            pad = STRETCH_STEPS - n
-            args = [X0, np.pad(noise, ((0, 0), (0, pad))), np.pad(valid, ((0, 0), (0, pad))),
-                    np.pad(in_service, ((0, 0), (0, pad)), constant_values=1.0),
-                    *consts]  # fmt: skip
-            for dst, src in zip(f.inputs, args, strict=True):
-                dst[...] = np.asarray(src, dtype=float).reshape(dst.shape, order="F")
-            f.trigger()
-            return f.outputs[0][:, :n].copy(), f.outputs[1][:, :n].copy()
-        X = np.empty((sym.STATE_SIZE, n))
-        log = np.empty((len(sym.LOG_NAMES), n))
-        x = ca.DM(X0)
-        dms = [ca.DM(np.asarray(c, dtype=float)) for c in consts]
-        for k in range(n):
-            x, lg = self.f(x, noise[:, k], valid[0, k], in_service[:, k], *dms)
-            X[:, k], log[:, k] = x.full().ravel(), lg.full().ravel()
-        return X, log
-
-
 def simulate_voyage(
     scenario: Scenario, *, backend: str = "c", backstepping: BacksteppingGains | None = None,
     pid: PIDGains | None = None, observer: ObserverGains | None = None,
     progress: bool | None = None,
 ) -> VoyageResult:  # fmt: skip
     """Run the voyage of ``scenario`` (see the module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The voyage: map, start and goal, planner settings, moving obstacles, current,
+        sensors, thruster failures, step and time limit (:func:`load_scenario`).
+    backend : {"c", "casadi"}
+        Generated-C stretches (fast), or the same step through CasADi step by step (the
+        reference; they agree to 1e-9).
+    backstepping, pid, observer : gain dataclasses, optional
+        Gains; defaults where left out. The scenario's ``law`` picks backstepping or PID.
+    progress : bool, optional
+        Show a progress bar on stderr; default: when stderr is a terminal.
+
+    Returns
+    -------
+    VoyageResult
+        The trajectory, its events and why it ended (``reached``, ``reason``).
 
     Raises
     ------
@@ -162,8 +192,8 @@ def simulate_voyage(
     """
     scn = scenario
     t_wall = time.perf_counter()
-    gains = gain_vector(backstepping or BacksteppingGains(), pid or PIDGains(),
-                        observer or ObserverGains())  # fmt: skip
+    gains = pack_gains(backstepping or BacksteppingGains(), pid or PIDGains(),
+                       observer or ObserverGains())  # fmt: skip
     world, local_obs = _world(scn)
     start, goal = np.array(scn.start), np.array(scn.goal)
     for i, poly in enumerate(local_obs):
@@ -179,14 +209,13 @@ def simulate_voyage(
     # path through the centres of free cells keeps the hull itself off the obstacles.
     half_beam = CSADParameters().hull.beam / 2
     static = [o.buffer(half_beam) for o in list(world.obstacles if world else []) + local_obs]
-    runner = _Runner(scn, backend, gains)
+    runner = LoopRunner(LoopOptions(scn.law), backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
-    X = np.zeros((sym.STATE_SIZE, n_total + 1))
-    LOG = np.zeros((len(sym.LOG_NAMES), n_total))
-    x0 = np.array([*start, scn.heading, 0, 0, 0], dtype=float)
-    X[:, 0] = np.concatenate([x0, x0[:3], np.zeros(6), [1.0], np.zeros(1), np.zeros(3),
-                              np.zeros(12), np.zeros(6), [0.0]])  # fmt: skip
+    X = np.zeros((STATE.size, n_total + 1))
+    logs_all = np.zeros((LOG.size, n_total))
+    eta0 = np.array([*start, scn.heading], dtype=float)
+    X[:, 0] = STATE.pack(eta=eta0, eta_hat=eta0, conf=1.0)
     others = [MovingObstacle(m.start, m.heading, m.speed, m.size, m.inflate)
               for m in scn.moving_obstacles]  # fmt: skip
     moving = np.zeros((len(others), n_total + 1, 2))
@@ -213,7 +242,7 @@ def simulate_voyage(
 
     while k < n_total:
         if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
-            eta_hat = X[6:9, k]
+            eta_hat = STATE.get(X[:, k], "eta_hat")
             local.set_moving_obstacles(positions(k), eta_hat[:2], eta_hat[2])
             try:
                 dec = local.decide(eta_hat[:2], eta_hat[2])
@@ -236,12 +265,9 @@ def simulate_voyage(
                 events.append((k * dt, dec.status, f"waypoint ({target_pt[0]:.2f}, "
                                                    f"{target_pt[1]:.2f})"))  # fmt: skip
             target = (target_pt, dec.status)
-        segs = path.segments
-        i0 = max(len(segs) - _K, 0)
-        C = np.zeros((17, _K))
-        for j in range(_K):
-            C[:, j] = segs[min(i0 + j, len(segs) - 1)].c
-        n = min(STRETCH_STEPS, n_total - k)
+        i0 = max(len(path.segments) - K_SEGMENTS, 0)
+        C = path.window(i0, K_SEGMENTS)
+        n = min(runner.steps, n_total - k)
         t_steps = (k + np.arange(n)) * dt
         noise = np.zeros((3, n))
         if scn.position_noise > 0 or scn.heading_noise > 0:
@@ -254,16 +280,16 @@ def simulate_voyage(
         for idx, when in scn.failures:
             in_service[idx - 1, t_steps >= when] = 0.0
         consts = [C, float(i0), path.s_max, target[0], scn.acceptance_radius, scn.speed,
-                  np.asarray(scn.current, float), dt, gains]  # fmt: skip
+                  np.asarray(scn.current, float), np.zeros(3), dt, gains]  # fmt: skip
         Xs, logs = runner.run(X[:, k], noise, valid, in_service, consts)
-        hit = np.flatnonzero(logs[-1] > 0.5)
+        hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)
         m = int(hit[0]) + 1 if hit.size else n  # steps up to and including the event
         X[:, k + 1 : k + 1 + m] = Xs[:, :m]
-        LOG[:, k : k + m] = logs[:, :m]
+        logs_all[:, k : k + m] = logs[:, :m]
         for j, o in enumerate(others):
             moving[j, k : k + m + 1] = [o.moved((k + q) * dt).position for q in range(m + 1)]
         k += m
-        X[38, k] = 0.0  # the event is consumed
+        X[STATE.index("done"), k] = 0.0  # the event is consumed
         bar.update(k * dt)
         if hit.size:
             status = target[1]
@@ -281,7 +307,7 @@ def simulate_voyage(
     bar.close()
     n_done = k
     return VoyageResult(
-        scn, backend, np.arange(n_done + 1) * dt, X[:, : n_done + 1], LOG[:, :n_done],
+        scn, backend, np.arange(n_done + 1) * dt, X[:, : n_done + 1], logs_all[:, :n_done],
         np.array(waypoints), np.asarray(route), path, moving[:, : n_done + 1], world, local_obs,
         reached, reason, time.perf_counter() - t_wall, events,
     )  # fmt: skip

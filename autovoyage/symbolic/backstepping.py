@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from autovoyage.symbolic.csad import rotation
+from autovoyage.symbolic.pathgen import gradient_update
 from autovoyage.vessel import CSADParameters
 
 __all__ = [
@@ -65,7 +66,7 @@ def _law(p: CSADParameters, x: _Symbols) -> dict[str, ca.SX]:
     z1 = R.T @ (x.eta - x.eta_d)  # eq. 8.5
     alpha1 = -K1t @ z1 + R.T @ x.eta_d_s * x.v_s  # eq. 8.15 (with its minus sign)
     z2 = x.nu - alpha1  # eq. 8.5
-    omega = x.mu * ca.dot(x.eta_d_s, R @ z1) / ca.norm_2(x.eta_d_s)  # eq. 8.19
+    omega = gradient_update(x.eta, x.eta_d, x.eta_d_s, x.mu)  # eq. 8.19 (R z1 = eta - eta_d)
     s_dot = x.v_s + omega  # eq. 8.20 / 8.36
     sigma1 = (
         r * K1t @ S @ z1 - K1t @ x.nu - r * S @ R.T @ x.eta_d_s * x.v_s + R.T @ x.eta_d_s * x.v_s_t

@@ -12,10 +12,12 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from autovoyage.symbolic.rk4 import rk4
 from autovoyage.vessel import CSADParameters
 
 __all__ = [
     "design_model",
+    "design_rk4_step",
     "maneuvering_rhs",
     "rk4_step",
     "rk4_step_tau",
@@ -46,13 +48,41 @@ def design_model(params: CSADParameters | None = None, *, sym: type = ca.SX) -> 
     """
     p = params or CSADParameters()
     eta, nu, tau, b = sym.sym("eta", 3), sym.sym("nu", 3), sym.sym("tau", 3), sym.sym("b", 3)
-    R = rotation(eta[2])
-    eta_dot = R @ nu  # eq. 3.6
-    nu_dot = ca.solve(ca.DM(p.M()), tau + R.T @ b - ca.DM(p.D()) @ nu)  # eq. 3.7
+    eta_dot, nu_dot = _design_rhs(p, eta, nu, tau, b)
     return ca.Function(
         "csad_design_rhs", [eta, nu, tau, b], [eta_dot, nu_dot],
         ["eta", "nu", "tau", "b"], ["eta_dot", "nu_dot"],
     )  # fmt: skip
+
+
+def _design_rhs(p, eta, nu, tau, b):  # noqa: ANN001, ANN202 - symbolic helper
+    R = rotation(eta[2])
+    eta_dot = R @ nu  # eq. 3.6
+    nu_dot = ca.solve(ca.DM(p.M()), tau + R.T @ b - ca.DM(p.D()) @ nu)  # eq. 3.7
+    return eta_dot, nu_dot
+
+
+def design_rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
+    """One RK4 step of the design model (eq. 3.6-3.7), tau and the NED bias b held.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel data; default CSAD's.
+    sym : type
+        ``ca.SX`` or ``ca.MX``.
+
+    Returns
+    -------
+    casadi.Function ``csad_design_rk4``
+        Inputs ``x`` (6) [eta; nu], ``tau`` (3) [N, N, N m] body, ``b`` (3) [N, N, N m] NED,
+        ``dt`` [s]. Output ``x_next`` (6).
+    """
+    p = params or CSADParameters()
+    x, tau, b, dt = sym.sym("x", 6), sym.sym("tau", 3), sym.sym("b", 3), sym.sym("dt")
+    x_next = rk4(lambda z: ca.vertcat(*_design_rhs(p, z[:3], z[3:], tau, b)), x, dt)
+    return ca.Function("csad_design_rk4", [x, tau, b, dt], [x_next],
+                       ["x", "tau", "b", "dt"], ["x_next"])  # fmt: skip
 
 
 def thrust_force(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
@@ -129,9 +159,11 @@ def maneuvering_rhs(params: CSADParameters | None = None, *, sym: type = ca.SX) 
     )  # fmt: skip
 
 
-def _rhs(p, eta, nu, tau, v_c):  # noqa: ANN001, ANN202 - symbolic helper
-    """Eta' and nu' of the manoeuvring model for a given thruster force ``tau``."""
+def _rhs(p, eta, nu, tau, v_c, b=None):  # noqa: ANN001, ANN202 - symbolic helper
+    """Eta' and nu' of the manoeuvring model for a thruster force ``tau`` (and a NED force b)."""
     R = rotation(eta[2])
+    if b is not None:
+        tau = tau + R.T @ b
     nu_c2 = R[:2, :2].T @ v_c
     nu_c = ca.vertcat(nu_c2, 0)
     nu_r = nu - nu_c
@@ -164,32 +196,35 @@ def rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.F
     return ca.Function("csad_rk4", [x, u, v_c, dt], [x_next], ["x", "u", "v_c", "dt"], ["x_next"])
 
 
-def _rk4(p, x, tau, v_c, dt):  # noqa: ANN001, ANN202 - symbolic helper
+def _rk4(p, x, tau, v_c, dt, b=None):  # noqa: ANN001, ANN202 - symbolic helper
     """RK4 step of the manoeuvring model for a generalised force held over the step."""
-
-    def f(xk: ca.SX) -> ca.SX:
-        eta_dot, nu_dot = _rhs(p, xk[:3], xk[3:], tau, v_c)
-        return ca.vertcat(eta_dot, nu_dot)
-
-    k1 = f(x)
-    k2 = f(x + dt / 2 * k1)
-    k3 = f(x + dt / 2 * k2)
-    k4 = f(x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return rk4(lambda xk: ca.vertcat(*_rhs(p, xk[:3], xk[3:], tau, v_c, b)), x, dt)
 
 
 def rk4_step_tau(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """RK4 step of the manoeuvring model driven by a generalised force (ideal actuators).
 
+    Besides the current, a constant NED force ``b`` (wind, wave drift: what the observer's
+    bias estimate stands for) acts on the hull, as ``R(psi)' b`` in body axes.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel data; default CSAD's.
+    sym : type
+        ``ca.SX`` or ``ca.MX``.
+
     Returns
     -------
     casadi.Function ``csad_rk4_tau``
-        Inputs ``x`` (6), ``tau`` (3) [N, N, N m] body, ``v_c`` (2), ``dt``. Output ``x_next``.
+        Inputs ``x`` (6), ``tau`` (3) [N, N, N m] body, ``v_c`` (2) NED current [m/s],
+        ``b`` (3) [N, N, N m] NED, ``dt`` [s]. Output ``x_next`` (6).
     """
     p = params or CSADParameters()
     x, tau, v_c, dt = sym.sym("x", 6), sym.sym("tau", 3), sym.sym("v_c", 2), sym.sym("dt")
-    return ca.Function("csad_rk4_tau", [x, tau, v_c, dt], [_rk4(p, x, tau, v_c, dt)],
-                       ["x", "tau", "v_c", "dt"], ["x_next"])  # fmt: skip
+    b = sym.sym("b", 3)
+    return ca.Function("csad_rk4_tau", [x, tau, v_c, b, dt], [_rk4(p, x, tau, v_c, dt, b)],
+                       ["x", "tau", "v_c", "b", "dt"], ["x_next"])  # fmt: skip
 
 
 def rollout(params: CSADParameters | None = None, *, steps: int = 1000) -> ca.Function:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import casadi as ca
 
 from autovoyage.symbolic.csad import rotation
+from autovoyage.symbolic.rk4 import rk4
 from autovoyage.vessel import CSADParameters
 
 __all__ = ["N_OBSERVER", "observer_rhs", "observer_step"]
@@ -87,14 +88,7 @@ def observer_step(params: CSADParameters | None = None) -> ca.Function:
     dt = ca.SX.sym("dt")
     x_hat, rest = args[0], args[1:]
 
-    def f(x: ca.SX) -> ca.SX:
-        return _rhs(p, x, *rest)[0]
-
-    k1 = f(x_hat)
-    k2 = f(x_hat + dt / 2 * k1)
-    k3 = f(x_hat + dt / 2 * k2)
-    k4 = f(x_hat + dt * k3)
-    x_next = x_hat + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x_next = rk4(lambda x: _rhs(p, x, *rest)[0], x_hat, dt)
     ok = _rhs(p, x_hat, *rest)[1]
     x_next[9] = ca.fmin(ca.fmax(x_next[9], 0.0), 1.0)
     x_next[9] = ca.if_else(ok, x_next[9], 0.0)  # a dropout resets the confidence

@@ -23,6 +23,7 @@ __all__ = [
     "SEGMENT_SIZE",
     "boundary_inverse",
     "boundary_matrix",
+    "gradient_update",
     "guidance",
     "heading",
     "path_point",
@@ -240,6 +241,27 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
     return eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving
 
 
+def gradient_update(eta: ca.SX, eta_d: ca.SX, eta_d_s: ca.SX, mu: ca.SX) -> ca.SX:
+    """The unit-tangent gradient update omega = mu (eta_d^s)' (eta - eta_d) / |eta_d^s|.
+
+    The one definition of the guidance law's feedback term: eq. 8.40 adds it to v_s, and the
+    backstepping design's eq. 8.19 is the same term, since R(psi) z1 = eta - eta_d.
+
+    Parameters
+    ----------
+    eta, eta_d, eta_d_s : expression (3)
+        Pose, path point and its s-derivative [m, m, rad].
+    mu : expression
+        Update gain (mu >= 0).
+
+    Returns
+    -------
+    expression
+        omega [1/s].
+    """
+    return mu * ca.dot(eta_d_s, eta - eta_d) / ca.norm_2(eta_d_s)
+
+
 def guidance(*, sym: type = ca.SX) -> ca.Function:
     """Path-parameter dynamics with the unit-tangent gradient update, eq. 8.40.
 
@@ -253,7 +275,7 @@ def guidance(*, sym: type = ca.SX) -> ca.Function:
     """
     eta, eta_d, eta_d_s = sym.sym("eta", 3), sym.sym("eta_d", 3), sym.sym("eta_d_s", 3)
     v_s, mu = sym.sym("v_s"), sym.sym("mu")
-    s_dot = v_s + mu * ca.dot(eta_d_s, eta - eta_d) / ca.norm_2(eta_d_s)  # eq. 8.40
+    s_dot = v_s + gradient_update(eta, eta_d, eta_d_s, mu)  # eq. 8.40
     return ca.Function(
         "guidance_s_dot", [eta, eta_d, eta_d_s, v_s, mu], [s_dot],
         ["eta", "eta_d", "eta_d_s", "v_s", "mu"], ["s_dot"],

@@ -4,24 +4,26 @@ Cost of a voyage over [0, T] (the integrand is :func:`cost_rate`):
 
     J = int w_pos |p - p_d(s)|^2 + w_psi wrap(psi - psi_d)^2 + w_tau |tau / tau_ref|^2 dt
 
-The rollout is the voyage's closed loop on a fixed path (no planner events) with the one part
-that is not differentiable replaced by a smooth substitute: thrust allocation (a QP with
-saturation) becomes ideal actuators whose force keeps the demand's direction and is cut
-smoothly to an ellipsoid of capacity (the azimuth-rate limit is not modelled). The effort term
-uses the commanded tau, as the voyage's cost does. Gains enter as their logarithms, so any step
-of an optimiser keeps them positive definite. CasADi differentiates J through every step.
+The rollout is the voyage's closed-loop step (:func:`autovoyage.symbolic.closed_loop.step`)
+on a fixed path (no planner events) in its smooth variant, ``actuators="smooth"``: the one
+part that is not differentiable, thrust allocation (a QP with saturation), becomes ideal
+actuators whose force keeps the demand's direction and is cut smoothly to an ellipsoid of
+capacity (the azimuth-rate limit is not modelled). The effort term uses the commanded tau, as
+the voyage's cost does. The tuned gains (``layout.TUNED_GAINS``) enter as their logarithms, so
+any step of an optimiser keeps them positive definite; every other gain (kappa1, the
+observer's) is an input and stays as given. CasADi differentiates J through every step.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
-from autovoyage.symbolic import backstepping, csad, observer, pathgen, pid
+from autovoyage.symbolic import closed_loop
+from autovoyage.symbolic.layout import GAINS, LOG, STATE, TUNED_GAINS
 
 __all__ = ["TAU_REF", "cost_rate", "n_theta", "rollout_cost", "theta_to_gains"]
 
 TAU_REF = (9.0, 9.0, 9.0)  # N, N, N m: about the capacity of the six azimuths
-CAPACITY = (8.83, 8.72, 9.11)  # N, N, N m: ThrustAllocator().capacity(), pure X, Y, N
 
 
 def cost_rate() -> ca.Function:
@@ -42,66 +44,83 @@ def cost_rate() -> ca.Function:
 
 
 def n_theta(law: str) -> int:
-    """Return the number of tuned log-gains: backstepping K1, K2, mu (7); PID Kp, Ki, Kd (9)."""
-    return 7 if law == "backstepping" else 9
+    """Return the number of tuned log-gains.
+
+    Parameters
+    ----------
+    law : {"backstepping", "pid"}
+
+    Returns
+    -------
+    int
+        7 for backstepping (K1, K2, mu), 9 for PID (Kp, Ki, Kd).
+    """
+    return sum(GAINS.slice(k).stop - GAINS.slice(k).start for k in TUNED_GAINS[law])
 
 
-def theta_to_gains(theta: ca.MX, law: str) -> list:
-    """Gains from log-gains, in the law's input order (kappa1 = 0 for backstepping)."""
-    g = ca.exp(theta)
-    if law == "backstepping":
-        return [g[0:3], g[3:6], 0.0, g[6]]
-    return [g[0:3], g[3:6], g[6:9]]
+def theta_to_gains(theta: ca.MX, gains: ca.MX, law: str) -> ca.MX:
+    """The gain vector with the law's tuned gains replaced by exp(theta).
+
+    Parameters
+    ----------
+    theta : MX (n_theta(law),)
+        Log-gains, in the order of ``TUNED_GAINS[law]``.
+    gains : MX (30,)
+        The full gain vector (layout ``GAINS``) the others are taken from.
+    law : {"backstepping", "pid"}
+
+    Returns
+    -------
+    MX (30,)
+    """
+    values, k = {}, 0
+    for f in GAINS.fields:
+        if f.name in TUNED_GAINS[law]:
+            values[f.name] = ca.exp(theta[k : k + f.size])
+            k += f.size
+        else:
+            values[f.name] = GAINS.get(gains, f.name)
+    return GAINS.pack(**values)
 
 
 def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     """J and dJ/dtheta over ``steps`` steps on a path of ``n_segments`` segments.
 
+    Parameters
+    ----------
+    law : {"backstepping", "pid"}
+    steps : int
+        Steps of the horizon.
+    n_segments : int
+        Segments of the path (all visible to every step).
+
     Returns
     -------
     casadi.Function ``tuning_rollout_<law>``
-        Inputs ``theta`` (log-gains), ``X0`` (20) [x (6), x_hat (10), s, xi (3)], ``C`` (17,
-        n_segments), ``u_d``, ``v_c`` (2), ``dt``, ``obs`` (13) observer gains [K2, K3, K4, T,
-        t_resume], ``w`` (3). Outputs ``J`` and ``dJ`` (gradient w.r.t. theta).
+        Inputs ``theta`` (log-gains), ``X0`` (39) the closed-loop state (layout ``STATE``),
+        ``C`` (17, n_segments), ``u_d`` [m/s], ``v_c`` (2) [m/s], ``dt`` [s], ``gains`` (30)
+        the gains that theta does not replace, ``w`` (3) cost weights. Outputs ``J`` and
+        ``dJ`` (gradient w.r.t. theta).
     """
     nt = n_theta(law)
-    theta, X = ca.MX.sym("theta", nt), ca.MX.sym("X", 21)
-    C, u_d = ca.MX.sym("C", pathgen.SEGMENT_SIZE, n_segments), ca.MX.sym("u_d")
-    v_c, dt, obs, w = ca.MX.sym("v_c", 2), ca.MX.sym("dt"), ca.MX.sym("obs", 13), ca.MX.sym("w", 3)
-    x, x_hat, s, xi, J = X[0:6], X[6:16], X[16], X[17:20], X[20]
-    s_end = float(n_segments)
-    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = pathgen.window_reference(
-        C, 0.0, s, s_end, u_d
-    )
-    gains = theta_to_gains(theta, law)
-    eta_hat, nu_hat, b_hat = x_hat[0:3], x_hat[3:6], x_hat[6:9]
-    if law == "backstepping":
-        tau, s_dot, _, _ = backstepping.backstepping_law()(
-            eta_hat, nu_hat, eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, b_hat, *gains
-        )
-        xi_dot = ca.MX.zeros(3)
-    else:
-        tau, xi_dot, s_dot = pid.pid_law()(eta_hat, nu_hat, xi, eta_d, eta_d_s, v_s, *gains)
-    s_dot = ca.if_else(moving, s_dot, 0.0)
-    # Smooth substitute for allocation and saturation: the allocation keeps the direction of
-    # the demand and cuts its size to the capacity; here the capacity is an ellipsoid with the
-    # pure-axis extremes of the six azimuths as semi-axes, and the cut a smooth maximum.
-    ratio = ca.norm_2(tau / ca.DM(CAPACITY))
-    tau_sat = tau / (1 + ratio**8) ** (1 / 8)
-    x_next = csad.rk4_step_tau()(x, tau_sat, v_c, dt)
-    x_hat_next, _ = observer.observer_step()(
-        x_hat, x[0:3], 1.0, tau_sat, obs[0:3], obs[3:6], obs[6:9], obs[9:12], obs[12], dt
-    )
-    rate = cost_rate()(x[0:3], eta_d, tau, w)  # effort on the commanded tau, as the voyage
-    X_next = ca.vertcat(x_next, x_hat_next, ca.fmin(s + dt * s_dot, s_end), xi + dt * xi_dot,
-                        J + dt * rate)  # fmt: skip
-    step = ca.Function("tuning_step", [X, theta, C, u_d, v_c, dt, obs, w], [X_next])
+    f = closed_loop.step(closed_loop.LoopOptions(law, actuators="smooth", segments=n_segments))
+    theta, X, J = ca.MX.sym("theta", nt), ca.MX.sym("X", STATE.size), ca.MX.sym("J")
+    C, u_d = ca.MX.sym("C", f.sparsity_in("C")), ca.MX.sym("u_d")
+    v_c, dt, g0, w = ca.MX.sym("v_c", 2), ca.MX.sym("dt"), ca.MX.sym("gains", GAINS.size), \
+        ca.MX.sym("w", 3)  # fmt: skip
+    never = ca.DM([1e12, 1e12])  # a target no step reaches: no event on the tuning horizon
+    X_next, log = f(X, ca.DM.zeros(3), 1.0, ca.DM.ones(6), C, 0.0, float(n_segments), never,
+                    0.0, u_d, v_c, ca.DM.zeros(3), dt, theta_to_gains(theta, g0, law))  # fmt: skip
+    rate = cost_rate()(STATE.get(X, "eta"), LOG.get(log, "eta_d"),
+                       LOG.get(log, "tau_commanded"), w)  # effort on the commanded tau  # fmt: skip
+    step = ca.Function("tuning_step", [ca.vertcat(X, J), theta, C, u_d, v_c, dt, g0, w],
+                       [ca.vertcat(X_next, J + dt * rate)])  # fmt: skip
     acc = step.mapaccum("tuning_acc", steps)
-    X0 = ca.MX.sym("X0", 20)
-    consts = [C, u_d, v_c, dt, obs, w]
+    X0 = ca.MX.sym("X0", STATE.size)
+    consts = [C, u_d, v_c, dt, g0, w]
     Xs = acc(ca.vertcat(X0, 0.0), *[ca.repmat(v, 1, steps) for v in (theta, *consts)])
-    J_total = Xs[20, steps - 1]
+    J_total = Xs[STATE.size, steps - 1]
     return ca.Function(
         f"tuning_rollout_{law}", [theta, X0, *consts], [J_total, ca.gradient(J_total, theta)],
-        ["theta", "X0", "C", "u_d", "v_c", "dt", "obs", "w"], ["J", "dJ"],
+        ["theta", "X0", "C", "u_d", "v_c", "dt", "gains", "w"], ["J", "dJ"],
     )  # fmt: skip

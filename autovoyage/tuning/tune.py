@@ -17,34 +17,45 @@ Methods
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import minimize
 
-from autovoyage.codegen.build import build_library, cache_dir
-from autovoyage.codegen.generate import generate_function
-from autovoyage.codegen.load import GeneratedFunction
+from autovoyage.codegen.load import GeneratedFunction, runtime_generated
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
+from autovoyage.control.gains import pack_gains, unpack_gains
 from autovoyage.errors import InputError
 from autovoyage.sim.scenario import Scenario
 from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
-from autovoyage.symbolic.voyage import LOG_NAMES
+from autovoyage.symbolic.layout import GAINS, TUNED_GAINS
 from autovoyage.types import FloatArray
 
 __all__ = ["TuningResult", "tune", "voyage_cost"]
 
 WEIGHTS = (1.0, 1.0, 0.1)
-_L = {n: i for i, n in enumerate(LOG_NAMES)}
 
 
 @dataclass(frozen=True)
 class TuningResult:
-    """Outcome of a tuning run (costs are voyage costs, from the generated-C simulation)."""
+    """Outcome of a tuning run (costs are voyage costs, from the generated-C simulation).
+
+    Attributes
+    ----------
+    law, method : str
+    backstepping, pid : the gains after tuning (the untuned law's as given).
+    cost_before, cost_after : float
+        Voyage cost J of the gains given and of those returned.
+    iterations, evaluations : int
+        Optimiser iterations; cost evaluations (voyages, or twin rollouts).
+    wall_time_s : float
+    history : list of float
+        Voyage cost after each iteration.
+    surrogate_before, surrogate_after : float or None
+        The twin's J (gradient method only).
+    """
 
     law: str
     method: str
@@ -61,40 +72,45 @@ class TuningResult:
 
 
 def voyage_cost(result: VoyageResult, weights: tuple = WEIGHTS) -> float:
-    """J of a simulated voyage (see the module docstring)."""
+    """J of a simulated voyage (see the module docstring).
+
+    Parameters
+    ----------
+    result : VoyageResult
+    weights : (3,)
+        [w_pos (1/m^2), w_psi (1/rad^2), w_tau].
+
+    Returns
+    -------
+    float
+        J [s, weighted].
+    """
     n = result.log.shape[1]
     if n == 0:
         return 0.0
     rate = sym.cost_rate().map(n)(
-        result.X[0:3, :n], result.log[[_L["x_d"], _L["y_d"], _L["psi_d"]]],
-        result.log[[_L["tau_X"], _L["tau_Y"], _L["tau_N"]]], np.reshape(weights, (3, 1)),
-    )  # fmt: skip
+        result.eta[:, :n], result.eta_d, result.tau_commanded, np.reshape(weights, (3, 1))
+    )
     return float(np.sum(np.asarray(rate)) * result.scenario.dt)
 
 
-def _theta(law: str, bs: BacksteppingGains, pid: PIDGains) -> FloatArray:
-    if law == "backstepping":
-        return np.log(np.r_[bs.K1, bs.K2, bs.mu])
-    return np.log(np.r_[pid.Kp, pid.Ki, pid.Kd])
+def _theta(law: str, gains: FloatArray) -> FloatArray:
+    """Log of the law's tuned gains (``TUNED_GAINS[law]``), in order."""
+    return np.log(np.concatenate([np.atleast_1d(GAINS.get(gains, k)) for k in TUNED_GAINS[law]]))
 
 
-def _gains(law: str, theta: FloatArray, bs: BacksteppingGains, pid: PIDGains):  # noqa: ANN202
-    g = np.exp(np.asarray(theta, dtype=float))
-    if law == "backstepping":
-        return dataclasses.replace(bs, K1=tuple(g[0:3]), K2=tuple(g[3:6]), kappa1=0.0,
-                                   mu=float(g[6])), pid  # fmt: skip
-    return bs, PIDGains(Kp=tuple(g[0:3]), Ki=tuple(g[3:6]), Kd=tuple(g[6:9]))
+def _with_theta(law: str, theta: FloatArray, gains: FloatArray) -> FloatArray:
+    """The gain vector with the tuned gains set to exp(theta); the others as given."""
+    g, k = gains.copy(), 0
+    for name in TUNED_GAINS[law]:
+        sl = GAINS.slice(name)
+        g[sl] = np.exp(theta[k : k + sl.stop - sl.start])
+        k += sl.stop - sl.start
+    return g
 
 
 def _surrogate(law: str, steps: int, n_segments: int) -> GeneratedFunction:
-    f = sym.rollout_cost(law, steps, n_segments)
-    key = hashlib.sha256(f"{law}-{steps}-{n_segments}".encode()).hexdigest()[:12]
-    folder = cache_dir() / "tuning" / key
-    # Regenerate every time (tens of ms): the library name carries the source's hash, so a
-    # changed twin is rebuilt and an unchanged one is taken from the cache.
-    generate_function(f, folder)
-    build_library(f.name(), folder)
-    return GeneratedFunction(f.name(), folder)
+    return runtime_generated(sym.rollout_cost(law, steps, n_segments))
 
 
 def tune(
@@ -103,7 +119,34 @@ def tune(
     backstepping: BacksteppingGains | None = None, pid: PIDGains | None = None,
     observer: ObserverGains | None = None,
 ) -> TuningResult:  # fmt: skip
-    """Tune the law's gains on ``scenario`` (its first ``horizon`` s; default: all of it)."""
+    """Tune the law's gains on ``scenario`` (its first ``horizon`` s; default: all of it).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    law : {"backstepping", "pid"}, optional
+        Default: the scenario's.
+    method : {"gradient", "nelder-mead"}
+        L-BFGS-B on the differentiable twin's exact gradient, or Nelder-Mead on the voyage.
+    horizon : float, optional
+        Seconds of the voyage the cost covers [s]; default the whole scenario.
+    maxiter : int
+        Optimiser iterations at most.
+    weights : (3,)
+        Cost weights [w_pos, w_psi, w_tau].
+    backstepping, pid, observer : gain dataclasses, optional
+        Starting gains (the observer's and kappa1 are kept, not tuned).
+
+    Returns
+    -------
+    TuningResult
+        The gains, never worse on the voyage cost than those given.
+
+    Raises
+    ------
+    InputError
+        An unknown law or method.
+    """
     law = law or scenario.law
     if law not in ("backstepping", "pid"):
         raise InputError(f"`law` must be 'backstepping' or 'pid', got {law!r}")
@@ -111,19 +154,16 @@ def tune(
         raise InputError(f"`method` must be 'gradient' or 'nelder-mead', got {method!r}")
     t0 = time.perf_counter()
     duration = min(horizon or scenario.duration, scenario.duration)
-    scn = dataclasses.replace(scenario, law=law, duration=duration)
-    bs, pd, obs = (
-        backstepping or BacksteppingGains(),
-        pid or PIDGains(),
-        observer or ObserverGains(),
-    )
+    scn = replace(scenario, law=law, duration=duration)
+    gains0 = pack_gains(backstepping or BacksteppingGains(), pid or PIDGains(),
+                        observer or ObserverGains())  # fmt: skip
 
     def run(theta: FloatArray) -> tuple[float, VoyageResult]:
-        b, p = _gains(law, theta, bs, pd)
-        res = simulate_voyage(scn, backstepping=b, pid=p, observer=obs, progress=False)
+        b, p, o = unpack_gains(_with_theta(law, theta, gains0))
+        res = simulate_voyage(scn, backstepping=b, pid=p, observer=o, progress=False)
         return voyage_cost(res, weights), res
 
-    theta0 = _theta(law, bs, pd)
+    theta0 = _theta(law, gains0)
     cost0, nominal = run(theta0)
     history: list[float] = [cost0]
     bounds = [(t - np.log(20.0), t + np.log(20.0)) for t in theta0]
@@ -144,9 +184,8 @@ def tune(
         segments = nominal.path.segments
         F = _surrogate(law, steps, len(segments))
         C = np.column_stack([s.c for s in segments])
-        X0 = nominal.X[0:20, 0]
-        obs_vec = np.r_[obs.K2, obs.K3, obs.K4, obs.T, obs.t_resume]
-        consts = (X0, C, scn.speed, np.asarray(scn.current, float), scn.dt, obs_vec, weights)
+        consts = (nominal.X[:, 0], C, scn.speed, np.asarray(scn.current, float), scn.dt, gains0,
+                  weights)  # fmt: skip
         count = [0]
 
         def fg(theta: FloatArray) -> tuple[float, FloatArray]:
@@ -162,6 +201,6 @@ def tune(
     cost1 = run(theta)[0]
     if cost1 > cost0:  # never hand back gains that do worse on the voyage itself
         theta, cost1 = theta0, cost0
-    b1, p1 = _gains(law, theta, bs, pd)
+    b1, p1, _ = unpack_gains(_with_theta(law, theta, gains0))
     return TuningResult(law, method, b1, p1, cost0, cost1, int(res.nit), n_eval,
                         time.perf_counter() - t0, history, sur0, sur1)  # fmt: skip

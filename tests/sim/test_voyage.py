@@ -36,7 +36,7 @@ def test_scenario_reaches_goal_clear_of_obstacles_on_a_c3_path(voyage):
 
 def test_head_on_encounter_passes_port_to_port():
     r = simulate_voyage(load_scenario("scenarios/head_on_fig9_6.toml"))
-    d = r.moving[0] - r.X[0:2].T
+    d = r.moving[0] - r.eta[:2].T
     k = int(np.argmin(np.linalg.norm(d, axis=1)))
     assert d[k, 1] < 0  # the other vessel is on the own ship's port (west) side
     assert np.linalg.norm(d[k]) > 1.0
@@ -57,7 +57,7 @@ def test_c_and_casadi_backends_give_the_same_trajectory():
     assert c.X.shape == ref.X.shape and c.X.shape[1] > 1500
     np.testing.assert_allclose(c.X, ref.X, rtol=0, atol=1e-9)
     np.testing.assert_allclose(c.log, ref.log, rtol=0, atol=1e-9)
-    assert np.all(c.log[[3 + 3]][0, c.t[:-1] >= 15.0] == 0.0)  # thruster 4 out of service
+    assert np.all(c.thrust[3, c.t[:-1] >= 15.0] == 0.0)  # thruster 4 out of service
 
 
 def test_outputs_are_written_with_their_columns(tmp_path):

@@ -1,0 +1,285 @@
+"""The one closed-loop step, and stretches of it: the voyage, the tuning twin and the reference.
+
+Per step, from the state ``X`` (layout :data:`~autovoyage.symbolic.layout.STATE`):
+
+1. path reference at s from a window of segments (eq. 8.41-8.45; ``pathgen.window_reference``);
+2. control law on the feedback: backstepping (eq. 8.5-8.37) or PID (eq. 8.46-8.48);
+3. actuators: the allocation QP with the azimuth-rate rule (``"allocation"``), a smooth cut of
+   the demand to an ellipsoid of the thrusters' capacity (``"smooth"``, differentiable: the
+   tuning twin) or the demand itself (``"ideal"``);
+4. plant: CSAD's manoeuvring model with the current ``v_c`` and a NED force ``b``, or the
+   design model (eq. 3.6-3.7) with the bias ``b``; one RK4 step (``symbolic.rk4``) with the
+   actuator force held;
+5. pose measurement y = eta + noise, and the observer's RK4 step (eq. 8.1-8.4);
+6. s and the PID integral advance by explicit Euler; s stops at the end of the known path.
+
+The observer is fed ``tau_produced``: the force the actuators are set to produce (after the
+allocation and the azimuth-rate rule, B(alpha) f; the smooth cut for the twin; the demand for
+ideal actuators), not the law's demand. Under saturation the demand is not what acts on the
+hull; feeding it would make the observer's model disagree with the plant and push the
+difference into b_hat. The allocation's output is known on board, so this is implementable.
+
+``feedback="exact"`` replaces the observer by the true state and ``b`` (a reference for the
+control laws alone); ``hold=False`` then integrates the whole closed loop [eta, nu, s, xi] as
+one ODE with RK4 on the design plant, the law evaluated at every stage, so Lyapunov functions
+can be checked along it without zero-order-hold errors.
+
+The step freezes (returns its state with ``done`` = 1) once its event has happened: the
+feedback pose inside the circle of acceptance of ``q_target`` (eq. 6.5). A stretch of N steps
+therefore ends exactly at the event and the planner takes over there; runs without events
+pass a target that is never reached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid
+from autovoyage.symbolic.layout import GAINS, LOG, STATE
+from autovoyage.symbolic.rk4 import rk4
+
+__all__ = ["INPUT_NAMES", "K_SEGMENTS", "PER_STEP_INPUTS", "LoopOptions", "step", "stretch"]
+
+K_SEGMENTS = 3  # path segments visible to one step of the voyage
+INPUT_NAMES = ("X", "noise", "valid", "in_service", "C", "i0", "s_end", "q_target", "R", "u_d",
+               "v_c", "b", "dt", "gains")  # fmt: skip
+PER_STEP_INPUTS = 4  # X (the initial state of a stretch), noise, valid, in_service
+_LAWS, _ACTUATORS, _PLANTS, _FEEDBACK = ("backstepping", "pid"), ("allocation", "smooth",
+                                         "ideal"), ("maneuvering", "design"), ("observer",
+                                                                               "exact")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class LoopOptions:
+    """Which variant of the closed-loop step to build.
+
+    Parameters
+    ----------
+    law : {"backstepping", "pid"}
+        The control law.
+    actuators : {"allocation", "smooth", "ideal"}
+        Allocation QP with the azimuth-rate rule; the smooth capacity cut (differentiable);
+        or the demand itself.
+    plant : {"maneuvering", "design"}
+        CSAD's nonlinear manoeuvring model (current and a NED force ``b``) or the design
+        model with the bias ``b`` (it has no current: eq. 3.7).
+    feedback : {"observer", "exact"}
+        The observer's estimates, or the true state and ``b``.
+    hold : bool
+        True: the actuator force is held over the step (a sampled controller). False: RK4 of
+        the whole closed-loop ODE; only with the design plant, ideal actuators and exact
+        feedback.
+    segments : int
+        Path segments visible to the step (columns of ``C``).
+
+    Raises
+    ------
+    ValueError
+        An option outside its choices, or ``hold=False`` with another set-up.
+    """
+
+    law: str = "backstepping"
+    actuators: str = "allocation"
+    plant: str = "maneuvering"
+    feedback: str = "observer"
+    hold: bool = True
+    segments: int = K_SEGMENTS
+
+    def __post_init__(self) -> None:
+        for name, value, choices in (("law", self.law, _LAWS), ("actuators", self.actuators,
+                                      _ACTUATORS), ("plant", self.plant, _PLANTS),
+                                     ("feedback", self.feedback, _FEEDBACK)):  # fmt: skip
+            if value not in choices:
+                raise ValueError(f"`{name}` must be one of {choices}, got {value!r}")
+        continuous = (self.plant, self.actuators, self.feedback) == ("design", "ideal", "exact")
+        if not self.hold and not continuous:
+            raise ValueError("`hold=False` needs plant='design', actuators='ideal' and "
+                             "feedback='exact'")  # fmt: skip
+        if int(self.segments) != self.segments or self.segments < 1:
+            raise ValueError(f"`segments` must be a positive integer, got {self.segments!r}")
+
+    @property
+    def name(self) -> str:
+        """The step Function's name: ``voyage_step_<law>`` for the voyage's set-up."""
+        if self == LoopOptions(self.law):
+            return f"voyage_step_{self.law}"
+        hold = "" if self.hold else "_continuous"
+        return (f"loop_step_{self.law}_{self.actuators}_{self.plant}_{self.feedback}{hold}"
+                f"_k{self.segments}")  # fmt: skip
+
+
+def _capacity() -> np.ndarray:
+    """Largest pure X, Y and N of CSAD's six azimuths [N, N, N m], from the vessel data."""
+    from autovoyage.allocation import ThrustAllocator  # the LP lives with the allocator
+
+    c = ThrustAllocator().capacity()
+    return np.array([c.X_max, c.Y_max, c.N_max])
+
+
+def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
+    """tau (body), s', xi', z1, z2 of the law at one instant."""
+    eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = ref
+    if opts.law == "backstepping":
+        tau, s_dot, z1, z2 = backstepping.backstepping_law()(
+            eta, nu, eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, b_fb,
+            *(GAINS.get(g, k) for k in ("K1", "K2", "kappa1", "mu")),
+        )  # fmt: skip
+        xi_dot = ca.DM.zeros(3)
+    else:
+        tau, xi_dot, s_dot = pid.pid_law()(
+            eta, nu, xi, eta_d, eta_d_s, v_s, *(GAINS.get(g, k) for k in ("Kp", "Ki", "Kd"))
+        )
+        z1 = z2 = ca.DM.zeros(3)
+    return tau, ca.if_else(moving, s_dot, 0.0), xi_dot, z1, z2
+
+
+def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
+    """What the actuators do with the demand ``tau``: the produced force and their state."""
+    f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
+    zeros6 = ca.DM.zeros(6)
+    if opts.actuators == "allocation":
+        f, unmet, tier = allocation.allocation_qp()(tau, f_prev, in_service)
+        thrust, alpha, tau_prod, _ = allocation.azimuth_command()(f, alpha_prev, in_service, dt)
+        f_applied = ca.reshape(
+            ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T), 12, 1
+        )
+        return {"tau_produced": tau_prod, "thrust": thrust, "alpha": alpha,
+                "f_applied": f_applied, "unmet": unmet, "tier": tier}  # fmt: skip
+    if opts.actuators == "smooth":
+        # The allocation keeps the demand's direction and cuts its size to the capacity; here
+        # the capacity is an ellipsoid with the pure-axis extremes as semi-axes, and the cut a
+        # smooth maximum (differentiable everywhere).
+        ratio = ca.norm_2(tau / ca.DM(_capacity()))
+        keep = 1 / (1 + ratio**8) ** (1 / 8)
+        return {"tau_produced": tau * keep, "thrust": zeros6, "alpha": alpha_prev,
+                "f_applied": f_prev, "unmet": 1 - keep, "tier": 0.0}  # fmt: skip
+    return {"tau_produced": tau, "thrust": zeros6, "alpha": alpha_prev, "f_applied": f_prev,
+            "unmet": 0.0, "tier": 0.0}  # fmt: skip
+
+
+def _plant_step(opts: LoopOptions, x, act: dict, v_c, b, dt):  # noqa: ANN001, ANN202
+    if opts.plant == "design":
+        return csad.design_rk4_step()(x, act["tau_produced"], b, dt)
+    if opts.actuators == "allocation":
+        return csad.rk4_step_tau()(
+            x, csad.thrust_force()(act["thrust"], act["alpha"]), v_c, b, dt
+        )
+    return csad.rk4_step_tau()(x, act["tau_produced"], v_c, b, dt)
+
+
+def step(options: LoopOptions | None = None) -> ca.Function:
+    """Build one closed-loop step (see the module docstring).
+
+    Parameters
+    ----------
+    options : LoopOptions, optional
+        The variant; default the voyage's (backstepping, allocation, manoeuvring plant,
+        observer).
+
+    Returns
+    -------
+    casadi.Function ``options.name``
+        Inputs ``X`` (39, :data:`STATE`), ``noise`` (3) measurement noise [m, m, rad],
+        ``valid`` (1: a pose measurement, 0: dropout), ``in_service`` (6) thrusters (1/0),
+        ``C`` (17, segments) segment window, ``i0`` index of its first segment, ``s_end``
+        end of the known path, ``q_target`` (2) [m] and ``R`` [m] the event's circle of
+        acceptance, ``u_d`` [m/s], ``v_c`` (2) NED current [m/s], ``b`` (3) NED force or
+        design-model bias [N, N, N m], ``dt`` [s], ``gains`` (30, :data:`GAINS`).
+        Outputs ``X_next`` (39) and ``log`` (33, :data:`LOG`) at the step's start.
+    """
+    opts = options or LoopOptions()
+    X = ca.MX.sym("X", STATE.size)
+    noise, valid, in_service = ca.MX.sym("noise", 3), ca.MX.sym("valid"), ca.MX.sym("in_service", 6)
+    C = ca.MX.sym("C", pathgen.SEGMENT_SIZE, opts.segments)
+    i0, s_end, q_target, R = (ca.MX.sym(n, k) for n, k in (("i0", 1), ("s_end", 1),
+                                                            ("q_target", 2), ("R", 1)))  # fmt: skip
+    u_d, v_c, b, dt = ca.MX.sym("u_d"), ca.MX.sym("v_c", 2), ca.MX.sym("b", 3), ca.MX.sym("dt")
+    g = ca.MX.sym("gains", GAINS.size)
+
+    x, x_hat, xi = STATE.get(X, "x"), STATE.get(X, "x_hat"), STATE.get(X, "xi")
+    s = STATE.get(X, "s")
+
+    def reference(s_k):  # noqa: ANN001, ANN202
+        return pathgen.window_reference(C, i0, s_k, s_end, u_d)
+
+    ref = reference(s)
+    if opts.feedback == "observer":
+        eta_fb, nu_fb, b_fb = (STATE.get(X, k) for k in ("eta_hat", "nu_hat", "b_hat"))
+    else:
+        eta_fb, nu_fb, b_fb = STATE.get(X, "eta"), STATE.get(X, "nu"), b
+    tau, s_dot, xi_dot, z1, z2 = _law(opts, eta_fb, nu_fb, b_fb, xi, ref, g)
+    act = _actuate(opts, tau, X, in_service, dt)
+    if opts.hold:
+        x_next = _plant_step(opts, x, act, v_c, b, dt)
+        s_next, xi_next = s + dt * s_dot, xi + dt * xi_dot
+    else:  # RK4 of the closed loop [x; s; xi] on the design plant, the law at every stage
+
+        def closed_loop_rhs(z):  # noqa: ANN001, ANN202
+            tau_k, s_dot_k, xi_dot_k, _, _ = _law(opts, z[0:3], z[3:6], b, z[7:10],
+                                                  reference(z[6]), g)  # fmt: skip
+            eta_dot, nu_dot = csad.design_model()(z[0:3], z[3:6], tau_k, b)
+            return ca.vertcat(eta_dot, nu_dot, s_dot_k, xi_dot_k)
+
+        z_next = rk4(closed_loop_rhs, ca.vertcat(x, s, xi), dt)
+        x_next, s_next, xi_next = z_next[0:6], z_next[6], z_next[7:10]
+    s_next = ca.fmin(s_next, s_end)
+    if opts.feedback == "observer":
+        y = STATE.get(X, "eta") + noise
+        x_hat_next, dropout = observer.observer_step()(
+            x_hat, y, valid, act["tau_produced"],
+            *(GAINS.get(g, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")), dt,
+        )  # fmt: skip
+    else:  # the "estimate" is the truth
+        x_hat_next, dropout = ca.vertcat(x_next, b, 1.0), 0.0
+    event = ca.norm_2(eta_fb[0:2] - q_target) <= R  # eq. 6.5, on what the vessel knows
+    X_new = STATE.pack(x=x_next, x_hat=x_hat_next, s=s_next, xi=xi_next,
+                       f_prev=act["f_applied"], alpha_prev=act["alpha"])  # fmt: skip
+    done = STATE.get(X, "done")
+    frozen = ca.logic_or(done > 0.5, event)
+    X_frozen = X + ca.DM(STATE.pack(done=1.0)) * (1.0 - done)
+    X_next = ca.if_else(frozen, X_frozen, X_new)
+    log = LOG.pack(
+        tau_commanded=tau, tau_produced=act["tau_produced"], thrust=act["thrust"],
+        alpha=act["alpha"], eta_d=ref[0], v_s=ref[3], s_dot=s_dot, z1=z1, z2=z2,
+        unmet=act["unmet"], tier=act["tier"], dropout=dropout, event=frozen,
+    )  # fmt: skip
+    inputs = [X, noise, valid, in_service, C, i0, s_end, q_target, R, u_d, v_c, b, dt, g]
+    return ca.Function(opts.name, inputs, [X_next, log], list(INPUT_NAMES), ["X_next", "log"])
+
+
+def stretch(options: LoopOptions | None = None, steps: int = 250, name: str | None = None
+            ) -> ca.Function:  # fmt: skip
+    """Run ``steps`` closed-loop steps in one call (``mapaccum``), with per-step noise and flags.
+
+    Parameters
+    ----------
+    options : LoopOptions, optional
+        The variant of :func:`step`.
+    steps : int
+        Steps per call.
+    name : str, optional
+        The Function's name; default ``voyage_stretch_<law>`` for the voyage's set-up, else
+        the step's name with ``_stretch<steps>``.
+
+    Returns
+    -------
+    casadi.Function
+        Inputs as :func:`step`, with ``X0`` the initial state and ``noise`` (3, N), ``valid``
+        (1, N), ``in_service`` (6, N) per step. Outputs ``X`` (39, N) the state after each
+        step and ``log`` (33, N).
+    """
+    opts = options or LoopOptions()
+    f = step(opts)
+    if name is None:
+        name = (f"voyage_stretch_{opts.law}" if f.name().startswith("voyage_step")
+                else f"{f.name()}_stretch{steps}")  # fmt: skip
+    acc = f.mapaccum(f"{name}_acc", steps)
+    X0 = ca.MX.sym("X0", STATE.size)
+    per_step = [ca.MX.sym(f.name_in(i), f.size1_in(i), steps) for i in range(1, PER_STEP_INPUTS)]
+    consts = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(PER_STEP_INPUTS, f.n_in())]
+    X, log = acc(X0, *per_step, *[ca.repmat(v, 1, steps) for v in consts])
+    return ca.Function(name, [X0, *per_step, *consts], [X, log],
+                       ["X0", *INPUT_NAMES[1:]], ["X", "log"])  # fmt: skip
