@@ -1,17 +1,19 @@
 """Path-following runs on a given path: the reference loop that verifies the control laws.
 
-Two set-ups:
+It runs the voyage's own closed-loop step (:mod:`autovoyage.symbolic.closed_loop`, through
+:class:`~autovoyage.sim.loop.LoopRunner`) in the variant the set-up asks for:
 
 - ``plant="design"``, no observer: the design model (eq. 3.6-3.7) with a constant NED bias
   b, exact state feedback and exact bias; the closed loop (eta, nu, s, xi) is integrated as
-  one ODE with RK4, so Lyapunov functions can be checked along it without hold errors.
+  one ODE with RK4 (``hold=False``), so Lyapunov functions can be checked along it without
+  hold errors.
 - otherwise: the law's tau is held over each step (as on a real controller); the plant is the
-  design model with bias or the nonlinear manoeuvring model with current behind the thrust
-  allocation; the observer (optional) estimates eta, nu and b from pose measurements, with
-  dropouts.
+  design model with bias (ideal actuators) or the nonlinear manoeuvring model with current
+  behind the thrust allocation; the observer (optional) estimates eta, nu and b from pose
+  measurements, with dropouts; without it the feedback is the true state and b.
 
-Each step evaluates the generated C (``backend="c"``) or CasADi's functions (``"casadi"``)
-from Python: this loop is a reference, not the fast simulator.
+The path is handed to the step as a window of segments that moves with s. Variants other
+than the voyage's are generated to C at run time (once; cached).
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autovoyage.allocation import ThrustAllocator
-from autovoyage.codegen.load import call as _call
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
+from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError
 from autovoyage.pathgen import StepwisePath
+from autovoyage.sim.loop import LoopRunner
+from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
+from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
 
 __all__ = ["TrackingConfig", "TrackingResult", "simulate_tracking"]
@@ -41,7 +45,8 @@ class TrackingConfig:
     observer : ObserverGains or None
         None: exact state (and, on the design plant, exact bias) feedback.
     plant : {"design", "maneuvering"}
-    bias : (3,) constant NED bias of the design plant [N, N, N m].
+    bias : (3,) constant NED bias of the design plant, or NED force on the manoeuvring
+        plant [N, N, N m].
     current : (2,) NED current of the manoeuvring plant [m/s].
     dropouts : list of (t_start, t_end)
         Windows without pose measurements [s].
@@ -71,6 +76,19 @@ class TrackingConfig:
         if not (self.dt > 0 and self.duration >= self.dt):
             raise InputError(f"need 0 < `dt` <= `duration`, got {self.dt}, {self.duration}")
 
+    def loop_options(self) -> LoopOptions:
+        """The variant of the closed-loop step this set-up runs.
+
+        Returns
+        -------
+        LoopOptions
+        """
+        exact = self.observer is None
+        if self.plant == "design":
+            return LoopOptions(self.law, actuators="ideal", plant="design",
+                               feedback="exact" if exact else "observer", hold=not exact)  # fmt: skip
+        return LoopOptions(self.law, feedback="exact" if exact else "observer")
+
 
 @dataclass(frozen=True)
 class TrackingResult:
@@ -78,7 +96,8 @@ class TrackingResult:
 
     ``eta``, ``nu`` true state; ``eta_hat``, ``b_hat`` estimates (NaN without observer);
     ``eta_d`` path point at s; ``s``, ``s_dot``, ``v_s``; ``z1``, ``z2`` backstepping errors
-    (NaN under PID); ``tau`` commanded force; ``dropout`` flags.
+    (NaN under PID); ``tau`` commanded force; ``tau_produced`` what the actuators produce;
+    ``dropout`` flags. Every series has N + 1 samples, at t = 0, dt, ..., duration.
     """
 
     t: FloatArray
@@ -93,121 +112,77 @@ class TrackingResult:
     z1: FloatArray
     z2: FloatArray
     tau: FloatArray
+    tau_produced: FloatArray
     dropout: FloatArray
-
-
-class _Loop:
-    def __init__(self, path: StepwisePath, cfg: TrackingConfig) -> None:
-        self.path, self.cfg, self.be = path, cfg, cfg.backend
-        self.bias = np.asarray(cfg.bias, dtype=float)
-
-    def control(self, eta, nu, b_hat, s, xi):  # noqa: ANN001, ANN201
-        """tau, s_dot, xi_dot, z1, z2, eta_d, v_s at one instant."""
-        # at the end of the path the path point stops: u_d = 0 there
-        ref = self.path.reference(s, self.cfg.u_d if s < self.path.s_max else 0.0)
-        if self.cfg.law == "backstepping":
-            g = self.cfg.backstepping
-            tau, s_dot, z1, z2 = _call(
-                "backstepping_tau", self.be, eta, nu, ref.eta_d, ref.eta_d_s, ref.eta_d_ss,
-                ref.v_s, ref.v_s_t, ref.v_s_s, b_hat, g.K1, g.K2, g.kappa1, g.mu,
-            )  # fmt: skip
-            xi_dot = np.zeros(3)
-        else:
-            g = self.cfg.pid
-            tau, xi_dot, s_dot = _call(
-                "pid_tau", self.be, eta, nu, xi, ref.eta_d, ref.eta_d_s, ref.v_s, g.Kp, g.Ki,
-                g.Kd,
-            )  # fmt: skip
-            z1 = z2 = np.full(3, np.nan)
-        if s >= self.path.s_max:  # the end of the path: hold s there
-            s_dot = np.zeros(1)
-        return tau, float(s_dot[0]), xi_dot, z1, z2, ref.eta_d, ref.v_s
-
-    def design_rhs(self, x: FloatArray) -> tuple[FloatArray, tuple]:
-        """Closed-loop ODE of [eta, nu, s, xi] on the design plant with exact feedback."""
-        eta, nu, s, xi = x[0:3], x[3:6], x[6], x[7:10]
-        out = self.control(eta, nu, self.bias, s, xi)
-        tau, s_dot, xi_dot = out[0], out[1], out[2]
-        eta_dot, nu_dot = _call("csad_design_rhs", self.be, eta, nu, tau, self.bias)
-        return np.concatenate([eta_dot, nu_dot, [s_dot], xi_dot]), out
-
-
-def _rk4_design(loop: _Loop, x: FloatArray, tau: FloatArray, dt: float) -> FloatArray:
-    """One RK4 step of the design model with tau and the bias held."""
-
-    def f(z: FloatArray) -> FloatArray:
-        return np.concatenate(_call("csad_design_rhs", loop.be, z[:3], z[3:], tau, loop.bias))
-
-    k1 = f(x)
-    k2 = f(x + dt / 2 * k1)
-    k3 = f(x + dt / 2 * k2)
-    k4 = f(x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def simulate_tracking(
     path: StepwisePath, x0: FloatArray, config: TrackingConfig | None = None
 ) -> TrackingResult:
-    """Follow ``path`` from the state ``x0`` = [eta; nu] (6,), s starting at 0."""
+    """Follow ``path`` from the state ``x0`` = [eta; nu] (6,), s starting at 0.
+
+    Parameters
+    ----------
+    path : StepwisePath
+        The path, with at least one segment.
+    x0 : (6,)
+        Initial pose and body velocity [m, m, rad, m/s, m/s, rad/s].
+    config : TrackingConfig, optional
+        Law, gains, plant, observer, disturbances, step and duration; default
+        ``TrackingConfig()``.
+
+    Returns
+    -------
+    TrackingResult
+
+    Raises
+    ------
+    InputError
+        ``x0`` is not 6 finite numbers, or the path has no segment.
+    """
     cfg = config or TrackingConfig()
     x0 = np.asarray(x0, dtype=float).reshape(-1)
     if x0.shape != (6,) or not np.all(np.isfinite(x0)):
         raise InputError(f"`x0` must be 6 finite numbers [eta; nu], got {x0!r}")
-    loop = _Loop(path, cfg)
+    n_seg = len(path.segments)
+    if n_seg == 0:
+        raise InputError("the path has no segment yet; call `extend` first")
+    runner = LoopRunner(cfg.loop_options(), cfg.backend)
     n = int(round(cfg.duration / cfg.dt))
-    rec = {k: np.full((d, n + 1), np.nan) for k, d in (
-        ("eta", 3), ("nu", 3), ("eta_hat", 3), ("b_hat", 3), ("eta_d", 3), ("z1", 3),
-        ("z2", 3), ("tau", 3), ("s", 1), ("s_dot", 1), ("v_s", 1), ("dropout", 1))}  # fmt: skip
-    x = np.concatenate([x0, [0.0], np.zeros(3)])  # eta, nu, s, xi
-    obs = cfg.observer
-    x_hat = np.concatenate([x0[:3], np.zeros(3), np.zeros(3), [1.0]])
-    alloc = ThrustAllocator(dt=cfg.dt) if cfg.plant == "maneuvering" else None
-    exact = cfg.plant == "design" and obs is None
-    dt = cfg.dt
-    for k in range(n + 1):
-        t = k * dt
-        eta, nu, s, xi = x[0:3], x[3:6], x[6], x[7:10]
-        if obs is not None:
-            valid = 0.0 if any(a <= t < b for a, b in cfg.dropouts) else 1.0
-            eta_fb, nu_fb, b_fb = x_hat[0:3], x_hat[3:6], x_hat[6:9]
-        else:
-            valid = 1.0
-            eta_fb, nu_fb = eta, nu
-            b_fb = loop.bias if cfg.plant == "design" else np.zeros(3)
-        tau, s_dot, xi_dot, z1, z2, eta_d, v_s = loop.control(eta_fb, nu_fb, b_fb, s, xi)
-        for key, val in (("eta", eta), ("nu", nu), ("eta_d", eta_d), ("z1", z1), ("z2", z2),
-                         ("tau", tau), ("s", s), ("s_dot", s_dot), ("v_s", v_s),
-                         ("dropout", 1.0 - valid)):  # fmt: skip
-            rec[key][:, k] = val
-        if obs is not None:
-            rec["eta_hat"][:, k], rec["b_hat"][:, k] = x_hat[0:3], x_hat[6:9]
-        if k == n:
-            break
-        if exact:  # RK4 of the whole closed loop
-            k1 = loop.design_rhs(x)[0]
-            k2 = loop.design_rhs(x + dt / 2 * k1)[0]
-            k3 = loop.design_rhs(x + dt / 2 * k2)[0]
-            k4 = loop.design_rhs(x + dt * k3)[0]
-            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            continue
-        if obs is not None:  # observer step with the measurement of this instant
-            y = eta if valid else np.full(3, np.nan)
-            (x_hat, _) = _call(
-                "observer_step", loop.be, x_hat, y, valid, tau, obs.K2, obs.K3, obs.K4, obs.T,
-                obs.t_resume, dt,
-            )  # fmt: skip
-        if cfg.plant == "design":  # tau and b held over the step
-            xp = _rk4_design(loop, np.concatenate([eta, nu]), tau, dt)
-        else:
-            a = alloc.allocate(tau)
-            (xp,) = _call(
-                "csad_rk4", loop.be, np.concatenate([eta, nu]), np.concatenate([a.thrust, a.angle]),
-                np.asarray(cfg.current, float), dt,
-            )  # fmt: skip
-        s_next = min(s + dt * s_dot, path.s_max)
-        x = np.concatenate([xp, [s_next], xi + dt * xi_dot])
-    t = np.arange(n + 1) * dt
-    return TrackingResult(t=t, s=rec["s"][0], s_dot=rec["s_dot"][0], v_s=rec["v_s"][0],
-                          dropout=rec["dropout"][0],
-                          **{k: rec[k] for k in ("eta", "nu", "eta_hat", "b_hat", "eta_d", "z1",
-                                                 "z2", "tau")})  # fmt: skip
+    dt, bias = cfg.dt, np.asarray(cfg.bias, dtype=float)
+    gains = pack_gains(cfg.backstepping, cfg.pid, cfg.observer)
+    never = np.array([1e12, 1e12])  # no event: a circle of acceptance nobody reaches
+    X = np.zeros((STATE.size, n + 2))
+    logs = np.zeros((LOG.size, n + 1))
+    X[:, 0] = STATE.pack(x=x0, eta_hat=x0[:3], b_hat=bias if cfg.observer is None else 0.0 * bias,
+                         conf=1.0)  # fmt: skip
+    k = 0
+    while k <= n:  # n + 1 steps: the log of the last one is the control at t = duration
+        s = STATE.get(X[:, k], "s")
+        i0 = min(int(np.floor(s)), max(n_seg - K_SEGMENTS, 0))
+        m = min(runner.steps, n + 1 - k)
+        t_steps = (k + np.arange(m)) * dt
+        valid = np.ones((1, m))
+        for a, b in cfg.dropouts:
+            valid[0, (t_steps >= a) & (t_steps < b)] = 0.0
+        consts = [path.window(i0, K_SEGMENTS), float(i0), path.s_max, never, 0.0, cfg.u_d,
+                  np.asarray(cfg.current, float), bias, dt, gains]  # fmt: skip
+        Xs, lg = runner.run(X[:, k], np.zeros((3, m)), valid, np.ones((6, m)), consts)
+        if i0 + K_SEGMENTS < n_seg:  # stop where s nears the window's end; a new one follows
+            out = np.flatnonzero(STATE.get(Xs, "s") >= i0 + K_SEGMENTS - 1)
+            m = int(out[0]) + 1 if out.size else m
+        X[:, k + 1 : k + 1 + m], logs[:, k : k + m] = Xs[:, :m], lg[:, :m]
+        k += m
+    X = X[:, : n + 1]
+    nan3 = np.full((3, n + 1), np.nan)
+    observed = cfg.observer is not None
+    pid = cfg.law == "pid"
+    return TrackingResult(
+        t=np.arange(n + 1) * dt, eta=STATE.get(X, "eta"), nu=STATE.get(X, "nu"),
+        eta_hat=STATE.get(X, "eta_hat") if observed else nan3,
+        b_hat=STATE.get(X, "b_hat") if observed else nan3,
+        eta_d=LOG.get(logs, "eta_d"), s=STATE.get(X, "s"), s_dot=LOG.get(logs, "s_dot"),
+        v_s=LOG.get(logs, "v_s"), z1=nan3 if pid else LOG.get(logs, "z1"),
+        z2=nan3 if pid else LOG.get(logs, "z2"), tau=LOG.get(logs, "tau_commanded"),
+        tau_produced=LOG.get(logs, "tau_produced"), dropout=LOG.get(logs, "dropout"),
+    )  # fmt: skip

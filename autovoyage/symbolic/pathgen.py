@@ -220,7 +220,8 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
     """Evaluate the path at s from a window of segments, for closed loops in CasADi.
 
     ``C`` (17, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
-    chosen by floor(s), clamped to the window. At the end of the known path the path point
+    chosen by floor(s), clamped to the window and to the segments that exist (s_end is their
+    number), so columns that pad a short path are never used. At the end of the known path the path point
     stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of settling where
     -K1 z1 balances a path speed that goes nowhere.
 
@@ -229,8 +230,10 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
     tuple
         eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, and ``moving`` (s < s_end).
     """
+    # Columns past the last real segment (the window is padded while the path is short)
+    # are never selected: at s = s_end the last real segment is taken at theta = 1.
     k_max = C.size2() - 1
-    idx = ca.fmin(ca.fmax(ca.floor(s) - i0, 0), k_max)
+    idx = ca.fmin(ca.fmax(ca.floor(s) - i0, 0), ca.fmin(k_max, s_end - i0 - 1))
     c = C[:, k_max]
     for k in range(k_max - 1, -1, -1):
         c = ca.if_else(idx == k, C[:, k], c)

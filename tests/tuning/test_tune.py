@@ -30,14 +30,54 @@ def scenario(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["nelder-mead", "gradient"])
-def test_tuning_lowers_the_cost(method):
-    result = tune(scenario_from_dict(SHORT), method=method, maxiter=6)
-    assert result.cost_after <= result.cost_before
-    if method == "nelder-mead":
-        assert result.cost_after < 0.99 * result.cost_before
-    else:  # the smooth twin's own cost falls; the voyage's cannot rise (guarded)
+def test_tuned_gains_lower_the_voyage_cost_when_resimulated(method):
+    """Both methods return gains whose own voyage, simulated anew, costs at least 5 % less."""
+    scn = scenario_from_dict(SHORT)
+    result = tune(scn, method=method, maxiter=6)
+    before = voyage_cost(simulate_voyage(scn, progress=False))
+    after = voyage_cost(simulate_voyage(scn, backstepping=result.backstepping, pid=result.pid,
+                                        progress=False))  # fmt: skip
+    assert result.cost_before == pytest.approx(before, rel=1e-9)
+    assert result.cost_after == pytest.approx(after, rel=1e-9)
+    assert after < 0.95 * before
+    if method == "gradient":  # the twin's own cost falls too
         assert result.surrogate_after < result.surrogate_before
+
+
+def test_tuning_keeps_the_gains_it_does_not_tune():
+    """kappa1 and the observer's gains are inputs of the twin, not forced to a value."""
+    bs = BacksteppingGains(kappa1=0.3)
+    result = tune(scenario_from_dict(SHORT), method="gradient", maxiter=1, backstepping=bs)
+    assert result.backstepping.kappa1 == 0.3
+
+
+def test_twin_gradient_matches_finite_differences():
+    """dJ/dtheta of the generated twin agrees with central differences of its J."""
+    import numpy as np
+
+    from autovoyage.control.gains import pack_gains
+    from autovoyage.pathgen import StepwisePath
+    from autovoyage.symbolic.layout import STATE
+    from autovoyage.tuning.tune import _surrogate, _theta
+
+    path = StepwisePath([0.0, 0.0], lam=0.5, heading=0.0)
+    path.extend([6.0, 1.0])
+    path.extend([10.0, 5.0])
+    F = _surrogate("backstepping", 300, 2)
+    gains = pack_gains()
+    X0 = STATE.pack(eta=[0.2, -0.1, 0.1], eta_hat=[0.2, -0.1, 0.1], conf=1.0)
+    C = np.column_stack([s.c for s in path.segments])
+    consts = (X0, C, 0.1, np.array([0.01, 0.0]), 0.05, gains, (1.0, 1.0, 0.1))
+    theta = _theta("backstepping", gains)
+    J, dJ = F(theta, *consts)
+    h = 1e-5
+    for i in range(theta.size):
+        e = np.zeros(theta.size)
+        e[i] = h
+        fd = (F(theta + e, *consts)[0][0, 0] - F(theta - e, *consts)[0][0, 0]) / (2 * h)
+        assert dJ.ravel()[i] == pytest.approx(fd, rel=1e-4, abs=1e-8 * abs(J[0, 0]))
 
 
 def test_written_gains_reproduce_the_reported_cost(scenario, tmp_path):

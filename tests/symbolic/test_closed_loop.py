@@ -1,0 +1,119 @@
+"""The one closed-loop step: which tau the observer gets, the variants, the event freeze."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from autovoyage.control.gains import pack_gains
+from autovoyage.pathgen import StepwisePath
+from autovoyage.symbolic import observer
+from autovoyage.symbolic.closed_loop import LoopOptions, step
+from autovoyage.symbolic.layout import GAINS, LOG, STATE
+
+
+def _path():
+    path = StepwisePath([0.0, 0.0], lam=0.5, heading=0.0)
+    for q in ([5.0, 1.0], [9.0, 5.0], [12.0, 4.0]):
+        path.extend(q)
+    return path
+
+
+def _args(X, q_target=(1e12, 1e12), R=0.0, b=(0.0, 0.0, 0.0), gains=None):
+    path = _path()
+    return [X, np.zeros(3), 1.0, np.ones(6), path.window(0, 3), 0.0, path.s_max,
+            np.array(q_target), R, 0.1, np.array([0.01, 0.0]), np.array(b), 0.05,
+            pack_gains() if gains is None else gains]  # fmt: skip
+
+
+def _eval(f, args):
+    out = f(*[ca.DM(np.asarray(a, dtype=float)) for a in args])
+    return [np.asarray(o).ravel() for o in out]
+
+
+def test_observer_is_fed_the_produced_force_under_saturation():
+    # 1 m off the path with a stiff K1: the demand is far beyond the thrusters' capacity.
+    gains = pack_gains()
+    gains[GAINS.slice("K1")] = 5.0
+    X = STATE.pack(eta=[1.0, -1.0, 0.5], eta_hat=[1.0, -1.0, 0.5], conf=1.0)
+    f = step()
+    X_next, log = _eval(f, _args(X, gains=gains))
+    tau_cmd, tau_prod = LOG.get(log, "tau_commanded"), LOG.get(log, "tau_produced")
+    assert LOG.get(log, "unmet") > 0.5
+    assert np.linalg.norm(tau_prod) < 0.5 * np.linalg.norm(tau_cmd)
+    obs = observer.observer_step()
+    o = [GAINS.get(gains, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")]
+    x_hat = STATE.get(X, "x_hat")
+    y = STATE.get(X, "eta")
+    fed_produced = np.asarray(obs(x_hat, y, 1.0, tau_prod, *o, 0.05)[0]).ravel()
+    fed_commanded = np.asarray(obs(x_hat, y, 1.0, tau_cmd, *o, 0.05)[0]).ravel()
+    np.testing.assert_allclose(STATE.get(X_next, "x_hat"), fed_produced, rtol=0, atol=1e-14)
+    assert np.max(np.abs(fed_commanded - fed_produced)) > 1e-3
+
+
+@pytest.mark.parametrize("actuators", ["smooth", "ideal"])
+def test_actuator_variants(actuators):
+    gains = pack_gains()
+    gains[GAINS.slice("K1")] = 5.0
+    X = STATE.pack(eta=[1.0, -1.0, 0.5], eta_hat=[1.0, -1.0, 0.5], conf=1.0)
+    _, log = _eval(step(LoopOptions(actuators=actuators)), _args(X, gains=gains))
+    tau_cmd, tau_prod = LOG.get(log, "tau_commanded"), LOG.get(log, "tau_produced")
+    if actuators == "ideal":
+        np.testing.assert_array_equal(tau_prod, tau_cmd)
+    else:  # same direction, cut to about the capacity (about 9 N, 9 N m per axis)
+        cos = tau_prod @ tau_cmd / np.linalg.norm(tau_prod) / np.linalg.norm(tau_cmd)
+        assert cos == pytest.approx(1.0, abs=1e-12)
+        assert np.linalg.norm(tau_prod) < 16.0
+        assert 0.0 < LOG.get(log, "unmet") < 1.0
+
+
+def test_exact_feedback_uses_the_true_state_and_bias():
+    X = STATE.pack(eta=[0.3, 0.1, 0.2], eta_hat=[5.0, 5.0, 1.0], conf=1.0)  # a wrong estimate
+    b = [0.5, -0.2, 0.1]
+    f = step(LoopOptions(actuators="ideal", plant="design", feedback="exact"))
+    X1, log1 = _eval(f, _args(X, b=b))
+    X_true = STATE.pack(eta=[0.3, 0.1, 0.2], eta_hat=[0.3, 0.1, 0.2], conf=1.0)
+    X2, log2 = _eval(f, _args(X_true, b=b))
+    np.testing.assert_array_equal(log1, log2)  # the estimate in X plays no part
+    np.testing.assert_array_equal(STATE.get(X1, "b_hat"), b)
+
+
+def test_event_freezes_the_step():
+    X = STATE.pack(eta=[0.0, 0.0, 0.0], eta_hat=[0.0, 0.0, 0.0], conf=1.0)
+    f = step()
+    X1, log = _eval(f, _args(X, q_target=(0.1, 0.0), R=0.3))
+    assert LOG.get(log, "event") == 1.0
+    np.testing.assert_array_equal(X1, X + STATE.pack(done=1.0))
+    X2, _ = _eval(f, _args(X1))  # frozen stays frozen, even with the event gone
+    np.testing.assert_array_equal(X2, X1)
+
+
+def test_options_are_checked():
+    with pytest.raises(ValueError, match="hold=False"):
+        LoopOptions(hold=False)
+    with pytest.raises(ValueError, match="law"):
+        LoopOptions("lqr")
+    assert LoopOptions().name == "voyage_step_backstepping"
+
+
+@pytest.mark.parametrize("n_segments", [1, 2, 3, 5])
+def test_window_reference_equals_the_path_up_to_its_end(n_segments):
+    """The windowed reference is the path's own at every s in [0, s_end], s_end included.
+
+    A window is padded with copies of the last segment while the path has fewer segments
+    than the window has columns; those copies must never be selected (issue 12: at s = s_end
+    the copy's start was picked and p_d jumped back a whole segment).
+    """
+    from autovoyage.symbolic import pathgen
+
+    path = StepwisePath([0.0, 0.0], lam=0.5, heading=0.0)
+    for q in ([5.0, 1.0], [9.0, 5.0], [12.0, 4.0], [16.0, 6.0], [20.0, 5.0])[:n_segments]:
+        path.extend(q)
+    i0 = max(n_segments - 3, 0)
+    C, s = ca.MX.sym("C", 17, 3), ca.MX.sym("s")
+    out = pathgen.window_reference(C, float(i0), s, path.s_max, 0.1)
+    f = ca.Function("w", [C, s], [out[0], out[1]])
+    for s_k in np.linspace(i0, path.s_max, 41):
+        eta_d, eta_d_s = (np.asarray(v).ravel() for v in f(path.window(i0, 3), s_k))
+        ref = path.reference(s_k, 0.1)
+        np.testing.assert_allclose(eta_d, ref.eta_d, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(eta_d_s, ref.eta_d_s, rtol=0, atol=1e-12)
