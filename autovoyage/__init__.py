@@ -29,7 +29,14 @@ from autovoyage.planning import Route as Route
 from autovoyage.planning import load_geojson as load_geojson
 from autovoyage.planning import plan_route as plan_route
 from autovoyage.sim import OpenWaterResult as OpenWaterResult
+from autovoyage.sim import Scenario as Scenario
+from autovoyage.sim import TrackingConfig as TrackingConfig
+from autovoyage.sim import VoyageResult as VoyageResult
+from autovoyage.sim import load_scenario as load_scenario
 from autovoyage.sim import simulate_open_water as simulate_open_water
+from autovoyage.sim import simulate_tracking as simulate_tracking
+from autovoyage.sim import simulate_voyage as simulate_voyage
+from autovoyage.tuning import tune as tune
 from autovoyage.vessel import CSADParameters as CSADParameters
 
 __version__ = "0.1.0"
@@ -51,13 +58,20 @@ __all__ = [
     "OpenWaterResult",
     "PIDGains",
     "Route",
+    "Scenario",
     "StepwisePath",
     "ThrustAllocator",
+    "TrackingConfig",
+    "VoyageResult",
     "check_generated",
     "generate_path",
     "load_generated",
     "load_geojson",
+    "load_scenario",
     "plan_route",
     "simulate_open_water",
+    "simulate_tracking",
+    "simulate_voyage",
+    "tune",
     "write_generated",
 ]

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 from autovoyage.errors import AutoVoyageError
+from autovoyage.resources import data_dir
 
 __all__ = ["main"]
 
@@ -46,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--out", type=Path, default=Path("out/tune"), help="results folder")
     tune.add_argument("--law", choices=("backstepping", "pid"), default=None,
                       help="law to tune (default: the scenario's)")  # fmt: skip
-    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="nelder-mead",
+    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="gradient",
                       help="exact gradients of a smooth twin (L-BFGS-B), or scipy's simplex "
                       "on the voyage itself")  # fmt: skip
     tune.add_argument("--horizon", type=float, default=None, help="tune on the first S seconds")
@@ -137,7 +139,7 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     return 0
 
 
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "complete_fig9_7.toml"
+DEFAULT_SCENARIO = data_dir("scenarios") / "complete_fig9_7.toml"
 
 
 def _run_voyage(scenario_path: Path, out: Path, backend: str, gains: Path | None) -> int:
@@ -222,7 +224,21 @@ def _cmd_open_water(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+    """Run the command line; return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        0 on success, 1 on bad input (one line on stderr), 2 on bad usage (from argparse).
+    """
+    # The command line only writes files: a non-interactive backend unless the user set one
+    # (chosen here, when the command runs, never when the package is imported).
+    os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
     args = parser.parse_args(argv)
     try:

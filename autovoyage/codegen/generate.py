@@ -12,6 +12,7 @@ import casadi as ca
 
 from autovoyage.codegen.targets import TARGETS
 from autovoyage.errors import CodegenError
+from autovoyage.resources import data_dir
 
 __all__ = [
     "MANIFEST",
@@ -40,11 +41,18 @@ CODEGEN_OPTIONS: dict[str, object] = {
 
 
 def default_generated_dir() -> Path:
-    """Folder of the committed generated C: ``$AUTOVOYAGE_GENERATED`` or ``<repo>/generated``."""
+    """Folder of the committed generated C.
+
+    Returns
+    -------
+    Path
+        ``$AUTOVOYAGE_GENERATED`` if set, else the checkout's ``generated/`` or an installed
+        wheel's package data (:func:`autovoyage.resources.data_dir`).
+    """
     env = os.environ.get("AUTOVOYAGE_GENERATED")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "generated"
+    return data_dir("generated")
 
 
 def _sha256(path: Path) -> str:

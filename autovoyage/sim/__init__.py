@@ -1,8 +1,30 @@
-"""Simulation: open-water runs of the CSAD model through generated C."""
+"""Simulation: voyages, the path-following reference loop and open-water runs, through
+generated C."""
 
+from autovoyage.sim.loop import LoopRunner as LoopRunner
 from autovoyage.sim.open_water import OpenWaterResult as OpenWaterResult
 from autovoyage.sim.open_water import default_manoeuvre as default_manoeuvre
 from autovoyage.sim.open_water import simulate_open_water as simulate_open_water
 from autovoyage.sim.plots import plot_open_water as plot_open_water
+from autovoyage.sim.scenario import Scenario as Scenario
+from autovoyage.sim.scenario import load_scenario as load_scenario
+from autovoyage.sim.tracking import TrackingConfig as TrackingConfig
+from autovoyage.sim.tracking import TrackingResult as TrackingResult
+from autovoyage.sim.tracking import simulate_tracking as simulate_tracking
+from autovoyage.sim.voyage import VoyageResult as VoyageResult
+from autovoyage.sim.voyage import simulate_voyage as simulate_voyage
 
-__all__ = ["OpenWaterResult", "default_manoeuvre", "plot_open_water", "simulate_open_water"]
+__all__ = [
+    "LoopRunner",
+    "OpenWaterResult",
+    "Scenario",
+    "TrackingConfig",
+    "TrackingResult",
+    "VoyageResult",
+    "default_manoeuvre",
+    "load_scenario",
+    "plot_open_water",
+    "simulate_open_water",
+    "simulate_tracking",
+    "simulate_voyage",
+]

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from autovoyage.sim.open_water import OpenWaterResult  # noqa: E402
-from autovoyage.vessel import CSADParameters  # noqa: E402
+from autovoyage.sim.open_water import OpenWaterResult
+from autovoyage.vessel import CSADParameters
 
 __all__ = ["hull_outline", "plot_open_water"]
 

@@ -5,13 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from autovoyage.control import ObserverGains, write_gains  # noqa: E402
-from autovoyage.tuning.tune import TuningResult  # noqa: E402
+from autovoyage.control import ObserverGains, write_gains
+from autovoyage.tuning.tune import TuningResult
 
 __all__ = ["write_tuning"]
 
