@@ -50,6 +50,7 @@ def test_console_script_runs_as_module():
     assert proc.returncode == 0, proc.stderr
 
 
+@pytest.mark.slow
 def test_demo_runs_the_default_voyage(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())

@@ -216,15 +216,23 @@ def pack_gains(
     -------
     numpy.ndarray (30,)
 
+    Raises
+    ------
+    InputError
+        A gain set of the wrong type (e.g. PID gains given as ``backstepping``).
+
     Examples
     --------
-    >>> g = pack_gains(PIDGains(Kp=(1.0, 2.0, 3.0)))
+    >>> g = pack_gains(pid=PIDGains(Kp=(1.0, 2.0, 3.0)))
     >>> GAINS.get(g, "Kp").tolist()
     [1.0, 2.0, 3.0]
     """
     values = {}
-    for gains in (backstepping or BacksteppingGains(), pid or PIDGains(),
-                  observer or ObserverGains()):  # fmt: skip
+    for gains, cls in ((backstepping, BacksteppingGains), (pid, PIDGains),
+                       (observer, ObserverGains)):  # fmt: skip
+        gains = cls() if gains is None else gains
+        if not isinstance(gains, cls):
+            raise InputError(f"expected {cls.__name__}, got {type(gains).__name__}")
         for f in fields(gains):
             values[_PREFIX[gains.TABLE] + f.name] = getattr(gains, f.name)
     return GAINS.pack(**values)

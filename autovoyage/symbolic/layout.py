@@ -26,7 +26,7 @@ Examples
 >>> STATE.slice("eta_hat")
 slice(6, 9, None)
 >>> X = np.arange(STATE.size, dtype=float)
->>> STATE.get(X, "s")
+>>> float(STATE.get(X, "s"))
 16.0
 >>> LOG.labels[:3]
 ('tau_X', 'tau_Y', 'tau_N')

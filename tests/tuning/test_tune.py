@@ -46,6 +46,7 @@ def test_tuned_gains_lower_the_voyage_cost_when_resimulated(method):
         assert result.surrogate_after < result.surrogate_before
 
 
+@pytest.mark.slow
 def test_tuning_keeps_the_gains_it_does_not_tune():
     """kappa1 and the observer's gains are inputs of the twin, not forced to a value."""
     bs = BacksteppingGains(kappa1=0.3)
@@ -53,6 +54,7 @@ def test_tuning_keeps_the_gains_it_does_not_tune():
     assert result.backstepping.kappa1 == 0.3
 
 
+@pytest.mark.slow
 def test_twin_gradient_matches_finite_differences():
     """dJ/dtheta of the generated twin agrees with central differences of its J."""
     import numpy as np
@@ -80,6 +82,7 @@ def test_twin_gradient_matches_finite_differences():
         assert dJ.ravel()[i] == pytest.approx(fd, rel=1e-4, abs=1e-8 * abs(J[0, 0]))
 
 
+@pytest.mark.slow
 def test_written_gains_reproduce_the_reported_cost(scenario, tmp_path):
     out = tmp_path / "out"
     assert main(["tune", str(scenario), "--out", str(out), "--maxiter", "5"]) == 0
