@@ -65,13 +65,6 @@ def _design_rhs(p, eta, nu, tau, b):  # noqa: ANN001, ANN202 - symbolic helper
 def design_rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """One RK4 step of the design model (eq. 3.6-3.7), tau and the NED bias b held.
 
-    Parameters
-    ----------
-    params : CSADParameters, optional
-        Vessel data; default CSAD's.
-    sym : type
-        ``ca.SX`` or ``ca.MX``.
-
     Returns
     -------
     casadi.Function ``csad_design_rk4``
@@ -206,13 +199,6 @@ def rk4_step_tau(params: CSADParameters | None = None, *, sym: type = ca.SX) -> 
 
     Besides the current, a constant NED force ``b`` (wind, wave drift: what the observer's
     bias estimate stands for) acts on the hull, as ``R(psi)' b`` in body axes.
-
-    Parameters
-    ----------
-    params : CSADParameters, optional
-        Vessel data; default CSAD's.
-    sym : type
-        ``ca.SX`` or ``ca.MX``.
 
     Returns
     -------
