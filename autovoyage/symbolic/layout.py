@@ -41,7 +41,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-__all__ = ["GAINS", "LOG", "STATE", "TUNED_GAINS", "Field", "Layout"]
+__all__ = ["GAINS", "LOG", "OBSERVER", "STATE", "TUNED_GAINS", "Field", "Layout"]
 
 
 @dataclass(frozen=True)
@@ -229,6 +229,12 @@ def _fields(*spec: tuple[str, int] | tuple[str, int, Sequence[str]]) -> tuple[Fi
 
 
 _XYN = ("X", "Y", "N")
+
+OBSERVER = Layout(
+    "OBSERVER",
+    _fields(("eta_hat", 3), ("nu_hat", 3), ("b_hat", 3), ("conf", 1)),
+)  # fmt: skip
+"""The observer's own state (eq. 8.1-8.4): estimates and the measurement confidence c."""
 
 STATE = Layout(
     "STATE",

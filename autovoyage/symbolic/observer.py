@@ -20,17 +20,19 @@ from __future__ import annotations
 import casadi as ca
 
 from autovoyage.symbolic.csad import rotation
+from autovoyage.symbolic.layout import OBSERVER
 from autovoyage.symbolic.rk4 import rk4
 from autovoyage.vessel import CSADParameters
 
 __all__ = ["N_OBSERVER", "observer_rhs", "observer_step"]
 
-N_OBSERVER = 10  # eta_hat (3), nu_hat (3), b_hat (3), confidence c (1)
+N_OBSERVER = OBSERVER.size  # eta_hat (3), nu_hat (3), b_hat (3), confidence c (1)
 
 
 def _rhs(p, x_hat, y, valid, tau, k2, k3, k4, t_bias, t_resume):  # noqa: ANN001, ANN202
     M, D = ca.DM(p.M()), ca.DM(p.D())
-    eta_hat, nu_hat, b_hat, conf = x_hat[0:3], x_hat[3:6], x_hat[6:9], x_hat[9]
+    eta_hat, nu_hat, b_hat, conf = (OBSERVER.get(x_hat, k) for k in ("eta_hat", "nu_hat",
+                                                                     "b_hat", "conf"))  # fmt: skip
     # NaN fails every comparison (y == y would be simplified away symbolically, this is not).
     finite = ca.logic_and(ca.logic_and(ca.fabs(y[0]) < 1e300, ca.fabs(y[1]) < 1e300),
                           ca.fabs(y[2]) < 1e300)  # fmt: skip
@@ -90,8 +92,9 @@ def observer_step(params: CSADParameters | None = None) -> ca.Function:
 
     x_next = rk4(lambda x: _rhs(p, x, *rest)[0], x_hat, dt)
     ok = _rhs(p, x_hat, *rest)[1]
-    x_next[9] = ca.fmin(ca.fmax(x_next[9], 0.0), 1.0)
-    x_next[9] = ca.if_else(ok, x_next[9], 0.0)  # a dropout resets the confidence
+    c = OBSERVER.index("conf")
+    x_next[c] = ca.fmin(ca.fmax(x_next[c], 0.0), 1.0)
+    x_next[c] = ca.if_else(ok, x_next[c], 0.0)  # a dropout resets the confidence
     return ca.Function(
         "observer_step", [*args, dt], [x_next, 1.0 - ok], [*_NAMES, "dt"],
         ["x_hat_next", "dropout"],
