@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 
-.PHONY: demo test codegen bench clean
+.PHONY: demo test docs codegen bench clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -17,11 +17,20 @@ $(VENV)/.installed-test: $(VENV)/bin/python pyproject.toml
 	$(PY) -m pip install -q -e '.[test]'
 	touch $@ $(VENV)/.installed
 
+$(VENV)/.installed-docs: $(VENV)/bin/python pyproject.toml
+	$(PY) -m pip install -q -e '.[docs]'
+	touch $@ $(VENV)/.installed
+
 demo: $(VENV)/.installed
 	$(VENV)/bin/autovoyage demo --out out/demo
 
 test: $(VENV)/.installed-test
 	MPLBACKEND=Agg $(PY) -m pytest
+
+# HTML API reference and the executed notebooks, offline; warnings are errors. -E: a fresh
+# environment, so the notebooks run against the current code every time.
+docs: $(VENV)/.installed-docs
+	$(VENV)/bin/sphinx-build -W --keep-going -E -b html docs docs/_build/html
 
 codegen: $(VENV)/.installed
 	$(VENV)/bin/autovoyage codegen
