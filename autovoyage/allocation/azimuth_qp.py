@@ -2,7 +2,9 @@
 
 Each call solves the scaled QP of :mod:`autovoyage.allocation.qp`, checks the result against
 the thrust limits, falls back to a safe projection if the solver failed, converts the force
-vectors to thrust and azimuth angle, and applies the azimuth-rate limit.
+vectors to thrust and azimuth angle, and applies the azimuth-rate limit. The safe projection
+has one definition, :func:`autovoyage.symbolic.allocation.safe_projection`: the generated
+allocation's tier 2, and what the allocator evaluates (with CasADi) when a solver fails.
 
 Azimuth-rate limit (a documented rule, applied after the QP when ``dt`` is given): an azimuth
 whose QP angle lies more than ``azimuth_rate_max * dt`` from its previous angle turns by that
@@ -15,13 +17,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import casadi as ca
 import numpy as np
 from scipy.optimize import linprog
 
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp
-from autovoyage.allocation.solvers import StepData, make_solver
-from autovoyage.errors import InputError
-from autovoyage.symbolic.allocation import azimuth_command
+from autovoyage.allocation.solvers import PROJECTED, StepData, make_solver
+from autovoyage.errors import InfeasibleAllocationError, InputError
+from autovoyage.symbolic.allocation import azimuth_command, safe_projection
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
@@ -62,7 +65,8 @@ class Allocation:
     status : str
         Solver status ("solved", or the solver's failure status).
     fallback : bool
-        True when the solver failed and the safe projection was used instead.
+        True when the solver failed and the safe projection was used instead (the generated
+        solver's own, or the allocator's).
     """
 
     thrust: FloatArray
@@ -176,12 +180,38 @@ class ThrustAllocator:
             self._azimuths = load_generated("allocation_azimuths")
         else:
             self._azimuths = azimuth_command(self.thrusters)
+        self._projection: ca.Function | None = None  # the safe projection, built when needed
 
     # -- thruster failures ---------------------------------------------------------------
     def fail(self, index: int) -> Capacity:
-        """Take thruster ``index`` (0-based) out of service; return the remaining capacity."""
+        """Take thruster ``index`` out of service; return the remaining capacity.
+
+        Parameters
+        ----------
+        index : int
+            The thruster, 0-based.
+
+        Returns
+        -------
+        Capacity
+            What the thrusters still in service can give (N, N, N m).
+
+        Raises
+        ------
+        InputError
+            ``index`` is not a thruster.
+        InfeasibleAllocationError
+            It was the last thruster in service: no force can be allocated any more. It is
+            out of service all the same (each allocation then gives zero thrust, unmet 1)
+            until :meth:`restore` returns one.
+        """
         self._check_index(index)
         self.in_service[index] = False
+        if not self.in_service.any():
+            raise InfeasibleAllocationError(
+                f"thruster {index} was the last in service: no thruster is left to produce "
+                "any force; restore() one to allocate again"
+            )
         return self.capacity()
 
     def restore(self, index: int) -> Capacity:
@@ -245,9 +275,10 @@ class ThrustAllocator:
             tau_s, self._f_prev, self.in_service.copy(), qp.linear_cost(self._f_prev, w), l, u
         )
         z, status = self.solver.solve(step)
-        f, sigma, fallback = self._check(z)
-        if fallback:
-            f, sigma = self._safe_projection(tau_s)
+        f, sigma, rejected = self._check(z)
+        if rejected:
+            f, sigma = self._safe_projection(demand)
+        fallback = rejected or status == PROJECTED
         thrust, angle, rate_limited = self._to_azimuths(f)
         self._angle = angle
         self._f_prev = np.ravel(np.column_stack([np.cos(angle), np.sin(angle)]) * thrust[:, None])
@@ -283,23 +314,17 @@ class ThrustAllocator:
         f[1::2] *= shrink
         return f, min(max(sigma, 0.0), 1.0), False
 
-    def _safe_projection(self, tau_s: FloatArray) -> tuple[FloatArray, float]:
-        """Least-norm forces of the thrusters in service, scaled down uniformly into limits.
+    def _safe_projection(self, demand: FloatArray) -> tuple[FloatArray, float]:
+        """Scaled forces and unmet fraction of the safe projection of ``demand`` (N, N, N m).
 
-        Uniform scaling keeps the direction of the demand, like the QP; the polygon's
-        inradius is the bound, so the projection is inside every thrust limit.
+        Least-norm forces of the thrusters in service, scaled down uniformly into the
+        polygons: :func:`~autovoyage.symbolic.allocation.safe_projection`, built once (on the
+        first fallback) and evaluated by CasADi.
         """
-        n = self.thrusters.count
-        cols = np.repeat(self.in_service, 2)
-        f = np.zeros(2 * n)
-        if np.any(cols):
-            f[cols] = np.linalg.pinv(self.qp.B[:, cols]) @ tau_s
-        norms = np.hypot(f[0::2], f[1::2])
-        peak = float(np.max(norms, initial=0.0))
-        gamma = min(1.0, self.weights.polygon_radius / peak) if peak > 0 else 1.0
-        produced = self.qp.B @ (gamma * f)
-        attained = float(np.dot(produced, tau_s) / max(np.dot(tau_s, tau_s), 1e-300))
-        return gamma * f, 1.0 - min(max(attained, 0.0), 1.0)
+        if self._projection is None:
+            self._projection = safe_projection(self.thrusters, self.weights)
+        f, sigma = self._projection(demand, self.in_service.astype(float))
+        return np.asarray(f, dtype=float).ravel() / self.thrusters.thrust_max, float(sigma)
 
     def _to_azimuths(self, f: FloatArray) -> tuple[FloatArray, FloatArray, bool]:
         """Thrust, angle and rate-limit flag by the rule of ``allocation_azimuths``."""

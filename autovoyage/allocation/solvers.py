@@ -6,7 +6,9 @@
 - ``"daqp"``, ``"quadprog"`` (or any other solver qpsolvers knows): dense, through qpsolvers.
 
 Each back-end's ``solve(step)`` returns ``(z, status)``: z = [f~; sigma] scaled, or None when
-the solver did not report an optimal solution.
+the solver did not report an optimal solution. Status :data:`PROJECTED` means that z is the
+safe projection (:func:`autovoyage.symbolic.allocation.safe_projection`) that the back-end
+fell back to itself: the allocator uses it and counts a fallback.
 """
 
 from __future__ import annotations
@@ -22,9 +24,10 @@ from autovoyage.allocation.qp import ScaledQP
 from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 
-__all__ = ["SOLVERS", "StepData", "make_solver"]
+__all__ = ["PROJECTED", "SOLVERS", "StepData", "make_solver"]
 
 SOLVERS = ("c", "osqp", "daqp", "quadprog")
+PROJECTED = "fallback"  # status of a result that is the back-end's own safe projection
 
 
 @dataclass(frozen=True)
@@ -62,9 +65,8 @@ class GeneratedSolver:
         f, sigma, tier = (out[:, 0] for out in self._f.outputs)
         k = int(tier[0])
         self.tiers[k] += 1
-        if k == 2:  # the generated code's own safe projection: report it as a failure
-            return None, "fallback"
-        return np.append(f / f_max, sigma), ("closed form", "solved")[k]
+        # tier 2: the generated code's own safe projection, the same as the allocator's
+        return np.append(f / f_max, sigma), ("closed form", "solved", PROJECTED)[k]
 
 
 class OSQPSolver:

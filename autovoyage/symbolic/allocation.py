@@ -9,7 +9,9 @@ only one tier runs:
    condition w_s + lambda' tau >= 0 holds (KKT of the full QP);
 1. otherwise the full QP with DAQP (``casadi.conic('daqp')``, linked from CasADi's wheel);
 2. if DAQP's answer fails the check (residual, limits, failed thrusters), a safe projection:
-   the least-norm forces scaled down uniformly into the polygons.
+   the least-norm forces scaled down uniformly into the polygons (:func:`safe_projection`,
+   which :class:`~autovoyage.allocation.ThrustAllocator` also evaluates when another solver
+   fails: one definition).
 
 Output forces are clipped radially to the thrust limit, so no tier can exceed it.
 """
@@ -17,13 +19,15 @@ Output forces are clipped radially to the thrust limit, so no tier can exceed it
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from autovoyage.allocation.qp import AllocationWeights, build_qp
 from autovoyage.vessel import Azimuths
 
-__all__ = ["allocation_qp", "azimuth_command"]
+__all__ = ["allocation_qp", "azimuth_command", "safe_projection"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
+_DET_MIN = 1e-9  # det(B W B') at or below this: the thrusters in service span less than 3 DOF
 
 
 def _scipy_to_sparsity(M) -> ca.Sparsity:  # noqa: ANN001 - scipy.sparse matrix
@@ -71,13 +75,13 @@ def allocation_qp(
     # Tier 0: closed form of the equality-constrained problem with sigma = 0.
     f0 = w.smoothing / (1.0 + w.smoothing) * W * f_prev / f_max
     G = B @ ca.diag(W) @ B.T
-    det_G = ca.det(G)
+    det_G = _det3(G)
     G_inv = ca.inv(G + 1e-12 * ca.DM.eye(3))
     mult = G_inv @ (tau_s - B @ f0)
     f_cf = f0 + W * (B.T @ mult)
     lam = -2.0 * (1.0 + w.smoothing) * mult
     cf_ok = ca.logic_and(
-        ca.logic_and(det_G > 1e-9, w.shortfall + ca.dot(lam, tau_s) >= 0),
+        ca.logic_and(det_G > _DET_MIN, w.shortfall + ca.dot(lam, tau_s) >= 0),
         _inside(f_cf, facet, n, r, 0.0),
     )
 
@@ -139,13 +143,7 @@ def allocation_qp(
     x_qp = pick(check(x_near), *args, x_near)  # case 0: near answer fails -> full QP
 
     # Tier 2: least-norm forces, scaled uniformly into the polygons (keeps the direction).
-    f_ln = W * (B.T @ G_inv @ tau_s)
-    peak = ca.mmax(_norms(f_ln, n))
-    gamma = ca.fmin(1.0, r / ca.fmax(peak, 1e-300))
-    f_sp = gamma * f_ln
-    produced = B @ f_sp
-    attained = ca.dot(produced, tau_s) / ca.fmax(ca.dot(tau_s, tau_s), 1e-300)
-    sigma_sp = 1.0 - ca.fmin(1.0, ca.fmax(0.0, attained))
+    f_sp, sigma_sp = _projection(qp.B, r, in_service, W, G, det_G, tau_s)
     qp_ok = check(x_qp)
     tier12 = ca.if_else(
         qp_ok,
@@ -166,6 +164,87 @@ def allocation_qp(
         "allocation_qp", [tau, f_prev, in_service], [f_out, sigma_out, tier],
         ["tau", "f_prev", "in_service"], ["f", "sigma", "tier"],
     )  # fmt: skip
+
+
+def _projection(
+    B_np: np.ndarray, r: float, in_service: ca.MX, W: ca.MX, G: ca.MX, det_G: ca.MX, tau_s: ca.MX
+) -> tuple[ca.MX, ca.MX]:
+    """Least-norm forces of the thrusters in service, scaled uniformly into the polygons.
+
+    All in scaled units: ``B_np`` the scaled configuration (3 x 2n ndarray), ``W`` the
+    in-service flag per force component, ``G = B diag(W) B'`` and its determinant. Returns the
+    forces f (2n) and the unmet fraction sigma of ``tau_s``.
+
+    The least-norm forces are pinv(B diag(W)) tau: ``diag(W) B' G^-1 tau`` where G is regular
+    (two or more thrusters apart); where it is not (one thruster, or all in service at one
+    place) each thruster in service takes an equal share of the one-thruster least-squares
+    force pinv(B_i) tau. Both are exact, so no regularisation error enters. Uniform scaling
+    keeps the direction of the demand; the polygon's inradius ``r`` is the bound.
+    """
+    n = B_np.shape[1] // 2
+    B = ca.DM(B_np)
+    P = ca.DM(np.vstack([np.linalg.pinv(B_np[:, 2 * i : 2 * i + 2]) for i in range(n)]))
+    regular = det_G > _DET_MIN
+    f_spread = W * (B.T @ ca.solve(ca.if_else(regular, G, ca.DM.eye(3)), tau_s))
+    f_shared = W * (P @ tau_s) / ca.fmax(ca.sum1(in_service), 1.0)
+    f_ln = ca.if_else(regular, f_spread, f_shared)
+    peak = ca.mmax(_norms(f_ln, n))
+    gamma = ca.fmin(1.0, r / ca.fmax(peak, 1e-300))
+    f_sp = gamma * f_ln
+    produced = B @ f_sp
+    attained = ca.dot(produced, tau_s) / ca.fmax(ca.dot(tau_s, tau_s), 1e-300)
+    return f_sp, 1.0 - ca.fmin(1.0, ca.fmax(0.0, attained))
+
+
+def safe_projection(
+    thrusters: Azimuths | None = None, weights: AllocationWeights | None = None
+) -> ca.Function:
+    """Build tier 2 of :func:`allocation_qp` alone: the allocation's safe fallback.
+
+    The least-norm forces of the thrusters in service, scaled down uniformly until every
+    force lies in its polygon: within every thrust limit, in the direction of the demand (in
+    the QP's scaled units), and attaining what that direction allows of it.
+
+    Parameters
+    ----------
+    thrusters, weights : optional
+        CSAD's azimuths and the default weights unless given.
+
+    Returns
+    -------
+    casadi.Function ``allocation_safe_projection``
+        Inputs ``tau`` (3) demand [X (N), Y (N), N (N m)] body, ``in_service`` (n) 1 or 0 per
+        thruster. Outputs ``f`` (2n) Cartesian forces [fx_1, fy_1, ...] (N), ``sigma`` (1)
+        unmet fraction of the demand, in [0, 1].
+    """
+    thr = thrusters or Azimuths()
+    w = weights or AllocationWeights()
+    qp = build_qp(thr, w)
+    n = thr.count
+    tau = ca.MX.sym("tau", 3)
+    in_service = ca.MX.sym("in_service", n)
+    tau_s = tau / ca.DM(qp.scale)
+    W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)
+    B = ca.DM(qp.B)
+    G = B @ ca.diag(W) @ B.T
+    f_sp, sigma_sp = _projection(qp.B, w.polygon_radius, in_service, W, G, _det3(G), tau_s)
+    return ca.Function(
+        "allocation_safe_projection", [tau, in_service], [f_sp * thr.thrust_max, sigma_sp],
+        ["tau", "in_service"], ["f", "sigma"],
+    )  # fmt: skip
+
+
+def _det3(G: ca.MX) -> ca.MX:
+    """Return the determinant of a 3 x 3 matrix by cofactors.
+
+    Unlike ``ca.det``, whose LU fails on a singular matrix in CasADi's own evaluation, it
+    gives 0 there (one thruster in service, or none).
+    """
+    return (
+        G[0, 0] * (G[1, 1] * G[2, 2] - G[1, 2] * G[2, 1])
+        - G[0, 1] * (G[1, 0] * G[2, 2] - G[1, 2] * G[2, 0])
+        + G[0, 2] * (G[1, 0] * G[2, 1] - G[1, 1] * G[2, 0])
+    )
 
 
 def _norms(f: ca.MX, n: int) -> ca.MX:

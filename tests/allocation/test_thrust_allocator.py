@@ -7,6 +7,8 @@ from hypothesis import strategies as st
 
 from autovoyage import InputError
 from autovoyage.allocation import AllocationWeights, ThrustAllocator
+from autovoyage.errors import InfeasibleAllocationError
+from autovoyage.symbolic.allocation import safe_projection
 from autovoyage.vessel import Azimuths
 
 THR = Azimuths()
@@ -140,3 +142,66 @@ def test_generated_solver_only_for_default_geometry():
         ThrustAllocator(Azimuths(thrust_max=2.0), solver="c")
     with pytest.raises(InputError, match="QP solver `nonexistent` is not installed"):
         ThrustAllocator(solver="nonexistent")
+
+
+def test_losing_the_last_thruster_is_an_infeasible_allocation():
+    alloc = ThrustAllocator()
+    for k in range(5):
+        alloc.fail(k)
+    with pytest.raises(InfeasibleAllocationError, match=r"thruster 5 was the last in service"):
+        alloc.fail(5)
+    assert not alloc.in_service.any()  # out of service all the same
+    a = alloc.allocate([1.0, 0.5, 0.1])
+    assert np.all(a.thrust == 0.0) and a.unmet == pytest.approx(1.0) and a.saturated
+    assert alloc.restore(0).X_max > 0.0  # the bow centre thruster, on the centre line
+
+
+def test_generated_fallback_result_is_used_and_counted(monkeypatch):
+    # When the generated code answers with its tier 2 (its safe projection), the allocator
+    # takes that answer instead of recomputing it, and counts a fallback. The generated call
+    # is replaced by the symbolic function's own evaluation with tier 2: reaching tier 2 in
+    # the C takes demands at which DAQP's set-up can fail on uninitialised stack memory.
+    alloc = ThrustAllocator(solver="c")
+    generated = alloc.solver._f
+    projection = safe_projection()
+
+    class Tier2:
+        inputs, outputs = generated.inputs, generated.outputs
+
+        def trigger(self):
+            tau, _, in_service = (i[:, 0] for i in self.inputs)
+            f, sigma = projection(tau, in_service)
+            for out, value in zip(self.outputs, (f, sigma, 2.0), strict=True):
+                out[:, 0] = np.asarray(value, float).ravel()
+
+    monkeypatch.setattr(alloc.solver, "_f", Tier2())
+    monkeypatch.setattr(alloc, "_safe_projection", lambda demand: pytest.fail("recomputed"))
+    tau = np.array([30.0, -10.0, 5.0])
+    a = alloc.allocate(tau)
+    assert alloc.solver.tiers.tolist() == [0, 0, 1]
+    assert a.fallback and a.status == "fallback" and alloc.stats.fallbacks == 1
+    f, sigma = (np.asarray(o, float).ravel() for o in projection(tau, np.ones(6)))
+    np.testing.assert_allclose(a.thrust, np.hypot(f[0::2], f[1::2]), atol=1e-12)
+    assert a.unmet == pytest.approx(sigma[0], abs=1e-12) and 0.0 < a.unmet < 1.0
+    expected = (1.0 - a.unmet) * _scaled(tau, alloc)
+    np.testing.assert_allclose(_scaled(a.tau, alloc), expected, atol=1e-9)
+
+
+@given(seed=st.integers(0, 2**32 - 1), scale=st.floats(-3.0, 12.0))
+def test_safe_projection_is_the_least_norm_force_scaled_into_the_polygons(seed, scale):
+    # The one definition of the fallback, against pinv: any subset of thrusters in service
+    # (one alone spans two degrees of freedom only), any demand size.
+    rng = np.random.default_rng(seed)
+    in_service = rng.uniform(size=6) < 0.5
+    tau = rng.normal(size=3) * 10.0**scale
+    f, sigma = (np.asarray(o, float).ravel() for o in safe_projection()(tau, in_service))
+    qp = ThrustAllocator(solver="osqp").qp
+    tau_s, cols = tau / qp.scale, np.repeat(in_service, 2)
+    least_norm = np.zeros(12)
+    if cols.any():
+        least_norm[cols] = np.linalg.pinv(qp.B[:, cols]) @ tau_s
+    peak = np.max(np.hypot(least_norm[0::2], least_norm[1::2]))
+    gamma = min(1.0, R / peak) if peak > 0 else 1.0
+    np.testing.assert_allclose(f / F_MAX, gamma * least_norm, rtol=0, atol=1e-12)
+    attained = np.dot(qp.B @ (gamma * least_norm), tau_s) / np.dot(tau_s, tau_s)
+    assert float(sigma[0]) == pytest.approx(1.0 - min(max(attained, 0.0), 1.0), abs=1e-12)
