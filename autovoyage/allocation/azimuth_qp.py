@@ -80,6 +80,31 @@ class Allocation:
     fallback: bool
 
 
+@dataclass
+class AllocationStats:
+    """Counters over the life of an allocator.
+
+    Attributes
+    ----------
+    solves : int
+        Calls of :meth:`ThrustAllocator.allocate`.
+    saturated, rate_limited, fallbacks : int
+        Of those, the calls whose :class:`Allocation` was saturated, rate limited, or a
+        fallback to the safe projection.
+    max_limit_excess : float
+        Largest overshoot of a thrust limit by a solver's result, before clipping (N).
+    statuses : dict of str to int
+        Calls per solver status.
+    """
+
+    solves: int = 0
+    saturated: int = 0
+    rate_limited: int = 0
+    fallbacks: int = 0
+    max_limit_excess: float = 0.0
+    statuses: dict[str, int] = field(default_factory=dict)
+
+
 @dataclass(frozen=True)
 class Capacity:
     """Largest pure surge force, sway force and yaw moment the thrusters in service can give.
@@ -99,18 +124,6 @@ class Capacity:
     Y_max: float
     N_max: float
     fraction: FloatArray
-
-
-@dataclass
-class AllocationStats:
-    """Counters over the life of an allocator."""
-
-    solves: int = 0
-    saturated: int = 0
-    rate_limited: int = 0
-    fallbacks: int = 0
-    max_limit_excess: float = 0.0  # N: largest solver overshoot of a limit, before clipping
-    statuses: dict[str, int] = field(default_factory=dict)
 
 
 class ThrustAllocator:

@@ -60,18 +60,32 @@ def _logaddexp(x: FloatArray, y: FloatArray) -> FloatArray:
 class BINNParameters:
     """Parameters of the network, Table 6.1 by default.
 
+    Activity x is dimensionless, time in seconds.
+
     Attributes
     ----------
-    A : passive decay rate. B : upper bound of activity. D : lower bound is -D; Table 6.1
-    prints D = -1, but in eq. 6.1 the activity is bounded below by -D, so D = 1.
-    E : external input magnitude (E >> B). mu : weight constant of eq. 6.4.
-    lam : heading weight lambda of eq. 6.6. r0 : neighbour radius (m); None = just past the
-    cell diagonal (the 8 neighbours). dt : Euler step (s); None = the positivity bound.
+    A : float
+        Passive decay rate (1/s).
+    B : float
+        Upper bound of activity.
+    D : float
+        The lower bound is -D. Table 6.1 prints D = -1, but in eq. 6.1 the activity is
+        bounded below by -D, so D = 1.
+    E : float
+        External input magnitude (1/s), E >> B.
+    mu : float
+        Weight constant of eq. 6.4 (m/s): w_ij = mu / d_ij.
+    lam : float
+        Heading weight lambda of eq. 6.6, in [0, 1].
+    r0 : float or None
+        Neighbour radius (m); None: just past the cell diagonal (the 8 neighbours).
+    dt : float or None
+        Euler step (s); None: the positivity bound.
     """
 
     A: float = 50.0
     B: float = 1.0
-    D: float = 1.0
+    D: float = 1.0  # not Table 6.1's -1: the lower bound is -D (see above)
     E: float = 70.0
     mu: float = 1.0
     lam: float = 0.1

@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from autovoyage.planning._plot import save_ned_map  # noqa: E402
 from autovoyage.planning.binn.planner import LocalPlanner  # noqa: E402
 from autovoyage.types import FloatArray  # noqa: E402
 
@@ -34,9 +35,4 @@ def plot_landscape(planner: LocalPlanner, waypoints: FloatArray, path: Path | st
     ax.plot(wp[0, 1], wp[0, 0], "ws", mec="k", ms=8, label="start")
     ax.plot(grid.p_next[1], grid.p_next[0], "w*", mec="k", ms=14, label="target")
     fig.colorbar(mesh, ax=ax, label="log10 activity")
-    ax.set(xlabel="East y (m)", ylabel="North x (m)", title=title)
-    ax.set_aspect("equal")
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_ned_map(fig, ax, path, title=title, legend_loc="upper left", dpi=110)

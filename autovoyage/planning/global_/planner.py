@@ -9,6 +9,7 @@ import numpy as np
 from shapely.geometry import Point
 
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.pathgen.stepwise import _finite_point as _point  # one check of a point (x, y)
 from autovoyage.planning.global_.astar import astar, lazy_theta_star
 from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.planning.global_.maps import Map
@@ -59,13 +60,6 @@ class Route:
             "waypoints": self.waypoints.tolist(), "length": self.length,
             "clearance": self.clearance, "plan_time_s": self.plan_time_s,
         }  # fmt: skip
-
-
-def _point(p: object, name: str) -> FloatArray:
-    arr = np.asarray(p, dtype=float).reshape(-1)
-    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"`{name}` must be a finite point (x, y), got {p!r}")
-    return arr
 
 
 class GlobalPlanner:

@@ -13,6 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from autovoyage.planning._plot import save_ned_map  # noqa: E402
 from autovoyage.planning.global_.planner import GlobalPlanner, Route  # noqa: E402
 
 __all__ = ["plot_route"]
@@ -42,9 +43,4 @@ def plot_route(planner: GlobalPlanner, route: Route, path: Path | str) -> None:
     ax.plot(p0[1], p0[0], "ks", ms=8, label="p0")
     ax.plot(pt[1], pt[0], "k*", ms=12, label="pt")
     title = f"Global route, clearance {planner.clearance:g} m (min {route.clearance:.2f} m)"
-    ax.set(xlabel="East y (m)", ylabel="North x (m)", title=title)
-    ax.set_aspect("equal")
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_ned_map(fig, ax, path, title=title, legend_loc="best", dpi=120)
