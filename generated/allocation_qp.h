@@ -34,7 +34,7 @@ int allocation_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int 
 #define allocation_qp_SZ_ARG 31
 #define allocation_qp_SZ_RES 11
 #define allocation_qp_SZ_IW 113
-#define allocation_qp_SZ_W 4333
+#define allocation_qp_SZ_W 4342
 void allocation_qp_casadi_version(int* major, int* minor, int* patch);
 int allocation_qp_casadi_int_size(void);
 int allocation_qp_casadi_real_size(void);

@@ -44,6 +44,7 @@ extern "C" {
 #define casadi_c6 CASADI_PREFIX(c6)
 #define casadi_c7 CASADI_PREFIX(c7)
 #define casadi_c8 CASADI_PREFIX(c8)
+#define casadi_c9 CASADI_PREFIX(c9)
 #define casadi_clear CASADI_PREFIX(clear)
 #define casadi_copy CASADI_PREFIX(copy)
 #define casadi_daqp_data CASADI_PREFIX(daqp_data)
@@ -54,7 +55,6 @@ extern "C" {
 #define casadi_daqp_solve CASADI_PREFIX(daqp_solve)
 #define casadi_daqp_work CASADI_PREFIX(daqp_work)
 #define casadi_densify CASADI_PREFIX(densify)
-#define casadi_det CASADI_PREFIX(det)
 #define casadi_dot CASADI_PREFIX(dot)
 #define casadi_f0 CASADI_PREFIX(f0)
 #define casadi_f0_decref CASADI_PREFIX(f0_decref)
@@ -153,6 +153,7 @@ extern "C" {
 #define casadi_s16 CASADI_PREFIX(s16)
 #define casadi_s17 CASADI_PREFIX(s17)
 #define casadi_s18 CASADI_PREFIX(s18)
+#define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -666,23 +667,6 @@ casadi_real casadi_fmin(casadi_real x, casadi_real y) {
 #endif
 }
 
-casadi_real casadi_det(const casadi_int* sp_v, const casadi_real* nz_v,
-              const casadi_int* sp_r, const casadi_real* nz_r, const casadi_real* beta) {
-  casadi_int ncol, c, k;
-  const casadi_int *v_colind, *r_colind;
-  casadi_real det, vtv;
-  ncol = sp_v[1];
-  v_colind = sp_v+2; r_colind = sp_r+2;
-  det = 1;
-  for (c=0; c<ncol; ++c) det *= nz_r[r_colind[c+1]-1];
-  for (c=0; c<ncol; ++c) {
-    vtv = 0;
-    for (k=v_colind[c]; k<v_colind[c+1]; ++k) vtv += nz_v[k]*nz_v[k];
-    det *= 1 - beta[c]*vtv;
-  }
-  return det;
-}
-
 casadi_real casadi_sign(casadi_real x) { return x<0 ? -1 : x>0 ? 1 : x;}
 
 casadi_real casadi_norm_2(casadi_int n, const casadi_real* x) {
@@ -789,17 +773,20 @@ static const casadi_int casadi_s6[12] =
 static const casadi_int casadi_s7[12] = 
   {3, 3, 0, 1, 3, 6, 0, 0,
   1, 0, 1, 2};
-static const casadi_int casadi_s8[3] = {39, 1, 1};
-static const casadi_int casadi_s9[3] = {3, 250, 1};
-static const casadi_int casadi_s10[3] = {1, 250, 1};
-static const casadi_int casadi_s11[3] = {6, 250, 1};
-static const casadi_int casadi_s12[3] = {17, 3, 1};
-static const casadi_int casadi_s13[3] = {1, 1, 1};
-static const casadi_int casadi_s14[3] = {2, 1, 1};
-static const casadi_int casadi_s15[3] = {3, 1, 1};
-static const casadi_int casadi_s16[3] = {30, 1, 1};
-static const casadi_int casadi_s17[3] = {39, 250, 1};
-static const casadi_int casadi_s18[3] = {33, 250, 1};
+static const casadi_int casadi_s8[9] = 
+  {3, 3, 0, 1, 2, 3, 0, 1,
+  2};
+static const casadi_int casadi_s9[3] = {39, 1, 1};
+static const casadi_int casadi_s10[3] = {3, 250, 1};
+static const casadi_int casadi_s11[3] = {1, 250, 1};
+static const casadi_int casadi_s12[3] = {6, 250, 1};
+static const casadi_int casadi_s13[3] = {17, 3, 1};
+static const casadi_int casadi_s14[3] = {1, 1, 1};
+static const casadi_int casadi_s15[3] = {2, 1, 1};
+static const casadi_int casadi_s16[3] = {3, 1, 1};
+static const casadi_int casadi_s17[3] = {30, 1, 1};
+static const casadi_int casadi_s18[3] = {39, 250, 1};
+static const casadi_int casadi_s19[3] = {33, 250, 1};
 
 static const casadi_real casadi_c0[13] = 
   {2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00,
@@ -857,7 +844,13 @@ static const casadi_real casadi_c7[32] =
   -1., -9.2387953251128685e-01, -7.0710678118654768e-01, -3.8268343236509034e-01, -1.8369701987210297e-16, 3.8268343236509000e-01, 7.0710678118654735e-01, 9.2387953251128652e-01,
   0., 3.8268343236508978e-01, 7.0710678118654746e-01, 9.2387953251128674e-01, 1., 9.2387953251128674e-01, 7.0710678118654757e-01, 3.8268343236508989e-01,
   1.2246467991473532e-16, -3.8268343236508967e-01, -7.0710678118654746e-01, -9.2387953251128652e-01, -1., -9.2387953251128663e-01, -7.0710678118654768e-01, -3.8268343236509039e-01};
-static const casadi_real casadi_c8[39] = 
+static const casadi_real casadi_c8[36] = 
+  {1., 0., 9.9460069873562462e-01, 4.5864610013021112e-02, 9.9460069873562462e-01, -4.5864610013021112e-02, 1., 0.,
+  9.8857258793796898e-01, 6.8891168459115540e-02, 9.8857258793796898e-01, -6.8891168459115540e-02, 0., 5.4319479755044053e-01, 4.5864610013021126e-02, 6.1040098548939126e-01,
+  -4.5864610013021126e-02, 6.1040098548939126e-01, 0., 4.9999999999999978e-01, 6.8891168459115512e-02, 5.8468347287208378e-01, -6.8891168459115512e-02, 5.8468347287208378e-01,
+  0., 4.9813071523905911e-01, -5.7154058111260522e-02, 4.8549774453783484e-01, 5.7154058111260522e-02, 4.8549774453783484e-01, 0., -4.9999999999999989e-01,
+  8.0937217792144203e-02, -4.8793720531504947e-01, -8.0937217792144203e-02, -4.8793720531504947e-01};
+static const casadi_real casadi_c9[39] = 
   {0., 0., 0., 0., 0., 0., 0., 0.,
   0., 0., 0., 0., 0., 0., 0., 0.,
   0., 0., 0., 0., 0., 0., 0., 0.,
@@ -1551,12 +1544,13 @@ void casadi_f10_decref(void) {
 /* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+2566, *w01=w+2569, *w02=w+2605, *w04=w+2608, w05, *w06=w+2621;
-  casadi_real *w07=w+2627, *w08=w+2639, *w09=w+2651, *w10=w+2663, *w12=w+2676, *w13=w+2679, *w14=w+2682, *w15=w+2721, w16, w17, w18, *w19=w+2760;
-  casadi_real *w20=w+2772, *w21=w+2775, *w22=w+2784, *w23=w+2793, *w24=w+2802, *w26=w+2838, *w27=w+2850, w28, *w29=w+2853, *w30=w+2864, *w31=w+2877, *w32=w+2890;
-  casadi_real *w33=w+2903, *w34=w+2905, *w35=w+2918, *w36=w+2931, *w37=w+2944, *w38=w+2948, *w39=w+2955, *w40=w+2968, *w41=w+2981, *w42=w+2994, *w43=w+3000, *w44=w+3005;
-  casadi_real *w45=w+3018, *w46=w+3031, *w47=w+3044, *w48=w+3052, *w49=w+3065, *w50=w+3078, *w51=w+3091, *w52=w+3101, *w53=w+3114, *w54=w+3127, *w55=w+3140, *w56=w+3153;
-  casadi_real *w57=w+3439, *w58=w+3725, *w59=w+3743, *w60=w+3765, *w61=w+3787, *w63=w+3809, *w65=w+3905, w66, w67, *w68=w+3919;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+2566, *w02=w+2569, *w04=w+2572, w05, *w06=w+2585, *w07=w+2591;
+  casadi_real *w08=w+2603, *w09=w+2615, *w10=w+2627, *w12=w+2640, *w13=w+2643, *w14=w+2646, *w15=w+2685, w16, w17, w18, *w19=w+2724, *w20=w+2736;
+  casadi_real *w21=w+2739, *w22=w+2748, *w23=w+2757, *w24=w+2766, *w26=w+2802, *w27=w+2814, w28, *w29=w+2817, *w30=w+2828, *w31=w+2841, *w32=w+2854, *w33=w+2867;
+  casadi_real *w34=w+2869, *w35=w+2882, *w36=w+2895, *w37=w+2908, *w38=w+2912, *w39=w+2919, *w40=w+2932, *w41=w+2945, *w42=w+2958, *w43=w+2964, *w44=w+2969, *w45=w+2982;
+  casadi_real *w46=w+2995, *w47=w+3008, *w48=w+3016, *w49=w+3029, *w50=w+3042, *w51=w+3055, *w52=w+3065, *w53=w+3078, *w54=w+3091, *w55=w+3104, *w56=w+3117, *w57=w+3403;
+  casadi_real *w58=w+3689, *w59=w+3707, *w60=w+3729, *w61=w+3751, *w63=w+3773, *w65=w+3869, w66, w67, w68, w69, w70, *w71=w+3883;
+  casadi_real *w72=w+3889;
   const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr09, *wr11, *wr21, *wr22, *wr24;
   const casadi_real *wr25, *wr64;
   int flag, mid;
@@ -1858,14 +1852,14 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w05 = cos( w16 );
   /* #110: @16 = sin(@16) */
   w16 = sin( w16 );
-  /* #111: @22 = zeros(1x9) */
-  casadi_clear(w22, 9);
-  /* #112: @34 = horzcat(@33, @5, @16, @22) */
+  /* #111: @21 = zeros(1x9) */
+  casadi_clear(w21, 9);
+  /* #112: @34 = horzcat(@33, @5, @16, @21) */
   rr=w34;
   for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
   *rr++ = w05;
   *rr++ = w16;
-  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  for (i=0, cs=w21; i<9; ++i) *rr++ = *cs++;
   /* #113: @34 = @34' */
   /* #114: @33 = zeros(1x2) */
   casadi_clear(w33, 2);
@@ -1883,14 +1877,14 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w16 = cos( w05 );
   /* #121: @5 = sin(@5) */
   w05 = sin( w05 );
-  /* #122: @22 = zeros(1x9) */
-  casadi_clear(w22, 9);
-  /* #123: @35 = horzcat(@33, @16, @5, @22) */
+  /* #122: @21 = zeros(1x9) */
+  casadi_clear(w21, 9);
+  /* #123: @35 = horzcat(@33, @16, @5, @21) */
   rr=w35;
   for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
   *rr++ = w16;
   *rr++ = w05;
-  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  for (i=0, cs=w21; i<9; ++i) *rr++ = *cs++;
   /* #124: @35 = @35' */
   /* #125: @33 = zeros(1x2) */
   casadi_clear(w33, 2);
@@ -1912,14 +1906,14 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w05 = cos( w16 );
   /* #134: @16 = sin(@16) */
   w16 = sin( w16 );
-  /* #135: @22 = zeros(1x9) */
-  casadi_clear(w22, 9);
-  /* #136: @36 = horzcat(@33, @5, @16, @22) */
+  /* #135: @21 = zeros(1x9) */
+  casadi_clear(w21, 9);
+  /* #136: @36 = horzcat(@33, @5, @16, @21) */
   rr=w36;
   for (i=0, cs=w33; i<2; ++i) *rr++ = *cs++;
   *rr++ = w05;
   *rr++ = w16;
-  for (i=0, cs=w22; i<9; ++i) *rr++ = *cs++;
+  for (i=0, cs=w21; i<9; ++i) *rr++ = *cs++;
   /* #137: @36 = @36' */
   /* #138: @37 = zeros(1x4) */
   casadi_clear(w37, 4);
@@ -2602,15 +2596,75 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w16 = 9.8078528040323043e-01;
   /* #417: @18 = 1e-300 */
   w18 = 1.0000000000000000e-300;
-  /* #418: @6 = zeros(1x6) */
-  casadi_clear(w06, 6);
+  /* #418: @42 = zeros(1x6) */
+  casadi_clear(w42, 6);
   /* #419: @33 = ones(1x2) */
   casadi_fill(w33, 2, 1.);
-  /* #420: @9 = zeros(12x1) */
+  /* #420: @28 = 1e-09 */
+  w28 = 1.0000000000000001e-09;
+  /* #421: @66 = @23[0] */
+  for (rr=(&w66), cs=w23+0; cs!=w23+1; cs+=1) *rr++ = *cs;
+  /* #422: @67 = @23[4] */
+  for (rr=(&w67), cs=w23+4; cs!=w23+5; cs+=1) *rr++ = *cs;
+  /* #423: @68 = @23[8] */
+  for (rr=(&w68), cs=w23+8; cs!=w23+9; cs+=1) *rr++ = *cs;
+  /* #424: @67 = (@67*@68) */
+  w67 *= w68;
+  /* #425: @68 = @23[7] */
+  for (rr=(&w68), cs=w23+7; cs!=w23+8; cs+=1) *rr++ = *cs;
+  /* #426: @69 = @23[5] */
+  for (rr=(&w69), cs=w23+5; cs!=w23+6; cs+=1) *rr++ = *cs;
+  /* #427: @68 = (@68*@69) */
+  w68 *= w69;
+  /* #428: @67 = (@67-@68) */
+  w67 -= w68;
+  /* #429: @66 = (@66*@67) */
+  w66 *= w67;
+  /* #430: @67 = @23[3] */
+  for (rr=(&w67), cs=w23+3; cs!=w23+4; cs+=1) *rr++ = *cs;
+  /* #431: @68 = @23[1] */
+  for (rr=(&w68), cs=w23+1; cs!=w23+2; cs+=1) *rr++ = *cs;
+  /* #432: @69 = @23[8] */
+  for (rr=(&w69), cs=w23+8; cs!=w23+9; cs+=1) *rr++ = *cs;
+  /* #433: @68 = (@68*@69) */
+  w68 *= w69;
+  /* #434: @69 = @23[7] */
+  for (rr=(&w69), cs=w23+7; cs!=w23+8; cs+=1) *rr++ = *cs;
+  /* #435: @70 = @23[2] */
+  for (rr=(&w70), cs=w23+2; cs!=w23+3; cs+=1) *rr++ = *cs;
+  /* #436: @69 = (@69*@70) */
+  w69 *= w70;
+  /* #437: @68 = (@68-@69) */
+  w68 -= w69;
+  /* #438: @67 = (@67*@68) */
+  w67 *= w68;
+  /* #439: @66 = (@66-@67) */
+  w66 -= w67;
+  /* #440: @67 = @23[6] */
+  for (rr=(&w67), cs=w23+6; cs!=w23+7; cs+=1) *rr++ = *cs;
+  /* #441: @68 = @23[1] */
+  for (rr=(&w68), cs=w23+1; cs!=w23+2; cs+=1) *rr++ = *cs;
+  /* #442: @69 = @23[5] */
+  for (rr=(&w69), cs=w23+5; cs!=w23+6; cs+=1) *rr++ = *cs;
+  /* #443: @68 = (@68*@69) */
+  w68 *= w69;
+  /* #444: @69 = @23[4] */
+  for (rr=(&w69), cs=w23+4; cs!=w23+5; cs+=1) *rr++ = *cs;
+  /* #445: @70 = @23[2] */
+  for (rr=(&w70), cs=w23+2; cs!=w23+3; cs+=1) *rr++ = *cs;
+  /* #446: @69 = (@69*@70) */
+  w69 *= w70;
+  /* #447: @68 = (@68-@69) */
+  w68 -= w69;
+  /* #448: @67 = (@67*@68) */
+  w67 *= w68;
+  /* #449: @66 = (@66+@67) */
+  w66 += w67;
+  /* #450: @28 = (@28<@66) */
+  w28  = (w28<w66);
+  /* #451: @9 = zeros(12x1) */
   casadi_clear(w09, 12);
-  /* #421: @1 = zeros(12x3) */
-  casadi_clear(w01, 36);
-  /* #422: @3 = 
+  /* #452: @1 = 
   [[1, 0, -0], 
    [0, 1, 0.917039], 
    [1, 0, -0.0944693], 
@@ -2623,75 +2677,135 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0, 1, -0.851168], 
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
-  wr03 = casadi_c4;
-  /* #423: @1 = mac(@3,@21,@1) */
-  casadi_mtimes_dense(wr03, 12, 3, w21, 3, w01, 0);
-  /* #424: @9 = mac(@1,@13,@9) */
-  casadi_mtimes_dense(w01, 12, 3, w13, 1, w09, 0);
-  /* #425: @8 = (@8*@9) */
-  for (i=0, rr=w08, cs=w09; i<12; ++i) (*rr++) *= (*cs++);
-  /* #426: @9 = reshape(@8) */
-  casadi_copy(w08, 12, w09);
-  /* #427: @9 = sq(@9) */
-  for (i=0, rr=w09, cs=w09; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #428: @6 = mac(@33,@9,@6) */
-  casadi_mtimes_dense(w33, 1, 2, w09, 6, w06, 0);
-  /* #429: @6 = sqrt(@6) */
-  for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #430: @6 = @6' */
-  /* #431: @28 = max(@6) */
-  w28 = casadi_mmax(w06, 6, 1);
-  /* #432: @18 = fmax(@18,@28) */
+  wr01 = casadi_c4;
+  /* #453: @23 = (@28?@23:0) */
+  for (i=0, rr=w23, cs=w23; i<9; ++i) (*rr++)  = (w28?cs[i]:0);
+  /* #454: @66 = (!@28) */
+  w66 = (! w28 );
+  /* #455: @0 = ones(3x3,3nz) */
+  casadi_fill(w00, 3, 1.);
+  /* #456: @0 = (@66?@0:0) */
+  for (i=0, rr=w00, cs=w00; i<3; ++i) (*rr++)  = (w66?cs[i]:0);
+  /* #457: @21 = dense(@0) */
+  casadi_densify(w00, casadi_s8, w21, 0);
+  /* #458: @23 = (@23+@21) */
+  for (i=0, rr=w23, cs=w21; i<9; ++i) (*rr++) += (*cs++);
+  /* #459: @0 = (@23\@13) */
+  rr = w00;
+  ss = w23;
+  casadi_copy(w13, 3, rr);
+  qr_v = w;
+  qr_r = w+6;
+  qr_beta = w+12;
+  qr_w = w+15;
+  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
+  casadi_qr_solve(rr, 1, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
+  /* #460: @9 = mac(@1,@0,@9) */
+  casadi_mtimes_dense(wr01, 12, 3, w00, 1, w09, 0);
+  /* #461: @9 = (@8*@9) */
+  for (i=0, rr=w09, cr=w08, cs=w09; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
+  /* #462: @9 = (@28?@9:0) */
+  for (i=0, rr=w09, cs=w09; i<12; ++i) (*rr++)  = (w28?cs[i]:0);
+  /* #463: @28 = (!@28) */
+  w28 = (! w28 );
+  /* #464: @7 = zeros(12x1) */
+  casadi_clear(w07, 12);
+  /* #465: @1 = 
+  [[1, 0, 0], 
+   [0, 0.543195, 0.498131], 
+   [0.994601, 0.0458646, -0.0571541], 
+   [0.0458646, 0.610401, 0.485498], 
+   [0.994601, -0.0458646, 0.0571541], 
+   [-0.0458646, 0.610401, 0.485498], 
+   [1, 0, 0], 
+   [0, 0.5, -0.5], 
+   [0.988573, 0.0688912, 0.0809372], 
+   [0.0688912, 0.584683, -0.487937], 
+   [0.988573, -0.0688912, -0.0809372], 
+   [-0.0688912, 0.584683, -0.487937]] */
+  wr01 = casadi_c8;
+  /* #466: @7 = mac(@1,@13,@7) */
+  casadi_mtimes_dense(wr01, 12, 3, w13, 1, w07, 0);
+  /* #467: @8 = (@8*@7) */
+  for (i=0, rr=w08, cs=w07; i<12; ++i) (*rr++) *= (*cs++);
+  /* #468: @66 = 1 */
+  w66 = 1.;
+  /* #469: @67 = 0 */
+  w67 = 0.;
+  /* #470: @71 = ones(1x6) */
+  casadi_fill(w71, 6, 1.);
+  /* #471: @67 = mac(@71,@6,@67) */
+  casadi_mtimes_dense(w71, 1, 6, w06, 1, (&w67), 0);
+  /* #472: @66 = fmax(@66,@67) */
+  w66  = casadi_fmax(w66,w67);
+  /* #473: @8 = (@8/@66) */
+  for (i=0, rr=w08; i<12; ++i) (*rr++) /= w66;
+  /* #474: @8 = (@28?@8:0) */
+  for (i=0, rr=w08, cs=w08; i<12; ++i) (*rr++)  = (w28?cs[i]:0);
+  /* #475: @9 = (@9+@8) */
+  for (i=0, rr=w09, cs=w08; i<12; ++i) (*rr++) += (*cs++);
+  /* #476: @8 = reshape(@9) */
+  casadi_copy(w09, 12, w08);
+  /* #477: @8 = sq(@8) */
+  for (i=0, rr=w08, cs=w08; i<12; ++i) *rr++ = casadi_sq( *cs++ );
+  /* #478: @42 = mac(@33,@8,@42) */
+  casadi_mtimes_dense(w33, 1, 2, w08, 6, w42, 0);
+  /* #479: @42 = sqrt(@42) */
+  for (i=0, rr=w42, cs=w42; i<6; ++i) *rr++ = sqrt( *cs++ );
+  /* #480: @42 = @42' */
+  /* #481: @28 = max(@42) */
+  w28 = casadi_mmax(w42, 6, 1);
+  /* #482: @18 = fmax(@18,@28) */
   w18  = casadi_fmax(w18,w28);
-  /* #433: @16 = (@16/@18) */
+  /* #483: @16 = (@16/@18) */
   w16 /= w18;
-  /* #434: @5 = fmin(@5,@16) */
+  /* #484: @5 = fmin(@5,@16) */
   w05  = casadi_fmin(w05,w16);
-  /* #435: @8 = (@5*@8) */
-  for (i=0, rr=w08, cs=w08; i<12; ++i) (*rr++)  = (w05*(*cs++));
-  /* #436: @5 = 1 */
+  /* #485: @9 = (@5*@9) */
+  for (i=0, rr=w09, cs=w09; i<12; ++i) (*rr++)  = (w05*(*cs++));
+  /* #486: @5 = 1 */
   w05 = 1.;
-  /* #437: @16 = 1 */
+  /* #487: @16 = 1 */
   w16 = 1.;
-  /* #438: @18 = 0 */
+  /* #488: @18 = 0 */
   w18 = 0.;
-  /* #439: @0 = zeros(3x1) */
+  /* #489: @0 = zeros(3x1) */
   casadi_clear(w00, 3);
-  /* #440: @1 = 
+  /* #490: @1 = 
   [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
    [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
    [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
   wr01 = casadi_c3;
-  /* #441: @0 = mac(@1,@8,@0) */
-  casadi_mtimes_dense(wr01, 3, 12, w08, 1, w00, 0);
-  /* #442: @28 = dot(@0, @13) */
+  /* #491: @0 = mac(@1,@9,@0) */
+  casadi_mtimes_dense(wr01, 3, 12, w09, 1, w00, 0);
+  /* #492: @28 = dot(@0, @13) */
   w28 = casadi_dot(3, w00, w13);
-  /* #443: @66 = 1e-300 */
+  /* #493: @66 = 1e-300 */
   w66 = 1.0000000000000000e-300;
-  /* #444: @67 = dot(@13, @13) */
+  /* #494: @67 = dot(@13, @13) */
   w67 = casadi_dot(3, w13, w13);
-  /* #445: @66 = fmax(@66,@67) */
+  /* #495: @66 = fmax(@66,@67) */
   w66  = casadi_fmax(w66,w67);
-  /* #446: @28 = (@28/@66) */
+  /* #496: @28 = (@28/@66) */
   w28 /= w66;
-  /* #447: @18 = fmax(@18,@28) */
+  /* #497: @18 = fmax(@18,@28) */
   w18  = casadi_fmax(w18,w28);
-  /* #448: @16 = fmin(@16,@18) */
+  /* #498: @16 = fmin(@16,@18) */
   w16  = casadi_fmin(w16,w18);
-  /* #449: @5 = (@5-@16) */
+  /* #499: @5 = (@5-@16) */
   w05 -= w16;
-  /* #450: @16 = 2 */
+  /* #500: @16 = 2 */
   w16 = 2.;
-  /* #451: @68 = vertcat(@8, @5, @16) */
-  rr=w68;
-  for (i=0, cs=w08; i<12; ++i) *rr++ = *cs++;
+  /* #501: @72 = vertcat(@9, @5, @16) */
+  rr=w72;
+  for (i=0, cs=w09; i<12; ++i) *rr++ = *cs++;
   *rr++ = w05;
   *rr++ = w16;
-  /* #452: @68 = (@17?@68:0) */
-  for (i=0, rr=w68, cs=w68; i<14; ++i) (*rr++)  = (w17?cs[i]:0);
-  /* #453: @65 = (@65+@68) */
-  for (i=0, rr=w65, cs=w68; i<14; ++i) (*rr++) += (*cs++);
-  /* #454: output[0][0] = @65 */
+  /* #502: @72 = (@17?@72:0) */
+  for (i=0, rr=w72, cs=w72; i<14; ++i) (*rr++)  = (w17?cs[i]:0);
+  /* #503: @65 = (@65+@72) */
+  for (i=0, rr=w65, cs=w72; i<14; ++i) (*rr++) += (*cs++);
+  /* #504: output[0][0] = @65 */
   casadi_copy(w65, 14, res[0]);
   return 0;
 }
@@ -2861,10 +2975,10 @@ void casadi_f7_decref(void) {
 /* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+4080, *w02=w+4086, *w03=w+4098, w04, *w05=w+4110;
-  casadi_real *w06=w+4116, *w07=w+4122, w08, *w09=w+4124, *w10=w+4133, w12, w13, w14, *w15=w+4169, *w16=w+4172, *w17=w+4181, *w18=w+4190;
-  casadi_real *w19=w+4193, *w20=w+4196, w21, *w22=w+4199, *w23=w+4211, *w25=w+4307, *w26=w+4319;
-  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr16, *wr17, *wr22, *wr24;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+4089, *w02=w+4095, *w03=w+4107, w04, *w05=w+4119;
+  casadi_real *w06=w+4125, *w07=w+4131, w08, *w09=w+4133, *w10=w+4142, w12, w13, w14, w15, w16, *w17=w+4178, *w18=w+4181;
+  casadi_real *w19=w+4190, *w20=w+4199, *w21=w+4202, *w22=w+4205, *w23=w+4208, *w24=w+4220, *w26=w+4316, *w27=w+4328;
+  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr18, *wr19, *wr23, *wr25;
   /* #0: @0 = 1.5 */
   w00 = 1.5000000000000000e+00;
   /* #1: @1 = input[2][0] */
@@ -2915,89 +3029,140 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr11 = casadi_c4;
   /* #16: @9 = mac(@10,@11,@9) */
   casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
-  /* #17: @12 = det(@9) */
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s5, w09, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
-  w12 = casadi_det(casadi_s6, qr_v, casadi_s7, qr_r, qr_beta);
-  /* #18: @8 = (@8<@12) */
+  /* #17: @12 = @9[0] */
+  for (rr=(&w12), cs=w09+0; cs!=w09+1; cs+=1) *rr++ = *cs;
+  /* #18: @13 = @9[4] */
+  for (rr=(&w13), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
+  /* #19: @14 = @9[8] */
+  for (rr=(&w14), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
+  /* #20: @13 = (@13*@14) */
+  w13 *= w14;
+  /* #21: @14 = @9[7] */
+  for (rr=(&w14), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
+  /* #22: @15 = @9[5] */
+  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
+  /* #23: @14 = (@14*@15) */
+  w14 *= w15;
+  /* #24: @13 = (@13-@14) */
+  w13 -= w14;
+  /* #25: @12 = (@12*@13) */
+  w12 *= w13;
+  /* #26: @13 = @9[3] */
+  for (rr=(&w13), cs=w09+3; cs!=w09+4; cs+=1) *rr++ = *cs;
+  /* #27: @14 = @9[1] */
+  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
+  /* #28: @15 = @9[8] */
+  for (rr=(&w15), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
+  /* #29: @14 = (@14*@15) */
+  w14 *= w15;
+  /* #30: @15 = @9[7] */
+  for (rr=(&w15), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
+  /* #31: @16 = @9[2] */
+  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
+  /* #32: @15 = (@15*@16) */
+  w15 *= w16;
+  /* #33: @14 = (@14-@15) */
+  w14 -= w15;
+  /* #34: @13 = (@13*@14) */
+  w13 *= w14;
+  /* #35: @12 = (@12-@13) */
+  w12 -= w13;
+  /* #36: @13 = @9[6] */
+  for (rr=(&w13), cs=w09+6; cs!=w09+7; cs+=1) *rr++ = *cs;
+  /* #37: @14 = @9[1] */
+  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
+  /* #38: @15 = @9[5] */
+  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
+  /* #39: @14 = (@14*@15) */
+  w14 *= w15;
+  /* #40: @15 = @9[4] */
+  for (rr=(&w15), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
+  /* #41: @16 = @9[2] */
+  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
+  /* #42: @15 = (@15*@16) */
+  w15 *= w16;
+  /* #43: @14 = (@14-@15) */
+  w14 -= w15;
+  /* #44: @13 = (@13*@14) */
+  w13 *= w14;
+  /* #45: @12 = (@12+@13) */
+  w12 += w13;
+  /* #46: @8 = (@8<@12) */
   w08  = (w08<w12);
-  /* #19: @12 = 0 */
+  /* #47: @12 = 0 */
   w12 = 0.;
-  /* #20: @13 = 1000 */
+  /* #48: @13 = 1000 */
   w13 = 1000.;
-  /* #21: @14 = -2.2 */
+  /* #49: @14 = -2.2 */
   w14 = -2.2000000000000002e+00;
-  /* #22: @15 = zeros(3x1) */
-  casadi_clear(w15, 3);
-  /* #23: @16 = 
+  /* #50: @17 = zeros(3x1) */
+  casadi_clear(w17, 3);
+  /* #51: @18 = 
   [[1, 0, 0], 
    [0, 1, 0], 
    [0, 0, 1]] */
-  wr16 = casadi_c5;
-  /* #24: @17 = 
+  wr18 = casadi_c5;
+  /* #52: @19 = 
   [[1e-12, 0, 0], 
    [0, 1e-12, 0], 
    [0, 0, 1e-12]] */
-  wr17 = casadi_c6;
-  /* #25: @17 = (@17+@9) */
-  for (i=0, rr=w17, cr=wr17, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #26: @16 = (@17\@16) */
-  rr = w16;
-  ss = w17;
-  casadi_copy(wr16, 9, rr);
+  wr19 = casadi_c6;
+  /* #53: @19 = (@19+@9) */
+  for (i=0, rr=w19, cr=wr19, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
+  /* #54: @18 = (@19\@18) */
+  rr = w18;
+  ss = w19;
+  casadi_copy(wr18, 9, rr);
   qr_v = w;
   qr_r = w+6;
   qr_beta = w+12;
   qr_w = w+15;
   casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
   casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #27: @18 = input[0][0] */
-  casadi_copy(arg[0], 3, w18);
-  /* #28: @19 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w19);
-  /* #29: @19 = (@18/@19) */
-  for (i=0, rr=w19, cr=w18, cs=w19; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
-  /* #30: @20 = zeros(3x1) */
-  casadi_clear(w20, 3);
-  /* #31: @10 = 
+  /* #55: @20 = input[0][0] */
+  casadi_copy(arg[0], 3, w20);
+  /* #56: @21 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w21);
+  /* #57: @21 = (@20/@21) */
+  for (i=0, rr=w21, cr=w20, cs=w21; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
+  /* #58: @22 = zeros(3x1) */
+  casadi_clear(w22, 3);
+  /* #59: @10 = 
   [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
    [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
    [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
   wr10 = casadi_c3;
-  /* #32: @21 = 0.0909091 */
-  w21 = 9.0909090909090912e-02;
-  /* #33: @2 = (@21*@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w21*(*cs++));
-  /* #34: @22 = input[1][0] */
-  wr22 = arg[1] ? arg[1] : casadi_zeros;
-  /* #35: @2 = (@2*@22) */
-  for (i=0, rr=w02, cs=wr22; i<12; ++i) (*rr++) *= (*cs++);
-  /* #36: @21 = 1.5 */
-  w21 = 1.5000000000000000e+00;
-  /* #37: @2 = (@2/@21) */
-  for (i=0, rr=w02; i<12; ++i) (*rr++) /= w21;
-  /* #38: @20 = mac(@10,@2,@20) */
-  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w20, 0);
-  /* #39: @20 = (@19-@20) */
-  for (i=0, rr=w20, cr=w19, cs=w20; i<3; ++i) (*rr++)  = ((*cr++)-(*cs++));
-  /* #40: @15 = mac(@16,@20,@15) */
-  casadi_mtimes_dense(w16, 3, 3, w20, 1, w15, 0);
-  /* #41: @20 = (@14*@15) */
-  for (i=0, rr=w20, cs=w15; i<3; ++i) (*rr++)  = (w14*(*cs++));
-  /* #42: @14 = dot(@20, @19) */
-  w14 = casadi_dot(3, w20, w19);
-  /* #43: @13 = (@13+@14) */
+  /* #60: @15 = 0.0909091 */
+  w15 = 9.0909090909090912e-02;
+  /* #61: @2 = (@15*@3) */
+  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w15*(*cs++));
+  /* #62: @23 = input[1][0] */
+  wr23 = arg[1] ? arg[1] : casadi_zeros;
+  /* #63: @2 = (@2*@23) */
+  for (i=0, rr=w02, cs=wr23; i<12; ++i) (*rr++) *= (*cs++);
+  /* #64: @15 = 1.5 */
+  w15 = 1.5000000000000000e+00;
+  /* #65: @2 = (@2/@15) */
+  for (i=0, rr=w02; i<12; ++i) (*rr++) /= w15;
+  /* #66: @22 = mac(@10,@2,@22) */
+  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w22, 0);
+  /* #67: @22 = (@21-@22) */
+  for (i=0, rr=w22, cr=w21, cs=w22; i<3; ++i) (*rr++)  = ((*cr++)-(*cs++));
+  /* #68: @17 = mac(@18,@22,@17) */
+  casadi_mtimes_dense(w18, 3, 3, w22, 1, w17, 0);
+  /* #69: @22 = (@14*@17) */
+  for (i=0, rr=w22, cs=w17; i<3; ++i) (*rr++)  = (w14*(*cs++));
+  /* #70: @14 = dot(@22, @21) */
+  w14 = casadi_dot(3, w22, w21);
+  /* #71: @13 = (@13+@14) */
   w13 += w14;
-  /* #44: @12 = (@12<=@13) */
+  /* #72: @12 = (@12<=@13) */
   w12  = (w12<=w13);
-  /* #45: @8 = (@8&&@12) */
+  /* #73: @8 = (@8&&@12) */
   w08  = (w08&&w12);
-  /* #46: @23 = zeros(16x6) */
-  casadi_clear(w23, 96);
-  /* #47: @24 = 
+  /* #74: @24 = zeros(16x6) */
+  casadi_clear(w24, 96);
+  /* #75: @25 = 
   [[1, 0], 
    [0.92388, 0.382683], 
    [0.707107, 0.707107], 
@@ -3014,10 +3179,10 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0.382683, -0.92388], 
    [0.707107, -0.707107], 
    [0.92388, -0.382683]] */
-  wr24 = casadi_c7;
-  /* #48: @25 = zeros(12x1) */
-  casadi_clear(w25, 12);
-  /* #49: @10 = 
+  wr25 = casadi_c7;
+  /* #76: @26 = zeros(12x1) */
+  casadi_clear(w26, 12);
+  /* #77: @10 = 
   [[1, 0, -0], 
    [0, 1, 0.917039], 
    [1, 0, -0.0944693], 
@@ -3031,69 +3196,69 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
   wr10 = casadi_c4;
-  /* #50: @25 = mac(@10,@15,@25) */
-  casadi_mtimes_dense(wr10, 12, 3, w15, 1, w25, 0);
-  /* #51: @25 = (@3*@25) */
-  for (i=0, rr=w25, cr=w03, cs=w25; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #52: @2 = (@2+@25) */
-  for (i=0, rr=w02, cs=w25; i<12; ++i) (*rr++) += (*cs++);
-  /* #53: @2 = reshape(@2) */
-  /* #54: @23 = mac(@24,@2,@23) */
-  casadi_mtimes_dense(wr24, 16, 2, w02, 6, w23, 0);
-  /* #55: @12 = max(@23) */
-  w12 = casadi_mmax(w23, 96, 1);
-  /* #56: @13 = 0.980785 */
+  /* #78: @26 = mac(@10,@17,@26) */
+  casadi_mtimes_dense(wr10, 12, 3, w17, 1, w26, 0);
+  /* #79: @26 = (@3*@26) */
+  for (i=0, rr=w26, cr=w03, cs=w26; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
+  /* #80: @2 = (@2+@26) */
+  for (i=0, rr=w02, cs=w26; i<12; ++i) (*rr++) += (*cs++);
+  /* #81: @2 = reshape(@2) */
+  /* #82: @24 = mac(@25,@2,@24) */
+  casadi_mtimes_dense(wr25, 16, 2, w02, 6, w24, 0);
+  /* #83: @12 = max(@24) */
+  w12 = casadi_mmax(w24, 96, 1);
+  /* #84: @13 = 0.980785 */
   w13 = 9.8078528040323043e-01;
-  /* #57: @12 = (@12<=@13) */
+  /* #85: @12 = (@12<=@13) */
   w12  = (w12<=w13);
-  /* #58: @8 = (@8&&@12) */
+  /* #86: @8 = (@8&&@12) */
   w08  = (w08&&w12);
-  /* #59: @26 = allocation_select(@8, @18, @22, @1) */
+  /* #87: @27 = allocation_select(@8, @20, @23, @1) */
   arg1[0]=(&w08);
-  arg1[1]=w18;
-  arg1[2]=wr22;
+  arg1[1]=w20;
+  arg1[2]=wr23;
   arg1[3]=w01;
-  res1[0]=w26;
+  res1[0]=w27;
   if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
-  /* #60: @22 = @26[:12] */
-  for (rr=w22, cs=w26+0; cs!=w26+12; cs+=1) *rr++ = *cs;
-  /* #61: @2 = reshape(@22) */
-  casadi_copy(w22, 12, w02);
-  /* #62: @2 = sq(@2) */
+  /* #88: @23 = @27[:12] */
+  for (rr=w23, cs=w27+0; cs!=w27+12; cs+=1) *rr++ = *cs;
+  /* #89: @2 = reshape(@23) */
+  casadi_copy(w23, 12, w02);
+  /* #90: @2 = sq(@2) */
   for (i=0, rr=w02, cs=w02; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #63: @6 = mac(@7,@2,@6) */
+  /* #91: @6 = mac(@7,@2,@6) */
   casadi_mtimes_dense(w07, 1, 2, w02, 6, w06, 0);
-  /* #64: @6 = sqrt(@6) */
+  /* #92: @6 = sqrt(@6) */
   for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #65: @6 = @6' */
-  /* #66: @5 = fmax(@5,@6) */
+  /* #93: @6 = @6' */
+  /* #94: @5 = fmax(@5,@6) */
   for (i=0, rr=w05, cr=w05, cs=w06; i<6; ++i) (*rr++)  = casadi_fmax((*cr++),(*cs++));
-  /* #67: @5 = (1./@5) */
+  /* #95: @5 = (1./@5) */
   for (i=0, rr=w05, cs=w05; i<6; ++i) *rr++ = (1./ *cs++ );
-  /* #68: @5 = fmin(@4,@5) */
+  /* #96: @5 = fmin(@4,@5) */
   for (i=0, rr=w05, cs=w05; i<6; ++i) (*rr++)  = casadi_fmin(w04,(*cs++));
-  /* #69: @2 = horzcat(@5, @5) */
+  /* #97: @2 = horzcat(@5, @5) */
   rr=w02;
   for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  /* #70: @25 = @2' */
-  for (i=0, rr=w25, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #71: @25 = vec(@25) */
-  /* #72: @3 = (@3*@25) */
-  for (i=0, rr=w03, cs=w25; i<12; ++i) (*rr++) *= (*cs++);
-  /* #73: @3 = (@3*@22) */
-  for (i=0, rr=w03, cs=w22; i<12; ++i) (*rr++) *= (*cs++);
-  /* #74: @3 = (@0*@3) */
+  /* #98: @26 = @2' */
+  for (i=0, rr=w26, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #99: @26 = vec(@26) */
+  /* #100: @3 = (@3*@26) */
+  for (i=0, rr=w03, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
+  /* #101: @3 = (@3*@23) */
+  for (i=0, rr=w03, cs=w23; i<12; ++i) (*rr++) *= (*cs++);
+  /* #102: @3 = (@0*@3) */
   for (i=0, rr=w03, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #75: output[0][0] = @3 */
+  /* #103: output[0][0] = @3 */
   casadi_copy(w03, 12, res[0]);
-  /* #76: @0 = @26[12] */
-  for (rr=(&w00), cs=w26+12; cs!=w26+13; cs+=1) *rr++ = *cs;
-  /* #77: output[1][0] = @0 */
+  /* #104: @0 = @27[12] */
+  for (rr=(&w00), cs=w27+12; cs!=w27+13; cs+=1) *rr++ = *cs;
+  /* #105: output[1][0] = @0 */
   if (res[1]) res[1][0] = w00;
-  /* #78: @0 = @26[13] */
-  for (rr=(&w00), cs=w26+13; cs!=w26+14; cs+=1) *rr++ = *cs;
-  /* #79: output[2][0] = @0 */
+  /* #106: @0 = @27[13] */
+  for (rr=(&w00), cs=w27+13; cs!=w27+14; cs+=1) *rr++ = *cs;
+  /* #107: output[2][0] = @0 */
   if (res[2]) res[2][0] = w00;
   return 0;
 }
@@ -4649,9 +4814,9 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 /* voyage_step_pid:(X[39],noise[3],valid,in_service[6],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+4408, w02, *w03=w+4447, *w04=w+4449, w05, w06, *w07=w+4451, *w08=w+4490, *w09=w+4496;
-  casadi_real *w10=w+4499, *w11=w+4502, w12, w13, w14, w15, w16, w17, *w19=w+4505, *w20=w+4522, *w21=w+4539, *w22=w+4556;
-  casadi_real *w23=w+4559, *w28=w+4562, *w29=w+4565, *w30=w+4568, *w31=w+4580, *w32=w+4586, *w33=w+4598, *w34=w+4604, *w35=w+4610, w37, w38, *w39=w+4616;
+  casadi_real **res1=res+2, *rr, w00, *w01=w+4418, w02, *w03=w+4457, *w04=w+4459, w05, w06, *w07=w+4461, *w08=w+4500, *w09=w+4506;
+  casadi_real *w10=w+4509, *w11=w+4512, w12, w13, w14, w15, w16, w17, *w19=w+4515, *w20=w+4532, *w21=w+4549, *w22=w+4566;
+  casadi_real *w23=w+4569, *w28=w+4572, *w29=w+4575, *w30=w+4578, *w31=w+4590, *w32=w+4596, *w33=w+4608, *w34=w+4614, *w35=w+4620, w37, w38, *w39=w+4626;
   casadi_real w40;
   const casadi_real **arg1=arg+14, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr11, *wr18, *wr19;
   const casadi_real *wr20, *wr21, *wr23, *wr24, *wr25, *wr26, *wr27, *wr30, *wr33, *wr36;
@@ -4678,7 +4843,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #10: @0 = (@0||@5) */
   w00  = (w00||w05);
   /* #11: @7 = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1] */
-  wr07 = casadi_c8;
+  wr07 = casadi_c9;
   /* #12: @5 = 1 */
   w05 = 1.;
   /* #13: @5 = (@5-@2) */
@@ -4977,8 +5142,8 @@ void casadi_f3_decref(void) {
 
 /* voyage_step_pid_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[17x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4739, *w01=w+4778, w02, *w03=w+4781, w05, w06, *w07=w+4787, w08, w09, *w10=w+4789, *w11=w+4791;
-  casadi_real w12, *w14=w+4794, *w15=w+4833, *w16=w+4866, *w17=w+4899, *w18=w+4932, *w19=w+4965, *w20=w+4998, *w21=w+5031, *w22=w+5064, *w23=w+5097, *w24=w+5130;
+  casadi_real **res1=res+2, *w00=w+4749, *w01=w+4788, w02, *w03=w+4791, w05, w06, *w07=w+4797, w08, w09, *w10=w+4799, *w11=w+4801;
+  casadi_real w12, *w14=w+4804, *w15=w+4843, *w16=w+4876, *w17=w+4909, *w18=w+4942, *w19=w+4975, *w20=w+5008, *w21=w+5041, *w22=w+5074, *w23=w+5107, *w24=w+5140;
   const casadi_real **arg1=arg+14, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -5475,8 +5640,8 @@ void casadi_f2_decref(void) {
 
 /* voyage_step_pid_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[17x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
 static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+5250, *w14=w+5289, *w15=w+5679, *w16=w+6009, *w17=w+6339, *w18=w+6669, *w19=w+6999, *w20=w+7329, *w21=w+7659, *w22=w+7989, *w23=w+8319;
-  casadi_real *w24=w+8649;
+  casadi_real **res1=res+2, *w00=w+5260, *w14=w+5299, *w15=w+5689, *w16=w+6019, *w17=w+6349, *w18=w+6679, *w19=w+7009, *w20=w+7339, *w21=w+7669, *w22=w+7999, *w23=w+8329;
+  casadi_real *w24=w+8659;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13;
   /* #0: @0 = input[0][0] */
@@ -5992,7 +6157,7 @@ void casadi_f19_decref(void) {
 
 /* voyage_stretch_pid_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[17x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+10009, *w14=w+10048, *w15=w+10438, *w16=w+10768, *w17=w+11098, *w18=w+11428, *w19=w+11758, *w32=w+12088, *w33=w+15988, *w34=w+19288;
+  casadi_real **res1=res+2, *w00=w+10019, *w14=w+10058, *w15=w+10448, *w16=w+10778, *w17=w+11108, *w18=w+11438, *w19=w+11768, *w32=w+12098, *w33=w+15998, *w34=w+19298;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr20, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31;
@@ -6362,8 +6527,8 @@ void casadi_f1_decref(void) {
 /* voyage_stretch_pid:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+33618, w06, *w07=w+46368, *w08=w+46618, *w09=w+46868, *w10=w+46870, *w11=w+47370, *w12=w+47620, *w13=w+47870, *w14=w+48370, *w15=w+48373;
-  casadi_real *w16=w+49123, *w18=w+49373, *w19=w+56873, *w20=w+66623;
+  casadi_real **res1=res+2, *w05=w+33628, w06, *w07=w+46378, *w08=w+46628, *w09=w+46878, *w10=w+46880, *w11=w+47380, *w12=w+47630, *w13=w+47880, *w14=w+48380, *w15=w+48383;
+  casadi_real *w16=w+49133, *w18=w+49383, *w19=w+56883, *w20=w+66633;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -6525,28 +6690,28 @@ CASADI_SYMBOL_EXPORT const char* voyage_stretch_pid_name_out(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_pid_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s8;
-    case 1: return casadi_s9;
-    case 2: return casadi_s10;
-    case 3: return casadi_s11;
-    case 4: return casadi_s12;
-    case 5: return casadi_s13;
-    case 6: return casadi_s13;
-    case 7: return casadi_s14;
-    case 8: return casadi_s13;
-    case 9: return casadi_s13;
-    case 10: return casadi_s14;
-    case 11: return casadi_s15;
-    case 12: return casadi_s13;
-    case 13: return casadi_s16;
+    case 0: return casadi_s9;
+    case 1: return casadi_s10;
+    case 2: return casadi_s11;
+    case 3: return casadi_s12;
+    case 4: return casadi_s13;
+    case 5: return casadi_s14;
+    case 6: return casadi_s14;
+    case 7: return casadi_s15;
+    case 8: return casadi_s14;
+    case 9: return casadi_s14;
+    case 10: return casadi_s15;
+    case 11: return casadi_s16;
+    case 12: return casadi_s14;
+    case 13: return casadi_s17;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_pid_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s17;
-    case 1: return casadi_s18;
+    case 0: return casadi_s18;
+    case 1: return casadi_s19;
     default: return 0;
   }
 }
@@ -6555,7 +6720,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work(casadi_int *sz_arg, casadi_int*
   if (sz_arg) *sz_arg = 101;
   if (sz_res) *sz_res = 21;
   if (sz_iw) *sz_iw = 113;
-  if (sz_w) *sz_w = 74873;
+  if (sz_w) *sz_w = 74883;
   return 0;
 }
 
@@ -6563,7 +6728,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casad
   if (sz_arg) *sz_arg = 101*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 21*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 113*sizeof(casadi_int);
-  if (sz_w) *sz_w = 74873*sizeof(casadi_real);
+  if (sz_w) *sz_w = 74883*sizeof(casadi_real);
   return 0;
 }
 
