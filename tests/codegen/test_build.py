@@ -1,35 +1,68 @@
-"""Compiling generated C: strict warnings, content-hashed library names, clear errors."""
+"""Compiling generated C: strict warnings, content-hashed library names, clear errors.
 
+One representative target, the smallest, is compiled into a fresh cache here. Every target is
+compiled under the same flags where it is loaded (tests/codegen/test_generated_matches_sx.py,
+tests/sim), into the user's cache, whenever its C has changed.
+"""
+
+import re
 import shutil
 
 import pytest
 
 from autovoyage import CodegenError
+from autovoyage.codegen import build
 from autovoyage.codegen.build import CFLAGS, build_library
 from autovoyage.codegen.generate import default_generated_dir
 from autovoyage.codegen.targets import TARGETS
 
 pytestmark = pytest.mark.needs_cc
 
+SMALLEST = min(sorted(TARGETS), key=lambda n: (default_generated_dir() / f"{n}.c").stat().st_size)
 
-@pytest.mark.parametrize("name", sorted(TARGETS))
-def test_every_target_compiles_with_strict_warnings_as_errors(name, tmp_path, monkeypatch):
+
+def test_a_target_compiles_into_the_cache_under_a_content_hashed_name(tmp_path, monkeypatch):
     monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path))
-    lib = build_library(name)
-    assert lib.parent == tmp_path and lib.name.startswith(f"autovoyage_{name}-")
+    lib = build_library(SMALLEST)
+    assert lib.parent == tmp_path and lib.is_file()
+    assert re.fullmatch(rf"autovoyage_{SMALLEST}-[0-9a-f]{{16}}\.so", lib.name), lib.name
     assert {"-Wall", "-Wextra", "-pedantic", "-Werror", "-O3", "-fPIC", "-shared"} <= set(CFLAGS)
 
 
-def test_library_name_changes_with_source(tmp_path, monkeypatch):
+@pytest.mark.parametrize(
+    ("source", "warning"),
+    [
+        ("int f(void) { int unused; return 0; }\n", "unused variable"),  # -Wall
+        ("int f(int a, unsigned b) { return a < b; }\n", "comparison of integer"),  # -Wextra
+        ("int f(void) { return 0; };\n", "ISO C does not allow extra"),  # -pedantic
+    ],
+)
+def test_warnings_are_errors(source, warning, tmp_path, monkeypatch):
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path / "cache"))
+    (tmp_path / "warns.c").write_text(source)
+    with pytest.raises(CodegenError, match=rf"compiling warns\.c failed: .*{warning}"):
+        build_library("warns", tmp_path)
+
+
+def test_library_is_cached_and_rebuilt_when_the_source_changes(tmp_path, monkeypatch):
     monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path / "cache"))
     gen = tmp_path / "gen"
-    shutil.copytree(default_generated_dir(), gen)
-    first = build_library("csad_thrust_force", gen)
-    assert build_library("csad_thrust_force", gen) == first  # cached, not rebuilt
-    src = gen / "csad_thrust_force.c"
+    gen.mkdir()
+    src = gen / f"{SMALLEST}.c"
+    shutil.copy(default_generated_dir() / src.name, src)
+    first = build_library(SMALLEST, gen)
+    with monkeypatch.context() as m:  # cached: a second call compiles nothing
+        m.setattr(build.subprocess, "run", lambda *a, **k: pytest.fail("compiled again"))
+        assert build_library(SMALLEST, gen) == first
     src.write_text(src.read_text() + "\n/* changed */\n")
-    second = build_library("csad_thrust_force", gen)
+    second = build_library(SMALLEST, gen)
     assert second != first and first.exists() and second.exists()
+
+
+def test_daqp_calls_link_casadis_static_daqp():
+    flags = build._solver_flags(b"#include <daqp/api.h>\n")
+    assert flags[0].startswith("-I") and flags[1].endswith("libdaqpstat.a")
+    assert build._solver_flags(b"int f(void);\n") == []
 
 
 def test_compile_error_names_file_and_first_error(tmp_path, monkeypatch):
