@@ -39,5 +39,7 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "voyage_stretch_backstepping": lambda: closed_loop.stretch(
         closed_loop.LoopOptions("backstepping"), STRETCH_STEPS
     ),
-    "voyage_stretch_pid": lambda: closed_loop.stretch(closed_loop.LoopOptions("pid"), STRETCH_STEPS),
+    "voyage_stretch_pid": lambda: closed_loop.stretch(
+        closed_loop.LoopOptions("pid"), STRETCH_STEPS
+    ),
 }

@@ -1,5 +1,4 @@
-"""Simulation: voyages, the path-following reference loop and open-water runs, through
-generated C."""
+"""Simulation: voyages, the path-following reference and open-water runs, in generated C."""
 
 from autovoyage.sim.loop import LoopRunner as LoopRunner
 from autovoyage.sim.open_water import OpenWaterResult as OpenWaterResult

@@ -21,7 +21,7 @@ from autovoyage.symbolic.closed_loop import LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
 
-__all__ = ["LoopRunner"]
+__all__ = ["LoopRunner", "measurement_valid"]
 
 
 @cache
@@ -31,9 +31,29 @@ def _step(options: LoopOptions) -> ca.Function:
 
 @cache
 def _stretch(options: LoopOptions) -> GeneratedFunction:
-    if options == LoopOptions(options.law):  # the voyage's set-up: committed in generated/
+    if options.is_voyage:  # committed in generated/
         return load_generated(f"voyage_stretch_{options.law}")
     return runtime_generated(closed_loop.stretch(options, STRETCH_STEPS))
+
+
+def measurement_valid(t: FloatArray, dropouts: object) -> FloatArray:
+    """Return the per-step ``valid`` input: 0 inside a dropout window, 1 elsewhere.
+
+    Parameters
+    ----------
+    t : (n,)
+        Times of the steps [s].
+    dropouts : sequence of (t_start, t_end)
+        Windows without pose measurements [s], each [t_start, t_end).
+
+    Returns
+    -------
+    numpy.ndarray (1, n)
+    """
+    valid = np.ones((1, np.size(t)))
+    for a, b in dropouts:
+        valid[0, (t >= a) & (t < b)] = 0.0
+    return valid
 
 
 class LoopRunner:

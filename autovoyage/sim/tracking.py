@@ -26,8 +26,8 @@ from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError
 from autovoyage.pathgen import StepwisePath
-from autovoyage.sim.loop import LoopRunner
-from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
+from autovoyage.sim.loop import LoopRunner, measurement_valid
+from autovoyage.symbolic.closed_loop import K_SEGMENTS, NO_TARGET, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
 
@@ -77,7 +77,7 @@ class TrackingConfig:
             raise InputError(f"need 0 < `dt` <= `duration`, got {self.dt}, {self.duration}")
 
     def loop_options(self) -> LoopOptions:
-        """The variant of the closed-loop step this set-up runs.
+        """Return the variant of the closed-loop step this set-up runs.
 
         Returns
         -------
@@ -86,7 +86,8 @@ class TrackingConfig:
         exact = self.observer is None
         if self.plant == "design":
             return LoopOptions(self.law, actuators="ideal", plant="design",
-                               feedback="exact" if exact else "observer", hold=not exact)  # fmt: skip
+                               feedback="exact" if exact else "observer",
+                               hold=not exact)  # fmt: skip
         return LoopOptions(self.law, feedback="exact" if exact else "observer")
 
 
@@ -151,21 +152,19 @@ def simulate_tracking(
     n = int(round(cfg.duration / cfg.dt))
     dt, bias = cfg.dt, np.asarray(cfg.bias, dtype=float)
     gains = pack_gains(cfg.backstepping, cfg.pid, cfg.observer)
-    never = np.array([1e12, 1e12])  # no event: a circle of acceptance nobody reaches
     X = np.zeros((STATE.size, n + 2))
     logs = np.zeros((LOG.size, n + 1))
-    X[:, 0] = STATE.pack(x=x0, eta_hat=x0[:3], b_hat=bias if cfg.observer is None else 0.0 * bias,
-                         conf=1.0)  # fmt: skip
+    # The observer starts from the measured pose and no bias; exact feedback knows b.
+    start = {"b_hat": bias} if cfg.observer is None else {}
+    X[:, 0] = STATE.pack(x=x0, eta_hat=x0[:3], conf=1.0, **start)
     k = 0
     while k <= n:  # n + 1 steps: the log of the last one is the control at t = duration
         s = STATE.get(X[:, k], "s")
         i0 = min(int(np.floor(s)), max(n_seg - K_SEGMENTS, 0))
         m = min(runner.steps, n + 1 - k)
         t_steps = (k + np.arange(m)) * dt
-        valid = np.ones((1, m))
-        for a, b in cfg.dropouts:
-            valid[0, (t_steps >= a) & (t_steps < b)] = 0.0
-        consts = [path.window(i0, K_SEGMENTS), float(i0), path.s_max, never, 0.0, cfg.u_d,
+        valid = measurement_valid(t_steps, cfg.dropouts)
+        consts = [path.window(i0, K_SEGMENTS), float(i0), path.s_max, NO_TARGET, 0.0, cfg.u_d,
                   np.asarray(cfg.current, float), bias, dt, gains]  # fmt: skip
         Xs, lg = runner.run(X[:, k], np.zeros((3, m)), valid, np.ones((6, m)), consts)
         if i0 + K_SEGMENTS < n_seg:  # stop where s nears the window's end; a new one follows

@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -24,7 +25,7 @@ from autovoyage.errors import InputError, NoPathError
 from autovoyage.pathgen import StepwisePath
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
-from autovoyage.sim.loop import LoopRunner
+from autovoyage.sim.loop import LoopRunner, measurement_valid
 from autovoyage.sim.scenario import Scenario
 from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE, Layout
@@ -192,8 +193,7 @@ def simulate_voyage(
     """
     scn = scenario
     t_wall = time.perf_counter()
-    gains = pack_gains(backstepping or BacksteppingGains(), pid or PIDGains(),
-                       observer or ObserverGains())  # fmt: skip
+    gains = pack_gains(backstepping, pid, observer)
     world, local_obs = _world(scn)
     start, goal = np.array(scn.start), np.array(scn.goal)
     for i, poly in enumerate(local_obs):
@@ -273,9 +273,7 @@ def simulate_voyage(
         if scn.position_noise > 0 or scn.heading_noise > 0:
             sigma = np.array([[scn.position_noise], [scn.position_noise], [scn.heading_noise]])
             noise = rng.normal(size=(3, n)) * sigma
-        valid = np.ones((1, n))
-        for a, b in scn.dropouts:
-            valid[0, (t_steps >= a) & (t_steps < b)] = 0.0
+        valid = measurement_valid(t_steps, scn.dropouts)
         in_service = np.ones((6, n))
         for idx, when in scn.failures:
             in_service[idx - 1, t_steps >= when] = 0.0

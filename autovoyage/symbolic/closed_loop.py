@@ -41,15 +41,18 @@ from autovoyage.symbolic import allocation, backstepping, csad, observer, pathge
 from autovoyage.symbolic.layout import GAINS, LOG, STATE
 from autovoyage.symbolic.rk4 import rk4
 
-__all__ = ["INPUT_NAMES", "K_SEGMENTS", "PER_STEP_INPUTS", "LoopOptions", "step", "stretch"]
+__all__ = ["INPUT_NAMES", "K_SEGMENTS", "NO_TARGET", "PER_STEP_INPUTS", "LoopOptions", "step",
+           "stretch"]
 
 K_SEGMENTS = 3  # path segments visible to one step of the voyage
 INPUT_NAMES = ("X", "noise", "valid", "in_service", "C", "i0", "s_end", "q_target", "R", "u_d",
                "v_c", "b", "dt", "gains")  # fmt: skip
 PER_STEP_INPUTS = 4  # X (the initial state of a stretch), noise, valid, in_service
-_LAWS, _ACTUATORS, _PLANTS, _FEEDBACK = ("backstepping", "pid"), ("allocation", "smooth",
-                                         "ideal"), ("maneuvering", "design"), ("observer",
-                                                                               "exact")  # fmt: skip
+NO_TARGET = (1e12, 1e12)  # q_target of runs without events: a circle nobody reaches [m]
+_LAWS = ("backstepping", "pid")
+_ACTUATORS = ("allocation", "smooth", "ideal")
+_PLANTS = ("maneuvering", "design")
+_FEEDBACK = ("observer", "exact")
 
 
 @dataclass(frozen=True)
@@ -102,9 +105,14 @@ class LoopOptions:
             raise ValueError(f"`segments` must be a positive integer, got {self.segments!r}")
 
     @property
+    def is_voyage(self) -> bool:
+        """True for the voyage's set-up, whose stretches are committed in ``generated/``."""
+        return self == LoopOptions(self.law)
+
+    @property
     def name(self) -> str:
         """The step Function's name: ``voyage_step_<law>`` for the voyage's set-up."""
-        if self == LoopOptions(self.law):
+        if self.is_voyage:
             return f"voyage_step_{self.law}"
         hold = "" if self.hold else "_continuous"
         return (f"loop_step_{self.law}_{self.actuators}_{self.plant}_{self.feedback}{hold}"
@@ -120,7 +128,7 @@ def _capacity() -> np.ndarray:
 
 
 def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
-    """tau (body), s', xi', z1, z2 of the law at one instant."""
+    """Tau (body), s', xi', z1, z2 of the law at one instant."""
     eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = ref
     if opts.law == "backstepping":
         tau, s_dot, z1, z2 = backstepping.backstepping_law()(
@@ -137,7 +145,7 @@ def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
 
 
 def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
-    """What the actuators do with the demand ``tau``: the produced force and their state."""
+    """Return what the actuators do with the demand ``tau``: the force and their state."""
     f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
     zeros6 = ca.DM.zeros(6)
     if opts.actuators == "allocation":
@@ -274,7 +282,7 @@ def stretch(options: LoopOptions | None = None, steps: int = 250, name: str | No
     opts = options or LoopOptions()
     f = step(opts)
     if name is None:
-        name = (f"voyage_stretch_{opts.law}" if f.name().startswith("voyage_step")
+        name = (f"voyage_stretch_{opts.law}" if opts.is_voyage
                 else f"{f.name()}_stretch{steps}")  # fmt: skip
     acc = f.mapaccum(f"{name}_acc", steps)
     X0 = ca.MX.sym("X0", STATE.size)

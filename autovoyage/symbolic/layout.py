@@ -100,6 +100,13 @@ class Layout:
         names = [f.name for f in self.fields]
         if len(set(names) | set(self.groups)) != len(names) + len(self.groups):
             raise ValueError(f"layout {self.name}: repeated field or group names")
+        spans, start = {}, 0
+        for f in self.fields:
+            spans[f.name] = slice(start, start + f.size)
+            start += f.size
+        for g, (first, last) in self.groups.items():
+            spans[g] = slice(spans[first].start, spans[last].stop)
+        object.__setattr__(self, "_spans", spans)  # derived once: the layout is frozen
 
     @property
     def size(self) -> int:
@@ -124,15 +131,6 @@ class Layout:
         """
         return self.labels[self.slice(name)]
 
-    def _spans(self) -> dict[str, slice]:
-        spans, start = {}, 0
-        for f in self.fields:
-            spans[f.name] = slice(start, start + f.size)
-            start += f.size
-        for g, (first, last) in self.groups.items():
-            spans[g] = slice(spans[first].start, spans[last].stop)
-        return spans
-
     def slice(self, name: str) -> slice:
         """Return the slice of field or group ``name``.
 
@@ -150,7 +148,7 @@ class Layout:
         KeyError
             ``name`` is not in this layout.
         """
-        spans = self._spans()
+        spans = self._spans
         if name not in spans:
             raise KeyError(f"{self.name} has no field {name!r}; fields: {list(spans)}")
         return spans[name]

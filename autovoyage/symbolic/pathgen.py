@@ -221,9 +221,9 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
 
     ``C`` (17, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
     chosen by floor(s), clamped to the window and to the segments that exist (s_end is their
-    number), so columns that pad a short path are never used. At the end of the known path the path point
-    stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of settling where
-    -K1 z1 balances a path speed that goes nowhere.
+    number), so columns that pad a short path are never used. At the end of the known path
+    the path point stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of
+    settling where -K1 z1 balances a path speed that goes nowhere.
 
     Returns
     -------
@@ -245,7 +245,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
 
 
 def gradient_update(eta: ca.SX, eta_d: ca.SX, eta_d_s: ca.SX, mu: ca.SX) -> ca.SX:
-    """The unit-tangent gradient update omega = mu (eta_d^s)' (eta - eta_d) / |eta_d^s|.
+    """Return the unit-tangent gradient update omega = mu (eta_d^s)' (eta - eta_d) / |eta_d^s|.
 
     The one definition of the guidance law's feedback term: eq. 8.40 adds it to v_s, and the
     backstepping design's eq. 8.19 is the same term, since R(psi) z1 = eta - eta_d.

@@ -17,11 +17,12 @@ observer's) is an input and stays as given. CasADi differentiates J through ever
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from autovoyage.symbolic import closed_loop
 from autovoyage.symbolic.layout import GAINS, LOG, STATE, TUNED_GAINS
 
-__all__ = ["TAU_REF", "cost_rate", "n_theta", "rollout_cost", "theta_to_gains"]
+__all__ = ["TAU_REF", "cost_rate", "gains_to_theta", "n_theta", "rollout_cost", "theta_to_gains"]
 
 TAU_REF = (9.0, 9.0, 9.0)  # N, N, N m: about the capacity of the six azimuths
 
@@ -58,25 +59,44 @@ def n_theta(law: str) -> int:
     return sum(GAINS.slice(k).stop - GAINS.slice(k).start for k in TUNED_GAINS[law])
 
 
-def theta_to_gains(theta: ca.MX, gains: ca.MX, law: str) -> ca.MX:
-    """The gain vector with the law's tuned gains replaced by exp(theta).
+def gains_to_theta(gains: np.ndarray, law: str) -> np.ndarray:
+    """Log of the law's tuned gains, the inverse of :func:`theta_to_gains`.
 
     Parameters
     ----------
-    theta : MX (n_theta(law),)
+    gains : (30,)
+        A gain vector (layout ``GAINS``).
+    law : {"backstepping", "pid"}
+
+    Returns
+    -------
+    numpy.ndarray (n_theta(law),)
         Log-gains, in the order of ``TUNED_GAINS[law]``.
-    gains : MX (30,)
+    """
+    return np.log(np.concatenate([np.atleast_1d(GAINS.get(gains, k)) for k in TUNED_GAINS[law]]))
+
+
+def theta_to_gains(theta: ca.MX | np.ndarray, gains: ca.MX | np.ndarray, law: str
+                   ) -> ca.MX | np.ndarray:  # fmt: skip
+    """Return the gain vector with the law's tuned gains replaced by exp(theta).
+
+    Parameters
+    ----------
+    theta : MX or array (n_theta(law),)
+        Log-gains, in the order of ``TUNED_GAINS[law]``.
+    gains : MX or array (30,)
         The full gain vector (layout ``GAINS``) the others are taken from.
     law : {"backstepping", "pid"}
 
     Returns
     -------
-    MX (30,)
+    MX (symbolic inputs) or numpy.ndarray (30,)
     """
+    exp = ca.exp if isinstance(theta, ca.SX | ca.MX) else np.exp
     values, k = {}, 0
     for f in GAINS.fields:
         if f.name in TUNED_GAINS[law]:
-            values[f.name] = ca.exp(theta[k : k + f.size])
+            values[f.name] = exp(theta[k : k + f.size])
             k += f.size
         else:
             values[f.name] = GAINS.get(gains, f.name)
@@ -106,11 +126,11 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     f = closed_loop.step(closed_loop.LoopOptions(law, actuators="smooth", segments=n_segments))
     theta, X, J = ca.MX.sym("theta", nt), ca.MX.sym("X", STATE.size), ca.MX.sym("J")
     C, u_d = ca.MX.sym("C", f.sparsity_in("C")), ca.MX.sym("u_d")
-    v_c, dt, g0, w = ca.MX.sym("v_c", 2), ca.MX.sym("dt"), ca.MX.sym("gains", GAINS.size), \
-        ca.MX.sym("w", 3)  # fmt: skip
-    never = ca.DM([1e12, 1e12])  # a target no step reaches: no event on the tuning horizon
-    X_next, log = f(X, ca.DM.zeros(3), 1.0, ca.DM.ones(6), C, 0.0, float(n_segments), never,
-                    0.0, u_d, v_c, ca.DM.zeros(3), dt, theta_to_gains(theta, g0, law))  # fmt: skip
+    v_c, dt, w = ca.MX.sym("v_c", 2), ca.MX.sym("dt"), ca.MX.sym("w", 3)
+    g0 = ca.MX.sym("gains", GAINS.size)
+    no_event = [ca.DM(closed_loop.NO_TARGET), 0.0]  # q_target, R: no event on the horizon
+    X_next, log = f(X, ca.DM.zeros(3), 1.0, ca.DM.ones(6), C, 0.0, float(n_segments), *no_event,
+                    u_d, v_c, ca.DM.zeros(3), dt, theta_to_gains(theta, g0, law))  # fmt: skip
     rate = cost_rate()(STATE.get(X, "eta"), LOG.get(log, "eta_d"),
                        LOG.get(log, "tau_commanded"), w)  # effort on the commanded tau  # fmt: skip
     step = ca.Function("tuning_step", [ca.vertcat(X, J), theta, C, u_d, v_c, dt, g0, w],

@@ -30,7 +30,6 @@ from autovoyage.errors import InputError
 from autovoyage.sim.scenario import Scenario
 from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
-from autovoyage.symbolic.layout import GAINS, TUNED_GAINS
 from autovoyage.types import FloatArray
 
 __all__ = ["TuningResult", "tune", "voyage_cost"]
@@ -94,21 +93,6 @@ def voyage_cost(result: VoyageResult, weights: tuple = WEIGHTS) -> float:
     return float(np.sum(np.asarray(rate)) * result.scenario.dt)
 
 
-def _theta(law: str, gains: FloatArray) -> FloatArray:
-    """Log of the law's tuned gains (``TUNED_GAINS[law]``), in order."""
-    return np.log(np.concatenate([np.atleast_1d(GAINS.get(gains, k)) for k in TUNED_GAINS[law]]))
-
-
-def _with_theta(law: str, theta: FloatArray, gains: FloatArray) -> FloatArray:
-    """The gain vector with the tuned gains set to exp(theta); the others as given."""
-    g, k = gains.copy(), 0
-    for name in TUNED_GAINS[law]:
-        sl = GAINS.slice(name)
-        g[sl] = np.exp(theta[k : k + sl.stop - sl.start])
-        k += sl.stop - sl.start
-    return g
-
-
 def _surrogate(law: str, steps: int, n_segments: int) -> GeneratedFunction:
     return runtime_generated(sym.rollout_cost(law, steps, n_segments))
 
@@ -155,15 +139,17 @@ def tune(
     t0 = time.perf_counter()
     duration = min(horizon or scenario.duration, scenario.duration)
     scn = replace(scenario, law=law, duration=duration)
-    gains0 = pack_gains(backstepping or BacksteppingGains(), pid or PIDGains(),
-                        observer or ObserverGains())  # fmt: skip
+    gains0 = pack_gains(backstepping, pid, observer)
+
+    def gains_of(theta: FloatArray) -> tuple:
+        return unpack_gains(sym.theta_to_gains(np.asarray(theta, dtype=float), gains0, law))
 
     def run(theta: FloatArray) -> tuple[float, VoyageResult]:
-        b, p, o = unpack_gains(_with_theta(law, theta, gains0))
+        b, p, o = gains_of(theta)
         res = simulate_voyage(scn, backstepping=b, pid=p, observer=o, progress=False)
         return voyage_cost(res, weights), res
 
-    theta0 = _theta(law, gains0)
+    theta0 = sym.gains_to_theta(gains0, law)
     cost0, nominal = run(theta0)
     history: list[float] = [cost0]
     bounds = [(t - np.log(20.0), t + np.log(20.0)) for t in theta0]
@@ -201,6 +187,6 @@ def tune(
     cost1 = run(theta)[0]
     if cost1 > cost0:  # never hand back gains that do worse on the voyage itself
         theta, cost1 = theta0, cost0
-    b1, p1, _ = unpack_gains(_with_theta(law, theta, gains0))
+    b1, p1, _ = gains_of(theta)
     return TuningResult(law, method, b1, p1, cost0, cost1, int(res.nit), n_eval,
                         time.perf_counter() - t0, history, sur0, sur1)  # fmt: skip

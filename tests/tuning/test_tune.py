@@ -62,7 +62,8 @@ def test_twin_gradient_matches_finite_differences():
     from autovoyage.control.gains import pack_gains
     from autovoyage.pathgen import StepwisePath
     from autovoyage.symbolic.layout import STATE
-    from autovoyage.tuning.tune import _surrogate, _theta
+    from autovoyage.symbolic.tuning import gains_to_theta
+    from autovoyage.tuning.tune import _surrogate
 
     path = StepwisePath([0.0, 0.0], lam=0.5, heading=0.0)
     path.extend([6.0, 1.0])
@@ -72,7 +73,7 @@ def test_twin_gradient_matches_finite_differences():
     X0 = STATE.pack(eta=[0.2, -0.1, 0.1], eta_hat=[0.2, -0.1, 0.1], conf=1.0)
     C = np.column_stack([s.c for s in path.segments])
     consts = (X0, C, 0.1, np.array([0.01, 0.0]), 0.05, gains, (1.0, 1.0, 0.1))
-    theta = _theta("backstepping", gains)
+    theta = gains_to_theta(gains, "backstepping")
     J, dJ = F(theta, *consts)
     h = 1e-5
     for i in range(theta.size):
