@@ -36,7 +36,7 @@ def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
 class PathSegment:
     """One 7th-order segment.
 
-    Attributes
+    Parameters
     ----------
     index : int
         i, 1-based as in the thesis: the segment active for s in [i - 1, i).
@@ -56,7 +56,7 @@ class PathSegment:
 class PathReference:
     """The path at one s (eq. 8.41-8.45).
 
-    Attributes
+    Parameters
     ----------
     s : float
         Path parameter; segment i = floor(s) + 1, theta = s - floor(s).
@@ -168,6 +168,16 @@ class StepwisePath:
     def extend(self, q: FloatArray) -> PathSegment:
         """Append a segment from the last waypoint to ``q`` and return it.
 
+        Parameters
+        ----------
+        q : (2,)
+            The next waypoint [m], NED.
+
+        Returns
+        -------
+        PathSegment
+            The new segment (eq. 7.3-7.7), C^3 with the previous one.
+
         Raises
         ------
         InputError
@@ -205,7 +215,25 @@ class StepwisePath:
         return segment
 
     def locate(self, s: float) -> tuple[int, float]:
-        """Hybrid parametrisation, eq. 8.41: s -> (i, theta), with s clamped to [0, s_max]."""
+        """Return segment and theta of ``s`` (hybrid parametrisation, eq. 8.41).
+
+        Parameters
+        ----------
+        s : float
+            Path parameter, clamped to [0, s_max].
+
+        Returns
+        -------
+        i : int
+            1-based segment index.
+        theta : float
+            Position in that segment, in [0, 1].
+
+        Raises
+        ------
+        InputError
+            The path has no segment, or ``s`` is not finite.
+        """
         if not self._segments:
             raise InputError("the path has no segment yet; call `extend` first")
         if not np.isfinite(s):
@@ -215,7 +243,21 @@ class StepwisePath:
         return i, s - (i - 1)
 
     def reference(self, s: float, u_d: float = 0.1, u_d_dot: float = 0.0) -> PathReference:
-        """eta_d and its s-derivatives, and the speed assignment for u_d (m/s), at ``s``."""
+        """Return eta_d, its s-derivatives and the speed assignment at ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Path parameter.
+        u_d : float
+            Desired speed along the path [m/s] (eq. 7.13).
+        u_d_dot : float
+            Its time derivative [m/s^2].
+
+        Returns
+        -------
+        PathReference
+        """
         i, theta = self.locate(s)
         c = self._segments[i - 1].c
         eta_d, eta_s, eta_ss, v_s, v_t, v_ss = _call(
@@ -226,6 +268,11 @@ class StepwisePath:
 
     def sample(self, per_segment: int = 50) -> dict[str, FloatArray]:
         """Path, heading and curvature at ``per_segment`` points of every segment (plots).
+
+        Parameters
+        ----------
+        per_segment : int
+            Points per segment (the last segment also gets its end point).
 
         Returns
         -------
@@ -245,9 +292,13 @@ class StepwisePath:
                 "curvature": np.array(kappa_all)}  # fmt: skip
 
     def joint_jumps(self) -> FloatArray:
-        """Largest jump of p, p', p'', p''' and psi_d over all joints, shape (5,).
+        """Return the largest jump of p, p', p'', p''' and psi_d over all joints.
 
-        Jumps of p... p''' are relative to the waypoint spread (max |waypoint|, at least 1 m).
+        Returns
+        -------
+        numpy.ndarray (5,)
+            Jumps of p... p''' relative to the waypoint spread (max |waypoint|, at least 1 m),
+            and of psi_d [rad].
         """
         jumps = np.zeros(5)
         spread = max(float(np.max(np.abs(self.waypoints))), 1.0)
@@ -296,7 +347,28 @@ def generate_path(
     waypoints: FloatArray, *, lam: float = 0.5, heading: float | None = None,
     backend: str = "c",
 ) -> StepwisePath:  # fmt: skip
-    """Batch generation: a :class:`StepwisePath` extended through all ``waypoints`` (n, 2)."""
+    """Return a :class:`StepwisePath` extended through all ``waypoints`` (batch generation).
+
+    Parameters
+    ----------
+    waypoints : (n, 2)
+        p0 and the waypoints after it [m], n >= 2.
+    lam : float
+        lambda of eq. 7.5 [m].
+    heading : float, optional
+        Initial heading [rad]; unwraps the first segment's psi_d near it.
+    backend : {"c", "casadi"}
+        Generated C or CasADi for the segment conditions.
+
+    Returns
+    -------
+    StepwisePath
+
+    Raises
+    ------
+    InputError
+        Bad waypoints (shape, repeated, a reversal; see :meth:`StepwisePath.extend`).
+    """
     wp = np.asarray(waypoints, dtype=float)
     if wp.ndim != 2 or wp.shape[1] != 2 or len(wp) < 2:
         raise InputError(f"`waypoints` must have shape (n >= 2, 2), got {wp.shape}")

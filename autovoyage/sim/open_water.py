@@ -30,7 +30,7 @@ BACKENDS = ("c", "c-step", "casadi")
 class OpenWaterResult:
     """Trajectory of an open-water run.
 
-    Attributes
+    Parameters
     ----------
     t : ndarray, shape (N + 1,)
         Time (s).
@@ -145,6 +145,13 @@ def default_manoeuvre(duration: float = 120.0, dt: float = 0.02) -> FloatArray:
     First third: all six azimuths push ahead at 0.5 N. Second third: all point to starboard
     (alpha = pi/2), the stern ones at 0.933 of the bow thrust so that the yaw moments of bow
     (sum lx = 2.937 m) and stern (sum lx = -3.147 m) cancel. Last third: all point astern.
+
+    Parameters
+    ----------
+    duration : float
+        Length of the manoeuvre [s], split in three equal parts.
+    dt : float
+        Step [s]: one command column per step.
 
     Returns
     -------

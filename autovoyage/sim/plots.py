@@ -14,7 +14,20 @@ __all__ = ["hull_outline", "plot_open_water"]
 
 
 def hull_outline(eta: np.ndarray, params: CSADParameters | None = None) -> np.ndarray:
-    """Corners of a pointed-bow hull outline in NED (m), shape (2, 6), for pose ``eta`` (3,)."""
+    """Return the corners of a pointed-bow hull outline in NED at a pose.
+
+    Parameters
+    ----------
+    eta : (3,)
+        Pose [x_n, y_e, psi] [m, m, rad].
+    params : CSADParameters, optional
+        Vessel whose length and beam give the outline (default: CSAD's).
+
+    Returns
+    -------
+    numpy.ndarray (2, 6)
+        North and east coordinates of the corners [m].
+    """
     h = (params or CSADParameters()).hull
     half_l, half_b = h.length_pp / 2, h.beam / 2
     body = np.array(
@@ -26,7 +39,17 @@ def hull_outline(eta: np.ndarray, params: CSADParameters | None = None) -> np.nd
 
 
 def plot_open_water(result: OpenWaterResult, path: Path | str, *, every_s: float = 20.0) -> None:
-    """North-east track with the hull outline every ``every_s`` seconds, and the velocities."""
+    """Plot the north-east track with the hull outline, and the velocities, to a file.
+
+    Parameters
+    ----------
+    result : OpenWaterResult
+        The run to draw.
+    path : path-like
+        Image file to write (PNG).
+    every_s : float
+        Time between hull outlines on the track [s].
+    """
     t, x = result.t, result.x
     fig, (ax_map, ax_vel) = plt.subplots(1, 2, figsize=(12, 5))
     ax_map.plot(x[1], x[0], "b-", lw=1, label="track")

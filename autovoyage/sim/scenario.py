@@ -53,7 +53,21 @@ def _table(data: dict[str, Any], name: str, allowed: set[str]) -> dict[str, Any]
 
 @dataclass(frozen=True)
 class MovingObstacleSpec:
-    """A [[moving_obstacles]] entry: start (m), heading (rad), speed (m/s), size L x B (m)."""
+    """A ``[[moving_obstacles]]`` entry: a vessel that keeps its course and speed.
+
+    Parameters
+    ----------
+    start : (2,)
+        Position at t = 0 [m], NED.
+    heading : float
+        Course [rad], from north, clockwise positive.
+    speed : float
+        Speed over ground [m/s].
+    size : (2,)
+        Length and beam of its hull [m].
+    inflate : float
+        Factor by which the BINN grows its footprint.
+    """
 
     start: tuple[float, float]
     heading: float = 0.0
@@ -64,7 +78,57 @@ class MovingObstacleSpec:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A voyage scenario; see the README for each key's meaning and unit."""
+    """A voyage scenario (the TOML keys of the README's "Scenario files", SI, NED).
+
+    Parameters
+    ----------
+    start, goal : (2,)
+        p0 and pt [m].
+    heading : float
+        Initial heading [rad].
+    speed : float
+        u_d, the desired speed along the path [m/s].
+    boundary : sequence of (x, y), optional
+        Outline of the water [m]; default the map's bounding box.
+    obstacles : tuple of polygons
+        Static obstacles known to the global planner [m].
+    map_file : Path, optional
+        A GeoJSON map instead of inline polygons.
+    local_obstacles : tuple of polygons
+        Obstacles only the local planner (BINN) sees [m].
+    use_global : bool
+        Plan a global route (else one local frame from start to goal).
+    clearance : float
+        Global route to obstacles [m].
+    cell : (2,)
+        BINN cell, along and across the leg [m].
+    acceptance_radius : float
+        Circle of acceptance R of eq. 6.5 [m].
+    local_area : (2,)
+        Local frame width X_w and reach past each waypoint [m].
+    lam : float
+        lambda of eq. 7.5 [m].
+    moving_obstacles : tuple of MovingObstacleSpec
+        Other vessels.
+    current : (2,)
+        Constant NED current [m/s].
+    law : {"backstepping", "pid"}
+        The control law.
+    position_noise, heading_noise : float
+        Standard deviations of the pose measurement [m], [rad].
+    dropouts : tuple of (t_start, t_end)
+        Windows without pose measurements [s].
+    failures : tuple of (thruster, t)
+        Thruster (1-6) out of service from time t [s].
+    dt, duration : float
+        Step and upper bound of the voyage [s].
+    seed : int
+        Seed of the measurement noise.
+    name : str
+        Name used in outputs (the file's stem).
+    extra : dict
+        Not read by the simulator; free for callers.
+    """
 
     start: tuple[float, float]
     goal: tuple[float, float]
@@ -217,7 +281,22 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
 
 
 def load_scenario(path: Path | str) -> Scenario:
-    """Read and validate a scenario TOML file."""
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    path : path-like
+        The TOML file; a ``[map] file`` in it is relative to the file's folder.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    InputError
+        The file cannot be read, is not TOML, or a key is unknown or has a bad value.
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())

@@ -38,21 +38,30 @@ __all__ = ["TrackingConfig", "TrackingResult", "simulate_tracking"]
 class TrackingConfig:
     """Set-up of a path-following run (SI units, NED).
 
-    Attributes
+    Parameters
     ----------
     law : {"backstepping", "pid"}
-    backstepping, pid : gains of the two laws.
+        Which of the two gain sets below runs.
+    backstepping, pid : BacksteppingGains, PIDGains
+        Gains of the two laws.
     observer : ObserverGains or None
         None: exact state (and, on the design plant, exact bias) feedback.
     plant : {"design", "maneuvering"}
-    bias : (3,) constant NED bias of the design plant, or NED force on the manoeuvring
-        plant [N, N, N m].
-    current : (2,) NED current of the manoeuvring plant [m/s].
-    dropouts : list of (t_start, t_end)
+        Design model with bias and ideal actuators, or the manoeuvring model behind the
+        allocation.
+    bias : (3,)
+        Constant NED bias of the design plant, or NED force on the manoeuvring plant
+        [N, N, N m].
+    current : (2,)
+        NED current of the manoeuvring plant [m/s].
+    dropouts : sequence of (t_start, t_end)
         Windows without pose measurements [s].
-    u_d : desired speed along the path [m/s].
-    dt, duration : step and length of the run [s].
+    u_d : float
+        Desired speed along the path [m/s].
+    dt, duration : float
+        Step and length of the run [s].
     backend : {"c", "casadi"}
+        Generated C, or the CasADi step from Python.
     """
 
     law: str = "backstepping"
@@ -93,12 +102,26 @@ class TrackingConfig:
 
 @dataclass(frozen=True)
 class TrackingResult:
-    """Time series of a run, component-major (each (k, N) or (N,)).
+    """Time series of a run, component-major, N + 1 samples at t = 0, dt, ..., duration.
 
-    ``eta``, ``nu`` true state; ``eta_hat``, ``b_hat`` estimates (NaN without observer);
-    ``eta_d`` path point at s; ``s``, ``s_dot``, ``v_s``; ``z1``, ``z2`` backstepping errors
-    (NaN under PID); ``tau`` commanded force; ``tau_produced`` what the actuators produce;
-    ``dropout`` flags. Every series has N + 1 samples, at t = 0, dt, ..., duration.
+    Parameters
+    ----------
+    t : (N + 1,)
+        Time [s].
+    eta, nu : (3, N + 1)
+        True pose [m, m, rad] and body velocity [m/s, m/s, rad/s].
+    eta_hat, b_hat : (3, N + 1)
+        Observer's pose and NED bias estimates (NaN without observer).
+    eta_d : (3, N + 1)
+        Path point at s.
+    s, s_dot, v_s : (N + 1,)
+        Path parameter, its rate and the speed assignment [1/s].
+    z1, z2 : (3, N + 1)
+        Backstepping errors (eq. 8.5; NaN under PID).
+    tau, tau_produced : (3, N + 1)
+        The law's demand and what the actuators produce [N, N, N m], body.
+    dropout : (N + 1,)
+        1 where the observer had no measurement.
     """
 
     t: FloatArray

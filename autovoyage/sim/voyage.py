@@ -66,7 +66,7 @@ class VoyageResult:
     ``LOG`` of :mod:`autovoyage.symbolic.layout`; read them through the named views
     (``result.eta``, ``result.eta_hat``, ``result.tau_commanded``, ...), not by row.
 
-    Attributes
+    Parameters
     ----------
     scenario : Scenario
     backend : {"c", "casadi"}

@@ -266,6 +266,11 @@ def azimuth_command(thrusters: Azimuths | None = None) -> ca.Function:
     the new direction, clipped to [0, f_max]; ``dt <= 0`` applies no rate limit. A thruster
     with (almost) no force keeps its angle; one out of service gives no thrust.
 
+    Parameters
+    ----------
+    thrusters : Azimuths, optional
+        The azimuths: count, thrust limit and azimuth rate (default: CSAD's six).
+
     Returns
     -------
     casadi.Function ``allocation_azimuths``

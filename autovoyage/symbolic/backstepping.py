@@ -82,6 +82,13 @@ def _law(p: CSADParameters, x: _Symbols) -> dict[str, ca.SX]:
 def backstepping_law(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """Build the maneuvering control law, eq. 8.5-8.37, with the update law 8.19-8.20.
 
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose design-model M and D the law feeds forward.
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the Function's inputs.
+
     Returns
     -------
     casadi.Function ``backstepping_tau``
@@ -107,6 +114,11 @@ def alpha1_derivative(params: CSADParameters | None = None) -> ca.Function:
     d alpha1/dt = (d alpha1/d eta) R nu + (d alpha1/d eta_d) eta_d^s s'
     + (d alpha1/d eta_d^s) eta_d^s2 s' + (d alpha1/d v_s) (v_s^t + v_s^s s').
     The terms without s' are sigma1, the coefficient of s' is alpha1^s (eq. 8.25).
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel data (alpha1 itself does not depend on it; the law's other terms do).
 
     Returns
     -------
@@ -136,6 +148,11 @@ def alpha1_derivative(params: CSADParameters | None = None) -> ca.Function:
 def lyapunov(params: CSADParameters | None = None) -> ca.Function:
     """V1 = z1' z1 / 2 (eq. 8.8) and V2 = V1 + z2' M z2 / 2 (eq. 8.31).
 
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose inertia M weighs z2 in V2.
+
     Returns
     -------
     casadi.Function ``backstepping_lyapunov``
@@ -150,6 +167,11 @@ def lyapunov(params: CSADParameters | None = None) -> ca.Function:
 
 def closed_loop_check(params: CSADParameters | None = None) -> ca.Function:
     """Build the closed loop of the law, the design model (eq. 3.6-3.7) and the exact bias.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel of the design model the law is closed around.
 
     Returns
     -------

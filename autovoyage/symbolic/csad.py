@@ -31,13 +31,30 @@ N_INPUT = 12  # six thrust forces, then six azimuth angles
 
 
 def rotation(psi: ca.SX | ca.MX) -> ca.SX | ca.MX:
-    """Rotation about z from body to NED, R(psi) of eq. 3.8, shape (3, 3)."""
+    """Return the rotation about z from body to NED, R(psi) of eq. 3.8.
+
+    Parameters
+    ----------
+    psi : SX or MX
+        Heading [rad], from north, clockwise positive.
+
+    Returns
+    -------
+    SX or MX (3, 3)
+    """
     c, s = ca.cos(psi), ca.sin(psi)
     return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
 
 
 def design_model(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """Control design model, eq. 3.6-3.7: eta' = R(psi) nu, M nu' + D nu = tau + R^T b.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose M and D enter (default: CSAD's published set).
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the inputs.
 
     Returns
     -------
@@ -65,6 +82,11 @@ def _design_rhs(p, eta, nu, tau, b):  # noqa: ANN001, ANN202 - symbolic helper
 def design_rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """One RK4 step of the design model (eq. 3.6-3.7), tau and the NED bias b held.
 
+    Parameters
+    ----------
+    params, sym
+        Vessel data and symbol type, as for :func:`design_model`.
+
     Returns
     -------
     casadi.Function ``csad_design_rk4``
@@ -80,6 +102,13 @@ def design_rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) 
 
 def thrust_force(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """Generalised force of the azimuths, tau = T(alpha) f.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose azimuth positions give the lever arms.
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of ``thrust`` and ``alpha``.
 
     Returns
     -------
@@ -135,6 +164,13 @@ def maneuvering_rhs(params: CSADParameters | None = None, *, sym: type = ca.SX) 
     with nu_r = nu - nu_c, nu_c = [R(psi)^T V_c; 0] for a constant NED current V_c, hence
     nu_c' = [r v_c, -r u_c, 0] (Fossen 2011, ch. 10.3). tau comes from the six azimuths.
 
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Hull, added mass, damping and azimuths (default: CSAD's).
+    sym : {casadi.SX, casadi.MX}
+        Symbol type; SX gives the fastest generated C.
+
     Returns
     -------
     casadi.Function ``csad_rhs``
@@ -173,6 +209,11 @@ def rk4_step(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.F
     The input is held constant over the step (zero-order hold), so the thruster force is
     computed once per step rather than once per stage (it saves 48 of 56 sines and cosines).
 
+    Parameters
+    ----------
+    params, sym
+        As for :func:`maneuvering_rhs`.
+
     Returns
     -------
     casadi.Function ``csad_rk4``
@@ -200,6 +241,11 @@ def rk4_step_tau(params: CSADParameters | None = None, *, sym: type = ca.SX) -> 
     Besides the current, a constant NED force ``b`` (wind, wave drift: what the observer's
     bias estimate stands for) acts on the hull, as ``R(psi)' b`` in body axes.
 
+    Parameters
+    ----------
+    params, sym
+        As for :func:`maneuvering_rhs`; here tau replaces the azimuths.
+
     Returns
     -------
     casadi.Function ``csad_rk4_tau``
@@ -218,6 +264,13 @@ def rollout(params: CSADParameters | None = None, *, steps: int = 1000) -> ca.Fu
 
     Built as a ``mapaccum`` over :func:`rk4_step` (SX inside) and wrapped in a named MX
     Function, since ``mapaccum`` nests chunks above its base and loses the name otherwise.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel data for :func:`rk4_step`.
+    steps : int
+        RK4 steps per call (at least 1).
 
     Returns
     -------

@@ -63,6 +63,13 @@ _NAMES = ["x_hat", "y", "valid", "tau", "K2", "K3", "K4", "T", "t_resume"]
 def observer_rhs(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:
     """Continuous-time observer, eq. 8.1-8.4, with dead reckoning.
 
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose design model (M, D) the observer copies.
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the inputs.
+
     Returns
     -------
     casadi.Function ``observer_rhs``
@@ -79,6 +86,11 @@ def observer_rhs(params: CSADParameters | None = None, *, sym: type = ca.SX) -> 
 
 def observer_step(params: CSADParameters | None = None) -> ca.Function:
     """One RK4 step of :func:`observer_rhs`, measurement and tau held over the step.
+
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        As for :func:`observer_rhs` (the step is built in SX).
 
     Returns
     -------

@@ -38,9 +38,13 @@ SEGMENT_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
 
 
 def boundary_matrix() -> np.ndarray:
-    """Rows: d^j/dtheta^j of [1, theta, ..., theta^7] at theta = 0 and 1, j = 0..3 (8 x 8).
+    """Return the conditions 7.3-7.7 as a matrix acting on a segment's coefficients.
 
-    Row order: p(0), p(1), p'(0), p'(1), p''(0), p''(1), p'''(0), p'''(1).
+    Returns
+    -------
+    numpy.ndarray (8, 8)
+        Rows d^j/dtheta^j of [1, theta, ..., theta^7] at theta = 0 and 1, j = 0..3, in the
+        order p(0), p(1), p'(0), p'(1), p''(0), p''(1), p'''(0), p'''(1).
     """
     k = np.arange(ORDER + 1)
     rows = []
@@ -53,10 +57,14 @@ def boundary_matrix() -> np.ndarray:
 
 
 def boundary_inverse() -> np.ndarray:
-    """Exact inverse of :func:`boundary_matrix`, by Gauss-Jordan elimination in fractions.
+    """Return the exact inverse of :func:`boundary_matrix` (Gauss-Jordan in fractions).
 
-    Its entries are small rationals, exact in binary floating point, so the solved conditions
-    hold to rounding (a floating-point inverse would carry the matrix's condition, 5e4).
+    Returns
+    -------
+    numpy.ndarray (8, 8)
+        Its entries are small rationals, exact in binary floating point, so the solved
+        conditions hold to rounding (a floating-point inverse would carry the matrix's
+        condition, 5e4).
     """
     n = ORDER + 1
     rows = [[Fraction(int(v)) for v in r] + [Fraction(int(i == j)) for j in range(n)]
@@ -74,6 +82,11 @@ def boundary_inverse() -> np.ndarray:
 
 def segment(*, sym: type = ca.SX) -> ca.Function:
     """Coefficients of one segment from its boundary conditions, eq. 7.3-7.7.
+
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the chord, slopes and lambda.
 
     Returns
     -------
@@ -118,6 +131,11 @@ def _derivatives(c: ca.SX, theta: ca.SX) -> list[ca.SX]:
 def path_point(*, sym: type = ca.SX) -> ca.Function:
     """Desired position and its theta-derivatives up to order 3, eq. 7.8-7.9.
 
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of c and theta.
+
     Returns
     -------
     casadi.Function ``path_point``
@@ -151,6 +169,11 @@ def _heading(c: ca.SX, p1: ca.SX, p2: ca.SX, p3: ca.SX) -> tuple[ca.SX, ca.SX, c
 def heading(*, sym: type = ca.SX) -> ca.Function:
     """Desired heading along the path and its theta-derivatives (eq. 7.10-7.12, corrected).
 
+    Parameters
+    ----------
+    sym : type
+        ``casadi.SX`` (default; fastest C) or ``casadi.MX``.
+
     Returns
     -------
     casadi.Function ``path_heading``
@@ -176,6 +199,11 @@ def _speed(p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX) -> tuple[ca.SX, ca.
 def speed(*, sym: type = ca.SX) -> ca.Function:
     """Speed assignment of eq. 7.13-7.15: the path speed that moves the point at u_d.
 
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the tangents and u_d.
+
     Returns
     -------
     casadi.Function ``path_speed``
@@ -194,6 +222,11 @@ def speed(*, sym: type = ca.SX) -> ca.Function:
 
 def reference(*, sym: type = ca.SX) -> ca.Function:
     """Everything the controller needs at one s, eq. 8.41-8.45.
+
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of c, theta and the speed.
 
     Returns
     -------
@@ -224,6 +257,19 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
     number), so columns that pad a short path are never used. At the end of the known path
     the path point stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of
     settling where -K1 z1 balances a path speed that goes nowhere.
+
+    Parameters
+    ----------
+    C : MX (17, K)
+        Coefficients of segments i0 .. i0 + K - 1 (0-based), one per column.
+    i0 : MX or float
+        Index of the window's first segment.
+    s : MX
+        Path parameter (segment index + theta).
+    s_end : MX or float
+        End of the known path: its number of segments.
+    u_d : MX
+        Desired speed along the path [m/s].
 
     Returns
     -------
@@ -269,6 +315,11 @@ def guidance(*, sym: type = ca.SX) -> ca.Function:
     """Path-parameter dynamics with the unit-tangent gradient update, eq. 8.40.
 
     s' = v_s + mu (eta_d^s)' (eta - eta_d) / |eta_d^s|, mu >= 0.
+
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the pose and the path.
 
     Returns
     -------

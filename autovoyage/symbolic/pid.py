@@ -15,6 +15,13 @@ def pid_law(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Fu
 
     The desired velocity is the path's, nu_d = R(psi)' eta_d^s v_s (eq. 8.48: omega = 0).
 
+    Parameters
+    ----------
+    params : CSADParameters, optional
+        Vessel whose M scales the gains and whose D feeds forward the path velocity.
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of the Function's inputs.
+
     Returns
     -------
     casadi.Function ``pid_tau``

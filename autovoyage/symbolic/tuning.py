@@ -50,6 +50,7 @@ def n_theta(law: str) -> int:
     Parameters
     ----------
     law : {"backstepping", "pid"}
+        The law whose ``TUNED_GAINS`` are counted.
 
     Returns
     -------

@@ -108,6 +108,7 @@ def tune(
     Parameters
     ----------
     scenario : Scenario
+        The voyage whose cost J the gains are tuned on.
     law : {"backstepping", "pid"}, optional
         Default: the scenario's.
     method : {"gradient", "nelder-mead"}
