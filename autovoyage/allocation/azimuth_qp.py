@@ -46,18 +46,18 @@ def _is_csad(thrusters: Azimuths) -> bool:
 class Allocation:
     """Result of one allocation.
 
-    Attributes
+    Parameters
     ----------
     thrust : ndarray, shape (n,)
-        Force of each azimuth (N), 0 <= thrust <= thrust_max.
+        Force of each azimuth [N], 0 <= thrust <= thrust_max.
     angle : ndarray, shape (n,)
-        Azimuth angle of each thruster (rad, from body x towards starboard, in (-pi, pi]).
+        Azimuth angle of each thruster [rad], from body x towards starboard, in (-pi, pi].
     tau : ndarray, shape (3,)
-        Generalised force actually produced, [X (N), Y (N), N (N m)], body frame.
+        Generalised force actually produced, [X, Y, N] in the body frame [N, N, N m].
     demand : ndarray, shape (3,)
-        The commanded generalised force.
+        The commanded generalised force, as given to :meth:`ThrustAllocator.allocate`.
     unmet : float
-        Fraction sigma of the demand the QP left unmet (0 when attainable).
+        Fraction sigma of the demand the QP left unmet, in [0, 1] (0 when attainable).
     saturated : bool
         True when the demand was not attainable (sigma > 1e-9).
     rate_limited : bool
@@ -84,15 +84,18 @@ class Allocation:
 class AllocationStats:
     """Counters over the life of an allocator.
 
-    Attributes
+    Parameters
     ----------
     solves : int
         Calls of :meth:`ThrustAllocator.allocate`.
-    saturated, rate_limited, fallbacks : int
-        Of those, the calls whose :class:`Allocation` was saturated, rate limited, or a
-        fallback to the safe projection.
+    saturated : int
+        Of those, the calls whose :class:`Allocation` was saturated.
+    rate_limited : int
+        Calls in which the rate limit held back at least one azimuth.
+    fallbacks : int
+        Calls answered by the safe projection (the generated solver's or the allocator's).
     max_limit_excess : float
-        Largest overshoot of a thrust limit by a solver's result, before clipping (N).
+        Largest overshoot of a thrust limit by a solver's result, before clipping [N].
     statuses : dict of str to int
         Calls per solver status.
     """
@@ -109,15 +112,16 @@ class AllocationStats:
 class Capacity:
     """Largest pure surge force, sway force and yaw moment the thrusters in service can give.
 
-    Attributes
+    Parameters
     ----------
-    X_max, Y_max : float
-        N, the smaller of the ahead/astern (port/starboard) extremes with the other two
-        components zero.
+    X_max : float
+        Surge force [N], the smaller of the ahead and astern extremes with Y = N = 0.
+    Y_max : float
+        Sway force [N], the smaller of the port and starboard extremes with X = N = 0.
     N_max : float
-        N m, likewise for the yaw moment.
+        Yaw moment [N m], likewise the smaller of the two turning senses with X = Y = 0.
     fraction : ndarray, shape (3,)
-        Each of the above relative to all thrusters in service.
+        X_max, Y_max and N_max relative to those of the full set (every thruster in service).
     """
 
     X_max: float
@@ -228,7 +232,23 @@ class ThrustAllocator:
         return self.capacity()
 
     def restore(self, index: int) -> Capacity:
-        """Return thruster ``index`` (0-based) to service; return the capacity."""
+        """Return thruster ``index`` to service; return the capacity.
+
+        Parameters
+        ----------
+        index : int
+            The thruster to bring back, 0-based as in :meth:`fail`.
+
+        Returns
+        -------
+        Capacity
+            The capacity with ``index`` in service again (all of it once every thruster is).
+
+        Raises
+        ------
+        InputError
+            ``index`` is not a thruster (0 to n - 1).
+        """
         self._check_index(index)
         self.in_service[index] = True
         return self.capacity()
@@ -240,7 +260,15 @@ class ThrustAllocator:
             )
 
     def capacity(self) -> Capacity:
-        """Largest pure X, Y and N attainable with the thrusters in service (one LP each)."""
+        """Return the largest pure X, Y and N attainable with the thrusters in service.
+
+        One LP each (HiGHS) over the thrust polygons, with the two other components zero.
+
+        Returns
+        -------
+        Capacity
+            The extremes [N, N, N m] and their fractions of the full set's.
+        """
         qp = self.qp
         n, m = self.thrusters.count, qp.n_poly
         _, u = qp.bounds(self.in_service)

@@ -35,7 +35,7 @@ __all__ = ["AllocationWeights", "ScaledQP", "build_qp"]
 class AllocationWeights:
     """Weights and shape of the allocation QP.
 
-    Attributes
+    Parameters
     ----------
     smoothing : float
         w_p, weight of |f_i - f_i,prev|^2 relative to |f_i|^2; keeps azimuth angles and thrust
@@ -71,19 +71,21 @@ class AllocationWeights:
 class ScaledQP:
     """Constant data of the scaled QP: 0.5 z'Pz + q'z, l <= A z <= u (OSQP's form).
 
-    Attributes
+    Parameters
     ----------
     P : scipy.sparse.csc_matrix, shape (2n + 1, 2n + 1)
-        Diagonal Hessian.
+        Diagonal Hessian: 2 (1 + w_p) for each force component, eps = 1 for sigma.
     A : scipy.sparse.csc_matrix, shape (3 + n m + 1, 2n + 1)
         Rows 0-2: [B~ | tau~] (the tau~ column is rewritten every step); then the polygon rows
         of each thruster; last row: sigma.
-    l, u : ndarray
-        Bounds for all thrusters in service.
+    l : ndarray, shape (3 + n m + 1,)
+        Lower bounds for all thrusters in service: 0 on rows 0-2 and sigma, -inf on polygons.
+    u : ndarray, shape (3 + n m + 1,)
+        Upper bounds likewise: 0 on rows 0-2, the polygon inradius cos(pi / m), 1 on sigma.
     B : ndarray, shape (3, 2n)
         Scaled configuration matrix of the Cartesian forces.
     scale : ndarray, shape (3,)
-        [f_max, f_max, f_max L_ref]: tau~ = tau / scale.
+        [f_max, f_max, f_max L_ref] [N, N, N m]: tau~ = tau / scale.
     tau_col : ndarray of int, shape (3,)
         Positions of the tau~ column's three entries in ``A.data`` (for ``Ax_idx`` updates).
     n_poly : int
@@ -105,19 +107,58 @@ class ScaledQP:
         return self.B.shape[1] // 2
 
     def bounds(self, in_service: np.ndarray) -> tuple[FloatArray, FloatArray]:
-        """Bounds with the polygon of every thruster out of service shrunk to the origin."""
+        """Return the bounds, the polygon of each thruster out of service shrunk to the origin.
+
+        Parameters
+        ----------
+        in_service : ndarray of bool, shape (n,)
+            Which thrusters may produce force.
+
+        Returns
+        -------
+        l : ndarray, shape (3 + n m + 1,)
+            The constant lower bounds ``self.l`` themselves (not a copy).
+        u : ndarray, shape (3 + n m + 1,)
+            A copy of ``self.u`` with the polygon rows of the thrusters out of service at 0.
+        """
         u = self.u.copy()
         for i in np.flatnonzero(~np.asarray(in_service, dtype=bool)):
             u[3 + i * self.n_poly : 3 + (i + 1) * self.n_poly] = 0.0
         return self.l, u
 
     def linear_cost(self, f_prev_scaled: FloatArray, weights: AllocationWeights) -> FloatArray:
-        """Return the linear cost q = [-2 w_p f~_prev; w_s]."""
+        """Return the linear cost q = [-2 w_p f~_prev; w_s].
+
+        Parameters
+        ----------
+        f_prev_scaled : ndarray, shape (2n,)
+            f~_prev: the Cartesian forces of the previous step over f_max, body frame.
+        weights : AllocationWeights
+            Source of w_p (``smoothing``) and w_s (``shortfall``).
+
+        Returns
+        -------
+        ndarray, shape (2n + 1,)
+            q, the force components' entries first and sigma's last.
+        """
         return np.append(-2.0 * weights.smoothing * f_prev_scaled, weights.shortfall)
 
 
 def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
-    """Assemble the constant part of the scaled allocation QP for ``thrusters``."""
+    """Assemble the constant part of the scaled allocation QP for ``thrusters``.
+
+    Parameters
+    ----------
+    thrusters : Azimuths
+        Positions in the body frame [m] and the thrust limit f_max [N] that scales the forces.
+    weights : AllocationWeights
+        w_p enters P, m the polygon rows; w_s only enters :meth:`ScaledQP.linear_cost`.
+
+    Returns
+    -------
+    ScaledQP
+        P, A, l and u with every thruster in service, the tau~ column of A zero.
+    """
     n, m = thrusters.count, weights.polygon_sides
     lx, ly = thrusters.positions[:, 0], thrusters.positions[:, 1]
     l_ref = float(np.max(np.hypot(lx, ly)))

@@ -32,7 +32,23 @@ PROJECTED = "fallback"  # status of a result that is the back-end's own safe pro
 
 @dataclass(frozen=True)
 class StepData:
-    """Per-step data of the scaled QP (see :class:`ScaledQP`)."""
+    """Per-step data of the scaled QP (see :class:`ScaledQP`).
+
+    Parameters
+    ----------
+    tau : ndarray, shape (3,)
+        tau~, the demand [N, N, N m] over ``ScaledQP.scale``.
+    f_prev : ndarray, shape (2n,)
+        f~_prev, the Cartesian forces [N] applied at the previous step over f_max, body frame.
+    in_service : ndarray of bool, shape (n,)
+        True for each thruster that may produce force.
+    q : ndarray, shape (2n + 1,)
+        Linear cost, from :meth:`ScaledQP.linear_cost`.
+    l : ndarray, shape (3 + n m + 1,)
+        Lower bounds, rows 0-2 equal to ``tau``.
+    u : ndarray, shape (3 + n m + 1,)
+        Upper bounds, rows 0-2 equal to ``tau``, polygons of thrusters out of service at 0.
+    """
 
     tau: FloatArray  # tau~, shape (3,)
     f_prev: FloatArray  # f~_prev, shape (2n,)
@@ -122,7 +138,26 @@ class QpsolversSolver:
 
 
 def make_solver(name: str, qp: ScaledQP) -> GeneratedSolver | OSQPSolver | QpsolversSolver:
-    """Return the back-end ``name`` for ``qp``."""
+    """Return the back-end ``name`` for ``qp``.
+
+    Parameters
+    ----------
+    name : str
+        ``"c"`` (the generated allocation), ``"osqp"``, or any solver qpsolvers knows
+        (``"daqp"``, ``"quadprog"``, ...).
+    qp : ScaledQP
+        The problem: OSQP is set up with it once, the qpsolvers back-ends copy P and A dense.
+
+    Returns
+    -------
+    GeneratedSolver or OSQPSolver or QpsolversSolver
+        Its ``solve(step)`` returns ``(z, status)``, as the module docstring describes.
+
+    Raises
+    ------
+    InputError
+        ``name`` is a qpsolvers solver that is not installed (or no solver at all).
+    """
     if name == "c":
         return GeneratedSolver(qp)
     if name == "osqp":

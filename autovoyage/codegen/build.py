@@ -32,7 +32,14 @@ CFLAGS = (
 
 
 def cache_dir() -> Path:
-    """Folder of built libraries: ``$AUTOVOYAGE_CACHE`` or ``$XDG_CACHE_HOME/autovoyage``."""
+    """Return the folder of built libraries.
+
+    Returns
+    -------
+    Path
+        ``$AUTOVOYAGE_CACHE`` if set, else ``$XDG_CACHE_HOME/autovoyage`` (``~/.cache`` when
+        ``XDG_CACHE_HOME`` is unset); not created here.
+    """
     env = os.environ.get("AUTOVOYAGE_CACHE")
     if env:
         return Path(env)
@@ -67,6 +74,18 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
 
     The library's file name carries a hash of the source and the flags, so a rebuilt library
     never shares a path with a stale one that a running process has already loaded.
+
+    Parameters
+    ----------
+    name : str
+        Target name: the C file ``<name>.c`` and its symbol.
+    generated_dir : path-like, optional
+        Folder holding the C; default :func:`~autovoyage.codegen.generate.default_generated_dir`.
+
+    Returns
+    -------
+    Path
+        ``autovoyage_<name>-<hash>.so`` in :func:`cache_dir`, built now or found there.
 
     Raises
     ------

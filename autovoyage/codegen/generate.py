@@ -111,6 +111,11 @@ def write_generated(out_dir: Path | str | None = None) -> dict[str, object]:
 def check_generated(generated_dir: Path | str | None = None) -> list[str]:
     """Regenerate into a temporary folder and list the files that differ from ``generated_dir``.
 
+    Parameters
+    ----------
+    generated_dir : path-like, optional
+        The committed C and its manifest; default :func:`default_generated_dir`.
+
     Returns
     -------
     list of str
@@ -147,6 +152,18 @@ def generate_function(f: ca.Function, out_dir: Path | str) -> Path:
     For functions whose shape depends on a run (a tuning horizon, a path's length): the C goes
     to a cache folder, not to ``generated/``; :func:`~autovoyage.codegen.build.build_library`
     then compiles it under the same strict flags.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        Dense inputs and outputs; its name becomes the file name and the C symbol.
+    out_dir : path-like
+        Destination folder, created if missing; ``<name>.c`` and ``<name>.h`` are overwritten.
+
+    Returns
+    -------
+    Path
+        The C source ``out_dir/<name>.c``.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -83,7 +83,21 @@ _LOADED: dict[tuple[str, str], GeneratedFunction] = {}
 
 
 def load_generated(name: str, generated_dir: Path | str | None = None) -> GeneratedFunction:
-    """Return the process-wide :class:`GeneratedFunction` for ``name`` (built and loaded once)."""
+    """Return the process-wide :class:`GeneratedFunction` for ``name`` (built and loaded once).
+
+    Parameters
+    ----------
+    name : str
+        A target of :data:`~autovoyage.codegen.targets.TARGETS`, e.g. ``"allocation_qp"``.
+    generated_dir : path-like, optional
+        Where its C lies; each folder has its own cached instance. Default
+        :func:`~autovoyage.codegen.generate.default_generated_dir`.
+
+    Returns
+    -------
+    GeneratedFunction
+        Shared by every caller with the same ``name`` and folder: its buffers are too.
+    """
     gen = str(Path(generated_dir) if generated_dir is not None else default_generated_dir())
     key = (name, gen)
     if key not in _LOADED:
@@ -119,6 +133,23 @@ def target_function(name: str, backend: str = "c") -> GeneratedFunction | ca.Fun
     """Return target ``name``: its generated C (``"c"``) or its CasADi Function (``"casadi"``).
 
     Built or loaded once per process.
+
+    Parameters
+    ----------
+    name : str
+        Key of the target in ``TARGETS``.
+    backend : {"c", "casadi"}
+        The compiled C from ``generated/``, or the symbolic Function it was generated from.
+
+    Returns
+    -------
+    GeneratedFunction or casadi.Function
+        Callable with the target's inputs in either case.
+
+    Raises
+    ------
+    ValueError
+        ``backend`` is neither ``"c"`` nor ``"casadi"``.
     """
     if backend == "c":
         return load_generated(name)
@@ -130,7 +161,22 @@ def target_function(name: str, backend: str = "c") -> GeneratedFunction | ca.Fun
 
 
 def call(name: str, backend: str, *args: object) -> list[FloatArray]:
-    """Evaluate target ``name`` with either backend; every output as a flat float array."""
+    """Evaluate target ``name`` with either backend; every output as a flat float array.
+
+    Parameters
+    ----------
+    name : str
+        The target, as for :func:`target_function`.
+    backend : {"c", "casadi"}
+        Which implementation evaluates it; the two should agree to rounding.
+    *args : array_like
+        The target's inputs, in the order of its Function.
+
+    Returns
+    -------
+    list of ndarray
+        One 1-D float array per output, a matrix flattened row by row.
+    """
     out = target_function(name, backend)(*args)
     if isinstance(out, ca.DM):
         out = (out,)

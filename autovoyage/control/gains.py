@@ -69,7 +69,7 @@ class _Gains:
 class BacksteppingGains(_Gains):
     """Gains of the backstepping maneuvering law (ch. 8.2); thesis values (ch. 9) by default.
 
-    Attributes
+    Parameters
     ----------
     K1 : tuple of 3 float
         Diagonal of K1 = K1' > 0, eq. 8.10 [1/s].
@@ -103,6 +103,15 @@ class PIDGains(_Gains):
 
     The thesis gives no values (they were tuned in the lab). Default: the rule of
     :meth:`from_bandwidth` with omega = 0.2 rad/s, a triple pole of each axis.
+
+    Parameters
+    ----------
+    Kp : tuple of 3 float
+        Diagonal of the proportional gain on the position error, eq. 8.47 [1/s^2].
+    Ki : tuple of 3 float
+        Diagonal of the integral gain on xi, the integrated position error [1/s^3].
+    Kd : tuple of 3 float
+        Diagonal of the derivative gain on the body-frame velocity error [1/s].
     """
 
     TABLE = "pid"
@@ -116,7 +125,25 @@ class PIDGains(_Gains):
 
     @classmethod
     def from_bandwidth(cls, omega: float) -> PIDGains:
-        """Triple pole at -omega of each axis: (s + w)^3 = s^3 + 3w s^2 + 3w^2 s + w^3."""
+        """Return the gains with a triple pole at -omega in each axis.
+
+        (s + w)^3 = s^3 + 3w s^2 + 3w^2 s + w^3, so Kd = 3w, Kp = 3w^2 and Ki = w^3.
+
+        Parameters
+        ----------
+        omega : float
+            Closed-loop bandwidth w, the same for surge, sway and yaw [rad/s], > 0.
+
+        Returns
+        -------
+        PIDGains
+            Equal gains on all three axes.
+
+        Raises
+        ------
+        InputError
+            ``omega`` is not positive and finite.
+        """
         if not (np.isfinite(omega) and omega > 0):
             raise InputError(f"`omega` must be positive, got {omega!r}")
         return cls(Kp=(3 * omega**2,) * 3, Ki=(omega**3,) * 3, Kd=(3 * omega,) * 3)
@@ -141,12 +168,18 @@ _OBSERVER_DEFAULT = _observer_rule(0.5)
 class ObserverGains(_Gains):
     """Gains of the passive observer, eq. 8.1-8.3. Default: :meth:`from_bandwidth` (0.5 rad/s).
 
-    Attributes
+    Parameters
     ----------
     K2 : tuple of 3 float
-        [1/s]. K3 : [N/(m s)]. K4 : [N/m]. T : bias time constants [s].
+        Injection of the innovation y~ into eta_hat', eq. 8.1 [1/s].
+    K3 : tuple of 3 float
+        Injection into the bias estimate b_hat', eq. 8.2 [N/(m s)].
+    K4 : tuple of 3 float
+        Injection into M nu_hat', eq. 8.3 [N/m].
+    T : tuple of 3 float
+        Bias time constants of eq. 8.2 [s].
     t_resume : float
-        Time constant (s) with which measurements regain full weight after a dropout.
+        Time constant [s] with which measurements regain full weight after a dropout.
     """
 
     TABLE = "observer"
@@ -174,13 +207,51 @@ class ObserverGains(_Gains):
         k2 = 3 omega - d/m, k4 = 3 m omega^2 - d k2, k3 = m omega^3. This meets the passivity
         conditions of Fossen and Strand (1999), 1/T << K3/K4 < K2 (here K3/K4 = omega/3
         roughly, K2 = 3 omega), which ``notebooks/03_observer.py`` checks.
+
+        Parameters
+        ----------
+        omega : float
+            Pole of the error dynamics [rad/s], > 0.
+        params : CSADParameters, optional
+            The vessel whose M and D diagonals enter the rule; CSAD's by default.
+        T : float
+            Bias time constant of all three axes [s].
+
+        Returns
+        -------
+        ObserverGains
+            K2, K3 and K4 by the rule above, ``t_resume`` at its default.
+
+        Raises
+        ------
+        InputError
+            ``omega`` is not positive and finite.
         """
         k2, k3, k4 = _observer_rule(omega, params)
         return cls(K2=k2, K3=k3, K4=k4, T=(T, T, T))
 
 
 def read_gains(path: Path | str, cls: type[_Gains]) -> Any:
-    """Read the ``[cls.TABLE]`` table of a TOML file into ``cls`` (defaults if absent)."""
+    """Read the ``[cls.TABLE]`` table of a TOML file into ``cls`` (defaults if absent).
+
+    Parameters
+    ----------
+    path : path-like
+        The gains file, as :func:`write_gains` writes it.
+    cls : type
+        :class:`BacksteppingGains`, :class:`PIDGains` or :class:`ObserverGains`.
+
+    Returns
+    -------
+    BacksteppingGains or PIDGains or ObserverGains
+        An instance of ``cls``, with defaults for the keys the table leaves out.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read or parsed, the entry is not a table, or it has unknown keys
+        or invalid gains.
+    """
     try:
         data = tomllib.loads(Path(path).read_text())
     except (OSError, tomllib.TOMLDecodeError) as exc:
@@ -192,7 +263,15 @@ def read_gains(path: Path | str, cls: type[_Gains]) -> Any:
 
 
 def write_gains(path: Path | str, *gains: _Gains) -> None:
-    """Write each gain set as its own table of one TOML file."""
+    """Write each gain set as its own table of one TOML file.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write; an existing one is replaced.
+    *gains : BacksteppingGains, PIDGains or ObserverGains
+        The gain sets, each under its ``TABLE`` name (of two of one kind, the last is kept).
+    """
     Path(path).write_text(tomli_w.dumps({g.TABLE: g.to_dict() for g in gains}))
 
 

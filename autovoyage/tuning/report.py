@@ -17,6 +17,14 @@ def write_tuning(result: TuningResult, out: Path) -> None:
     """Write ``gains.toml``, ``tuning.json`` and ``convergence.png`` into ``out``.
 
     ``gains.toml`` is readable by ``autovoyage simulate --gains``.
+
+    Parameters
+    ----------
+    result : TuningResult
+        The run: its tuned gains (with default observer gains) go to ``gains.toml``, its costs,
+        counts and cost history to ``tuning.json`` and the plot.
+    out : Path
+        Output folder, created if missing; files of the same names are overwritten.
     """
     out.mkdir(parents=True, exist_ok=True)
     write_gains(out / "gains.toml", result.backstepping, result.pid, ObserverGains())

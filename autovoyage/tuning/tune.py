@@ -41,19 +41,32 @@ WEIGHTS = (1.0, 1.0, 0.1)
 class TuningResult:
     """Outcome of a tuning run (costs are voyage costs, from the generated-C simulation).
 
-    Attributes
+    Parameters
     ----------
-    law, method : str
-    backstepping, pid : the gains after tuning (the untuned law's as given).
-    cost_before, cost_after : float
-        Voyage cost J of the gains given and of those returned.
-    iterations, evaluations : int
-        Optimiser iterations; cost evaluations (voyages, or twin rollouts).
+    law : {"backstepping", "pid"}
+        The law whose gains were tuned.
+    method : {"gradient", "nelder-mead"}
+        The optimiser used (see the module docstring).
+    backstepping : BacksteppingGains
+        Backstepping gains after tuning (as given, or the defaults, when ``law`` is "pid").
+    pid : PIDGains
+        PID gains after tuning (as given, or the defaults, for ``law`` "backstepping").
+    cost_before : float
+        Voyage cost J of the gains given.
+    cost_after : float
+        Voyage cost J of the gains returned, never above ``cost_before``.
+    iterations : int
+        Optimiser iterations.
+    evaluations : int
+        Cost evaluations: voyages (Nelder-Mead) or twin rollouts (gradient).
     wall_time_s : float
+        Duration of the whole run, voyages included [s].
     history : list of float
-        Voyage cost after each iteration.
-    surrogate_before, surrogate_after : float or None
-        The twin's J (gradient method only).
+        Voyage cost before the first iteration and after each.
+    surrogate_before : float or None
+        The differentiable twin's J of the gains given (gradient method only).
+    surrogate_after : float or None
+        The twin's J at the optimiser's result (gradient method only).
     """
 
     law: str

@@ -44,20 +44,21 @@ def _frozen_array(value: object, shape: tuple[int, ...], name: str) -> FloatArra
 class Hull:
     """Main dimensions and rigid-body inertia of CSAD.
 
-    Attributes
+    Parameters
     ----------
     length_pp : float
-        Length between perpendiculars (m). 2.578 [MCSim], equal to the thesis' Table 4.1.
+        Length between perpendiculars [m]. 2.578 [MCSim], equal to the thesis' Table 4.1.
     beam : float
-        Breadth (m). 0.444 [MCSim] (0.440 in the thesis' Table 4.1).
+        Breadth [m]. 0.444 [MCSim] (0.440 in the thesis' Table 4.1).
     draught : float
-        Draught (m). 0.133 [MCSim], equal to the thesis' Table 4.1.
+        Draught [m]. 0.133 [MCSim], equal to the thesis' Table 4.1.
     mass : float
-        Mass m (kg). 127.512 [MCSim] (127.92 in the thesis; 0.3 % apart).
+        Mass m [kg]. 127.512 [MCSim] (127.92 in the thesis; 0.3 % apart).
     I_z : float
-        Yaw moment of inertia about the body origin (kg m^2). 61.769 [MCSim].
+        Yaw moment of inertia about the body origin [kg m^2]. 61.769 [MCSim].
     x_g : float
-        Longitudinal centre of gravity from the body origin at Lpp/2 (m). 0.0433 [MCSim].
+        Longitudinal centre of gravity from the body origin at Lpp/2 [m], forward positive.
+        0.0433 [MCSim].
     """
 
     length_pp: float = 2.578
@@ -81,6 +82,19 @@ class AddedMass:
     From [MCSim] ``MA``: MA11 3.6975, MA22 29.1179, MA66 12.6085, MA26 1.1559, MA62 0.5922.
     ``MA`` is not symmetric there; :meth:`matrix` uses the mean of MA26 and MA62 for both
     off-diagonal terms so that M = M^T > 0 as eq. 3.9 requires.
+
+    Parameters
+    ----------
+    X_udot : float
+        Surge force per surge acceleration [kg]; -MA11.
+    Y_vdot : float
+        Sway force per sway acceleration [kg]; -MA22.
+    N_rdot : float
+        Yaw moment per yaw acceleration [kg m^2]; -MA66.
+    Y_rdot : float
+        Sway-yaw coupling, sway force per yaw acceleration [kg m]; -MA26.
+    N_vdot : float
+        Yaw-sway coupling, yaw moment per sway acceleration [kg m]; -MA62.
     """
 
     X_udot: float = -3.6975
@@ -90,7 +104,14 @@ class AddedMass:
     N_vdot: float = -0.5922
 
     def matrix(self) -> FloatArray:
-        """Symmetrised 3-DOF added-mass matrix M_A (kg, kg m, kg m^2), shape (3, 3)."""
+        """Return the symmetrised 3-DOF added-mass matrix M_A.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            diag(-X_udot, -Y_vdot, -N_rdot) with -(Y_rdot + N_vdot) / 2 at (1, 2) and (2, 1)
+            [kg, kg m, kg m^2].
+        """
         a23 = -0.5 * (self.Y_rdot + self.N_vdot)
         return np.array(
             [[-self.X_udot, 0.0, 0.0], [0.0, -self.Y_vdot, a23], [0.0, a23, -self.N_rdot]]
@@ -118,6 +139,19 @@ class Damping:
     damping they make D(nu) indefinite (nu^T D(nu) nu = -12.8 W at v = -0.33 m/s,
     r = 3 rad/s), and the hull then spins up from rest under a 0.1 N m moment. Without them
     nu^T D(nu) nu >= 0 for every nu. :meth:`brorby_2022` gives the full published set.
+
+    Parameters
+    ----------
+    X_u, X_uu, X_uuu : float
+        Terms of d11 in 1, |u|, u^2 [N s/m, N s^2/m^2, N s^3/m^3].
+    Y_v, Y_vv, Y_rv, Y_vvv : float
+        Terms of d22 in 1, |v|, |r|, v^2 [N s/m, N s^2/m^2, N s^2/m, N s^3/m^3].
+    Y_r, Y_vr, Y_rr : float
+        Sway force per yaw rate in d23, in 1, |v|, |r| [N s, N s^2/m, N s^2].
+    N_v, N_vv, N_rv : float
+        Yaw moment per sway velocity in d32, in 1, |v|, |r| [N s, N s^2/m, N s^2].
+    N_r, N_vr, N_rr, N_rrr : float
+        Yaw damping d33 in 1, |v|, |r|, r^2 [N m s, N s^2, N m s^2, N m s^3].
     """
 
     X_u: float = -2.33
@@ -144,9 +178,14 @@ class Damping:
         return cls(Y_r=-7.25, Y_rr=-3.45, Y_rv=-0.805, Y_vr=-0.845, N_vr=0.08)
 
     def linear(self) -> FloatArray:
-        """Linear damping D of the control design model, eq. 3.10, shape (3, 3).
+        """Return the linear damping D of the control design model, eq. 3.10.
 
         The linearisation at nu = 0 of D(nu) nu: the linear derivatives, negated.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            [[-X_u, 0, 0], [0, -Y_v, -Y_r], [0, -N_v, -N_r]], rows surge, sway, yaw.
         """
         return np.array(
             [[-self.X_u, 0.0, 0.0], [0.0, -self.Y_v, -self.Y_r], [0.0, -self.N_v, -self.N_r]]
@@ -176,18 +215,18 @@ _THRUSTER_NAMES = (
 class Azimuths:
     """The six azimuth thrusters of CSAD.
 
-    Attributes
+    Parameters
     ----------
     positions : ndarray, shape (6, 2)
-        (lx, ly) of each thruster in the body frame (m) [Thr].
+        (lx, ly) of each thruster in the body frame [m] [Thr]; any (n, 2) is accepted.
     thrust_max : float
-        Largest force of one thruster (N). 1.5 N, the ``thrust_max`` of [Brørby] and the
+        Largest force of one thruster [N]. 1.5 N, the ``thrust_max`` of [Brørby] and the
         value most sources quote. The thrust coefficients of 0.38-0.56 N at full command in
         the same file describe the propeller map at nominal command, not a force limit, and
         the 1.491 N / -0.85 N pair of Lyngstadaas (2018) describes a fixed-angle thruster
         that reverses; an azimuth turns instead of reversing, so one limit is enough.
     azimuth_rate_max : float
-        Largest azimuth turning rate (rad/s). 2.0 [Brørby].
+        Largest azimuth turning rate [rad/s]. 2.0 [Brørby].
     names : tuple of str
         Thruster names, in the order of ``positions``.
     """
@@ -222,7 +261,12 @@ class Azimuths:
         Parameters
         ----------
         alpha : ndarray, shape (n,)
-            Azimuth angles (rad), measured from the body x axis towards starboard.
+            Azimuth angles [rad], measured from the body x axis towards starboard.
+
+        Returns
+        -------
+        ndarray, shape (3, n)
+            T(alpha): thrust [N] of each azimuth to [X, Y, N] in the body frame [N, N, N m].
         """
         alpha = np.asarray(alpha, dtype=float)
         lx, ly = self.positions[:, 0], self.positions[:, 1]
@@ -233,6 +277,17 @@ class Azimuths:
 @dataclass(frozen=True)
 class CSADParameters:
     """All parameters of the CSAD 3-DOF model.
+
+    Parameters
+    ----------
+    hull : Hull
+        Main dimensions and rigid-body inertia, the source of :meth:`M_RB`.
+    added_mass : AddedMass
+        Infinite-frequency added mass, the source of :meth:`M_A`.
+    damping : Damping
+        Manoeuvring damping; :meth:`D` is its linear part.
+    thrusters : Azimuths
+        The azimuth thrusters' positions and limits.
 
     Examples
     --------
@@ -249,18 +304,42 @@ class CSADParameters:
     thrusters: Azimuths = field(default_factory=Azimuths)
 
     def M_RB(self) -> FloatArray:
-        """Rigid-body inertia matrix in surge, sway, yaw, shape (3, 3) (Fossen 2011, eq. 6.7)."""
+        """Return the rigid-body inertia matrix in surge, sway, yaw (Fossen 2011, eq. 6.7).
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            [[m, 0, 0], [0, m, m x_g], [0, m x_g, I_z]] of ``hull`` [kg, kg m, kg m^2].
+        """
         m, xg, iz = self.hull.mass, self.hull.x_g, self.hull.I_z
         return np.array([[m, 0.0, 0.0], [0.0, m, m * xg], [0.0, m * xg, iz]])
 
     def M_A(self) -> FloatArray:
-        """Symmetrised added-mass matrix, shape (3, 3)."""
+        """Return the symmetrised added-mass matrix.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            ``added_mass.matrix()``, see :meth:`AddedMass.matrix`.
+        """
         return self.added_mass.matrix()
 
     def M(self) -> FloatArray:
-        """System inertia matrix M = M_RB + M_A = M^T > 0 of eq. 3.9, shape (3, 3)."""
+        """Return the system inertia matrix M = M_RB + M_A = M^T > 0 of eq. 3.9.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            Symmetric and positive definite [kg, kg m, kg m^2].
+        """
         return self.M_RB() + self.M_A()
 
     def D(self) -> FloatArray:
-        """Linear damping matrix of the design model, eq. 3.10, shape (3, 3)."""
+        """Return the linear damping matrix of the design model, eq. 3.10.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            The linear part of ``damping``, :meth:`Damping.linear`.
+        """
         return self.damping.linear()
