@@ -62,25 +62,30 @@ class BINNParameters:
 
     Activity x is dimensionless, time in seconds.
 
-    Attributes
+    Parameters
     ----------
-    A : float
-        Passive decay rate (1/s).
-    B : float
+    A : float, optional
+        Passive decay rate [1/s].
+    B : float, optional
         Upper bound of activity.
-    D : float
+    D : float, optional
         The lower bound is -D. Table 6.1 prints D = -1, but in eq. 6.1 the activity is
         bounded below by -D, so D = 1.
-    E : float
-        External input magnitude (1/s), E >> B.
-    mu : float
-        Weight constant of eq. 6.4 (m/s): w_ij = mu / d_ij.
-    lam : float
+    E : float, optional
+        External input magnitude [1/s], E >> B.
+    mu : float, optional
+        Weight constant of eq. 6.4 [m/s]: w_ij = mu / d_ij.
+    lam : float, optional
         Heading weight lambda of eq. 6.6, in [0, 1].
-    r0 : float or None
-        Neighbour radius (m); None: just past the cell diagonal (the 8 neighbours).
-    dt : float or None
-        Euler step (s); None: the positivity bound.
+    r0 : float or None, optional
+        Neighbour radius [m]; None: just past the cell diagonal (the 8 neighbours).
+    dt : float or None, optional
+        Euler step [s]; None: the positivity bound.
+
+    Raises
+    ------
+    InputError
+        A, B, D, E or mu not finite and positive, or lam outside [0, 1].
     """
 
     A: float = 50.0
@@ -107,9 +112,16 @@ class ShuntingNetwork:
     Parameters
     ----------
     shape : (int, int)
+        Grid size (n_across, n_along).
     cell : (float, float)
-        Cell size (along, across) (m): sets d_ij.
-    params : BINNParameters
+        Cell size (along, across) [m]: sets d_ij.
+    params : BINNParameters, optional
+        Network constants; None: Table 6.1's.
+
+    Raises
+    ------
+    InputError
+        A step ``params.dt`` that is not positive or is above the positivity bound.
     """
 
     def __init__(self, shape: tuple[int, int], cell: tuple[float, float],
@@ -154,6 +166,13 @@ class ShuntingNetwork:
 
         A cell that turns into an obstacle loses its positive activity; one that is freed
         starts from zero.
+
+        Parameters
+        ----------
+        target : array_like of bool, shape (n_across, n_along)
+            Target neurons, input +E (an obstacle cell is never one).
+        obstacle : array_like of bool, shape (n_across, n_along)
+            Obstacle neurons, input -E.
         """
         target, obstacle = np.asarray(target, bool), np.asarray(obstacle, bool)
         freed = self.obstacle & ~obstacle
@@ -210,7 +229,13 @@ class ShuntingNetwork:
             return np.where(active, shift + np.log(total), -np.inf)
 
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` explicit Euler steps of eq. 6.1."""
+        """Advance ``n`` explicit Euler steps of eq. 6.1.
+
+        Parameters
+        ----------
+        n : int, optional
+            Number of steps, each of ``dt`` seconds.
+        """
         p, dt = self.params, self.dt
         targets = np.flatnonzero(self.target)
         obstacles = np.flatnonzero(self.obstacle)
@@ -239,6 +264,21 @@ class ShuntingNetwork:
 
         Settled: no log-activity changes by more than ``tol`` per step and no cell gains or
         loses activity. A settled landscape costs nothing more.
+
+        Parameters
+        ----------
+        max_steps : int
+            Most Euler steps to take.
+        tol : float, optional
+            Largest change of log x per step that counts as settled.
+        chunk : int, optional
+            Steps taken between two tests of the landscape.
+
+        Returns
+        -------
+        int
+            Steps taken: at most ``max_steps``, a whole number of chunks unless that cuts
+            the last one short.
         """
         taken = 0
         while taken < max_steps:
@@ -254,9 +294,21 @@ class ShuntingNetwork:
         return taken
 
     def activity(self) -> FloatArray:
-        """Activity x in linear form (it underflows to 0 far from the target), in [-D, B]."""
+        """Return the activity x in linear form.
+
+        Returns
+        -------
+        ndarray, shape (n_across, n_along)
+            Values in [-D, B]; x underflows to 0 far from the target.
+        """
         return np.where(self.obstacle, self.x_obstacle, np.exp(self.z))
 
     def log_activity(self) -> FloatArray:
-        """Return log x of free cells, -inf at obstacles and where activity has not arrived."""
+        """Return log x of free cells, -inf at obstacles and where activity has not arrived.
+
+        Returns
+        -------
+        ndarray, shape (n_across, n_along)
+            The state z the network steps, with obstacle cells masked.
+        """
         return np.where(self.obstacle, -np.inf, self.z)

@@ -27,13 +27,13 @@ class LocalGrid:
     Parameters
     ----------
     p_k, p_next : ndarray, shape (2,)
-        Global waypoints (m, NED).
+        Global waypoints [m, NED].
     cell : (float, float)
-        Cell size (along, across) the leg (m).
+        Cell size (along, across) the leg [m].
     width : float
-        X_w, width of the operation area across the leg (m).
+        X_w, width of the operation area across the leg [m].
     extension : float
-        How far the area reaches past each end of the leg (m).
+        How far the area reaches past each end of the leg [m].
     """
 
     p_k: FloatArray
@@ -63,7 +63,7 @@ class LocalGrid:
 
     @property
     def length(self) -> float:
-        """Length of the leg (m)."""
+        """Length of the leg [m]."""
         return float(np.linalg.norm(self.p_next - self.p_k))
 
     @property
@@ -95,23 +95,62 @@ class LocalGrid:
         return np.array([x0, y0])
 
     def to_ned(self, local: FloatArray) -> FloatArray:
-        """Local (..., 2) [x_l, y_l] to NED (..., 2), eq. 6.7."""
+        """Convert local coordinates [x_l, y_l] to NED (eq. 6.7).
+
+        Parameters
+        ----------
+        local : array_like, shape (..., 2)
+            Points (x_l across, y_l along the leg) in the local frame [m].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            The same points (north, east) [m].
+        """
         local = np.asarray(local, dtype=float)
         return self.p_k + local[..., :1] * self.e_x + local[..., 1:2] * self.e_y
 
     def to_local(self, ned: FloatArray) -> FloatArray:
-        """NED (..., 2) to local (..., 2)."""
+        """Convert NED points to the local frame, the inverse of :meth:`to_ned`.
+
+        Parameters
+        ----------
+        ned : array_like, shape (..., 2)
+            Points (north, east) [m].
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Their local coordinates [x_l, y_l] relative to ``p_k`` [m].
+        """
         d = np.asarray(ned, dtype=float) - self.p_k
         return np.stack([d @ self.e_x, d @ self.e_y], axis=-1)
 
     def centre(self, i: int, j: int) -> FloatArray:
-        """NED centre of cell [i, j]."""
+        """Return the NED centre of cell [i, j].
+
+        Parameters
+        ----------
+        i, j : int
+            Cell index across and along the leg.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            Centre (north, east) [m].
+        """
         along, across = self.cell
         x0, y0 = self._origin()
         return self.to_ned(np.array([x0 + (i + 0.5) * across, y0 + (j + 0.5) * along]))
 
     def centres(self) -> FloatArray:
-        """NED centres of all cells, shape (n_across, n_along, 2)."""
+        """Return the NED centres of all cells.
+
+        Returns
+        -------
+        ndarray, shape (n_across, n_along, 2)
+            ``centres()[i, j]`` is :meth:`centre` ``(i, j)`` [m].
+        """
         n_across, n_along = self.shape
         along, across = self.cell
         x0, y0 = self._origin()
@@ -121,7 +160,18 @@ class LocalGrid:
         return self.to_ned(local)
 
     def cell_of(self, p: FloatArray) -> tuple[int, int] | None:
-        """Cell [i, j] containing the NED point ``p``, or None outside the area."""
+        """Return the cell [i, j] containing the NED point ``p``, or None outside the area.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            Point (north, east) [m].
+
+        Returns
+        -------
+        (int, int) or None
+            Index [i across, j along]; None when ``p`` is outside the operation area.
+        """
         along, across = self.cell
         x0, y0 = self._origin()
         xl, yl = self.to_local(np.asarray(p, dtype=float))
@@ -130,7 +180,13 @@ class LocalGrid:
         return (i, j) if 0 <= i < n_across and 0 <= j < n_along else None
 
     def cell_boxes(self) -> np.ndarray:
-        """Shapely polygons of all cells in NED, shape (n_across, n_along)."""
+        """Return shapely polygons of all cells in NED.
+
+        Returns
+        -------
+        ndarray of shapely.Polygon, shape (n_across, n_along)
+            The rectangle of each cell, corners (north, east) [m].
+        """
         n_across, n_along = self.shape
         along, across = self.cell
         x0, y0 = self._origin()
@@ -142,7 +198,18 @@ class LocalGrid:
         return shapely.polygons(self.to_ned(quad))
 
     def touched_by(self, geometry: shapely.Geometry) -> np.ndarray:
-        """Boolean mask (n_across, n_along) of the cells that a geometry touches."""
+        """Return the boolean mask of the cells that a geometry touches.
+
+        Parameters
+        ----------
+        geometry : shapely.Geometry
+            Obstacles in NED [m], one geometry or a union.
+
+        Returns
+        -------
+        ndarray of bool, shape (n_across, n_along)
+            True where a cell's rectangle intersects ``geometry`` (touching its edge counts).
+        """
         boxes = self.cell_boxes()
         tree = shapely.STRtree(boxes.ravel())
         hits = tree.query(geometry, predicate="intersects")

@@ -28,11 +28,11 @@ def log_weights(cell: tuple[float, float], mu: float, r0: float | None) -> list[
     Parameters
     ----------
     cell : (float, float)
-        Cell size (along, across) (m).
+        Cell size (along, across) [m].
     mu : float
-        Weight constant of eq. 6.4 (m, so that w is dimensionless).
+        Weight constant of eq. 6.4 [m/s], so that w is a rate [1/s] like A and E.
     r0 : float or None
-        Neighbour radius (m): a neighbour at d_ij >= r0 has weight 0 (log weight -inf).
+        Neighbour radius [m]: a neighbour at d_ij >= r0 has weight 0 (log weight -inf).
         None: just past the cell diagonal, so all 8 neighbours are connected.
 
     Returns

@@ -35,7 +35,27 @@ def _wrap(a: float) -> float:
 
 @dataclass(frozen=True)
 class MovingObstacle:
-    """Another vessel: position (m, NED), heading (rad), speed (m/s), size (L, B) in m."""
+    """Another vessel: a rectangle L x B moving at constant velocity.
+
+    Parameters
+    ----------
+    position : array_like, shape (2,)
+        Centre (north, east) [m].
+    heading : float
+        Direction of motion, from north towards east [rad]; the rectangle's long axis.
+    speed : float
+        Speed along ``heading`` [m/s], >= 0.
+    size : (float, float), optional
+        Length L and beam B of the vessel [m].
+    inflate : float, optional
+        Factor >= 1 on L and B in the landscape (ch. 6.2.2).
+
+    Raises
+    ------
+    InputError
+        A position that is not two finite numbers, a heading or speed that is not finite,
+        a negative speed, a size that is not positive, or ``inflate`` < 1.
+    """
 
     position: FloatArray
     heading: float
@@ -56,18 +76,40 @@ class MovingObstacle:
 
     @property
     def velocity(self) -> FloatArray:
-        """NED velocity (m/s)."""
+        """NED velocity [m/s]."""
         return self.speed * np.array([np.cos(self.heading), np.sin(self.heading)])
 
     def moved(self, dt: float) -> MovingObstacle:
-        """Return the obstacle ``dt`` seconds later (constant velocity)."""
+        """Return the obstacle ``dt`` seconds later (constant velocity).
+
+        Parameters
+        ----------
+        dt : float
+            Time ahead [s].
+
+        Returns
+        -------
+        MovingObstacle
+            The same vessel at ``position + dt * velocity``.
+        """
         return MovingObstacle(self.position + dt * self.velocity, self.heading, self.speed,
                               self.size, self.inflate)  # fmt: skip
 
     def footprint(self, *, ahead: float = 0.0, side: float = 0.0) -> Polygon:
         """Return the inflated rectangle, optionally grown forward or sideways.
 
-        ``ahead`` (m) grows it forward; ``side`` (m) to its port side (negative: starboard).
+        Parameters
+        ----------
+        ahead : float, optional
+            Growth forward, past the bow [m].
+        side : float, optional
+            Growth to the vessel's port side [m]; negative: to starboard.
+
+        Returns
+        -------
+        shapely.Polygon
+            ``inflate`` times (L, B) about ``position``, aligned with ``heading``, plus the
+            growth; corners (north, east) [m].
         """
         length, beam = (self.inflate * s for s in self.size)
         fwd = np.array([np.cos(self.heading), np.sin(self.heading)])
@@ -79,7 +121,23 @@ class MovingObstacle:
 
 
 def encounter(own_position: FloatArray, own_heading: float, other: MovingObstacle) -> str:
-    """Classify: "head-on", "crossing-starboard" or "none"."""
+    """Classify the encounter with ``other``: "head-on", "crossing-starboard" or "none".
+
+    Parameters
+    ----------
+    own_position : array_like, shape (2,)
+        Own ship (north, east) [m].
+    own_heading : float
+        Own ship's heading [rad].
+    other : MovingObstacle
+        The other vessel.
+
+    Returns
+    -------
+    str
+        "head-on" (COLREG rule 14), "crossing-starboard" (rule 15, the other vessel coming
+        from starboard) or "none", also whenever ``other`` is not moving.
+    """
     d = other.position - np.asarray(own_position, dtype=float)
     bearing = _wrap(np.arctan2(d[1], d[0]) - own_heading)  # relative, + to starboard
     course = _wrap(other.heading - own_heading)
@@ -96,7 +154,25 @@ def encounter(own_position: FloatArray, own_heading: float, other: MovingObstacl
 
 def colreg_zones(own_position: FloatArray, own_heading: float, other: MovingObstacle, *,
                  reach: float = 8.0) -> list[Polygon]:  # fmt: skip
-    """Extra obstacle polygons that make the landscape obey rules 14 and 15 (``reach`` m)."""
+    """Return the extra obstacle polygons that make the landscape obey rules 14 and 15.
+
+    Parameters
+    ----------
+    own_position : array_like, shape (2,)
+        Own ship [m, NED].
+    own_heading : float
+        Own heading [rad].
+    other : MovingObstacle
+        The vessel met; its :func:`encounter` decides the zone.
+    reach : float, optional
+        How far a zone reaches past the other vessel's footprint [m].
+
+    Returns
+    -------
+    list of shapely.Polygon
+        Head-on: its footprint grown ``reach`` to its starboard (the own ship's port side of
+        it); crossing from starboard: grown ``reach`` ahead of it; otherwise none.
+    """
     kind = encounter(own_position, own_heading, other)
     if kind == "head-on":
         # close the own ship's port side of the other vessel: on the other vessel, that is

@@ -35,13 +35,13 @@ __all__ = ["Decision", "LocalPlanner"]
 class Decision:
     """Outcome of one next-neuron choice.
 
-    Attributes
+    Parameters
     ----------
     status : {"move", "reached", "wait"}
         "move": go to ``waypoint``; "reached": ``waypoint`` is p_k+1, the end of the leg;
         "wait": every neighbour is blocked for now (a moving obstacle): hold position.
     waypoint : ndarray, shape (2,)
-        Next local waypoint (m, NED): a cell centre, or p_k+1 itself.
+        Next local waypoint [m, NED]: a cell centre, or p_k+1 itself.
     cell : (int, int)
         Its cell [i across, j along].
     steps : int
@@ -60,14 +60,15 @@ class LocalPlanner:
     Parameters
     ----------
     p_k, p_next : array_like, shape (2,)
-        The leg's global waypoints (m, NED); the target neuron is the cell of p_next.
+        The leg's global waypoints [m, NED]; the target neuron is the cell of p_next.
     cell : (float, float), optional
-        Cell size (along, across) the leg (m).
+        Cell size (along, across) the leg [m].
     width, extension : float, optional
-        X_w across the leg, and the reach past each end (m).
+        X_w across the leg, and the reach past each end [m].
     obstacles : sequence of shapely geometries, optional
-        Static obstacles (m, NED); every cell they touch is an obstacle neuron.
+        Static obstacles [m, NED]; every cell they touch is an obstacle neuron.
     params : BINNParameters, optional
+        Constants of its shunting network (None: Table 6.1).
     decision_steps : int, optional
         Most Euler steps before each warm-started decision (fewer once it has settled).
     """
@@ -130,7 +131,17 @@ class LocalPlanner:
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float
     ) -> None:
-        """Mark the cells of moving obstacles, inflated, with the COLREG zones of each."""
+        """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
+
+        Parameters
+        ----------
+        others : list of MovingObstacle
+            The other vessels now; an empty list clears the moving obstacle neurons.
+        own_position : array_like, shape (2,)
+            Own ship (north, east) [m]: its cell, like the target's, is never marked.
+        own_heading : float
+            Own heading [rad], which decides each vessel's COLREG encounter.
+        """
         shapes = []
         for other in others:
             shapes.append(other.footprint())
@@ -147,7 +158,19 @@ class LocalPlanner:
 
     # -- decisions -----------------------------------------------------------------------
     def decide(self, position: FloatArray, heading: float) -> Decision:
-        """Choose the next waypoint from the cell of ``position`` (m, NED), heading (rad).
+        """Choose the next waypoint from the cell of ``position``, sailing at ``heading``.
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            Vessel position (north, east) [m].
+        heading : float
+            Vessel heading theta_n of eq. 6.6 [rad].
+
+        Returns
+        -------
+        Decision
+            Whether to move, wait or stop, the waypoint, its cell and the Euler steps spent.
 
         Raises
         ------
@@ -198,7 +221,30 @@ class LocalPlanner:
 
     def plan_static(self, start: FloatArray, heading: float, *, max_waypoints: int = 10_000
                     ) -> FloatArray:  # fmt: skip
-        """All waypoints from ``start`` to p_k+1 when nothing moves (each decision warm)."""
+        """Return all waypoints from ``start`` to p_k+1 when nothing moves (decisions warm).
+
+        Parameters
+        ----------
+        start : array_like, shape (2,)
+            First waypoint (north, east) [m], inside the local operation area.
+        heading : float
+            Heading at ``start`` [rad]; after it, each leg's direction.
+        max_waypoints : int, optional
+            Most decisions before giving up.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            ``start``, the chosen cell centres, then p_k+1 [m, NED].
+
+        Raises
+        ------
+        InputError
+            ``start`` outside the local operation area.
+        NoPathError
+            The target cannot be reached, the path revisits a cell, or it has not arrived
+            after ``max_waypoints`` decisions.
+        """
         points = [np.asarray(start, float)]
         pos, hdg = points[0], float(heading)
         visited = set()

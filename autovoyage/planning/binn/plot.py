@@ -19,7 +19,19 @@ __all__ = ["plot_landscape"]
 
 def plot_landscape(planner: LocalPlanner, waypoints: FloatArray, path: Path | str,
                    *, title: str = "BINN activity landscape") -> None:  # fmt: skip
-    """Save log10 activity of every cell (obstacle cells dark) and the waypoints (NED)."""
+    """Save log10 activity of every cell (obstacle cells dark) and the waypoints (NED).
+
+    Parameters
+    ----------
+    planner : LocalPlanner
+        Planner whose landscape, as it is now, is drawn.
+    waypoints : array_like, shape (n, 2)
+        Chosen path from the start, e.g. :meth:`LocalPlanner.plan_static`'s [m, NED].
+    path : path-like
+        PNG to write.
+    title : str, optional
+        Title of the plot.
+    """
     grid = planner.grid
     centres = grid.centres()
     logx = planner.net.log_activity() / np.log(10.0)

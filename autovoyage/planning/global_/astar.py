@@ -15,15 +15,23 @@ def astar(
     nodes: FloatArray, adjacency: list[list[tuple[int, float]]], start: int, goal: int,
     banned: set[tuple[int, int]] | None = None,
 ) -> list[int] | None:  # fmt: skip
-    """Shortest node path from ``start`` to ``goal``, or None when the goal is unreachable.
+    """Return the shortest node path from ``start`` to ``goal``, or None when it is unreachable.
 
     Parameters
     ----------
     nodes : ndarray, shape (N, 2)
-        Node positions (m); h(n) = |n - goal| (eq. 5.4) is admissible and consistent.
+        Node positions [m]; h(n) = |n - goal| (eq. 5.4) is admissible and consistent.
     adjacency : list of lists of (neighbour, length)
+        ``adjacency[n]``: the nodes joined to n by an edge, each with its length [m].
+    start, goal : int
+        Node indices of the two ends.
     banned : set of (a, b), optional
         Edges not to use, either direction (the clearance re-search).
+
+    Returns
+    -------
+    list of int or None
+        Node indices from ``start`` to ``goal``, both included; None when no path exists.
     """
     banned = banned or set()
     goal_xy = nodes[goal]
@@ -63,6 +71,25 @@ def lazy_theta_star(
     so path costs are straight-line lengths: the search then prefers the passage whose taut
     route is shortest, where plain A* prefers the shortest zigzag along roadmap edges. One
     line-of-sight check per expanded node.
+
+    Parameters
+    ----------
+    nodes : ndarray, shape (N, 2)
+        Node positions [m], as for :func:`astar`.
+    adjacency : list of lists of (neighbour, length)
+        The graph's edges: the nodes each node expands to, and the fallback parents where
+        a lazy parent turns out to be hidden.
+    start, goal : int
+        The two ends' node indices.
+    line_of_sight : callable
+        ``line_of_sight(i, j)`` is True when the straight leg from node i to node j is
+        allowed (keeps the clearance).
+
+    Returns
+    -------
+    list of int or None
+        Node indices from ``start`` to ``goal``: consecutive nodes see each other or, where
+        a parent was hidden, share an edge. None when the goal is unreachable.
     """
     h = np.linalg.norm(nodes - nodes[goal], axis=1)
 

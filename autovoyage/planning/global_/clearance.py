@@ -24,7 +24,7 @@ class ClearanceChecker:
     world : Map
         Boundary and obstacles.
     clearance : float
-        Required distance c (m) from every leg to every obstacle and to the boundary.
+        Required distance c [m] from every leg to every obstacle and to the boundary.
     """
 
     def __init__(self, world: Map, clearance: float) -> None:
@@ -37,7 +37,19 @@ class ClearanceChecker:
         shapely.prepare(self._inner)
 
     def legs_ok(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
-        """Vectorised check of legs ``starts[k] -> ends[k]`` (each (K, 2)); bool (K,)."""
+        """Check the legs ``starts[k] -> ends[k]`` all at once (vectorised).
+
+        Parameters
+        ----------
+        starts, ends : array_like, shape (K, 2)
+            First and last point of each leg [m, NED].
+
+        Returns
+        -------
+        ndarray of bool, shape (K,)
+            True where the leg lies in the boundary shrunk by c and is at least c from every
+            obstacle (exactly c is allowed); with c = 0, where it touches no obstacle.
+        """
         starts, ends = np.atleast_2d(starts), np.atleast_2d(ends)
         lines = shapely.linestrings(np.stack([starts, ends], axis=1))
         ok = shapely.covers(self._inner, lines)
@@ -54,18 +66,53 @@ class ClearanceChecker:
         return ok
 
     def leg_ok(self, a: FloatArray, b: FloatArray) -> bool:
-        """Check one leg a -> b."""
+        """Check one leg a -> b.
+
+        Parameters
+        ----------
+        a, b : array_like, shape (2,)
+            Its ends (north, east) [m].
+
+        Returns
+        -------
+        bool
+            Whether it keeps the clearance, as in :meth:`legs_ok`.
+        """
         return bool(self.legs_ok(np.asarray(a, float)[None], np.asarray(b, float)[None])[0])
 
     def first_violation(self, waypoints: FloatArray) -> int | None:
-        """Index k of the first leg waypoints[k] -> waypoints[k+1] that violates, or None."""
+        """Return the first leg waypoints[k] -> waypoints[k+1] that violates the clearance.
+
+        Parameters
+        ----------
+        waypoints : array_like, shape (n, 2)
+            Route [m, NED].
+
+        Returns
+        -------
+        int or None
+            Its index k; None when every leg keeps the clearance.
+        """
         wp = np.asarray(waypoints, dtype=float)
         ok = self.legs_ok(wp[:-1], wp[1:])
         bad = np.flatnonzero(~ok)
         return int(bad[0]) if bad.size else None
 
     def point_ok(self, p: FloatArray) -> bool:
-        """Whether a point keeps the clearance to every obstacle and the boundary."""
+        """Return whether a point keeps the clearance to every obstacle and the boundary.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            Point to test [m, NED].
+
+        Returns
+        -------
+        bool
+
+            True in the boundary shrunk by c and at least c from every obstacle (c = 0:
+            touching none).
+        """
         pt = shapely.points(np.asarray(p, dtype=float))
         if not shapely.covers(self._inner, pt):
             return False
@@ -78,7 +125,18 @@ class ClearanceChecker:
         return not np.any(d < self.clearance * (1 - 1e-12))
 
     def min_distance(self, waypoints: FloatArray) -> float:
-        """Smallest distance (m) from any leg of the route to any obstacle (inf if none)."""
+        """Return the smallest distance from any leg of the route to any obstacle.
+
+        Parameters
+        ----------
+        waypoints : array_like, shape (n, 2)
+            The route's polyline [m, NED].
+
+        Returns
+        -------
+        float
+            That distance [m]; inf on a map without obstacles.
+        """
         if self._tree is None:
             return float("inf")
         route = shapely.linestrings(np.asarray(waypoints, dtype=float))

@@ -37,12 +37,19 @@ def _valid_polygon(geom: object, what: str) -> Polygon:
 class Map:
     """Operation area and obstacles (shapely polygons, coordinates (x_north, y_east) in m).
 
-    Attributes
+    Made from polygons directly, or by :meth:`from_coordinates` or :func:`load_geojson`.
+
+    Parameters
     ----------
     boundary : shapely.Polygon
         The operation area.
     obstacles : tuple of shapely.Polygon
         Obstacles, each valid and non-empty.
+
+    Raises
+    ------
+    InputError
+        A polygon that is empty, invalid or of zero area.
     """
 
     boundary: Polygon
@@ -57,7 +64,28 @@ class Map:
     def from_coordinates(
         cls, obstacles: list, boundary: list | None = None, *, margin: float = DEFAULT_MARGIN
     ) -> Map:
-        """Build from coordinate lists: ``obstacles = [[[x, y], ...], ...]``, ``boundary``."""
+        """Build from coordinate lists: ``obstacles = [[[x, y], ...], ...]``, ``boundary``.
+
+        Parameters
+        ----------
+        obstacles : list of array_like, each shape (n, 2)
+            One ring [[x, y], ...] of at least 3 points per obstacle [m, NED].
+        boundary : array_like, shape (n, 2), optional
+            Ring of the operation area; None: the obstacles' bounding box grown by ``margin``.
+        margin : float, optional
+            Growth of that bounding box [m]; unused with a ``boundary``.
+
+        Returns
+        -------
+        Map
+            The validated map.
+
+        Raises
+        ------
+        InputError
+            Coordinates that are not finite numbers, a ring of fewer than 3 points, an
+            invalid polygon, or neither obstacles nor a boundary.
+        """
         polys = []
         for i, ring in enumerate(obstacles):
             polys.append(_valid_polygon(_polygon(ring, f"obstacle {i}"), f"obstacle {i}"))
@@ -68,7 +96,13 @@ class Map:
         return cls(outer, tuple(polys))
 
     def obstacle_union(self) -> shapely.Geometry:
-        """Union of all obstacles (an empty geometry when there are none)."""
+        """Return the union of all obstacles (an empty geometry when there are none).
+
+        Returns
+        -------
+        shapely.Geometry
+            A Polygon or MultiPolygon [m, NED]; an empty Polygon on a map without obstacles.
+        """
         return shapely.union_all(self.obstacles) if self.obstacles else Polygon()
 
 
@@ -93,6 +127,18 @@ def _bounding_box(polys: list[Polygon], margin: float) -> Polygon:
 
 def load_geojson(path: Path | str, *, margin: float = DEFAULT_MARGIN) -> Map:
     """Read a map from a GeoJSON FeatureCollection (see the module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        The GeoJSON file, coordinates [x_north, y_east] in m.
+    margin : float, optional
+        Without a boundary feature: how far the boundary box reaches past the obstacles [m].
+
+    Returns
+    -------
+    Map
+        Its boundary and obstacles, MultiPolygon features split into their polygons.
 
     Raises
     ------

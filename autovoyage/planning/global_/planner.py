@@ -31,20 +31,20 @@ _CONNECT = 12  # roadmap nodes tried when connecting p0 or pt, nearest first
 class Route:
     """Global route from p0 to pt.
 
-    Attributes
+    Parameters
     ----------
     waypoints : ndarray, shape (n, 2)
-        North, east positions (m) in NED; ``waypoints[0]`` is p0, ``waypoints[-1]`` is pt.
+        North, east positions [m] in NED; ``waypoints[0]`` is p0, ``waypoints[-1]`` is pt.
     length : float
-        Length of the route (m).
+        Length of the route [m].
     clearance : float
-        Smallest distance (m) from any leg to any obstacle.
+        Smallest distance [m] from any leg to any obstacle.
     astar_path : ndarray, shape (m, 2)
         The A* path on the roadmap, before collinear removal and reduction.
     reduced : ndarray, shape (k, 2)
         After collinear removal and Algorithm 3, before shortening.
     plan_time_s : float
-        Wall time of the query (s), roadmap included when it was built for it.
+        Wall time of the query [s], roadmap included when it was built for it.
     """
 
     waypoints: FloatArray
@@ -55,7 +55,14 @@ class Route:
     plan_time_s: float
 
     def to_json(self) -> dict[str, object]:
-        """Return the ``route.json`` content."""
+        """Return the ``route.json`` content.
+
+        Returns
+        -------
+        dict
+            ``waypoints`` as a list of [x, y], ``length``, ``clearance`` and ``plan_time_s``;
+            the A* and reduced paths are left out.
+        """
         return {
             "waypoints": self.waypoints.tolist(), "length": self.length,
             "clearance": self.clearance, "plan_time_s": self.plan_time_s,
@@ -68,8 +75,9 @@ class GlobalPlanner:
     Parameters
     ----------
     world : Map
+        The map to plan on.
     clearance : float
-        Required distance (m) from the route to obstacles and to the boundary.
+        Required distance [m] from the route to obstacles and to the boundary.
     prune : bool, optional
         Prune the roadmap by the clearance (default). With False, the thesis' roadmap is
         used and Algorithm 2's check with re-search does the work.
@@ -89,8 +97,16 @@ class GlobalPlanner:
     def check_endpoints(self, p0: FloatArray, pt: FloatArray) -> None:
         """Check that p0 and pt can start and end a route.
 
-        Raises :class:`InputError` unless both lie inside the boundary, outside every
-        obstacle and at least the clearance from both.
+        Parameters
+        ----------
+        p0, pt : array_like, shape (2,)
+            Start and goal (north, east) [m].
+
+        Raises
+        ------
+        InputError
+            Unless both lie inside the boundary, outside every obstacle and at least the
+            clearance from both.
         """
         self._check_endpoint(_point(p0, "p0"), "p0")
         self._check_endpoint(_point(pt, "pt"), "pt")
@@ -124,7 +140,20 @@ class GlobalPlanner:
         return [(int(k), float(d[k])) for k in order[ok]]
 
     def plan(self, p0: FloatArray, pt: FloatArray) -> Route:
-        """Route from ``p0`` to ``pt``.
+        """Plan the route from ``p0`` to ``pt``.
+
+        Parameters
+        ----------
+        p0 : array_like, shape (2,)
+            Start (north, east) [m].
+        pt : array_like, shape (2,)
+            Goal [m, NED].
+
+        Returns
+        -------
+        Route
+            The final waypoints with the A* and reduced paths; ``plan_time_s`` times this
+            query alone (the roadmap is the planner's).
 
         Raises
         ------
@@ -196,6 +225,23 @@ def plan_route(
     world: Map, p0: FloatArray, pt: FloatArray, *, clearance: float = 1.0, prune: bool = True
 ) -> Route:
     """Plan one route (the roadmap built for it is included in ``plan_time_s``).
+
+    Parameters
+    ----------
+    world : Map
+        Boundary and obstacles; the roadmap is built for this one query.
+    p0, pt : array_like, shape (2,)
+        Start and goal of the route [m, NED].
+    clearance : float, optional
+        Distance [m] the route keeps from obstacles and the boundary.
+
+    prune : bool, optional
+        Prune the roadmap by the clearance, as for :class:`GlobalPlanner`.
+
+    Returns
+    -------
+    Route
+        As :meth:`GlobalPlanner.plan` returns it, with the roadmap's build time included.
 
     Examples
     --------

@@ -20,7 +20,17 @@ __all__ = ["plot_route"]
 
 
 def plot_route(planner: GlobalPlanner, route: Route, path: Path | str) -> None:
-    """Save the route plot to ``path`` (PNG)."""
+    """Save the route plot to ``path`` (PNG).
+
+    Parameters
+    ----------
+    planner : GlobalPlanner
+        Planner that made ``route``: its map, roadmap and clearance are drawn.
+    route : Route
+        The route, drawn with its A* path and reduced waypoints.
+    path : path-like
+        The PNG file to write.
+    """
     world = planner.world
     fig, ax = plt.subplots(figsize=(8, 8))
     bx, by = world.boundary.exterior.xy

@@ -25,10 +25,10 @@ __all__ = ["Roadmap", "build_roadmap"]
 class Roadmap:
     """Graph of the free space.
 
-    Attributes
+    Parameters
     ----------
     nodes : ndarray, shape (N, 2)
-        Voronoi vertices kept (m, NED).
+        Voronoi vertices kept [m, NED].
     edges : ndarray of int, shape (E, 2)
         Node index pairs of the ridges kept.
     all_edges : ndarray, shape (E_all, 2, 2)
@@ -40,7 +40,13 @@ class Roadmap:
     all_edges: FloatArray
 
     def adjacency(self) -> list[list[tuple[int, float]]]:
-        """Neighbour lists with Euclidean edge lengths."""
+        """Return the neighbour lists with Euclidean edge lengths.
+
+        Returns
+        -------
+        list of lists of (int, float)
+            Entry a lists (b, length [m]) for every edge a - b; each edge appears at both ends.
+        """
         adj: list[list[tuple[int, float]]] = [[] for _ in range(len(self.nodes))]
         lengths = np.linalg.norm(
             self.nodes[self.edges[:, 0]] - self.nodes[self.edges[:, 1]], axis=1
@@ -62,17 +68,26 @@ def _generators(world: Map, spacing: float) -> FloatArray:
 def build_roadmap(
     world: Map, clearance: float, *, spacing: float | None = None, prune: bool = True
 ) -> Roadmap:
-    """Voronoi roadmap of ``world`` for a vessel that needs ``clearance`` (m).
+    """Build the Voronoi roadmap of ``world`` for a vessel that needs ``clearance``.
 
     Parameters
     ----------
+    world : Map
+        Boundary and obstacles, whose outlines generate the diagram.
+    clearance : float
+        Distance [m] the vessel needs from obstacles and the boundary.
     spacing : float, optional
-        Largest distance between generators along the outlines (m); default: the clearance,
+        Largest distance between generators along the outlines [m]; default: the clearance,
         at most 2 % of the map's size.
     prune : bool, optional
         Remove ridges that violate the clearance (True), or only those that leave the
         boundary or cross an obstacle (False, the thesis' roadmap, which then relies on the
         clearance check and re-search).
+
+    Returns
+    -------
+    Roadmap
+        The vertices and ridges kept, re-indexed, with every finite ridge for plots.
     """
     minx, miny, maxx, maxy = world.boundary.bounds
     size = max(maxx - minx, maxy - miny)

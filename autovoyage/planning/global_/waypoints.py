@@ -15,7 +15,18 @@ __all__ = ["path_length", "reduce_waypoints", "remove_collinear", "shorten"]
 
 
 def path_length(waypoints: FloatArray) -> float:
-    """Length (m) of the polyline through ``waypoints`` (n, 2)."""
+    """Return the length of the polyline through ``waypoints``.
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 2)
+        Its vertices [m].
+
+    Returns
+    -------
+    float
+        Sum of the leg lengths [m]; 0 for a single point.
+    """
     wp = np.asarray(waypoints, dtype=float)
     return float(np.sum(np.linalg.norm(np.diff(wp, axis=0), axis=1)))
 
@@ -23,7 +34,25 @@ def path_length(waypoints: FloatArray) -> float:
 def remove_collinear(
     waypoints: FloatArray, checker: ClearanceChecker, *, angle_tol: float = np.deg2rad(3.0)
 ) -> FloatArray:
-    """Drop waypoints where the route turns by less than ``angle_tol`` (rad), if legal."""
+    """Drop waypoints where the route turns by less than ``angle_tol``, if legal.
+
+    Legal: the leg that replaces the waypoint's two keeps the clearance. Repeated points are
+    always dropped.
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 2)
+        Route [m, NED]; its first and last point are kept.
+    checker : ClearanceChecker
+        Judges each replacing leg.
+    angle_tol : float, optional
+        Largest turn that counts as straight [rad].
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        The waypoints kept, k <= n, in order.
+    """
     wp = [np.asarray(p, dtype=float) for p in waypoints]
     out = [wp[0]]
     for k in range(1, len(wp) - 1):
@@ -41,7 +70,20 @@ def remove_collinear(
 
 
 def reduce_waypoints(waypoints: FloatArray, checker: ClearanceChecker) -> FloatArray:
-    """Algorithm 3: remove P between Q1 and Q2 whenever the leg Q1 -> Q2 is legal."""
+    """Remove P between Q1 and Q2 whenever the leg Q1 -> Q2 is legal (Algorithm 3).
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 2)
+        Route to thin out [m, NED].
+    checker : ClearanceChecker
+        Clearance test of each shortcut Q1 -> Q2.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        Remaining waypoints, the two ends unchanged.
+    """
     wp = [np.asarray(p, dtype=float) for p in waypoints]
     i = 0
     while i + 2 < len(wp):
@@ -61,7 +103,23 @@ def shorten(
        reachable by a legal leg.
     2. Corner pulling: move each interior waypoint towards the chord of its neighbours as far
        as the clearance allows (bisection), dropping it when it reaches the chord; repeat
-       until the length changes by less than ``tol`` (m).
+       until the length changes by less than ``tol`` [m].
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 2)
+        Route to pull taut [m, NED].
+    checker : ClearanceChecker
+        Keeps every moved or new leg legal.
+    passes : int, optional
+        Most corner-pulling passes.
+    tol : float, optional
+        Length gain [m] below which the corner pulling stops.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        The taut route: same ends, k <= n, no longer than ``waypoints``.
     """
     wp = [np.asarray(p, dtype=float) for p in waypoints]
     taut = [wp[0]]
