@@ -59,10 +59,9 @@ numpydoc_show_class_members = False  # autodoc documents the members; no second 
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
-# The checks that pass on today's docstrings. The target is ["PR01", "PR02", "RT01"]
-# (parameters undocumented, documented but absent, no Returns section): add PR01 and RT01 once
-# `AUTOVOYAGE_DOCS_CHECKS=PR01,PR02,RT01 make docs` passes.
-NUMPYDOC_CHECKS = ["PR02"]
+# Every public function and class documents each parameter (PR01), documents no parameter
+# it lacks (PR02) and says what it returns (RT01); a failure is a warning, so -W fails.
+NUMPYDOC_CHECKS = ["PR01", "PR02", "RT01"]
 _checks = os.environ.get("AUTOVOYAGE_DOCS_CHECKS")
 numpydoc_validation_checks = set(
     NUMPYDOC_CHECKS if _checks is None else filter(None, _checks.split(","))
