@@ -164,7 +164,10 @@ def simulate_voyage(
     pid: PIDGains | None = None, observer: ObserverGains | None = None,
     progress: bool | None = None,
 ) -> VoyageResult:  # fmt: skip
-    """Run the voyage of ``scenario`` (see the module docstring).
+    """Run the voyage of ``scenario`` from p0 to pt (see the module docstring).
+
+    The planners run in Python at events (a decision at each circle of acceptance, a new
+    global leg); between events the closed-loop step runs in stretches of generated C.
 
     Parameters
     ----------
