@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from autovoyage.planning._plot import save_ned_map  # noqa: E402
-from autovoyage.planning.binn.planner import LocalPlanner  # noqa: E402
-from autovoyage.types import FloatArray  # noqa: E402
+from autovoyage.planning._plot import save_ned_map
+from autovoyage.planning.binn.planner import LocalPlanner
+from autovoyage.types import FloatArray
 
 __all__ = ["plot_landscape"]
 

@@ -7,14 +7,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+from matplotlib.collections import LineCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-
-from autovoyage.planning._plot import save_ned_map  # noqa: E402
-from autovoyage.planning.global_.planner import GlobalPlanner, Route  # noqa: E402
+from autovoyage.planning._plot import save_ned_map
+from autovoyage.planning.global_.planner import GlobalPlanner, Route
 
 __all__ = ["plot_route"]
 
