@@ -181,6 +181,32 @@ class StepwisePath:
         Raises
         ------
         InputError
+            As :meth:`preview`.
+        """
+        segment = self.preview(q)
+        self._segments.append(segment)
+        self._waypoints.append(segment.qt)
+        return segment
+
+    def preview(self, q: FloatArray) -> PathSegment:
+        """Return the segment that :meth:`extend` would append for ``q``, without appending it.
+
+        A planner uses it to judge a candidate waypoint by the path it would make (the hull
+        swept along it, its curvature) before choosing it.
+
+        Parameters
+        ----------
+        q : (2,)
+            The next waypoint [m], NED.
+
+        Returns
+        -------
+        PathSegment
+            The new segment (eq. 7.3-7.7), C^3 with the previous one.
+
+        Raises
+        ------
+        InputError
             When ``q`` is not finite, coincides with the last waypoint, or would make the
             path stop (a cusp, |p_d^theta| = 0, as in a 180-degree reversal) or turn through
             more than pi inside one segment.
@@ -210,8 +236,6 @@ class StepwisePath:
         segment = PathSegment(len(self._segments) + 1, q0.copy(), qt, c)
         for arr in (segment.q0, segment.qt, segment.c):
             arr.setflags(write=False)
-        self._segments.append(segment)
-        self._waypoints.append(qt)
         return segment
 
     def locate(self, s: float) -> tuple[int, float]:
