@@ -8,34 +8,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from autovoyage.sim.open_water import OpenWaterResult
-from autovoyage.vessel import CSADParameters
+from autovoyage.vessel.outline import hull_outline  # re-used here and by sim.report
 
-__all__ = ["hull_outline", "plot_open_water"]
-
-
-def hull_outline(eta: np.ndarray, params: CSADParameters | None = None) -> np.ndarray:
-    """Return the corners of a pointed-bow hull outline in NED at a pose.
-
-    Parameters
-    ----------
-    eta : (3,)
-        Pose [x_n, y_e, psi] [m, m, rad].
-    params : CSADParameters, optional
-        Vessel whose length and beam give the outline (default: CSAD's).
-
-    Returns
-    -------
-    numpy.ndarray (2, 6)
-        North and east coordinates of the corners [m].
-    """
-    h = (params or CSADParameters()).hull
-    half_l, half_b = h.length_pp / 2, h.beam / 2
-    body = np.array(
-        [[half_l, 0.7 * half_l, -half_l, -half_l, 0.7 * half_l, half_l],
-         [0.0, half_b, half_b, -half_b, -half_b, 0.0]]
-    )  # fmt: skip
-    c, s = np.cos(eta[2]), np.sin(eta[2])
-    return np.array([[c, -s], [s, c]]) @ body + np.asarray(eta[:2]).reshape(2, 1)
+__all__ = ["plot_open_water"]
 
 
 def plot_open_water(result: OpenWaterResult, path: Path | str, *, every_s: float = 20.0) -> None:

@@ -131,9 +131,12 @@ def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
     """Tau (body), s', xi', z1, z2 of the law at one instant."""
     eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, moving = ref
     if opts.law == "backstepping":
+        # At the end of the known path s is frozen (s' = 0): the update law is off, so the
+        # law feeds forward neither v_s (zero there) nor omega (mu = 0), and alpha1' = sigma1.
+        mu = ca.if_else(moving, GAINS.get(g, "mu"), 0.0)
         tau, s_dot, z1, z2 = backstepping.backstepping_law()(
             eta, nu, eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, b_fb,
-            *(GAINS.get(g, k) for k in ("K1", "K2", "kappa1", "mu")),
+            *(GAINS.get(g, k) for k in ("K1", "K2", "kappa1")), mu,
         )  # fmt: skip
         xi_dot = ca.DM.zeros(3)
     else:

@@ -1,23 +1,28 @@
-"""Gain tuning by optimisation over a scenario's voyage.
+"""Gain tuning by optimisation over the voyages of a set of scenarios.
 
 Cost (:func:`voyage_cost`): J = int w_pos |p - p_d|^2 + w_psi wrap(psi - psi_d)^2 +
-w_tau |tau / tau_ref|^2 dt over the first ``horizon`` seconds of the scenario's voyage
-(``symbolic.tuning.cost_rate``; defaults w = [1 1/m^2, 1 1/rad^2, 0.1]). Gains are tuned as
-logarithms, so they stay positive definite.
+w_tau |tau / tau_ref|^2 dt over the first ``horizon`` seconds of a scenario's voyage
+(``symbolic.tuning.cost_rate``; defaults w = [1 1/m^2, 1 1/rad^2, 0.1]). Over a set of
+scenarios the tuned cost is the **sum** of their J (not the mean), so one scenario weighs in
+with its seconds and errors, as its voyage would on its own; a set of one is a single
+scenario's J. Gains are tuned as logarithms, so they stay positive definite.
 
 Methods
 -------
 - ``"gradient"``: L-BFGS-B with exact gradients of a differentiable twin of the closed loop
   (``symbolic.tuning.rollout_cost``: the same law, observer and CSAD model on the path the
   nominal voyage generated, with allocation replaced by a smooth saturation), generated to C
-  for the run's horizon and path; the result is then scored on the true voyage.
-- ``"nelder-mead"``: scipy's derivative-free simplex directly on the true voyage cost, every
-  evaluation a full generated-C voyage.
+  for the run's horizon and path, one twin per scenario; the optimiser minimises the sum of
+  the twins' J with the sum of their gradients. The result is then scored on the true
+  voyages.
+- ``"nelder-mead"``: scipy's derivative-free simplex directly on the summed voyage cost, every
+  evaluation one full generated-C voyage per scenario.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -32,14 +37,49 @@ from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
 from autovoyage.types import FloatArray
 
-__all__ = ["TuningResult", "tune", "voyage_cost"]
+__all__ = ["ScenarioCost", "TuningResult", "tune", "voyage_cost"]
 
 WEIGHTS = (1.0, 1.0, 0.1)
 
 
 @dataclass(frozen=True)
+class ScenarioCost:
+    """One scenario's share of a tuning run's cost.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's ``name``.
+    seed : int
+        The scenario's ``seed`` (of its measurement noise).
+    duration : float
+        Seconds of its voyage the cost covers [s]: ``horizon`` or its whole duration.
+    cost_before : float
+        Its voyage cost J with the gains given.
+    cost_after : float
+        Its voyage cost J with the gains returned (may exceed ``cost_before``: only the sum
+        is bounded).
+    surrogate_before : float or None
+        Its twin's J with the gains given (gradient method only).
+    surrogate_after : float or None
+        Its twin's J at the optimiser's result (gradient method only).
+    """
+
+    name: str
+    seed: int
+    duration: float
+    cost_before: float
+    cost_after: float
+    surrogate_before: float | None = None
+    surrogate_after: float | None = None
+
+
+@dataclass(frozen=True)
 class TuningResult:
     """Outcome of a tuning run (costs are voyage costs, from the generated-C simulation).
+
+    Costs are summed over the scenarios (see the module docstring); ``scenarios`` holds each
+    one's share.
 
     Parameters
     ----------
@@ -52,21 +92,30 @@ class TuningResult:
     pid : PIDGains
         PID gains after tuning (as given, or the defaults, for ``law`` "backstepping").
     cost_before : float
-        Voyage cost J of the gains given.
+        Summed voyage cost J of the gains given.
     cost_after : float
-        Voyage cost J of the gains returned, never above ``cost_before``.
+        Summed voyage cost J of the gains returned, never above ``cost_before``.
     iterations : int
         Optimiser iterations.
     evaluations : int
-        Cost evaluations: voyages (Nelder-Mead) or twin rollouts (gradient).
+        Evaluations of the summed cost, each one voyage (Nelder-Mead) or one twin rollout
+        (gradient) per scenario.
     wall_time_s : float
         Duration of the whole run, voyages included [s].
     history : list of float
-        Voyage cost before the first iteration and after each.
+        Summed voyage cost before the first iteration and after each.
     surrogate_before : float or None
-        The differentiable twin's J of the gains given (gradient method only).
+        The twins' summed J of the gains given (gradient method only).
     surrogate_after : float or None
-        The twin's J at the optimiser's result (gradient method only).
+        The twins' summed J at the optimiser's result (gradient method only).
+    backstepping_before : BacksteppingGains
+        Backstepping gains the run started from.
+    pid_before : PIDGains
+        PID gains the run started from.
+    scenarios : tuple of ScenarioCost
+        Each scenario's costs, in the order given; their sums are the totals above.
+    weights : tuple of float
+        Cost weights [w_pos (1/m^2), w_psi (1/rad^2), w_tau].
     """
 
     law: str
@@ -81,6 +130,10 @@ class TuningResult:
     history: list = field(default_factory=list)
     surrogate_before: float | None = None
     surrogate_after: float | None = None
+    backstepping_before: BacksteppingGains = field(default_factory=BacksteppingGains)
+    pid_before: PIDGains = field(default_factory=PIDGains)
+    scenarios: tuple[ScenarioCost, ...] = ()
+    weights: tuple[float, ...] = WEIGHTS
 
 
 def voyage_cost(result: VoyageResult, weights: tuple = WEIGHTS) -> float:
@@ -89,6 +142,7 @@ def voyage_cost(result: VoyageResult, weights: tuple = WEIGHTS) -> float:
     Parameters
     ----------
     result : VoyageResult
+        The voyage; its whole log is costed.
     weights : (3,)
         [w_pos (1/m^2), w_psi (1/rad^2), w_tau].
 
@@ -110,26 +164,48 @@ def _surrogate(law: str, steps: int, n_segments: int) -> GeneratedFunction:
     return runtime_generated(sym.rollout_cost(law, steps, n_segments))
 
 
+def _scenario_list(scenarios: Scenario | Sequence[Scenario]) -> list[Scenario]:
+    scns = [scenarios] if isinstance(scenarios, Scenario) else list(scenarios)
+    if not scns:
+        raise InputError("`scenarios` is empty; give at least one Scenario")
+    for i, s in enumerate(scns):
+        if not isinstance(s, Scenario):
+            raise InputError(f"`scenarios[{i}]` must be a Scenario, got {type(s).__name__}")
+    return scns
+
+
+def _law_of(scns: list[Scenario], law: str | None) -> str:
+    if law is None:
+        laws = sorted({s.law for s in scns})
+        if len(laws) > 1:
+            named = ", ".join(f"{s.name}: {s.law}" for s in scns)
+            raise InputError(f"the scenarios' laws differ ({named}); pass `law`")
+        law = laws[0]
+    if law not in ("backstepping", "pid"):
+        raise InputError(f"`law` must be 'backstepping' or 'pid', got {law!r}")
+    return law
+
+
 def tune(
-    scenario: Scenario, *, law: str | None = None, method: str = "gradient",
-    horizon: float | None = None, maxiter: int = 30, weights: tuple = WEIGHTS,
-    backstepping: BacksteppingGains | None = None, pid: PIDGains | None = None,
-    observer: ObserverGains | None = None,
+    scenarios: Scenario | Sequence[Scenario], *, law: str | None = None,
+    method: str = "gradient", horizon: float | None = None, maxiter: int = 30,
+    weights: tuple = WEIGHTS, backstepping: BacksteppingGains | None = None,
+    pid: PIDGains | None = None, observer: ObserverGains | None = None,
 ) -> TuningResult:  # fmt: skip
-    """Tune the law's gains on ``scenario`` (its first ``horizon`` s; default: all of it).
+    """Tune the law's gains on the summed cost of ``scenarios`` (each its first ``horizon`` s).
 
     Parameters
     ----------
-    scenario : Scenario
-        The voyage whose cost J the gains are tuned on.
+    scenarios : Scenario or sequence of Scenario
+        The voyages whose summed cost J the gains are tuned on; one Scenario is a set of one.
     law : {"backstepping", "pid"}, optional
-        Default: the scenario's.
+        Default: the scenarios' (they must agree); it replaces each scenario's own.
     method : {"gradient", "nelder-mead"}
-        L-BFGS-B on the differentiable twin's exact gradient, or Nelder-Mead on the voyage.
+        L-BFGS-B on the differentiable twins' exact gradient, or Nelder-Mead on the voyages.
     horizon : float, optional
-        Seconds of the voyage the cost covers [s]; default the whole scenario.
+        Seconds of each voyage the cost covers [s]; default each scenario's whole duration.
     maxiter : int
-        Optimiser iterations at most.
+        Optimiser iterations at most (>= 1).
     weights : (3,)
         Cost weights [w_pos, w_psi, w_tau].
     backstepping, pid, observer : gain dataclasses, optional
@@ -138,69 +214,126 @@ def tune(
     Returns
     -------
     TuningResult
-        The gains, never worse on the voyage cost than those given.
+        The gains, never worse on the summed voyage cost than those given, and each
+        scenario's costs before and after.
 
     Raises
     ------
     InputError
-        An unknown law or method.
+        No scenarios, scenarios of different laws and no ``law``, an unknown law or method,
+        a ``horizon`` that is not positive or a ``maxiter`` below 1.
+
+    Examples
+    --------
+    >>> from autovoyage.sim.scenario import scenario_from_dict
+    >>> a = scenario_from_dict({"voyage": {"start": [0, 0], "goal": [8, 2]},
+    ...                         "planner": {"global": False, "cell": [2, 1]}}, name="a")
+    >>> b = replace(a, name="b", current=(0.01, 0.0))
+    >>> r = tune([a, b], method="nelder-mead", horizon=2.0, maxiter=1)
+    >>> [s.name for s in r.scenarios], r.cost_after <= r.cost_before
+    (['a', 'b'], True)
+    >>> bool(np.isclose(r.cost_before, sum(s.cost_before for s in r.scenarios)))
+    True
+    >>> tune([], horizon=2.0)
+    Traceback (most recent call last):
+    ...
+    autovoyage.errors.InputError: `scenarios` is empty; give at least one Scenario
     """
-    law = law or scenario.law
-    if law not in ("backstepping", "pid"):
-        raise InputError(f"`law` must be 'backstepping' or 'pid', got {law!r}")
+    scns = _scenario_list(scenarios)
+    law = _law_of(scns, law)
     if method not in ("gradient", "nelder-mead"):
         raise InputError(f"`method` must be 'gradient' or 'nelder-mead', got {method!r}")
+    if horizon is not None and not (np.isfinite(horizon) and horizon > 0):
+        raise InputError(f"`horizon` must be a positive number of seconds, got {horizon!r}")
+    if isinstance(maxiter, bool) or not isinstance(maxiter, int | np.integer) or maxiter < 1:
+        raise InputError(f"`maxiter` must be an integer >= 1, got {maxiter!r}")
     t0 = time.perf_counter()
-    duration = min(horizon or scenario.duration, scenario.duration)
-    scn = replace(scenario, law=law, duration=duration)
+    scns = [replace(s, law=law, duration=min(horizon or s.duration, s.duration)) for s in scns]
     gains0 = pack_gains(backstepping, pid, observer)
+    b0, p0, _ = unpack_gains(gains0)
 
     def gains_of(theta: FloatArray) -> tuple:
         return unpack_gains(sym.theta_to_gains(np.asarray(theta, dtype=float), gains0, law))
 
-    def run(theta: FloatArray) -> tuple[float, VoyageResult]:
+    def run_all(theta: FloatArray) -> tuple[list[float], list[VoyageResult]]:
         b, p, o = gains_of(theta)
-        res = simulate_voyage(scn, backstepping=b, pid=p, observer=o, progress=False)
-        return voyage_cost(res, weights), res
+        results = [simulate_voyage(s, backstepping=b, pid=p, observer=o, progress=False)
+                   for s in scns]  # fmt: skip
+        return [voyage_cost(r, weights) for r in results], results
+
+    def run(theta: FloatArray) -> float:
+        return float(sum(run_all(theta)[0]))
 
     theta0 = sym.gains_to_theta(gains0, law)
-    cost0, nominal = run(theta0)
+    costs0, nominals = run_all(theta0)
+    cost0 = float(sum(costs0))
     history: list[float] = [cost0]
     bounds = [(t - np.log(20.0), t + np.log(20.0)) for t in theta0]
+    sur0 = sur1 = None
+    per_sur0: list[float | None] = [None] * len(scns)
+    per_sur1: list[float | None] = [None] * len(scns)
     if method == "nelder-mead":
         evals = [0]
+        lo, hi = [b[0] for b in bounds], [b[1] for b in bounds]
 
         def f(theta: FloatArray) -> float:
             evals[0] += 1
-            return run(np.clip(theta, [b[0] for b in bounds], [b[1] for b in bounds]))[0]
+            return run(np.clip(theta, lo, hi))
 
         options = {"maxiter": maxiter, "xatol": 1e-3, "fatol": 1e-6 * cost0}
         res = minimize(f, theta0, method="Nelder-Mead", options=options,
                        callback=lambda xk: history.append(f(xk)))  # fmt: skip
-        theta, n_eval, sur0 = res.x, evals[0], None
-        sur1 = None
+        theta, n_eval = np.clip(res.x, lo, hi), evals[0]
     else:
-        steps = nominal.X.shape[1] - 1
-        segments = nominal.path.segments
-        F = _surrogate(law, steps, len(segments))
-        C = np.column_stack([s.c for s in segments])
-        consts = (nominal.X[:, 0], C, scn.speed, np.asarray(scn.current, float), scn.dt, gains0,
-                  weights)  # fmt: skip
+        twins = []  # (F, consts) per scenario whose nominal voyage took at least one step
+        for s, nominal in zip(scns, nominals, strict=True):
+            steps = nominal.X.shape[1] - 1
+            if steps < 1:
+                twins.append(None)
+                continue
+            segments = nominal.path.segments
+            C = np.column_stack([seg.c for seg in segments])
+            consts = (nominal.X[:, 0], C, s.speed, np.asarray(s.current, float), s.dt, gains0,
+                      weights)  # fmt: skip
+            twins.append((_surrogate(law, steps, len(segments)), consts))
         count = [0]
+
+        def twin_costs(theta: FloatArray) -> tuple[list[float | None], FloatArray]:
+            Js: list[float | None] = []
+            grad = np.zeros(theta0.size)
+            for twin in twins:
+                if twin is None:
+                    Js.append(None)
+                    continue
+                J, dJ = twin[0](theta, *twin[1])
+                Js.append(float(J[0, 0]))
+                grad += dJ.ravel()
+            return Js, grad
 
         def fg(theta: FloatArray) -> tuple[float, FloatArray]:
             count[0] += 1
-            J, dJ = F(theta, *consts)
-            return float(J[0, 0]), dJ.ravel()
+            Js, grad = twin_costs(theta)
+            return float(sum(J for J in Js if J is not None)), grad
 
-        sur0 = fg(theta0)[0]
+        per_sur0 = twin_costs(theta0)[0]
+        sur0 = float(sum(J for J in per_sur0 if J is not None))
         res = minimize(fg, theta0, jac=True, method="L-BFGS-B", bounds=bounds,
-                       callback=lambda xk: history.append(run(xk)[0]),
+                       callback=lambda xk: history.append(run(xk)),
                        options={"maxiter": maxiter})  # fmt: skip
         theta, n_eval, sur1 = res.x, count[0], float(res.fun)
-    cost1 = run(theta)[0]
-    if cost1 > cost0:  # never hand back gains that do worse on the voyage itself
-        theta, cost1 = theta0, cost0
+        per_sur1 = twin_costs(theta)[0]
+    costs1 = run_all(theta)[0]
+    if sum(costs1) > cost0:  # never hand back gains that do worse on the voyages themselves
+        theta, costs1 = theta0, costs0
     b1, p1, _ = gains_of(theta)
-    return TuningResult(law, method, b1, p1, cost0, cost1, int(res.nit), n_eval,
-                        time.perf_counter() - t0, history, sur0, sur1)  # fmt: skip
+    shares = tuple(
+        ScenarioCost(s.name, s.seed, s.duration, c0, c1, j0, j1)
+        for s, c0, c1, j0, j1 in zip(scns, costs0, costs1, per_sur0, per_sur1, strict=True)
+    )
+    return TuningResult(
+        law=law, method=method, backstepping=b1, pid=p1, cost_before=cost0,
+        cost_after=float(sum(costs1)), iterations=int(res.nit), evaluations=n_eval,
+        wall_time_s=time.perf_counter() - t0, history=history, surrogate_before=sur0,
+        surrogate_after=sur1, backstepping_before=b0, pid_before=p0, scenarios=shares,
+        weights=tuple(float(w) for w in weights),
+    )  # fmt: skip

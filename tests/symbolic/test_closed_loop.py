@@ -117,3 +117,23 @@ def test_window_reference_equals_the_path_up_to_its_end(n_segments):
         ref = path.reference(s_k, 0.1)
         np.testing.assert_allclose(eta_d, ref.eta_d, rtol=0, atol=1e-12)
         np.testing.assert_allclose(eta_d_s, ref.eta_d_s, rtol=0, atol=1e-12)
+
+
+def test_no_feedforward_of_omega_once_s_is_frozen_at_the_end_of_the_path():
+    # At s = s_end the path point stops and s is frozen (s' = 0), so the law must not feed
+    # forward M alpha1^s omega: its demand is the same for every update gain mu. Off the path,
+    # omega = mu (eta_d^s)' (eta - eta_d) / |eta_d^s| is nonzero, so a law that kept the term
+    # would differ between mu = 0 and mu = 4 (three of four thesis voyages diverged with it).
+    path = _path()
+    end = path.reference(path.s_max).eta_d
+    pose = end + np.array([-0.4, 0.3, 0.2])
+    X = STATE.pack(eta=pose, eta_hat=pose, conf=1.0, s=path.s_max)
+    taus = []
+    for mu in (0.0, 4.0):
+        gains = pack_gains()
+        gains[GAINS.index("mu")] = mu
+        _, log = _eval(step(LoopOptions(actuators="ideal")), _args(X, gains=gains))
+        taus.append(LOG.get(log, "tau_commanded"))
+        assert LOG.get(log, "s_dot") == 0.0
+    assert np.linalg.norm(taus[0]) > 0.01  # the law does act: it pulls the hull back
+    np.testing.assert_allclose(taus[1], taus[0], rtol=0, atol=1e-12)
