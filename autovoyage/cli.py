@@ -43,15 +43,27 @@ def _parser() -> argparse.ArgumentParser:
                           help="gains file ([backstepping], [pid], [observer] tables)")  # fmt: skip
     simulate.set_defaults(run=_cmd_simulate)
 
-    tune = sub.add_parser("tune", help="tune controller gains on a scenario by optimisation")
-    tune.add_argument("scenario", type=Path, metavar="SCENARIO.toml")
+    tune = sub.add_parser(
+        "tune", help="tune controller gains on the summed cost of a set of scenarios",
+        description="Tune the law's gains by optimisation on the sum of the voyage costs of "
+        "the scenario files and of --random N random voyages; writes gains.toml, tuning.json "
+        "(the command line, scenarios, gains and costs before and after) and convergence.png.",
+    )  # fmt: skip
+    tune.add_argument("scenario", type=Path, nargs="+", metavar="SCENARIO.toml",
+                      help="scenario files, tuned on together")  # fmt: skip
+    tune.add_argument("--random", type=int, default=0, metavar="N",
+                      help="also tune on N random voyages (random_voyage(seed) for seeds "
+                      "S, S+1, ..., S+N-1)")  # fmt: skip
+    tune.add_argument("--random-seed", type=int, default=0, metavar="S",
+                      help="first seed of the random voyages (default 0)")  # fmt: skip
     tune.add_argument("--out", type=Path, default=Path("out/tune"), help="results folder")
     tune.add_argument("--law", choices=("backstepping", "pid"), default=None,
-                      help="law to tune (default: the scenario's)")  # fmt: skip
+                      help="law to tune (default: the scenarios', which must agree)")  # fmt: skip
     tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="gradient",
                       help="exact gradients of a smooth twin (L-BFGS-B), or scipy's simplex "
                       "on the voyage itself")  # fmt: skip
-    tune.add_argument("--horizon", type=float, default=None, help="tune on the first S seconds")
+    tune.add_argument("--horizon", type=float, default=None, metavar="S",
+                      help="tune on the first S seconds of each voyage")  # fmt: skip
     tune.add_argument("--maxiter", type=int, default=30, help="optimiser iterations")
     tune.set_defaults(run=_cmd_tune)
 
@@ -173,18 +185,37 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
+    import hashlib
+
+    from autovoyage.errors import InputError
     from autovoyage.sim.scenario import load_scenario
     from autovoyage.tuning.report import write_tuning
     from autovoyage.tuning.tune import tune
 
-    scn = load_scenario(args.scenario)
-    result = tune(scn, law=args.law, method=args.method, horizon=args.horizon,
+    if args.random < 0:
+        raise InputError(f"`--random` must be a count >= 0, got {args.random}")
+    scns = [load_scenario(p) for p in args.scenario]
+    sources: list[dict] = [{"file": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
+                           for p in args.scenario]  # fmt: skip
+    if args.random:
+        from autovoyage.sim.random_voyages import random_voyage
+
+        laws = {s.law for s in scns}
+        law = args.law or (laws.pop() if len(laws) == 1 else None)
+        kw = {"law": law} if law else {}
+        for seed in range(args.random_seed, args.random_seed + args.random):
+            scns.append(random_voyage(seed, **kw))
+            sources.append({"random_voyage": {"seed": seed, **kw}})
+    result = tune(scns, law=args.law, method=args.method, horizon=args.horizon,
                   maxiter=args.maxiter)  # fmt: skip
-    write_tuning(result, args.out)
+    write_tuning(result, args.out, argv=args.argv, sources=sources)
+    for s in result.scenarios:
+        print(f"  {s.name}: {s.cost_before:.4g} -> {s.cost_after:.4g}")
     print(
-        f"{result.law} gains by {result.method}: cost {result.cost_before:.4g} -> "
-        f"{result.cost_after:.4g} in {result.iterations} iterations, "
-        f"{result.wall_time_s:.1f} s; wrote {args.out}/gains.toml, tuning.json, convergence.png"
+        f"{result.law} gains by {result.method} on {len(result.scenarios)} scenario(s): summed "
+        f"cost {result.cost_before:.4g} -> {result.cost_after:.4g} in {result.iterations} "
+        f"iterations, {result.wall_time_s:.1f} s; wrote {args.out}/gains.toml, tuning.json, "
+        "convergence.png"
     )
     return 0
 
@@ -241,6 +272,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = _parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # recorded by `tune`
     try:
         return int(args.run(args))
     except AutoVoyageError as exc:

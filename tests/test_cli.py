@@ -12,7 +12,7 @@ from autovoyage.cli import main
 @pytest.mark.parametrize(
     "argv",
     [["--help"], ["demo", "--help"], ["simulate", "--help"], ["plan", "--help"],
-     ["codegen", "--help"], ["open-water", "--help"]],
+     ["codegen", "--help"], ["open-water", "--help"], ["tune", "--help"]],
 )  # fmt: skip
 def test_help_exits_zero(argv, capsys):
     with pytest.raises(SystemExit) as exc:
@@ -21,7 +21,11 @@ def test_help_exits_zero(argv, capsys):
     assert "usage: autovoyage" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv", [[], ["fly"], ["open-water", "--duration", "abc"], ["simulate"]])
+@pytest.mark.parametrize(
+    "argv",
+    [[], ["fly"], ["open-water", "--duration", "abc"], ["simulate"], ["tune"],
+     ["tune", "a.toml", "--random", "two"], ["tune", "a.toml", "--method", "bfgs"]],
+)  # fmt: skip
 def test_bad_usage_exits_two(argv):
     with pytest.raises(SystemExit) as exc:
         main(argv)
@@ -41,6 +45,20 @@ def test_bad_input_is_one_line_error_with_exit_one(tmp_path, capsys):
     assert main(["open-water", "--out", str(tmp_path), "--duration", "-5"]) == 1
     err = capsys.readouterr().err
     assert err == "autovoyage: error: `--duration` must be positive, got -5.0\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(["missing.toml"], "cannot read scenario missing.toml: No such file or directory"),
+     (["{ok}", "--random", "-1"], "`--random` must be a count >= 0, got -1"),
+     (["{ok}", "--horizon", "0"], "`horizon` must be a positive number of seconds, got 0.0")],
+)  # fmt: skip
+def test_tune_bad_input_is_one_line_error_with_exit_one(args, message, tmp_path, capsys):
+    ok = tmp_path / "ok.toml"
+    ok.write_text('[voyage]\nstart = [0.0, 0.0]\ngoal = [8.0, 2.0]\n[planner]\nglobal = false\n')
+    argv = ["tune", *(a.format(ok=ok) for a in args), "--out", str(tmp_path / "out")]
+    assert main(argv) == 1
+    assert capsys.readouterr().err == f"autovoyage: error: {message}\n"
 
 
 def test_console_script_runs_as_module():

@@ -1,11 +1,15 @@
 """Gain tuning lowers the voyage cost, and the written gains reproduce the reported cost."""
 
 import json
+import sys
+import types
+from dataclasses import replace
 
 import pytest
 
 from autovoyage.cli import main
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
+from autovoyage.errors import InputError
 from autovoyage.sim.scenario import scenario_from_dict
 from autovoyage.sim.voyage import simulate_voyage
 from autovoyage.tuning import tune, voyage_cost
@@ -101,3 +105,116 @@ def test_written_gains_reproduce_the_reported_cost(scenario, tmp_path):
     assert (
         main(["simulate", str(scenario), "--gains", str(gains), "--out", str(tmp_path / "s")]) == 0
     )
+
+
+# Two short voyages of different legs and currents: a set of scenarios in a few seconds.
+PAIR = (
+    scenario_from_dict(SHORT, name="east_north"),
+    scenario_from_dict({**SHORT, "voyage": {"start": [0.0, 0.0], "goal": [10.0, -3.0],
+                                            "heading": 0.3},
+                        "environment": {"current": [0.0, -0.01]}}, name="south_east"),
+)  # fmt: skip
+HORIZON = 4.0  # s
+
+
+def _cost_alone(scn, result=None):
+    kw = {} if result is None else {"backstepping": result.backstepping, "pid": result.pid}
+    return voyage_cost(simulate_voyage(replace(scn, duration=HORIZON), progress=False, **kw))
+
+
+@pytest.mark.parametrize("method", ["nelder-mead", "gradient"])
+def test_summed_cost_is_the_sum_of_the_single_scenario_costs(method):
+    """Before and after, the set's cost is the sum of each voyage's J simulated on its own."""
+    result = tune(list(PAIR), method=method, horizon=HORIZON, maxiter=2)
+    assert [s.name for s in result.scenarios] == ["east_north", "south_east"]
+    for share, scn in zip(result.scenarios, PAIR, strict=True):
+        assert share.cost_before == pytest.approx(_cost_alone(scn), rel=1e-9)
+        assert share.cost_after == pytest.approx(_cost_alone(scn, result), rel=1e-9)
+        assert share.duration == HORIZON
+    assert result.cost_before == pytest.approx(sum(_cost_alone(s) for s in PAIR), rel=1e-12)
+    assert result.cost_after == pytest.approx(sum(s.cost_after for s in result.scenarios))
+    single = tune(PAIR[0], method=method, horizon=HORIZON, maxiter=1)
+    assert single.cost_before == pytest.approx(result.scenarios[0].cost_before, rel=1e-12)
+    if method == "gradient":  # the twins' J add up the same way
+        assert result.surrogate_before == pytest.approx(
+            sum(s.surrogate_before for s in result.scenarios), rel=1e-12)  # fmt: skip
+        assert single.surrogate_before == pytest.approx(result.scenarios[0].surrogate_before)
+
+
+@pytest.mark.parametrize("method", ["nelder-mead", "gradient"])
+def test_tuning_a_set_never_raises_its_summed_cost(method):
+    """Whatever the optimiser finds, the gains returned cost at most the starting ones."""
+    start = BacksteppingGains(K1=(0.2, 0.2, 0.1), K2=(20.0, 20.0, 5.0), mu=0.05)
+    result = tune(list(PAIR), method=method, horizon=HORIZON, maxiter=3, backstepping=start)
+    assert result.cost_after <= result.cost_before
+    assert result.history[0] == result.cost_before
+    assert result.backstepping_before == start
+
+
+def test_scenarios_of_different_laws_need_a_law():
+    mixed = [PAIR[0], replace(PAIR[1], law="pid")]
+    with pytest.raises(InputError, match=r"laws differ \(east_north: backstepping, south_east"):
+        tune(mixed, horizon=HORIZON)
+    assert tune(mixed, law="pid", method="nelder-mead", horizon=1.0, maxiter=1).law == "pid"
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [({"horizon": -1.0}, r"`horizon` must be a positive .* got -1.0"),
+     ({"maxiter": 0}, r"`maxiter` must be an integer >= 1, got 0"),
+     ({"method": "bfgs"}, r"`method` must be .* got 'bfgs'")],
+)  # fmt: skip
+def test_bad_options_name_the_argument(kw, match):
+    with pytest.raises(InputError, match=match):
+        tune(list(PAIR), **kw)
+
+
+def _write(path, data):
+    lines = []
+    for table, values in data.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {json.dumps(v).lower() if isinstance(v, bool) else json.dumps(v)}"
+                  for k, v in values.items()]  # fmt: skip
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_cli_tunes_two_files_and_records_the_command(tmp_path, capsys):
+    a = _write(tmp_path / "east.toml", SHORT)
+    b = _write(tmp_path / "south.toml", {**SHORT, "environment": {"current": [0.0, -0.01]}})
+    argv = ["tune", str(a), str(b), "--method", "nelder-mead", "--horizon", "3",
+            "--maxiter", "2", "--out", str(tmp_path / "out")]  # fmt: skip
+    assert main(argv) == 0
+    info = json.loads((tmp_path / "out" / "tuning.json").read_text())
+    assert info["argv"] == argv and info["command"].startswith("autovoyage tune ")
+    assert [s["name"] for s in info["scenarios"]] == ["east", "south"]
+    assert [s["file"] for s in info["scenarios"]] == [str(a), str(b)]
+    assert info["cost_before"] == pytest.approx(sum(s["cost_before"] for s in info["scenarios"]))
+    assert info["cost_after"] <= info["cost_before"]
+    assert set(info["gains_before"]) == set(info["gains_after"]) == {"backstepping", "pid"}
+    out = capsys.readouterr().out
+    assert "on 2 scenario(s)" in out and "east:" in out and "south:" in out
+
+
+def test_cli_random_voyages_are_recorded_by_seed(tmp_path, monkeypatch):
+    """``--random N --random-seed S`` adds random_voyage(S), ..., random_voyage(S + N - 1)."""
+    # A stand-in for autovoyage.sim.random_voyages (written concurrently): the CLI imports it
+    # lazily, so a module in sys.modules is what it gets.
+    calls = []
+
+    def random_voyage(seed, **kw):
+        calls.append((seed, kw))
+        return replace(PAIR[1], name=f"random_{seed}", seed=seed)
+
+    fake = types.ModuleType("autovoyage.sim.random_voyages")
+    fake.random_voyage = random_voyage
+    monkeypatch.setitem(sys.modules, "autovoyage.sim.random_voyages", fake)
+    a = _write(tmp_path / "east.toml", SHORT)
+    argv = ["tune", str(a), "--random", "2", "--random-seed", "7", "--method", "nelder-mead",
+            "--horizon", "2", "--maxiter", "1", "--out", str(tmp_path / "out")]  # fmt: skip
+    assert main(argv) == 0
+    assert calls == [(7, {"law": "backstepping"}), (8, {"law": "backstepping"})]
+    info = json.loads((tmp_path / "out" / "tuning.json").read_text())
+    assert [s["name"] for s in info["scenarios"]] == ["east", "random_7", "random_8"]
+    assert [s.get("random_voyage") for s in info["scenarios"]] == [
+        None, {"seed": 7, "law": "backstepping"}, {"seed": 8, "law": "backstepping"}]  # fmt: skip
