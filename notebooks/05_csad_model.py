@@ -19,6 +19,9 @@
 #    surge force gives the same speed to 1 %; at transit speed they part, and the table shows
 #    by how much.
 # 4. The yaw damping is weak: the yaw time constant (m33 / d33) is above an hour.
+# 5. That is implausible for the hull: the linear derivatives of Clarke et al. (1983) at the
+#    transit speed give m33 / d33 of about 15 s, D + D^T > 0, and a 0.5 N m yaw moment turns the
+#    hull at under 0.2 rad/s, where the published set spins it up to over 4 rad/s.
 
 # %%
 import os
@@ -92,6 +95,47 @@ m33, d33 = p.M()[2, 2], p.D()[2, 2]
 print(f"yaw time constant m33/d33 = {m33 / d33:.0f} s")
 
 # %% [markdown]
+# ## Plausibility of the yaw damping: Brørby (2022) against Clarke et al. (1983)
+#
+# Brørby's linear yaw damping N_r = -0.0168 N m s is tiny for a 2.58 m, 128 kg hull. An
+# independent estimate is the regression of Clarke, Gedling & Hine (1983, Trans. RINA 125) for
+# the linear sway-yaw derivatives from L, B, T and C_B. `Damping.clarke_1983` evaluates it at
+# the transit speed u_d = 0.1 m/s (the derivatives are proportional to U and vanish in DP, so
+# the speed is a choice: the thesis' transit speed), removes the added-mass (Munk) part that
+# the plant already carries in C_A, and keeps Brørby's nonlinear terms. M_RB is about Lpp/2:
+# its yaw entry is I_z + m x_g^2 (MCSimPython's I_z = m k66^2 is about the CG).
+
+# %%
+U_REF = 0.1  # [m/s] transit speed u_d of the thesis
+sets = {"Brørby 2022": p, "Clarke 1983": replace(p, damping=Damping.clarke_1983(U=U_REF))}
+print(f"{'':>12} {'Y_v':>7} {'Y_r':>7} {'N_v':>7} {'N_r':>8} {'m22/d22 s':>10} {'m33/d33 s':>10}")
+for label, ps in sets.items():
+    d, M_s, D_s = ps.damping, ps.M(), ps.D()
+    print(f"{label:>12} {d.Y_v:7.3f} {d.Y_r:7.3f} {d.N_v:7.3f} {d.N_r:8.4f} "
+          f"{M_s[1, 1] / D_s[1, 1]:10.1f} {M_s[2, 2] / D_s[2, 2]:10.1f}")  # fmt: skip
+print(f"L/U at {U_REF} m/s = {p.hull.length_pp / U_REF:.1f} s")
+
+# %% [markdown]
+# Spin-up from rest under a constant yaw moment of 0.5 N m (no current), manoeuvring model.
+
+# %%
+N_SPIN, DT_SPIN = 0.5, 0.1  # [N m], [s]
+T_SPIN = 2000.0 if FAST else 6000.0  # [s]; the published set needs about 500 s to reach 63 %
+n_spin = int(T_SPIN / DT_SPIN)
+t_spin = DT_SPIN * np.arange(1, n_spin + 1)
+spin = {}
+for label, ps in sets.items():
+    acc = csad.rk4_step_tau(ps).mapaccum(n_spin)
+    X = acc(np.zeros(6), ca.repmat(ca.DM([0, 0, N_SPIN]), 1, n_spin), ca.DM.zeros(2, n_spin),
+            ca.DM.zeros(3, n_spin), ca.repmat(DT_SPIN, 1, n_spin))  # fmt: skip
+    r_t = np.array(X)[5]
+    t63 = t_spin[np.argmax(r_t >= 0.632 * r_t[-1])]
+    spin[label] = (r_t, t63)
+    at = {T: r_t[int(T / DT_SPIN) - 1] for T in (10, 60, 600)}
+    print(f"{label:>12}: r(10 s) {at[10]:.3f}, r(60 s) {at[60]:.3f}, r(600 s) {at[600]:.3f}, "
+          f"r({T_SPIN:.0f} s) {r_t[-1]:.3f} rad/s; 63 % after {t63:.0f} s")  # fmt: skip
+
+# %% [markdown]
 # ## Claims
 
 # %%
@@ -103,3 +147,11 @@ assert abs(un - ul) < 0.01 * ul, f"small-force speeds differ: {un} vs {ul}"
 F, un, ul = rows[-1]
 assert un < 0.5 * ul, "at 9 N the cubic surge damping should halve the linear model's speed"
 assert m33 / d33 > 3600, "yaw damping is no longer weak: update the README's model notes"
+pc = sets["Clarke 1983"]
+Mc, Dc = pc.M(), pc.D()
+assert np.all(np.linalg.eigvalsh(Dc + Dc.T) > 0), "Clarke's linear D is not dissipative"
+assert 5.0 < Mc[2, 2] / Dc[2, 2] < 30.0, f"Clarke yaw time constant {Mc[2, 2] / Dc[2, 2]:.1f} s"
+r_c, t63_c = spin["Clarke 1983"]
+r_b, _ = spin["Brørby 2022"]
+assert r_c[-1] < 0.2 and t63_c < 60.0, f"Clarke spin-up: {r_c[-1]:.3f} rad/s, {t63_c:.0f} s"
+assert r_b[-1] > 4.0, f"published set: {r_b[-1]:.2f} rad/s under 0.5 N m"

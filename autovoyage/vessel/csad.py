@@ -14,6 +14,13 @@ Sources
          cybership_software_suite URDF and btbrorby/csad_dp ``params.yaml``.
 [Skj04]  R. Skjetne, Ø. Smogeli, T. I. Fossen (2004), "Modeling, identification, and adaptive
          maneuvering of CyberShip II", the damping structure that [Brørby]'s names follow.
+[Cla83]  D. Clarke, P. Gedling, G. Hine (1983), "The application of manoeuvring criteria in hull
+         design using linear theory", Trans. RINA 125, pp. 45-68: regression formulas for the
+         linear sway-yaw derivatives from L, B, T and C_B (rotating-arm data), as transcribed in
+         MSS (cybergalactic/MSS, ``VESSELS/clarke83.m``).
+[MSS]    Marine Systems Simulator (cybergalactic/MSS): ``GNC/rbody.m`` (radii of gyration are
+         about the CG; M_RB at the origin is H(r_g)^T M_RB,CG H(r_g)) and ``VESSELS/clarke83.m``
+         (``Iz = m * R66^2 + m * xg^2``, "moment of inertia about the CO").
 
 Units are SI at model scale; body frame x forward, y starboard, z down.
 """
@@ -55,10 +62,17 @@ class Hull:
     mass : float
         Mass m [kg]. 127.512 [MCSim] (127.92 in the thesis; 0.3 % apart).
     I_z : float
-        Yaw moment of inertia about the body origin [kg m^2]. 61.769 [MCSim].
+        Yaw moment of inertia about the centre of gravity, m k66^2 [kg m^2]. 61.769 [MCSim]:
+        ``vessel_json.json`` holds ``main.k66`` = 0.696 m and a diagonal ``MRB`` whose yaw
+        entry is m k66^2 = 61.768936 with no m x_g coupling, the CG form of [MSS]
+        ``GNC/rbody.m`` (radii of gyration "with respect to CG"). :meth:`CSADParameters.M_RB`
+        moves it to the body origin.
     x_g : float
         Longitudinal centre of gravity from the body origin at Lpp/2 [m], forward positive.
-        0.0433 [MCSim].
+        0.0433 [MCSim] (``main.CG``; ``vesselABC_json.json`` ``r_g`` = [0.043288, 0, 0]).
+    block_coefficient : float
+        C_B = displaced volume / (Lpp B T) [-]. 0.817 [MCSim] (``main.C_B``); used by
+        :meth:`Damping.clarke_1983`.
     """
 
     length_pp: float = 2.578
@@ -67,12 +81,17 @@ class Hull:
     mass: float = 127.512
     I_z: float = 61.769
     x_g: float = 0.0433
+    block_coefficient: float = 0.817
 
     def __post_init__(self) -> None:
-        for name in ("length_pp", "beam", "draught", "mass", "I_z"):
+        for name in ("length_pp", "beam", "draught", "mass", "I_z", "block_coefficient"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise InputError(f"Hull `{name}` must be positive and finite, got {value!r}")
+        if self.block_coefficient > 1:
+            raise InputError(
+                f"Hull `block_coefficient` must be at most 1, got {self.block_coefficient!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -140,6 +159,13 @@ class Damping:
     r = 3 rad/s), and the hull then spins up from rest under a 0.1 N m moment. Without them
     nu^T D(nu) nu >= 0 for every nu. :meth:`brorby_2022` gives the full published set.
 
+    [Brørby]'s linear yaw term N_r = -0.0168 N m s is implausibly small for a 2.58 m hull:
+    m33/d33 = 74.6 / 0.0168 = 4441 s, i.e. 172 L/U at 0.1 m/s, where ships have about one
+    L/U; d33 balances a 0.5 N m moment only at r = 5.5 rad/s (the manoeuvring model settles at
+    4.4 rad/s after about 500 s). :meth:`clarke_1983` replaces the linear sway-yaw terms by the
+    regression of [Cla83] (m33/d33 = 14.5 s at 0.1 m/s) and keeps the nonlinear ones; the
+    default stays [Brørby]'s until the plant is re-tuned.
+
     Parameters
     ----------
     X_u, X_uu, X_uuu : float
@@ -174,8 +200,120 @@ class Damping:
 
     @classmethod
     def brorby_2022(cls) -> Damping:
-        """Return the full set of [Brørby], with the five CyberShip II terms (not dissipative)."""
+        """Return the full set of [Brørby], with the five CyberShip II terms (not dissipative).
+
+        Returns
+        -------
+        Damping
+            The default with Y_r -7.25, Y_rr -3.45, Y_rv -0.805, Y_vr -0.845 and N_vr 0.08.
+        """
         return cls(Y_r=-7.25, Y_rr=-3.45, Y_rv=-0.805, Y_vr=-0.845, N_vr=0.08)
+
+    @classmethod
+    def clarke_1983(
+        cls,
+        hull: Hull | None = None,
+        U: float = 0.1,
+        *,
+        added_mass: AddedMass | None = None,
+        rho: float = 1000.0,
+    ) -> Damping:
+        """Return the default with linear sway-yaw terms from the regression of [Cla83].
+
+        Clarke et al. give the linear hydrodynamic derivatives Y_v, Y_r, N_v, N_r of a hull
+        from L, B, T and C_B. Measured on a rotating arm, they are the whole hydrodynamic
+        force, so they include the inviscid added-mass terms that the manoeuvring model
+        already carries in C_A(nu_r) nu_r (the Munk moment). Those terms, linearised at
+        nu = (U, 0, 0), are removed here, so that the plant's hydrodynamic derivatives at that
+        point are Clarke's. X_u and every nonlinear term stay the default's (Clarke gives no
+        surge term; the default's nonlinear set is dissipative).
+
+        The derivatives are proportional to U (lift on the hull: force ~ U v, so Y_v, Y_r,
+        N_v, N_r ~ 1/2 rho U L^2, L^3, L^3, L^4). They are evaluated at the reference speed
+        ``U`` and then held constant: the plant is damped at every speed as it would be at U,
+        too much below it and too little above. The transit speed u_d = 0.1 m/s of the thesis
+        is the natural point; in DP (U -> 0) Clarke's terms vanish and only [Brørby]'s
+        nonlinear terms remain, so keep :class:`Damping` or a small ``U`` for DP studies.
+
+        For CSAD (the default hull, ``U`` = 0.1 m/s, ``rho`` = 1000 kg/m^3):
+
+        ===========  ===================  ==================  ========================
+        derivative   [Cla83], total       this damping set    [Brørby] default
+        ===========  ===================  ==================  ========================
+        Y_v          -5.810 N s/m         -5.810              -4.67
+        Y_r          +2.781 N s           +3.150              0 (-7.25 CyberShip II)
+        N_v          -4.469 N s           -1.926              0
+        N_r          -5.240 N m s         -5.152              -0.0168
+        ===========  ===================  ==================  ========================
+
+        With M of :meth:`CSADParameters.M`: m22/d22 = 27.0 s and m33/d33 = 14.5 s
+        (0.56 L/U), against 33.5 s and 4441 s for the default. In the manoeuvring model a
+        0.5 N m yaw moment from rest turns the hull at 0.094 rad/s (63 % after 14 s), against
+        4.4 rad/s (63 % after about 500 s) for the default.
+
+        Parameters
+        ----------
+        hull : Hull, optional
+            Main dimensions Lpp, B, T [m] and C_B [-] (default: CSAD's :class:`Hull`).
+        U : float
+            Reference forward speed [m/s], positive; every linear term scales with it.
+        added_mass : AddedMass, optional
+            The added mass whose C_A terms are removed (default: CSAD's :class:`AddedMass`,
+            the one :class:`CSADParameters` uses). ``AddedMass(0, 0, 0, 0, 0)`` returns
+            Clarke's derivatives unchanged.
+        rho : float
+            Water density [kg/m^3]; 1000 for the fresh-water basin of MC-Lab.
+
+        Returns
+        -------
+        Damping
+            The default with Y_v, Y_r, N_v, N_r replaced [N s/m, N s, N s, N m s].
+
+        Raises
+        ------
+        InputError
+            If ``U`` or ``rho`` is not positive and finite.
+
+        Examples
+        --------
+        >>> d = Damping.clarke_1983()
+        >>> round(d.N_r, 3), round(d.Y_v, 3)
+        (-5.152, -5.81)
+        >>> half = Damping.clarke_1983(U=0.05)   # linear in U
+        >>> round(half.N_r / d.N_r, 12)
+        0.5
+        >>> Damping.clarke_1983(U=0.0)
+        Traceback (most recent call last):
+        ...
+        autovoyage.errors.InputError: `U` must be positive and finite, got 0.0; Clarke's ...
+        """
+        if not (np.isfinite(U) and U > 0):
+            raise InputError(
+                f"`U` must be positive and finite, got {U!r}; Clarke's derivatives vanish at"
+                " U = 0: take the transit speed (0.1 m/s) or use Damping() for DP"
+            )
+        if not (np.isfinite(rho) and rho > 0):
+            raise InputError(f"`rho` must be positive and finite (kg/m^3), got {rho!r}")
+        h = hull or Hull()
+        L, B, T, C_B = h.length_pp, h.beam, h.draught, h.block_coefficient
+        # [Cla83] regression (as in MSS VESSELS/clarke83.m), prime system of Fossen (2021),
+        # app. D: v' = v/U, r' = r L/U, force' = Y/(1/2 rho U^2 L^2), moment' = N/(... L^3).
+        s = np.pi * (T / L) ** 2
+        Y_v = -s * (1.0 + 0.4 * C_B * B / T)
+        Y_r = -s * (-0.5 + 2.2 * B / L - 0.08 * B / T)
+        N_v = -s * (0.5 + 2.4 * T / L)
+        N_r = -s * (0.25 + 0.039 * B / T - 0.56 * B / L)
+        q = 0.5 * rho * U  # dimensional: Y_v q L^2, Y_r and N_v q L^3, N_r q L^4
+        # C_A(nu) nu of the manoeuvring model (Fossen 2011, eq. 6.50 in 3 DOF), linearised at
+        # (U, 0, 0): sway a11 U r; yaw (a22 - a11) U v + a23 U r. Its negative is part of
+        # Clarke's derivatives, so the damping keeps the rest.
+        a = (added_mass or AddedMass()).matrix()
+        return cls(
+            Y_v=float(q * L**2 * Y_v),
+            Y_r=float(q * L**3 * Y_r + a[0, 0] * U),
+            N_v=float(q * L**3 * N_v + (a[1, 1] - a[0, 0]) * U),
+            N_r=float(q * L**4 * N_r + a[1, 2] * U),
+        )
 
     def linear(self) -> FloatArray:
         """Return the linear damping D of the control design model, eq. 3.10.
@@ -304,15 +442,23 @@ class CSADParameters:
     thrusters: Azimuths = field(default_factory=Azimuths)
 
     def M_RB(self) -> FloatArray:
-        """Return the rigid-body inertia matrix in surge, sway, yaw (Fossen 2011, eq. 6.7).
+        """Return the rigid-body inertia matrix about the origin at Lpp/2 (Fossen 2011, eq. 6.7).
+
+        ``hull.I_z`` is about the CG (see :class:`Hull`), so the yaw entry about the origin
+        is I_z + m x_g^2 by the parallel-axes theorem, as in [MSS] ``GNC/rbody.m``
+        (H(r_g)^T M_RB,CG H(r_g)) and ``VESSELS/clarke83.m`` (``Iz = m * R66^2 + m * xg^2``).
+        For CSAD m x_g^2 = 0.239 kg m^2: I_z 61.769 -> 62.008 kg m^2 (+0.39 %). MCSimPython's
+        own ``CSADMan3DOF`` (``MCSimPython/simulator/csad.py`` line 59, 0.1.6) uses the
+        diagonal CG-form ``MRB`` of ``vessel_json.json`` as it is, i.e. it drops x_g entirely.
 
         Returns
         -------
         ndarray, shape (3, 3)
-            [[m, 0, 0], [0, m, m x_g], [0, m x_g, I_z]] of ``hull`` [kg, kg m, kg m^2].
+            [[m, 0, 0], [0, m, m x_g], [0, m x_g, I_z + m x_g^2]] of ``hull``
+            [kg, kg m, kg m^2].
         """
         m, xg, iz = self.hull.mass, self.hull.x_g, self.hull.I_z
-        return np.array([[m, 0.0, 0.0], [0.0, m, m * xg], [0.0, m * xg, iz]])
+        return np.array([[m, 0.0, 0.0], [0.0, m, m * xg], [0.0, m * xg, iz + m * xg**2]])
 
     def M_A(self) -> FloatArray:
         """Return the symmetrised added-mass matrix.
