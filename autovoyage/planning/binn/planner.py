@@ -13,10 +13,17 @@ factor in
 [1 - lambda, 1], so it attenuates turns but can never outweigh an activity that is larger by
 more than 1 / (1 - lambda); added as a constant it would swamp activities that span many
 orders of magnitude.
+
+A cell is a point, the vessel is not. :meth:`LocalPlanner.decide` takes an optional ``accept``
+test of a candidate waypoint, e.g. that the hull swept along the path segment to it stays a
+clearance away from the static obstacles (:func:`autovoyage.pathgen.hull_clearance` of
+:meth:`~autovoyage.pathgen.StepwisePath.preview`); the choice is then the best-scored
+neighbour that passes it, so the hull, not the cell, decides which turns are open.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,19 +46,25 @@ class Decision:
     ----------
     status : {"move", "reached", "wait"}
         "move": go to ``waypoint``; "reached": ``waypoint`` is p_k+1, the end of the leg;
-        "wait": every neighbour is blocked for now (a moving obstacle): hold position.
+        "wait": every neighbour is blocked (or refused by ``accept``) while a moving obstacle
+        is about: hold position.
     waypoint : ndarray, shape (2,)
         Next local waypoint [m, NED]: a cell centre, or p_k+1 itself.
     cell : (int, int)
         Its cell [i across, j along].
     steps : int
         Euler steps spent on this decision.
+    rejected : int, optional
+        Candidates that the ``accept`` of :meth:`LocalPlanner.decide` turned down: those
+        scored better than the one taken, or all of them on a "wait"; a voyage logs how often
+        the hull changed the choice.
     """
 
     status: str
     waypoint: FloatArray
     cell: tuple[int, int]
     steps: int
+    rejected: int = 0
 
 
 class LocalPlanner:
@@ -157,8 +170,16 @@ class LocalPlanner:
         self._update_inputs()
 
     # -- decisions -----------------------------------------------------------------------
-    def decide(self, position: FloatArray, heading: float) -> Decision:
+    def decide(
+        self, position: FloatArray, heading: float,
+        accept: Callable[[FloatArray], bool] | None = None,
+    ) -> Decision:  # fmt: skip
         """Choose the next waypoint from the cell of ``position``, sailing at ``heading``.
+
+        The open neighbours that climb the landscape are ranked by eq. 6.6, reversals (turns
+        above 135 degrees) after all others; the first that ``accept`` accepts is taken. A
+        neighbour that is the target cell stands for p_k+1 itself, and so does the vessel's
+        own cell once it is the target's: ``accept`` judges p_k+1 there.
 
         Parameters
         ----------
@@ -166,19 +187,26 @@ class LocalPlanner:
             Vessel position (north, east) [m].
         heading : float
             Vessel heading theta_n of eq. 6.6 [rad].
+        accept : callable, optional
+            ``accept(waypoint) -> bool`` for a candidate waypoint, shape (2,) [m, NED]: a cell
+            centre, or p_k+1. An ``InputError`` it raises (the path cannot be built to the
+            waypoint, as :meth:`~autovoyage.pathgen.StepwisePath.preview` raises for a
+            reversal) rejects the candidate too. None (default): every candidate passes.
 
         Returns
         -------
         Decision
-            Whether to move, wait or stop, the waypoint, its cell and the Euler steps spent.
+            Whether to move, wait or stop, the waypoint, its cell, the Euler steps spent and
+            how many candidates ``accept`` rejected first.
 
         Raises
         ------
         InputError
             ``position`` outside the local operation area.
         NoPathError
-            No activity reaches the vessel's cell with only static obstacles around: the
-            target cannot be reached.
+            With only static obstacles around, no activity reaches the vessel's cell (the
+            target cannot be reached), or ``accept`` rejects every candidate (the hull cannot
+            pass).
         """
         here = self.grid.cell_of(position)
         if here is None:
@@ -186,12 +214,24 @@ class LocalPlanner:
                 f"position ({position[0]:g}, {position[1]:g}) is outside the local area"
             )
         if here == self.target_cell:
-            return Decision("reached", self.grid.p_next.copy(), here, 0)
+            if _accepts(accept, self.grid.p_next):
+                return Decision("reached", self.grid.p_next.copy(), here, 0)
+            return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
+        rejected = 0
+        for cell in self._ranked(here, heading):
+            reached = cell == self.target_cell
+            waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
+            if _accepts(accept, waypoint):
+                return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
+            rejected += 1
+        return self._blocked(position, here, steps, rejected)
+
+    def _ranked(self, here: tuple[int, int], heading: float) -> list[tuple[int, int]]:
+        """Open neighbours that climb, best eq. 6.6 score first, reversals last."""
         logx = self.net.log_activity()
-        best, best_score = None, -np.inf
-        reverse, reverse_score = None, -np.inf  # turns above 135 degrees: a last resort
+        ahead, reverse = [], []  # (score, cell); turns above 135 degrees are a last resort
         # the network's own neighbours: free, inside the area, no corner cut past an obstacle
         for i, j in self.net.neighbours(here):
             if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
@@ -200,24 +240,32 @@ class LocalPlanner:
             theta_j = np.arctan2(d[1], d[0])
             diff = abs(np.angle(np.exp(1j * (theta_j - heading))))
             score = logx[i, j] + np.log1p(-self.net.params.lam * diff / np.pi)  # eq. 6.6
-            if diff > 0.75 * np.pi:
-                # A reversal makes the C^3 path double back through a cusp; take it only when
-                # nothing else is open.
-                if score > reverse_score:
-                    reverse, reverse_score = (i, j), score
-            elif score > best_score:
-                best, best_score = (i, j), score
-        best = best if best is not None else reverse
-        if best is None:
-            if self._moving.any():
-                return Decision("wait", np.asarray(position, float).copy(), here, steps)
+            if not score > -np.inf:
+                continue  # a zero weight (lambda = 1, a full reversal) is never a choice
+            # A reversal makes the C^3 path double back through a cusp; take it only when
+            # nothing else is open.
+            (reverse if diff > 0.75 * np.pi else ahead).append((score, (i, j)))
+        # stable sorts: among equal scores the first neighbour found wins, as it always has
+        return [cell for group in (ahead, reverse)
+                for _, cell in sorted(group, key=lambda sc: -sc[0])]  # fmt: skip
+
+    def _blocked(
+        self, position: FloatArray, here: tuple[int, int], steps: int, rejected: int
+    ) -> Decision:
+        """Wait while something moves; otherwise no candidate will ever open: no path."""
+        if self._moving.any():
+            return Decision("wait", np.asarray(position, float).copy(), here, steps, rejected)
+        where = f"({position[0]:g}, {position[1]:g})"
+        if rejected:
             raise NoPathError(
-                "no path: the target p_k+1 cannot be reached from "
-                f"({position[0]:g}, {position[1]:g}) around the static obstacles"
+                f"no path: the hull cannot pass from {where}: `accept` rejected all "
+                f"{rejected} candidate waypoint(s) towards the target p_k+1 around the static "
+                "obstacles; reduce the clearance, use smaller cells or move the route"
             )
-        if best == self.target_cell:
-            return Decision("reached", self.grid.p_next.copy(), best, steps)
-        return Decision("move", self.grid.centre(*best), best, steps)
+        raise NoPathError(
+            f"no path: the target p_k+1 cannot be reached from {where} around the static "
+            "obstacles"
+        )
 
     def plan_static(self, start: FloatArray, heading: float, *, max_waypoints: int = 10_000
                     ) -> FloatArray:  # fmt: skip
@@ -262,3 +310,13 @@ class LocalPlanner:
                 raise NoPathError(f"the BINN path revisits cell {dec.cell}: no progress")
             visited.add(dec.cell)
         raise NoPathError(f"no arrival after {max_waypoints} waypoints")
+
+
+def _accepts(accept: Callable[[FloatArray], bool] | None, waypoint: FloatArray) -> bool:
+    """``accept(waypoint)``; a candidate the path cannot reach (InputError) is rejected."""
+    if accept is None:
+        return True
+    try:
+        return bool(accept(np.array(waypoint, dtype=float)))
+    except InputError:
+        return False
