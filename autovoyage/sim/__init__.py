@@ -1,10 +1,14 @@
 """Simulation: voyages, the path-following reference and open-water runs, in generated C."""
 
 from autovoyage.sim.loop import LoopRunner as LoopRunner
+from autovoyage.sim.metrics import GuidanceTargets as GuidanceTargets
+from autovoyage.sim.metrics import check_targets as check_targets
+from autovoyage.sim.metrics import guidance_metrics as guidance_metrics
 from autovoyage.sim.open_water import OpenWaterResult as OpenWaterResult
 from autovoyage.sim.open_water import default_manoeuvre as default_manoeuvre
 from autovoyage.sim.open_water import simulate_open_water as simulate_open_water
 from autovoyage.sim.plots import plot_open_water as plot_open_water
+from autovoyage.sim.random_voyages import random_voyage as random_voyage
 from autovoyage.sim.scenario import Scenario as Scenario
 from autovoyage.sim.scenario import load_scenario as load_scenario
 from autovoyage.sim.tracking import TrackingConfig as TrackingConfig
@@ -14,15 +18,19 @@ from autovoyage.sim.voyage import VoyageResult as VoyageResult
 from autovoyage.sim.voyage import simulate_voyage as simulate_voyage
 
 __all__ = [
+    "GuidanceTargets",
     "LoopRunner",
     "OpenWaterResult",
     "Scenario",
     "TrackingConfig",
     "TrackingResult",
     "VoyageResult",
+    "check_targets",
     "default_manoeuvre",
+    "guidance_metrics",
     "load_scenario",
     "plot_open_water",
+    "random_voyage",
     "simulate_open_water",
     "simulate_tracking",
     "simulate_voyage",

@@ -7,37 +7,15 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-import shapely
-from shapely.geometry import Polygon
 
-from autovoyage.planning.binn import MovingObstacle
+from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
+from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.sim.plots import hull_outline
 from autovoyage.sim.voyage import VoyageResult
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.vessel import Azimuths
 
 __all__ = ["summarize", "write_outputs"]
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return np.angle(np.exp(1j * a))
-
-
-def _outline_distances(r: VoyageResult, every: int = 10) -> tuple[float, float]:
-    """Smallest distance (m) from the hull outline to static and to moving obstacles."""
-    static = list(r.world.obstacles) if r.world is not None else []
-    static += list(r.local_obstacles)
-    union = shapely.union_all(static) if static else None
-    d_static, d_moving = np.inf, np.inf
-    for k in range(0, r.X.shape[1], every):
-        hull = Polygon(hull_outline(r.eta[:, k]).T)
-        if union is not None:
-            d_static = min(d_static, hull.distance(union))
-        for j in range(r.moving.shape[0]):
-            spec = r.scenario.moving_obstacles[j]
-            other = MovingObstacle(r.moving[j, k], spec.heading, spec.speed, spec.size, 1.0)
-            d_moving = min(d_moving, hull.distance(other.footprint()))
-    return d_static, d_moving
 
 
 def summarize(r: VoyageResult) -> dict[str, object]:
@@ -51,7 +29,9 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     -------
     dict
         Whether and why the voyage ended, times, path length, closest approaches, tracking
-        errors, C^3 continuity at joints, allocation statistics and events.
+        errors, C^3 continuity at joints, allocation statistics, events, and under
+        ``targets`` the figures of :func:`~autovoyage.sim.metrics.guidance_metrics` with the
+        targets they miss (``missed``, :func:`~autovoyage.sim.metrics.check_targets`).
     """
     eta = r.eta
     n = r.log.shape[1]
@@ -62,7 +42,8 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     ok = norm > 1e-12
     cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]
     heading_err = _wrap(eta[2, :n] - r.eta_d[2])
-    d_static, d_moving = _outline_distances(r)
+    d_static, d_moving = outline_distances(r)
+    targets = guidance_metrics(r)
     thrust = r.thrust
     jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
     steps = r.X.shape[1] - 1
@@ -97,6 +78,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
             ),  # fmt: skip
         },
         "events": [{"t": t, "kind": kind, "text": text} for t, kind, text in r.events],
+        "targets": {**targets, "missed": check_targets(targets)},
     }
 
 
