@@ -255,7 +255,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a02=arg[8]? arg[8][2] : 0;
   a00=(a00-a02);
   a10=(a10*a17);
-  a17=7.4377499999999998e+01;
+  a17=7.4616570973679998e+01;
   a17=(a17*a22);
   a10=(a10+a17);
   a00=(a00+a10);

@@ -89,7 +89,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a06=(a06-a08);
   a05=(a05*a06);
   if (res[1]!=0) res[1][0]=a05;
-  a05=6.4069707431162895e-03;
+  a05=6.4068984203429517e-03;
   a06=arg[2]? arg[2][1] : 0;
   a01=(a01*a09);
   a00=(a00*a07);
@@ -99,7 +99,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=(a01*a04);
   a06=(a06-a01);
   a05=(a05*a06);
-  a01=-5.5090081772146378e-04;
+  a01=-5.4912953661836604e-04;
   a04=arg[2]? arg[2][2] : 0;
   a00=arg[3]? arg[3][2] : 0;
   a04=(a04+a00);
@@ -110,7 +110,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a05+a00);
   if (res[1]!=0) res[1][1]=a05;
   a01=(a01*a06);
-  a06=1.3492295207518806e-02;
+  a06=1.3448914172730475e-02;
   a06=(a06*a04);
   a01=(a01+a06);
   if (res[1]!=0) res[1][2]=a01;

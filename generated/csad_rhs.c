@@ -162,7 +162,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a08+a27);
   a05=(a05*a08);
   if (res[1]!=0) res[1][0]=a05;
-  a05=6.4069707431162895e-03;
+  a05=6.4068984203429508e-03;
   a07=sin(a07);
   a06=(a06*a07);
   a10=sin(a10);
@@ -202,7 +202,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a25=(a25*a01);
   a10=(a10-a25);
   a05=(a05*a10);
-  a25=-5.5090081772146389e-04;
+  a25=-5.4912953661836604e-04;
   a18=1.0678000000000001e+00;
   a18=(a18*a06);
   a06=9.3440000000000001e-01;
@@ -267,7 +267,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a05+a31);
   if (res[1]!=0) res[1][1]=a05;
   a25=(a25*a10);
-  a10=1.3492295207518809e-02;
+  a10=1.3448914172730477e-02;
   a10=(a10*a18);
   a25=(a25+a10);
   if (res[1]!=0) res[1][2]=a25;

@@ -195,7 +195,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a37=(a05+a37);
   a47=(a13*a37);
   a12=sin(a12);
-  a48=6.4069707431162895e-03;
+  a48=6.4068984203429508e-03;
   a16=sin(a16);
   a15=(a15*a16);
   a19=sin(a19);
@@ -235,7 +235,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a49=(a35*a44);
   a27=(a27-a49);
   a49=(a48*a27);
-  a51=-5.5090081772146389e-04;
+  a51=-5.4912953661836604e-04;
   a52=1.0678000000000001e+00;
   a52=(a52*a15);
   a15=9.3440000000000001e-01;
@@ -306,7 +306,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a06=(a06+a47);
   a09=(a01/a09);
   a27=(a51*a27);
-  a47=1.3492295207518809e-02;
+  a47=1.3448914172730477e-02;
   a15=(a47*a15);
   a27=(a27+a15);
   a10=(a10*a27);

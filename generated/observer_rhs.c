@@ -157,7 +157,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a05+a14);
   a10=(a10*a05);
   if (res[0]!=0) res[0][3]=a10;
-  a10=6.4069707431162895e-03;
+  a10=6.4068984203429517e-03;
   a05=-4.6699999999999999e+00;
   a05=(a05*a09);
   a09=(a06*a13);
@@ -172,7 +172,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a06=(a00?a06:0);
   a05=(a05+a06);
   a10=(a10*a05);
-  a06=-5.5090081772146378e-04;
+  a06=-5.4912953661836604e-04;
   a02=-1.6799999999999999e-02;
   a02=(a02*a08);
   a08=arg[0]? arg[0][8] : 0;
@@ -187,7 +187,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10+a12);
   if (res[0]!=0) res[0][4]=a10;
   a06=(a06*a05);
-  a05=1.3492295207518806e-02;
+  a05=1.3448914172730475e-02;
   a05=(a05*a02);
   a06=(a06+a05);
   if (res[0]!=0) res[0][5]=a06;

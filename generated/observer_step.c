@@ -198,7 +198,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a37=(a13+a37);
   a42=(a21*a37);
   a20=sin(a20);
-  a43=6.4069707431162895e-03;
+  a43=6.4068984203429517e-03;
   a44=-4.6699999999999999e+00;
   a45=(a44*a15);
   a46=(a11*a34);
@@ -213,7 +213,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a41=(a05?a41:0);
   a45=(a45+a41);
   a41=(a43*a45);
-  a36=-5.5090081772146378e-04;
+  a36=-5.4912953661836604e-04;
   a47=-1.6799999999999999e-02;
   a48=(a47*a24);
   a49=arg[0]? arg[0][8] : 0;
@@ -260,7 +260,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a60=(!a58);
   a22=(a01/a22);
   a45=(a36*a45);
-  a61=1.3492295207518806e-02;
+  a61=1.3448914172730475e-02;
   a48=(a61*a48);
   a45=(a45+a48);
   a48=(a23*a45);

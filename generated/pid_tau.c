@@ -149,7 +149,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=(a00+a06);
   if (res[0]!=0) res[0][1]=a00;
   a07=(a07*a01);
-  a01=-7.4377499999999998e+01;
+  a01=-7.4616570973679998e+01;
   a01=(a01*a04);
   a07=(a07+a01);
   a01=1.6799999999999999e-02;

@@ -780,7 +780,7 @@ static const casadi_int casadi_s9[3] = {39, 1, 1};
 static const casadi_int casadi_s10[3] = {3, 250, 1};
 static const casadi_int casadi_s11[3] = {1, 250, 1};
 static const casadi_int casadi_s12[3] = {6, 250, 1};
-static const casadi_int casadi_s13[3] = {17, 3, 1};
+static const casadi_int casadi_s13[3] = {29, 3, 1};
 static const casadi_int casadi_s14[3] = {1, 1, 1};
 static const casadi_int casadi_s15[3] = {2, 1, 1};
 static const casadi_int casadi_s16[3] = {3, 1, 1};
@@ -857,14 +857,14 @@ static const casadi_real casadi_c9[39] =
   0., 0., 0., 0., 0., 0., 0., 0.,
   0., 0., 0., 0., 0., 0., 1.};
 
-static const casadi_real casadi_zeros[5100] = 
+static const casadi_real casadi_zeros[8700] = 
   {0.};
 
-/* path_reference:(c[17],theta,u_d,u_d_dot)->(eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s) */
+/* path_reference:(c[29],theta,u_d,u_d_dot)->(eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
   a00=arg[0]? arg[0][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
   a02=arg[0]? arg[0][1] : 0;
@@ -1051,9 +1051,9 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a09=(a07*a09);
   a03=(a03+a09);
   a09=210.;
-  a01=casadi_sq(a01);
-  a01=casadi_sq(a01);
-  a09=(a09*a01);
+  a02=casadi_sq(a01);
+  a02=casadi_sq(a02);
+  a09=(a09*a02);
   a11=(a09*a11);
   a03=(a03+a11);
   a03=(a13*a03);
@@ -1079,23 +1079,547 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=(a03-a22);
   if (res[2]!=0) res[2][2]=a03;
   a03=arg[2]? arg[2][0] : 0;
-  a22=casadi_sq(a13);
-  a23=casadi_sq(a17);
-  a22=(a22+a23);
-  a23=sqrt(a22);
-  a21=(a03/a23);
+  a22=1.;
+  a23=(a22-a01);
+  a21=(a22-a01);
+  a09=(a22-a01);
+  a14=(a22-a01);
+  a07=(a22-a01);
+  a12=(a22-a01);
+  a05=(a22-a01);
+  a10=(a22-a01);
+  a15=(a22-a01);
+  a08=(a22-a01);
+  a06=(a22-a01);
+  a11=arg[0]? arg[0][17] : 0;
+  a06=(a06*a11);
+  a02=arg[0]? arg[0][18] : 0;
+  a24=(a01*a02);
+  a06=(a06+a24);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a02);
+  a24=arg[0]? arg[0][19] : 0;
+  a00=(a01*a24);
+  a06=(a06+a00);
+  a00=(a01*a06);
+  a08=(a08+a00);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a24);
+  a00=arg[0]? arg[0][20] : 0;
+  a20=(a01*a00);
+  a06=(a06+a20);
+  a20=(a01*a06);
+  a08=(a08+a20);
+  a20=(a01*a08);
+  a15=(a15+a20);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a00);
+  a20=arg[0]? arg[0][21] : 0;
+  a19=(a01*a20);
+  a06=(a06+a19);
+  a19=(a01*a06);
+  a08=(a08+a19);
+  a19=(a01*a08);
+  a15=(a15+a19);
+  a19=(a01*a15);
+  a10=(a10+a19);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a20);
+  a19=arg[0]? arg[0][22] : 0;
+  a18=(a01*a19);
+  a06=(a06+a18);
+  a18=(a01*a06);
+  a08=(a08+a18);
+  a18=(a01*a08);
+  a15=(a15+a18);
+  a18=(a01*a15);
+  a10=(a10+a18);
+  a18=(a01*a10);
+  a05=(a05+a18);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a19);
+  a18=arg[0]? arg[0][23] : 0;
+  a25=(a01*a18);
+  a06=(a06+a25);
+  a25=(a01*a06);
+  a08=(a08+a25);
+  a25=(a01*a08);
+  a15=(a15+a25);
+  a25=(a01*a15);
+  a10=(a10+a25);
+  a25=(a01*a10);
+  a05=(a05+a25);
+  a25=(a01*a05);
+  a12=(a12+a25);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a18);
+  a25=arg[0]? arg[0][24] : 0;
+  a26=(a01*a25);
+  a06=(a06+a26);
+  a26=(a01*a06);
+  a08=(a08+a26);
+  a26=(a01*a08);
+  a15=(a15+a26);
+  a26=(a01*a15);
+  a10=(a10+a26);
+  a26=(a01*a10);
+  a05=(a05+a26);
+  a26=(a01*a05);
+  a12=(a12+a26);
+  a26=(a01*a12);
+  a07=(a07+a26);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a25);
+  a26=arg[0]? arg[0][25] : 0;
+  a27=(a01*a26);
+  a06=(a06+a27);
+  a27=(a01*a06);
+  a08=(a08+a27);
+  a27=(a01*a08);
+  a15=(a15+a27);
+  a27=(a01*a15);
+  a10=(a10+a27);
+  a27=(a01*a10);
+  a05=(a05+a27);
+  a27=(a01*a05);
+  a12=(a12+a27);
+  a27=(a01*a12);
+  a07=(a07+a27);
+  a27=(a01*a07);
+  a14=(a14+a27);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a26);
+  a27=arg[0]? arg[0][26] : 0;
+  a28=(a01*a27);
+  a06=(a06+a28);
+  a28=(a01*a06);
+  a08=(a08+a28);
+  a28=(a01*a08);
+  a15=(a15+a28);
+  a28=(a01*a15);
+  a10=(a10+a28);
+  a28=(a01*a10);
+  a05=(a05+a28);
+  a28=(a01*a05);
+  a12=(a12+a28);
+  a28=(a01*a12);
+  a07=(a07+a28);
+  a28=(a01*a07);
+  a14=(a14+a28);
+  a28=(a01*a14);
+  a09=(a09+a28);
+  a21=(a21*a09);
+  a09=(a22-a01);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a27);
+  a28=arg[0]? arg[0][27] : 0;
+  a29=(a01*a28);
+  a06=(a06+a29);
+  a29=(a01*a06);
+  a08=(a08+a29);
+  a29=(a01*a08);
+  a15=(a15+a29);
+  a29=(a01*a15);
+  a10=(a10+a29);
+  a29=(a01*a10);
+  a05=(a05+a29);
+  a29=(a01*a05);
+  a12=(a12+a29);
+  a29=(a01*a12);
+  a07=(a07+a29);
+  a29=(a01*a07);
+  a14=(a14+a29);
+  a29=(a01*a14);
+  a09=(a09+a29);
+  a29=(a01*a09);
+  a21=(a21+a29);
+  a23=(a23*a21);
+  a21=(a22-a01);
+  a21=(a21*a09);
+  a09=(a22-a01);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a28);
+  a29=arg[0]? arg[0][28] : 0;
+  a30=(a01*a29);
+  a06=(a06+a30);
+  a06=(a01*a06);
+  a08=(a08+a06);
+  a08=(a01*a08);
+  a15=(a15+a08);
+  a15=(a01*a15);
+  a10=(a10+a15);
+  a10=(a01*a10);
+  a05=(a05+a10);
+  a05=(a01*a05);
+  a12=(a12+a05);
+  a12=(a01*a12);
+  a07=(a07+a12);
+  a07=(a01*a07);
+  a14=(a14+a07);
+  a14=(a01*a14);
+  a09=(a09+a14);
+  a09=(a01*a09);
+  a21=(a21+a09);
+  a21=(a01*a21);
+  a23=(a23+a21);
+  a21=(a03*a23);
+  a09=casadi_sq(a13);
+  a14=casadi_sq(a17);
+  a09=(a09+a14);
+  a14=sqrt(a09);
+  a21=(a21/a14);
   if (res[3]!=0) res[3][0]=a21;
   a21=arg[3]? arg[3][0] : 0;
-  a21=(a21/a23);
+  a21=(a21*a23);
+  a21=(a21/a14);
   if (res[4]!=0) res[4][0]=a21;
+  a21=(a22-a01);
+  a07=(a22-a01);
+  a12=(a22-a01);
+  a05=(a22-a01);
+  a10=(a22-a01);
+  a15=(a22-a01);
+  a08=(a22-a01);
+  a06=(a22-a01);
+  a30=(a22-a01);
+  a31=(a22-a01);
+  a32=11.;
+  a11=(a02-a11);
+  a11=(a32*a11);
+  a31=(a31*a11);
+  a02=(a24-a02);
+  a02=(a32*a02);
+  a11=(a01*a02);
+  a31=(a31+a11);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a02);
+  a24=(a00-a24);
+  a24=(a32*a24);
+  a02=(a01*a24);
+  a31=(a31+a02);
+  a02=(a01*a31);
+  a30=(a30+a02);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a24);
+  a00=(a20-a00);
+  a00=(a32*a00);
+  a24=(a01*a00);
+  a31=(a31+a24);
+  a24=(a01*a31);
+  a30=(a30+a24);
+  a24=(a01*a30);
+  a06=(a06+a24);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a00);
+  a20=(a19-a20);
+  a20=(a32*a20);
+  a00=(a01*a20);
+  a31=(a31+a00);
+  a00=(a01*a31);
+  a30=(a30+a00);
+  a00=(a01*a30);
+  a06=(a06+a00);
+  a00=(a01*a06);
+  a08=(a08+a00);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a20);
+  a19=(a18-a19);
+  a19=(a32*a19);
+  a20=(a01*a19);
+  a31=(a31+a20);
+  a20=(a01*a31);
+  a30=(a30+a20);
+  a20=(a01*a30);
+  a06=(a06+a20);
+  a20=(a01*a06);
+  a08=(a08+a20);
+  a20=(a01*a08);
+  a15=(a15+a20);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a19);
+  a18=(a25-a18);
+  a18=(a32*a18);
+  a19=(a01*a18);
+  a31=(a31+a19);
+  a19=(a01*a31);
+  a30=(a30+a19);
+  a19=(a01*a30);
+  a06=(a06+a19);
+  a19=(a01*a06);
+  a08=(a08+a19);
+  a19=(a01*a08);
+  a15=(a15+a19);
+  a19=(a01*a15);
+  a10=(a10+a19);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a18);
+  a25=(a26-a25);
+  a25=(a32*a25);
+  a18=(a01*a25);
+  a31=(a31+a18);
+  a18=(a01*a31);
+  a30=(a30+a18);
+  a18=(a01*a30);
+  a06=(a06+a18);
+  a18=(a01*a06);
+  a08=(a08+a18);
+  a18=(a01*a08);
+  a15=(a15+a18);
+  a18=(a01*a15);
+  a10=(a10+a18);
+  a18=(a01*a10);
+  a05=(a05+a18);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a25);
+  a26=(a27-a26);
+  a26=(a32*a26);
+  a25=(a01*a26);
+  a31=(a31+a25);
+  a25=(a01*a31);
+  a30=(a30+a25);
+  a25=(a01*a30);
+  a06=(a06+a25);
+  a25=(a01*a06);
+  a08=(a08+a25);
+  a25=(a01*a08);
+  a15=(a15+a25);
+  a25=(a01*a15);
+  a10=(a10+a25);
+  a25=(a01*a10);
+  a05=(a05+a25);
+  a25=(a01*a05);
+  a12=(a12+a25);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a26);
+  a27=(a28-a27);
+  a27=(a32*a27);
+  a26=(a01*a27);
+  a31=(a31+a26);
+  a26=(a01*a31);
+  a30=(a30+a26);
+  a26=(a01*a30);
+  a06=(a06+a26);
+  a26=(a01*a06);
+  a08=(a08+a26);
+  a26=(a01*a08);
+  a15=(a15+a26);
+  a26=(a01*a15);
+  a10=(a10+a26);
+  a26=(a01*a10);
+  a05=(a05+a26);
+  a26=(a01*a05);
+  a12=(a12+a26);
+  a26=(a01*a12);
+  a07=(a07+a26);
+  a21=(a21*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a22=(a22-a01);
+  a22=(a22*a27);
+  a29=(a29-a28);
+  a32=(a32*a29);
+  a32=(a01*a32);
+  a22=(a22+a32);
+  a22=(a01*a22);
+  a30=(a30+a22);
+  a30=(a01*a30);
+  a06=(a06+a30);
+  a06=(a01*a06);
+  a08=(a08+a06);
+  a08=(a01*a08);
+  a15=(a15+a08);
+  a15=(a01*a15);
+  a10=(a10+a15);
+  a10=(a01*a10);
+  a05=(a05+a10);
+  a05=(a01*a05);
+  a12=(a12+a05);
+  a12=(a01*a12);
+  a07=(a07+a12);
+  a01=(a01*a07);
+  a21=(a21+a01);
+  a21=(a21/a14);
   a13=(a13*a04);
   a17=(a17*a16);
   a13=(a13+a17);
-  a23=(a23*a22);
-  a13=(a13/a23);
-  a13=(a13*a03);
-  a13=(-a13);
-  if (res[5]!=0) res[5][0]=a13;
+  a23=(a23*a13);
+  a14=(a14*a09);
+  a23=(a23/a14);
+  a21=(a21-a23);
+  a03=(a03*a21);
+  if (res[5]!=0) res[5][0]=a03;
   return 0;
 }
 
@@ -1291,7 +1815,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a02=arg[8]? arg[8][2] : 0;
   a00=(a00-a02);
   a10=(a10*a17);
-  a17=7.4377499999999998e+01;
+  a17=7.4616570973679998e+01;
   a17=(a17*a22);
   a10=(a10+a17);
   a00=(a00+a10);
@@ -3898,7 +4422,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a24=(a05+a24);
   a33=(a13*a24);
   a12=sin(a12);
-  a34=6.4069707431162895e-03;
+  a34=6.4068984203429508e-03;
   a35=arg[1]? arg[1][1] : 0;
   a36=(a04*a18);
   a37=(a07*a16);
@@ -3926,7 +4450,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=(a22*a30);
   a36=(a36-a41);
   a41=(a34*a36);
-  a43=-5.5090081772146389e-04;
+  a43=-5.4912953661836604e-04;
   a44=arg[1]? arg[1][2] : 0;
   a45=arg[3]? arg[3][2] : 0;
   a46=(a44+a45);
@@ -3973,7 +4497,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=(a06+a33);
   a09=(a01/a09);
   a36=(a43*a36);
-  a33=1.3492295207518809e-02;
+  a33=1.3448914172730477e-02;
   a46=(a33*a46);
   a36=(a36+a46);
   a10=(a10*a36);
@@ -4434,7 +4958,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a37=(a13+a37);
   a42=(a21*a37);
   a20=sin(a20);
-  a43=6.4069707431162895e-03;
+  a43=6.4068984203429517e-03;
   a44=-4.6699999999999999e+00;
   a45=(a44*a15);
   a46=(a11*a34);
@@ -4449,7 +4973,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=(a05?a41:0);
   a45=(a45+a41);
   a41=(a43*a45);
-  a36=-5.5090081772146378e-04;
+  a36=-5.4912953661836604e-04;
   a47=-1.6799999999999999e-02;
   a48=(a47*a24);
   a49=arg[0]? arg[0][8] : 0;
@@ -4496,7 +5020,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a60=(!a58);
   a22=(a01/a22);
   a45=(a36*a45);
-  a61=1.3492295207518806e-02;
+  a61=1.3448914172730475e-02;
   a48=(a61*a48);
   a45=(a45+a48);
   a48=(a23*a45);
@@ -4915,13 +5439,13 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
+/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[29x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+2, *rr, w00, *w01=w+4418, w02, *w03=w+4457, *w04=w+4459, w05, w06, *w07=w+4461, *w08=w+4500, *w09=w+4506;
-  casadi_real *w10=w+4509, w11, w12, w13, w14, w15, w16, *w18=w+4512, *w19=w+4529, *w20=w+4546, *w21=w+4563, *w22=w+4566;
-  casadi_real *w23=w+4569, *w28=w+4572, w29, *w30=w+4575, *w31=w+4578, *w32=w+4581, *w33=w+4593, *w34=w+4599, *w35=w+4611, *w36=w+4617, *w37=w+4623, w39;
-  casadi_real *w40=w+4629, w41;
+  casadi_real *w10=w+4509, w11, w12, w13, w14, w15, w16, *w18=w+4512, *w19=w+4541, *w20=w+4570, *w21=w+4599, *w22=w+4602;
+  casadi_real *w23=w+4605, *w28=w+4608, w29, *w30=w+4611, *w31=w+4614, *w32=w+4617, *w33=w+4629, *w34=w+4635, *w35=w+4647, *w36=w+4653, *w37=w+4659, w39;
+  casadi_real *w40=w+4665, w41;
   const casadi_real **arg1=arg+14, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
   const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr32, *wr35, *wr38;
   /* #0: @0 = 0.5 */
@@ -4998,32 +5522,32 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w02  = (w02==w06);
   /* #36: @17 = input[4][0] */
   wr17 = arg[4] ? arg[4] : casadi_zeros;
-  /* #37: @18 = @17[:17] */
+  /* #37: @18 = @17[:29] */
   wr18 = wr17+0;
   /* #38: @18 = (@2?@18:0) */
-  for (i=0, rr=w18, cs=wr18; i<17; ++i) (*rr++)  = (w02?cs[i]:0);
+  for (i=0, rr=w18, cs=wr18; i<29; ++i) (*rr++)  = (w02?cs[i]:0);
   /* #39: @2 = (!@2) */
   w02 = (! w02 );
   /* #40: @12 = 1 */
   w12 = 1.;
   /* #41: @12 = (@12==@6) */
   w12  = (w12==w06);
-  /* #42: @19 = @17[17:34] */
-  wr19 = wr17+17;
+  /* #42: @19 = @17[29:58] */
+  wr19 = wr17+29;
   /* #43: @19 = (@12?@19:0) */
-  for (i=0, rr=w19, cs=wr19; i<17; ++i) (*rr++)  = (w12?cs[i]:0);
+  for (i=0, rr=w19, cs=wr19; i<29; ++i) (*rr++)  = (w12?cs[i]:0);
   /* #44: @12 = (!@12) */
   w12 = (! w12 );
-  /* #45: @20 = @17[34:51] */
-  wr20 = wr17+34;
+  /* #45: @20 = @17[58:87] */
+  wr20 = wr17+58;
   /* #46: @20 = (@12?@20:0) */
-  for (i=0, rr=w20, cs=wr20; i<17; ++i) (*rr++)  = (w12?cs[i]:0);
+  for (i=0, rr=w20, cs=wr20; i<29; ++i) (*rr++)  = (w12?cs[i]:0);
   /* #47: @19 = (@19+@20) */
-  for (i=0, rr=w19, cs=w20; i<17; ++i) (*rr++) += (*cs++);
+  for (i=0, rr=w19, cs=w20; i<29; ++i) (*rr++) += (*cs++);
   /* #48: @19 = (@2?@19:0) */
-  for (i=0, rr=w19, cs=w19; i<17; ++i) (*rr++)  = (w02?cs[i]:0);
+  for (i=0, rr=w19, cs=w19; i<29; ++i) (*rr++)  = (w02?cs[i]:0);
   /* #49: @18 = (@18+@19) */
-  for (i=0, rr=w18, cs=w19; i<17; ++i) (*rr++) += (*cs++);
+  for (i=0, rr=w18, cs=w19; i<29; ++i) (*rr++) += (*cs++);
   /* #50: @2 = 1 */
   w02 = 1.;
   /* #51: @12 = 0 */
@@ -5072,7 +5596,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w12 = wr25[6];
   /* #68: @13 = @25[7] */
   w13 = wr25[7];
-  /* #69: {@28, @29, @30, @31} = backstepping_tau(@9, @10, @21, @22, @23, @6, @15, @16, @24, @26, @27, @12, @13) */
+  /* #69: @13 = (@2?@13:0) */
+  w13  = (w02?w13:0);
+  /* #70: {@28, @29, @30, @31} = backstepping_tau(@9, @10, @21, @22, @23, @6, @15, @16, @24, @26, @27, @12, @13) */
   arg1[0]=wr09;
   arg1[1]=wr10;
   arg1[2]=w21;
@@ -5091,11 +5617,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[2]=w30;
   res1[3]=w31;
   if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
-  /* #70: @32 = @1[20:32] */
+  /* #71: @32 = @1[20:32] */
   wr32 = wr01+20;
-  /* #71: @33 = input[3][0] */
+  /* #72: @33 = input[3][0] */
   casadi_copy(arg[3], 6, w33);
-  /* #72: {@34, @15, @16} = allocation_qp(@28, @32, @33) */
+  /* #73: {@34, @15, @16} = allocation_qp(@28, @32, @33) */
   arg1[0]=w28;
   arg1[1]=wr32;
   arg1[2]=w33;
@@ -5103,11 +5629,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=(&w15);
   res1[2]=(&w16);
   if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
-  /* #73: @35 = @1[32:38] */
+  /* #74: @35 = @1[32:38] */
   wr35 = wr01+32;
-  /* #74: @12 = input[12][0] */
+  /* #75: @12 = input[12][0] */
   w12 = arg[12] ? arg[12][0] : 0;
-  /* #75: {@36, @37, @9, NULL} = allocation_azimuths(@34, @35, @33, @12) */
+  /* #76: {@36, @37, @9, NULL} = allocation_azimuths(@34, @35, @33, @12) */
   arg1[0]=w34;
   arg1[1]=wr35;
   arg1[2]=w33;
@@ -5117,16 +5643,16 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[2]=w09;
   res1[3]=0;
   if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
-  /* #76: @10 = csad_thrust_force(@36, @37) */
+  /* #77: @10 = csad_thrust_force(@36, @37) */
   arg1[0]=w36;
   arg1[1]=w37;
   res1[0]=w10;
   if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
-  /* #77: @3 = input[10][0] */
+  /* #78: @3 = input[10][0] */
   casadi_copy(arg[10], 2, w03);
-  /* #78: @22 = input[11][0] */
+  /* #79: @22 = input[11][0] */
   casadi_copy(arg[11], 3, w22);
-  /* #79: @35 = csad_rk4_tau(@8, @10, @3, @22, @12) */
+  /* #80: @35 = csad_rk4_tau(@8, @10, @3, @22, @12) */
   arg1[0]=wr08;
   arg1[1]=w10;
   arg1[2]=w03;
@@ -5134,27 +5660,27 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[4]=(&w12);
   res1[0]=w35;
   if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
-  /* #80: @38 = @1[6:16] */
+  /* #81: @38 = @1[6:16] */
   wr38 = wr01+6;
-  /* #81: @10 = @1[:3] */
+  /* #82: @10 = @1[:3] */
   wr10 = wr01+0;
-  /* #82: @22 = input[1][0] */
+  /* #83: @22 = input[1][0] */
   casadi_copy(arg[1], 3, w22);
-  /* #83: @10 = (@10+@22) */
+  /* #84: @10 = (@10+@22) */
   for (i=0, rr=w10, cr=wr10, cs=w22; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #84: @13 = input[2][0] */
+  /* #85: @13 = input[2][0] */
   w13 = arg[2] ? arg[2][0] : 0;
-  /* #85: @22 = @25[17:20] */
+  /* #86: @22 = @25[17:20] */
   wr22 = wr25+17;
-  /* #86: @23 = @25[20:23] */
+  /* #87: @23 = @25[20:23] */
   wr23 = wr25+20;
-  /* #87: @24 = @25[23:26] */
+  /* #88: @24 = @25[23:26] */
   wr24 = wr25+23;
-  /* #88: @26 = @25[26:29] */
+  /* #89: @26 = @25[26:29] */
   wr26 = wr25+26;
-  /* #89: @39 = @25[29] */
+  /* #90: @39 = @25[29] */
   w39 = wr25[29];
-  /* #90: {@40, @41} = observer_step(@38, @10, @13, @9, @22, @23, @24, @26, @39, @12) */
+  /* #91: {@40, @41} = observer_step(@38, @10, @13, @9, @22, @23, @24, @26, @39, @12) */
   arg1[0]=wr38;
   arg1[1]=w10;
   arg1[2]=(&w13);
@@ -5168,34 +5694,34 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[0]=w40;
   res1[1]=(&w41);
   if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
-  /* #91: @12 = (@12*@29) */
+  /* #92: @12 = (@12*@29) */
   w12 *= w29;
-  /* #92: @12 = (@2?@12:0) */
+  /* #93: @12 = (@2?@12:0) */
   w12  = (w02?w12:0);
-  /* #93: @11 = (@11+@12) */
+  /* #94: @11 = (@11+@12) */
   w11 += w12;
-  /* #94: @11 = fmin(@11,@14) */
+  /* #95: @11 = fmin(@11,@14) */
   w11  = casadi_fmin(w11,w14);
-  /* #95: @10 = @1[17:20] */
+  /* #96: @10 = @1[17:20] */
   wr10 = wr01+17;
-  /* #96: @8 = cos(@37) */
+  /* #97: @8 = cos(@37) */
   for (i=0, rr=w08, cs=w37; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #97: @8 = (@36*@8) */
+  /* #98: @8 = (@36*@8) */
   for (i=0, rr=w08, cr=w36, cs=w08; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #98: @33 = sin(@37) */
+  /* #99: @33 = sin(@37) */
   for (i=0, rr=w33, cs=w37; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #99: @33 = (@36*@33) */
+  /* #100: @33 = (@36*@33) */
   for (i=0, rr=w33, cr=w36, cs=w33; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #100: @34 = horzcat(@8, @33) */
+  /* #101: @34 = horzcat(@8, @33) */
   rr=w34;
   for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w33; i<6; ++i) *rr++ = *cs++;
-  /* #101: @32 = @34' */
+  /* #102: @32 = @34' */
   for (i=0, rr=w32, cs=w34; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #102: @32 = vec(@32) */
-  /* #103: @14 = 0 */
+  /* #103: @32 = vec(@32) */
+  /* #104: @14 = 0 */
   w14 = 0.;
-  /* #104: @1 = vertcat(@35, @40, @11, @10, @32, @37, @14) */
+  /* #105: @1 = vertcat(@35, @40, @11, @10, @32, @37, @14) */
   rr=w01;
   for (i=0, cs=w35; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w40; i<10; ++i) *rr++ = *cs++;
@@ -5204,39 +5730,39 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   for (i=0, cs=w32; i<12; ++i) *rr++ = *cs++;
   for (i=0, cs=w37; i<6; ++i) *rr++ = *cs++;
   *rr++ = w14;
-  /* #105: @1 = (@5?@1:0) */
+  /* #106: @1 = (@5?@1:0) */
   for (i=0, rr=w01, cs=w01; i<39; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #106: @7 = (@7+@1) */
+  /* #107: @7 = (@7+@1) */
   for (i=0, rr=w07, cs=w01; i<39; ++i) (*rr++) += (*cs++);
-  /* #107: output[0][0] = @7 */
+  /* #108: output[0][0] = @7 */
   casadi_copy(w07, 39, res[0]);
-  /* #108: output[1][0] = @28 */
+  /* #109: output[1][0] = @28 */
   casadi_copy(w28, 3, res[1]);
-  /* #109: output[1][1] = @9 */
+  /* #110: output[1][1] = @9 */
   if (res[1]) casadi_copy(w09, 3, res[1]+3);
-  /* #110: output[1][2] = @36 */
+  /* #111: output[1][2] = @36 */
   if (res[1]) casadi_copy(w36, 6, res[1]+6);
-  /* #111: output[1][3] = @37 */
+  /* #112: output[1][3] = @37 */
   if (res[1]) casadi_copy(w37, 6, res[1]+12);
-  /* #112: output[1][4] = @21 */
+  /* #113: output[1][4] = @21 */
   if (res[1]) casadi_copy(w21, 3, res[1]+18);
-  /* #113: output[1][5] = @6 */
+  /* #114: output[1][5] = @6 */
   if (res[1]) res[1][21] = w06;
-  /* #114: @2 = (@2?@29:0) */
+  /* #115: @2 = (@2?@29:0) */
   w02  = (w02?w29:0);
-  /* #115: output[1][6] = @2 */
+  /* #116: output[1][6] = @2 */
   if (res[1]) res[1][22] = w02;
-  /* #116: output[1][7] = @30 */
+  /* #117: output[1][7] = @30 */
   if (res[1]) casadi_copy(w30, 3, res[1]+23);
-  /* #117: output[1][8] = @31 */
+  /* #118: output[1][8] = @31 */
   if (res[1]) casadi_copy(w31, 3, res[1]+26);
-  /* #118: output[1][9] = @15 */
+  /* #119: output[1][9] = @15 */
   if (res[1]) res[1][29] = w15;
-  /* #119: output[1][10] = @16 */
+  /* #120: output[1][10] = @16 */
   if (res[1]) res[1][30] = w16;
-  /* #120: output[1][11] = @41 */
+  /* #121: output[1][11] = @41 */
   if (res[1]) res[1][31] = w41;
-  /* #121: output[1][12] = @0 */
+  /* #122: output[1][12] = @0 */
   if (res[1]) res[1][32] = w00;
   return 0;
 }
@@ -5249,10 +5775,10 @@ void casadi_f3_decref(void) {
   casadi_f6_decref();
 }
 
-/* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[17x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
+/* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[29x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4752, *w01=w+4791, w02, *w03=w+4794, w05, w06, *w07=w+4800, w08, w09, *w10=w+4802, *w11=w+4804;
-  casadi_real w12, *w14=w+4807, *w15=w+4846, *w16=w+4879, *w17=w+4912, *w18=w+4945, *w19=w+4978, *w20=w+5011, *w21=w+5044, *w22=w+5077, *w23=w+5110, *w24=w+5143;
+  casadi_real **res1=res+2, *w00=w+4824, *w01=w+4863, w02, *w03=w+4866, w05, w06, *w07=w+4872, w08, w09, *w10=w+4874, *w11=w+4876;
+  casadi_real w12, *w14=w+4879, *w15=w+4918, *w16=w+4951, *w17=w+4984, *w18=w+5017, *w19=w+5050, *w20=w+5083, *w21=w+5116, *w22=w+5149, *w23=w+5182, *w24=w+5215;
   const casadi_real **arg1=arg+14, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -5309,7 +5835,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #18: @3 = input[3][1] */
   casadi_copy(arg[3] ? arg[3]+6 : 0, 6, w03);
   /* #19: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+51 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+87 : casadi_zeros;
   /* #20: @5 = input[5][1] */
   w05 = arg[5] ? arg[5][1] : 0;
   /* #21: @6 = input[6][1] */
@@ -5355,7 +5881,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #33: @3 = input[3][2] */
   casadi_copy(arg[3] ? arg[3]+12 : 0, 6, w03);
   /* #34: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+102 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+174 : casadi_zeros;
   /* #35: @5 = input[5][2] */
   w05 = arg[5] ? arg[5][2] : 0;
   /* #36: @6 = input[6][2] */
@@ -5401,7 +5927,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #48: @3 = input[3][3] */
   casadi_copy(arg[3] ? arg[3]+18 : 0, 6, w03);
   /* #49: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+153 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+261 : casadi_zeros;
   /* #50: @5 = input[5][3] */
   w05 = arg[5] ? arg[5][3] : 0;
   /* #51: @6 = input[6][3] */
@@ -5447,7 +5973,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #63: @3 = input[3][4] */
   casadi_copy(arg[3] ? arg[3]+24 : 0, 6, w03);
   /* #64: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+204 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+348 : casadi_zeros;
   /* #65: @5 = input[5][4] */
   w05 = arg[5] ? arg[5][4] : 0;
   /* #66: @6 = input[6][4] */
@@ -5493,7 +6019,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #78: @3 = input[3][5] */
   casadi_copy(arg[3] ? arg[3]+30 : 0, 6, w03);
   /* #79: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+255 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+435 : casadi_zeros;
   /* #80: @5 = input[5][5] */
   w05 = arg[5] ? arg[5][5] : 0;
   /* #81: @6 = input[6][5] */
@@ -5539,7 +6065,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #93: @3 = input[3][6] */
   casadi_copy(arg[3] ? arg[3]+36 : 0, 6, w03);
   /* #94: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+306 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+522 : casadi_zeros;
   /* #95: @5 = input[5][6] */
   w05 = arg[5] ? arg[5][6] : 0;
   /* #96: @6 = input[6][6] */
@@ -5585,7 +6111,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #108: @3 = input[3][7] */
   casadi_copy(arg[3] ? arg[3]+42 : 0, 6, w03);
   /* #109: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+357 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+609 : casadi_zeros;
   /* #110: @5 = input[5][7] */
   w05 = arg[5] ? arg[5][7] : 0;
   /* #111: @6 = input[6][7] */
@@ -5631,7 +6157,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #123: @3 = input[3][8] */
   casadi_copy(arg[3] ? arg[3]+48 : 0, 6, w03);
   /* #124: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+408 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+696 : casadi_zeros;
   /* #125: @5 = input[5][8] */
   w05 = arg[5] ? arg[5][8] : 0;
   /* #126: @6 = input[6][8] */
@@ -5677,7 +6203,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #138: @3 = input[3][9] */
   casadi_copy(arg[3] ? arg[3]+54 : 0, 6, w03);
   /* #139: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+459 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+783 : casadi_zeros;
   /* #140: @5 = input[5][9] */
   w05 = arg[5] ? arg[5][9] : 0;
   /* #141: @6 = input[6][9] */
@@ -5747,10 +6273,10 @@ void casadi_f2_decref(void) {
   casadi_f3_decref();
 }
 
-/* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[17x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
+/* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[29x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
 static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+5263, *w14=w+5302, *w15=w+5692, *w16=w+6022, *w17=w+6352, *w18=w+6682, *w19=w+7012, *w20=w+7342, *w21=w+7672, *w22=w+8002, *w23=w+8332;
-  casadi_real *w24=w+8662;
+  casadi_real **res1=res+2, *w00=w+5371, *w14=w+5410, *w15=w+5800, *w16=w+6130, *w17=w+6460, *w18=w+6790, *w19=w+7120, *w20=w+7450, *w21=w+7780, *w22=w+8110, *w23=w+8440;
+  casadi_real *w24=w+8770;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13;
   /* #0: @0 = input[0][0] */
@@ -5810,7 +6336,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #19: @3 = input[3][1] */
   wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
   /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+510 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+870 : casadi_zeros;
   /* #21: @5 = input[5][1] */
   wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
   /* #22: @6 = input[6][1] */
@@ -5858,7 +6384,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #35: @3 = input[3][2] */
   wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
   /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1020 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+1740 : casadi_zeros;
   /* #37: @5 = input[5][2] */
   wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
   /* #38: @6 = input[6][2] */
@@ -5906,7 +6432,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #51: @3 = input[3][3] */
   wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
   /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+1530 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+2610 : casadi_zeros;
   /* #53: @5 = input[5][3] */
   wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
   /* #54: @6 = input[6][3] */
@@ -5954,7 +6480,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #67: @3 = input[3][4] */
   wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
   /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+2040 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+3480 : casadi_zeros;
   /* #69: @5 = input[5][4] */
   wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
   /* #70: @6 = input[6][4] */
@@ -6002,7 +6528,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #83: @3 = input[3][5] */
   wr03 = arg[3] ? arg[3]+300 : casadi_zeros;
   /* #84: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+2550 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+4350 : casadi_zeros;
   /* #85: @5 = input[5][5] */
   wr05 = arg[5] ? arg[5]+50 : casadi_zeros;
   /* #86: @6 = input[6][5] */
@@ -6050,7 +6576,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #99: @3 = input[3][6] */
   wr03 = arg[3] ? arg[3]+360 : casadi_zeros;
   /* #100: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+3060 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+5220 : casadi_zeros;
   /* #101: @5 = input[5][6] */
   wr05 = arg[5] ? arg[5]+60 : casadi_zeros;
   /* #102: @6 = input[6][6] */
@@ -6098,7 +6624,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #115: @3 = input[3][7] */
   wr03 = arg[3] ? arg[3]+420 : casadi_zeros;
   /* #116: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+3570 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+6090 : casadi_zeros;
   /* #117: @5 = input[5][7] */
   wr05 = arg[5] ? arg[5]+70 : casadi_zeros;
   /* #118: @6 = input[6][7] */
@@ -6146,7 +6672,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #131: @3 = input[3][8] */
   wr03 = arg[3] ? arg[3]+480 : casadi_zeros;
   /* #132: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+4080 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+6960 : casadi_zeros;
   /* #133: @5 = input[5][8] */
   wr05 = arg[5] ? arg[5]+80 : casadi_zeros;
   /* #134: @6 = input[6][8] */
@@ -6194,7 +6720,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #147: @3 = input[3][9] */
   wr03 = arg[3] ? arg[3]+540 : casadi_zeros;
   /* #148: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+4590 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+7830 : casadi_zeros;
   /* #149: @5 = input[5][9] */
   wr05 = arg[5] ? arg[5]+90 : casadi_zeros;
   /* #150: @6 = input[6][9] */
@@ -6264,9 +6790,9 @@ void casadi_f19_decref(void) {
   casadi_f2_decref();
 }
 
-/* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[17x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
+/* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[29x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+10022, *w14=w+10061, *w15=w+10451, *w16=w+10781, *w17=w+11111, *w18=w+11441, *w19=w+11771, *w32=w+12101, *w33=w+16001, *w34=w+19301;
+  casadi_real **res1=res+2, *w00=w+10490, *w14=w+10529, *w15=w+10919, *w16=w+11249, *w17=w+11579, *w18=w+11909, *w19=w+12239, *w32=w+12569, *w33=w+16469, *w34=w+19769;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr20, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31;
@@ -6327,7 +6853,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #19: @3 = input[3][1] */
   wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
   /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+510 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+870 : casadi_zeros;
   /* #21: @5 = input[5][1] */
   wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
   /* #22: @6 = input[6][1] */
@@ -6375,7 +6901,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #35: @3 = input[3][2] */
   wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
   /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1020 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+1740 : casadi_zeros;
   /* #37: @5 = input[5][2] */
   wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
   /* #38: @6 = input[6][2] */
@@ -6423,7 +6949,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #51: @3 = input[3][3] */
   wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
   /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+1530 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+2610 : casadi_zeros;
   /* #53: @5 = input[5][3] */
   wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
   /* #54: @6 = input[6][3] */
@@ -6471,7 +6997,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #67: @3 = input[3][4] */
   wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
   /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+2040 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+3480 : casadi_zeros;
   /* #69: @5 = input[5][4] */
   wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
   /* #70: @6 = input[6][4] */
@@ -6519,7 +7045,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #83: @21 = input[3][5] */
   wr21 = arg[3] ? arg[3]+300 : casadi_zeros;
   /* #84: @22 = input[4][5] */
-  wr22 = arg[4] ? arg[4]+2550 : casadi_zeros;
+  wr22 = arg[4] ? arg[4]+4350 : casadi_zeros;
   /* #85: @23 = input[5][5] */
   wr23 = arg[5] ? arg[5]+50 : casadi_zeros;
   /* #86: @24 = input[6][5] */
@@ -6567,7 +7093,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #99: @21 = input[3][6] */
   wr21 = arg[3] ? arg[3]+900 : casadi_zeros;
   /* #100: @22 = input[4][6] */
-  wr22 = arg[4] ? arg[4]+7650 : casadi_zeros;
+  wr22 = arg[4] ? arg[4]+13050 : casadi_zeros;
   /* #101: @23 = input[5][6] */
   wr23 = arg[5] ? arg[5]+150 : casadi_zeros;
   /* #102: @24 = input[6][6] */
@@ -6633,11 +7159,11 @@ void casadi_f1_decref(void) {
   casadi_f19_decref();
 }
 
-/* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
+/* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[29x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+33631, w06, *w07=w+46381, *w08=w+46631, *w09=w+46881, *w10=w+46883, *w11=w+47383, *w12=w+47633, *w13=w+47883, *w14=w+48383, *w15=w+48386;
-  casadi_real *w16=w+49136, *w18=w+49386, *w19=w+56886, *w20=w+66636;
+  casadi_real **res1=res+2, *w05=w+38059, w06, *w07=w+59809, *w08=w+60059, *w09=w+60309, *w10=w+60311, *w11=w+60811, *w12=w+61061, *w13=w+61311, *w14=w+61811, *w15=w+61814;
+  casadi_real *w16=w+62564, *w18=w+62814, *w19=w+70314, *w20=w+80064;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -6651,7 +7177,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr04 = arg[4] ? arg[4] : casadi_zeros;
   /* #5: @5 = repmat(@4, 250) */
   for (i=0;i<250;++i) {
-    casadi_copy(wr04, 51, w05+ i*51);
+    casadi_copy(wr04, 87, w05+ i*87);
   }
   /* #6: @6 = input[5][0] */
   w06 = arg[5] ? arg[5][0] : 0;
@@ -6829,7 +7355,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, ca
   if (sz_arg) *sz_arg = 101;
   if (sz_res) *sz_res = 21;
   if (sz_iw) *sz_iw = 113;
-  if (sz_w) *sz_w = 74886;
+  if (sz_w) *sz_w = 88314;
   return 0;
 }
 
@@ -6837,7 +7363,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_a
   if (sz_arg) *sz_arg = 101*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 21*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 113*sizeof(casadi_int);
-  if (sz_w) *sz_w = 74886*sizeof(casadi_real);
+  if (sz_w) *sz_w = 88314*sizeof(casadi_real);
   return 0;
 }
 

@@ -780,7 +780,7 @@ static const casadi_int casadi_s9[3] = {39, 1, 1};
 static const casadi_int casadi_s10[3] = {3, 250, 1};
 static const casadi_int casadi_s11[3] = {1, 250, 1};
 static const casadi_int casadi_s12[3] = {6, 250, 1};
-static const casadi_int casadi_s13[3] = {17, 3, 1};
+static const casadi_int casadi_s13[3] = {29, 3, 1};
 static const casadi_int casadi_s14[3] = {1, 1, 1};
 static const casadi_int casadi_s15[3] = {2, 1, 1};
 static const casadi_int casadi_s16[3] = {3, 1, 1};
@@ -857,14 +857,14 @@ static const casadi_real casadi_c9[39] =
   0., 0., 0., 0., 0., 0., 0., 0.,
   0., 0., 0., 0., 0., 0., 1.};
 
-static const casadi_real casadi_zeros[5100] = 
+static const casadi_real casadi_zeros[8700] = 
   {0.};
 
-/* path_reference:(c[17],theta,u_d,u_d_dot)->(eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s) */
+/* path_reference:(c[29],theta,u_d,u_d_dot)->(eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
   a00=arg[0]? arg[0][0] : 0;
   a01=arg[1]? arg[1][0] : 0;
   a02=arg[0]? arg[0][1] : 0;
@@ -1051,9 +1051,9 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a09=(a07*a09);
   a03=(a03+a09);
   a09=210.;
-  a01=casadi_sq(a01);
-  a01=casadi_sq(a01);
-  a09=(a09*a01);
+  a02=casadi_sq(a01);
+  a02=casadi_sq(a02);
+  a09=(a09*a02);
   a11=(a09*a11);
   a03=(a03+a11);
   a03=(a13*a03);
@@ -1079,23 +1079,547 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=(a03-a22);
   if (res[2]!=0) res[2][2]=a03;
   a03=arg[2]? arg[2][0] : 0;
-  a22=casadi_sq(a13);
-  a23=casadi_sq(a17);
-  a22=(a22+a23);
-  a23=sqrt(a22);
-  a21=(a03/a23);
+  a22=1.;
+  a23=(a22-a01);
+  a21=(a22-a01);
+  a09=(a22-a01);
+  a14=(a22-a01);
+  a07=(a22-a01);
+  a12=(a22-a01);
+  a05=(a22-a01);
+  a10=(a22-a01);
+  a15=(a22-a01);
+  a08=(a22-a01);
+  a06=(a22-a01);
+  a11=arg[0]? arg[0][17] : 0;
+  a06=(a06*a11);
+  a02=arg[0]? arg[0][18] : 0;
+  a24=(a01*a02);
+  a06=(a06+a24);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a02);
+  a24=arg[0]? arg[0][19] : 0;
+  a00=(a01*a24);
+  a06=(a06+a00);
+  a00=(a01*a06);
+  a08=(a08+a00);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a24);
+  a00=arg[0]? arg[0][20] : 0;
+  a20=(a01*a00);
+  a06=(a06+a20);
+  a20=(a01*a06);
+  a08=(a08+a20);
+  a20=(a01*a08);
+  a15=(a15+a20);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a00);
+  a20=arg[0]? arg[0][21] : 0;
+  a19=(a01*a20);
+  a06=(a06+a19);
+  a19=(a01*a06);
+  a08=(a08+a19);
+  a19=(a01*a08);
+  a15=(a15+a19);
+  a19=(a01*a15);
+  a10=(a10+a19);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a20);
+  a19=arg[0]? arg[0][22] : 0;
+  a18=(a01*a19);
+  a06=(a06+a18);
+  a18=(a01*a06);
+  a08=(a08+a18);
+  a18=(a01*a08);
+  a15=(a15+a18);
+  a18=(a01*a15);
+  a10=(a10+a18);
+  a18=(a01*a10);
+  a05=(a05+a18);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a19);
+  a18=arg[0]? arg[0][23] : 0;
+  a25=(a01*a18);
+  a06=(a06+a25);
+  a25=(a01*a06);
+  a08=(a08+a25);
+  a25=(a01*a08);
+  a15=(a15+a25);
+  a25=(a01*a15);
+  a10=(a10+a25);
+  a25=(a01*a10);
+  a05=(a05+a25);
+  a25=(a01*a05);
+  a12=(a12+a25);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a18);
+  a25=arg[0]? arg[0][24] : 0;
+  a26=(a01*a25);
+  a06=(a06+a26);
+  a26=(a01*a06);
+  a08=(a08+a26);
+  a26=(a01*a08);
+  a15=(a15+a26);
+  a26=(a01*a15);
+  a10=(a10+a26);
+  a26=(a01*a10);
+  a05=(a05+a26);
+  a26=(a01*a05);
+  a12=(a12+a26);
+  a26=(a01*a12);
+  a07=(a07+a26);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a25);
+  a26=arg[0]? arg[0][25] : 0;
+  a27=(a01*a26);
+  a06=(a06+a27);
+  a27=(a01*a06);
+  a08=(a08+a27);
+  a27=(a01*a08);
+  a15=(a15+a27);
+  a27=(a01*a15);
+  a10=(a10+a27);
+  a27=(a01*a10);
+  a05=(a05+a27);
+  a27=(a01*a05);
+  a12=(a12+a27);
+  a27=(a01*a12);
+  a07=(a07+a27);
+  a27=(a01*a07);
+  a14=(a14+a27);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a26);
+  a27=arg[0]? arg[0][26] : 0;
+  a28=(a01*a27);
+  a06=(a06+a28);
+  a28=(a01*a06);
+  a08=(a08+a28);
+  a28=(a01*a08);
+  a15=(a15+a28);
+  a28=(a01*a15);
+  a10=(a10+a28);
+  a28=(a01*a10);
+  a05=(a05+a28);
+  a28=(a01*a05);
+  a12=(a12+a28);
+  a28=(a01*a12);
+  a07=(a07+a28);
+  a28=(a01*a07);
+  a14=(a14+a28);
+  a28=(a01*a14);
+  a09=(a09+a28);
+  a21=(a21*a09);
+  a09=(a22-a01);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a27);
+  a28=arg[0]? arg[0][27] : 0;
+  a29=(a01*a28);
+  a06=(a06+a29);
+  a29=(a01*a06);
+  a08=(a08+a29);
+  a29=(a01*a08);
+  a15=(a15+a29);
+  a29=(a01*a15);
+  a10=(a10+a29);
+  a29=(a01*a10);
+  a05=(a05+a29);
+  a29=(a01*a05);
+  a12=(a12+a29);
+  a29=(a01*a12);
+  a07=(a07+a29);
+  a29=(a01*a07);
+  a14=(a14+a29);
+  a29=(a01*a14);
+  a09=(a09+a29);
+  a29=(a01*a09);
+  a21=(a21+a29);
+  a23=(a23*a21);
+  a21=(a22-a01);
+  a21=(a21*a09);
+  a09=(a22-a01);
+  a09=(a09*a14);
+  a14=(a22-a01);
+  a14=(a14*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a28);
+  a29=arg[0]? arg[0][28] : 0;
+  a30=(a01*a29);
+  a06=(a06+a30);
+  a06=(a01*a06);
+  a08=(a08+a06);
+  a08=(a01*a08);
+  a15=(a15+a08);
+  a15=(a01*a15);
+  a10=(a10+a15);
+  a10=(a01*a10);
+  a05=(a05+a10);
+  a05=(a01*a05);
+  a12=(a12+a05);
+  a12=(a01*a12);
+  a07=(a07+a12);
+  a07=(a01*a07);
+  a14=(a14+a07);
+  a14=(a01*a14);
+  a09=(a09+a14);
+  a09=(a01*a09);
+  a21=(a21+a09);
+  a21=(a01*a21);
+  a23=(a23+a21);
+  a21=(a03*a23);
+  a09=casadi_sq(a13);
+  a14=casadi_sq(a17);
+  a09=(a09+a14);
+  a14=sqrt(a09);
+  a21=(a21/a14);
   if (res[3]!=0) res[3][0]=a21;
   a21=arg[3]? arg[3][0] : 0;
-  a21=(a21/a23);
+  a21=(a21*a23);
+  a21=(a21/a14);
   if (res[4]!=0) res[4][0]=a21;
+  a21=(a22-a01);
+  a07=(a22-a01);
+  a12=(a22-a01);
+  a05=(a22-a01);
+  a10=(a22-a01);
+  a15=(a22-a01);
+  a08=(a22-a01);
+  a06=(a22-a01);
+  a30=(a22-a01);
+  a31=(a22-a01);
+  a32=11.;
+  a11=(a02-a11);
+  a11=(a32*a11);
+  a31=(a31*a11);
+  a02=(a24-a02);
+  a02=(a32*a02);
+  a11=(a01*a02);
+  a31=(a31+a11);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a02);
+  a24=(a00-a24);
+  a24=(a32*a24);
+  a02=(a01*a24);
+  a31=(a31+a02);
+  a02=(a01*a31);
+  a30=(a30+a02);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a24);
+  a00=(a20-a00);
+  a00=(a32*a00);
+  a24=(a01*a00);
+  a31=(a31+a24);
+  a24=(a01*a31);
+  a30=(a30+a24);
+  a24=(a01*a30);
+  a06=(a06+a24);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a00);
+  a20=(a19-a20);
+  a20=(a32*a20);
+  a00=(a01*a20);
+  a31=(a31+a00);
+  a00=(a01*a31);
+  a30=(a30+a00);
+  a00=(a01*a30);
+  a06=(a06+a00);
+  a00=(a01*a06);
+  a08=(a08+a00);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a20);
+  a19=(a18-a19);
+  a19=(a32*a19);
+  a20=(a01*a19);
+  a31=(a31+a20);
+  a20=(a01*a31);
+  a30=(a30+a20);
+  a20=(a01*a30);
+  a06=(a06+a20);
+  a20=(a01*a06);
+  a08=(a08+a20);
+  a20=(a01*a08);
+  a15=(a15+a20);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a19);
+  a18=(a25-a18);
+  a18=(a32*a18);
+  a19=(a01*a18);
+  a31=(a31+a19);
+  a19=(a01*a31);
+  a30=(a30+a19);
+  a19=(a01*a30);
+  a06=(a06+a19);
+  a19=(a01*a06);
+  a08=(a08+a19);
+  a19=(a01*a08);
+  a15=(a15+a19);
+  a19=(a01*a15);
+  a10=(a10+a19);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a18);
+  a25=(a26-a25);
+  a25=(a32*a25);
+  a18=(a01*a25);
+  a31=(a31+a18);
+  a18=(a01*a31);
+  a30=(a30+a18);
+  a18=(a01*a30);
+  a06=(a06+a18);
+  a18=(a01*a06);
+  a08=(a08+a18);
+  a18=(a01*a08);
+  a15=(a15+a18);
+  a18=(a01*a15);
+  a10=(a10+a18);
+  a18=(a01*a10);
+  a05=(a05+a18);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a25);
+  a26=(a27-a26);
+  a26=(a32*a26);
+  a25=(a01*a26);
+  a31=(a31+a25);
+  a25=(a01*a31);
+  a30=(a30+a25);
+  a25=(a01*a30);
+  a06=(a06+a25);
+  a25=(a01*a06);
+  a08=(a08+a25);
+  a25=(a01*a08);
+  a15=(a15+a25);
+  a25=(a01*a15);
+  a10=(a10+a25);
+  a25=(a01*a10);
+  a05=(a05+a25);
+  a25=(a01*a05);
+  a12=(a12+a25);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a31=(a22-a01);
+  a31=(a31*a26);
+  a27=(a28-a27);
+  a27=(a32*a27);
+  a26=(a01*a27);
+  a31=(a31+a26);
+  a26=(a01*a31);
+  a30=(a30+a26);
+  a26=(a01*a30);
+  a06=(a06+a26);
+  a26=(a01*a06);
+  a08=(a08+a26);
+  a26=(a01*a08);
+  a15=(a15+a26);
+  a26=(a01*a15);
+  a10=(a10+a26);
+  a26=(a01*a10);
+  a05=(a05+a26);
+  a26=(a01*a05);
+  a12=(a12+a26);
+  a26=(a01*a12);
+  a07=(a07+a26);
+  a21=(a21*a07);
+  a07=(a22-a01);
+  a07=(a07*a12);
+  a12=(a22-a01);
+  a12=(a12*a05);
+  a05=(a22-a01);
+  a05=(a05*a10);
+  a10=(a22-a01);
+  a10=(a10*a15);
+  a15=(a22-a01);
+  a15=(a15*a08);
+  a08=(a22-a01);
+  a08=(a08*a06);
+  a06=(a22-a01);
+  a06=(a06*a30);
+  a30=(a22-a01);
+  a30=(a30*a31);
+  a22=(a22-a01);
+  a22=(a22*a27);
+  a29=(a29-a28);
+  a32=(a32*a29);
+  a32=(a01*a32);
+  a22=(a22+a32);
+  a22=(a01*a22);
+  a30=(a30+a22);
+  a30=(a01*a30);
+  a06=(a06+a30);
+  a06=(a01*a06);
+  a08=(a08+a06);
+  a08=(a01*a08);
+  a15=(a15+a08);
+  a15=(a01*a15);
+  a10=(a10+a15);
+  a10=(a01*a10);
+  a05=(a05+a10);
+  a05=(a01*a05);
+  a12=(a12+a05);
+  a12=(a01*a12);
+  a07=(a07+a12);
+  a01=(a01*a07);
+  a21=(a21+a01);
+  a21=(a21/a14);
   a13=(a13*a04);
   a17=(a17*a16);
   a13=(a13+a17);
-  a23=(a23*a22);
-  a13=(a13/a23);
-  a13=(a13*a03);
-  a13=(-a13);
-  if (res[5]!=0) res[5][0]=a13;
+  a23=(a23*a13);
+  a14=(a14*a09);
+  a23=(a23/a14);
+  a21=(a21-a23);
+  a03=(a03*a21);
+  if (res[5]!=0) res[5][0]=a03;
   return 0;
 }
 
@@ -1188,7 +1712,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=(a00+a06);
   if (res[0]!=0) res[0][1]=a00;
   a07=(a07*a01);
-  a01=-7.4377499999999998e+01;
+  a01=-7.4616570973679998e+01;
   a01=(a01*a04);
   a07=(a07+a01);
   a01=1.6799999999999999e-02;
@@ -3794,7 +4318,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a24=(a05+a24);
   a33=(a13*a24);
   a12=sin(a12);
-  a34=6.4069707431162895e-03;
+  a34=6.4068984203429508e-03;
   a35=arg[1]? arg[1][1] : 0;
   a36=(a04*a18);
   a37=(a07*a16);
@@ -3822,7 +4346,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=(a22*a30);
   a36=(a36-a41);
   a41=(a34*a36);
-  a43=-5.5090081772146389e-04;
+  a43=-5.4912953661836604e-04;
   a44=arg[1]? arg[1][2] : 0;
   a45=arg[3]? arg[3][2] : 0;
   a46=(a44+a45);
@@ -3869,7 +4393,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a06=(a06+a33);
   a09=(a01/a09);
   a36=(a43*a36);
-  a33=1.3492295207518809e-02;
+  a33=1.3448914172730477e-02;
   a46=(a33*a46);
   a36=(a36+a46);
   a10=(a10*a36);
@@ -4330,7 +4854,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a37=(a13+a37);
   a42=(a21*a37);
   a20=sin(a20);
-  a43=6.4069707431162895e-03;
+  a43=6.4068984203429517e-03;
   a44=-4.6699999999999999e+00;
   a45=(a44*a15);
   a46=(a11*a34);
@@ -4345,7 +4869,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a41=(a05?a41:0);
   a45=(a45+a41);
   a41=(a43*a45);
-  a36=-5.5090081772146378e-04;
+  a36=-5.4912953661836604e-04;
   a47=-1.6799999999999999e-02;
   a48=(a47*a24);
   a49=arg[0]? arg[0][8] : 0;
@@ -4392,7 +4916,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a60=(!a58);
   a22=(a01/a22);
   a45=(a36*a45);
-  a61=1.3492295207518806e-02;
+  a61=1.3448914172730475e-02;
   a48=(a61*a48);
   a45=(a45+a48);
   a48=(a23*a45);
@@ -4811,12 +5335,12 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* voyage_step_pid:(X[39],noise[3],valid,in_service[6],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
+/* voyage_step_pid:(X[39],noise[3],valid,in_service[6],C[29x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+2, *rr, w00, *w01=w+4418, w02, *w03=w+4457, *w04=w+4459, w05, w06, *w07=w+4461, *w08=w+4500, *w09=w+4506;
-  casadi_real *w10=w+4509, *w11=w+4512, w12, w13, w14, w15, w16, w17, *w19=w+4515, *w20=w+4532, *w21=w+4549, *w22=w+4566;
-  casadi_real *w23=w+4569, *w28=w+4572, *w29=w+4575, *w30=w+4578, *w31=w+4590, *w32=w+4596, *w33=w+4608, *w34=w+4614, *w35=w+4620, w37, w38, *w39=w+4626;
+  casadi_real *w10=w+4509, *w11=w+4512, w12, w13, w14, w15, w16, w17, *w19=w+4515, *w20=w+4544, *w21=w+4573, *w22=w+4602;
+  casadi_real *w23=w+4605, *w28=w+4608, *w29=w+4611, *w30=w+4614, *w31=w+4626, *w32=w+4632, *w33=w+4644, *w34=w+4650, *w35=w+4656, w37, w38, *w39=w+4662;
   casadi_real w40;
   const casadi_real **arg1=arg+14, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr11, *wr18, *wr19;
   const casadi_real *wr20, *wr21, *wr23, *wr24, *wr25, *wr26, *wr27, *wr30, *wr33, *wr36;
@@ -4896,32 +5420,32 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w02  = (w02==w06);
   /* #37: @18 = input[4][0] */
   wr18 = arg[4] ? arg[4] : casadi_zeros;
-  /* #38: @19 = @18[:17] */
+  /* #38: @19 = @18[:29] */
   wr19 = wr18+0;
   /* #39: @19 = (@2?@19:0) */
-  for (i=0, rr=w19, cs=wr19; i<17; ++i) (*rr++)  = (w02?cs[i]:0);
+  for (i=0, rr=w19, cs=wr19; i<29; ++i) (*rr++)  = (w02?cs[i]:0);
   /* #40: @2 = (!@2) */
   w02 = (! w02 );
   /* #41: @13 = 1 */
   w13 = 1.;
   /* #42: @13 = (@13==@6) */
   w13  = (w13==w06);
-  /* #43: @20 = @18[17:34] */
-  wr20 = wr18+17;
+  /* #43: @20 = @18[29:58] */
+  wr20 = wr18+29;
   /* #44: @20 = (@13?@20:0) */
-  for (i=0, rr=w20, cs=wr20; i<17; ++i) (*rr++)  = (w13?cs[i]:0);
+  for (i=0, rr=w20, cs=wr20; i<29; ++i) (*rr++)  = (w13?cs[i]:0);
   /* #45: @13 = (!@13) */
   w13 = (! w13 );
-  /* #46: @21 = @18[34:51] */
-  wr21 = wr18+34;
+  /* #46: @21 = @18[58:87] */
+  wr21 = wr18+58;
   /* #47: @21 = (@13?@21:0) */
-  for (i=0, rr=w21, cs=wr21; i<17; ++i) (*rr++)  = (w13?cs[i]:0);
+  for (i=0, rr=w21, cs=wr21; i<29; ++i) (*rr++)  = (w13?cs[i]:0);
   /* #48: @20 = (@20+@21) */
-  for (i=0, rr=w20, cs=w21; i<17; ++i) (*rr++) += (*cs++);
+  for (i=0, rr=w20, cs=w21; i<29; ++i) (*rr++) += (*cs++);
   /* #49: @20 = (@2?@20:0) */
-  for (i=0, rr=w20, cs=w20; i<17; ++i) (*rr++)  = (w02?cs[i]:0);
+  for (i=0, rr=w20, cs=w20; i<29; ++i) (*rr++)  = (w02?cs[i]:0);
   /* #50: @19 = (@19+@20) */
-  for (i=0, rr=w19, cs=w20; i<17; ++i) (*rr++) += (*cs++);
+  for (i=0, rr=w19, cs=w20; i<29; ++i) (*rr++) += (*cs++);
   /* #51: @2 = 1 */
   w02 = 1.;
   /* #52: @13 = 0 */
@@ -5140,10 +5664,10 @@ void casadi_f3_decref(void) {
   casadi_f6_decref();
 }
 
-/* voyage_step_pid_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[17x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
+/* voyage_step_pid_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[29x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4749, *w01=w+4788, w02, *w03=w+4791, w05, w06, *w07=w+4797, w08, w09, *w10=w+4799, *w11=w+4801;
-  casadi_real w12, *w14=w+4804, *w15=w+4843, *w16=w+4876, *w17=w+4909, *w18=w+4942, *w19=w+4975, *w20=w+5008, *w21=w+5041, *w22=w+5074, *w23=w+5107, *w24=w+5140;
+  casadi_real **res1=res+2, *w00=w+4821, *w01=w+4860, w02, *w03=w+4863, w05, w06, *w07=w+4869, w08, w09, *w10=w+4871, *w11=w+4873;
+  casadi_real w12, *w14=w+4876, *w15=w+4915, *w16=w+4948, *w17=w+4981, *w18=w+5014, *w19=w+5047, *w20=w+5080, *w21=w+5113, *w22=w+5146, *w23=w+5179, *w24=w+5212;
   const casadi_real **arg1=arg+14, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -5200,7 +5724,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #18: @3 = input[3][1] */
   casadi_copy(arg[3] ? arg[3]+6 : 0, 6, w03);
   /* #19: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+51 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+87 : casadi_zeros;
   /* #20: @5 = input[5][1] */
   w05 = arg[5] ? arg[5][1] : 0;
   /* #21: @6 = input[6][1] */
@@ -5246,7 +5770,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #33: @3 = input[3][2] */
   casadi_copy(arg[3] ? arg[3]+12 : 0, 6, w03);
   /* #34: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+102 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+174 : casadi_zeros;
   /* #35: @5 = input[5][2] */
   w05 = arg[5] ? arg[5][2] : 0;
   /* #36: @6 = input[6][2] */
@@ -5292,7 +5816,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #48: @3 = input[3][3] */
   casadi_copy(arg[3] ? arg[3]+18 : 0, 6, w03);
   /* #49: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+153 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+261 : casadi_zeros;
   /* #50: @5 = input[5][3] */
   w05 = arg[5] ? arg[5][3] : 0;
   /* #51: @6 = input[6][3] */
@@ -5338,7 +5862,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #63: @3 = input[3][4] */
   casadi_copy(arg[3] ? arg[3]+24 : 0, 6, w03);
   /* #64: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+204 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+348 : casadi_zeros;
   /* #65: @5 = input[5][4] */
   w05 = arg[5] ? arg[5][4] : 0;
   /* #66: @6 = input[6][4] */
@@ -5384,7 +5908,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #78: @3 = input[3][5] */
   casadi_copy(arg[3] ? arg[3]+30 : 0, 6, w03);
   /* #79: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+255 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+435 : casadi_zeros;
   /* #80: @5 = input[5][5] */
   w05 = arg[5] ? arg[5][5] : 0;
   /* #81: @6 = input[6][5] */
@@ -5430,7 +5954,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #93: @3 = input[3][6] */
   casadi_copy(arg[3] ? arg[3]+36 : 0, 6, w03);
   /* #94: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+306 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+522 : casadi_zeros;
   /* #95: @5 = input[5][6] */
   w05 = arg[5] ? arg[5][6] : 0;
   /* #96: @6 = input[6][6] */
@@ -5476,7 +6000,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #108: @3 = input[3][7] */
   casadi_copy(arg[3] ? arg[3]+42 : 0, 6, w03);
   /* #109: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+357 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+609 : casadi_zeros;
   /* #110: @5 = input[5][7] */
   w05 = arg[5] ? arg[5][7] : 0;
   /* #111: @6 = input[6][7] */
@@ -5522,7 +6046,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #123: @3 = input[3][8] */
   casadi_copy(arg[3] ? arg[3]+48 : 0, 6, w03);
   /* #124: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+408 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+696 : casadi_zeros;
   /* #125: @5 = input[5][8] */
   w05 = arg[5] ? arg[5][8] : 0;
   /* #126: @6 = input[6][8] */
@@ -5568,7 +6092,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #138: @3 = input[3][9] */
   casadi_copy(arg[3] ? arg[3]+54 : 0, 6, w03);
   /* #139: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+459 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+783 : casadi_zeros;
   /* #140: @5 = input[5][9] */
   w05 = arg[5] ? arg[5][9] : 0;
   /* #141: @6 = input[6][9] */
@@ -5638,10 +6162,10 @@ void casadi_f2_decref(void) {
   casadi_f3_decref();
 }
 
-/* voyage_step_pid_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[17x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
+/* voyage_step_pid_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[29x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
 static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+5260, *w14=w+5299, *w15=w+5689, *w16=w+6019, *w17=w+6349, *w18=w+6679, *w19=w+7009, *w20=w+7339, *w21=w+7669, *w22=w+7999, *w23=w+8329;
-  casadi_real *w24=w+8659;
+  casadi_real **res1=res+2, *w00=w+5368, *w14=w+5407, *w15=w+5797, *w16=w+6127, *w17=w+6457, *w18=w+6787, *w19=w+7117, *w20=w+7447, *w21=w+7777, *w22=w+8107, *w23=w+8437;
+  casadi_real *w24=w+8767;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13;
   /* #0: @0 = input[0][0] */
@@ -5701,7 +6225,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #19: @3 = input[3][1] */
   wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
   /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+510 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+870 : casadi_zeros;
   /* #21: @5 = input[5][1] */
   wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
   /* #22: @6 = input[6][1] */
@@ -5749,7 +6273,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #35: @3 = input[3][2] */
   wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
   /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1020 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+1740 : casadi_zeros;
   /* #37: @5 = input[5][2] */
   wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
   /* #38: @6 = input[6][2] */
@@ -5797,7 +6321,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #51: @3 = input[3][3] */
   wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
   /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+1530 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+2610 : casadi_zeros;
   /* #53: @5 = input[5][3] */
   wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
   /* #54: @6 = input[6][3] */
@@ -5845,7 +6369,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #67: @3 = input[3][4] */
   wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
   /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+2040 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+3480 : casadi_zeros;
   /* #69: @5 = input[5][4] */
   wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
   /* #70: @6 = input[6][4] */
@@ -5893,7 +6417,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #83: @3 = input[3][5] */
   wr03 = arg[3] ? arg[3]+300 : casadi_zeros;
   /* #84: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+2550 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+4350 : casadi_zeros;
   /* #85: @5 = input[5][5] */
   wr05 = arg[5] ? arg[5]+50 : casadi_zeros;
   /* #86: @6 = input[6][5] */
@@ -5941,7 +6465,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #99: @3 = input[3][6] */
   wr03 = arg[3] ? arg[3]+360 : casadi_zeros;
   /* #100: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+3060 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+5220 : casadi_zeros;
   /* #101: @5 = input[5][6] */
   wr05 = arg[5] ? arg[5]+60 : casadi_zeros;
   /* #102: @6 = input[6][6] */
@@ -5989,7 +6513,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #115: @3 = input[3][7] */
   wr03 = arg[3] ? arg[3]+420 : casadi_zeros;
   /* #116: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+3570 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+6090 : casadi_zeros;
   /* #117: @5 = input[5][7] */
   wr05 = arg[5] ? arg[5]+70 : casadi_zeros;
   /* #118: @6 = input[6][7] */
@@ -6037,7 +6561,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #131: @3 = input[3][8] */
   wr03 = arg[3] ? arg[3]+480 : casadi_zeros;
   /* #132: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+4080 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+6960 : casadi_zeros;
   /* #133: @5 = input[5][8] */
   wr05 = arg[5] ? arg[5]+80 : casadi_zeros;
   /* #134: @6 = input[6][8] */
@@ -6085,7 +6609,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #147: @3 = input[3][9] */
   wr03 = arg[3] ? arg[3]+540 : casadi_zeros;
   /* #148: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+4590 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+7830 : casadi_zeros;
   /* #149: @5 = input[5][9] */
   wr05 = arg[5] ? arg[5]+90 : casadi_zeros;
   /* #150: @6 = input[6][9] */
@@ -6155,9 +6679,9 @@ void casadi_f19_decref(void) {
   casadi_f2_decref();
 }
 
-/* voyage_stretch_pid_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[17x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
+/* voyage_stretch_pid_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[29x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+10019, *w14=w+10058, *w15=w+10448, *w16=w+10778, *w17=w+11108, *w18=w+11438, *w19=w+11768, *w32=w+12098, *w33=w+15998, *w34=w+19298;
+  casadi_real **res1=res+2, *w00=w+10487, *w14=w+10526, *w15=w+10916, *w16=w+11246, *w17=w+11576, *w18=w+11906, *w19=w+12236, *w32=w+12566, *w33=w+16466, *w34=w+19766;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr20, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31;
@@ -6218,7 +6742,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #19: @3 = input[3][1] */
   wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
   /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+510 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+870 : casadi_zeros;
   /* #21: @5 = input[5][1] */
   wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
   /* #22: @6 = input[6][1] */
@@ -6266,7 +6790,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #35: @3 = input[3][2] */
   wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
   /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1020 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+1740 : casadi_zeros;
   /* #37: @5 = input[5][2] */
   wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
   /* #38: @6 = input[6][2] */
@@ -6314,7 +6838,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #51: @3 = input[3][3] */
   wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
   /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+1530 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+2610 : casadi_zeros;
   /* #53: @5 = input[5][3] */
   wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
   /* #54: @6 = input[6][3] */
@@ -6362,7 +6886,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #67: @3 = input[3][4] */
   wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
   /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+2040 : casadi_zeros;
+  wr04 = arg[4] ? arg[4]+3480 : casadi_zeros;
   /* #69: @5 = input[5][4] */
   wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
   /* #70: @6 = input[6][4] */
@@ -6410,7 +6934,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #83: @21 = input[3][5] */
   wr21 = arg[3] ? arg[3]+300 : casadi_zeros;
   /* #84: @22 = input[4][5] */
-  wr22 = arg[4] ? arg[4]+2550 : casadi_zeros;
+  wr22 = arg[4] ? arg[4]+4350 : casadi_zeros;
   /* #85: @23 = input[5][5] */
   wr23 = arg[5] ? arg[5]+50 : casadi_zeros;
   /* #86: @24 = input[6][5] */
@@ -6458,7 +6982,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   /* #99: @21 = input[3][6] */
   wr21 = arg[3] ? arg[3]+900 : casadi_zeros;
   /* #100: @22 = input[4][6] */
-  wr22 = arg[4] ? arg[4]+7650 : casadi_zeros;
+  wr22 = arg[4] ? arg[4]+13050 : casadi_zeros;
   /* #101: @23 = input[5][6] */
   wr23 = arg[5] ? arg[5]+150 : casadi_zeros;
   /* #102: @24 = input[6][6] */
@@ -6524,11 +7048,11 @@ void casadi_f1_decref(void) {
   casadi_f19_decref();
 }
 
-/* voyage_stretch_pid:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[17x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
+/* voyage_stretch_pid:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[29x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+33628, w06, *w07=w+46378, *w08=w+46628, *w09=w+46878, *w10=w+46880, *w11=w+47380, *w12=w+47630, *w13=w+47880, *w14=w+48380, *w15=w+48383;
-  casadi_real *w16=w+49133, *w18=w+49383, *w19=w+56883, *w20=w+66633;
+  casadi_real **res1=res+2, *w05=w+38056, w06, *w07=w+59806, *w08=w+60056, *w09=w+60306, *w10=w+60308, *w11=w+60808, *w12=w+61058, *w13=w+61308, *w14=w+61808, *w15=w+61811;
+  casadi_real *w16=w+62561, *w18=w+62811, *w19=w+70311, *w20=w+80061;
   const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -6542,7 +7066,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr04 = arg[4] ? arg[4] : casadi_zeros;
   /* #5: @5 = repmat(@4, 250) */
   for (i=0;i<250;++i) {
-    casadi_copy(wr04, 51, w05+ i*51);
+    casadi_copy(wr04, 87, w05+ i*87);
   }
   /* #6: @6 = input[5][0] */
   w06 = arg[5] ? arg[5][0] : 0;
@@ -6720,7 +7244,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work(casadi_int *sz_arg, casadi_int*
   if (sz_arg) *sz_arg = 101;
   if (sz_res) *sz_res = 21;
   if (sz_iw) *sz_iw = 113;
-  if (sz_w) *sz_w = 74883;
+  if (sz_w) *sz_w = 88311;
   return 0;
 }
 
@@ -6728,7 +7252,7 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casad
   if (sz_arg) *sz_arg = 101*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 21*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 113*sizeof(casadi_int);
-  if (sz_w) *sz_w = 74883*sizeof(casadi_real);
+  if (sz_w) *sz_w = 88311*sizeof(casadi_real);
   return 0;
 }
 

@@ -30,6 +30,7 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "path_point": pathgen.path_point,
     "path_heading": pathgen.heading,
     "path_speed": pathgen.speed,
+    "path_speed_ratio": pathgen.speed_ratio,
     "path_reference": pathgen.reference,
     "guidance_s_dot": pathgen.guidance,
     "backstepping_tau": backstepping.backstepping_law,

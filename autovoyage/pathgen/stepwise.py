@@ -18,12 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from autovoyage.errors import InputError
+from autovoyage.pathgen.speed_profile import SpeedLimits, plan_profile
 from autovoyage.symbolic import pathgen as sym_pathgen
 from autovoyage.types import FloatArray
 
 __all__ = ["PathReference", "PathSegment", "StepwisePath", "generate_path"]
 
 _ORDER = sym_pathgen.ORDER
+LAMBDA_RULES = ("chord", "fixed")
 
 
 def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
@@ -42,14 +44,22 @@ class PathSegment:
         i, 1-based as in the thesis: the segment active for s in [i - 1, i).
     q0, qt : ndarray, shape (2,)
         Start and end waypoints (m, NED).
-    c : ndarray, shape (17,)
-        [a_0..a_7, b_0..b_7, psi0]: x and y coefficients and the unwrapped start heading.
+    c : ndarray, shape (29,)
+        [a_0..a_7, b_0..b_7, psi0, g_0..g_11]: x and y coefficients, the unwrapped start
+        heading and the Bernstein coefficients of the speed profile u / u_d.
+    lam : float
+        lambda of the segment's end slope [m per unit theta] (eq. 7.5).
+    slack : float
+        How far the speed profile breaks the speed limits (0: within them; see
+        :func:`~autovoyage.pathgen.speed_profile.plan_profile`).
     """
 
     index: int
     q0: FloatArray
     qt: FloatArray
     c: FloatArray
+    lam: float = 0.5
+    slack: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -90,8 +100,24 @@ class StepwisePath:
     p0 : array_like, shape (2,)
         Point of departure (m, NED).
     lam : float, optional
-        lambda of eq. 7.5 (m per unit theta), the slope at intermediate waypoints; 0.5 as in
-        the thesis' results.
+        With ``lam_rule="chord"`` (default) the factor of the rule lambda_i = lam |q_t,i -
+        q_0,i|: each segment's end slope scales with its own chord, so a straight segment is
+        linear in theta for lam = 1 and a turn spreads over the chord that makes it. With
+        ``lam_rule="fixed"`` lambda itself [m], the same at every waypoint, as in the thesis
+        (0.5 m in its results; then the turns after long chords are a few cm in radius).
+    lam_cap : float, optional
+        With the chord rule, lambda_i = lam min(|chord_i|, lam_cap) [m]: the shortest chord
+        that may come next (a local planner's smallest cell). The end slope is the next
+        segment's start slope (eq. 7.5), and a segment that starts faster than about twice
+        its own chord overshoots its end and doubles back (a cusp, refused). Default: no cap.
+    lam_rule : {"chord", "fixed"}, optional
+        How lambda of eq. 7.5 is chosen per segment (see ``lam``). Either keeps every joint
+        C^3: the slope at a joint is one segment's end slope and the next one's start slope
+        (eq. 7.5), and the second and third derivatives vanish on both sides (eq. 7.6-7.7),
+        whatever lambda is.
+    limits : SpeedLimits, optional
+        Plan each segment's speed profile within these limits (curvature-aware speed);
+        default None: the thesis' constant u_d (g = 1).
     heading : float, optional
         Heading (rad) that psi_d should start closest to (e.g. the vessel's); psi_d is
         unwrapped from there. Default: in (-pi, pi].
@@ -113,16 +139,26 @@ class StepwisePath:
     """
 
     def __init__(
-        self, p0: FloatArray, *, lam: float = 0.5, heading: float | None = None,
-        backend: str = "c",
+        self, p0: FloatArray, *, lam: float = 1.0, lam_rule: str = "chord",
+        lam_cap: float | None = None, limits: SpeedLimits | None = None,
+        heading: float | None = None, backend: str = "c",
     ) -> None:  # fmt: skip
         if not (np.isfinite(lam) and lam > 0):
             raise InputError(f"`lam` must be positive, got {lam!r}")
+        if lam_rule not in LAMBDA_RULES:
+            raise InputError(f"`lam_rule` must be one of {LAMBDA_RULES}, got {lam_rule!r}")
+        if lam_cap is not None and not (np.isfinite(lam_cap) and lam_cap > 0):
+            raise InputError(f"`lam_cap` must be positive, got {lam_cap!r}")
+        self.lam_cap = lam_cap
+        if limits is not None and not isinstance(limits, SpeedLimits):
+            raise InputError(f"`limits` must be a SpeedLimits, got {type(limits).__name__}")
         if backend not in ("c", "casadi"):
             raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
         if heading is not None and not np.isfinite(heading):
             raise InputError(f"`heading` must be finite, got {heading!r}")
         self.lam = float(lam)
+        self.lam_rule = lam_rule
+        self.limits = limits
         self.backend = backend
         self._heading0 = heading
         self._waypoints = [_finite_point(p0, "p0")]
@@ -158,7 +194,7 @@ class StepwisePath:
 
         Returns
         -------
-        numpy.ndarray (17, k)
+        numpy.ndarray (29, k)
         """
         if not self._segments:
             raise InputError("the path has no segment yet; call `extend` first")
@@ -221,19 +257,32 @@ class StepwisePath:
                 f"waypoint {k} ({qt[0]:.6g}, {qt[1]:.6g}) coincides with waypoint {k - 1}; "
                 "a segment needs a nonzero chord"
             )
+        length = float(np.linalg.norm(chord))
+        if self.lam_rule == "chord":
+            lam = self.lam * min(length, self.lam_cap or length)
+        else:
+            lam = self.lam
         if not self._segments:  # eq. 7.4: the first segment starts along its chord
-            slope0 = chord / np.linalg.norm(chord)
-            psi0 = float(np.arctan2(slope0[1], slope0[0]))
+            # the unit chord in the thesis; its own lambda with the chord rule, so that a
+            # straight first segment is linear in theta for lam = 1
+            slope0 = chord / length * (lam if self.lam_rule == "chord" else 1.0)
+            psi0 = float(np.arctan2(chord[1], chord[0]))
             if self._heading0 is not None:
                 psi0 += 2 * np.pi * np.round((self._heading0 - psi0) / (2 * np.pi))
         else:  # eq. 7.5: lambda T_0,i, the previous segment's end slope
             prev = self._segments[-1]
             prev_chord = prev.qt - prev.q0
-            slope0 = self.lam * prev_chord / np.linalg.norm(prev_chord)
+            slope0 = prev.lam * prev_chord / np.linalg.norm(prev_chord)
             psi0 = float(_call("path_heading", self.backend, prev.c, 1.0)[0][0])
-        (c,) = _call("path_segment", self.backend, q0, qt, slope0, self.lam, psi0)
-        _check_segment(c, k, chord, self.lam)
-        segment = PathSegment(len(self._segments) + 1, q0.copy(), qt, c)
+        (c,) = _call("path_segment", self.backend, q0, qt, slope0, lam, psi0)
+        _check_segment(c, k, chord, lam)
+        slack = 0.0
+        if self.limits is not None:
+            plan = plan_profile(c, self.limits)
+            c = c.copy()
+            c[sym_pathgen.GEOMETRY_SIZE :] = plan.g
+            slack = plan.slack
+        segment = PathSegment(len(self._segments) + 1, q0.copy(), qt, c, lam, slack)
         for arr in (segment.q0, segment.qt, segment.c):
             arr.setflags(write=False)
         return segment
@@ -368,8 +417,9 @@ def _check_segment(c: FloatArray, k: int, chord: FloatArray, lam: float) -> None
 
 
 def generate_path(
-    waypoints: FloatArray, *, lam: float = 0.5, heading: float | None = None,
-    backend: str = "c",
+    waypoints: FloatArray, *, lam: float = 1.0, lam_rule: str = "chord",
+    lam_cap: float | None = None, limits: SpeedLimits | None = None,
+    heading: float | None = None, backend: str = "c",
 ) -> StepwisePath:  # fmt: skip
     """Return a :class:`StepwisePath` extended through all ``waypoints`` (batch generation).
 
@@ -378,7 +428,14 @@ def generate_path(
     waypoints : (n, 2)
         p0 and the waypoints after it [m], n >= 2.
     lam : float
-        lambda of eq. 7.5 [m].
+        Factor of the lambda rule, or lambda [m] with ``lam_rule="fixed"`` (see
+        :class:`StepwisePath`).
+    lam_rule : {"chord", "fixed"}
+        How lambda of eq. 7.5 is chosen per segment.
+    lam_cap : float, optional
+        Cap of the chord rule [m] (see :class:`StepwisePath`).
+    limits : SpeedLimits, optional
+        Speed limits of the curvature-aware speed profile; default the constant u_d.
     heading : float, optional
         Initial heading [rad]; unwraps the first segment's psi_d near it.
     backend : {"c", "casadi"}
@@ -396,7 +453,8 @@ def generate_path(
     wp = np.asarray(waypoints, dtype=float)
     if wp.ndim != 2 or wp.shape[1] != 2 or len(wp) < 2:
         raise InputError(f"`waypoints` must have shape (n >= 2, 2), got {wp.shape}")
-    path = StepwisePath(wp[0], lam=lam, heading=heading, backend=backend)
+    path = StepwisePath(wp[0], lam=lam, lam_rule=lam_rule, lam_cap=lam_cap, limits=limits,
+                        heading=heading, backend=backend)  # fmt: skip
     for q in wp[1:]:
         path.extend(q)
     return path

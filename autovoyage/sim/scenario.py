@@ -107,7 +107,16 @@ class Scenario:
     local_area : (2,)
         Local frame width X_w and reach past each waypoint [m].
     lam : float
-        lambda of eq. 7.5 [m].
+        Factor of the lambda rule (lambda_i = lam |chord_i|), or lambda of eq. 7.5 [m] with
+        ``lam_rule = "fixed"`` (see :class:`~autovoyage.pathgen.StepwisePath`).
+    lam_rule : {"chord", "fixed"}
+        How lambda is chosen per segment.
+    speed_profile : {"curvature", "constant"}
+        Curvature-aware speed within what the hull can do (default), or the thesis' constant
+        u_d (eq. 7.13-7.15).
+    speed_margin : float
+        Fraction of the thrust capacity the speed profile may ask for, in (0, 1]
+        (:meth:`~autovoyage.pathgen.speed_profile.SpeedLimits.for_vessel`).
     moving_obstacles : tuple of MovingObstacleSpec
         Other vessels.
     current : (2,)
@@ -143,7 +152,10 @@ class Scenario:
     cell: tuple[float, float] = (4.0, 1.0)
     acceptance_radius: float = 0.3
     local_area: tuple[float, float] = (20.0, 5.0)
-    lam: float = 0.5
+    lam: float = 1.0
+    lam_rule: str = "chord"
+    speed_profile: str = "curvature"
+    speed_margin: float = 1 / 3
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
     current: tuple[float, float] = (0.0, 0.0)
     law: str = "backstepping"
@@ -166,7 +178,9 @@ class Scenario:
 _TABLES = {
     "map": {"boundary", "obstacles", "file", "local_obstacles"},
     "voyage": {"start", "goal", "heading", "speed"},
-    "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda"},
+    "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
+                "lambda_rule"},
+    "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed"},
@@ -221,6 +235,21 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             kw[key] = _vec(pl[key], f"planner.{key}", 2)
             if min(kw[key]) <= 0:
                 raise InputError(f"`planner.{key}` must be positive")
+    if "lambda_rule" in pl:
+        if pl["lambda_rule"] not in ("chord", "fixed"):
+            raise InputError(f"`planner.lambda_rule` must be \"chord\" or \"fixed\", got "
+                             f"{pl['lambda_rule']!r}")  # fmt: skip
+        kw["lam_rule"] = pl["lambda_rule"]
+    gd = t["guidance"]
+    if "speed_profile" in gd:
+        if gd["speed_profile"] not in ("curvature", "constant"):
+            raise InputError(f"`guidance.speed_profile` must be \"curvature\" or \"constant\", "
+                             f"got {gd['speed_profile']!r}")  # fmt: skip
+        kw["speed_profile"] = gd["speed_profile"]
+    if "margin" in gd:
+        kw["speed_margin"] = _num(gd["margin"], "guidance.margin")
+        if not 0 < kw["speed_margin"] <= 1:
+            raise InputError(f"`guidance.margin` must be in (0, 1], got {gd['margin']!r}")
     if "current" in t["environment"]:
         kw["current"] = _vec(t["environment"]["current"], "environment.current", 2)
     if "law" in t["control"]:

@@ -23,6 +23,7 @@ from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.pathgen import StepwisePath
+from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.sim.loop import LoopRunner, measurement_valid
@@ -234,7 +235,10 @@ def simulate_voyage(
                             extension=scn.local_area[1], obstacles=tuple(static))  # fmt: skip
 
     local = new_local(0)
-    path = StepwisePath(start, lam=scn.lam, heading=scn.heading, backend=backend)
+    limits = (SpeedLimits.for_vessel(scn.speed, margin=scn.speed_margin)
+              if scn.speed_profile == "curvature" else None)  # fmt: skip
+    path = StepwisePath(start, lam=scn.lam, lam_rule=scn.lam_rule, lam_cap=2 * min(scn.cell), limits=limits,
+                        heading=scn.heading, backend=backend)  # fmt: skip
     waypoints = [start.copy()]
     target = None
     k, reached, reason = 0, False, "time limit"

@@ -6,9 +6,16 @@ eight conditions 7.3-7.7: position at both ends, slope at both ends, and second 
 derivatives zero at both ends. The 8 x 8 system is constant, so it is solved once here and
 each segment costs one constant 8 x 4 matrix product per coordinate.
 
-Coefficients travel as one vector ``c`` of 17 numbers: [a_0..a_7, b_0..b_7, psi0], where psi0
-is the unwrapped heading of the segment's start tangent (the unwrap offset, kept with the
-segment so that psi_d is continuous across segments).
+Coefficients travel as one vector ``c`` of 29 numbers: [a_0..a_7, b_0..b_7, psi0, g_0..g_11],
+where psi0 is the unwrapped heading of the segment's start tangent (the unwrap offset, kept
+with the segment so that psi_d is continuous across segments) and g_k are the Bernstein
+coefficients of the segment's speed profile g(theta) = u(theta) / u_d (:func:`speed_ratio`).
+
+The speed assignment generalises eq. 7.13-7.15 from a constant u_d to u_d g(theta): the point
+moves at u_d on straight parts and slower where the curvature would ask the hull for more yaw
+rate, yaw acceleration or surge deceleration than it has (``autovoyage.pathgen.speed_profile``
+plans g per segment). g = 1 everywhere is the thesis' assignment; g(0) = g(1) = 1 and
+g'(0) = g'(1) = 0 keep v_s and v_s^s continuous across every joint.
 """
 
 from __future__ import annotations
@@ -19,7 +26,9 @@ import casadi as ca
 import numpy as np
 
 __all__ = [
+    "GEOMETRY_SIZE",
     "ORDER",
+    "PROFILE_DEGREE",
     "SEGMENT_SIZE",
     "boundary_inverse",
     "boundary_matrix",
@@ -30,11 +39,14 @@ __all__ = [
     "reference",
     "segment",
     "speed",
+    "speed_ratio",
     "window_reference",
 ]
 
 ORDER = 7
-SEGMENT_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
+GEOMETRY_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
+PROFILE_DEGREE = 11  # Bernstein degree of the speed profile g(theta)
+SEGMENT_SIZE = GEOMETRY_SIZE + PROFILE_DEGREE + 1  # geometry, then g_0..g_11
 
 
 def boundary_matrix() -> np.ndarray:
@@ -94,7 +106,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         Inputs ``q0`` (2) start waypoint, ``qt`` (2) end waypoint (m, NED), ``slope0`` (2)
         start slope p^theta(0) (lambda T_0 in eq. 7.5; the unit chord for the first segment,
         eq. 7.4), ``lam`` (1) lambda, ``psi0`` (1) unwrapped heading of ``slope0`` (rad).
-        Output ``c`` (17): [a; b; psi0], with end slope lambda (qt - q0) / |qt - q0|.
+        Output ``c`` (29): [a; b; psi0; g], with end slope lambda (qt - q0) / |qt - q0| and
+        the constant speed profile g = 1.
     """
     q0, qt, slope0 = sym.sym("q0", 2), sym.sym("qt", 2), sym.sym("slope0", 2)
     lam, psi0 = sym.sym("lam"), sym.sym("psi0")
@@ -108,7 +121,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         # relative to q0 so that the chord, not the absolute position, sets the rounding.
         rhs = ca.vertcat(0, chord[d], slope0[d], slope1[d], zeros)
         coeffs.append(inverse @ rhs + ca.vertcat(q0[d], ca.DM.zeros(ORDER)))
-    c = ca.vertcat(coeffs[0], coeffs[1], psi0)
+    # The profile starts as the thesis' constant speed, g = 1; a planner may replace it.
+    c = ca.vertcat(coeffs[0], coeffs[1], psi0, ca.DM.ones(PROFILE_DEGREE + 1))
     return ca.Function(
         "path_segment", [q0, qt, slope0, lam, psi0], [c],
         ["q0", "qt", "slope0", "lam", "psi0"], ["c"],
@@ -139,7 +153,7 @@ def path_point(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_point``
-        Inputs ``c`` (17), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
+        Inputs ``c`` (29), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     p, p1, p2, p3 = _derivatives(c, theta)
@@ -177,7 +191,7 @@ def heading(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_heading``
-        Inputs ``c`` (17), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
+        Inputs ``c`` (29), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     _, p1, p2, p3 = _derivatives(c, theta)
@@ -188,16 +202,56 @@ def heading(*, sym: type = ca.SX) -> ca.Function:
     )  # fmt: skip
 
 
-def _speed(p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+def _bernstein(g: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """g(theta) and g'(theta) of Bernstein coefficients g (n + 1), by de Casteljau's steps."""
+    n = g.numel() - 1
+    d = n * (g[1:] - g[:-1])  # coefficients of g', degree n - 1
+
+    def value(b: ca.SX) -> ca.SX:
+        b = [b[k] for k in range(b.numel())]
+        while len(b) > 1:
+            b = [(1 - theta) * b[k] + theta * b[k + 1] for k in range(len(b) - 1)]
+        return b[0]
+
+    return value(g), value(d)
+
+
+def _profile(c: ca.SX) -> ca.SX:
+    return c[GEOMETRY_SIZE:SEGMENT_SIZE]
+
+
+def _speed(c: ca.SX, theta: ca.SX, p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX
+           ) -> tuple[ca.SX, ca.SX, ca.SX]:  # fmt: skip
+    """Eq. 7.13-7.15 with the speed u_d g(theta) in place of u_d."""
+    g, g_t = _bernstein(_profile(c), theta)
     norm = ca.norm_2(p1)
-    v_s = u_d / norm  # eq. 7.13
-    v_s_t = u_d_dot / norm  # eq. 7.14
-    v_s_theta = -ca.dot(p1, p2) / norm**3 * u_d  # eq. 7.15
+    v_s = u_d * g / norm  # eq. 7.13
+    v_s_t = u_d_dot * g / norm  # eq. 7.14
+    v_s_theta = u_d * (g_t / norm - g * ca.dot(p1, p2) / norm**3)  # eq. 7.15, with g'
     return v_s, v_s_t, v_s_theta
 
 
+def speed_ratio(*, sym: type = ca.SX) -> ca.Function:
+    """The segment's speed profile g(theta) = u / u_d and its theta-derivative.
+
+    Parameters
+    ----------
+    sym : {casadi.SX, casadi.MX}
+        Symbol type of c and theta.
+
+    Returns
+    -------
+    casadi.Function ``path_speed_ratio``
+        Inputs ``c`` (29), ``theta``. Outputs ``g`` (1) and ``g_t`` (1), from the Bernstein
+        coefficients c[17:29].
+    """
+    c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
+    g, g_t = _bernstein(_profile(c), theta)
+    return ca.Function("path_speed_ratio", [c, theta], [g, g_t], ["c", "theta"], ["g", "g_t"])
+
+
 def speed(*, sym: type = ca.SX) -> ca.Function:
-    """Speed assignment of eq. 7.13-7.15: the path speed that moves the point at u_d.
+    """Speed assignment of eq. 7.13-7.15: the path speed that moves the point at u_d g(theta).
 
     Parameters
     ----------
@@ -207,13 +261,13 @@ def speed(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_speed``
-        Inputs ``c`` (17), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
+        Inputs ``c`` (29), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
         Outputs ``v_s`` (1/s), ``v_s_t`` (1/s^2), ``v_s_theta`` (1/s).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     u_d, u_d_dot = sym.sym("u_d"), sym.sym("u_d_dot")
     _, p1, p2, _ = _derivatives(c, theta)
-    out = _speed(p1, p2, u_d, u_d_dot)
+    out = _speed(c, theta, p1, p2, u_d, u_d_dot)
     return ca.Function(
         "path_speed", [c, theta, u_d, u_d_dot], list(out), ["c", "theta", "u_d", "u_d_dot"],
         ["v_s", "v_s_t", "v_s_theta"],
@@ -231,7 +285,7 @@ def reference(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_reference``
-        Inputs ``c`` (17) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
+        Inputs ``c`` (29) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
         ``eta_d``, ``eta_d_s``, ``eta_d_ss`` (3 each: [p; psi] and s-derivatives; with the
         hybrid parametrisation d/ds = d/dtheta), ``v_s``, ``v_s_t``, ``v_s_s``.
     """
@@ -239,7 +293,7 @@ def reference(*, sym: type = ca.SX) -> ca.Function:
     u_d, u_d_dot = sym.sym("u_d"), sym.sym("u_d_dot")
     p, p1, p2, p3 = _derivatives(c, theta)
     psi, psi_t, psi_tt = _heading(c, p1, p2, p3)
-    v_s, v_s_t, v_s_s = _speed(p1, p2, u_d, u_d_dot)
+    v_s, v_s_t, v_s_s = _speed(c, theta, p1, p2, u_d, u_d_dot)
     return ca.Function(
         "path_reference", [c, theta, u_d, u_d_dot],
         [ca.vertcat(p, psi), ca.vertcat(p1, psi_t), ca.vertcat(p2, psi_tt), v_s, v_s_t, v_s_s],
@@ -252,7 +306,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
                      u_d: ca.MX) -> tuple:  # fmt: skip
     """Evaluate the path at s from a window of segments, for closed loops in CasADi.
 
-    ``C`` (17, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
+    ``C`` (29, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
     chosen by floor(s), clamped to the window and to the segments that exist (s_end is their
     number), so columns that pad a short path are never used. At the end of the known path
     the path point stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of
@@ -260,7 +314,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
 
     Parameters
     ----------
-    C : MX (17, K)
+    C : MX (29, K)
         Coefficients of segments i0 .. i0 + K - 1 (0-based), one per column.
     i0 : MX or float
         Index of the window's first segment.

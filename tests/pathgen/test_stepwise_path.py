@@ -3,7 +3,7 @@
 import casadi as ca
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from autovoyage import InputError
@@ -31,11 +31,30 @@ def waypoint_walks(draw, max_points=9):
     return np.array(points)
 
 
-@given(walk=waypoint_walks(), lam=st.floats(0.2, 1.0))
-def test_segments_meet_their_conditions_7_3_to_7_7(walk, lam):
-    path = generate_path(walk, lam=lam)
+def _path_or_refusal(walk, **kwargs):
+    """The path through ``walk``, or None where it is refused for a cusp (a clear error).
+
+    With lambda proportional to the chord a sharp turn after a long chord makes the next
+    short segment double back; the path then refuses it with an InputError that says so.
+    """
+    try:
+        return generate_path(walk, **kwargs)
+    except InputError as exc:
+        assert "reverses direction" in str(exc) or "turns through" in str(exc), exc
+        return None
+
+
+@given(walk=waypoint_walks(), lam=st.floats(0.2, 1.0), rule=st.sampled_from(["chord", "fixed"]))
+def test_segments_meet_their_conditions_7_3_to_7_7(walk, lam, rule):
+    path = _path_or_refusal(walk, lam=lam, lam_rule=rule)
+    assume(path is not None)
+    prev = None
     for seg in path.segments:
         chord = seg.qt - seg.q0
+        unit = chord / np.linalg.norm(chord)
+        # the lambda rule: proportional to the chord, or fixed (the thesis)
+        expected_lam = lam * np.linalg.norm(chord) if rule == "chord" else lam
+        assert seg.lam == pytest.approx(expected_lam, rel=1e-14)
         # Positions hold to 1e-12 of the coordinates, derivatives to 1e-12 of the segment's
         # largest derivative coefficient (its rounding).
         pos_scale = max(np.max(np.abs(walk)), 1.0)
@@ -43,28 +62,33 @@ def test_segments_meet_their_conditions_7_3_to_7_7(walk, lam):
         scale = max(np.max(np.abs(coeffs)), 1.0)
         p0, d0, dd0, ddd0 = _point(seg.c, 0.0)
         p1, d1, dd1, ddd1 = _point(seg.c, 1.0)
-        expected_d0 = chord / np.linalg.norm(chord) if seg.index == 1 else None
         np.testing.assert_allclose(p0, seg.q0, atol=1e-12 * pos_scale)  # eq. 7.3
         np.testing.assert_allclose(p1, seg.qt, atol=1e-12 * pos_scale)
-        if expected_d0 is not None:  # eq. 7.4: along the chord, unit length
-            np.testing.assert_allclose(d0, expected_d0, atol=1e-12 * scale)
-        else:  # eq. 7.5: lambda times the unit tangent at q_0,i
-            assert np.linalg.norm(d0) == pytest.approx(lam, rel=1e-12)
-        np.testing.assert_allclose(d1, lam * chord / np.linalg.norm(chord), atol=1e-12 * scale)
+        if prev is None:  # eq. 7.4: along the chord (unit length in the thesis)
+            first = seg.lam if rule == "chord" else 1.0
+            np.testing.assert_allclose(d0, first * unit, atol=1e-12 * scale)
+        else:  # eq. 7.5: the previous segment's lambda times the unit tangent at q_0,i
+            assert np.linalg.norm(d0) == pytest.approx(prev.lam, rel=1e-12)
+        np.testing.assert_allclose(d1, seg.lam * unit, atol=1e-12 * scale)
         for v in (dd0, dd1, ddd0, ddd1):  # eq. 7.6-7.7
             np.testing.assert_allclose(v, 0.0, atol=1e-12 * scale)
+        prev = seg
 
 
 @given(walk=waypoint_walks())
 def test_path_is_c3_and_heading_continuous_at_every_joint(walk):
-    jumps = generate_path(walk).joint_jumps()
+    path = _path_or_refusal(walk)
+    assume(path is not None)
+    jumps = path.joint_jumps()
     assert np.all(jumps[:4] < 1e-9), jumps  # p, p', p'', p''' relative to the spread
     assert jumps[4] < 1e-12  # psi_d, rad
 
 
 @given(walk=waypoint_walks(max_points=5), theta=st.floats(0.02, 0.98))
 def test_heading_derivatives_agree_with_central_differences(walk, theta):
-    for seg in generate_path(walk).segments:
+    path = _path_or_refusal(walk)
+    assume(path is not None)
+    for seg in path.segments:
         psi, psi_t, psi_tt = (float(v) for v in HEADING(seg.c, theta))
         h = 1e-5
         psi_p, psi_t_p, _ = (float(v) for v in HEADING(seg.c, theta + h))
@@ -88,7 +112,9 @@ def test_heading_derivatives_equal_automatic_differentiation():
 
 @given(walk=waypoint_walks(max_points=4), theta=st.floats(0.0, 1.0), u_d=st.floats(0.01, 0.3))
 def test_speed_assignment_moves_the_path_point_at_u_d(walk, theta, u_d):
-    for seg in generate_path(walk).segments:
+    path = _path_or_refusal(walk)
+    assume(path is not None)
+    for seg in path.segments:
         v_s, v_s_t, v_s_theta = (float(v) for v in SPEED(seg.c, theta, u_d, 0.002))
         _, d1, d2, _ = _point(seg.c, theta)
         assert v_s * np.linalg.norm(d1) == pytest.approx(u_d, rel=1e-12)  # eq. 7.13
@@ -150,17 +176,17 @@ def test_huge_coordinates_keep_continuity_and_no_nan():
 
 
 def test_short_segment_next_to_long_ones_is_fine_or_refused_clearly():
-    ok = generate_path([[0, 0], [20, 0], [21.0, 0.5], [40, 5]])
+    ok = generate_path([[0, 0], [20, 0], [21.0, 0.5], [40, 5]], lam=0.5, lam_rule="fixed")
     assert np.all(ok.joint_jumps()[:4] < 1e-9)
     with pytest.raises(InputError, match=r"chord 0\.05 m, lam 0\.5\) reverses direction"):
-        generate_path([[0, 0], [20, 0], [20.05, 0.0], [40, 0]])
+        generate_path([[0, 0], [20, 0], [20.05, 0.0], [40, 0]], lam=0.5, lam_rule="fixed")
 
 
 @pytest.mark.parametrize(
     ("waypoints", "match"),
     [
         ([[0, 0], [10, 0], [10, 0]], r"waypoint 3 \(10, 0\) coincides with waypoint 2"),
-        ([[0, 0], [10, 0], [0, 0]], r"to waypoint 3 \(chord 10 m, lam 0\.5\) reverses direction"),
+        ([[0, 0], [10, 0], [0, 0]], r"to waypoint 3 \(chord 10 m, lam 10\) reverses direction"),
         ([[0, 0], [np.nan, 1.0]], r"`q` must be a finite point"),
         ([[0, 0]], r"`waypoints` must have shape \(n >= 2, 2\)"),
     ],

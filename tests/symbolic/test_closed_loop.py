@@ -109,7 +109,7 @@ def test_window_reference_equals_the_path_up_to_its_end(n_segments):
     for q in ([5.0, 1.0], [9.0, 5.0], [12.0, 4.0], [16.0, 6.0], [20.0, 5.0])[:n_segments]:
         path.extend(q)
     i0 = max(n_segments - 3, 0)
-    C, s = ca.MX.sym("C", 17, 3), ca.MX.sym("s")
+    C, s = ca.MX.sym("C", pathgen.SEGMENT_SIZE, 3), ca.MX.sym("s")
     out = pathgen.window_reference(C, float(i0), s, path.s_max, 0.1)
     f = ca.Function("w", [C, s], [out[0], out[1]])
     for s_k in np.linspace(i0, path.s_max, 41):
