@@ -111,6 +111,9 @@ class Scenario:
         ``lam_rule = "fixed"`` (see :class:`~autovoyage.pathgen.StepwisePath`).
     lam_rule : {"chord", "fixed"}
         How lambda is chosen per segment.
+    hull_clearance : float
+        Smallest distance from the hull outline, swept along a candidate local segment, to a
+        static obstacle [m]; 0 turns the check off (:mod:`autovoyage.sim.choice`).
     speed_profile : {"curvature", "constant"}
         Curvature-aware speed within what the hull can do (default), or the thesis' constant
         u_d (eq. 7.13-7.15).
@@ -152,8 +155,9 @@ class Scenario:
     cell: tuple[float, float] = (4.0, 1.0)
     acceptance_radius: float = 0.3
     local_area: tuple[float, float] = (20.0, 5.0)
-    lam: float = 1.0
+    lam: float = 0.8  # chord-rule factor (1.0 tracked better but touched Fig. 9.8 obstacle 0)
     lam_rule: str = "chord"
+    hull_clearance: float = 0.3
     speed_profile: str = "curvature"
     speed_margin: float = 1 / 3
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
@@ -179,7 +183,7 @@ _TABLES = {
     "map": {"boundary", "obstacles", "file", "local_obstacles"},
     "voyage": {"start", "goal", "heading", "speed"},
     "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
-                "lambda_rule"},
+                "lambda_rule", "hull_clearance"},
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
@@ -225,10 +229,12 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             raise InputError(f"`planner.global` must be true or false, got {pl['global']!r}")
         kw["use_global"] = pl["global"]
     for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
-                        ("lambda", "lam")):  # fmt: skip
+                        ("lambda", "lam"), ("hull_clearance", "hull_clearance")):  # fmt: skip
         if key in pl:
             kw[target] = _num(pl[key], f"planner.{key}")
-            if kw[target] <= 0 and key != "clearance":
+            if kw[target] < 0 and key == "hull_clearance":
+                raise InputError("`planner.hull_clearance` must be >= 0")
+            if kw[target] <= 0 and key not in ("clearance", "hull_clearance"):
                 raise InputError(f"`planner.{key}` must be positive")
     for key in ("cell", "local_area"):
         if key in pl:

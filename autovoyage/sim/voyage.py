@@ -26,6 +26,8 @@ from autovoyage.pathgen import StepwisePath
 from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
+from autovoyage.sim.choice import TIERS as CHOICE_TIERS
+from autovoyage.sim.choice import ChoiceRules, choose_waypoint
 from autovoyage.sim.loop import LoopRunner, measurement_valid
 from autovoyage.sim.scenario import Scenario
 from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
@@ -212,7 +214,10 @@ def simulate_voyage(
     # The local planner sees every static obstacle grown by half the hull's beam, so that a
     # path through the centres of free cells keeps the hull itself off the obstacles.
     half_beam = CSADParameters().hull.beam / 2
-    static = [o.buffer(half_beam) for o in list(world.obstacles if world else []) + local_obs]
+    raw = list(world.obstacles if world else []) + local_obs
+    static = [o.buffer(half_beam) for o in raw]
+    static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
+    rules = ChoiceRules(hull_clearance=scn.hull_clearance)
     runner = LoopRunner(LoopOptions(scn.law), backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
@@ -237,8 +242,10 @@ def simulate_voyage(
     local = new_local(0)
     limits = (SpeedLimits.for_vessel(scn.speed, margin=scn.speed_margin)
               if scn.speed_profile == "curvature" else None)  # fmt: skip
-    path = StepwisePath(start, lam=scn.lam, lam_rule=scn.lam_rule, lam_cap=2 * min(scn.cell), limits=limits,
-                        heading=scn.heading, backend=backend)  # fmt: skip
+    # the chord rule, capped so that no segment starts faster than twice the shortest chord
+    # the BINN can choose next (its smaller cell side): faster starts overshoot and cusp
+    path = StepwisePath(start, lam=scn.lam, lam_rule=scn.lam_rule, lam_cap=min(scn.cell),
+                        limits=limits, heading=scn.heading, backend=backend)  # fmt: skip
     waypoints = [start.copy()]
     target = None
     k, reached, reason = 0, False, "time limit"
@@ -252,7 +259,11 @@ def simulate_voyage(
             eta_hat = STATE.get(X[:, k], "eta_hat")
             local.set_moving_obstacles(positions(k), eta_hat[:2], eta_hat[2])
             try:
-                dec = local.decide(eta_hat[:2], eta_hat[2])
+                dec, tier = choose_waypoint(local, path, eta_hat[:2], eta_hat[2], static_raw,
+                                            rules)  # fmt: skip
+                if tier > 0:
+                    events.append((k * dt, "relaxed", f"waypoint rules relaxed to tier {tier}: "
+                                   f"{CHOICE_TIERS[tier]}"))  # fmt: skip
             except NoPathError as exc:
                 reason = f"cannot proceed: {exc}"
                 break

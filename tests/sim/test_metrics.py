@@ -128,7 +128,7 @@ def short_voyage():
         "planner": {"global": False, "cell": [2.0, 1.0], "local_area": [10.0, 3.0]},
         "environment": {"current": [0.01, 0.01]},
         "moving_obstacles": [{"start": [12.0, -3.0], "heading": 3.0, "speed": 0.05}],
-        "simulation": {"duration": 200.0},
+        "simulation": {"duration": 400.0},
     }
     return simulate_voyage(scenario_from_dict(doc, name="short"))
 
