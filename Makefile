@@ -26,7 +26,7 @@ demo: $(VENV)/.installed
 	$(VENV)/bin/autovoyage demo --out out/demo
 
 test: $(VENV)/.installed-test
-	MPLBACKEND=Agg $(PY) -m pytest
+	CI=1 MPLBACKEND=Agg $(PY) -m pytest  # CI=1: the derandomised hypothesis profile
 
 # HTML API reference and the executed notebooks, offline; warnings are errors. -E: a fresh
 # environment, so the notebooks run against the current code every time.

@@ -63,9 +63,9 @@ CASADI_SYMBOL_EXPORT int path_segment_casadi_real_size(void) { return (int) size
 
 static const casadi_int casadi_s0[3] = {2, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
-static const casadi_int casadi_s2[3] = {29, 1, 1};
+static const casadi_int casadi_s2[3] = {30, 1, 1};
 
-/* path_segment:(q0[2],qt[2],slope0[2],lam,psi0)->(c[29]) */
+/* path_segment:(q0[2],qt[2],slope0[2],lam,psi0)->(c[30]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -128,8 +128,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][10]=a02;
   if (res[0]!=0) res[0][11]=a02;
   a03=(a03*a10);
-  a02=(a05*a11);
-  a03=(a03+a02);
+  a04=(a05*a11);
+  a03=(a03+a04);
   a07=(a07*a10);
   a07=(a07/a09);
   a06=(a06*a07);
@@ -155,19 +155,20 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][15]=a05;
   a05=arg[4]? arg[4][0] : 0;
   if (res[0]!=0) res[0][16]=a05;
-  a05=1.;
-  if (res[0]!=0) res[0][17]=a05;
-  if (res[0]!=0) res[0][18]=a05;
-  if (res[0]!=0) res[0][19]=a05;
-  if (res[0]!=0) res[0][20]=a05;
-  if (res[0]!=0) res[0][21]=a05;
-  if (res[0]!=0) res[0][22]=a05;
-  if (res[0]!=0) res[0][23]=a05;
-  if (res[0]!=0) res[0][24]=a05;
-  if (res[0]!=0) res[0][25]=a05;
-  if (res[0]!=0) res[0][26]=a05;
-  if (res[0]!=0) res[0][27]=a05;
-  if (res[0]!=0) res[0][28]=a05;
+  if (res[0]!=0) res[0][17]=a02;
+  a02=1.;
+  if (res[0]!=0) res[0][18]=a02;
+  if (res[0]!=0) res[0][19]=a02;
+  if (res[0]!=0) res[0][20]=a02;
+  if (res[0]!=0) res[0][21]=a02;
+  if (res[0]!=0) res[0][22]=a02;
+  if (res[0]!=0) res[0][23]=a02;
+  if (res[0]!=0) res[0][24]=a02;
+  if (res[0]!=0) res[0][25]=a02;
+  if (res[0]!=0) res[0][26]=a02;
+  if (res[0]!=0) res[0][27]=a02;
+  if (res[0]!=0) res[0][28]=a02;
+  if (res[0]!=0) res[0][29]=a02;
   return 0;
 }
 

@@ -34,7 +34,7 @@ int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
 #define voyage_stretch_backstepping_SZ_ARG 101
 #define voyage_stretch_backstepping_SZ_RES 21
 #define voyage_stretch_backstepping_SZ_IW 113
-#define voyage_stretch_backstepping_SZ_W 88314
+#define voyage_stretch_backstepping_SZ_W 89403
 void voyage_stretch_backstepping_casadi_version(int* major, int* minor, int* patch);
 int voyage_stretch_backstepping_casadi_int_size(void);
 int voyage_stretch_backstepping_casadi_real_size(void);

@@ -34,7 +34,7 @@ int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi
 #define voyage_stretch_pid_SZ_ARG 101
 #define voyage_stretch_pid_SZ_RES 21
 #define voyage_stretch_pid_SZ_IW 113
-#define voyage_stretch_pid_SZ_W 88311
+#define voyage_stretch_pid_SZ_W 89400
 void voyage_stretch_pid_casadi_version(int* major, int* minor, int* patch);
 int voyage_stretch_pid_casadi_int_size(void);
 int voyage_stretch_pid_casadi_real_size(void);

@@ -12,7 +12,9 @@ program to be as fast as it may be while, at every sampled theta,
 - |kappa_l| u^2 <= beta r_dot_max                       (yaw acceleration, curvature change),
 - |kappa| u |u_l| <= (1 - beta) r_dot_max                (yaw acceleration, speed change),
 - |u u_l| <= a_max                                      (surge acceleration along the path),
-- g_min <= g <= 1,  g(0) = g(1) = 1,  g'(0) = g'(1) = 0 (u_d at both joints, C^1 across them).
+- g_min <= g <= 1, g and g' continuous across joints (v_s and v_s^s continuous), starting
+  from u_d on a path's first segment; :func:`plan_profiles` replans the segment being flown
+  from where the path point is, together with the next one.
 
 The last three are linear in the Bernstein coefficients once u <= u_d is used to bound the
 products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS through scipy). The curvature
@@ -37,7 +39,7 @@ from autovoyage.errors import InputError
 from autovoyage.symbolic.pathgen import GEOMETRY_SIZE, ORDER, PROFILE_DEGREE
 from autovoyage.types import FloatArray
 
-__all__ = ["ProfilePlan", "SpeedLimits", "curvature", "plan_profile"]
+__all__ = ["ProfilePlan", "SpeedLimits", "curvature", "plan_profile", "plan_profiles"]
 
 _SAMPLES = 120  # theta grid of the LP's constraints
 _SLACK_WEIGHT = 1e3  # per unit excess of g, against the mean of g (the time's proxy)
@@ -153,7 +155,7 @@ def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray,
 
     Parameters
     ----------
-    c : ndarray, shape (29,)
+    c : ndarray, shape (30,)
         Segment coefficients (only the geometry, c[:17], is read).
     theta : ndarray
         Points of the segment, in [0, 1].
@@ -180,15 +182,19 @@ def _bernstein_rows(theta: FloatArray, n: int) -> FloatArray:
     return comb(n, k) * theta[:, None] ** k * (1 - theta[:, None]) ** (n - k)
 
 
-def plan_profile(c: FloatArray, limits: SpeedLimits, *, samples: int = _SAMPLES) -> ProfilePlan:
-    """Plan the speed profile g(theta) of one segment (see the module docstring).
+def plan_profile(c: FloatArray, limits: SpeedLimits, *, start: tuple[float, float] = (1.0, 0.0),
+                 samples: int = _SAMPLES) -> ProfilePlan:  # fmt: skip
+    """Plan the speed profile g(theta) of one segment on [0, 1] (see the module docstring).
 
     Parameters
     ----------
-    c : ndarray, shape (29,)
+    c : ndarray, shape (30,)
         The segment (its geometry, c[:17], is read).
     limits : SpeedLimits
         What the hull can do.
+    start : (2,)
+        g and dg/dtheta at theta = 0: the previous segment's at its end (u_d, 0 for a
+        path's first segment).
     samples : int
         Points of the theta grid the limits are imposed on.
 
@@ -197,38 +203,109 @@ def plan_profile(c: FloatArray, limits: SpeedLimits, *, samples: int = _SAMPLES)
     ProfilePlan
         The Bernstein coefficients of g and the slack.
     """
+    return plan_profiles([(c, 0.0)], limits, start=start, samples=samples)[0]
+
+
+def _rows(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Bernstein rows of g and of g' at ``theta``, each (len(theta), n + 1)."""
     n = PROFILE_DEGREE
-    theta = np.linspace(0.0, 1.0, samples)
-    speed, kappa, kappa_l = curvature(np.asarray(c, float)[:GEOMETRY_SIZE], theta)
-    u_d, tiny = limits.u_d, 1e-300
-    g_max = np.minimum.reduce([
-        np.ones(samples),
-        limits.r_max / (np.abs(kappa) * u_d + tiny),
-        np.sqrt(limits.beta * limits.r_dot_max / (np.abs(kappa_l) * u_d**2 + tiny)),
-    ])  # fmt: skip
-    # |g'| bound: u |u_l| = u_d^2 g |g'| / |p'| <= u_d^2 |g'| / |p'|
-    dg_max = np.minimum(limits.a_max * speed / u_d**2,
-                        (1 - limits.beta) * limits.r_dot_max * speed
-                        / (np.abs(kappa) * u_d**2 + tiny))  # fmt: skip
-    B = _bernstein_rows(theta, n)
     diff = np.zeros((n, n + 1))
     diff[np.arange(n), np.arange(n)], diff[np.arange(n), np.arange(n) + 1] = -n, n
-    dB = _bernstein_rows(theta, n - 1) @ diff
-    # variables: g (n + 1), slack per sample (samples)
-    eye, zero = np.eye(samples), np.zeros((samples, samples))
-    A_ub = np.vstack([np.hstack([B, -eye]), np.hstack([dB, zero]), np.hstack([-dB, zero])])
-    b_ub = np.concatenate([g_max, dg_max, dg_max])
-    A_eq = np.zeros((4, n + 1 + samples))
-    for row, col in enumerate((0, 1, n - 1, n)):  # g(0) = g(1) = 1, g'(0) = g'(1) = 0
-        A_eq[row, col] = 1.0
-    weights = speed / np.sum(speed)
-    cost = np.concatenate([-(weights @ B), np.full(samples, _SLACK_WEIGHT / samples)])
-    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=np.ones(4),
-                  bounds=[(limits.g_min, 1.0)] * (n + 1) + [(0.0, None)] * samples,
-                  method="highs")  # fmt: skip
-    if res.status != 0:  # g = 1 with slack is always feasible; this is a solver failure
+    return _bernstein_rows(theta, n), _bernstein_rows(theta, n - 1) @ diff
+
+
+def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *,
+                  start: tuple[float, float] = (1.0, 0.0), samples: int = _SAMPLES
+                  ) -> list[ProfilePlan]:  # fmt: skip
+    """Plan the speed profiles of consecutive segments together, from a point of the first.
+
+    Each piece is a segment and the theta_s its profile starts at: the first piece's profile
+    is replanned from where the path point is, matching there the value and slope ``start``
+    it has now, so the speed assignment stays C^1 in time (bumpless); the others start at
+    theta = 0. A profile lives on [theta_s, 1] (:func:`autovoyage.symbolic.pathgen.
+    speed_ratio`). Consecutive pieces share g and dg/dtheta at their joint (there |p^theta|
+    is lambda on both sides, so v_s and v_s^s stay continuous). The last piece ends level
+    (g' = 0) but may end below u_d: near a joint of a hard turn the curvature is still high,
+    and the next decision replans that end together with the segment that follows. Planning the segment being flown
+    together with the next one lets the vessel slow down before a hard turn that starts just
+    after a waypoint.
+
+    Parameters
+    ----------
+    pieces : list of (c, theta_s)
+        Segments (30 coefficients; the geometry is read) and the theta each profile
+        starts at (in [0, 0.95]; 0 for all but the first).
+    limits : SpeedLimits
+        What the hull can do.
+    start : (2,)
+        g and dg/dtheta at the first piece's theta_s.
+    samples : int
+        Points of each piece's grid the limits are imposed on.
+
+    Returns
+    -------
+    list of ProfilePlan
+        One per piece: the Bernstein coefficients of g on [theta_s, 1] and the slack.
+    """
+    n = PROFILE_DEGREE
+    m, u_d, tiny = samples, limits.u_d, 1e-300
+    k = len(pieces)
+    width = n + 1 + m  # per piece: coefficients, then a slack per sample
+    tau = np.linspace(0.0, 1.0, m)
+    B, dB = _rows(tau)  # d/dtau; d/dtheta = d/dtau / (1 - theta_s)
+    A_ub, b_ub, grids, eq_rows, eq_rhs = [], [], [], [], []
+    c_vec = np.zeros(k * width)
+
+    def row(piece: int, coeffs: FloatArray) -> FloatArray:
+        r = np.zeros(k * width)
+        r[piece * width : piece * width + n + 1] = coeffs
+        return r
+
+    spans = []
+    for p, (c, theta_s) in enumerate(pieces):
+        span = 1.0 - float(theta_s)
+        spans.append(span)
+        theta = float(theta_s) + span * tau
+        speed, kappa, kappa_l = curvature(np.asarray(c, float)[:GEOMETRY_SIZE], theta)
+        g_max = np.minimum.reduce([
+            np.ones(m),
+            limits.r_max / (np.abs(kappa) * u_d + tiny),
+            np.sqrt(limits.beta * limits.r_dot_max / (np.abs(kappa_l) * u_d**2 + tiny)),
+        ])  # fmt: skip
+        # |dg/dtheta| bound: u |u_l| = u_d^2 g |g'| / |p'| <= u_d^2 |g'| / |p'|
+        dg_max = span * np.minimum(limits.a_max * speed / u_d**2,
+                                   (1 - limits.beta) * limits.r_dot_max * speed
+                                   / (np.abs(kappa) * u_d**2 + tiny))  # fmt: skip
+        block = np.zeros((3 * m, k * width))
+        cols = slice(p * width, p * width + n + 1)
+        block[:m, cols], block[m : 2 * m, cols], block[2 * m :, cols] = B, dB, -dB
+        block[np.arange(m), p * width + n + 1 + np.arange(m)] = -1.0  # g <= g_max + slack
+        A_ub.append(block)
+        b_ub += [g_max, dg_max, dg_max]
+        grids.append(g_max)
+        weight = speed * span  # arc length per grid step, the time's proxy
+        c_vec[cols] = -(weight @ B)
+        c_vec[p * width + n + 1 : (p + 1) * width] = _SLACK_WEIGHT / m
+    total = -np.sum(c_vec[c_vec < 0])  # normalise the speed term to 1
+    c_vec[c_vec < 0] /= total
+    B0, dB0 = _rows(np.array([0.0]))
+    B1, dB1 = _rows(np.array([1.0]))
+    eq_rows += [row(0, B0[0]), row(0, dB0[0])]  # the start, where the path point is
+    eq_rhs += [start[0], start[1] * spans[0]]
+    for p in range(k - 1):  # the joints: g and dg/dtheta shared
+        eq_rows += [row(p, B1[0]) - row(p + 1, B0[0]),
+                    row(p, dB1[0]) / spans[p] - row(p + 1, dB0[0]) / spans[p + 1]]
+        eq_rhs += [0.0, 0.0]
+    eq_rows.append(row(k - 1, dB1[0]))  # the last piece ends level: g' = 0, so the next
+    eq_rhs.append(0.0)  # segment can start anywhere in [g_min, 1] (its b_1 = b_0)
+    bounds = ([(limits.g_min, 1.0)] * (n + 1) + [(0.0, None)] * m) * k
+    res = linprog(c_vec, A_ub=np.vstack(A_ub), b_ub=np.concatenate(b_ub), A_eq=np.array(eq_rows),
+                  b_eq=np.array(eq_rhs), bounds=bounds, method="highs")  # fmt: skip
+    if res.status != 0:  # infeasible only from a start outside the limits
         raise RuntimeError(f"speed profile LP failed: {res.message}")
-    g = np.clip(res.x[: n + 1], limits.g_min, 1.0)
-    g[[0, 1, n - 1, n]] = 1.0
-    excess = float(np.max(B @ g - g_max))
-    return ProfilePlan(g, excess if excess > 1e-9 else 0.0)  # below 1e-9: rounding
+    plans = []
+    for p, g_max in enumerate(grids):
+        g = np.clip(res.x[p * width : p * width + n + 1], limits.g_min, 1.0)
+        excess = float(np.max(B @ g - g_max))
+        plans.append(ProfilePlan(g, excess if excess > 1e-9 else 0.0))  # below 1e-9: rounding
+    return plans

@@ -13,12 +13,12 @@ The segment coefficients and every evaluation come from the generated C of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from autovoyage.errors import InputError
-from autovoyage.pathgen.speed_profile import SpeedLimits, plan_profile
+from autovoyage.pathgen.speed_profile import ProfilePlan, SpeedLimits, plan_profile, plan_profiles
 from autovoyage.symbolic import pathgen as sym_pathgen
 from autovoyage.types import FloatArray
 
@@ -44,9 +44,10 @@ class PathSegment:
         i, 1-based as in the thesis: the segment active for s in [i - 1, i).
     q0, qt : ndarray, shape (2,)
         Start and end waypoints (m, NED).
-    c : ndarray, shape (29,)
-        [a_0..a_7, b_0..b_7, psi0, g_0..g_11]: x and y coefficients, the unwrapped start
-        heading and the Bernstein coefficients of the speed profile u / u_d.
+    c : ndarray, shape (30,)
+        [a_0..a_7, b_0..b_7, psi0, theta_s, g_0..g_11]: x and y coefficients, the unwrapped
+        start heading, and the speed profile u / u_d (a Bernstein polynomial on [theta_s, 1];
+        see :func:`autovoyage.symbolic.pathgen.speed_ratio`).
     lam : float
         lambda of the segment's end slope [m per unit theta] (eq. 7.5).
     slack : float
@@ -83,6 +84,12 @@ class PathReference:
     v_s: float
     v_s_t: float
     v_s_s: float
+
+
+def _frozen(segment: PathSegment) -> PathSegment:
+    for arr in (segment.q0, segment.qt, segment.c):
+        arr.setflags(write=False)
+    return segment
 
 
 def _finite_point(q: object, name: str) -> FloatArray:
@@ -194,20 +201,26 @@ class StepwisePath:
 
         Returns
         -------
-        numpy.ndarray (29, k)
+        numpy.ndarray (30, k)
         """
         if not self._segments:
             raise InputError("the path has no segment yet; call `extend` first")
         last = len(self._segments) - 1
         return np.column_stack([self._segments[min(i0 + j, last)].c for j in range(k)])
 
-    def extend(self, q: FloatArray) -> PathSegment:
+    def extend(self, q: FloatArray, *, replan_from: float | None = None) -> PathSegment:
         """Append a segment from the last waypoint to ``q`` and return it.
 
         Parameters
         ----------
         q : (2,)
             The next waypoint [m], NED.
+        replan_from : float, optional
+            With speed limits: the theta of the last segment where the path point is now.
+            The last segment's speed profile is then replanned from there together with the
+            new segment's, so the vessel can slow down before the new segment's turn (see
+            :func:`~autovoyage.pathgen.speed_profile.plan_profiles`); g and g' are kept
+            where the point is, so the change is bumpless. Default: the new segment alone.
 
         Returns
         -------
@@ -219,21 +232,26 @@ class StepwisePath:
         InputError
             As :meth:`preview`.
         """
-        segment = self.preview(q)
+        segment, replanned = self._build(q, replan_from)
+        if replanned is not None:
+            self._segments[-1] = replanned
         self._segments.append(segment)
         self._waypoints.append(segment.qt)
         return segment
 
-    def preview(self, q: FloatArray) -> PathSegment:
+    def preview(self, q: FloatArray, *, replan_from: float | None = None) -> PathSegment:
         """Return the segment that :meth:`extend` would append for ``q``, without appending it.
 
         A planner uses it to judge a candidate waypoint by the path it would make (the hull
-        swept along it, its curvature) before choosing it.
+        swept along it, its curvature, its speed profile's slack) before choosing it.
 
         Parameters
         ----------
         q : (2,)
             The next waypoint [m], NED.
+        replan_from : float, optional
+            As :meth:`extend`; the returned segment's slack then covers the replanned rest of
+            the last segment too.
 
         Returns
         -------
@@ -247,6 +265,11 @@ class StepwisePath:
             path stop (a cusp, |p_d^theta| = 0, as in a 180-degree reversal) or turn through
             more than pi inside one segment.
         """
+        return self._build(q, replan_from)[0]
+
+    def _build(self, q: FloatArray, replan_from: float | None
+               ) -> tuple[PathSegment, PathSegment | None]:  # fmt: skip
+        """The new segment, and the last one with its replanned profile (or None)."""
         qt = _finite_point(q, "q")
         q0 = self._waypoints[-1]
         k = len(self._waypoints) + 1  # 1-based number of the new waypoint
@@ -276,16 +299,38 @@ class StepwisePath:
             psi0 = float(_call("path_heading", self.backend, prev.c, 1.0)[0][0])
         (c,) = _call("path_segment", self.backend, q0, qt, slope0, lam, psi0)
         _check_segment(c, k, chord, lam)
-        slack = 0.0
+        slack, replanned = 0.0, None
         if self.limits is not None:
-            plan = plan_profile(c, self.limits)
+            plan, replanned = self._plan_speed(c, replan_from)
             c = c.copy()
-            c[sym_pathgen.GEOMETRY_SIZE :] = plan.g
-            slack = plan.slack
-        segment = PathSegment(len(self._segments) + 1, q0.copy(), qt, c, lam, slack)
-        for arr in (segment.q0, segment.qt, segment.c):
-            arr.setflags(write=False)
-        return segment
+            c[sym_pathgen.THETA_S + 1 :] = plan.g
+            slack = max(plan.slack, replanned.slack if replanned is not None else 0.0)
+        segment = _frozen(PathSegment(len(self._segments) + 1, q0.copy(), qt, c, lam, slack))
+        return segment, replanned
+
+    def _plan_speed(self, c: FloatArray, replan_from: float | None
+                    ) -> tuple[ProfilePlan, PathSegment | None]:  # fmt: skip
+        """The new segment's profile, and the last segment replanned with it (or None)."""
+        assert self.limits is not None
+        if not self._segments:  # the first segment starts at u_d (the thesis)
+            return plan_profile(c, self.limits), None
+        last = self._segments[-1]
+        end = tuple(float(v[0]) for v in _call("path_speed_ratio", self.backend, last.c, 1.0))
+        alone = plan_profile(c, self.limits, start=end)  # from the last segment's end
+        if replan_from is None:
+            return alone, None
+        # replan from where the path point is (at most 0.95: the profile needs room)
+        theta0 = min(max(float(replan_from), float(last.c[sym_pathgen.THETA_S])), 0.95)
+        g0, g0_t = (float(v[0]) for v in _call("path_speed_ratio", self.backend, last.c, theta0))
+        try:
+            now, new = plan_profiles([(last.c, theta0), (c, 0.0)], self.limits,
+                                     start=(g0, g0_t))  # fmt: skip
+        except RuntimeError:  # infeasible from this start: keep the last profile
+            return alone, None
+        c_last = last.c.copy()
+        c_last[sym_pathgen.THETA_S] = theta0
+        c_last[sym_pathgen.THETA_S + 1 :] = now.g
+        return new, _frozen(replace(last, c=c_last, slack=now.slack))
 
     def locate(self, s: float) -> tuple[int, float]:
         """Return segment and theta of ``s`` (hybrid parametrisation, eq. 8.41).

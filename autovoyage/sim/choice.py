@@ -54,8 +54,8 @@ class ChoiceRules:
 
 
 def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArray,
-                    heading: float, static: object, rules: ChoiceRules
-                    ) -> tuple[Decision, int]:  # fmt: skip
+                    heading: float, static: object, rules: ChoiceRules, *,
+                    replan_from: float | None = None) -> tuple[Decision, int]:  # fmt: skip
     """Return the BINN's decision among the candidates that pass ``rules``.
 
     Parameters
@@ -72,6 +72,9 @@ def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArra
         The static obstacles as they are (not grown) [m].
     rules : ChoiceRules
         The clearance and the slack allowed.
+    replan_from : float, optional
+        Where the path point is on the last segment (theta), for the joint speed plan of
+        :meth:`StepwisePath.preview`.
 
     Returns
     -------
@@ -90,7 +93,7 @@ def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArra
         def accept(q: FloatArray) -> bool:
             if np.linalg.norm(q - path.waypoints[-1]) <= 1e-9:
                 return True  # already the path's end: nothing to add
-            seg = path.preview(q)  # an InputError (a cusp) counts as a rejection
+            seg = path.preview(q, replan_from=replan_from)  # an InputError (cusp): rejected
             if seg.slack > max_slack:
                 return False
             if static is None or rules.hull_clearance <= 0:

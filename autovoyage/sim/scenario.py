@@ -103,7 +103,11 @@ class Scenario:
     cell : (2,)
         BINN cell, along and across the leg [m].
     acceptance_radius : float
-        Circle of acceptance R of eq. 6.5 [m].
+        Circle of acceptance R of eq. 6.5 [m]: of the goal, and the smallest distance at
+        which the next local waypoint is decided.
+    decision_distance : float
+        Distance before the waypoint being approached at which the next one is decided [m]
+        (at least ``acceptance_radius``): room to slow down before the turn it makes.
     local_area : (2,)
         Local frame width X_w and reach past each waypoint [m].
     lam : float
@@ -154,12 +158,14 @@ class Scenario:
     clearance: float = 1.0
     cell: tuple[float, float] = (4.0, 1.0)
     acceptance_radius: float = 0.3
+    decision_distance: float = 1.0
     local_area: tuple[float, float] = (20.0, 5.0)
-    lam: float = 0.8  # chord-rule factor (1.0 tracked better but touched Fig. 9.8 obstacle 0)
+    lam: float = 1.0
     lam_rule: str = "chord"
+    lam_cap_factor: float = 2.0
     hull_clearance: float = 0.3
     speed_profile: str = "curvature"
-    speed_margin: float = 1 / 3
+    speed_margin: float = 0.6
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
     current: tuple[float, float] = (0.0, 0.0)
     law: str = "backstepping"
@@ -183,7 +189,7 @@ _TABLES = {
     "map": {"boundary", "obstacles", "file", "local_obstacles"},
     "voyage": {"start", "goal", "heading", "speed"},
     "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
-                "lambda_rule", "hull_clearance"},
+                "lambda_rule", "hull_clearance", "decision_distance"},
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
@@ -229,7 +235,8 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             raise InputError(f"`planner.global` must be true or false, got {pl['global']!r}")
         kw["use_global"] = pl["global"]
     for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
-                        ("lambda", "lam"), ("hull_clearance", "hull_clearance")):  # fmt: skip
+                        ("lambda", "lam"), ("hull_clearance", "hull_clearance"),
+                        ("decision_distance", "decision_distance")):  # fmt: skip
         if key in pl:
             kw[target] = _num(pl[key], f"planner.{key}")
             if kw[target] < 0 and key == "hull_clearance":

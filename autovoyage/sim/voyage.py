@@ -218,6 +218,7 @@ def simulate_voyage(
     static = [o.buffer(half_beam) for o in raw]
     static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
     rules = ChoiceRules(hull_clearance=scn.hull_clearance)
+    decision_radius = max(scn.acceptance_radius, scn.decision_distance)
     runner = LoopRunner(LoopOptions(scn.law), backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
@@ -244,7 +245,7 @@ def simulate_voyage(
               if scn.speed_profile == "curvature" else None)  # fmt: skip
     # the chord rule, capped so that no segment starts faster than twice the shortest chord
     # the BINN can choose next (its smaller cell side): faster starts overshoot and cusp
-    path = StepwisePath(start, lam=scn.lam, lam_rule=scn.lam_rule, lam_cap=min(scn.cell),
+    path = StepwisePath(start, lam=scn.lam, lam_rule=scn.lam_rule, lam_cap=scn.lam_cap_factor * min(scn.cell),
                         limits=limits, heading=scn.heading, backend=backend)  # fmt: skip
     waypoints = [start.copy()]
     target = None
@@ -258,9 +259,18 @@ def simulate_voyage(
         if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
             eta_hat = STATE.get(X[:, k], "eta_hat")
             local.set_moving_obstacles(positions(k), eta_hat[:2], eta_hat[2])
+            # The decision is the next neuron from the waypoint being approached, at the
+            # path's heading there; it is made decision_distance before that waypoint, so
+            # the speed profile can be replanned from where the path point is (bumpless)
+            # and the vessel slows down before a hard turn instead of inside it.
+            if path.segments:
+                here, psi_here = path.waypoints[-1], float(path.reference(path.s_max).eta_d[2])
+                replan: float | None = float(STATE.get(X[:, k], "s")) - (len(path.segments) - 1)
+            else:
+                here, psi_here, replan = eta_hat[:2], float(eta_hat[2]), None
             try:
-                dec, tier = choose_waypoint(local, path, eta_hat[:2], eta_hat[2], static_raw,
-                                            rules)  # fmt: skip
+                dec, tier = choose_waypoint(local, path, here, psi_here, static_raw, rules,
+                                            replan_from=replan)  # fmt: skip
                 if tier > 0:
                     events.append((k * dt, "relaxed", f"waypoint rules relaxed to tier {tier}: "
                                    f"{CHOICE_TIERS[tier]}"))  # fmt: skip
@@ -274,7 +284,7 @@ def simulate_voyage(
             else:
                 if np.linalg.norm(dec.waypoint - path.waypoints[-1]) > 1e-9:
                     try:
-                        path.extend(dec.waypoint)
+                        path.extend(dec.waypoint, replan_from=replan)
                     except InputError as exc:  # e.g. a reversal the path cannot make
                         reason = f"cannot proceed: {exc}"
                         break
@@ -282,7 +292,9 @@ def simulate_voyage(
                 target_pt = dec.waypoint
                 events.append((k * dt, dec.status, f"waypoint ({target_pt[0]:.2f}, "
                                                    f"{target_pt[1]:.2f})"))  # fmt: skip
-            target = (target_pt, dec.status)
+            final = dec.status == "reached" and leg + 2 >= len(route)
+            radius = scn.acceptance_radius if final else decision_radius
+            target = (target_pt, dec.status, radius)
         i0 = max(len(path.segments) - K_SEGMENTS, 0)
         C = path.window(i0, K_SEGMENTS)
         n = min(runner.steps, n_total - k)
@@ -295,7 +307,7 @@ def simulate_voyage(
         in_service = np.ones((6, n))
         for idx, when in scn.failures:
             in_service[idx - 1, t_steps >= when] = 0.0
-        consts = [C, float(i0), path.s_max, target[0], scn.acceptance_radius, scn.speed,
+        consts = [C, float(i0), path.s_max, target[0], target[2], scn.speed,
                   np.asarray(scn.current, float), np.zeros(3), dt, gains]  # fmt: skip
         Xs, logs = runner.run(X[:, k], noise, valid, in_service, consts)
         hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)

@@ -6,16 +6,18 @@ eight conditions 7.3-7.7: position at both ends, slope at both ends, and second 
 derivatives zero at both ends. The 8 x 8 system is constant, so it is solved once here and
 each segment costs one constant 8 x 4 matrix product per coordinate.
 
-Coefficients travel as one vector ``c`` of 29 numbers: [a_0..a_7, b_0..b_7, psi0, g_0..g_11],
-where psi0 is the unwrapped heading of the segment's start tangent (the unwrap offset, kept
-with the segment so that psi_d is continuous across segments) and g_k are the Bernstein
-coefficients of the segment's speed profile g(theta) = u(theta) / u_d (:func:`speed_ratio`).
+Coefficients travel as one vector ``c`` of 30 numbers: [a_0..a_7, b_0..b_7, psi0, theta_s,
+g_0..g_11], where psi0 is the unwrapped heading of the segment's start tangent (the unwrap
+offset, kept with the segment so that psi_d is continuous across segments), and theta_s and
+g_k describe the segment's speed profile g(theta) = u(theta) / u_d: a Bernstein polynomial on
+[theta_s, 1], constant before theta_s (:func:`speed_ratio`). theta_s > 0 when the profile was
+replanned while the path point was at theta_s.
 
 The speed assignment generalises eq. 7.13-7.15 from a constant u_d to u_d g(theta): the point
 moves at u_d on straight parts and slower where the curvature would ask the hull for more yaw
 rate, yaw acceleration or surge deceleration than it has (``autovoyage.pathgen.speed_profile``
-plans g per segment). g = 1 everywhere is the thesis' assignment; g(0) = g(1) = 1 and
-g'(0) = g'(1) = 0 keep v_s and v_s^s continuous across every joint.
+plans g per segment). g = 1 everywhere is the thesis' assignment; g and g' continuous across
+a joint keep v_s and v_s^s continuous there (|p^theta| = lambda on both sides).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ __all__ = [
     "ORDER",
     "PROFILE_DEGREE",
     "SEGMENT_SIZE",
+    "THETA_S",
     "boundary_inverse",
     "boundary_matrix",
     "gradient_update",
@@ -46,7 +49,8 @@ __all__ = [
 ORDER = 7
 GEOMETRY_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
 PROFILE_DEGREE = 11  # Bernstein degree of the speed profile g(theta)
-SEGMENT_SIZE = GEOMETRY_SIZE + PROFILE_DEGREE + 1  # geometry, then g_0..g_11
+THETA_S = GEOMETRY_SIZE  # index of theta_s, where the profile's polynomial starts
+SEGMENT_SIZE = GEOMETRY_SIZE + 1 + PROFILE_DEGREE + 1  # geometry, theta_s, g_0..g_11
 
 
 def boundary_matrix() -> np.ndarray:
@@ -106,8 +110,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         Inputs ``q0`` (2) start waypoint, ``qt`` (2) end waypoint (m, NED), ``slope0`` (2)
         start slope p^theta(0) (lambda T_0 in eq. 7.5; the unit chord for the first segment,
         eq. 7.4), ``lam`` (1) lambda, ``psi0`` (1) unwrapped heading of ``slope0`` (rad).
-        Output ``c`` (29): [a; b; psi0; g], with end slope lambda (qt - q0) / |qt - q0| and
-        the constant speed profile g = 1.
+        Output ``c`` (30): [a; b; psi0; theta_s; g], with end slope lambda (qt - q0) /
+        |qt - q0| and the constant speed profile (theta_s = 0, g = 1).
     """
     q0, qt, slope0 = sym.sym("q0", 2), sym.sym("qt", 2), sym.sym("slope0", 2)
     lam, psi0 = sym.sym("lam"), sym.sym("psi0")
@@ -122,7 +126,7 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         rhs = ca.vertcat(0, chord[d], slope0[d], slope1[d], zeros)
         coeffs.append(inverse @ rhs + ca.vertcat(q0[d], ca.DM.zeros(ORDER)))
     # The profile starts as the thesis' constant speed, g = 1; a planner may replace it.
-    c = ca.vertcat(coeffs[0], coeffs[1], psi0, ca.DM.ones(PROFILE_DEGREE + 1))
+    c = ca.vertcat(coeffs[0], coeffs[1], psi0, 0.0, ca.DM.ones(PROFILE_DEGREE + 1))
     return ca.Function(
         "path_segment", [q0, qt, slope0, lam, psi0], [c],
         ["q0", "qt", "slope0", "lam", "psi0"], ["c"],
@@ -153,7 +157,7 @@ def path_point(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_point``
-        Inputs ``c`` (29), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
+        Inputs ``c`` (30), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     p, p1, p2, p3 = _derivatives(c, theta)
@@ -191,7 +195,7 @@ def heading(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_heading``
-        Inputs ``c`` (29), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
+        Inputs ``c`` (30), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     _, p1, p2, p3 = _derivatives(c, theta)
@@ -216,14 +220,19 @@ def _bernstein(g: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
     return value(g), value(d)
 
 
-def _profile(c: ca.SX) -> ca.SX:
-    return c[GEOMETRY_SIZE:SEGMENT_SIZE]
+def _ratio(c: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """g(theta) and dg/dtheta: Bernstein in tau = (theta - theta_s) / (1 - theta_s) >= 0."""
+    theta_s = c[THETA_S]
+    span = 1 - theta_s
+    tau = ca.fmax((theta - theta_s) / span, 0.0)
+    g, g_tau = _bernstein(c[THETA_S + 1 : SEGMENT_SIZE], tau)
+    return g, ca.if_else(theta >= theta_s, g_tau / span, 0.0)
 
 
 def _speed(c: ca.SX, theta: ca.SX, p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX
            ) -> tuple[ca.SX, ca.SX, ca.SX]:  # fmt: skip
     """Eq. 7.13-7.15 with the speed u_d g(theta) in place of u_d."""
-    g, g_t = _bernstein(_profile(c), theta)
+    g, g_t = _ratio(c, theta)
     norm = ca.norm_2(p1)
     v_s = u_d * g / norm  # eq. 7.13
     v_s_t = u_d_dot * g / norm  # eq. 7.14
@@ -242,11 +251,12 @@ def speed_ratio(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_speed_ratio``
-        Inputs ``c`` (29), ``theta``. Outputs ``g`` (1) and ``g_t`` (1), from the Bernstein
-        coefficients c[17:29].
+        Inputs ``c`` (30), ``theta``. Outputs ``g`` (1) and ``g_t`` = dg/dtheta (1): the
+        Bernstein polynomial of c[18:30] in tau = (theta - theta_s) / (1 - theta_s) on
+        [theta_s, 1], theta_s = c[17], and g(theta_s) before it.
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
-    g, g_t = _bernstein(_profile(c), theta)
+    g, g_t = _ratio(c, theta)
     return ca.Function("path_speed_ratio", [c, theta], [g, g_t], ["c", "theta"], ["g", "g_t"])
 
 
@@ -261,7 +271,7 @@ def speed(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_speed``
-        Inputs ``c`` (29), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
+        Inputs ``c`` (30), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
         Outputs ``v_s`` (1/s), ``v_s_t`` (1/s^2), ``v_s_theta`` (1/s).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
@@ -285,7 +295,7 @@ def reference(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_reference``
-        Inputs ``c`` (29) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
+        Inputs ``c`` (30) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
         ``eta_d``, ``eta_d_s``, ``eta_d_ss`` (3 each: [p; psi] and s-derivatives; with the
         hybrid parametrisation d/ds = d/dtheta), ``v_s``, ``v_s_t``, ``v_s_s``.
     """
@@ -306,7 +316,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
                      u_d: ca.MX) -> tuple:  # fmt: skip
     """Evaluate the path at s from a window of segments, for closed loops in CasADi.
 
-    ``C`` (29, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
+    ``C`` (30, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
     chosen by floor(s), clamped to the window and to the segments that exist (s_end is their
     number), so columns that pad a short path are never used. At the end of the known path
     the path point stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of
@@ -314,7 +324,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
 
     Parameters
     ----------
-    C : MX (29, K)
+    C : MX (30, K)
         Coefficients of segments i0 .. i0 + K - 1 (0-based), one per column.
     i0 : MX or float
         Index of the window's first segment.
