@@ -155,6 +155,7 @@ extern "C" {
 #define casadi_s18 CASADI_PREFIX(s18)
 #define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s20 CASADI_PREFIX(s20)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
@@ -785,8 +786,9 @@ static const casadi_int casadi_s14[3] = {1, 1, 1};
 static const casadi_int casadi_s15[3] = {2, 1, 1};
 static const casadi_int casadi_s16[3] = {3, 1, 1};
 static const casadi_int casadi_s17[3] = {30, 1, 1};
-static const casadi_int casadi_s18[3] = {39, 250, 1};
-static const casadi_int casadi_s19[3] = {33, 250, 1};
+static const casadi_int casadi_s18[3] = {4, 1, 1};
+static const casadi_int casadi_s19[3] = {39, 250, 1};
+static const casadi_int casadi_s20[3] = {33, 250, 1};
 
 static const casadi_real casadi_c0[13] = 
   {2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00,
@@ -5448,14 +5450,14 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[30x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X_next[39],log[33]) */
+/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[30x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+2, *rr, w00, *w01=w+4418, w02, *w03=w+4457, *w04=w+4459, w05, w06, *w07=w+4461, *w08=w+4500, *w09=w+4506;
   casadi_real *w10=w+4509, w11, w12, w13, w14, w15, w16, *w18=w+4512, *w19=w+4542, *w20=w+4572, *w21=w+4602, *w22=w+4605;
-  casadi_real *w23=w+4608, *w27=w+4611, w28, *w29=w+4614, *w30=w+4617, *w31=w+4620, *w32=w+4632, *w33=w+4638, *w34=w+4650, *w35=w+4656, *w36=w+4662, w38;
-  casadi_real *w39=w+4668, w40;
-  const casadi_real **arg1=arg+14, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
+  casadi_real *w23=w+4608, *w27=w+4611, w28, *w29=w+4614, *w30=w+4617, *w31=w+4620, *w32=w+4632, *w33=w+4638, *w34=w+4650, *w35=w+4656, *w36=w+4662, *w38=w+4668;
+  casadi_real w39, w40, w41, w42, *w43=w+4672;
+  const casadi_real **arg1=arg+15, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
   const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr31, *wr34, *wr37;
   /* #0: @0 = 0.5 */
   w00 = 5.0000000000000000e-01;
@@ -5679,17 +5681,51 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   for (i=0, rr=w10, cr=wr10, cs=w22; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
   /* #85: @13 = input[2][0] */
   w13 = arg[2] ? arg[2][0] : 0;
-  /* #86: @22 = @18[17:20] */
+  /* #86: @38 = input[14][0] */
+  casadi_copy(arg[14], 4, w38);
+  /* #87: @39 = @38[0] */
+  for (rr=(&w39), cs=w38+0; cs!=w38+1; cs+=1) *rr++ = *cs;
+  /* #88: @40 = @1[0] */
+  w40 = wr01[0];
+  /* #89: @39 = (@39<=@40) */
+  w39  = (w39<=w40);
+  /* #90: @40 = @1[0] */
+  w40 = wr01[0];
+  /* #91: @41 = @38[1] */
+  for (rr=(&w41), cs=w38+1; cs!=w38+2; cs+=1) *rr++ = *cs;
+  /* #92: @40 = (@40<=@41) */
+  w40  = (w40<=w41);
+  /* #93: @39 = (@39&&@40) */
+  w39  = (w39&&w40);
+  /* #94: @40 = @38[2] */
+  for (rr=(&w40), cs=w38+2; cs!=w38+3; cs+=1) *rr++ = *cs;
+  /* #95: @41 = @1[1] */
+  w41 = wr01[1];
+  /* #96: @40 = (@40<=@41) */
+  w40  = (w40<=w41);
+  /* #97: @41 = @1[1] */
+  w41 = wr01[1];
+  /* #98: @42 = @38[3] */
+  for (rr=(&w42), cs=w38+3; cs!=w38+4; cs+=1) *rr++ = *cs;
+  /* #99: @41 = (@41<=@42) */
+  w41  = (w41<=w42);
+  /* #100: @40 = (@40&&@41) */
+  w40  = (w40&&w41);
+  /* #101: @39 = (@39&&@40) */
+  w39  = (w39&&w40);
+  /* #102: @13 = (@13*@39) */
+  w13 *= w39;
+  /* #103: @22 = @18[17:20] */
   wr22 = wr18+17;
-  /* #87: @23 = @18[20:23] */
+  /* #104: @23 = @18[20:23] */
   wr23 = wr18+20;
-  /* #88: @24 = @18[23:26] */
+  /* #105: @24 = @18[23:26] */
   wr24 = wr18+23;
-  /* #89: @25 = @18[26:29] */
+  /* #106: @25 = @18[26:29] */
   wr25 = wr18+26;
-  /* #90: @38 = @18[29] */
-  w38 = wr18[29];
-  /* #91: {@39, @40} = observer_step(@37, @10, @13, @9, @22, @23, @24, @25, @38, @12) */
+  /* #107: @39 = @18[29] */
+  w39 = wr18[29];
+  /* #108: {@43, @40} = observer_step(@37, @10, @13, @9, @22, @23, @24, @25, @39, @12) */
   arg1[0]=wr37;
   arg1[1]=w10;
   arg1[2]=(&w13);
@@ -5698,80 +5734,80 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[5]=wr23;
   arg1[6]=wr24;
   arg1[7]=wr25;
-  arg1[8]=(&w38);
+  arg1[8]=(&w39);
   arg1[9]=(&w12);
-  res1[0]=w39;
+  res1[0]=w43;
   res1[1]=(&w40);
   if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
-  /* #92: @12 = (@12*@28) */
+  /* #109: @12 = (@12*@28) */
   w12 *= w28;
-  /* #93: @12 = (@2?@12:0) */
+  /* #110: @12 = (@2?@12:0) */
   w12  = (w02?w12:0);
-  /* #94: @11 = (@11+@12) */
+  /* #111: @11 = (@11+@12) */
   w11 += w12;
-  /* #95: @11 = fmin(@11,@14) */
+  /* #112: @11 = fmin(@11,@14) */
   w11  = casadi_fmin(w11,w14);
-  /* #96: @10 = @1[17:20] */
+  /* #113: @10 = @1[17:20] */
   wr10 = wr01+17;
-  /* #97: @8 = cos(@36) */
+  /* #114: @8 = cos(@36) */
   for (i=0, rr=w08, cs=w36; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #98: @8 = (@35*@8) */
+  /* #115: @8 = (@35*@8) */
   for (i=0, rr=w08, cr=w35, cs=w08; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #99: @32 = sin(@36) */
+  /* #116: @32 = sin(@36) */
   for (i=0, rr=w32, cs=w36; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #100: @32 = (@35*@32) */
+  /* #117: @32 = (@35*@32) */
   for (i=0, rr=w32, cr=w35, cs=w32; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #101: @33 = horzcat(@8, @32) */
+  /* #118: @33 = horzcat(@8, @32) */
   rr=w33;
   for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w32; i<6; ++i) *rr++ = *cs++;
-  /* #102: @31 = @33' */
+  /* #119: @31 = @33' */
   for (i=0, rr=w31, cs=w33; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #103: @31 = vec(@31) */
-  /* #104: @14 = 0 */
+  /* #120: @31 = vec(@31) */
+  /* #121: @14 = 0 */
   w14 = 0.;
-  /* #105: @1 = vertcat(@34, @39, @11, @10, @31, @36, @14) */
+  /* #122: @1 = vertcat(@34, @43, @11, @10, @31, @36, @14) */
   rr=w01;
   for (i=0, cs=w34; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w39; i<10; ++i) *rr++ = *cs++;
+  for (i=0, cs=w43; i<10; ++i) *rr++ = *cs++;
   *rr++ = w11;
   for (i=0, cs=wr10; i<3; ++i) *rr++ = *cs++;
   for (i=0, cs=w31; i<12; ++i) *rr++ = *cs++;
   for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
   *rr++ = w14;
-  /* #106: @1 = (@5?@1:0) */
+  /* #123: @1 = (@5?@1:0) */
   for (i=0, rr=w01, cs=w01; i<39; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #107: @7 = (@7+@1) */
+  /* #124: @7 = (@7+@1) */
   for (i=0, rr=w07, cs=w01; i<39; ++i) (*rr++) += (*cs++);
-  /* #108: output[0][0] = @7 */
+  /* #125: output[0][0] = @7 */
   casadi_copy(w07, 39, res[0]);
-  /* #109: output[1][0] = @27 */
+  /* #126: output[1][0] = @27 */
   casadi_copy(w27, 3, res[1]);
-  /* #110: output[1][1] = @9 */
+  /* #127: output[1][1] = @9 */
   if (res[1]) casadi_copy(w09, 3, res[1]+3);
-  /* #111: output[1][2] = @35 */
+  /* #128: output[1][2] = @35 */
   if (res[1]) casadi_copy(w35, 6, res[1]+6);
-  /* #112: output[1][3] = @36 */
+  /* #129: output[1][3] = @36 */
   if (res[1]) casadi_copy(w36, 6, res[1]+12);
-  /* #113: output[1][4] = @21 */
+  /* #130: output[1][4] = @21 */
   if (res[1]) casadi_copy(w21, 3, res[1]+18);
-  /* #114: output[1][5] = @6 */
+  /* #131: output[1][5] = @6 */
   if (res[1]) res[1][21] = w06;
-  /* #115: @2 = (@2?@28:0) */
+  /* #132: @2 = (@2?@28:0) */
   w02  = (w02?w28:0);
-  /* #116: output[1][6] = @2 */
+  /* #133: output[1][6] = @2 */
   if (res[1]) res[1][22] = w02;
-  /* #117: output[1][7] = @29 */
+  /* #134: output[1][7] = @29 */
   if (res[1]) casadi_copy(w29, 3, res[1]+23);
-  /* #118: output[1][8] = @30 */
+  /* #135: output[1][8] = @30 */
   if (res[1]) casadi_copy(w30, 3, res[1]+26);
-  /* #119: output[1][9] = @15 */
+  /* #136: output[1][9] = @15 */
   if (res[1]) res[1][29] = w15;
-  /* #120: output[1][10] = @16 */
+  /* #137: output[1][10] = @16 */
   if (res[1]) res[1][30] = w16;
-  /* #121: output[1][11] = @40 */
+  /* #138: output[1][11] = @40 */
   if (res[1]) res[1][31] = w40;
-  /* #122: output[1][12] = @0 */
+  /* #139: output[1][12] = @0 */
   if (res[1]) res[1][32] = w00;
   return 0;
 }
@@ -5784,11 +5820,12 @@ void casadi_f3_decref(void) {
   casadi_f6_decref();
 }
 
-/* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[30x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10])->(X_next[39x10],log[33x10]) */
+/* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[30x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10],coverage[4x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+4800, *w01=w+4839, w02, *w03=w+4842, w05, w06, *w07=w+4848, w08, w09, *w10=w+4850, *w11=w+4852;
-  casadi_real w12, *w14=w+4855, *w15=w+4894, *w16=w+4927, *w17=w+4960, *w18=w+4993, *w19=w+5026, *w20=w+5059, *w21=w+5092, *w22=w+5125, *w23=w+5158, *w24=w+5191;
-  const casadi_real **arg1=arg+14, *wr00, *wr04, *wr13;
+  casadi_real **res1=res+2, *w00=w+4806, *w01=w+4845, w02, *w03=w+4848, w05, w06, *w07=w+4854, w08, w09, *w10=w+4856, *w11=w+4858;
+  casadi_real w12, *w14=w+4861, *w15=w+4865, *w16=w+4904, *w17=w+4937, *w18=w+4970, *w19=w+5003, *w20=w+5036, *w21=w+5069, *w22=w+5102, *w23=w+5135, *w24=w+5168;
+  casadi_real *w25=w+5201;
+  const casadi_real **arg1=arg+15, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -5817,7 +5854,9 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   w12 = arg[12] ? arg[12][0] : 0;
   /* #13: @13 = input[13][0] */
   wr13 = arg[13] ? arg[13] : casadi_zeros;
-  /* #14: {@14, @15} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #14: @14 = input[14][0] */
+  casadi_copy(arg[14], 4, w14);
+  /* #15: {@15, @16} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=wr00;
   arg1[1]=w01;
   arg1[2]=(&w02);
@@ -5832,85 +5871,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w14;
-  res1[1]=w15;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #15: output[0][0] = @14 */
-  casadi_copy(w14, 39, res[0]);
-  /* #16: @1 = input[1][1] */
-  casadi_copy(arg[1] ? arg[1]+3 : 0, 3, w01);
-  /* #17: @2 = input[2][1] */
-  w02 = arg[2] ? arg[2][1] : 0;
-  /* #18: @3 = input[3][1] */
-  casadi_copy(arg[3] ? arg[3]+6 : 0, 6, w03);
-  /* #19: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+90 : casadi_zeros;
-  /* #20: @5 = input[5][1] */
-  w05 = arg[5] ? arg[5][1] : 0;
-  /* #21: @6 = input[6][1] */
-  w06 = arg[6] ? arg[6][1] : 0;
-  /* #22: @7 = input[7][1] */
-  casadi_copy(arg[7] ? arg[7]+2 : 0, 2, w07);
-  /* #23: @8 = input[8][1] */
-  w08 = arg[8] ? arg[8][1] : 0;
-  /* #24: @9 = input[9][1] */
-  w09 = arg[9] ? arg[9][1] : 0;
-  /* #25: @10 = input[10][1] */
-  casadi_copy(arg[10] ? arg[10]+2 : 0, 2, w10);
-  /* #26: @11 = input[11][1] */
-  casadi_copy(arg[11] ? arg[11]+3 : 0, 3, w11);
-  /* #27: @12 = input[12][1] */
-  w12 = arg[12] ? arg[12][1] : 0;
-  /* #28: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+30 : casadi_zeros;
-  /* #29: {@0, @16} = voyage_step_backstepping(@14, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w14;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  res1[0]=w00;
+  arg1[14]=w14;
+  res1[0]=w15;
   res1[1]=w16;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #30: output[0][1] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+39);
-  /* #31: @1 = input[1][2] */
-  casadi_copy(arg[1] ? arg[1]+6 : 0, 3, w01);
-  /* #32: @2 = input[2][2] */
-  w02 = arg[2] ? arg[2][2] : 0;
-  /* #33: @3 = input[3][2] */
-  casadi_copy(arg[3] ? arg[3]+12 : 0, 6, w03);
-  /* #34: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+180 : casadi_zeros;
-  /* #35: @5 = input[5][2] */
-  w05 = arg[5] ? arg[5][2] : 0;
-  /* #36: @6 = input[6][2] */
-  w06 = arg[6] ? arg[6][2] : 0;
-  /* #37: @7 = input[7][2] */
-  casadi_copy(arg[7] ? arg[7]+4 : 0, 2, w07);
-  /* #38: @8 = input[8][2] */
-  w08 = arg[8] ? arg[8][2] : 0;
-  /* #39: @9 = input[9][2] */
-  w09 = arg[9] ? arg[9][2] : 0;
-  /* #40: @10 = input[10][2] */
-  casadi_copy(arg[10] ? arg[10]+4 : 0, 2, w10);
-  /* #41: @11 = input[11][2] */
-  casadi_copy(arg[11] ? arg[11]+6 : 0, 3, w11);
-  /* #42: @12 = input[12][2] */
-  w12 = arg[12] ? arg[12][2] : 0;
-  /* #43: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+60 : casadi_zeros;
-  /* #44: {@14, @17} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w00;
+  /* #16: output[0][0] = @15 */
+  casadi_copy(w15, 39, res[0]);
+  /* #17: @1 = input[1][1] */
+  casadi_copy(arg[1] ? arg[1]+3 : 0, 3, w01);
+  /* #18: @2 = input[2][1] */
+  w02 = arg[2] ? arg[2][1] : 0;
+  /* #19: @3 = input[3][1] */
+  casadi_copy(arg[3] ? arg[3]+6 : 0, 6, w03);
+  /* #20: @4 = input[4][1] */
+  wr04 = arg[4] ? arg[4]+90 : casadi_zeros;
+  /* #21: @5 = input[5][1] */
+  w05 = arg[5] ? arg[5][1] : 0;
+  /* #22: @6 = input[6][1] */
+  w06 = arg[6] ? arg[6][1] : 0;
+  /* #23: @7 = input[7][1] */
+  casadi_copy(arg[7] ? arg[7]+2 : 0, 2, w07);
+  /* #24: @8 = input[8][1] */
+  w08 = arg[8] ? arg[8][1] : 0;
+  /* #25: @9 = input[9][1] */
+  w09 = arg[9] ? arg[9][1] : 0;
+  /* #26: @10 = input[10][1] */
+  casadi_copy(arg[10] ? arg[10]+2 : 0, 2, w10);
+  /* #27: @11 = input[11][1] */
+  casadi_copy(arg[11] ? arg[11]+3 : 0, 3, w11);
+  /* #28: @12 = input[12][1] */
+  w12 = arg[12] ? arg[12][1] : 0;
+  /* #29: @13 = input[13][1] */
+  wr13 = arg[13] ? arg[13]+30 : casadi_zeros;
+  /* #30: @14 = input[14][1] */
+  casadi_copy(arg[14] ? arg[14]+4 : 0, 4, w14);
+  /* #31: {@0, @17} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w15;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -5924,39 +5920,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=w14;
+  res1[0]=w00;
   res1[1]=w17;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #45: output[0][2] = @14 */
-  if (res[0]) casadi_copy(w14, 39, res[0]+78);
-  /* #46: @1 = input[1][3] */
-  casadi_copy(arg[1] ? arg[1]+9 : 0, 3, w01);
-  /* #47: @2 = input[2][3] */
-  w02 = arg[2] ? arg[2][3] : 0;
-  /* #48: @3 = input[3][3] */
-  casadi_copy(arg[3] ? arg[3]+18 : 0, 6, w03);
-  /* #49: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+270 : casadi_zeros;
-  /* #50: @5 = input[5][3] */
-  w05 = arg[5] ? arg[5][3] : 0;
-  /* #51: @6 = input[6][3] */
-  w06 = arg[6] ? arg[6][3] : 0;
-  /* #52: @7 = input[7][3] */
-  casadi_copy(arg[7] ? arg[7]+6 : 0, 2, w07);
-  /* #53: @8 = input[8][3] */
-  w08 = arg[8] ? arg[8][3] : 0;
-  /* #54: @9 = input[9][3] */
-  w09 = arg[9] ? arg[9][3] : 0;
-  /* #55: @10 = input[10][3] */
-  casadi_copy(arg[10] ? arg[10]+6 : 0, 2, w10);
-  /* #56: @11 = input[11][3] */
-  casadi_copy(arg[11] ? arg[11]+9 : 0, 3, w11);
-  /* #57: @12 = input[12][3] */
-  w12 = arg[12] ? arg[12][3] : 0;
-  /* #58: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+90 : casadi_zeros;
-  /* #59: {@0, @18} = voyage_step_backstepping(@14, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w14;
+  /* #32: output[0][1] = @0 */
+  if (res[0]) casadi_copy(w00, 39, res[0]+39);
+  /* #33: @1 = input[1][2] */
+  casadi_copy(arg[1] ? arg[1]+6 : 0, 3, w01);
+  /* #34: @2 = input[2][2] */
+  w02 = arg[2] ? arg[2][2] : 0;
+  /* #35: @3 = input[3][2] */
+  casadi_copy(arg[3] ? arg[3]+12 : 0, 6, w03);
+  /* #36: @4 = input[4][2] */
+  wr04 = arg[4] ? arg[4]+180 : casadi_zeros;
+  /* #37: @5 = input[5][2] */
+  w05 = arg[5] ? arg[5][2] : 0;
+  /* #38: @6 = input[6][2] */
+  w06 = arg[6] ? arg[6][2] : 0;
+  /* #39: @7 = input[7][2] */
+  casadi_copy(arg[7] ? arg[7]+4 : 0, 2, w07);
+  /* #40: @8 = input[8][2] */
+  w08 = arg[8] ? arg[8][2] : 0;
+  /* #41: @9 = input[9][2] */
+  w09 = arg[9] ? arg[9][2] : 0;
+  /* #42: @10 = input[10][2] */
+  casadi_copy(arg[10] ? arg[10]+4 : 0, 2, w10);
+  /* #43: @11 = input[11][2] */
+  casadi_copy(arg[11] ? arg[11]+6 : 0, 3, w11);
+  /* #44: @12 = input[12][2] */
+  w12 = arg[12] ? arg[12][2] : 0;
+  /* #45: @13 = input[13][2] */
+  wr13 = arg[13] ? arg[13]+60 : casadi_zeros;
+  /* #46: @14 = input[14][2] */
+  casadi_copy(arg[14] ? arg[14]+8 : 0, 4, w14);
+  /* #47: {@15, @18} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w00;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -5970,39 +5969,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w00;
+  arg1[14]=w14;
+  res1[0]=w15;
   res1[1]=w18;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #60: output[0][3] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+117);
-  /* #61: @1 = input[1][4] */
-  casadi_copy(arg[1] ? arg[1]+12 : 0, 3, w01);
-  /* #62: @2 = input[2][4] */
-  w02 = arg[2] ? arg[2][4] : 0;
-  /* #63: @3 = input[3][4] */
-  casadi_copy(arg[3] ? arg[3]+24 : 0, 6, w03);
-  /* #64: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+360 : casadi_zeros;
-  /* #65: @5 = input[5][4] */
-  w05 = arg[5] ? arg[5][4] : 0;
-  /* #66: @6 = input[6][4] */
-  w06 = arg[6] ? arg[6][4] : 0;
-  /* #67: @7 = input[7][4] */
-  casadi_copy(arg[7] ? arg[7]+8 : 0, 2, w07);
-  /* #68: @8 = input[8][4] */
-  w08 = arg[8] ? arg[8][4] : 0;
-  /* #69: @9 = input[9][4] */
-  w09 = arg[9] ? arg[9][4] : 0;
-  /* #70: @10 = input[10][4] */
-  casadi_copy(arg[10] ? arg[10]+8 : 0, 2, w10);
-  /* #71: @11 = input[11][4] */
-  casadi_copy(arg[11] ? arg[11]+12 : 0, 3, w11);
-  /* #72: @12 = input[12][4] */
-  w12 = arg[12] ? arg[12][4] : 0;
-  /* #73: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+120 : casadi_zeros;
-  /* #74: {@14, @19} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w00;
+  /* #48: output[0][2] = @15 */
+  if (res[0]) casadi_copy(w15, 39, res[0]+78);
+  /* #49: @1 = input[1][3] */
+  casadi_copy(arg[1] ? arg[1]+9 : 0, 3, w01);
+  /* #50: @2 = input[2][3] */
+  w02 = arg[2] ? arg[2][3] : 0;
+  /* #51: @3 = input[3][3] */
+  casadi_copy(arg[3] ? arg[3]+18 : 0, 6, w03);
+  /* #52: @4 = input[4][3] */
+  wr04 = arg[4] ? arg[4]+270 : casadi_zeros;
+  /* #53: @5 = input[5][3] */
+  w05 = arg[5] ? arg[5][3] : 0;
+  /* #54: @6 = input[6][3] */
+  w06 = arg[6] ? arg[6][3] : 0;
+  /* #55: @7 = input[7][3] */
+  casadi_copy(arg[7] ? arg[7]+6 : 0, 2, w07);
+  /* #56: @8 = input[8][3] */
+  w08 = arg[8] ? arg[8][3] : 0;
+  /* #57: @9 = input[9][3] */
+  w09 = arg[9] ? arg[9][3] : 0;
+  /* #58: @10 = input[10][3] */
+  casadi_copy(arg[10] ? arg[10]+6 : 0, 2, w10);
+  /* #59: @11 = input[11][3] */
+  casadi_copy(arg[11] ? arg[11]+9 : 0, 3, w11);
+  /* #60: @12 = input[12][3] */
+  w12 = arg[12] ? arg[12][3] : 0;
+  /* #61: @13 = input[13][3] */
+  wr13 = arg[13] ? arg[13]+90 : casadi_zeros;
+  /* #62: @14 = input[14][3] */
+  casadi_copy(arg[14] ? arg[14]+12 : 0, 4, w14);
+  /* #63: {@0, @19} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w15;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -6016,39 +6018,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=w14;
+  res1[0]=w00;
   res1[1]=w19;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #75: output[0][4] = @14 */
-  if (res[0]) casadi_copy(w14, 39, res[0]+156);
-  /* #76: @1 = input[1][5] */
-  casadi_copy(arg[1] ? arg[1]+15 : 0, 3, w01);
-  /* #77: @2 = input[2][5] */
-  w02 = arg[2] ? arg[2][5] : 0;
-  /* #78: @3 = input[3][5] */
-  casadi_copy(arg[3] ? arg[3]+30 : 0, 6, w03);
-  /* #79: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+450 : casadi_zeros;
-  /* #80: @5 = input[5][5] */
-  w05 = arg[5] ? arg[5][5] : 0;
-  /* #81: @6 = input[6][5] */
-  w06 = arg[6] ? arg[6][5] : 0;
-  /* #82: @7 = input[7][5] */
-  casadi_copy(arg[7] ? arg[7]+10 : 0, 2, w07);
-  /* #83: @8 = input[8][5] */
-  w08 = arg[8] ? arg[8][5] : 0;
-  /* #84: @9 = input[9][5] */
-  w09 = arg[9] ? arg[9][5] : 0;
-  /* #85: @10 = input[10][5] */
-  casadi_copy(arg[10] ? arg[10]+10 : 0, 2, w10);
-  /* #86: @11 = input[11][5] */
-  casadi_copy(arg[11] ? arg[11]+15 : 0, 3, w11);
-  /* #87: @12 = input[12][5] */
-  w12 = arg[12] ? arg[12][5] : 0;
-  /* #88: @13 = input[13][5] */
-  wr13 = arg[13] ? arg[13]+150 : casadi_zeros;
-  /* #89: {@0, @20} = voyage_step_backstepping(@14, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w14;
+  /* #64: output[0][3] = @0 */
+  if (res[0]) casadi_copy(w00, 39, res[0]+117);
+  /* #65: @1 = input[1][4] */
+  casadi_copy(arg[1] ? arg[1]+12 : 0, 3, w01);
+  /* #66: @2 = input[2][4] */
+  w02 = arg[2] ? arg[2][4] : 0;
+  /* #67: @3 = input[3][4] */
+  casadi_copy(arg[3] ? arg[3]+24 : 0, 6, w03);
+  /* #68: @4 = input[4][4] */
+  wr04 = arg[4] ? arg[4]+360 : casadi_zeros;
+  /* #69: @5 = input[5][4] */
+  w05 = arg[5] ? arg[5][4] : 0;
+  /* #70: @6 = input[6][4] */
+  w06 = arg[6] ? arg[6][4] : 0;
+  /* #71: @7 = input[7][4] */
+  casadi_copy(arg[7] ? arg[7]+8 : 0, 2, w07);
+  /* #72: @8 = input[8][4] */
+  w08 = arg[8] ? arg[8][4] : 0;
+  /* #73: @9 = input[9][4] */
+  w09 = arg[9] ? arg[9][4] : 0;
+  /* #74: @10 = input[10][4] */
+  casadi_copy(arg[10] ? arg[10]+8 : 0, 2, w10);
+  /* #75: @11 = input[11][4] */
+  casadi_copy(arg[11] ? arg[11]+12 : 0, 3, w11);
+  /* #76: @12 = input[12][4] */
+  w12 = arg[12] ? arg[12][4] : 0;
+  /* #77: @13 = input[13][4] */
+  wr13 = arg[13] ? arg[13]+120 : casadi_zeros;
+  /* #78: @14 = input[14][4] */
+  casadi_copy(arg[14] ? arg[14]+16 : 0, 4, w14);
+  /* #79: {@15, @20} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w00;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -6062,39 +6067,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w00;
+  arg1[14]=w14;
+  res1[0]=w15;
   res1[1]=w20;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #90: output[0][5] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+195);
-  /* #91: @1 = input[1][6] */
-  casadi_copy(arg[1] ? arg[1]+18 : 0, 3, w01);
-  /* #92: @2 = input[2][6] */
-  w02 = arg[2] ? arg[2][6] : 0;
-  /* #93: @3 = input[3][6] */
-  casadi_copy(arg[3] ? arg[3]+36 : 0, 6, w03);
-  /* #94: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+540 : casadi_zeros;
-  /* #95: @5 = input[5][6] */
-  w05 = arg[5] ? arg[5][6] : 0;
-  /* #96: @6 = input[6][6] */
-  w06 = arg[6] ? arg[6][6] : 0;
-  /* #97: @7 = input[7][6] */
-  casadi_copy(arg[7] ? arg[7]+12 : 0, 2, w07);
-  /* #98: @8 = input[8][6] */
-  w08 = arg[8] ? arg[8][6] : 0;
-  /* #99: @9 = input[9][6] */
-  w09 = arg[9] ? arg[9][6] : 0;
-  /* #100: @10 = input[10][6] */
-  casadi_copy(arg[10] ? arg[10]+12 : 0, 2, w10);
-  /* #101: @11 = input[11][6] */
-  casadi_copy(arg[11] ? arg[11]+18 : 0, 3, w11);
-  /* #102: @12 = input[12][6] */
-  w12 = arg[12] ? arg[12][6] : 0;
-  /* #103: @13 = input[13][6] */
-  wr13 = arg[13] ? arg[13]+180 : casadi_zeros;
-  /* #104: {@14, @21} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w00;
+  /* #80: output[0][4] = @15 */
+  if (res[0]) casadi_copy(w15, 39, res[0]+156);
+  /* #81: @1 = input[1][5] */
+  casadi_copy(arg[1] ? arg[1]+15 : 0, 3, w01);
+  /* #82: @2 = input[2][5] */
+  w02 = arg[2] ? arg[2][5] : 0;
+  /* #83: @3 = input[3][5] */
+  casadi_copy(arg[3] ? arg[3]+30 : 0, 6, w03);
+  /* #84: @4 = input[4][5] */
+  wr04 = arg[4] ? arg[4]+450 : casadi_zeros;
+  /* #85: @5 = input[5][5] */
+  w05 = arg[5] ? arg[5][5] : 0;
+  /* #86: @6 = input[6][5] */
+  w06 = arg[6] ? arg[6][5] : 0;
+  /* #87: @7 = input[7][5] */
+  casadi_copy(arg[7] ? arg[7]+10 : 0, 2, w07);
+  /* #88: @8 = input[8][5] */
+  w08 = arg[8] ? arg[8][5] : 0;
+  /* #89: @9 = input[9][5] */
+  w09 = arg[9] ? arg[9][5] : 0;
+  /* #90: @10 = input[10][5] */
+  casadi_copy(arg[10] ? arg[10]+10 : 0, 2, w10);
+  /* #91: @11 = input[11][5] */
+  casadi_copy(arg[11] ? arg[11]+15 : 0, 3, w11);
+  /* #92: @12 = input[12][5] */
+  w12 = arg[12] ? arg[12][5] : 0;
+  /* #93: @13 = input[13][5] */
+  wr13 = arg[13] ? arg[13]+150 : casadi_zeros;
+  /* #94: @14 = input[14][5] */
+  casadi_copy(arg[14] ? arg[14]+20 : 0, 4, w14);
+  /* #95: {@0, @21} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w15;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -6108,84 +6116,41 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=w14;
+  res1[0]=w00;
   res1[1]=w21;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #105: output[0][6] = @14 */
-  if (res[0]) casadi_copy(w14, 39, res[0]+234);
-  /* #106: @1 = input[1][7] */
-  casadi_copy(arg[1] ? arg[1]+21 : 0, 3, w01);
-  /* #107: @2 = input[2][7] */
-  w02 = arg[2] ? arg[2][7] : 0;
-  /* #108: @3 = input[3][7] */
-  casadi_copy(arg[3] ? arg[3]+42 : 0, 6, w03);
-  /* #109: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+630 : casadi_zeros;
-  /* #110: @5 = input[5][7] */
-  w05 = arg[5] ? arg[5][7] : 0;
-  /* #111: @6 = input[6][7] */
-  w06 = arg[6] ? arg[6][7] : 0;
-  /* #112: @7 = input[7][7] */
-  casadi_copy(arg[7] ? arg[7]+14 : 0, 2, w07);
-  /* #113: @8 = input[8][7] */
-  w08 = arg[8] ? arg[8][7] : 0;
-  /* #114: @9 = input[9][7] */
-  w09 = arg[9] ? arg[9][7] : 0;
-  /* #115: @10 = input[10][7] */
-  casadi_copy(arg[10] ? arg[10]+14 : 0, 2, w10);
-  /* #116: @11 = input[11][7] */
-  casadi_copy(arg[11] ? arg[11]+21 : 0, 3, w11);
-  /* #117: @12 = input[12][7] */
-  w12 = arg[12] ? arg[12][7] : 0;
-  /* #118: @13 = input[13][7] */
-  wr13 = arg[13] ? arg[13]+210 : casadi_zeros;
-  /* #119: {@0, @22} = voyage_step_backstepping(@14, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w14;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  res1[0]=w00;
-  res1[1]=w22;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #120: output[0][7] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+273);
-  /* #121: @1 = input[1][8] */
-  casadi_copy(arg[1] ? arg[1]+24 : 0, 3, w01);
-  /* #122: @2 = input[2][8] */
-  w02 = arg[2] ? arg[2][8] : 0;
-  /* #123: @3 = input[3][8] */
-  casadi_copy(arg[3] ? arg[3]+48 : 0, 6, w03);
-  /* #124: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+720 : casadi_zeros;
-  /* #125: @5 = input[5][8] */
-  w05 = arg[5] ? arg[5][8] : 0;
-  /* #126: @6 = input[6][8] */
-  w06 = arg[6] ? arg[6][8] : 0;
-  /* #127: @7 = input[7][8] */
-  casadi_copy(arg[7] ? arg[7]+16 : 0, 2, w07);
-  /* #128: @8 = input[8][8] */
-  w08 = arg[8] ? arg[8][8] : 0;
-  /* #129: @9 = input[9][8] */
-  w09 = arg[9] ? arg[9][8] : 0;
-  /* #130: @10 = input[10][8] */
-  casadi_copy(arg[10] ? arg[10]+16 : 0, 2, w10);
-  /* #131: @11 = input[11][8] */
-  casadi_copy(arg[11] ? arg[11]+24 : 0, 3, w11);
-  /* #132: @12 = input[12][8] */
-  w12 = arg[12] ? arg[12][8] : 0;
-  /* #133: @13 = input[13][8] */
-  wr13 = arg[13] ? arg[13]+240 : casadi_zeros;
-  /* #134: {@14, @23} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #96: output[0][5] = @0 */
+  if (res[0]) casadi_copy(w00, 39, res[0]+195);
+  /* #97: @1 = input[1][6] */
+  casadi_copy(arg[1] ? arg[1]+18 : 0, 3, w01);
+  /* #98: @2 = input[2][6] */
+  w02 = arg[2] ? arg[2][6] : 0;
+  /* #99: @3 = input[3][6] */
+  casadi_copy(arg[3] ? arg[3]+36 : 0, 6, w03);
+  /* #100: @4 = input[4][6] */
+  wr04 = arg[4] ? arg[4]+540 : casadi_zeros;
+  /* #101: @5 = input[5][6] */
+  w05 = arg[5] ? arg[5][6] : 0;
+  /* #102: @6 = input[6][6] */
+  w06 = arg[6] ? arg[6][6] : 0;
+  /* #103: @7 = input[7][6] */
+  casadi_copy(arg[7] ? arg[7]+12 : 0, 2, w07);
+  /* #104: @8 = input[8][6] */
+  w08 = arg[8] ? arg[8][6] : 0;
+  /* #105: @9 = input[9][6] */
+  w09 = arg[9] ? arg[9][6] : 0;
+  /* #106: @10 = input[10][6] */
+  casadi_copy(arg[10] ? arg[10]+12 : 0, 2, w10);
+  /* #107: @11 = input[11][6] */
+  casadi_copy(arg[11] ? arg[11]+18 : 0, 3, w11);
+  /* #108: @12 = input[12][6] */
+  w12 = arg[12] ? arg[12][6] : 0;
+  /* #109: @13 = input[13][6] */
+  wr13 = arg[13] ? arg[13]+180 : casadi_zeros;
+  /* #110: @14 = input[14][6] */
+  casadi_copy(arg[14] ? arg[14]+24 : 0, 4, w14);
+  /* #111: {@15, @22} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=w01;
   arg1[2]=(&w02);
@@ -6200,39 +6165,42 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
-  res1[0]=w14;
-  res1[1]=w23;
+  arg1[14]=w14;
+  res1[0]=w15;
+  res1[1]=w22;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #135: output[0][8] = @14 */
-  if (res[0]) casadi_copy(w14, 39, res[0]+312);
-  /* #136: @1 = input[1][9] */
-  casadi_copy(arg[1] ? arg[1]+27 : 0, 3, w01);
-  /* #137: @2 = input[2][9] */
-  w02 = arg[2] ? arg[2][9] : 0;
-  /* #138: @3 = input[3][9] */
-  casadi_copy(arg[3] ? arg[3]+54 : 0, 6, w03);
-  /* #139: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+810 : casadi_zeros;
-  /* #140: @5 = input[5][9] */
-  w05 = arg[5] ? arg[5][9] : 0;
-  /* #141: @6 = input[6][9] */
-  w06 = arg[6] ? arg[6][9] : 0;
-  /* #142: @7 = input[7][9] */
-  casadi_copy(arg[7] ? arg[7]+18 : 0, 2, w07);
-  /* #143: @8 = input[8][9] */
-  w08 = arg[8] ? arg[8][9] : 0;
-  /* #144: @9 = input[9][9] */
-  w09 = arg[9] ? arg[9][9] : 0;
-  /* #145: @10 = input[10][9] */
-  casadi_copy(arg[10] ? arg[10]+18 : 0, 2, w10);
-  /* #146: @11 = input[11][9] */
-  casadi_copy(arg[11] ? arg[11]+27 : 0, 3, w11);
-  /* #147: @12 = input[12][9] */
-  w12 = arg[12] ? arg[12][9] : 0;
-  /* #148: @13 = input[13][9] */
-  wr13 = arg[13] ? arg[13]+270 : casadi_zeros;
-  /* #149: {@0, @24} = voyage_step_backstepping(@14, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w14;
+  /* #112: output[0][6] = @15 */
+  if (res[0]) casadi_copy(w15, 39, res[0]+234);
+  /* #113: @1 = input[1][7] */
+  casadi_copy(arg[1] ? arg[1]+21 : 0, 3, w01);
+  /* #114: @2 = input[2][7] */
+  w02 = arg[2] ? arg[2][7] : 0;
+  /* #115: @3 = input[3][7] */
+  casadi_copy(arg[3] ? arg[3]+42 : 0, 6, w03);
+  /* #116: @4 = input[4][7] */
+  wr04 = arg[4] ? arg[4]+630 : casadi_zeros;
+  /* #117: @5 = input[5][7] */
+  w05 = arg[5] ? arg[5][7] : 0;
+  /* #118: @6 = input[6][7] */
+  w06 = arg[6] ? arg[6][7] : 0;
+  /* #119: @7 = input[7][7] */
+  casadi_copy(arg[7] ? arg[7]+14 : 0, 2, w07);
+  /* #120: @8 = input[8][7] */
+  w08 = arg[8] ? arg[8][7] : 0;
+  /* #121: @9 = input[9][7] */
+  w09 = arg[9] ? arg[9][7] : 0;
+  /* #122: @10 = input[10][7] */
+  casadi_copy(arg[10] ? arg[10]+14 : 0, 2, w10);
+  /* #123: @11 = input[11][7] */
+  casadi_copy(arg[11] ? arg[11]+21 : 0, 3, w11);
+  /* #124: @12 = input[12][7] */
+  w12 = arg[12] ? arg[12][7] : 0;
+  /* #125: @13 = input[13][7] */
+  wr13 = arg[13] ? arg[13]+210 : casadi_zeros;
+  /* #126: @14 = input[14][7] */
+  casadi_copy(arg[14] ? arg[14]+28 : 0, 4, w14);
+  /* #127: {@0, @23} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w15;
   arg1[1]=w01;
   arg1[2]=(&w02);
   arg1[3]=w03;
@@ -6246,31 +6214,130 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w11;
   arg1[12]=(&w12);
   arg1[13]=wr13;
+  arg1[14]=w14;
   res1[0]=w00;
+  res1[1]=w23;
+  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
+  /* #128: output[0][7] = @0 */
+  if (res[0]) casadi_copy(w00, 39, res[0]+273);
+  /* #129: @1 = input[1][8] */
+  casadi_copy(arg[1] ? arg[1]+24 : 0, 3, w01);
+  /* #130: @2 = input[2][8] */
+  w02 = arg[2] ? arg[2][8] : 0;
+  /* #131: @3 = input[3][8] */
+  casadi_copy(arg[3] ? arg[3]+48 : 0, 6, w03);
+  /* #132: @4 = input[4][8] */
+  wr04 = arg[4] ? arg[4]+720 : casadi_zeros;
+  /* #133: @5 = input[5][8] */
+  w05 = arg[5] ? arg[5][8] : 0;
+  /* #134: @6 = input[6][8] */
+  w06 = arg[6] ? arg[6][8] : 0;
+  /* #135: @7 = input[7][8] */
+  casadi_copy(arg[7] ? arg[7]+16 : 0, 2, w07);
+  /* #136: @8 = input[8][8] */
+  w08 = arg[8] ? arg[8][8] : 0;
+  /* #137: @9 = input[9][8] */
+  w09 = arg[9] ? arg[9][8] : 0;
+  /* #138: @10 = input[10][8] */
+  casadi_copy(arg[10] ? arg[10]+16 : 0, 2, w10);
+  /* #139: @11 = input[11][8] */
+  casadi_copy(arg[11] ? arg[11]+24 : 0, 3, w11);
+  /* #140: @12 = input[12][8] */
+  w12 = arg[12] ? arg[12][8] : 0;
+  /* #141: @13 = input[13][8] */
+  wr13 = arg[13] ? arg[13]+240 : casadi_zeros;
+  /* #142: @14 = input[14][8] */
+  casadi_copy(arg[14] ? arg[14]+32 : 0, 4, w14);
+  /* #143: {@15, @24} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w00;
+  arg1[1]=w01;
+  arg1[2]=(&w02);
+  arg1[3]=w03;
+  arg1[4]=wr04;
+  arg1[5]=(&w05);
+  arg1[6]=(&w06);
+  arg1[7]=w07;
+  arg1[8]=(&w08);
+  arg1[9]=(&w09);
+  arg1[10]=w10;
+  arg1[11]=w11;
+  arg1[12]=(&w12);
+  arg1[13]=wr13;
+  arg1[14]=w14;
+  res1[0]=w15;
   res1[1]=w24;
   if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #150: output[0][9] = @0 */
+  /* #144: output[0][8] = @15 */
+  if (res[0]) casadi_copy(w15, 39, res[0]+312);
+  /* #145: @1 = input[1][9] */
+  casadi_copy(arg[1] ? arg[1]+27 : 0, 3, w01);
+  /* #146: @2 = input[2][9] */
+  w02 = arg[2] ? arg[2][9] : 0;
+  /* #147: @3 = input[3][9] */
+  casadi_copy(arg[3] ? arg[3]+54 : 0, 6, w03);
+  /* #148: @4 = input[4][9] */
+  wr04 = arg[4] ? arg[4]+810 : casadi_zeros;
+  /* #149: @5 = input[5][9] */
+  w05 = arg[5] ? arg[5][9] : 0;
+  /* #150: @6 = input[6][9] */
+  w06 = arg[6] ? arg[6][9] : 0;
+  /* #151: @7 = input[7][9] */
+  casadi_copy(arg[7] ? arg[7]+18 : 0, 2, w07);
+  /* #152: @8 = input[8][9] */
+  w08 = arg[8] ? arg[8][9] : 0;
+  /* #153: @9 = input[9][9] */
+  w09 = arg[9] ? arg[9][9] : 0;
+  /* #154: @10 = input[10][9] */
+  casadi_copy(arg[10] ? arg[10]+18 : 0, 2, w10);
+  /* #155: @11 = input[11][9] */
+  casadi_copy(arg[11] ? arg[11]+27 : 0, 3, w11);
+  /* #156: @12 = input[12][9] */
+  w12 = arg[12] ? arg[12][9] : 0;
+  /* #157: @13 = input[13][9] */
+  wr13 = arg[13] ? arg[13]+270 : casadi_zeros;
+  /* #158: @14 = input[14][9] */
+  casadi_copy(arg[14] ? arg[14]+36 : 0, 4, w14);
+  /* #159: {@0, @25} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w15;
+  arg1[1]=w01;
+  arg1[2]=(&w02);
+  arg1[3]=w03;
+  arg1[4]=wr04;
+  arg1[5]=(&w05);
+  arg1[6]=(&w06);
+  arg1[7]=w07;
+  arg1[8]=(&w08);
+  arg1[9]=(&w09);
+  arg1[10]=w10;
+  arg1[11]=w11;
+  arg1[12]=(&w12);
+  arg1[13]=wr13;
+  arg1[14]=w14;
+  res1[0]=w00;
+  res1[1]=w25;
+  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
+  /* #160: output[0][9] = @0 */
   if (res[0]) casadi_copy(w00, 39, res[0]+351);
-  /* #151: output[1][0] = @15 */
-  casadi_copy(w15, 33, res[1]);
-  /* #152: output[1][1] = @16 */
-  if (res[1]) casadi_copy(w16, 33, res[1]+33);
-  /* #153: output[1][2] = @17 */
-  if (res[1]) casadi_copy(w17, 33, res[1]+66);
-  /* #154: output[1][3] = @18 */
-  if (res[1]) casadi_copy(w18, 33, res[1]+99);
-  /* #155: output[1][4] = @19 */
-  if (res[1]) casadi_copy(w19, 33, res[1]+132);
-  /* #156: output[1][5] = @20 */
-  if (res[1]) casadi_copy(w20, 33, res[1]+165);
-  /* #157: output[1][6] = @21 */
-  if (res[1]) casadi_copy(w21, 33, res[1]+198);
-  /* #158: output[1][7] = @22 */
-  if (res[1]) casadi_copy(w22, 33, res[1]+231);
-  /* #159: output[1][8] = @23 */
-  if (res[1]) casadi_copy(w23, 33, res[1]+264);
-  /* #160: output[1][9] = @24 */
-  if (res[1]) casadi_copy(w24, 33, res[1]+297);
+  /* #161: output[1][0] = @16 */
+  casadi_copy(w16, 33, res[1]);
+  /* #162: output[1][1] = @17 */
+  if (res[1]) casadi_copy(w17, 33, res[1]+33);
+  /* #163: output[1][2] = @18 */
+  if (res[1]) casadi_copy(w18, 33, res[1]+66);
+  /* #164: output[1][3] = @19 */
+  if (res[1]) casadi_copy(w19, 33, res[1]+99);
+  /* #165: output[1][4] = @20 */
+  if (res[1]) casadi_copy(w20, 33, res[1]+132);
+  /* #166: output[1][5] = @21 */
+  if (res[1]) casadi_copy(w21, 33, res[1]+165);
+  /* #167: output[1][6] = @22 */
+  if (res[1]) casadi_copy(w22, 33, res[1]+198);
+  /* #168: output[1][7] = @23 */
+  if (res[1]) casadi_copy(w23, 33, res[1]+231);
+  /* #169: output[1][8] = @24 */
+  if (res[1]) casadi_copy(w24, 33, res[1]+264);
+  /* #170: output[1][9] = @25 */
+  if (res[1]) casadi_copy(w25, 33, res[1]+297);
   return 0;
 }
 
@@ -6282,12 +6349,12 @@ void casadi_f2_decref(void) {
   casadi_f3_decref();
 }
 
-/* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[30x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100])->(X_next[39x100],log[33x100]) */
+/* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[30x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100],coverage[4x100])->(X_next[39x100],log[33x100]) */
 static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+5350, *w14=w+5389, *w15=w+5779, *w16=w+6109, *w17=w+6439, *w18=w+6769, *w19=w+7099, *w20=w+7429, *w21=w+7759, *w22=w+8089, *w23=w+8419;
-  casadi_real *w24=w+8749;
-  const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
-  const casadi_real *wr11, *wr12, *wr13;
+  casadi_real **res1=res+2, *w00=w+5360, *w15=w+5399, *w16=w+5789, *w17=w+6119, *w18=w+6449, *w19=w+6779, *w20=w+7109, *w21=w+7439, *w22=w+7769, *w23=w+8099, *w24=w+8429;
+  casadi_real *w25=w+8759;
+  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
+  const casadi_real *wr11, *wr12, *wr13, *wr14;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -6316,7 +6383,9 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   wr12 = arg[12] ? arg[12] : casadi_zeros;
   /* #13: @13 = input[13][0] */
   wr13 = arg[13] ? arg[13] : casadi_zeros;
-  /* #14: {@14, @15} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #14: @14 = input[14][0] */
+  wr14 = arg[14] ? arg[14] : casadi_zeros;
+  /* #15: {@15, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6331,88 +6400,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
-  res1[1]=w15;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #15: output[0][0] = @14 */
-  casadi_copy(w14, 390, res[0]);
-  /* #16: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #17: @1 = input[1][1] */
-  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
-  /* #18: @2 = input[2][1] */
-  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
-  /* #19: @3 = input[3][1] */
-  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
-  /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+900 : casadi_zeros;
-  /* #21: @5 = input[5][1] */
-  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
-  /* #22: @6 = input[6][1] */
-  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
-  /* #23: @7 = input[7][1] */
-  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
-  /* #24: @8 = input[8][1] */
-  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
-  /* #25: @9 = input[9][1] */
-  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
-  /* #26: @10 = input[10][1] */
-  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
-  /* #27: @11 = input[11][1] */
-  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
-  /* #28: @12 = input[12][1] */
-  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
-  /* #29: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
-  /* #30: {@14, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w16;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #31: output[0][1] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+390);
-  /* #32: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #33: @1 = input[1][2] */
-  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
-  /* #34: @2 = input[2][2] */
-  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
-  /* #35: @3 = input[3][2] */
-  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
-  /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1800 : casadi_zeros;
-  /* #37: @5 = input[5][2] */
-  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
-  /* #38: @6 = input[6][2] */
-  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
-  /* #39: @7 = input[7][2] */
-  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
-  /* #40: @8 = input[8][2] */
-  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
-  /* #41: @9 = input[9][2] */
-  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
-  /* #42: @10 = input[10][2] */
-  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
-  /* #43: @11 = input[11][2] */
-  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
-  /* #44: @12 = input[12][2] */
-  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
-  /* #45: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
-  /* #46: {@14, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #16: output[0][0] = @15 */
+  casadi_copy(w15, 390, res[0]);
+  /* #17: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #18: @1 = input[1][1] */
+  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
+  /* #19: @2 = input[2][1] */
+  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
+  /* #20: @3 = input[3][1] */
+  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
+  /* #21: @4 = input[4][1] */
+  wr04 = arg[4] ? arg[4]+900 : casadi_zeros;
+  /* #22: @5 = input[5][1] */
+  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
+  /* #23: @6 = input[6][1] */
+  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
+  /* #24: @7 = input[7][1] */
+  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
+  /* #25: @8 = input[8][1] */
+  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
+  /* #26: @9 = input[9][1] */
+  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
+  /* #27: @10 = input[10][1] */
+  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
+  /* #28: @11 = input[11][1] */
+  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
+  /* #29: @12 = input[12][1] */
+  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
+  /* #30: @13 = input[13][1] */
+  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
+  /* #31: @14 = input[14][1] */
+  wr14 = arg[14] ? arg[14]+40 : casadi_zeros;
+  /* #32: {@15, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6427,40 +6451,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w17;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #47: output[0][2] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+780);
-  /* #48: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #49: @1 = input[1][3] */
-  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
-  /* #50: @2 = input[2][3] */
-  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
-  /* #51: @3 = input[3][3] */
-  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
-  /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+2700 : casadi_zeros;
-  /* #53: @5 = input[5][3] */
-  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
-  /* #54: @6 = input[6][3] */
-  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
-  /* #55: @7 = input[7][3] */
-  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
-  /* #56: @8 = input[8][3] */
-  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
-  /* #57: @9 = input[9][3] */
-  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
-  /* #58: @10 = input[10][3] */
-  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
-  /* #59: @11 = input[11][3] */
-  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
-  /* #60: @12 = input[12][3] */
-  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
-  /* #61: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
-  /* #62: {@14, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #33: output[0][1] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+390);
+  /* #34: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #35: @1 = input[1][2] */
+  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
+  /* #36: @2 = input[2][2] */
+  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
+  /* #37: @3 = input[3][2] */
+  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
+  /* #38: @4 = input[4][2] */
+  wr04 = arg[4] ? arg[4]+1800 : casadi_zeros;
+  /* #39: @5 = input[5][2] */
+  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
+  /* #40: @6 = input[6][2] */
+  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
+  /* #41: @7 = input[7][2] */
+  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
+  /* #42: @8 = input[8][2] */
+  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
+  /* #43: @9 = input[9][2] */
+  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
+  /* #44: @10 = input[10][2] */
+  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
+  /* #45: @11 = input[11][2] */
+  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
+  /* #46: @12 = input[12][2] */
+  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
+  /* #47: @13 = input[13][2] */
+  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
+  /* #48: @14 = input[14][2] */
+  wr14 = arg[14] ? arg[14]+80 : casadi_zeros;
+  /* #49: {@15, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6475,40 +6502,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w18;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #63: output[0][3] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+1170);
-  /* #64: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #65: @1 = input[1][4] */
-  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
-  /* #66: @2 = input[2][4] */
-  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
-  /* #67: @3 = input[3][4] */
-  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
-  /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+3600 : casadi_zeros;
-  /* #69: @5 = input[5][4] */
-  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
-  /* #70: @6 = input[6][4] */
-  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
-  /* #71: @7 = input[7][4] */
-  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
-  /* #72: @8 = input[8][4] */
-  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
-  /* #73: @9 = input[9][4] */
-  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
-  /* #74: @10 = input[10][4] */
-  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
-  /* #75: @11 = input[11][4] */
-  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
-  /* #76: @12 = input[12][4] */
-  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
-  /* #77: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
-  /* #78: {@14, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #50: output[0][2] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+780);
+  /* #51: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #52: @1 = input[1][3] */
+  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
+  /* #53: @2 = input[2][3] */
+  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
+  /* #54: @3 = input[3][3] */
+  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
+  /* #55: @4 = input[4][3] */
+  wr04 = arg[4] ? arg[4]+2700 : casadi_zeros;
+  /* #56: @5 = input[5][3] */
+  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
+  /* #57: @6 = input[6][3] */
+  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
+  /* #58: @7 = input[7][3] */
+  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
+  /* #59: @8 = input[8][3] */
+  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
+  /* #60: @9 = input[9][3] */
+  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
+  /* #61: @10 = input[10][3] */
+  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
+  /* #62: @11 = input[11][3] */
+  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
+  /* #63: @12 = input[12][3] */
+  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
+  /* #64: @13 = input[13][3] */
+  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
+  /* #65: @14 = input[14][3] */
+  wr14 = arg[14] ? arg[14]+120 : casadi_zeros;
+  /* #66: {@15, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6523,40 +6553,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w19;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #79: output[0][4] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+1560);
-  /* #80: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #81: @1 = input[1][5] */
-  wr01 = arg[1] ? arg[1]+150 : casadi_zeros;
-  /* #82: @2 = input[2][5] */
-  wr02 = arg[2] ? arg[2]+50 : casadi_zeros;
-  /* #83: @3 = input[3][5] */
-  wr03 = arg[3] ? arg[3]+300 : casadi_zeros;
-  /* #84: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+4500 : casadi_zeros;
-  /* #85: @5 = input[5][5] */
-  wr05 = arg[5] ? arg[5]+50 : casadi_zeros;
-  /* #86: @6 = input[6][5] */
-  wr06 = arg[6] ? arg[6]+50 : casadi_zeros;
-  /* #87: @7 = input[7][5] */
-  wr07 = arg[7] ? arg[7]+100 : casadi_zeros;
-  /* #88: @8 = input[8][5] */
-  wr08 = arg[8] ? arg[8]+50 : casadi_zeros;
-  /* #89: @9 = input[9][5] */
-  wr09 = arg[9] ? arg[9]+50 : casadi_zeros;
-  /* #90: @10 = input[10][5] */
-  wr10 = arg[10] ? arg[10]+100 : casadi_zeros;
-  /* #91: @11 = input[11][5] */
-  wr11 = arg[11] ? arg[11]+150 : casadi_zeros;
-  /* #92: @12 = input[12][5] */
-  wr12 = arg[12] ? arg[12]+50 : casadi_zeros;
-  /* #93: @13 = input[13][5] */
-  wr13 = arg[13] ? arg[13]+1500 : casadi_zeros;
-  /* #94: {@14, @20} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #67: output[0][3] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+1170);
+  /* #68: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #69: @1 = input[1][4] */
+  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
+  /* #70: @2 = input[2][4] */
+  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
+  /* #71: @3 = input[3][4] */
+  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
+  /* #72: @4 = input[4][4] */
+  wr04 = arg[4] ? arg[4]+3600 : casadi_zeros;
+  /* #73: @5 = input[5][4] */
+  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
+  /* #74: @6 = input[6][4] */
+  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
+  /* #75: @7 = input[7][4] */
+  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
+  /* #76: @8 = input[8][4] */
+  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
+  /* #77: @9 = input[9][4] */
+  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
+  /* #78: @10 = input[10][4] */
+  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
+  /* #79: @11 = input[11][4] */
+  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
+  /* #80: @12 = input[12][4] */
+  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
+  /* #81: @13 = input[13][4] */
+  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
+  /* #82: @14 = input[14][4] */
+  wr14 = arg[14] ? arg[14]+160 : casadi_zeros;
+  /* #83: {@15, @20} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6571,40 +6604,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w20;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #95: output[0][5] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+1950);
-  /* #96: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #97: @1 = input[1][6] */
-  wr01 = arg[1] ? arg[1]+180 : casadi_zeros;
-  /* #98: @2 = input[2][6] */
-  wr02 = arg[2] ? arg[2]+60 : casadi_zeros;
-  /* #99: @3 = input[3][6] */
-  wr03 = arg[3] ? arg[3]+360 : casadi_zeros;
-  /* #100: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+5400 : casadi_zeros;
-  /* #101: @5 = input[5][6] */
-  wr05 = arg[5] ? arg[5]+60 : casadi_zeros;
-  /* #102: @6 = input[6][6] */
-  wr06 = arg[6] ? arg[6]+60 : casadi_zeros;
-  /* #103: @7 = input[7][6] */
-  wr07 = arg[7] ? arg[7]+120 : casadi_zeros;
-  /* #104: @8 = input[8][6] */
-  wr08 = arg[8] ? arg[8]+60 : casadi_zeros;
-  /* #105: @9 = input[9][6] */
-  wr09 = arg[9] ? arg[9]+60 : casadi_zeros;
-  /* #106: @10 = input[10][6] */
-  wr10 = arg[10] ? arg[10]+120 : casadi_zeros;
-  /* #107: @11 = input[11][6] */
-  wr11 = arg[11] ? arg[11]+180 : casadi_zeros;
-  /* #108: @12 = input[12][6] */
-  wr12 = arg[12] ? arg[12]+60 : casadi_zeros;
-  /* #109: @13 = input[13][6] */
-  wr13 = arg[13] ? arg[13]+1800 : casadi_zeros;
-  /* #110: {@14, @21} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #84: output[0][4] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+1560);
+  /* #85: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #86: @1 = input[1][5] */
+  wr01 = arg[1] ? arg[1]+150 : casadi_zeros;
+  /* #87: @2 = input[2][5] */
+  wr02 = arg[2] ? arg[2]+50 : casadi_zeros;
+  /* #88: @3 = input[3][5] */
+  wr03 = arg[3] ? arg[3]+300 : casadi_zeros;
+  /* #89: @4 = input[4][5] */
+  wr04 = arg[4] ? arg[4]+4500 : casadi_zeros;
+  /* #90: @5 = input[5][5] */
+  wr05 = arg[5] ? arg[5]+50 : casadi_zeros;
+  /* #91: @6 = input[6][5] */
+  wr06 = arg[6] ? arg[6]+50 : casadi_zeros;
+  /* #92: @7 = input[7][5] */
+  wr07 = arg[7] ? arg[7]+100 : casadi_zeros;
+  /* #93: @8 = input[8][5] */
+  wr08 = arg[8] ? arg[8]+50 : casadi_zeros;
+  /* #94: @9 = input[9][5] */
+  wr09 = arg[9] ? arg[9]+50 : casadi_zeros;
+  /* #95: @10 = input[10][5] */
+  wr10 = arg[10] ? arg[10]+100 : casadi_zeros;
+  /* #96: @11 = input[11][5] */
+  wr11 = arg[11] ? arg[11]+150 : casadi_zeros;
+  /* #97: @12 = input[12][5] */
+  wr12 = arg[12] ? arg[12]+50 : casadi_zeros;
+  /* #98: @13 = input[13][5] */
+  wr13 = arg[13] ? arg[13]+1500 : casadi_zeros;
+  /* #99: @14 = input[14][5] */
+  wr14 = arg[14] ? arg[14]+200 : casadi_zeros;
+  /* #100: {@15, @21} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6619,40 +6655,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w21;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #111: output[0][6] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+2340);
-  /* #112: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #113: @1 = input[1][7] */
-  wr01 = arg[1] ? arg[1]+210 : casadi_zeros;
-  /* #114: @2 = input[2][7] */
-  wr02 = arg[2] ? arg[2]+70 : casadi_zeros;
-  /* #115: @3 = input[3][7] */
-  wr03 = arg[3] ? arg[3]+420 : casadi_zeros;
-  /* #116: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+6300 : casadi_zeros;
-  /* #117: @5 = input[5][7] */
-  wr05 = arg[5] ? arg[5]+70 : casadi_zeros;
-  /* #118: @6 = input[6][7] */
-  wr06 = arg[6] ? arg[6]+70 : casadi_zeros;
-  /* #119: @7 = input[7][7] */
-  wr07 = arg[7] ? arg[7]+140 : casadi_zeros;
-  /* #120: @8 = input[8][7] */
-  wr08 = arg[8] ? arg[8]+70 : casadi_zeros;
-  /* #121: @9 = input[9][7] */
-  wr09 = arg[9] ? arg[9]+70 : casadi_zeros;
-  /* #122: @10 = input[10][7] */
-  wr10 = arg[10] ? arg[10]+140 : casadi_zeros;
-  /* #123: @11 = input[11][7] */
-  wr11 = arg[11] ? arg[11]+210 : casadi_zeros;
-  /* #124: @12 = input[12][7] */
-  wr12 = arg[12] ? arg[12]+70 : casadi_zeros;
-  /* #125: @13 = input[13][7] */
-  wr13 = arg[13] ? arg[13]+2100 : casadi_zeros;
-  /* #126: {@14, @22} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #101: output[0][5] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+1950);
+  /* #102: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #103: @1 = input[1][6] */
+  wr01 = arg[1] ? arg[1]+180 : casadi_zeros;
+  /* #104: @2 = input[2][6] */
+  wr02 = arg[2] ? arg[2]+60 : casadi_zeros;
+  /* #105: @3 = input[3][6] */
+  wr03 = arg[3] ? arg[3]+360 : casadi_zeros;
+  /* #106: @4 = input[4][6] */
+  wr04 = arg[4] ? arg[4]+5400 : casadi_zeros;
+  /* #107: @5 = input[5][6] */
+  wr05 = arg[5] ? arg[5]+60 : casadi_zeros;
+  /* #108: @6 = input[6][6] */
+  wr06 = arg[6] ? arg[6]+60 : casadi_zeros;
+  /* #109: @7 = input[7][6] */
+  wr07 = arg[7] ? arg[7]+120 : casadi_zeros;
+  /* #110: @8 = input[8][6] */
+  wr08 = arg[8] ? arg[8]+60 : casadi_zeros;
+  /* #111: @9 = input[9][6] */
+  wr09 = arg[9] ? arg[9]+60 : casadi_zeros;
+  /* #112: @10 = input[10][6] */
+  wr10 = arg[10] ? arg[10]+120 : casadi_zeros;
+  /* #113: @11 = input[11][6] */
+  wr11 = arg[11] ? arg[11]+180 : casadi_zeros;
+  /* #114: @12 = input[12][6] */
+  wr12 = arg[12] ? arg[12]+60 : casadi_zeros;
+  /* #115: @13 = input[13][6] */
+  wr13 = arg[13] ? arg[13]+1800 : casadi_zeros;
+  /* #116: @14 = input[14][6] */
+  wr14 = arg[14] ? arg[14]+240 : casadi_zeros;
+  /* #117: {@15, @22} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6667,40 +6706,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w22;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #127: output[0][7] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+2730);
-  /* #128: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #129: @1 = input[1][8] */
-  wr01 = arg[1] ? arg[1]+240 : casadi_zeros;
-  /* #130: @2 = input[2][8] */
-  wr02 = arg[2] ? arg[2]+80 : casadi_zeros;
-  /* #131: @3 = input[3][8] */
-  wr03 = arg[3] ? arg[3]+480 : casadi_zeros;
-  /* #132: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+7200 : casadi_zeros;
-  /* #133: @5 = input[5][8] */
-  wr05 = arg[5] ? arg[5]+80 : casadi_zeros;
-  /* #134: @6 = input[6][8] */
-  wr06 = arg[6] ? arg[6]+80 : casadi_zeros;
-  /* #135: @7 = input[7][8] */
-  wr07 = arg[7] ? arg[7]+160 : casadi_zeros;
-  /* #136: @8 = input[8][8] */
-  wr08 = arg[8] ? arg[8]+80 : casadi_zeros;
-  /* #137: @9 = input[9][8] */
-  wr09 = arg[9] ? arg[9]+80 : casadi_zeros;
-  /* #138: @10 = input[10][8] */
-  wr10 = arg[10] ? arg[10]+160 : casadi_zeros;
-  /* #139: @11 = input[11][8] */
-  wr11 = arg[11] ? arg[11]+240 : casadi_zeros;
-  /* #140: @12 = input[12][8] */
-  wr12 = arg[12] ? arg[12]+80 : casadi_zeros;
-  /* #141: @13 = input[13][8] */
-  wr13 = arg[13] ? arg[13]+2400 : casadi_zeros;
-  /* #142: {@14, @23} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #118: output[0][6] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+2340);
+  /* #119: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #120: @1 = input[1][7] */
+  wr01 = arg[1] ? arg[1]+210 : casadi_zeros;
+  /* #121: @2 = input[2][7] */
+  wr02 = arg[2] ? arg[2]+70 : casadi_zeros;
+  /* #122: @3 = input[3][7] */
+  wr03 = arg[3] ? arg[3]+420 : casadi_zeros;
+  /* #123: @4 = input[4][7] */
+  wr04 = arg[4] ? arg[4]+6300 : casadi_zeros;
+  /* #124: @5 = input[5][7] */
+  wr05 = arg[5] ? arg[5]+70 : casadi_zeros;
+  /* #125: @6 = input[6][7] */
+  wr06 = arg[6] ? arg[6]+70 : casadi_zeros;
+  /* #126: @7 = input[7][7] */
+  wr07 = arg[7] ? arg[7]+140 : casadi_zeros;
+  /* #127: @8 = input[8][7] */
+  wr08 = arg[8] ? arg[8]+70 : casadi_zeros;
+  /* #128: @9 = input[9][7] */
+  wr09 = arg[9] ? arg[9]+70 : casadi_zeros;
+  /* #129: @10 = input[10][7] */
+  wr10 = arg[10] ? arg[10]+140 : casadi_zeros;
+  /* #130: @11 = input[11][7] */
+  wr11 = arg[11] ? arg[11]+210 : casadi_zeros;
+  /* #131: @12 = input[12][7] */
+  wr12 = arg[12] ? arg[12]+70 : casadi_zeros;
+  /* #132: @13 = input[13][7] */
+  wr13 = arg[13] ? arg[13]+2100 : casadi_zeros;
+  /* #133: @14 = input[14][7] */
+  wr14 = arg[14] ? arg[14]+280 : casadi_zeros;
+  /* #134: {@15, @23} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6715,40 +6757,43 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w23;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #143: output[0][8] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+3120);
-  /* #144: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #145: @1 = input[1][9] */
-  wr01 = arg[1] ? arg[1]+270 : casadi_zeros;
-  /* #146: @2 = input[2][9] */
-  wr02 = arg[2] ? arg[2]+90 : casadi_zeros;
-  /* #147: @3 = input[3][9] */
-  wr03 = arg[3] ? arg[3]+540 : casadi_zeros;
-  /* #148: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+8100 : casadi_zeros;
-  /* #149: @5 = input[5][9] */
-  wr05 = arg[5] ? arg[5]+90 : casadi_zeros;
-  /* #150: @6 = input[6][9] */
-  wr06 = arg[6] ? arg[6]+90 : casadi_zeros;
-  /* #151: @7 = input[7][9] */
-  wr07 = arg[7] ? arg[7]+180 : casadi_zeros;
-  /* #152: @8 = input[8][9] */
-  wr08 = arg[8] ? arg[8]+90 : casadi_zeros;
-  /* #153: @9 = input[9][9] */
-  wr09 = arg[9] ? arg[9]+90 : casadi_zeros;
-  /* #154: @10 = input[10][9] */
-  wr10 = arg[10] ? arg[10]+180 : casadi_zeros;
-  /* #155: @11 = input[11][9] */
-  wr11 = arg[11] ? arg[11]+270 : casadi_zeros;
-  /* #156: @12 = input[12][9] */
-  wr12 = arg[12] ? arg[12]+90 : casadi_zeros;
-  /* #157: @13 = input[13][9] */
-  wr13 = arg[13] ? arg[13]+2700 : casadi_zeros;
-  /* #158: {@14, @24} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #135: output[0][7] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+2730);
+  /* #136: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #137: @1 = input[1][8] */
+  wr01 = arg[1] ? arg[1]+240 : casadi_zeros;
+  /* #138: @2 = input[2][8] */
+  wr02 = arg[2] ? arg[2]+80 : casadi_zeros;
+  /* #139: @3 = input[3][8] */
+  wr03 = arg[3] ? arg[3]+480 : casadi_zeros;
+  /* #140: @4 = input[4][8] */
+  wr04 = arg[4] ? arg[4]+7200 : casadi_zeros;
+  /* #141: @5 = input[5][8] */
+  wr05 = arg[5] ? arg[5]+80 : casadi_zeros;
+  /* #142: @6 = input[6][8] */
+  wr06 = arg[6] ? arg[6]+80 : casadi_zeros;
+  /* #143: @7 = input[7][8] */
+  wr07 = arg[7] ? arg[7]+160 : casadi_zeros;
+  /* #144: @8 = input[8][8] */
+  wr08 = arg[8] ? arg[8]+80 : casadi_zeros;
+  /* #145: @9 = input[9][8] */
+  wr09 = arg[9] ? arg[9]+80 : casadi_zeros;
+  /* #146: @10 = input[10][8] */
+  wr10 = arg[10] ? arg[10]+160 : casadi_zeros;
+  /* #147: @11 = input[11][8] */
+  wr11 = arg[11] ? arg[11]+240 : casadi_zeros;
+  /* #148: @12 = input[12][8] */
+  wr12 = arg[12] ? arg[12]+80 : casadi_zeros;
+  /* #149: @13 = input[13][8] */
+  wr13 = arg[13] ? arg[13]+2400 : casadi_zeros;
+  /* #150: @14 = input[14][8] */
+  wr14 = arg[14] ? arg[14]+320 : casadi_zeros;
+  /* #151: {@15, @24} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6763,31 +6808,83 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w24;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #159: output[0][9] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+3510);
-  /* #160: output[1][0] = @15 */
-  casadi_copy(w15, 330, res[1]);
-  /* #161: output[1][1] = @16 */
-  if (res[1]) casadi_copy(w16, 330, res[1]+330);
-  /* #162: output[1][2] = @17 */
-  if (res[1]) casadi_copy(w17, 330, res[1]+660);
-  /* #163: output[1][3] = @18 */
-  if (res[1]) casadi_copy(w18, 330, res[1]+990);
-  /* #164: output[1][4] = @19 */
-  if (res[1]) casadi_copy(w19, 330, res[1]+1320);
-  /* #165: output[1][5] = @20 */
-  if (res[1]) casadi_copy(w20, 330, res[1]+1650);
-  /* #166: output[1][6] = @21 */
-  if (res[1]) casadi_copy(w21, 330, res[1]+1980);
-  /* #167: output[1][7] = @22 */
-  if (res[1]) casadi_copy(w22, 330, res[1]+2310);
-  /* #168: output[1][8] = @23 */
-  if (res[1]) casadi_copy(w23, 330, res[1]+2640);
-  /* #169: output[1][9] = @24 */
-  if (res[1]) casadi_copy(w24, 330, res[1]+2970);
+  /* #152: output[0][8] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+3120);
+  /* #153: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #154: @1 = input[1][9] */
+  wr01 = arg[1] ? arg[1]+270 : casadi_zeros;
+  /* #155: @2 = input[2][9] */
+  wr02 = arg[2] ? arg[2]+90 : casadi_zeros;
+  /* #156: @3 = input[3][9] */
+  wr03 = arg[3] ? arg[3]+540 : casadi_zeros;
+  /* #157: @4 = input[4][9] */
+  wr04 = arg[4] ? arg[4]+8100 : casadi_zeros;
+  /* #158: @5 = input[5][9] */
+  wr05 = arg[5] ? arg[5]+90 : casadi_zeros;
+  /* #159: @6 = input[6][9] */
+  wr06 = arg[6] ? arg[6]+90 : casadi_zeros;
+  /* #160: @7 = input[7][9] */
+  wr07 = arg[7] ? arg[7]+180 : casadi_zeros;
+  /* #161: @8 = input[8][9] */
+  wr08 = arg[8] ? arg[8]+90 : casadi_zeros;
+  /* #162: @9 = input[9][9] */
+  wr09 = arg[9] ? arg[9]+90 : casadi_zeros;
+  /* #163: @10 = input[10][9] */
+  wr10 = arg[10] ? arg[10]+180 : casadi_zeros;
+  /* #164: @11 = input[11][9] */
+  wr11 = arg[11] ? arg[11]+270 : casadi_zeros;
+  /* #165: @12 = input[12][9] */
+  wr12 = arg[12] ? arg[12]+90 : casadi_zeros;
+  /* #166: @13 = input[13][9] */
+  wr13 = arg[13] ? arg[13]+2700 : casadi_zeros;
+  /* #167: @14 = input[14][9] */
+  wr14 = arg[14] ? arg[14]+360 : casadi_zeros;
+  /* #168: {@15, @25} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w00;
+  arg1[1]=wr01;
+  arg1[2]=wr02;
+  arg1[3]=wr03;
+  arg1[4]=wr04;
+  arg1[5]=wr05;
+  arg1[6]=wr06;
+  arg1[7]=wr07;
+  arg1[8]=wr08;
+  arg1[9]=wr09;
+  arg1[10]=wr10;
+  arg1[11]=wr11;
+  arg1[12]=wr12;
+  arg1[13]=wr13;
+  arg1[14]=wr14;
+  res1[0]=w15;
+  res1[1]=w25;
+  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
+  /* #169: output[0][9] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+3510);
+  /* #170: output[1][0] = @16 */
+  casadi_copy(w16, 330, res[1]);
+  /* #171: output[1][1] = @17 */
+  if (res[1]) casadi_copy(w17, 330, res[1]+330);
+  /* #172: output[1][2] = @18 */
+  if (res[1]) casadi_copy(w18, 330, res[1]+660);
+  /* #173: output[1][3] = @19 */
+  if (res[1]) casadi_copy(w19, 330, res[1]+990);
+  /* #174: output[1][4] = @20 */
+  if (res[1]) casadi_copy(w20, 330, res[1]+1320);
+  /* #175: output[1][5] = @21 */
+  if (res[1]) casadi_copy(w21, 330, res[1]+1650);
+  /* #176: output[1][6] = @22 */
+  if (res[1]) casadi_copy(w22, 330, res[1]+1980);
+  /* #177: output[1][7] = @23 */
+  if (res[1]) casadi_copy(w23, 330, res[1]+2310);
+  /* #178: output[1][8] = @24 */
+  if (res[1]) casadi_copy(w24, 330, res[1]+2640);
+  /* #179: output[1][9] = @25 */
+  if (res[1]) casadi_copy(w25, 330, res[1]+2970);
   return 0;
 }
 
@@ -6799,12 +6896,12 @@ void casadi_f19_decref(void) {
   casadi_f2_decref();
 }
 
-/* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[30x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250])->(X_next[39x250],log[33x250]) */
+/* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[30x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250],coverage[4x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+10499, *w14=w+10538, *w15=w+10928, *w16=w+11258, *w17=w+11588, *w18=w+11918, *w19=w+12248, *w32=w+12578, *w33=w+16478, *w34=w+19778;
-  const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
-  const casadi_real *wr11, *wr12, *wr13, *wr20, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
-  const casadi_real *wr29, *wr30, *wr31;
+  casadi_real **res1=res+2, *w00=w+10549, *w15=w+10588, *w16=w+10978, *w17=w+11308, *w18=w+11638, *w19=w+11968, *w20=w+12298, *w34=w+12628, *w35=w+16528, *w36=w+19828;
+  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
+  const casadi_real *wr11, *wr12, *wr13, *wr14, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
+  const casadi_real *wr29, *wr30, *wr31, *wr32, *wr33;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -6833,7 +6930,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr12 = arg[12] ? arg[12] : casadi_zeros;
   /* #13: @13 = input[13][0] */
   wr13 = arg[13] ? arg[13] : casadi_zeros;
-  /* #14: {@14, @15} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #14: @14 = input[14][0] */
+  wr14 = arg[14] ? arg[14] : casadi_zeros;
+  /* #15: {@15, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6848,88 +6947,43 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
-  res1[1]=w15;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #15: output[0][0] = @14 */
-  casadi_copy(w14, 390, res[0]);
-  /* #16: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #17: @1 = input[1][1] */
-  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
-  /* #18: @2 = input[2][1] */
-  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
-  /* #19: @3 = input[3][1] */
-  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
-  /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+900 : casadi_zeros;
-  /* #21: @5 = input[5][1] */
-  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
-  /* #22: @6 = input[6][1] */
-  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
-  /* #23: @7 = input[7][1] */
-  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
-  /* #24: @8 = input[8][1] */
-  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
-  /* #25: @9 = input[9][1] */
-  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
-  /* #26: @10 = input[10][1] */
-  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
-  /* #27: @11 = input[11][1] */
-  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
-  /* #28: @12 = input[12][1] */
-  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
-  /* #29: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
-  /* #30: {@14, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w16;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #31: output[0][1] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+390);
-  /* #32: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #33: @1 = input[1][2] */
-  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
-  /* #34: @2 = input[2][2] */
-  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
-  /* #35: @3 = input[3][2] */
-  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
-  /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+1800 : casadi_zeros;
-  /* #37: @5 = input[5][2] */
-  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
-  /* #38: @6 = input[6][2] */
-  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
-  /* #39: @7 = input[7][2] */
-  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
-  /* #40: @8 = input[8][2] */
-  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
-  /* #41: @9 = input[9][2] */
-  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
-  /* #42: @10 = input[10][2] */
-  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
-  /* #43: @11 = input[11][2] */
-  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
-  /* #44: @12 = input[12][2] */
-  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
-  /* #45: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
-  /* #46: {@14, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #16: output[0][0] = @15 */
+  casadi_copy(w15, 390, res[0]);
+  /* #17: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #18: @1 = input[1][1] */
+  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
+  /* #19: @2 = input[2][1] */
+  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
+  /* #20: @3 = input[3][1] */
+  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
+  /* #21: @4 = input[4][1] */
+  wr04 = arg[4] ? arg[4]+900 : casadi_zeros;
+  /* #22: @5 = input[5][1] */
+  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
+  /* #23: @6 = input[6][1] */
+  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
+  /* #24: @7 = input[7][1] */
+  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
+  /* #25: @8 = input[8][1] */
+  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
+  /* #26: @9 = input[9][1] */
+  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
+  /* #27: @10 = input[10][1] */
+  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
+  /* #28: @11 = input[11][1] */
+  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
+  /* #29: @12 = input[12][1] */
+  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
+  /* #30: @13 = input[13][1] */
+  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
+  /* #31: @14 = input[14][1] */
+  wr14 = arg[14] ? arg[14]+40 : casadi_zeros;
+  /* #32: {@15, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6944,40 +6998,43 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w17;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #47: output[0][2] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+780);
-  /* #48: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #49: @1 = input[1][3] */
-  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
-  /* #50: @2 = input[2][3] */
-  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
-  /* #51: @3 = input[3][3] */
-  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
-  /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+2700 : casadi_zeros;
-  /* #53: @5 = input[5][3] */
-  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
-  /* #54: @6 = input[6][3] */
-  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
-  /* #55: @7 = input[7][3] */
-  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
-  /* #56: @8 = input[8][3] */
-  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
-  /* #57: @9 = input[9][3] */
-  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
-  /* #58: @10 = input[10][3] */
-  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
-  /* #59: @11 = input[11][3] */
-  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
-  /* #60: @12 = input[12][3] */
-  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
-  /* #61: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
-  /* #62: {@14, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #33: output[0][1] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+390);
+  /* #34: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #35: @1 = input[1][2] */
+  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
+  /* #36: @2 = input[2][2] */
+  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
+  /* #37: @3 = input[3][2] */
+  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
+  /* #38: @4 = input[4][2] */
+  wr04 = arg[4] ? arg[4]+1800 : casadi_zeros;
+  /* #39: @5 = input[5][2] */
+  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
+  /* #40: @6 = input[6][2] */
+  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
+  /* #41: @7 = input[7][2] */
+  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
+  /* #42: @8 = input[8][2] */
+  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
+  /* #43: @9 = input[9][2] */
+  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
+  /* #44: @10 = input[10][2] */
+  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
+  /* #45: @11 = input[11][2] */
+  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
+  /* #46: @12 = input[12][2] */
+  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
+  /* #47: @13 = input[13][2] */
+  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
+  /* #48: @14 = input[14][2] */
+  wr14 = arg[14] ? arg[14]+80 : casadi_zeros;
+  /* #49: {@15, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -6992,40 +7049,43 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w18;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #63: output[0][3] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+1170);
-  /* #64: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #65: @1 = input[1][4] */
-  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
-  /* #66: @2 = input[2][4] */
-  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
-  /* #67: @3 = input[3][4] */
-  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
-  /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+3600 : casadi_zeros;
-  /* #69: @5 = input[5][4] */
-  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
-  /* #70: @6 = input[6][4] */
-  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
-  /* #71: @7 = input[7][4] */
-  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
-  /* #72: @8 = input[8][4] */
-  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
-  /* #73: @9 = input[9][4] */
-  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
-  /* #74: @10 = input[10][4] */
-  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
-  /* #75: @11 = input[11][4] */
-  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
-  /* #76: @12 = input[12][4] */
-  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
-  /* #77: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
-  /* #78: {@14, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13) */
+  /* #50: output[0][2] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+780);
+  /* #51: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #52: @1 = input[1][3] */
+  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
+  /* #53: @2 = input[2][3] */
+  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
+  /* #54: @3 = input[3][3] */
+  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
+  /* #55: @4 = input[4][3] */
+  wr04 = arg[4] ? arg[4]+2700 : casadi_zeros;
+  /* #56: @5 = input[5][3] */
+  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
+  /* #57: @6 = input[6][3] */
+  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
+  /* #58: @7 = input[7][3] */
+  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
+  /* #59: @8 = input[8][3] */
+  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
+  /* #60: @9 = input[9][3] */
+  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
+  /* #61: @10 = input[10][3] */
+  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
+  /* #62: @11 = input[11][3] */
+  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
+  /* #63: @12 = input[12][3] */
+  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
+  /* #64: @13 = input[13][3] */
+  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
+  /* #65: @14 = input[14][3] */
+  wr14 = arg[14] ? arg[14]+120 : casadi_zeros;
+  /* #66: {@15, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -7040,121 +7100,179 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=wr11;
   arg1[12]=wr12;
   arg1[13]=wr13;
-  res1[0]=w14;
+  arg1[14]=wr14;
+  res1[0]=w15;
   res1[1]=w19;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #79: output[0][4] = @14 */
-  if (res[0]) casadi_copy(w14, 390, res[0]+1560);
-  /* #80: {NULL, @0} = horzsplit(@14) */
-  casadi_copy(w14+351, 39, w00);
-  /* #81: @13 = input[1][5] */
+  /* #67: output[0][3] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+1170);
+  /* #68: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #69: @1 = input[1][4] */
+  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
+  /* #70: @2 = input[2][4] */
+  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
+  /* #71: @3 = input[3][4] */
+  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
+  /* #72: @4 = input[4][4] */
+  wr04 = arg[4] ? arg[4]+3600 : casadi_zeros;
+  /* #73: @5 = input[5][4] */
+  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
+  /* #74: @6 = input[6][4] */
+  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
+  /* #75: @7 = input[7][4] */
+  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
+  /* #76: @8 = input[8][4] */
+  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
+  /* #77: @9 = input[9][4] */
+  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
+  /* #78: @10 = input[10][4] */
+  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
+  /* #79: @11 = input[11][4] */
+  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
+  /* #80: @12 = input[12][4] */
+  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
+  /* #81: @13 = input[13][4] */
+  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
+  /* #82: @14 = input[14][4] */
+  wr14 = arg[14] ? arg[14]+160 : casadi_zeros;
+  /* #83: {@15, @20} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[0]=w00;
+  arg1[1]=wr01;
+  arg1[2]=wr02;
+  arg1[3]=wr03;
+  arg1[4]=wr04;
+  arg1[5]=wr05;
+  arg1[6]=wr06;
+  arg1[7]=wr07;
+  arg1[8]=wr08;
+  arg1[9]=wr09;
+  arg1[10]=wr10;
+  arg1[11]=wr11;
+  arg1[12]=wr12;
+  arg1[13]=wr13;
+  arg1[14]=wr14;
+  res1[0]=w15;
+  res1[1]=w20;
+  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
+  /* #84: output[0][4] = @15 */
+  if (res[0]) casadi_copy(w15, 390, res[0]+1560);
+  /* #85: {NULL, @0} = horzsplit(@15) */
+  casadi_copy(w15+351, 39, w00);
+  /* #86: @13 = input[1][5] */
   wr13 = arg[1] ? arg[1]+150 : casadi_zeros;
-  /* #82: @20 = input[2][5] */
-  wr20 = arg[2] ? arg[2]+50 : casadi_zeros;
-  /* #83: @21 = input[3][5] */
-  wr21 = arg[3] ? arg[3]+300 : casadi_zeros;
-  /* #84: @22 = input[4][5] */
-  wr22 = arg[4] ? arg[4]+4500 : casadi_zeros;
-  /* #85: @23 = input[5][5] */
-  wr23 = arg[5] ? arg[5]+50 : casadi_zeros;
-  /* #86: @24 = input[6][5] */
-  wr24 = arg[6] ? arg[6]+50 : casadi_zeros;
-  /* #87: @25 = input[7][5] */
-  wr25 = arg[7] ? arg[7]+100 : casadi_zeros;
-  /* #88: @26 = input[8][5] */
-  wr26 = arg[8] ? arg[8]+50 : casadi_zeros;
-  /* #89: @27 = input[9][5] */
-  wr27 = arg[9] ? arg[9]+50 : casadi_zeros;
-  /* #90: @28 = input[10][5] */
-  wr28 = arg[10] ? arg[10]+100 : casadi_zeros;
-  /* #91: @29 = input[11][5] */
-  wr29 = arg[11] ? arg[11]+150 : casadi_zeros;
-  /* #92: @30 = input[12][5] */
-  wr30 = arg[12] ? arg[12]+50 : casadi_zeros;
-  /* #93: @31 = input[13][5] */
-  wr31 = arg[13] ? arg[13]+1500 : casadi_zeros;
-  /* #94: {@32, @33} = voyage_step_backstepping_acc10_acc10(@0, @13, @20, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31) */
+  /* #87: @21 = input[2][5] */
+  wr21 = arg[2] ? arg[2]+50 : casadi_zeros;
+  /* #88: @22 = input[3][5] */
+  wr22 = arg[3] ? arg[3]+300 : casadi_zeros;
+  /* #89: @23 = input[4][5] */
+  wr23 = arg[4] ? arg[4]+4500 : casadi_zeros;
+  /* #90: @24 = input[5][5] */
+  wr24 = arg[5] ? arg[5]+50 : casadi_zeros;
+  /* #91: @25 = input[6][5] */
+  wr25 = arg[6] ? arg[6]+50 : casadi_zeros;
+  /* #92: @26 = input[7][5] */
+  wr26 = arg[7] ? arg[7]+100 : casadi_zeros;
+  /* #93: @27 = input[8][5] */
+  wr27 = arg[8] ? arg[8]+50 : casadi_zeros;
+  /* #94: @28 = input[9][5] */
+  wr28 = arg[9] ? arg[9]+50 : casadi_zeros;
+  /* #95: @29 = input[10][5] */
+  wr29 = arg[10] ? arg[10]+100 : casadi_zeros;
+  /* #96: @30 = input[11][5] */
+  wr30 = arg[11] ? arg[11]+150 : casadi_zeros;
+  /* #97: @31 = input[12][5] */
+  wr31 = arg[12] ? arg[12]+50 : casadi_zeros;
+  /* #98: @32 = input[13][5] */
+  wr32 = arg[13] ? arg[13]+1500 : casadi_zeros;
+  /* #99: @33 = input[14][5] */
+  wr33 = arg[14] ? arg[14]+200 : casadi_zeros;
+  /* #100: {@34, @35} = voyage_step_backstepping_acc10_acc10(@0, @13, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31, @32, @33) */
   arg1[0]=w00;
   arg1[1]=wr13;
-  arg1[2]=wr20;
-  arg1[3]=wr21;
-  arg1[4]=wr22;
-  arg1[5]=wr23;
-  arg1[6]=wr24;
-  arg1[7]=wr25;
-  arg1[8]=wr26;
-  arg1[9]=wr27;
-  arg1[10]=wr28;
-  arg1[11]=wr29;
-  arg1[12]=wr30;
-  arg1[13]=wr31;
-  res1[0]=w32;
-  res1[1]=w33;
+  arg1[2]=wr21;
+  arg1[3]=wr22;
+  arg1[4]=wr23;
+  arg1[5]=wr24;
+  arg1[6]=wr25;
+  arg1[7]=wr26;
+  arg1[8]=wr27;
+  arg1[9]=wr28;
+  arg1[10]=wr29;
+  arg1[11]=wr30;
+  arg1[12]=wr31;
+  arg1[13]=wr32;
+  arg1[14]=wr33;
+  res1[0]=w34;
+  res1[1]=w35;
   if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
-  /* #95: output[0][5] = @32 */
-  if (res[0]) casadi_copy(w32, 3900, res[0]+1950);
-  /* #96: {NULL, @0} = horzsplit(@32) */
-  casadi_copy(w32+3861, 39, w00);
-  /* #97: @13 = input[1][6] */
+  /* #101: output[0][5] = @34 */
+  if (res[0]) casadi_copy(w34, 3900, res[0]+1950);
+  /* #102: {NULL, @0} = horzsplit(@34) */
+  casadi_copy(w34+3861, 39, w00);
+  /* #103: @13 = input[1][6] */
   wr13 = arg[1] ? arg[1]+450 : casadi_zeros;
-  /* #98: @20 = input[2][6] */
-  wr20 = arg[2] ? arg[2]+150 : casadi_zeros;
-  /* #99: @21 = input[3][6] */
-  wr21 = arg[3] ? arg[3]+900 : casadi_zeros;
-  /* #100: @22 = input[4][6] */
-  wr22 = arg[4] ? arg[4]+13500 : casadi_zeros;
-  /* #101: @23 = input[5][6] */
-  wr23 = arg[5] ? arg[5]+150 : casadi_zeros;
-  /* #102: @24 = input[6][6] */
-  wr24 = arg[6] ? arg[6]+150 : casadi_zeros;
-  /* #103: @25 = input[7][6] */
-  wr25 = arg[7] ? arg[7]+300 : casadi_zeros;
-  /* #104: @26 = input[8][6] */
-  wr26 = arg[8] ? arg[8]+150 : casadi_zeros;
-  /* #105: @27 = input[9][6] */
-  wr27 = arg[9] ? arg[9]+150 : casadi_zeros;
-  /* #106: @28 = input[10][6] */
-  wr28 = arg[10] ? arg[10]+300 : casadi_zeros;
-  /* #107: @29 = input[11][6] */
-  wr29 = arg[11] ? arg[11]+450 : casadi_zeros;
-  /* #108: @30 = input[12][6] */
-  wr30 = arg[12] ? arg[12]+150 : casadi_zeros;
-  /* #109: @31 = input[13][6] */
-  wr31 = arg[13] ? arg[13]+4500 : casadi_zeros;
-  /* #110: {@32, @34} = voyage_step_backstepping_acc10_acc10(@0, @13, @20, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31) */
+  /* #104: @21 = input[2][6] */
+  wr21 = arg[2] ? arg[2]+150 : casadi_zeros;
+  /* #105: @22 = input[3][6] */
+  wr22 = arg[3] ? arg[3]+900 : casadi_zeros;
+  /* #106: @23 = input[4][6] */
+  wr23 = arg[4] ? arg[4]+13500 : casadi_zeros;
+  /* #107: @24 = input[5][6] */
+  wr24 = arg[5] ? arg[5]+150 : casadi_zeros;
+  /* #108: @25 = input[6][6] */
+  wr25 = arg[6] ? arg[6]+150 : casadi_zeros;
+  /* #109: @26 = input[7][6] */
+  wr26 = arg[7] ? arg[7]+300 : casadi_zeros;
+  /* #110: @27 = input[8][6] */
+  wr27 = arg[8] ? arg[8]+150 : casadi_zeros;
+  /* #111: @28 = input[9][6] */
+  wr28 = arg[9] ? arg[9]+150 : casadi_zeros;
+  /* #112: @29 = input[10][6] */
+  wr29 = arg[10] ? arg[10]+300 : casadi_zeros;
+  /* #113: @30 = input[11][6] */
+  wr30 = arg[11] ? arg[11]+450 : casadi_zeros;
+  /* #114: @31 = input[12][6] */
+  wr31 = arg[12] ? arg[12]+150 : casadi_zeros;
+  /* #115: @32 = input[13][6] */
+  wr32 = arg[13] ? arg[13]+4500 : casadi_zeros;
+  /* #116: @33 = input[14][6] */
+  wr33 = arg[14] ? arg[14]+600 : casadi_zeros;
+  /* #117: {@34, @36} = voyage_step_backstepping_acc10_acc10(@0, @13, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31, @32, @33) */
   arg1[0]=w00;
   arg1[1]=wr13;
-  arg1[2]=wr20;
-  arg1[3]=wr21;
-  arg1[4]=wr22;
-  arg1[5]=wr23;
-  arg1[6]=wr24;
-  arg1[7]=wr25;
-  arg1[8]=wr26;
-  arg1[9]=wr27;
-  arg1[10]=wr28;
-  arg1[11]=wr29;
-  arg1[12]=wr30;
-  arg1[13]=wr31;
-  res1[0]=w32;
-  res1[1]=w34;
+  arg1[2]=wr21;
+  arg1[3]=wr22;
+  arg1[4]=wr23;
+  arg1[5]=wr24;
+  arg1[6]=wr25;
+  arg1[7]=wr26;
+  arg1[8]=wr27;
+  arg1[9]=wr28;
+  arg1[10]=wr29;
+  arg1[11]=wr30;
+  arg1[12]=wr31;
+  arg1[13]=wr32;
+  arg1[14]=wr33;
+  res1[0]=w34;
+  res1[1]=w36;
   if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
-  /* #111: output[0][6] = @32 */
-  if (res[0]) casadi_copy(w32, 3900, res[0]+5850);
-  /* #112: output[1][0] = @15 */
-  casadi_copy(w15, 330, res[1]);
-  /* #113: output[1][1] = @16 */
-  if (res[1]) casadi_copy(w16, 330, res[1]+330);
-  /* #114: output[1][2] = @17 */
-  if (res[1]) casadi_copy(w17, 330, res[1]+660);
-  /* #115: output[1][3] = @18 */
-  if (res[1]) casadi_copy(w18, 330, res[1]+990);
-  /* #116: output[1][4] = @19 */
-  if (res[1]) casadi_copy(w19, 330, res[1]+1320);
-  /* #117: output[1][5] = @33 */
-  if (res[1]) casadi_copy(w33, 3300, res[1]+1650);
-  /* #118: output[1][6] = @34 */
-  if (res[1]) casadi_copy(w34, 3300, res[1]+4950);
+  /* #118: output[0][6] = @34 */
+  if (res[0]) casadi_copy(w34, 3900, res[0]+5850);
+  /* #119: output[1][0] = @16 */
+  casadi_copy(w16, 330, res[1]);
+  /* #120: output[1][1] = @17 */
+  if (res[1]) casadi_copy(w17, 330, res[1]+330);
+  /* #121: output[1][2] = @18 */
+  if (res[1]) casadi_copy(w18, 330, res[1]+660);
+  /* #122: output[1][3] = @19 */
+  if (res[1]) casadi_copy(w19, 330, res[1]+990);
+  /* #123: output[1][4] = @20 */
+  if (res[1]) casadi_copy(w20, 330, res[1]+1320);
+  /* #124: output[1][5] = @35 */
+  if (res[1]) casadi_copy(w35, 3300, res[1]+1650);
+  /* #125: output[1][6] = @36 */
+  if (res[1]) casadi_copy(w36, 3300, res[1]+4950);
   return 0;
 }
 
@@ -7168,12 +7286,12 @@ void casadi_f1_decref(void) {
   casadi_f19_decref();
 }
 
-/* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[30x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30])->(X[39x250],log[33x250]) */
+/* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[30x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+38398, w06, *w07=w+60898, *w08=w+61148, *w09=w+61398, *w10=w+61400, *w11=w+61900, *w12=w+62150, *w13=w+62400, *w14=w+62900, *w15=w+62903;
-  casadi_real *w16=w+63653, *w18=w+63903, *w19=w+71403, *w20=w+81153;
-  const casadi_real **arg1=arg+14, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
+  casadi_real **res1=res+2, *w05=w+38888, w06, *w07=w+61388, *w08=w+61638, *w09=w+61888, *w10=w+61890, *w11=w+62390, *w12=w+62640, *w13=w+62890, *w14=w+63390, *w15=w+63393;
+  casadi_real *w16=w+64143, *w18=w+64393, *w19=w+71893, *w20=w+71897, *w21=w+72897, *w22=w+82647;
+  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -7242,7 +7360,13 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   for (i=0;i<250;++i) {
     casadi_copy(wr17, 30, w18+ i*30);
   }
-  /* #24: {@19, @20} = voyage_stretch_backstepping_acc(@0, @1, @2, @3, @5, @7, @8, @10, @11, @12, @13, @15, @16, @18) */
+  /* #24: @19 = input[14][0] */
+  casadi_copy(arg[14], 4, w19);
+  /* #25: @20 = repmat(@19, 250) */
+  for (i=0;i<250;++i) {
+    casadi_copy(w19, 4, w20+ i*4);
+  }
+  /* #26: {@21, @22} = voyage_stretch_backstepping_acc(@0, @1, @2, @3, @5, @7, @8, @10, @11, @12, @13, @15, @16, @18, @20) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -7257,13 +7381,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[11]=w15;
   arg1[12]=w16;
   arg1[13]=w18;
-  res1[0]=w19;
-  res1[1]=w20;
+  arg1[14]=w20;
+  res1[0]=w21;
+  res1[1]=w22;
   if (casadi_f1(arg1, res1, iw, w, 0)) return 1;
-  /* #25: output[0][0] = @19 */
-  casadi_copy(w19, 9750, res[0]);
-  /* #26: output[1][0] = @20 */
-  casadi_copy(w20, 8250, res[1]);
+  /* #27: output[0][0] = @21 */
+  casadi_copy(w21, 9750, res[0]);
+  /* #28: output[1][0] = @22 */
+  casadi_copy(w22, 8250, res[1]);
   return 0;
 }
 
@@ -7294,7 +7419,7 @@ CASADI_SYMBOL_EXPORT void voyage_stretch_backstepping_decref(void) {
   casadi_f0_decref();
 }
 
-CASADI_SYMBOL_EXPORT casadi_int voyage_stretch_backstepping_n_in(void) { return 14;}
+CASADI_SYMBOL_EXPORT casadi_int voyage_stretch_backstepping_n_in(void) { return 15;}
 
 CASADI_SYMBOL_EXPORT casadi_int voyage_stretch_backstepping_n_out(void) { return 2;}
 
@@ -7320,6 +7445,7 @@ CASADI_SYMBOL_EXPORT const char* voyage_stretch_backstepping_name_in(casadi_int 
     case 11: return "b";
     case 12: return "dt";
     case 13: return "gains";
+    case 14: return "coverage";
     default: return 0;
   }
 }
@@ -7348,31 +7474,32 @@ CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_in(c
     case 11: return casadi_s16;
     case 12: return casadi_s14;
     case 13: return casadi_s17;
+    case 14: return casadi_s18;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s18;
-    case 1: return casadi_s19;
+    case 0: return casadi_s19;
+    case 1: return casadi_s20;
     default: return 0;
   }
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 101;
+  if (sz_arg) *sz_arg = 106;
   if (sz_res) *sz_res = 21;
   if (sz_iw) *sz_iw = 113;
-  if (sz_w) *sz_w = 89403;
+  if (sz_w) *sz_w = 90897;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 101*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 106*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 21*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 113*sizeof(casadi_int);
-  if (sz_w) *sz_w = 89403*sizeof(casadi_real);
+  if (sz_w) *sz_w = 90897*sizeof(casadi_real);
   return 0;
 }
 

@@ -134,6 +134,9 @@ class Scenario:
         Standard deviations of the pose measurement [m], [rad].
     dropouts : tuple of (t_start, t_end)
         Windows without pose measurements [s].
+    coverage : (4,)
+        [x_min, x_max, y_min, y_max]: where the position reference sees the vessel [m];
+        outside it there is no pose measurement (default: everywhere).
     failures : tuple of (thruster, t)
         Thruster (1-6) out of service from time t [s].
     dt, duration : float
@@ -172,6 +175,7 @@ class Scenario:
     position_noise: float = 0.0
     heading_noise: float = 0.0
     dropouts: tuple[tuple[float, float], ...] = ()
+    coverage: tuple[float, float, float, float] = (-1e12, 1e12, -1e12, 1e12)
     failures: tuple[tuple[int, float], ...] = ()
     dt: float = 0.02
     duration: float = 3000.0
@@ -193,7 +197,7 @@ _TABLES = {
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
-    "sensors": {"position_noise", "heading_noise", "dropouts", "seed"},
+    "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
     "thrusters": {"failures"},
     "simulation": {"dt", "duration"},
 }
@@ -285,6 +289,12 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
                 "each `sensors.dropouts` window must be [t_start, t_end], t_end > t_start"
             )
         kw["dropouts"] = tuple(windows)
+    if "coverage" in sn:
+        cov = _vec(sn["coverage"], "sensors.coverage", 4)
+        if not (cov[0] < cov[1] and cov[2] < cov[3]):
+            raise InputError("`sensors.coverage` must be [x_min, x_max, y_min, y_max] with "
+                             "x_min < x_max and y_min < y_max")  # fmt: skip
+        kw["coverage"] = cov
     if "failures" in t["thrusters"]:
         fails = []
         for i, f in enumerate(t["thrusters"]["failures"]):

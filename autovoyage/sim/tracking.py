@@ -27,7 +27,7 @@ from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError
 from autovoyage.pathgen import StepwisePath
 from autovoyage.sim.loop import LoopRunner, measurement_valid
-from autovoyage.symbolic.closed_loop import K_SEGMENTS, NO_TARGET, LoopOptions
+from autovoyage.symbolic.closed_loop import EVERYWHERE, K_SEGMENTS, NO_TARGET, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
 
@@ -188,7 +188,8 @@ def simulate_tracking(
         t_steps = (k + np.arange(m)) * dt
         valid = measurement_valid(t_steps, cfg.dropouts)
         consts = [path.window(i0, K_SEGMENTS), float(i0), path.s_max, NO_TARGET, 0.0, cfg.u_d,
-                  np.asarray(cfg.current, float), bias, dt, gains]  # fmt: skip
+                  np.asarray(cfg.current, float), bias, dt, gains,
+                  np.array(EVERYWHERE)]  # fmt: skip
         Xs, lg = runner.run(X[:, k], np.zeros((3, m)), valid, np.ones((6, m)), consts)
         if i0 + K_SEGMENTS < n_seg:  # stop where s nears the window's end; a new one follows
             out = np.flatnonzero(STATE.get(Xs, "s") >= i0 + K_SEGMENTS - 1)

@@ -308,7 +308,8 @@ def simulate_voyage(
         for idx, when in scn.failures:
             in_service[idx - 1, t_steps >= when] = 0.0
         consts = [C, float(i0), path.s_max, target[0], target[2], scn.speed,
-                  np.asarray(scn.current, float), np.zeros(3), dt, gains]  # fmt: skip
+                  np.asarray(scn.current, float), np.zeros(3), dt, gains,
+                  np.asarray(scn.coverage, float)]  # fmt: skip
         Xs, logs = runner.run(X[:, k], noise, valid, in_service, consts)
         hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)
         m = int(hit[0]) + 1 if hit.size else n  # steps up to and including the event

@@ -10,7 +10,10 @@ Per step, from the state ``X`` (layout :data:`~autovoyage.symbolic.layout.STATE`
 4. plant: CSAD's manoeuvring model with the current ``v_c`` and a NED force ``b``, or the
    design model (eq. 3.6-3.7) with the bias ``b``; one RK4 step (``symbolic.rk4``) with the
    actuator force held;
-5. pose measurement y = eta + noise, and the observer's RK4 step (eq. 8.1-8.4);
+5. pose measurement y = eta + noise, and the observer's RK4 step (eq. 8.1-8.4); the
+   measurement is there where ``valid`` says and the vessel is inside ``coverage``, the box
+   [x_min, x_max, y_min, y_max] the position reference sees (MC-Lab's cameras lose the ship
+   past about 4.5 m north, ch. 9.5);
 6. s and the PID integral advance by explicit Euler; s stops at the end of the known path.
 
 The observer is fed ``tau_produced``: the force the actuators are set to produce (after the
@@ -41,14 +44,15 @@ from autovoyage.symbolic import allocation, backstepping, csad, observer, pathge
 from autovoyage.symbolic.layout import GAINS, LOG, STATE
 from autovoyage.symbolic.rk4 import rk4
 
-__all__ = ["INPUT_NAMES", "K_SEGMENTS", "NO_TARGET", "PER_STEP_INPUTS", "LoopOptions", "step",
-           "stretch"]
+__all__ = ["EVERYWHERE", "INPUT_NAMES", "K_SEGMENTS", "NO_TARGET", "PER_STEP_INPUTS",
+           "LoopOptions", "step", "stretch"]
 
 K_SEGMENTS = 3  # path segments visible to one step of the voyage
 INPUT_NAMES = ("X", "noise", "valid", "in_service", "C", "i0", "s_end", "q_target", "R", "u_d",
-               "v_c", "b", "dt", "gains")  # fmt: skip
+               "v_c", "b", "dt", "gains", "coverage")  # fmt: skip
 PER_STEP_INPUTS = 4  # X (the initial state of a stretch), noise, valid, in_service
 NO_TARGET = (1e12, 1e12)  # q_target of runs without events: a circle nobody reaches [m]
+EVERYWHERE = (-1e12, 1e12, -1e12, 1e12)  # coverage of a position reference that never drops
 _LAWS = ("backstepping", "pid")
 _ACTUATORS = ("allocation", "smooth", "ideal")
 _PLANTS = ("maneuvering", "design")
@@ -198,7 +202,9 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         ``C`` (17, segments) segment window, ``i0`` index of its first segment, ``s_end``
         end of the known path, ``q_target`` (2) [m] and ``R`` [m] the event's circle of
         acceptance, ``u_d`` [m/s], ``v_c`` (2) NED current [m/s], ``b`` (3) NED force or
-        design-model bias [N, N, N m], ``dt`` [s], ``gains`` (30, :data:`GAINS`).
+        design-model bias [N, N, N m], ``dt`` [s], ``gains`` (30, :data:`GAINS`),
+        ``coverage`` (4) [x_min, x_max, y_min, y_max] where the pose is measured [m]
+        (:data:`EVERYWHERE` for a reference that never drops).
         Outputs ``X_next`` (39) and ``log`` (33, :data:`LOG`) at the step's start.
     """
     opts = options or LoopOptions()
@@ -209,6 +215,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
                                                             ("q_target", 2), ("R", 1)))  # fmt: skip
     u_d, v_c, b, dt = ca.MX.sym("u_d"), ca.MX.sym("v_c", 2), ca.MX.sym("b", 3), ca.MX.sym("dt")
     g = ca.MX.sym("gains", GAINS.size)
+    coverage = ca.MX.sym("coverage", 4)
 
     x, x_hat, xi = STATE.get(X, "x"), STATE.get(X, "x_hat"), STATE.get(X, "xi")
     s = STATE.get(X, "s")
@@ -238,9 +245,12 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         x_next, s_next, xi_next = z_next[0:6], z_next[6], z_next[7:10]
     s_next = ca.fmin(s_next, s_end)
     if opts.feedback == "observer":
-        y = STATE.get(X, "eta") + noise
+        eta = STATE.get(X, "eta")
+        y = eta + noise
+        seen = ca.logic_and(ca.logic_and(eta[0] >= coverage[0], eta[0] <= coverage[1]),
+                            ca.logic_and(eta[1] >= coverage[2], eta[1] <= coverage[3]))
         x_hat_next, dropout = observer.observer_step()(
-            x_hat, y, valid, act["tau_produced"],
+            x_hat, y, valid * seen, act["tau_produced"],
             *(GAINS.get(g, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")), dt,
         )  # fmt: skip
     else:  # the "estimate" is the truth
@@ -257,7 +267,8 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         alpha=act["alpha"], eta_d=ref[0], v_s=ref[3], s_dot=s_dot, z1=z1, z2=z2,
         unmet=act["unmet"], tier=act["tier"], dropout=dropout, event=frozen,
     )  # fmt: skip
-    inputs = [X, noise, valid, in_service, C, i0, s_end, q_target, R, u_d, v_c, b, dt, g]
+    inputs = [X, noise, valid, in_service, C, i0, s_end, q_target, R, u_d, v_c, b, dt, g,
+              coverage]
     return ca.Function(opts.name, inputs, [X_next, log], list(INPUT_NAMES), ["X_next", "log"])
 
 

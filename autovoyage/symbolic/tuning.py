@@ -119,7 +119,7 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     -------
     casadi.Function ``tuning_rollout_<law>``
         Inputs ``theta`` (log-gains), ``X0`` (39) the closed-loop state (layout ``STATE``),
-        ``C`` (17, n_segments), ``u_d`` [m/s], ``v_c`` (2) [m/s], ``dt`` [s], ``gains`` (30)
+        ``C`` (30, n_segments), ``u_d`` [m/s], ``v_c`` (2) [m/s], ``dt`` [s], ``gains`` (30)
         the gains that theta does not replace, ``w`` (3) cost weights. Outputs ``J`` and
         ``dJ`` (gradient w.r.t. theta).
     """
@@ -131,7 +131,8 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     g0 = ca.MX.sym("gains", GAINS.size)
     no_event = [ca.DM(closed_loop.NO_TARGET), 0.0]  # q_target, R: no event on the horizon
     X_next, log = f(X, ca.DM.zeros(3), 1.0, ca.DM.ones(6), C, 0.0, float(n_segments), *no_event,
-                    u_d, v_c, ca.DM.zeros(3), dt, theta_to_gains(theta, g0, law))  # fmt: skip
+                    u_d, v_c, ca.DM.zeros(3), dt, theta_to_gains(theta, g0, law),
+                    ca.DM(closed_loop.EVERYWHERE))  # fmt: skip
     rate = cost_rate()(STATE.get(X, "eta"), LOG.get(log, "eta_d"),
                        LOG.get(log, "tau_commanded"), w)  # effort on the commanded tau  # fmt: skip
     step = ca.Function("tuning_step", [ca.vertcat(X, J), theta, C, u_d, v_c, dt, g0, w],

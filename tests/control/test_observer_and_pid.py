@@ -14,7 +14,7 @@ EARLY_TURN = np.array([[0, 0], [3, 0], [5, 2], [5, 6], [5, 10], [5, 14]], float)
 
 @pytest.fixture(scope="module")
 def path():
-    return generate_path(TURN, lam=1.0, heading=0.0)
+    return generate_path(TURN, lam=1.0, lam_rule="fixed", heading=0.0)
 
 
 def test_bias_estimate_converges_to_the_constant_load(path):
@@ -32,7 +32,7 @@ def test_bias_estimate_converges_to_the_constant_load(path):
 @pytest.fixture(scope="module")
 def current_runs():
     """Nonlinear plant, current [0.01, 0.01] m/s, allocation: without and with a dropout."""
-    path = generate_path(EARLY_TURN, lam=1.0, heading=0.0)
+    path = generate_path(EARLY_TURN, lam=1.0, lam_rule="fixed", heading=0.0)
     base = dict(duration=140.0, observer=ObserverGains(), plant="maneuvering",
                 current=(0.01, 0.01))  # fmt: skip
     clean = simulate_tracking(path, np.zeros(6), TrackingConfig(**base))

@@ -7,7 +7,7 @@ import pytest
 from autovoyage.control.gains import pack_gains
 from autovoyage.pathgen import StepwisePath
 from autovoyage.symbolic import observer
-from autovoyage.symbolic.closed_loop import LoopOptions, step
+from autovoyage.symbolic.closed_loop import EVERYWHERE, LoopOptions, step
 from autovoyage.symbolic.layout import GAINS, LOG, STATE
 
 
@@ -22,7 +22,7 @@ def _args(X, q_target=(1e12, 1e12), R=0.0, b=(0.0, 0.0, 0.0), gains=None):
     path = _path()
     return [X, np.zeros(3), 1.0, np.ones(6), path.window(0, 3), 0.0, path.s_max,
             np.array(q_target), R, 0.1, np.array([0.01, 0.0]), np.array(b), 0.05,
-            pack_gains() if gains is None else gains]  # fmt: skip
+            pack_gains() if gains is None else gains, np.array(EVERYWHERE)]  # fmt: skip
 
 
 def _eval(f, args):
@@ -137,3 +137,18 @@ def test_no_feedforward_of_omega_once_s_is_frozen_at_the_end_of_the_path():
         assert LOG.get(log, "s_dot") == 0.0
     assert np.linalg.norm(taus[0]) > 0.01  # the law does act: it pulls the hull back
     np.testing.assert_allclose(taus[1], taus[0], rtol=0, atol=1e-12)
+
+
+def test_no_pose_measurement_outside_the_coverage_of_the_position_reference():
+    # MC-Lab's cameras lose the ship past about 4.5 m north (thesis ch. 9.5): outside the
+    # coverage box the observer dead-reckons, exactly as in a flagged dropout.
+    f = step()
+    args = _args(STATE.pack(eta=[5.0, 0.0, 0.0], eta_hat=[5.0, 0.0, 0.0], conf=1.0))
+    inside = args[:-1] + [np.array([-10.0, 6.0, -3.0, 3.0])]
+    outside = args[:-1] + [np.array([-10.0, 4.5, -3.0, 3.0])]
+    flagged = list(outside)
+    flagged[2], flagged[-1] = 0.0, np.array(EVERYWHERE)
+    (x_in, log_in), (x_out, log_out), (x_flag, _) = (_eval(f, a) for a in (inside, outside,
+                                                                               flagged))
+    assert LOG.get(log_in, "dropout") == 0.0 and LOG.get(log_out, "dropout") == 1.0
+    np.testing.assert_array_equal(x_out, x_flag)
