@@ -168,7 +168,7 @@ class Scenario:
     lam_cap_factor: float = 2.0
     hull_clearance: float = 0.3
     speed_profile: str = "curvature"
-    speed_margin: float = 0.6
+    speed_margin: float = 0.8
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
     current: tuple[float, float] = (0.0, 0.0)
     law: str = "backstepping"
