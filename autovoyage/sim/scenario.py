@@ -130,6 +130,10 @@ class Scenario:
         Constant NED current [m/s].
     law : {"backstepping", "pid"}
         The control law.
+    damping : {"brorby", "clarke"}
+        The vessel's damping set, for the plant and for the design model of the law, PID and
+        observer alike: Brørby's published set, or Clarke et al. (1983)'s linear sway-yaw terms
+        at 0.1 m/s (:class:`~autovoyage.symbolic.closed_loop.LoopOptions`).
     position_noise, heading_noise : float
         Standard deviations of the pose measurement [m], [rad].
     dropouts : tuple of (t_start, t_end)
@@ -172,6 +176,7 @@ class Scenario:
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
     current: tuple[float, float] = (0.0, 0.0)
     law: str = "backstepping"
+    damping: str = "brorby"
     position_noise: float = 0.0
     heading_noise: float = 0.0
     dropouts: tuple[tuple[float, float], ...] = ()
@@ -197,6 +202,7 @@ _TABLES = {
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
+    "vessel": {"damping"},
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
     "thrusters": {"failures"},
     "simulation": {"dt", "duration"},
@@ -274,6 +280,11 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             raise InputError(f"`control.law` must be \"backstepping\" or \"pid\", got "
                              f"{t['control']['law']!r}")  # fmt: skip
         kw["law"] = t["control"]["law"]
+    if "damping" in t["vessel"]:
+        if t["vessel"]["damping"] not in ("brorby", "clarke"):
+            raise InputError(f"`vessel.damping` must be \"brorby\" or \"clarke\", got "
+                             f"{t['vessel']['damping']!r}")  # fmt: skip
+        kw["damping"] = t["vessel"]["damping"]
     sn = t["sensors"]
     for key in ("position_noise", "heading_noise"):
         if key in sn:

@@ -219,7 +219,8 @@ def simulate_voyage(
     static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
     rules = ChoiceRules(hull_clearance=scn.hull_clearance)
     decision_radius = max(scn.acceptance_radius, scn.decision_distance)
-    runner = LoopRunner(LoopOptions(scn.law), backend)
+    options = LoopOptions(scn.law, damping=scn.damping)  # the plant's and the designs' vessel
+    runner = LoopRunner(options, backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
     X = np.zeros((STATE.size, n_total + 1))
@@ -241,7 +242,7 @@ def simulate_voyage(
                             extension=scn.local_area[1], obstacles=tuple(static))  # fmt: skip
 
     local = new_local(0)
-    limits = (SpeedLimits.for_vessel(scn.speed, margin=scn.speed_margin)
+    limits = (SpeedLimits.for_vessel(scn.speed, margin=scn.speed_margin, params=options.params)
               if scn.speed_profile == "curvature" else None)  # fmt: skip
     # the chord rule, capped so that no segment starts faster than twice the shortest chord
     # the BINN can choose next (its smaller cell side): faster starts overshoot and cusp

@@ -22,6 +22,12 @@ ideal actuators), not the law's demand. Under saturation the demand is not what 
 hull; feeding it would make the observer's model disagree with the plant and push the
 difference into b_hat. The allocation's output is known on board, so this is implementable.
 
+``damping`` picks the vessel's damping set, the same for the plant and for the design model of
+the law, the PID and the observer (each controller knows the model it is designed for):
+Brørby's (2022) published set (:class:`~autovoyage.vessel.Damping`, the committed voyage) or the
+linear sway-yaw terms of Clarke et al. (1983) at the transit speed :data:`CLARKE_U_REF`
+(:meth:`~autovoyage.vessel.Damping.clarke_1983`), about 300 times Brørby's yaw damping.
+
 ``feedback="exact"`` replaces the observer by the true state and ``b`` (a reference for the
 control laws alone); ``hold=False`` then integrates the whole closed loop [eta, nu, s, xi] as
 one ODE with RK4 on the design plant, the law evaluated at every stage, so Lyapunov functions
@@ -43,9 +49,10 @@ import numpy as np
 from autovoyage.symbolic import allocation, backstepping, csad, observer, pathgen, pid
 from autovoyage.symbolic.layout import GAINS, LOG, STATE
 from autovoyage.symbolic.rk4 import rk4
+from autovoyage.vessel import CSADParameters, Damping
 
-__all__ = ["EVERYWHERE", "INPUT_NAMES", "K_SEGMENTS", "NO_TARGET", "PER_STEP_INPUTS",
-           "LoopOptions", "step", "stretch"]
+__all__ = ["CLARKE_U_REF", "EVERYWHERE", "INPUT_NAMES", "K_SEGMENTS", "NO_TARGET",
+           "PER_STEP_INPUTS", "LoopOptions", "step", "stretch"]
 
 K_SEGMENTS = 3  # path segments visible to one step of the voyage
 INPUT_NAMES = ("X", "noise", "valid", "in_service", "C", "i0", "s_end", "q_target", "R", "u_d",
@@ -57,6 +64,10 @@ _LAWS = ("backstepping", "pid")
 _ACTUATORS = ("allocation", "smooth", "ideal")
 _PLANTS = ("maneuvering", "design")
 _FEEDBACK = ("observer", "exact")
+_DAMPING = ("brorby", "clarke")
+# [m/s] the speed Clarke's linear derivatives are evaluated at and then held: the thesis'
+# transit speed u_d (Damping.clarke_1983 scales them with U; they vanish in DP)
+CLARKE_U_REF = 0.1
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,11 @@ class LoopOptions:
         feedback.
     segments : int
         Path segments visible to the step (columns of ``C``).
+    damping : {"brorby", "clarke"}
+        The damping set of the plant and of the design model of the law, PID and observer:
+        Brørby's (2022) published set (:class:`~autovoyage.vessel.Damping`) or
+        ``Damping.clarke_1983(U=CLARKE_U_REF)``, Clarke's linear sway-yaw terms at the transit
+        speed 0.1 m/s (see :attr:`params`).
 
     Raises
     ------
@@ -94,11 +110,13 @@ class LoopOptions:
     feedback: str = "observer"
     hold: bool = True
     segments: int = K_SEGMENTS
+    damping: str = "brorby"
 
     def __post_init__(self) -> None:
         for name, value, choices in (("law", self.law, _LAWS), ("actuators", self.actuators,
                                       _ACTUATORS), ("plant", self.plant, _PLANTS),
-                                     ("feedback", self.feedback, _FEEDBACK)):  # fmt: skip
+                                     ("feedback", self.feedback, _FEEDBACK),
+                                     ("damping", self.damping, _DAMPING)):  # fmt: skip
             if value not in choices:
                 raise ValueError(f"`{name}` must be one of {choices}, got {value!r}")
         continuous = (self.plant, self.actuators, self.feedback) == ("design", "ideal", "exact")
@@ -115,12 +133,34 @@ class LoopOptions:
 
     @property
     def name(self) -> str:
-        """The step Function's name: ``voyage_step_<law>`` for the voyage's set-up."""
+        """The step Function's name: ``voyage_step_<law>`` for the voyage's set-up.
+
+        Other variants are named by their options; a damping other than the default adds
+        ``_<damping>`` (``..._k3_clarke``), so each variant has its own runtime C.
+        """
         if self.is_voyage:
             return f"voyage_step_{self.law}"
         hold = "" if self.hold else "_continuous"
+        damping = "" if self.damping == "brorby" else f"_{self.damping}"
         return (f"loop_step_{self.law}_{self.actuators}_{self.plant}_{self.feedback}{hold}"
-                f"_k{self.segments}")  # fmt: skip
+                f"_k{self.segments}{damping}")  # fmt: skip
+
+    @property
+    def params(self) -> CSADParameters:
+        """The vessel of the plant and of every design model in the step.
+
+        ``"brorby"``: ``CSADParameters()``; ``"clarke"``:
+        ``CSADParameters(damping=Damping.clarke_1983(U=CLARKE_U_REF))``. Hull, added mass and
+        thrusters are CSAD's in both.
+        """
+        return _params(self)
+
+
+def _params(opts: LoopOptions) -> CSADParameters:
+    """The one place the damping option becomes vessel data (the plant's and the designs')."""
+    if opts.damping == "clarke":
+        return CSADParameters(damping=Damping.clarke_1983(U=CLARKE_U_REF))
+    return CSADParameters()
 
 
 def _capacity() -> np.ndarray:
@@ -138,13 +178,13 @@ def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
         # At the end of the known path s is frozen (s' = 0): the update law is off, so the
         # law feeds forward neither v_s (zero there) nor omega (mu = 0), and alpha1' = sigma1.
         mu = ca.if_else(moving, GAINS.get(g, "mu"), 0.0)
-        tau, s_dot, z1, z2 = backstepping.backstepping_law()(
+        tau, s_dot, z1, z2 = backstepping.backstepping_law(_params(opts))(
             eta, nu, eta_d, eta_d_s, eta_d_ss, v_s, v_s_t, v_s_s, b_fb,
             *(GAINS.get(g, k) for k in ("K1", "K2", "kappa1")), mu,
         )  # fmt: skip
         xi_dot = ca.DM.zeros(3)
     else:
-        tau, xi_dot, s_dot = pid.pid_law()(
+        tau, xi_dot, s_dot = pid.pid_law(_params(opts))(
             eta, nu, xi, eta_d, eta_d_s, v_s, *(GAINS.get(g, k) for k in ("Kp", "Ki", "Kd"))
         )
         z1 = z2 = ca.DM.zeros(3)
@@ -176,13 +216,14 @@ def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
 
 
 def _plant_step(opts: LoopOptions, x, act: dict, v_c, b, dt):  # noqa: ANN001, ANN202
+    p = _params(opts)
     if opts.plant == "design":
-        return csad.design_rk4_step()(x, act["tau_produced"], b, dt)
+        return csad.design_rk4_step(p)(x, act["tau_produced"], b, dt)
     if opts.actuators == "allocation":
-        return csad.rk4_step_tau()(
-            x, csad.thrust_force()(act["thrust"], act["alpha"]), v_c, b, dt
+        return csad.rk4_step_tau(p)(
+            x, csad.thrust_force(p)(act["thrust"], act["alpha"]), v_c, b, dt
         )
-    return csad.rk4_step_tau()(x, act["tau_produced"], v_c, b, dt)
+    return csad.rk4_step_tau(p)(x, act["tau_produced"], v_c, b, dt)
 
 
 def step(options: LoopOptions | None = None) -> ca.Function:
@@ -192,7 +233,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     ----------
     options : LoopOptions, optional
         The variant; default the voyage's (backstepping, allocation, manoeuvring plant,
-        observer).
+        observer, Brørby's (2022) damping).
 
     Returns
     -------
@@ -238,7 +279,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         def closed_loop_rhs(z):  # noqa: ANN001, ANN202
             tau_k, s_dot_k, xi_dot_k, _, _ = _law(opts, z[0:3], z[3:6], b, z[7:10],
                                                   reference(z[6]), g)  # fmt: skip
-            eta_dot, nu_dot = csad.design_model()(z[0:3], z[3:6], tau_k, b)
+            eta_dot, nu_dot = csad.design_model(_params(opts))(z[0:3], z[3:6], tau_k, b)
             return ca.vertcat(eta_dot, nu_dot, s_dot_k, xi_dot_k)
 
         z_next = rk4(closed_loop_rhs, ca.vertcat(x, s, xi), dt)
@@ -249,7 +290,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         y = eta + noise
         seen = ca.logic_and(ca.logic_and(eta[0] >= coverage[0], eta[0] <= coverage[1]),
                             ca.logic_and(eta[1] >= coverage[2], eta[1] <= coverage[3]))
-        x_hat_next, dropout = observer.observer_step()(
+        x_hat_next, dropout = observer.observer_step(_params(opts))(
             x_hat, y, valid * seen, act["tau_produced"],
             *(GAINS.get(g, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")), dt,
         )  # fmt: skip
