@@ -120,3 +120,38 @@ def test_unreachable_limits_report_their_slack():
     assert path.segments[1].slack > 0.1
     plan = plan_profile(path.segments[1].c, LIMITS)
     assert plan.slack == pytest.approx(path.segments[1].slack)
+
+
+def _lateral_step(replan_from=None):
+    """A 4.78 m leg, then a 1 m step across it (a BINN move to the next row)."""
+    path = generate_path([[0.0, 12.0], [4.5, 13.6]], limits=LIMITS)
+    path.extend([4.6, 14.6], replan_from=replan_from)
+    return path
+
+
+@given(theta0=st.floats(0.55, 0.95))
+@settings(max_examples=10, deadline=None)
+def test_replanning_the_flown_segment_is_bumpless(theta0):
+    # Where the path point is when the profile is replanned, v_s and v_s^s (which the law
+    # feeds forward) are what they were: the switch does not kick the vessel.
+    before = generate_path([[0.0, 12.0], [4.5, 13.6]], limits=LIMITS)
+    after = _lateral_step(replan_from=theta0)
+    for u_d_dot in (0.0, 0.01):
+        a = before.reference(theta0, 0.1, u_d_dot)
+        b = after.reference(theta0, 0.1, u_d_dot)
+        np.testing.assert_allclose([b.v_s, b.v_s_t, b.v_s_s], [a.v_s, a.v_s_t, a.v_s_s],
+                                   rtol=0, atol=1e-9)
+    left = [float(v) for v in SPEED(after.segments[0].c, 1.0, 0.1, 0.0)]  # and at the joint
+    right = [float(v) for v in SPEED(after.segments[1].c, 0.0, 0.1, 0.0)]
+    np.testing.assert_allclose(left, right, rtol=0, atol=1e-9)
+
+
+def test_planning_one_decision_ahead_slows_down_before_a_hard_turn():
+    # Planned alone the step across starts at u_d and cannot slow down in time; planned from
+    # 1 m before its start (where the next waypoint is decided) it keeps every limit.
+    late = _lateral_step()
+    early = _lateral_step(replan_from=0.79)
+    assert late.segments[1].slack > 0.1
+    assert early.segments[1].slack == 0.0 and early.segments[0].slack == 0.0
+    g_joint = float(RATIO(early.segments[0].c, 1.0)[0])
+    assert g_joint < 0.5  # it arrives at the joint slow
