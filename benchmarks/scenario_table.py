@@ -8,8 +8,10 @@ commanded |tau| over capacity, saturated steps, hull to static obstacles, time t
 L / u_d with L the arc length of the generated path), a target row, the missed figures in bold,
 and for the random set its worst and median rows.
 
-Run: ``.venv/bin/python benchmarks/scenario_table.py [--random N] [--json FILE]
-[--before FILE.json] [--per-seed] [--readme [FILE]]``. ``--json`` saves every figure,
+Run: ``.venv/bin/python benchmarks/scenario_table.py [--random N] [--damping {brorby,clarke}]
+[--json FILE] [--before FILE.json] [--per-seed] [--readme [FILE]]``. ``--damping`` sets the
+vessel's damping set (``Scenario.damping``: plant and design models) in every voyage, the
+committed scenarios' own choice by default; ``--json`` saves every figure,
 ``--before`` adds the six figures of a saved run as "before" columns, ``--readme`` rewrites
 the table between ``<!-- scenario-table:start -->`` and ``<!-- scenario-table:end -->`` in
 README.md (or FILE).
@@ -73,7 +75,7 @@ def run_voyage(scn: Scenario, targets: GuidanceTargets) -> dict[str, object]:
     r = simulate_voyage(scn)
     s = summarize(r)
     m = guidance_metrics(r, settle=SETTLE)
-    rec = {"name": scn.name, "seed": scn.extra.get("seed")}
+    rec = {"name": scn.name, "seed": scn.extra.get("seed"), "damping": scn.damping}
     rec.update({k: s[k] for k in ("reached", "reason", "sim_time_s", "local_waypoints",
                                   "min_moving_obstacle_distance_m", "max_cross_track_error_m",
                                   "real_time_factor")})  # fmt: skip
@@ -201,6 +203,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--random", type=int, default=20, metavar="N",
                         help="random voyages, seeds 0 to N - 1 (default 20)")  # fmt: skip
+    parser.add_argument("--damping", choices=("brorby", "clarke"),
+                        help="damping set of every voyage (default: each scenario's own)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="save every figure")
     parser.add_argument("--before", type=Path, metavar="FILE.json",
                         help="add the six figures of a saved run as 'before' columns")  # fmt: skip
@@ -211,19 +215,24 @@ def main() -> None:
     targets = GuidanceTargets()
     print(f"autovoyage from {Path(autovoyage.__file__).parent}", file=sys.stderr)
     files = sorted((ROOT / "scenarios").glob("*.toml"), key=_order)
+
+    def damped(scn: Scenario) -> Scenario:
+        return scn if args.damping is None else dataclasses.replace(scn, damping=args.damping)
+
     scenarios = []
     for f in files:
-        scenarios.append(run_voyage(load_scenario(f), targets))
+        scenarios.append(run_voyage(damped(load_scenario(f)), targets))
         print(f"{f.stem}: {scenarios[-1]['missed'] or 'all targets met'}", file=sys.stderr)
     randoms = []
     for seed in range(args.random):
-        randoms.append(run_voyage(random_voyage(seed), targets))
+        randoms.append(run_voyage(damped(random_voyage(seed)), targets))
         print(f"random_{seed}: {randoms[-1]['missed'] or 'all targets met'}", file=sys.stderr)
     results = {
         "commit": _git("rev-parse", "HEAD"),
         "tracked_changes": bool(_git("status", "--porcelain", "--untracked-files=no")),
         "package": str(Path(autovoyage.__file__).parent),
         "settle_s": SETTLE,
+        "damping": args.damping or "each scenario's own",
         "targets": dataclasses.asdict(targets),
         "capacity": dict(zip(("X_max_N", "Y_max_N", "N_max_Nm"), tau_capacity(), strict=True)),
         "path_length": "arc length of the generated C^3 path (result.path.sample)",
@@ -249,7 +258,9 @@ def main() -> None:
                 "L is the arc length of the generated path; missed targets are in bold. The "
                 f"random set is `random_voyage(seed)` for seeds 0-{args.random - 1} "
                 "(`autovoyage/sim/random_voyages.py`: 30 m x 30 m, 8 obstacles 1-4 m across, "
-                "start to goal 15-25 m, the planner settings of `complete_fig9_7`).")  # fmt: skip
+                "start to goal 15-25 m, the planner settings of `complete_fig9_7`)."
+                + (f" Every voyage with `--damping {args.damping}`." if args.damping
+                   else ""))  # fmt: skip
         rewrite_readme(args.readme, table, textwrap.fill(note, width=95))
 
 

@@ -152,3 +152,74 @@ def test_no_pose_measurement_outside_the_coverage_of_the_position_reference():
                                                                                flagged))
     assert LOG.get(log_in, "dropout") == 0.0 and LOG.get(log_out, "dropout") == 1.0
     np.testing.assert_array_equal(x_out, x_flag)
+
+
+# --- the damping set (issue 12, item 8): plant and design models alike -----------------------
+
+
+def _yaw_rate_under_a_yaw_moment(damping, t_end=100.0, dt=0.5):
+    # PID with zero gains and u_d = 0 demands tau = 0 exactly, so only the NED moment b_N
+    # = 0.5 N m (rotation-invariant about z) turns the hull from rest: a step response.
+    gains = pack_gains()
+    for k in ("Kp", "Ki", "Kd"):
+        gains[GAINS.slice(k)] = 0.0
+    f = step(LoopOptions("pid", actuators="ideal", feedback="exact", damping=damping))
+    X = STATE.pack(conf=1.0)
+    for _ in range(int(t_end / dt)):
+        args = _args(X, b=(0.0, 0.0, 0.5), gains=gains)
+        args[9], args[10], args[12] = 0.0, np.zeros(2), dt  # u_d, v_c, dt
+        X, log = _eval(f, args)
+        np.testing.assert_array_equal(LOG.get(log, "tau_commanded"), 0.0)
+    return STATE.get(X, "nu")[2]
+
+
+def test_clarke_damping_holds_the_yaw_rate_under_a_yaw_moment():
+    # Clarke: m33/d33 = 14.5 s and r -> 0.094 rad/s (Damping.clarke_1983); Brørby's
+    # N_r = -0.0168 N m s lets the hull spin up almost freely (0.5 / 74.6 rad/s^2 for 100 s).
+    r_brorby = _yaw_rate_under_a_yaw_moment("brorby")
+    r_clarke = _yaw_rate_under_a_yaw_moment("clarke")
+    assert r_clarke == pytest.approx(0.094, rel=0.1)
+    assert r_brorby > 0.5
+    assert r_brorby > 5 * r_clarke
+
+
+def test_clarke_variant_has_its_own_name_and_vessel():
+    from autovoyage.vessel import CSADParameters, Damping
+
+    clarke = LoopOptions(damping="clarke")
+    assert not clarke.is_voyage and LoopOptions().is_voyage
+    assert clarke.name.endswith("_clarke") and clarke.name != LoopOptions().name
+    assert step(clarke).name() == clarke.name
+    assert LoopOptions("pid", actuators="smooth", damping="clarke").name != LoopOptions(
+        "pid", actuators="smooth").name
+    assert clarke.params.damping == Damping.clarke_1983(U=0.1)
+    assert LoopOptions().params.damping == CSADParameters().damping == Damping()
+    with pytest.raises(ValueError, match="damping"):
+        LoopOptions(damping="skjetne")
+
+
+def test_law_and_observer_use_the_plants_damping():
+    # PID with zero gains feeds forward D nu_d only; on the path's curving second segment
+    # nu_d has a yaw rate, so the yaw demand holds d33 r_d: the design model's damping.
+    from autovoyage.vessel import CSADParameters
+
+    gains = pack_gains()
+    for k in ("Kp", "Ki", "Kd"):
+        gains[GAINS.slice(k)] = 0.0
+    X = STATE.pack(eta=[0.0, 0.0, 0.0], nu=[0.1, 0.01, 0.05], eta_hat=[0.01, 0.0, 0.02],
+                   nu_hat=[0.1, 0.0, 0.04], conf=1.0, s=1.5)  # fmt: skip
+    taus = {}
+    for damping in ("brorby", "clarke"):
+        opts = LoopOptions("pid", actuators="ideal", damping=damping)
+        X1, log = _eval(step(opts), _args(X, gains=gains))
+        taus[damping] = LOG.get(log, "tau_commanded")
+        obs = observer.observer_step(opts.params)
+        o = [GAINS.get(gains, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")]
+        fed = np.asarray(obs(STATE.get(X, "x_hat"), STATE.get(X, "eta"), 1.0,
+                             LOG.get(log, "tau_produced"), *o, 0.05)[0]).ravel()  # fmt: skip
+        np.testing.assert_allclose(STATE.get(X1, "x_hat"), fed, rtol=0, atol=1e-14)
+    D_b = CSADParameters().D()
+    D_c = LoopOptions(damping="clarke").params.D()
+    nu_d = np.linalg.solve(D_b, taus["brorby"])
+    assert abs(nu_d[2]) > 1e-3
+    np.testing.assert_allclose(taus["clarke"], D_c @ nu_d, rtol=1e-8, atol=1e-12)
