@@ -60,10 +60,10 @@ CASADI_SYMBOL_EXPORT void path_heading_casadi_version(int* major, int* minor, in
 CASADI_SYMBOL_EXPORT int path_heading_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int path_heading_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {30, 1, 1};
+static const casadi_int casadi_s0[3] = {42, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 
-/* path_heading:(c[30],theta)->(psi,psi_t,psi_tt) */
+/* path_heading:(c[42],theta)->(psi,psi_t,psi_tt) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;

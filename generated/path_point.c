@@ -61,11 +61,11 @@ CASADI_SYMBOL_EXPORT void path_point_casadi_version(int* major, int* minor, int*
 CASADI_SYMBOL_EXPORT int path_point_casadi_int_size(void) { return (int) sizeof(casadi_int); }
 CASADI_SYMBOL_EXPORT int path_point_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
-static const casadi_int casadi_s0[3] = {30, 1, 1};
+static const casadi_int casadi_s0[3] = {42, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {2, 1, 1};
 
-/* path_point:(c[30],theta)->(p[2],p_t[2],p_tt[2],p_ttt[2]) */
+/* path_point:(c[42],theta)->(p[2],p_t[2],p_tt[2],p_ttt[2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;

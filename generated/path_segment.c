@@ -63,9 +63,9 @@ CASADI_SYMBOL_EXPORT int path_segment_casadi_real_size(void) { return (int) size
 
 static const casadi_int casadi_s0[3] = {2, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
-static const casadi_int casadi_s2[3] = {30, 1, 1};
+static const casadi_int casadi_s2[3] = {42, 1, 1};
 
-/* path_segment:(q0[2],qt[2],slope0[2],lam,psi0)->(c[30]) */
+/* path_segment:(q0[2],qt[2],slope0[2],lam,psi0)->(c[42]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -169,6 +169,18 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][27]=a02;
   if (res[0]!=0) res[0][28]=a02;
   if (res[0]!=0) res[0][29]=a02;
+  if (res[0]!=0) res[0][30]=a02;
+  if (res[0]!=0) res[0][31]=a02;
+  if (res[0]!=0) res[0][32]=a02;
+  if (res[0]!=0) res[0][33]=a02;
+  if (res[0]!=0) res[0][34]=a02;
+  if (res[0]!=0) res[0][35]=a02;
+  if (res[0]!=0) res[0][36]=a02;
+  if (res[0]!=0) res[0][37]=a02;
+  if (res[0]!=0) res[0][38]=a02;
+  if (res[0]!=0) res[0][39]=a02;
+  if (res[0]!=0) res[0][40]=a02;
+  if (res[0]!=0) res[0][41]=a02;
   return 0;
 }
 

@@ -34,7 +34,7 @@ int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi
 #define voyage_stretch_pid_SZ_ARG 106
 #define voyage_stretch_pid_SZ_RES 21
 #define voyage_stretch_pid_SZ_IW 113
-#define voyage_stretch_pid_SZ_W 90894
+#define voyage_stretch_pid_SZ_W 104352
 void voyage_stretch_pid_casadi_version(int* major, int* minor, int* patch);
 int voyage_stretch_pid_casadi_int_size(void);
 int voyage_stretch_pid_casadi_real_size(void);

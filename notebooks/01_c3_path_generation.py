@@ -44,7 +44,7 @@ print(M_inv[4:, [1, 3]])
 waypoints = np.array(
     [[0, 0], [6, 4], [10, 12], [6, 20], [12, 27], [20, 25], [26, 16], [34, 14]], dtype=float
 )
-path = generate_path(waypoints, lam=0.5)
+path = generate_path(waypoints, lam=0.5, lam_rule="fixed")  # the thesis: lambda = 0.5 m
 samples = path.sample(200)
 fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
 axes[0].plot(samples["p"][1], samples["p"][0], label="p_d(s)")

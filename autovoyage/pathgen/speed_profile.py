@@ -155,7 +155,7 @@ def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray,
 
     Parameters
     ----------
-    c : ndarray, shape (30,)
+    c : ndarray, shape (42,)
         Segment coefficients (only the geometry, c[:17], is read).
     theta : ndarray
         Points of the segment, in [0, 1].
@@ -188,7 +188,7 @@ def plan_profile(c: FloatArray, limits: SpeedLimits, *, start: tuple[float, floa
 
     Parameters
     ----------
-    c : ndarray, shape (30,)
+    c : ndarray, shape (42,)
         The segment (its geometry, c[:17], is read).
     limits : SpeedLimits
         What the hull can do.
@@ -233,7 +233,7 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
     Parameters
     ----------
     pieces : list of (c, theta_s)
-        Segments (30 coefficients; the geometry is read) and the theta each profile
+        Segments (42 coefficients; the geometry is read) and the theta each profile
         starts at (in [0, 0.95]; 0 for all but the first).
     limits : SpeedLimits
         What the hull can do.

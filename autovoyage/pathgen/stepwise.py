@@ -44,10 +44,10 @@ class PathSegment:
         i, 1-based as in the thesis: the segment active for s in [i - 1, i).
     q0, qt : ndarray, shape (2,)
         Start and end waypoints (m, NED).
-    c : ndarray, shape (30,)
-        [a_0..a_7, b_0..b_7, psi0, theta_s, g_0..g_11]: x and y coefficients, the unwrapped
-        start heading, and the speed profile u / u_d (a Bernstein polynomial on [theta_s, 1];
-        see :func:`autovoyage.symbolic.pathgen.speed_ratio`).
+    c : ndarray, shape (42,)
+        [a_0..a_7, b_0..b_7, psi0, theta_s, g_0..g_11, h_0..h_11]: x and y coefficients, the
+        unwrapped start heading, and the speed profile u / u_d (g before theta_s, h from it
+        on; see :func:`autovoyage.symbolic.pathgen.speed_ratio`).
     lam : float
         lambda of the segment's end slope [m per unit theta] (eq. 7.5).
     slack : float
@@ -201,7 +201,7 @@ class StepwisePath:
 
         Returns
         -------
-        numpy.ndarray (30, k)
+        numpy.ndarray (42, k)
         """
         if not self._segments:
             raise InputError("the path has no segment yet; call `extend` first")
@@ -303,7 +303,7 @@ class StepwisePath:
         if self.limits is not None:
             plan, replanned = self._plan_speed(c, replan_from)
             c = c.copy()
-            c[sym_pathgen.THETA_S + 1 :] = plan.g
+            c[sym_pathgen.FLOWN] = c[sym_pathgen.AHEAD] = plan.g
             slack = max(plan.slack, replanned.slack if replanned is not None else 0.0)
         segment = _frozen(PathSegment(len(self._segments) + 1, q0.copy(), qt, c, lam, slack))
         return segment, replanned
@@ -320,16 +320,18 @@ class StepwisePath:
         if replan_from is None:
             return alone, None
         # replan from where the path point is (at most 0.95: the profile needs room)
-        theta0 = min(max(float(replan_from), float(last.c[sym_pathgen.THETA_S])), 0.95)
+        theta0 = min(max(float(replan_from), 0.0), 0.95)
         g0, g0_t = (float(v[0]) for v in _call("path_speed_ratio", self.backend, last.c, theta0))
         try:
             now, new = plan_profiles([(last.c, theta0), (c, 0.0)], self.limits,
                                      start=(g0, g0_t))  # fmt: skip
         except RuntimeError:  # infeasible from this start: keep the last profile
             return alone, None
+        if last.c[sym_pathgen.THETA_S] > 0:  # replanned once already: keep that plan
+            return alone, None
         c_last = last.c.copy()
         c_last[sym_pathgen.THETA_S] = theta0
-        c_last[sym_pathgen.THETA_S + 1 :] = now.g
+        c_last[sym_pathgen.AHEAD] = now.g  # g (what was flown) stays
         return new, _frozen(replace(last, c=c_last, slack=now.slack))
 
     def locate(self, s: float) -> tuple[int, float]:

@@ -6,12 +6,14 @@ eight conditions 7.3-7.7: position at both ends, slope at both ends, and second 
 derivatives zero at both ends. The 8 x 8 system is constant, so it is solved once here and
 each segment costs one constant 8 x 4 matrix product per coordinate.
 
-Coefficients travel as one vector ``c`` of 30 numbers: [a_0..a_7, b_0..b_7, psi0, theta_s,
-g_0..g_11], where psi0 is the unwrapped heading of the segment's start tangent (the unwrap
-offset, kept with the segment so that psi_d is continuous across segments), and theta_s and
-g_k describe the segment's speed profile g(theta) = u(theta) / u_d: a Bernstein polynomial on
-[theta_s, 1], constant before theta_s (:func:`speed_ratio`). theta_s > 0 when the profile was
-replanned while the path point was at theta_s.
+Coefficients travel as one vector ``c`` of 42 numbers: [a_0..a_7, b_0..b_7, psi0, theta_s,
+g_0..g_11, h_0..h_11], where psi0 is the unwrapped heading of the segment's start tangent
+(the unwrap offset, kept with the segment so that psi_d is continuous across segments), and
+theta_s, g and h describe the segment's speed profile u(theta) / u_d (:func:`speed_ratio`):
+the Bernstein polynomial g on [0, theta_s) and h, in tau = (theta - theta_s) / (1 - theta_s),
+on [theta_s, 1]. A profile is planned when its segment is added (theta_s = 0, h = g) and may
+be replanned once, when the next segment is added while the path point is at theta_s: g is
+then what was flown, h what is to come, and they meet with equal value and slope.
 
 The speed assignment generalises eq. 7.13-7.15 from a constant u_d to u_d g(theta): the point
 moves at u_d on straight parts and slower where the curvature would ask the hull for more yaw
@@ -33,6 +35,8 @@ __all__ = [
     "PROFILE_DEGREE",
     "SEGMENT_SIZE",
     "THETA_S",
+    "FLOWN",
+    "AHEAD",
     "boundary_inverse",
     "boundary_matrix",
     "gradient_update",
@@ -49,8 +53,10 @@ __all__ = [
 ORDER = 7
 GEOMETRY_SIZE = 2 * (ORDER + 1) + 1  # a (8), b (8), psi0
 PROFILE_DEGREE = 11  # Bernstein degree of the speed profile g(theta)
-THETA_S = GEOMETRY_SIZE  # index of theta_s, where the profile's polynomial starts
-SEGMENT_SIZE = GEOMETRY_SIZE + 1 + PROFILE_DEGREE + 1  # geometry, theta_s, g_0..g_11
+THETA_S = GEOMETRY_SIZE  # index of theta_s, where the replanned profile starts
+FLOWN = slice(THETA_S + 1, THETA_S + 1 + PROFILE_DEGREE + 1)  # g: the profile before theta_s
+AHEAD = slice(FLOWN.stop, FLOWN.stop + PROFILE_DEGREE + 1)  # h: the profile from theta_s on
+SEGMENT_SIZE = AHEAD.stop  # geometry (17), theta_s, g (12), h (12)
 
 
 def boundary_matrix() -> np.ndarray:
@@ -110,8 +116,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         Inputs ``q0`` (2) start waypoint, ``qt`` (2) end waypoint (m, NED), ``slope0`` (2)
         start slope p^theta(0) (lambda T_0 in eq. 7.5; the unit chord for the first segment,
         eq. 7.4), ``lam`` (1) lambda, ``psi0`` (1) unwrapped heading of ``slope0`` (rad).
-        Output ``c`` (30): [a; b; psi0; theta_s; g], with end slope lambda (qt - q0) /
-        |qt - q0| and the constant speed profile (theta_s = 0, g = 1).
+        Output ``c`` (42): [a; b; psi0; theta_s; g; h], with end slope lambda (qt - q0) /
+        |qt - q0| and the constant speed profile (theta_s = 0, g = h = 1).
     """
     q0, qt, slope0 = sym.sym("q0", 2), sym.sym("qt", 2), sym.sym("slope0", 2)
     lam, psi0 = sym.sym("lam"), sym.sym("psi0")
@@ -126,7 +132,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         rhs = ca.vertcat(0, chord[d], slope0[d], slope1[d], zeros)
         coeffs.append(inverse @ rhs + ca.vertcat(q0[d], ca.DM.zeros(ORDER)))
     # The profile starts as the thesis' constant speed, g = 1; a planner may replace it.
-    c = ca.vertcat(coeffs[0], coeffs[1], psi0, 0.0, ca.DM.ones(PROFILE_DEGREE + 1))
+    ones = ca.DM.ones(PROFILE_DEGREE + 1)
+    c = ca.vertcat(coeffs[0], coeffs[1], psi0, 0.0, ones, ones)
     return ca.Function(
         "path_segment", [q0, qt, slope0, lam, psi0], [c],
         ["q0", "qt", "slope0", "lam", "psi0"], ["c"],
@@ -157,7 +164,7 @@ def path_point(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_point``
-        Inputs ``c`` (30), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
+        Inputs ``c`` (42), ``theta`` (1). Outputs ``p``, ``p_t``, ``p_tt``, ``p_ttt`` (2 each).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     p, p1, p2, p3 = _derivatives(c, theta)
@@ -195,7 +202,7 @@ def heading(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_heading``
-        Inputs ``c`` (30), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
+        Inputs ``c`` (42), ``theta``. Outputs ``psi`` (rad), ``psi_t``, ``psi_tt``.
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     _, p1, p2, p3 = _derivatives(c, theta)
@@ -221,12 +228,13 @@ def _bernstein(g: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
 
 
 def _ratio(c: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """g(theta) and dg/dtheta: Bernstein in tau = (theta - theta_s) / (1 - theta_s) >= 0."""
+    """u / u_d and its theta-derivative: g before theta_s, h (in tau) from theta_s on."""
     theta_s = c[THETA_S]
     span = 1 - theta_s
-    tau = ca.fmax((theta - theta_s) / span, 0.0)
-    g, g_tau = _bernstein(c[THETA_S + 1 : SEGMENT_SIZE], tau)
-    return g, ca.if_else(theta >= theta_s, g_tau / span, 0.0)
+    g, g_t = _bernstein(c[FLOWN], theta)
+    h, h_tau = _bernstein(c[AHEAD], (theta - theta_s) / span)  # used from theta_s on
+    ahead = theta >= theta_s
+    return ca.if_else(ahead, h, g), ca.if_else(ahead, h_tau / span, g_t)
 
 
 def _speed(c: ca.SX, theta: ca.SX, p1: ca.SX, p2: ca.SX, u_d: ca.SX, u_d_dot: ca.SX
@@ -251,9 +259,9 @@ def speed_ratio(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_speed_ratio``
-        Inputs ``c`` (30), ``theta``. Outputs ``g`` (1) and ``g_t`` = dg/dtheta (1): the
-        Bernstein polynomial of c[18:30] in tau = (theta - theta_s) / (1 - theta_s) on
-        [theta_s, 1], theta_s = c[17], and g(theta_s) before it.
+        Inputs ``c`` (42), ``theta``. Outputs ``g`` = u / u_d (1) and ``g_t`` = its
+        theta-derivative (1): the Bernstein polynomial of c[18:30] before theta_s = c[17],
+        that of c[30:42] in tau = (theta - theta_s) / (1 - theta_s) from theta_s on.
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
     g, g_t = _ratio(c, theta)
@@ -271,7 +279,7 @@ def speed(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_speed``
-        Inputs ``c`` (30), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
+        Inputs ``c`` (42), ``theta``, ``u_d`` (m/s), ``u_d_dot`` (m/s^2).
         Outputs ``v_s`` (1/s), ``v_s_t`` (1/s^2), ``v_s_theta`` (1/s).
     """
     c, theta = sym.sym("c", SEGMENT_SIZE), sym.sym("theta")
@@ -295,7 +303,7 @@ def reference(*, sym: type = ca.SX) -> ca.Function:
     Returns
     -------
     casadi.Function ``path_reference``
-        Inputs ``c`` (30) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
+        Inputs ``c`` (42) the active segment, ``theta``, ``u_d``, ``u_d_dot``. Outputs
         ``eta_d``, ``eta_d_s``, ``eta_d_ss`` (3 each: [p; psi] and s-derivatives; with the
         hybrid parametrisation d/ds = d/dtheta), ``v_s``, ``v_s_t``, ``v_s_s``.
     """
@@ -316,7 +324,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
                      u_d: ca.MX) -> tuple:  # fmt: skip
     """Evaluate the path at s from a window of segments, for closed loops in CasADi.
 
-    ``C`` (30, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
+    ``C`` (42, K) holds segments i0 .. i0 + K - 1 (0-based); the active one (eq. 8.41) is
     chosen by floor(s), clamped to the window and to the segments that exist (s_end is their
     number), so columns that pad a short path are never used. At the end of the known path
     the path point stops (v_s = v_s^t = v_s^s = 0), so a vessel converges onto it instead of
@@ -324,7 +332,7 @@ def window_reference(C: ca.MX, i0: ca.MX | float, s: ca.MX, s_end: ca.MX | float
 
     Parameters
     ----------
-    C : MX (30, K)
+    C : MX (42, K)
         Coefficients of segments i0 .. i0 + K - 1 (0-based), one per column.
     i0 : MX or float
         Index of the window's first segment.

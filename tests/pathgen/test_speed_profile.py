@@ -78,7 +78,7 @@ def test_profile_holds_every_limit_along_the_flown_path(walk):
 def test_a_sharp_turn_is_slowed_and_a_straight_line_is_not():
     straight = generate_path([[0, 0], [5, 0], [10, 0]], limits=LIMITS)
     for seg in straight.segments:
-        np.testing.assert_allclose(seg.c[sym.THETA_S + 1 :], 1.0, atol=1e-12)
+        np.testing.assert_allclose(seg.c[sym.FLOWN.start :], 1.0, atol=1e-12)
     turn = generate_path([[0, 0], [5, 0], [6, 3]], limits=LIMITS)
     c = turn.segments[1].c
     g = np.array([float(RATIO(c, th)[0]) for th in np.linspace(0, 1, 101)])
