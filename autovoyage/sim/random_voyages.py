@@ -6,6 +6,14 @@ of them are drawn near the straight line from start to goal, so the route has to
 rest anywhere. The planner settings (clearance 2.5 m, BINN cells, acceptance radius, local
 area, lambda, step) are those of ``scenarios/complete_fig9_7.toml``, read from the file.
 
+With ``n_local`` > 0 the voyage also meets obstacles that only the local planner sees
+(``Scenario.local_obstacles``), 1-2.5 m across like the thesis' local obstacles (Fig. 9.7-9.8):
+each comes within ``LOCAL_NEAR`` of the global route (it may lie across it), so the BINN has to
+react and the hull passes close to it; each stays ``LOCAL_KEEP_OFF`` from the start and the
+goal and leaves a passage ``LOCAL_PASSAGE`` wide to every other obstacle and to the boundary.
+They are drawn after the route, from a stream of their own, so the known map of a seed is the
+same with or without them.
+
 Each seed gives the same scenario every time. A draw whose obstacles cannot be placed, or on
 which the global planner finds no route, is drawn again from the derived seed
 ``(seed, attempt)``; after ``MAX_ATTEMPTS`` draws that all failed, :class:`InputError` says
@@ -37,17 +45,26 @@ PLACE_TRIES = 200  # tries per obstacle within a draw
 KEEP_OFF = 1.0  # [m] obstacles stay clearance + KEEP_OFF from start and goal
 GAP = 0.5  # [m] smallest distance between two obstacles, and from an obstacle to the boundary
 NEAR_LINE = 3.0  # [m] largest offset from the start-goal line of the obstacles drawn near it
+LOCAL_SIZE = (1.0, 2.5)  # [m] sizes across of the local obstacles (thesis: 2 m x 2.5 m)
+LOCAL_NEAR = 1.0  # [m] largest distance from a local obstacle to the global route
+LOCAL_OFFSET = 2.0  # [m] largest offset of a local obstacle's centre from the route
+LOCAL_KEEP_OFF = 3.0  # [m] local obstacles stay this far from start and goal
+LOCAL_PASSAGE = 1.5  # [m] local obstacle to any other obstacle and to the boundary (beam 0.44 m)
+LOCAL_STREAM = 1  # third word of the local obstacles' seed (seed, attempt, LOCAL_STREAM)
 
 
 def _check_args(seed: int, size: tuple[float, float], n_obstacles: int,
                 obstacle_size: tuple[float, float], distance: tuple[float, float],
-                speed: float, law: str, duration: float | None) -> None:  # fmt: skip
+                speed: float, law: str, duration: float | None,
+                n_local: int = 0) -> None:  # fmt: skip
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"`seed` must be an integer >= 0, got {seed!r}")
     if len(size) != 2 or not all(np.isfinite(size)) or min(size) <= 0:
         raise InputError(f"`size` must be two positive lengths (m), got {size!r}")
     if not isinstance(n_obstacles, int | np.integer) or n_obstacles < 0:
         raise InputError(f"`n_obstacles` must be an integer >= 0, got {n_obstacles!r}")
+    if isinstance(n_local, bool) or not isinstance(n_local, int | np.integer) or n_local < 0:
+        raise InputError(f"`n_local` must be an integer >= 0, got {n_local!r}")
     if len(obstacle_size) != 2 or not 0 < obstacle_size[0] <= obstacle_size[1]:
         raise InputError(f"`obstacle_size` must be (smallest, largest) > 0 m, got "
                          f"{obstacle_size!r}")  # fmt: skip
@@ -119,11 +136,44 @@ def _obstacles(rng: np.random.Generator, size: tuple[float, float], n: int,
     return polys
 
 
+def _local_obstacles(rng: np.random.Generator, route: np.ndarray, known: list[Polygon],
+                     water: Polygon, n: int) -> list[Polygon] | None:  # fmt: skip
+    line = LineString(route)
+    ends = shapely.MultiPoint([route[0], route[-1]])
+    polys: list[Polygon] = []
+    for _ in range(n):
+        for _ in range(PLACE_TRIES):
+            diameter = rng.uniform(*LOCAL_SIZE)
+            s = rng.uniform(0.0, line.length)  # a point of the route, then off it
+            ahead = np.asarray(line.interpolate(min(s + 1e-3, line.length)).coords[0])
+            here = np.asarray(line.interpolate(max(s - 1e-3, 0.0)).coords[0])
+            tangent = (ahead - here) / np.linalg.norm(ahead - here)
+            centre = np.asarray(line.interpolate(s).coords[0]) \
+                + rng.uniform(-LOCAL_OFFSET, LOCAL_OFFSET) * np.array([-tangent[1], tangent[0]])
+            poly = _obstacle(rng, centre, diameter)
+            if (poly.is_empty or not poly.is_valid or poly.area < 0.1 * diameter**2
+                    or not LOCAL_SIZE[0] <= _extent(poly) <= LOCAL_SIZE[1]
+                    or poly.distance(line) > LOCAL_NEAR
+                    or poly.distance(ends) < LOCAL_KEEP_OFF
+                    or not water.buffer(-LOCAL_PASSAGE).covers(poly)
+                    or any(poly.distance(q) < LOCAL_PASSAGE for q in known + polys)):
+                continue  # fmt: skip
+            polys.append(poly)
+            break
+        else:
+            return None
+    return polys
+
+
+def _coords(polys: list[Polygon]) -> tuple:
+    return tuple(tuple(map(tuple, np.asarray(p.exterior.coords)[:-1].tolist())) for p in polys)
+
+
 def random_voyage(
     seed: int, *, size: tuple[float, float] = (30.0, 30.0), n_obstacles: int = 8,
     obstacle_size: tuple[float, float] = (1.0, 4.0), distance: tuple[float, float] = (15.0, 25.0),
     speed: float = 0.1, current: tuple[float, float] = (0.0, 0.0), law: str = "backstepping",
-    duration: float | None = None,
+    duration: float | None = None, n_local: int = 0,
 ) -> Scenario:  # fmt: skip
     """Return a random voyage on a random obstacle map (see the module docstring).
 
@@ -147,17 +197,22 @@ def random_voyage(
         The control law.
     duration : float, optional
         Time limit [s]; default ``2 L / u_d + 100 s`` with L the global route's length.
+    n_local : int, optional
+        Number of obstacles only the local planner sees, near the global route (see the
+        module docstring); 0 (default) gives the voyage without them.
 
     Returns
     -------
     Scenario
-        Named ``random_<seed>``; the initial heading points along the route's first leg;
-        ``extra`` holds ``seed``, ``attempt`` (the draw used) and ``route_length_m``.
+        Named ``random_<seed>`` (``random_<seed>_local<n_local>`` with local obstacles); the
+        initial heading points along the route's first leg; ``extra`` holds ``seed``,
+        ``attempt`` (the draw used) and ``route_length_m``.
 
     Raises
     ------
     InputError
-        A bad argument, or no draw of ``MAX_ATTEMPTS`` placed the obstacles and had a route.
+        A bad argument, or no draw of ``MAX_ATTEMPTS`` placed the obstacles (the local ones
+        included) and had a route.
 
     Examples
     --------
@@ -166,13 +221,16 @@ def random_voyage(
     ('random_3', 8, 2.5)
     >>> random_voyage(3) == scn  # deterministic
     True
+    >>> near = random_voyage(3, n_local=2)  # the same known map, two local obstacles on it
+    >>> near.name, len(near.local_obstacles), near.obstacles == scn.obstacles
+    ('random_3_local2', 2, True)
     >>> random_voyage(0, n_obstacles=400)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     autovoyage.errors.InputError: cannot place `n_obstacles` = 400 obstacles ...
     """
     size = (float(size[0]), float(size[1]))
-    _check_args(seed, size, n_obstacles, obstacle_size, distance, speed, law, duration)
+    _check_args(seed, size, n_obstacles, obstacle_size, distance, speed, law, duration, n_local)
     template = load_scenario(data_dir("scenarios") / TEMPLATE)
     margin = template.clearance + GAP
     if distance[0] > math.hypot(size[0] - 2 * margin, size[1] - 2 * margin):
@@ -181,7 +239,7 @@ def random_voyage(
             "to the boundary; shorten it or enlarge the water"
         )
     boundary = ((0.0, 0.0), (size[0], 0.0), (size[0], size[1]), (0.0, size[1]))
-    failures = {"placement": 0, "route": 0}
+    failures = {"placement": 0, "route": 0, "local": 0}
     for attempt in range(MAX_ATTEMPTS):
         rng = np.random.default_rng((int(seed), attempt))
         ends = _endpoints(rng, size, margin, distance)
@@ -194,23 +252,30 @@ def random_voyage(
             failures["placement"] += 1
             continue
         start, goal = ends
-        obstacles = tuple(tuple(map(tuple, np.asarray(p.exterior.coords)[:-1].tolist()))
-                          for p in polys)  # fmt: skip
+        obstacles = _coords(polys)
         try:
             world = Map.from_coordinates([list(o) for o in obstacles], list(boundary))
             route = GlobalPlanner(world, template.clearance).plan(start, goal)
         except (NoPathError, InputError):
             failures["route"] += 1
             continue
+        local: list[Polygon] = []
+        if n_local:
+            local = _local_obstacles(np.random.default_rng((int(seed), attempt, LOCAL_STREAM)),
+                                     route.waypoints, polys, shapely.box(0.0, 0.0, *size),
+                                     n_local)  # fmt: skip
+            if local is None:
+                failures["local"] += 1
+                continue
         leg = route.waypoints[1] - route.waypoints[0]
         return replace(
             template, start=tuple(start.tolist()), goal=tuple(goal.tolist()),
             heading=float(np.arctan2(leg[1], leg[0])), speed=float(speed), boundary=boundary,
-            obstacles=obstacles, map_file=None, local_obstacles=(), moving_obstacles=(),
+            obstacles=obstacles, map_file=None, local_obstacles=_coords(local), moving_obstacles=(),
             current=(float(current[0]), float(current[1])), law=law,
             duration=float(duration) if duration is not None
             else float(math.ceil(2 * route.length / speed + 100.0)),
-            name=f"random_{seed}",
+            name=f"random_{seed}" + (f"_local{n_local}" if n_local else ""),
             extra={"seed": int(seed), "attempt": attempt, "route_length_m": route.length},
         )  # fmt: skip
     if failures["placement"] == MAX_ATTEMPTS:
@@ -220,9 +285,18 @@ def random_voyage(
             f"{margin + KEEP_OFF - GAP:g} m from start and goal ({MAX_ATTEMPTS} draws); lower "
             "`n_obstacles` or `obstacle_size`, or enlarge `size`"
         )
+    if failures["local"] == MAX_ATTEMPTS:
+        raise InputError(
+            f"cannot place `n_local` = {n_local} local obstacles of {LOCAL_SIZE[0]:g}-"
+            f"{LOCAL_SIZE[1]:g} m within {LOCAL_NEAR:g} m of the route, {LOCAL_KEEP_OFF:g} m "
+            f"from start and goal and {LOCAL_PASSAGE:g} m from the other obstacles "
+            f"({MAX_ATTEMPTS} draws); lower `n_local`"
+        )
+    local_note = f", {failures['local']} the local ones" if n_local else ""
     raise InputError(
         f"no route on {failures['route']} of {MAX_ATTEMPTS} draws for seed {seed} "
-        f"({failures['placement']} could not place the obstacles); lower `n_obstacles`"
+        f"({failures['placement']} could not place the obstacles{local_note}); lower "
+        "`n_obstacles`"
     )
 
 

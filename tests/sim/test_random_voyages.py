@@ -5,7 +5,7 @@ import itertools
 
 import numpy as np
 import pytest
-from shapely.geometry import Point, Polygon, box
+from shapely.geometry import LineString, Point, Polygon, box
 
 from autovoyage import InputError, NoPathError
 from autovoyage.planning import GlobalPlanner, Map
@@ -13,6 +13,10 @@ from autovoyage.sim import random_voyages
 from autovoyage.sim.random_voyages import (
     GAP,
     KEEP_OFF,
+    LOCAL_KEEP_OFF,
+    LOCAL_NEAR,
+    LOCAL_PASSAGE,
+    LOCAL_SIZE,
     TargetCheck,
     evaluate_random_voyages,
     random_voyage,
@@ -26,6 +30,16 @@ SEEDS = range(20)
 @pytest.fixture(scope="module")
 def voyages():
     return {seed: random_voyage(seed) for seed in SEEDS}
+
+
+@pytest.fixture(scope="module")
+def local_voyages():
+    return {seed: random_voyage(seed, n_local=2) for seed in SEEDS}
+
+
+def _route(v):
+    world = Map.from_coordinates([list(o) for o in v.obstacles], list(v.boundary))
+    return GlobalPlanner(world, v.clearance).plan(np.array(v.start), np.array(v.goal))
 
 
 def test_same_seed_same_scenario_other_seed_other_map(voyages):
@@ -103,6 +117,45 @@ def test_a_draw_without_a_route_is_drawn_again_from_the_derived_seed(monkeypatch
         random_voyage(5)
 
 
+def test_local_obstacles_are_deterministic_and_keep_the_known_map(voyages, local_voyages):
+    for seed in (0, 7, 19):
+        assert random_voyage(seed, n_local=2) == local_voyages[seed]
+    for seed, v in local_voyages.items():
+        plain = voyages[seed]
+        assert v.name == f"random_{seed}_local2" and len(v.local_obstacles) == 2
+        # drawn from a stream of their own: the known map, route and settings are unchanged
+        assert dataclasses.replace(v, local_obstacles=(), name=plain.name) == plain
+    assert len({v.local_obstacles for v in local_voyages.values()}) == len(SEEDS)
+
+
+def test_local_obstacles_near_the_route_off_start_and_goal_and_passable(local_voyages):
+    for seed, v in local_voyages.items():
+        line = LineString(_route(v).waypoints)
+        known = [Polygon(o) for o in v.obstacles]
+        local = [Polygon(o) for o in v.local_obstacles]
+        water = box(0.0, 0.0, 30.0, 30.0)
+        for p in local:
+            assert p.is_valid and p.area == pytest.approx(p.convex_hull.area, rel=1e-9)
+            xy = np.asarray(p.exterior.coords)
+            across = np.max(np.linalg.norm(xy[:, None] - xy[None], axis=-1))
+            assert LOCAL_SIZE[0] <= across <= LOCAL_SIZE[1], seed
+            assert p.distance(line) <= LOCAL_NEAR, seed  # the BINN has to react
+            for end in (v.start, v.goal):
+                assert p.distance(Point(end)) >= LOCAL_KEEP_OFF, seed
+            assert water.buffer(-LOCAL_PASSAGE).covers(p), seed
+            assert all(p.distance(q) >= LOCAL_PASSAGE for q in known), seed
+        assert local[0].distance(local[1]) >= LOCAL_PASSAGE, seed
+    # most of them lie across the route itself, not only beside it
+    crossing = sum(Polygon(o).intersects(LineString(_route(v).waypoints))
+                   for v in local_voyages.values() for o in v.local_obstacles)  # fmt: skip
+    assert crossing >= len(SEEDS)
+
+
+def test_too_many_local_obstacles_are_refused_by_name():
+    with pytest.raises(InputError, match=r"cannot place `n_local` = 60 local obstacles of 1-2.5 m"):
+        random_voyage(0, n_local=60)
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"n_obstacles": 400}, r"cannot place `n_obstacles` = 400 obstacles of 1-4 m"),
     ({"distance": (60.0, 70.0)}, r"`distance` = \(60.0, 70.0\) does not fit"),
@@ -110,6 +163,8 @@ def test_a_draw_without_a_route_is_drawn_again_from_the_derived_seed(monkeypatch
     ({"speed": 0.0}, r"`speed` must be positive"),
     ({"obstacle_size": (4.0, 1.0)}, r"`obstacle_size` must be"),
     ({"size": (30.0, -1.0)}, r"`size` must be two positive lengths"),
+    ({"n_local": -1}, r"`n_local` must be an integer >= 0, got -1"),
+    ({"n_local": 1.5}, r"`n_local` must be an integer >= 0, got 1.5"),
 ])  # fmt: skip
 def test_bad_arguments_are_refused_by_name(kwargs, match):
     with pytest.raises(InputError, match=match):
