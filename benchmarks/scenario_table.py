@@ -8,8 +8,10 @@ commanded |tau| over capacity, saturated steps, hull to static obstacles, time t
 L / u_d with L the arc length of the generated path), a target row, the missed figures in bold,
 and for the random set its worst and median rows.
 
-Run: ``.venv/bin/python benchmarks/scenario_table.py [--random N] [--damping {brorby,clarke}]
-[--json FILE] [--before FILE.json] [--per-seed] [--readme [FILE]]``. ``--damping`` sets the
+Run: ``.venv/bin/python benchmarks/scenario_table.py [--random N] [--local N]
+[--damping {brorby,clarke}] [--json FILE] [--before FILE.json] [--per-seed] [--readme [FILE]]``.
+``--local N`` gives each random voyage N obstacles only the local planner sees, near its route
+(``random_voyage(seed, n_local=N)``); ``--damping`` sets the
 vessel's damping set (``Scenario.damping``: plant and design models) in every voyage, the
 committed scenarios' own choice by default; ``--json`` saves every figure,
 ``--before`` adds the six figures of a saved run as "before" columns, ``--readme`` rewrites
@@ -203,6 +205,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--random", type=int, default=20, metavar="N",
                         help="random voyages, seeds 0 to N - 1 (default 20)")  # fmt: skip
+    parser.add_argument("--local", type=int, default=0, metavar="N",
+                        help="local obstacles near the route of each random voyage (default 0)")
     parser.add_argument("--damping", choices=("brorby", "clarke"),
                         help="damping set of every voyage (default: each scenario's own)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="save every figure")
@@ -225,14 +229,16 @@ def main() -> None:
         print(f"{f.stem}: {scenarios[-1]['missed'] or 'all targets met'}", file=sys.stderr)
     randoms = []
     for seed in range(args.random):
-        randoms.append(run_voyage(damped(random_voyage(seed)), targets))
-        print(f"random_{seed}: {randoms[-1]['missed'] or 'all targets met'}", file=sys.stderr)
+        randoms.append(run_voyage(damped(random_voyage(seed, n_local=args.local)), targets))
+        print(f"{randoms[-1]['name']}: {randoms[-1]['missed'] or 'all targets met'}",
+              file=sys.stderr)  # fmt: skip
     results = {
         "commit": _git("rev-parse", "HEAD"),
         "tracked_changes": bool(_git("status", "--porcelain", "--untracked-files=no")),
         "package": str(Path(autovoyage.__file__).parent),
         "settle_s": SETTLE,
         "damping": args.damping or "each scenario's own",
+        "random_local_obstacles": args.local,
         "targets": dataclasses.asdict(targets),
         "capacity": dict(zip(("X_max_N", "Y_max_N", "N_max_Nm"), tau_capacity(), strict=True)),
         "path_length": "arc length of the generated C^3 path (result.path.sample)",
@@ -259,6 +265,9 @@ def main() -> None:
                 f"random set is `random_voyage(seed)` for seeds 0-{args.random - 1} "
                 "(`autovoyage/sim/random_voyages.py`: 30 m x 30 m, 8 obstacles 1-4 m across, "
                 "start to goal 15-25 m, the planner settings of `complete_fig9_7`)."
+                + (f" Each random voyage also has {args.local} obstacles only the local "
+                   f"planner sees, near its route (`--local {args.local}`)." if args.local
+                   else "")
                 + (f" Every voyage with `--damping {args.damping}`." if args.damping
                    else ""))  # fmt: skip
         rewrite_readme(args.readme, table, textwrap.fill(note, width=95))
