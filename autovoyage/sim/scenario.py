@@ -115,6 +115,10 @@ class Scenario:
         ``lam_rule = "fixed"`` (see :class:`~autovoyage.pathgen.StepwisePath`).
     lam_rule : {"chord", "fixed"}
         How lambda is chosen per segment.
+    lam_cap_factor : float
+        Cap of the chord rule as a multiple of the smaller BINN cell side (lambda_i <=
+        factor x min(cell)): no segment starts faster than about twice the shortest chord
+        that may follow it (faster starts overshoot and cusp).
     hull_clearance : float
         Smallest distance from the hull outline, swept along a candidate local segment, to a
         static obstacle [m]; 0 turns the check off (:mod:`autovoyage.sim.choice`).
@@ -198,7 +202,7 @@ _TABLES = {
     "map": {"boundary", "obstacles", "file", "local_obstacles"},
     "voyage": {"start", "goal", "heading", "speed"},
     "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
-                "lambda_rule", "hull_clearance", "decision_distance"},
+                "lambda_rule", "lambda_cap", "hull_clearance", "decision_distance"},
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
@@ -246,7 +250,8 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
         kw["use_global"] = pl["global"]
     for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
                         ("lambda", "lam"), ("hull_clearance", "hull_clearance"),
-                        ("decision_distance", "decision_distance")):  # fmt: skip
+                        ("decision_distance", "decision_distance"),
+                        ("lambda_cap", "lam_cap_factor")):  # fmt: skip
         if key in pl:
             kw[target] = _num(pl[key], f"planner.{key}")
             if kw[target] < 0 and key == "hull_clearance":
