@@ -9,10 +9,12 @@ area, lambda, step) are those of ``scenarios/complete_fig9_7.toml``, read from t
 With ``n_local`` > 0 the voyage also meets obstacles that only the local planner sees
 (``Scenario.local_obstacles``), 1-2.5 m across like the thesis' local obstacles (Fig. 9.7-9.8):
 each comes within ``LOCAL_NEAR`` of the global route (it may lie across it), so the BINN has to
-react and the hull passes close to it; each stays ``LOCAL_KEEP_OFF`` from the start and the
-goal and leaves a passage ``LOCAL_PASSAGE`` wide to every other obstacle and to the boundary.
-They are drawn after the route, from a stream of their own, so the known map of a seed is the
-same with or without them.
+react and the hull passes close to it; each stays ``LOCAL_KEEP_OFF`` from the start, the goal
+and the route's turns (the local planner steers to those and refuses one inside an obstacle),
+and leaves a passage ``LOCAL_PASSAGE`` wide to every other obstacle and to the boundary.
+They are drawn after the route, from streams of their own (``(seed, attempt, LOCAL_STREAM, k)``,
+``k < LOCAL_DRAWS``), so the known map of a seed is the same with or without them unless that
+map has no room for them.
 
 Each seed gives the same scenario every time. A draw whose obstacles cannot be placed, or on
 which the global planner finds no route, is drawn again from the derived seed
@@ -48,9 +50,12 @@ NEAR_LINE = 3.0  # [m] largest offset from the start-goal line of the obstacles 
 LOCAL_SIZE = (1.0, 2.5)  # [m] sizes across of the local obstacles (thesis: 2 m x 2.5 m)
 LOCAL_NEAR = 1.0  # [m] largest distance from a local obstacle to the global route
 LOCAL_OFFSET = 2.0  # [m] largest offset of a local obstacle's centre from the route
-LOCAL_KEEP_OFF = 3.0  # [m] local obstacles stay this far from start and goal
-LOCAL_PASSAGE = 1.5  # [m] local obstacle to any other obstacle and to the boundary (beam 0.44 m)
-LOCAL_STREAM = 1  # third word of the local obstacles' seed (seed, attempt, LOCAL_STREAM)
+LOCAL_KEEP_OFF = 3.0  # [m] local obstacles stay this far from start, goal and the route's turns
+LOCAL_PASSAGE = 2.5  # [m] local obstacle to any other obstacle and to the boundary: at least
+# cell across (1 m) + beam (0.44 m) + 2 x hull clearance (0.3 m) = 2.04 m, so that a track of
+# BINN cell centres passes with the hull clearance target; rounded up to the route's 2.5 m
+LOCAL_STREAM = 1  # third word of the local obstacles' seed (seed, attempt, LOCAL_STREAM, k)
+LOCAL_DRAWS = 5  # draws k of the local obstacles on one map before the map is drawn again
 
 
 def _check_args(seed: int, size: tuple[float, float], n_obstacles: int,
@@ -139,7 +144,7 @@ def _obstacles(rng: np.random.Generator, size: tuple[float, float], n: int,
 def _local_obstacles(rng: np.random.Generator, route: np.ndarray, known: list[Polygon],
                      water: Polygon, n: int) -> list[Polygon] | None:  # fmt: skip
     line = LineString(route)
-    ends = shapely.MultiPoint([route[0], route[-1]])
+    corners = shapely.MultiPoint(route)  # start, goal and the turns between them
     polys: list[Polygon] = []
     for _ in range(n):
         for _ in range(PLACE_TRIES):
@@ -154,7 +159,7 @@ def _local_obstacles(rng: np.random.Generator, route: np.ndarray, known: list[Po
             if (poly.is_empty or not poly.is_valid or poly.area < 0.1 * diameter**2
                     or not LOCAL_SIZE[0] <= _extent(poly) <= LOCAL_SIZE[1]
                     or poly.distance(line) > LOCAL_NEAR
-                    or poly.distance(ends) < LOCAL_KEEP_OFF
+                    or poly.distance(corners) < LOCAL_KEEP_OFF
                     or not water.buffer(-LOCAL_PASSAGE).covers(poly)
                     or any(poly.distance(q) < LOCAL_PASSAGE for q in known + polys)):
                 continue  # fmt: skip
@@ -261,9 +266,12 @@ def random_voyage(
             continue
         local: list[Polygon] = []
         if n_local:
-            local = _local_obstacles(np.random.default_rng((int(seed), attempt, LOCAL_STREAM)),
-                                     route.waypoints, polys, shapely.box(0.0, 0.0, *size),
-                                     n_local)  # fmt: skip
+            for k in range(LOCAL_DRAWS):  # on the same map while it has room for them
+                rng_local = np.random.default_rng((int(seed), attempt, LOCAL_STREAM, k))
+                local = _local_obstacles(rng_local, route.waypoints, polys,
+                                         shapely.box(0.0, 0.0, *size), n_local)  # fmt: skip
+                if local is not None:
+                    break
             if local is None:
                 failures["local"] += 1
                 continue
@@ -289,7 +297,7 @@ def random_voyage(
         raise InputError(
             f"cannot place `n_local` = {n_local} local obstacles of {LOCAL_SIZE[0]:g}-"
             f"{LOCAL_SIZE[1]:g} m within {LOCAL_NEAR:g} m of the route, {LOCAL_KEEP_OFF:g} m "
-            f"from start and goal and {LOCAL_PASSAGE:g} m from the other obstacles "
+            f"from its waypoints and {LOCAL_PASSAGE:g} m from the other obstacles "
             f"({MAX_ATTEMPTS} draws); lower `n_local`"
         )
     local_note = f", {failures['local']} the local ones" if n_local else ""

@@ -120,17 +120,24 @@ def test_a_draw_without_a_route_is_drawn_again_from_the_derived_seed(monkeypatch
 def test_local_obstacles_are_deterministic_and_keep_the_known_map(voyages, local_voyages):
     for seed in (0, 7, 19):
         assert random_voyage(seed, n_local=2) == local_voyages[seed]
+    same_map = 0
     for seed, v in local_voyages.items():
         plain = voyages[seed]
         assert v.name == f"random_{seed}_local2" and len(v.local_obstacles) == 2
-        # drawn from a stream of their own: the known map, route and settings are unchanged
-        assert dataclasses.replace(v, local_obstacles=(), name=plain.name) == plain
+        # drawn from streams of their own: the known map, route and settings are unchanged
+        # unless the map has no room for them and is drawn again (seed 17: two turns 3.2 m
+        # apart on its route)
+        if v.extra["attempt"] == plain.extra["attempt"]:
+            assert dataclasses.replace(v, local_obstacles=(), name=plain.name) == plain
+            same_map += 1
+    assert same_map >= 18
     assert len({v.local_obstacles for v in local_voyages.values()}) == len(SEEDS)
 
 
-def test_local_obstacles_near_the_route_off_start_and_goal_and_passable(local_voyages):
+def test_local_obstacles_near_the_route_off_its_waypoints_and_passable(local_voyages):
     for seed, v in local_voyages.items():
-        line = LineString(_route(v).waypoints)
+        route = _route(v)
+        line = LineString(route.waypoints)
         known = [Polygon(o) for o in v.obstacles]
         local = [Polygon(o) for o in v.local_obstacles]
         water = box(0.0, 0.0, 30.0, 30.0)
@@ -140,19 +147,22 @@ def test_local_obstacles_near_the_route_off_start_and_goal_and_passable(local_vo
             across = np.max(np.linalg.norm(xy[:, None] - xy[None], axis=-1))
             assert LOCAL_SIZE[0] <= across <= LOCAL_SIZE[1], seed
             assert p.distance(line) <= LOCAL_NEAR, seed  # the BINN has to react
-            for end in (v.start, v.goal):
-                assert p.distance(Point(end)) >= LOCAL_KEEP_OFF, seed
+            for corner in route.waypoints:  # start, goal and the turns
+                assert p.distance(Point(corner)) >= LOCAL_KEEP_OFF, seed
             assert water.buffer(-LOCAL_PASSAGE).covers(p), seed
             assert all(p.distance(q) >= LOCAL_PASSAGE for q in known), seed
         assert local[0].distance(local[1]) >= LOCAL_PASSAGE, seed
-    # most of them lie across the route itself, not only beside it
+    # a good part of them lie across the route itself, not only beside it (13 of 40)
     crossing = sum(Polygon(o).intersects(LineString(_route(v).waypoints))
                    for v in local_voyages.values() for o in v.local_obstacles)  # fmt: skip
-    assert crossing >= len(SEEDS)
+    assert crossing >= len(SEEDS) // 2
 
 
-def test_too_many_local_obstacles_are_refused_by_name():
-    with pytest.raises(InputError, match=r"cannot place `n_local` = 60 local obstacles of 1-2.5 m"):
+def test_too_many_local_obstacles_are_refused_by_name(monkeypatch):
+    monkeypatch.setattr(random_voyages, "MAX_ATTEMPTS", 3)  # fewer hopeless draws: faster
+    monkeypatch.setattr(random_voyages, "LOCAL_DRAWS", 2)
+    with pytest.raises(InputError, match=r"cannot place `n_local` = 60 local obstacles of 1-2.5 m"
+                                         r" within 1 m of the route.*\(3 draws\)"):  # fmt: skip
         random_voyage(0, n_local=60)
 
 
