@@ -21,7 +21,9 @@ products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS through scipy). 
 vanishes at every joint (p'' = p''' = 0 there, eq. 7.6-7.7), so u_d at the joints is always
 allowed by the first two limits; a segment whose turn starts too close to its start to slow
 down within a_max gets the profile that breaks the limits least, and its ``slack`` (the
-largest excess of g over what the limits allow) says by how much.
+largest relative excess of g over what the limits allow, g / g_allowed - 1) says by how
+much: 0.5 means 50 % faster than the hull can turn there, and a near-cusp, whose curvature
+no speed above g_min u_d can fly, has a large slack.
 
 :meth:`SpeedLimits.for_vessel` derives the limits from CSAD's thrust capacity with a margin.
 """
@@ -42,7 +44,8 @@ from autovoyage.types import FloatArray
 __all__ = ["ProfilePlan", "SpeedLimits", "curvature", "plan_profile", "plan_profiles"]
 
 _SAMPLES = 120  # theta grid of the LP's constraints
-_SLACK_WEIGHT = 1e3  # per unit excess of g, against the mean of g (the time's proxy)
+_SLACK_WEIGHT = 1e3  # per unit relative excess of g, against the mean of g (the time's proxy)
+_G_FLOOR = 1e-6  # smallest allowed g the relative slack is measured against
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ class SpeedLimits:
     r_max: float
     r_dot_max: float
     a_max: float
-    g_min: float = 0.1
+    g_min: float = 0.02
     beta: float = 0.5
 
     def __post_init__(self) -> None:
@@ -136,8 +139,8 @@ class ProfilePlan:
     g : ndarray, shape (PROFILE_DEGREE + 1,)
         Bernstein coefficients of g(theta) = u / u_d.
     slack : float
-        Largest excess of g over what the limits allow on the grid (0: every limit holds, to
-        1e-9).
+        Largest relative excess of g over what the limits allow on the grid, g / g_allowed - 1
+        (0: every limit holds, to 1e-9).
     """
 
     g: FloatArray
@@ -279,7 +282,8 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
         block = np.zeros((3 * m, k * width))
         cols = slice(p * width, p * width + n + 1)
         block[:m, cols], block[m : 2 * m, cols], block[2 * m :, cols] = B, dB, -dB
-        block[np.arange(m), p * width + n + 1 + np.arange(m)] = -1.0  # g <= g_max + slack
+        # g <= g_max (1 + slack): the slack is relative, so a near-cusp counts for what it is
+        block[np.arange(m), p * width + n + 1 + np.arange(m)] = -np.maximum(g_max, _G_FLOOR)
         A_ub.append(block)
         b_ub += [g_max, dg_max, dg_max]
         grids.append(g_max)
@@ -306,6 +310,6 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
     plans = []
     for p, g_max in enumerate(grids):
         g = np.clip(res.x[p * width : p * width + n + 1], limits.g_min, 1.0)
-        excess = float(np.max(B @ g - g_max))
+        excess = float(np.max((B @ g - g_max) / np.maximum(g_max, _G_FLOOR)))
         plans.append(ProfilePlan(g, excess if excess > 1e-9 else 0.0))  # below 1e-9: rounding
     return plans

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
@@ -27,7 +27,7 @@ from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.sim.choice import TIERS as CHOICE_TIERS
-from autovoyage.sim.choice import ChoiceRules, choose_waypoint
+from autovoyage.sim.choice import ChoiceRules, choose_waypoint, leg_end
 from autovoyage.sim.loop import LoopRunner, measurement_valid
 from autovoyage.sim.scenario import Scenario
 from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
@@ -233,12 +233,14 @@ def simulate_voyage(
     events: list = []
     leg = 0
 
-    def new_local(k: int) -> LocalPlanner:
+    def new_local(k: int, start: FloatArray | None = None) -> LocalPlanner:
         # A global leg shorter than the cells gets cells as long as the leg (the BINN needs
-        # at least one cell along it); the across size stays.
-        leg_length = float(np.linalg.norm(route[k + 1] - route[k]))
+        # at least one cell along it); the across size stays. A leg starts at route[k], or
+        # where the previous one ended when that was short of it (sim.choice.leg_end).
+        p_k = route[k] if start is None else start
+        leg_length = float(np.linalg.norm(route[k + 1] - p_k))
         cell = (min(scn.cell[0], leg_length), scn.cell[1])
-        return LocalPlanner(route[k], route[k + 1], cell=cell, width=scn.local_area[0],
+        return LocalPlanner(p_k, route[k + 1], cell=cell, width=scn.local_area[0],
                             extension=scn.local_area[1], obstacles=tuple(static))  # fmt: skip
 
     local = new_local(0)
@@ -283,6 +285,12 @@ def simulate_voyage(
                 hold = np.array([1e9, 1e9])  # no event: run one stretch, then look again
                 target_pt = hold
             else:
+                if dec.status == "reached" and leg + 2 < len(route):  # not the goal itself
+                    end = leg_end(path, dec.waypoint, within=max(scn.cell))
+                    if np.any(end != dec.waypoint):
+                        events.append((k * dt, "leg end", "p_k+1 lies behind the path's end "
+                                       "in its cell; the leg ends at the path's end"))  # fmt: skip
+                        dec = replace(dec, waypoint=end)
                 if np.linalg.norm(dec.waypoint - path.waypoints[-1]) > 1e-9:
                     try:
                         path.extend(dec.waypoint, replan_from=replan)
@@ -329,7 +337,7 @@ def simulate_voyage(
                     events.append((k * dt, "goal", "inside the circle of acceptance of pt"))
                     break
                 leg += 1
-                local = new_local(leg)
+                local = new_local(leg, start=target[0])
                 events.append((k * dt, "leg", f"global leg {leg + 1} of {len(route) - 1}"))
             target = None
         elif target[1] == "wait":

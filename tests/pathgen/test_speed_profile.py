@@ -148,12 +148,10 @@ def test_replanning_the_flown_segment_is_bumpless(theta0):
 
 def test_planning_one_decision_ahead_slows_down_before_a_hard_turn():
     # Planned alone the step across starts at u_d and cannot slow down in time; planned from
-    # 1 m before its start (where the next waypoint is decided) it keeps the limits but for
-    # the slowest speed g_min allows (0.1 u_d) at its sharpest point: within the 0.05 slack
-    # the voyage accepts as flyable (sim.choice.ChoiceRules).
+    # 1 m before its start (where the next waypoint is decided) it keeps every limit, by
+    # arriving at the joint slower than u_d.
     late = _lateral_step()
     early = _lateral_step(replan_from=0.79)
     assert late.segments[1].slack > 0.1
-    assert early.segments[1].slack < 0.05 and early.segments[0].slack == 0.0
-    g_joint = float(RATIO(early.segments[0].c, 1.0)[0])
-    assert g_joint < 0.5  # it arrives at the joint slow
+    assert early.segments[1].slack == 0.0 and early.segments[0].slack == 0.0
+    assert float(RATIO(early.segments[0].c, 1.0)[0]) < 0.95
