@@ -27,6 +27,7 @@ import shapely
 
 from autovoyage.allocation import ThrustAllocator
 from autovoyage.planning.binn import MovingObstacle
+from autovoyage.sim.obstacles import static_obstacles
 from autovoyage.sim.voyage import VoyageResult
 from autovoyage.types import FloatArray
 from autovoyage.vessel.outline import hull_outline
@@ -129,8 +130,9 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
     Parameters
     ----------
     r : VoyageResult
-        The voyage; static obstacles are the map's and ``r.local_obstacles``, moving ones
-        their footprints (not inflated) at each step.
+        The voyage; static obstacles are the map's, the land outside its boundary and
+        ``r.local_obstacles`` (:func:`static_obstacles`), moving ones their footprints (not
+        inflated) at each step.
     every : int, optional
         Check every ``every``-th state (default all of them).
 
@@ -141,8 +143,7 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
     """
     k = np.arange(0, r.X.shape[1], every)
     hulls = shapely.polygons(hull_outline(r.eta[:, k]).transpose(2, 1, 0))  # (N, 6, 2)
-    static = list(r.world.obstacles) if r.world is not None else []
-    static += list(r.local_obstacles)
+    static = static_obstacles(r.world, r.local_obstacles)
     d_static = float(np.min(shapely.distance(hulls, shapely.union_all(static)))) if static \
         else np.inf  # fmt: skip
     d_moving = np.inf

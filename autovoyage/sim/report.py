@@ -37,7 +37,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     n = r.log.shape[1]
     p_d = r.eta_d[:2]
     err = eta[:2, :n] - p_d
-    tangent = np.gradient(p_d, axis=1)
+    tangent = np.gradient(p_d, axis=1) if n >= 2 else np.zeros_like(p_d)  # n < 2: no tangent
     norm = np.linalg.norm(tangent, axis=0)
     ok = norm > 1e-12
     cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]

@@ -29,6 +29,7 @@ from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.sim.choice import TIERS as CHOICE_TIERS
 from autovoyage.sim.choice import ChoiceRules, choose_waypoint, leg_end
 from autovoyage.sim.loop import LoopRunner, measurement_valid
+from autovoyage.sim.obstacles import static_obstacles
 from autovoyage.sim.scenario import Scenario
 from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE, Layout
@@ -214,7 +215,7 @@ def simulate_voyage(
     # The local planner sees every static obstacle grown by half the hull's beam, so that a
     # path through the centres of free cells keeps the hull itself off the obstacles.
     half_beam = CSADParameters().hull.beam / 2
-    raw = list(world.obstacles if world else []) + local_obs
+    raw = static_obstacles(world, local_obs)  # the land beyond the boundary is one too
     static = [o.buffer(half_beam) for o in raw]
     static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
     rules = ChoiceRules(hull_clearance=scn.hull_clearance)
