@@ -154,7 +154,7 @@ def _tangents(c: FloatArray, theta: FloatArray) -> list[tuple[FloatArray, FloatA
 
 
 def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """|p_d^theta|, the curvature kappa and its arc-length derivative kappa_l along a segment.
+    """The speed ``|p_d^theta|``, the curvature kappa and its arc-length derivative kappa_l along a segment.
 
     Parameters
     ----------
@@ -166,7 +166,7 @@ def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray,
     Returns
     -------
     speed : ndarray
-        |p_d^theta| [m].
+        ``|p_d^theta|`` [m].
     kappa : ndarray
         Signed curvature (x' y'' - x'' y') / |p'|^3 [1/m].
     kappa_l : ndarray

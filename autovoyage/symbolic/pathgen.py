@@ -116,8 +116,8 @@ def segment(*, sym: type = ca.SX) -> ca.Function:
         Inputs ``q0`` (2) start waypoint, ``qt`` (2) end waypoint (m, NED), ``slope0`` (2)
         start slope p^theta(0) (lambda T_0 in eq. 7.5; the unit chord for the first segment,
         eq. 7.4), ``lam`` (1) lambda, ``psi0`` (1) unwrapped heading of ``slope0`` (rad).
-        Output ``c`` (42): [a; b; psi0; theta_s; g; h], with end slope lambda (qt - q0) /
-        |qt - q0| and the constant speed profile (theta_s = 0, g = h = 1).
+        Output ``c`` (42): [a; b; psi0; theta_s; g; h], with end slope lambda times the unit
+        chord and the constant speed profile (theta_s = 0, g = h = 1).
     """
     q0, qt, slope0 = sym.sym("q0", 2), sym.sym("qt", 2), sym.sym("slope0", 2)
     lam, psi0 = sym.sym("lam"), sym.sym("psi0")
