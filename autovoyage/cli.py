@@ -65,6 +65,10 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--horizon", type=float, default=None, metavar="S",
                       help="tune on the first S seconds of each voyage")  # fmt: skip
     tune.add_argument("--maxiter", type=int, default=30, help="optimiser iterations")
+    tune.add_argument("--weights", type=float, nargs=3, default=None,
+                      metavar=("W_POS", "W_PSI", "W_TAU"),
+                      help="cost weights of position error, heading error and commanded "
+                      "effort (default 1 1 0.1)")  # fmt: skip
     tune.set_defaults(run=_cmd_tune)
 
     openwater = sub.add_parser("open-water", help="open-water manoeuvre of CSAD, no controller")
@@ -206,8 +210,11 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         for seed in range(args.random_seed, args.random_seed + args.random):
             scns.append(random_voyage(seed, **kw))
             sources.append({"random_voyage": {"seed": seed, **kw}})
+    if args.weights is not None and not all(w >= 0 and w == w for w in args.weights):
+        raise InputError(f"`--weights` must be three numbers >= 0, got {args.weights}")
+    weights = {} if args.weights is None else {"weights": tuple(args.weights)}
     result = tune(scns, law=args.law, method=args.method, horizon=args.horizon,
-                  maxiter=args.maxiter)  # fmt: skip
+                  maxiter=args.maxiter, **weights)  # fmt: skip
     write_tuning(result, args.out, argv=args.argv, sources=sources)
     for s in result.scenarios:
         print(f"  {s.name}: {s.cost_before:.4g} -> {s.cost_after:.4g}")

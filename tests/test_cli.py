@@ -74,3 +74,13 @@ def test_demo_runs_the_default_voyage(tmp_path, capsys):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["reached"] and summary["scenario"] == "complete_fig9_7"
     assert "real time" in capsys.readouterr().out
+
+
+def test_tune_weights_are_recorded_and_checked(tmp_path, capsys):
+    out = tmp_path / "tune"
+    assert main(["tune", "scenarios/head_on_fig9_6.toml", "--horizon", "4", "--maxiter", "1",
+                 "--method", "nelder-mead", "--weights", "2", "3", "0.5", "--out", str(out)]) == 0
+    saved = json.loads((out / "tuning.json").read_text())
+    assert saved["weights"] == [2.0, 3.0, 0.5] and "--weights" in saved["argv"]
+    assert main(["tune", "scenarios/head_on_fig9_6.toml", "--weights", "1", "-1", "0"]) == 1
+    assert "autovoyage: error: `--weights`" in capsys.readouterr().err
