@@ -101,8 +101,15 @@ class BacksteppingGains(_Gains):
 class PIDGains(_Gains):
     """Gains of the PID tracking law (eq. 8.46-8.48), per axis of the M-normalised loop.
 
-    The thesis gives no values (they were tuned in the lab). Default: the rule of
-    :meth:`from_bandwidth` with omega = 0.2 rad/s, a triple pole of each axis.
+    The thesis gives no values (they were tuned in the lab). Default: tuned by ``autovoyage
+    tune`` on the four thesis scenarios and random voyages 0-7 (first 300 s of each), cost
+    weights 1 1 0.3, and rounded to 4 digits; the command and the run are in
+    ``tuning/pid/tuning.json``, the validation on voyages not tuned on in
+    ``tuning/README.md``. ``Ki`` ends on the lower edge of the tuner's box (1/20 of its
+    start): over those voyages integral action does not lower the cost, and a constant load
+    is held mostly by ``Kp``. The defaults before (issue 12, item 4) were the rule of
+    :meth:`from_bandwidth` with omega = 0.2 rad/s: Kp = 0.12, Ki = 0.008, Kd = 0.6 on every
+    axis.
 
     Parameters
     ----------
@@ -115,9 +122,10 @@ class PIDGains(_Gains):
     """
 
     TABLE = "pid"
-    Kp: tuple[float, float, float] = (0.12, 0.12, 0.12)
-    Ki: tuple[float, float, float] = (0.008, 0.008, 0.008)
-    Kd: tuple[float, float, float] = (0.6, 0.6, 0.6)
+    # tuning/pid/tuning.json, "gains_after" (4 digits)
+    Kp: tuple[float, float, float] = (0.1396, 0.3025, 0.2176)
+    Ki: tuple[float, float, float] = (0.0004, 0.0004, 0.0004)
+    Kd: tuple[float, float, float] = (0.5316, 0.287, 1.247)
 
     def __post_init__(self) -> None:
         for name in ("Kp", "Ki", "Kd"):

@@ -103,5 +103,7 @@ def test_pid_tracks_the_same_path(path):
     cfg = TrackingConfig(law="pid", pid=PIDGains(), duration=120.0, bias=(0.2, 0.1, 0.0))
     r = simulate_tracking(path, [0.2, -0.2, 0.1, 0, 0, 0], cfg)
     err = np.linalg.norm(r.eta[:2] - r.eta_d[:2], axis=0)
-    assert err[-1] < 0.02 and np.max(err[r.t > 60]) < 0.05  # m: integral action removes b
+    # m: the tuned defaults hold b mostly by Kp (0.018 m at 120 s); their integral action is
+    # slow (Ki = 4e-4, tuning/README.md) and takes the rest off over some hundred seconds
+    assert err[-1] < 0.02 and np.max(err[r.t > 60]) < 0.05
     assert r.s[-1] > 3.0
