@@ -315,24 +315,24 @@ class StepwisePath:
         if not self._segments:  # the first segment starts at u_d (the thesis)
             return plan_profile(c, self.limits), None
         last = self._segments[-1]
+        # A segment is replanned at most once (theta_s > 0 after): keep that plan then.
+        if replan_from is not None and last.c[sym_pathgen.THETA_S] == 0:
+            # replan from where the path point is (at most 0.95: the profile needs room)
+            theta0 = min(max(float(replan_from), 0.0), 0.95)
+            g0, g0_t = (float(v[0])
+                        for v in _call("path_speed_ratio", self.backend, last.c, theta0))
+            try:
+                now, new = plan_profiles([(last.c, theta0), (c, 0.0)], self.limits,
+                                         start=(g0, g0_t))  # fmt: skip
+            except RuntimeError:  # infeasible from this start: keep the last profile
+                pass
+            else:
+                c_last = last.c.copy()
+                c_last[sym_pathgen.THETA_S] = theta0
+                c_last[sym_pathgen.AHEAD] = now.g  # g (what was flown) stays
+                return new, _frozen(replace(last, c=c_last, slack=now.slack))
         end = tuple(float(v[0]) for v in _call("path_speed_ratio", self.backend, last.c, 1.0))
-        alone = plan_profile(c, self.limits, start=end)  # from the last segment's end
-        if replan_from is None:
-            return alone, None
-        # replan from where the path point is (at most 0.95: the profile needs room)
-        theta0 = min(max(float(replan_from), 0.0), 0.95)
-        g0, g0_t = (float(v[0]) for v in _call("path_speed_ratio", self.backend, last.c, theta0))
-        try:
-            now, new = plan_profiles([(last.c, theta0), (c, 0.0)], self.limits,
-                                     start=(g0, g0_t))  # fmt: skip
-        except RuntimeError:  # infeasible from this start: keep the last profile
-            return alone, None
-        if last.c[sym_pathgen.THETA_S] > 0:  # replanned once already: keep that plan
-            return alone, None
-        c_last = last.c.copy()
-        c_last[sym_pathgen.THETA_S] = theta0
-        c_last[sym_pathgen.AHEAD] = now.g  # g (what was flown) stays
-        return new, _frozen(replace(last, c=c_last, slack=now.slack))
+        return plan_profile(c, self.limits, start=end), None  # from the last segment's end
 
     def locate(self, s: float) -> tuple[int, float]:
         """Return segment and theta of ``s`` (hybrid parametrisation, eq. 8.41).

@@ -67,9 +67,10 @@ def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArra
     path : StepwisePath
         The path so far; candidates are judged by the segment they would add.
     position : (2,)
-        The vessel's estimated position [m].
+        Where the decision is made from [m]: the waypoint being approached (the path's
+        end), or the vessel's estimated position before the path has a segment.
     heading : float
-        Its estimated heading [rad].
+        The heading there [rad]: the path's at its end, or the vessel's estimate.
     static : shapely geometry or None
         The static obstacles as they are (not grown) [m].
     rules : ChoiceRules
