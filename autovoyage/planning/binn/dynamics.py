@@ -20,6 +20,16 @@ and in logs z_i+ = logaddexp(z_i + log a_i, log b_i), log P_i a log-sum-exp over
 the same Euler scheme, with no cancellation and no underflow. Obstacle cells (x_i <= 0, no
 positive output) keep their activity linearly. The explicit-Euler stability bound is twice the
 positivity bound; both are checked.
+
+Two backends run this one scheme: ``backend="c"`` (default) the fused C kernel of
+:mod:`autovoyage.planning.binn.kernel` (one logarithm per cell and step instead of about
+eleven transcendental functions), ``backend="numpy"`` the whole-array numpy step below, the
+reference it is tested against (to 1e-12).
+
+A landscape that has settled under unchanged inputs stays settled: :meth:`ShuntingNetwork.settle`
+then takes no steps until :meth:`ShuntingNetwork.set_inputs` changes a mask or
+:meth:`ShuntingNetwork.shift` moves the grid, so a warm decision in a static scene costs only
+the next-neuron choice.
 """
 
 from __future__ import annotations
@@ -29,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from autovoyage.errors import InputError
+from autovoyage.planning.binn.kernel import KernelBuffers, kernel_step
 from autovoyage.planning.binn.neighbours import DIRECTIONS, corner_cut, log_weights, open_neighbours
 from autovoyage.types import FloatArray
 
@@ -117,15 +128,21 @@ class ShuntingNetwork:
         Cell size (along, across) [m]: sets d_ij.
     params : BINNParameters, optional
         Network constants; None: Table 6.1's.
+    backend : {"c", "numpy"}, optional
+        The fused C kernel (default), or the numpy step it is tested against.
 
     Raises
     ------
     InputError
-        A step ``params.dt`` that is not positive or is above the positivity bound.
+        A step ``params.dt`` that is not positive or is above the positivity bound, or an
+        unknown ``backend``.
     """
 
     def __init__(self, shape: tuple[int, int], cell: tuple[float, float],
-                 params: BINNParameters | None = None) -> None:  # fmt: skip
+                 params: BINNParameters | None = None, *, backend: str = "c") -> None:  # fmt: skip
+        if backend not in ("c", "numpy"):
+            raise InputError(f"BINN `backend` must be \"c\" or \"numpy\", got {backend!r}")
+        self.backend = backend
         self.params = p = params or BINNParameters()
         self._log_w = log_weights(cell, p.mu, p.r0)
         w_sum = float(np.sum(np.exp(self._log_w)))
@@ -159,7 +176,14 @@ class ShuntingNetwork:
         self._corner_cut: dict[int, np.ndarray] = {}
         self._diag_block: dict[int, FloatArray] = {}
         self._log_dtb = float(np.log(dt * p.B))
+        self._kind = np.zeros(self.shape, dtype=np.uint8)  # 0 free, 1 obstacle, 2 target
+        self._open = np.zeros(self.shape, dtype=np.uint8)  # bit k: direction k connected
+        self._kernel_params = np.array([p.A, p.B, p.D, p.E, dt])
+        self._kernel_log_w = np.array(self._log_w, dtype=float)
+        self._buffers = KernelBuffers(self.shape) if backend == "c" else None
         self.steps = 0
+        self.settled = False  # True once settle() converged; inputs changed since: False
+        self.set_inputs(self.target, self.obstacle)
 
     def set_inputs(self, target: np.ndarray, obstacle: np.ndarray) -> None:
         """Set the external inputs (eq. 6.2) from boolean masks.
@@ -175,6 +199,11 @@ class ShuntingNetwork:
             Obstacle neurons, input -E.
         """
         target, obstacle = np.asarray(target, bool), np.asarray(obstacle, bool)
+        target = target & ~obstacle
+        if (self.settled and np.array_equal(obstacle, self.obstacle)
+                and np.array_equal(target, self.target)):  # fmt: skip
+            return  # nothing changed: a settled landscape stays settled
+        self.settled = False
         freed = self.obstacle & ~obstacle
         self.x_obstacle[freed] = 0.0
         self.z[obstacle] = -np.inf
@@ -184,6 +213,52 @@ class ShuntingNetwork:
         # neighbour: activity then flows only where the vessel may move (no corner cutting).
         self._corner_cut = corner_cut(obstacle)
         self._diag_block = {k: np.where(c, -np.inf, 0.0) for k, c in self._corner_cut.items()}
+        self._kind = np.where(obstacle, 1, np.where(self.target, 2, 0)).astype(np.uint8)
+        self._open = self._open_mask()
+
+    def _open_mask(self) -> np.ndarray:
+        """Bit k of each cell: direction k is a neighbour (in the grid, weighted, no cut)."""
+        n, m = self.shape
+        out = np.zeros(self.shape, dtype=np.uint8)
+        for k, ((di, dj), lw) in enumerate(zip(DIRECTIONS, self._log_w, strict=True)):
+            if lw == -np.inf:
+                continue
+            ok = np.zeros(self.shape, dtype=bool)
+            ok[max(-di, 0) : n - max(di, 0), max(-dj, 0) : m - max(dj, 0)] = True
+            if k in self._corner_cut:
+                ok &= ~self._corner_cut[k]
+            out |= (ok.astype(np.uint8) << k).astype(np.uint8)
+        return out
+
+    def shift(self, columns: int, target: np.ndarray, obstacle: np.ndarray) -> None:
+        """Move the grid ``columns`` cells along (a moving window), keeping the landscape.
+
+        Column j takes the activity of column j + ``columns``; the new columns at the far
+        end start without activity. The shifted landscape is the warm start of the next
+        settle (its gradient already points along the leg).
+
+        Parameters
+        ----------
+        columns : int
+            Cells moved along the leg, 0 < columns < n_along.
+        target, obstacle : array_like of bool, shape (n_across, n_along)
+            The inputs of the moved grid (eq. 6.2), as :meth:`set_inputs`.
+
+        Raises
+        ------
+        InputError
+            ``columns`` not in (0, n_along).
+        """
+        c = int(columns)
+        if not 0 < c < self.shape[1]:
+            raise InputError(f"`columns` must be in (0, {self.shape[1]}), got {columns!r}")
+        z, xo = np.full(self.shape, -np.inf), np.zeros(self.shape)
+        z[:, :-c], xo[:, :-c] = self.z[:, c:], self.x_obstacle[:, c:]
+        ob = np.zeros(self.shape, dtype=bool)
+        ob[:, :-c] = self.obstacle[:, c:]
+        self.z, self.x_obstacle, self.obstacle = z, xo, ob
+        self.settled = False
+        self.set_inputs(target, obstacle)
 
     def neighbours(self, cell: tuple[int, int]) -> list[tuple[int, int]]:
         """Return the neighbours of ``cell`` it is connected to: the vessel's moves from it.
@@ -236,6 +311,16 @@ class ShuntingNetwork:
         n : int, optional
             Number of steps, each of ``dt`` seconds.
         """
+        if n <= 0:
+            return
+        self.settled = False
+        if self.backend == "c":
+            self.z = np.ascontiguousarray(self.z, dtype=float)
+            self.x_obstacle = np.ascontiguousarray(self.x_obstacle, dtype=float)
+            kernel_step(self.z, self.x_obstacle, self._kind, self._open, self._kernel_log_w,
+                        self._kernel_params, n, self._buffers)  # fmt: skip
+            self.steps += n
+            return
         p, dt = self.params, self.dt
         targets = np.flatnonzero(self.target)
         obstacles = np.flatnonzero(self.obstacle)
@@ -281,6 +366,8 @@ class ShuntingNetwork:
             the last one short.
         """
         taken = 0
+        if self.settled:
+            return 0
         while taken < max_steps:
             before = self.z.copy()
             n = min(chunk, max_steps - taken)
@@ -290,6 +377,7 @@ class ShuntingNetwork:
             if np.array_equal(np.isfinite(self.z), np.isfinite(before)) and (
                 not finite.any() or np.max(np.abs(self.z[finite] - before[finite])) < tol * n
             ):
+                self.settled = True
                 break
         return taken
 
