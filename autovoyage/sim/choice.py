@@ -16,6 +16,18 @@ beats the BINN's favourite); then the clearance is halved, then only contact is 
 without the tiers a tight passage would end the voyage (offering the cells that do not climb
 as well was tried: the vessel then cycles between two cells); the tier taken is returned, so
 the voyage logs every relaxation. A candidate the path cannot make at all (a cusp) is rejected.
+
+When decisions are made (the decision rule). The next local waypoint is decided once the
+vessel's estimated position enters the decision circle of the waypoint being approached, of
+radius ``max(acceptance_radius, decision_distance)`` (eq. 6.5 with a larger circle, so the
+speed plan can slow down before a turn), and it is decided *from that waypoint* (the path's
+end), not from the vessel. One decision hands the path a chain of up to
+:func:`chain_cells` cells along a straight run (one segment), so a decision is made at most
+once per chain, i.e. at most once per cell crossed. A waypoint that already lies inside the
+decision circle when it is decided would end the next stretch at its first step and trigger
+another decision at once (a decision storm): :func:`check_decision_radius` refuses, before the
+voyage starts, a decision radius that is not smaller than the distance one decision moves the
+path's end along the leg.
 """
 
 from __future__ import annotations
@@ -30,7 +42,8 @@ from autovoyage.planning.binn import LocalPlanner
 from autovoyage.planning.binn.planner import Decision
 from autovoyage.types import FloatArray
 
-__all__ = ["TIERS", "ChoiceRules", "choose_waypoint", "leg_end"]
+__all__ = ["TIERS", "ChoiceRules", "chain_cells", "check_decision_radius", "choose_waypoint",
+           "leg_end"]
 
 # (None: the BINN's order within the slack rule, inf: the least slack; fraction of the hull
 # clearance required), tried in order
@@ -53,6 +66,67 @@ class ChoiceRules:
 
     hull_clearance: float = 0.3
     max_slack: float = 0.05
+
+
+def chain_cells(chain_length: float, along: float) -> int:
+    """Return how many cells one decision may hand over: ``max(1, floor(chain_length / along))``.
+
+    Parameters
+    ----------
+    chain_length : float
+        Longest straight run per decision [m] (scenario key ``planner.chain_length``).
+    along : float
+        Cell size along the leg [m].
+
+    Returns
+    -------
+    int
+        Cells per decision, at least 1.
+
+    Examples
+    --------
+    >>> chain_cells(2.0, 0.5), chain_cells(2.0, 4.0)
+    (4, 1)
+    """
+    return max(1, int(np.floor(chain_length / along + 1e-9)))
+
+
+def check_decision_radius(radius: float, cell: tuple[float, float], chain: int) -> None:
+    """Refuse a decision circle that a chain of cells does not leave (a decision storm).
+
+    Parameters
+    ----------
+    radius : float
+        Radius of the circle in which the next waypoint is decided [m]:
+        ``max(acceptance_radius, decision_distance)``.
+    cell : (float, float)
+        BINN cell (along, across) the leg [m].
+    chain : int
+        Cells one decision hands over along the leg (:func:`chain_cells`).
+
+    Raises
+    ------
+    InputError
+        ``radius`` not smaller than ``chain`` cells along the leg: each waypoint would lie in
+        the circle as soon as it is decided.
+
+    Examples
+    --------
+    >>> check_decision_radius(1.0, (0.5, 0.5), 4)  # 2 m per decision: fine
+    >>> check_decision_radius(1.0, (0.5, 0.5), 1)
+    Traceback (most recent call last):
+    ...
+    autovoyage.errors.InputError: decision radius 1 m ...
+    """
+    step = chain * cell[0]
+    if radius >= step:
+        raise InputError(
+            f"decision radius {radius:g} m (max of `planner.acceptance_radius` and "
+            f"`planner.decision_distance`) is not smaller than the {step:g} m one decision "
+            f"moves along the leg ({chain} cell(s) of {cell[0]:g} m): every waypoint would be "
+            "inside the circle when it is decided; raise `planner.chain_length` or lower "
+            "`planner.decision_distance`"
+        )
 
 
 def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArray,

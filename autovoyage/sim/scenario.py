@@ -122,6 +122,13 @@ class Scenario:
     hull_clearance : float
         Smallest distance from the hull outline, swept along a candidate local segment, to a
         static obstacle [m]; 0 turns the check off (:mod:`autovoyage.sim.choice`).
+    chain_length : float
+        Longest straight run one BINN decision hands over [m]: up to
+        ``max(1, floor(chain_length / cell[0]))`` cells along the leg
+        (:class:`~autovoyage.planning.binn.LocalPlanner` ``chain``); 2 m keeps the thesis'
+        one cell per decision for cells of 1.4 m and longer.
+    window : int
+        Columns (stations along the leg) the BINN holds at once on a long leg.
     speed_profile : {"curvature", "constant"}
         Curvature-aware speed within what the hull can do (default), or the thesis' constant
         u_d (eq. 7.13-7.15).
@@ -175,6 +182,8 @@ class Scenario:
     lam_rule: str = "chord"
     lam_cap_factor: float = 2.0
     hull_clearance: float = 0.3
+    chain_length: float = 2.0
+    window: int = 256
     speed_profile: str = "curvature"
     speed_margin: float = 0.8
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
@@ -202,7 +211,8 @@ _TABLES = {
     "map": {"boundary", "obstacles", "file", "local_obstacles"},
     "voyage": {"start", "goal", "heading", "speed"},
     "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
-                "lambda_rule", "lambda_cap", "hull_clearance", "decision_distance"},
+                "lambda_rule", "lambda_cap", "hull_clearance", "decision_distance",
+                "chain_length", "window"},
     "guidance": {"speed_profile", "margin"},
     "environment": {"current"},
     "control": {"law"},
@@ -251,13 +261,19 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
     for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
                         ("lambda", "lam"), ("hull_clearance", "hull_clearance"),
                         ("decision_distance", "decision_distance"),
-                        ("lambda_cap", "lam_cap_factor")):  # fmt: skip
+                        ("lambda_cap", "lam_cap_factor"), ("chain_length", "chain_length")):  # fmt: skip
         if key in pl:
             kw[target] = _num(pl[key], f"planner.{key}")
             if kw[target] < 0 and key == "hull_clearance":
                 raise InputError("`planner.hull_clearance` must be >= 0")
             if kw[target] <= 0 and key not in ("clearance", "hull_clearance"):
                 raise InputError(f"`planner.{key}` must be positive")
+    if "window" in pl:
+        w = _num(pl["window"], "planner.window")
+        if w != int(w) or w < 2:
+            raise InputError(f"`planner.window` must be a whole number of columns >= 2, got "
+                             f"{pl['window']!r}")  # fmt: skip
+        kw["window"] = int(w)
     for key in ("cell", "local_area"):
         if key in pl:
             kw[key] = _vec(pl[key], f"planner.{key}", 2)

@@ -27,7 +27,13 @@ from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.sim.choice import TIERS as CHOICE_TIERS
-from autovoyage.sim.choice import ChoiceRules, choose_waypoint, leg_end
+from autovoyage.sim.choice import (
+    ChoiceRules,
+    chain_cells,
+    check_decision_radius,
+    choose_waypoint,
+    leg_end,
+)
 from autovoyage.sim.loop import LoopRunner, measurement_valid
 from autovoyage.sim.obstacles import static_obstacles
 from autovoyage.sim.scenario import Scenario
@@ -149,6 +155,21 @@ class _Progress:
         self.total = total
         self.on = sys.stderr.isatty() if enabled is None else enabled
         self.last = -1
+        self.last_priming = -1
+
+    def priming(self, done: int, total: int) -> None:
+        """Show the BINN's priming of a fresh leg (Euler steps taken of at most ``total``)."""
+        pct = int(100 * min(done / max(total, 1), 1.0))
+        if self.on and pct != self.last_priming:
+            bar = "#" * (pct // 4)
+            sys.stderr.write(f"\rBINN priming [{bar:<25}] {pct:3d}% ({done} of at most "
+                             f"{total} steps)")  # fmt: skip
+            if pct >= 100:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.last_priming = pct
+        if pct >= 100:
+            self.last_priming = -1
 
     def update(self, t: float) -> None:
         pct = int(100 * min(t / self.total, 1.0))
@@ -220,6 +241,8 @@ def simulate_voyage(
     static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
     rules = ChoiceRules(hull_clearance=scn.hull_clearance)
     decision_radius = max(scn.acceptance_radius, scn.decision_distance)
+    chain = chain_cells(scn.chain_length, scn.cell[0])
+    check_decision_radius(decision_radius, scn.cell, chain)
     options = LoopOptions(scn.law, damping=scn.damping)  # the plant's and the designs' vessel
     runner = LoopRunner(options, backend)
     rng = np.random.default_rng(scn.seed)
@@ -233,6 +256,7 @@ def simulate_voyage(
     moving = np.zeros((len(others), n_total + 1, 2))
     events: list = []
     leg = 0
+    bar = _Progress(scn.duration, progress)
 
     def new_local(k: int, start: FloatArray | None = None) -> LocalPlanner:
         # A global leg shorter than the cells gets cells as long as the leg (the BINN needs
@@ -242,7 +266,9 @@ def simulate_voyage(
         leg_length = float(np.linalg.norm(route[k + 1] - p_k))
         cell = (min(scn.cell[0], leg_length), scn.cell[1])
         return LocalPlanner(p_k, route[k + 1], cell=cell, width=scn.local_area[0],
-                            extension=scn.local_area[1], obstacles=tuple(static))  # fmt: skip
+                            extension=scn.local_area[1], obstacles=tuple(static),
+                            window=scn.window, chain=chain_cells(scn.chain_length, cell[0]),
+                            progress=bar.priming)  # fmt: skip
 
     local = new_local(0)
     limits = (SpeedLimits.for_vessel(scn.speed, margin=scn.speed_margin, params=options.params)
@@ -254,7 +280,6 @@ def simulate_voyage(
     waypoints = [start.copy()]
     target = None
     k, reached, reason = 0, False, "time limit"
-    bar = _Progress(scn.duration, progress)
 
     def positions(step: int) -> list[MovingObstacle]:
         return [o.moved(step * dt) for o in others]

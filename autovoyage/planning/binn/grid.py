@@ -5,6 +5,11 @@ Local frame (eq. 6.7-6.8): origin p_k, y axis towards p_k+1, x axis 90 degrees t
 p = p_k + x_l e_x + y_l e_y. The operation area is X_w wide across the leg and reaches
 ``extension`` metres past both ends; cells are ``cell = (along, across)`` metres, longer along
 the leg (the thesis' 4 m x 1 m). Arrays are indexed [i across, j along].
+
+A grid may hold only some of the leg's columns (stations along it): ``columns = (j0, n)`` is
+the moving window of :class:`~autovoyage.planning.binn.planner.LocalPlanner` on long legs.
+Its cells are exactly the leg's cells j0 ... j0 + n - 1 (:attr:`LocalGrid.leg_shape` counts
+them all), indexed from 0; nothing is allocated for the columns outside it.
 """
 
 from __future__ import annotations
@@ -34,6 +39,9 @@ class LocalGrid:
         X_w, width of the operation area across the leg [m].
     extension : float
         How far the area reaches past each end of the leg [m].
+    columns : (int, int) or None
+        ``(j0, n)``: the grid is the window of the leg's columns j0 ... j0 + n - 1; None: all
+        of them.
     """
 
     p_k: FloatArray
@@ -41,6 +49,7 @@ class LocalGrid:
     cell: tuple[float, float] = (4.0, 1.0)
     width: float = 20.0
     extension: float = 5.0
+    columns: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
         p_k = np.asarray(self.p_k, dtype=float).reshape(2)
@@ -60,6 +69,12 @@ class LocalGrid:
             )
         object.__setattr__(self, "p_k", p_k)
         object.__setattr__(self, "p_next", p_next)
+        if self.columns is not None:
+            j0, n = (int(c) for c in self.columns)
+            if not (0 <= j0 and n >= 1 and j0 + n <= self.leg_shape[1]):
+                raise InputError(f"`columns` {self.columns} do not lie within the leg's "
+                                 f"{self.leg_shape[1]} columns")  # fmt: skip
+            object.__setattr__(self, "columns", (j0, n))
 
     @property
     def length(self) -> float:
@@ -78,21 +93,50 @@ class LocalGrid:
         return np.array([ey[1], -ey[0]])
 
     @property
-    def shape(self) -> tuple[int, int]:
-        """(n_across, n_along)."""
+    def leg_shape(self) -> tuple[int, int]:
+        """(n_across, n_along) of the whole leg's grid, whatever the window."""
         along, across = self.cell
         n_along = int(np.ceil((self.length + 2 * self.extension) / along - 1e-9))
         n_across = int(np.ceil(self.width / across - 1e-9))
         return n_across, n_along
 
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(n_across, n_along) of this grid: the window's when ``columns`` is set."""
+        n_across, n_along = self.leg_shape
+        return (n_across, n_along) if self.columns is None else (n_across, self.columns[1])
+
+    @property
+    def j0(self) -> int:
+        """The leg's column index of this grid's column 0."""
+        return 0 if self.columns is None else self.columns[0]
+
     def _origin(self) -> FloatArray:
         """Local coordinates (x_l, y_l) of the corner of cell [0, 0]."""
-        n_across, n_along = self.shape
+        n_across, n_along = self.leg_shape
         along, across = self.cell
         span_y = n_along * along
-        y0 = 0.5 * self.length - 0.5 * span_y  # centred on the leg
+        y0 = 0.5 * self.length - 0.5 * span_y + self.j0 * along  # the leg's grid, centred
         x0 = -0.5 * n_across * across
         return np.array([x0, y0])
+
+    def leg_column(self, p: FloatArray) -> int:
+        """Return the leg's column index (unbounded) of the station of the NED point ``p``.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            Point (north, east) [m].
+
+        Returns
+        -------
+        int
+            ``j0`` plus the column of ``p`` in this grid (may lie outside it).
+        """
+        along = self.cell[0]
+        _, y0 = self._origin()
+        yl = self.to_local(np.asarray(p, dtype=float))[1]
+        return self.j0 + int(np.floor((yl - y0) / along))
 
     def to_ned(self, local: FloatArray) -> FloatArray:
         """Convert local coordinates [x_l, y_l] to NED (eq. 6.7).

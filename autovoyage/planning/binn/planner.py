@@ -19,12 +19,30 @@ test of a candidate waypoint, e.g. that the hull swept along the path segment to
 clearance away from the static obstacles (:func:`autovoyage.pathgen.hull_clearance` of
 :meth:`~autovoyage.pathgen.StepwisePath.preview`); the choice is then the best-scored
 neighbour that passes it, so the hull, not the cell, decides which turns are open.
+
+Scale. The network holds at most :data:`MAX_CELLS` cells. A leg longer than ``window``
+columns (stations along it) is planned in a moving window of that many columns: its target
+neuron is the leg's end p_k+1 once that lies inside the window, before that the cell on the
+leg's axis in the window's last column (or the free cell of that column nearest to it). When a
+decision is made past the window's middle, the window moves on so that the decision point
+sits a quarter of the way in; the landscape moves with it and is the warm start of the next
+settle (:meth:`ShuntingNetwork.shift`), and the new columns get their static obstacles. Work
+and memory per decision are then set by the width and ``window``, not by the leg's length.
+A grid wider than :data:`MAX_CELLS` allows is refused before any work, naming the sizes.
+
+Chains. With ``chain = k > 1`` a decision hands over up to k cells at once: after the first
+cell (the eq. 6.6 choice that ``accept`` passes) the planner follows its own next-neuron
+choice while it keeps the same direction, stops before the target cell, and returns the last
+cell of that straight run if ``accept`` passes it (else the first). This is what k decisions
+in a row would choose in a static landscape, so a straight run through fine cells costs one
+decision and one path segment instead of k. While a moving obstacle is in the grid, a
+decision hands over one cell (the vessel must look again at every cell).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
@@ -35,7 +53,10 @@ from autovoyage.planning.binn.grid import LocalGrid
 from autovoyage.planning.binn.obstacles import MovingObstacle, colreg_zones
 from autovoyage.types import FloatArray
 
-__all__ = ["Decision", "LocalPlanner"]
+__all__ = ["MAX_CELLS", "WINDOW", "Decision", "LocalPlanner"]
+
+MAX_CELLS = 1_048_576  # largest network (n_across x window columns), 1024 x 1024 cells
+WINDOW = 256  # columns along the leg in the moving window of a long leg
 
 
 @dataclass(frozen=True)
@@ -51,13 +72,16 @@ class Decision:
     waypoint : ndarray, shape (2,)
         Next local waypoint [m, NED]: a cell centre, or p_k+1 itself.
     cell : (int, int)
-        Its cell [i across, j along].
+        Its cell [i across, j along] in the planner's grid (its window's on a long leg:
+        add ``LocalPlanner.grid.j0`` for the leg's column).
     steps : int
         Euler steps spent on this decision.
     rejected : int, optional
         Candidates that the ``accept`` of :meth:`LocalPlanner.decide` turned down: those
         scored better than the one taken, or all of them on a "wait"; a voyage logs how often
         the hull changed the choice.
+    cells : int, optional
+        Cells the waypoint hands over: 1, or the length of a chain (``LocalPlanner(chain=)``).
     """
 
     status: str
@@ -65,6 +89,7 @@ class Decision:
     cell: tuple[int, int]
     steps: int
     rejected: int = 0
+    cells: int = 1
 
 
 class LocalPlanner:
@@ -84,38 +109,109 @@ class LocalPlanner:
         Constants of its shunting network (None: Table 6.1).
     decision_steps : int, optional
         Most Euler steps before each warm-started decision (fewer once it has settled).
+    window : int, optional
+        Columns along the leg that the network holds at once (see the module docstring).
+    chain : int, optional
+        Most cells one decision hands over along a straight run (1: the thesis' one cell).
+    progress : callable, optional
+        ``progress(done, total)``, called during the priming of a fresh network (Euler
+        steps taken, and the most it may take).
+    backend : {"c", "numpy"}, optional
+        The network's step (:class:`ShuntingNetwork`).
+
+    Raises
+    ------
+    InputError
+        A bad leg or cell (:class:`LocalGrid`), a target inside an obstacle, or a network
+        larger than :data:`MAX_CELLS` (before anything is allocated).
     """
 
     def __init__(
         self, p_k: FloatArray, p_next: FloatArray, *, cell: tuple[float, float] = (4.0, 1.0),
         width: float = 20.0, extension: float = 5.0, obstacles: tuple = (),
-        params: BINNParameters | None = None, decision_steps: int = 100,
+        params: BINNParameters | None = None, decision_steps: int = 100, window: int = WINDOW,
+        chain: int = 1, progress: Callable[[int, int], None] | None = None,
+        backend: str = "c",
     ) -> None:  # fmt: skip
-        self.grid = LocalGrid(np.asarray(p_k, float), np.asarray(p_next, float), tuple(cell),
-                              width, extension)  # fmt: skip
-        self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, params)
+        leg = LocalGrid(np.asarray(p_k, float), np.asarray(p_next, float), tuple(cell),
+                        width, extension)  # fmt: skip
+        if int(window) < 2 or int(chain) < 1:
+            raise InputError(f"`window` must be >= 2 columns and `chain` >= 1 cell, got "
+                             f"{window!r} and {chain!r}")  # fmt: skip
+        n_across, n_along = leg.leg_shape
+        n_window = min(n_along, int(window))
+        if n_across * n_window > MAX_CELLS:
+            raise InputError(
+                f"local grid of {n_across} x {n_window} cells ({leg.cell[0]:g} m x "
+                f"{leg.cell[1]:g} m cells, {width:g} m wide, {n_window} of the leg's {n_along} "
+                f"columns) exceeds the largest BINN grid of {MAX_CELLS:,} cells; use larger "
+                "cells or a narrower local area"
+            )
+        self.grid = leg if n_window == n_along else replace(leg, columns=(0, n_window))
+        self.windowed = n_window < n_along
+        self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, params, backend=backend)
         self.decision_steps = int(decision_steps)
-        target = self.grid.cell_of(self.grid.p_next)
-        if target is None:  # pragma: no cover - p_next is inside the area by construction
-            raise InputError("p_k+1 lies outside the local operation area")
-        self.target_cell = target
-        static = [g for g in obstacles if g is not None and not g.is_empty]
-        self._static = (
-            self.grid.touched_by(shapely.union_all(static))
-            if static else np.zeros(self.grid.shape, dtype=bool)
-        )  # fmt: skip
+        self.chain = int(chain)
+        self._static_geometry = [g for g in obstacles if g is not None and not g.is_empty]
         goal = shapely.Point(self.grid.p_next)
-        if any(g.covers(goal) for g in static):
+        if any(g.covers(goal) for g in self._static_geometry):
             raise InputError(
                 f"the target p_k+1 = ({self.grid.p_next[0]:g}, {self.grid.p_next[1]:g}) lies "
                 "inside an obstacle; move the waypoint"
             )
-        # The target is free (the global planner kept it clear): its cell is the target
-        # neuron even where a static obstacle touches the cell's far corner.
-        self._static[target] = False
+        self._static = self._rasterize()
         self._moving = np.zeros(self.grid.shape, dtype=bool)
+        self.target_cell = self._target()
         self._update_inputs()
-        self._prime()
+        self._prime(progress)
+
+    def _rasterize(self) -> np.ndarray:
+        """Static obstacle neurons of the grid (the window's columns only)."""
+        static = self._static_geometry
+        mask = (self.grid.touched_by(shapely.union_all(static)) if static
+                else np.zeros(self.grid.shape, dtype=bool))  # fmt: skip
+        goal = self.grid.cell_of(self.grid.p_next)
+        if goal is not None:
+            # The target is free (the global planner kept it clear): its cell is the target
+            # neuron even where a static obstacle touches the cell's far corner.
+            mask[goal] = False
+        return mask
+
+    def _target(self) -> tuple[int, int]:
+        """The target neuron: p_k+1's cell, or the window's stand-in for it (module doc)."""
+        goal = self.grid.cell_of(self.grid.p_next)
+        self._target_is_goal = goal is not None
+        if goal is not None:
+            return goal
+        n_across, n_along = self.grid.shape
+        station = self.grid.to_local(self.grid.centre(0, n_along - 1))[1]
+        axis = self.grid.cell_of(self.grid.to_ned(np.array([0.0, station])))  # on the leg
+        i_axis = axis[0] if axis is not None else n_across // 2
+        for j in range(n_along - 1, -1, -1):
+            free = np.flatnonzero(~self._static[:, j])
+            if free.size:
+                return int(free[np.argmin(np.abs(free - i_axis))]), j
+        raise NoPathError("no path: every cell of the local window is an obstacle")
+
+    def _follow(self, position: FloatArray) -> None:
+        """Move the window on when ``position`` is past its middle (module docstring)."""
+        if not self.windowed:
+            return
+        n_along = self.grid.shape[1]
+        j = self.grid.leg_column(position) - self.grid.j0
+        room = self.grid.leg_shape[1] - (self.grid.j0 + n_along)
+        if j <= n_along // 2 or room <= 0:
+            return
+        columns = min(j - n_along // 4, room)
+        self.grid = replace(self.grid, columns=(self.grid.j0 + columns, n_along))
+        self._static = self._rasterize()
+        moving = np.zeros(self.grid.shape, dtype=bool)
+        moving[:, :-columns] = self._moving[:, columns:]
+        self._moving = moving
+        self.target_cell = self._target()
+        target = np.zeros(self.grid.shape, dtype=bool)
+        target[self.target_cell] = True
+        self.net.shift(columns, target, self.obstacle)
 
     # -- landscape -----------------------------------------------------------------------
     @property
@@ -128,18 +224,24 @@ class LocalPlanner:
         target[self.target_cell] = True
         self.net.set_inputs(target, self.obstacle)
 
-    def _prime(self) -> None:
+    def _prime(self, progress: Callable[[int, int], None] | None = None) -> None:
         """Run a fresh network until its activity has reached every cell it can reach."""
         n_across, n_along = self.grid.shape
         limit = 4 * (n_across + n_along) + 50
+        total = limit + self.decision_steps
+        every = max(1, limit // 100)
         reached = -1
-        for _ in range(limit):
+        for k in range(limit):
             self.net.step(1)
             now = int(np.count_nonzero(np.isfinite(self.net.z)))
+            if progress is not None and k % every == 0:
+                progress(k + 1, total)
             if now == reached:
                 break
             reached = now
         self.net.settle(self.decision_steps)  # let the landscape settle around the front
+        if progress is not None:
+            progress(total, total)
 
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float
@@ -208,12 +310,13 @@ class LocalPlanner:
             target cannot be reached), or ``accept`` rejects every candidate (the hull cannot
             pass).
         """
+        self._follow(position)
         here = self.grid.cell_of(position)
         if here is None:
             raise InputError(
                 f"position ({position[0]:g}, {position[1]:g}) is outside the local area"
             )
-        if here == self.target_cell:
+        if here == self.target_cell and self._target_is_goal:
             if _accepts(accept, self.grid.p_next):
                 return Decision("reached", self.grid.p_next.copy(), here, 0)
             return self._blocked(position, here, 0, 1)
@@ -221,12 +324,33 @@ class LocalPlanner:
         steps = self.net.settle(self.decision_steps)
         rejected = 0
         for cell in self._ranked(here, heading):
-            reached = cell == self.target_cell
+            reached = cell == self.target_cell and self._target_is_goal
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
             if _accepts(accept, waypoint):
+                if not reached and self.chain > 1 and not self._moving.any():
+                    end, cells = self._chain(here, cell)
+                    if cells > 1 and _accepts(accept, self.grid.centre(*end)):
+                        return Decision("move", self.grid.centre(*end), end, steps, rejected,
+                                        cells)  # fmt: skip
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
         return self._blocked(position, here, steps, rejected)
+
+    def _chain(self, here: tuple[int, int], first: tuple[int, int]) -> tuple[tuple[int, int], int]:
+        """The straight run of next-neuron choices from ``first`` on: its last cell, its length."""
+        di, dj = first[0] - here[0], first[1] - here[1]
+        d = self.grid.centre(*first) - self.grid.centre(*here)
+        heading = float(np.arctan2(d[1], d[0]))
+        cur, cells = first, 1
+        while cells < self.chain:
+            ranked = self._ranked(cur, heading)
+            if not ranked:
+                break
+            nxt = ranked[0]
+            if (nxt[0] - cur[0], nxt[1] - cur[1]) != (di, dj) or nxt == self.target_cell:
+                break
+            cur, cells = nxt, cells + 1
+        return cur, cells
 
     def _ranked(self, here: tuple[int, int], heading: float) -> list[tuple[int, int]]:
         """Open neighbours that climb, best eq. 6.6 score first, reversals last."""
@@ -306,9 +430,10 @@ class LocalPlanner:
             points.append(pos)
             if dec.status == "reached":
                 return np.array(points)
-            if dec.cell in visited:
-                raise NoPathError(f"the BINN path revisits cell {dec.cell}: no progress")
-            visited.add(dec.cell)
+            cell = (dec.cell[0], dec.cell[1] + self.grid.j0)  # the leg's index, not the window's
+            if cell in visited:
+                raise NoPathError(f"the BINN path revisits cell {cell}: no progress")
+            visited.add(cell)
         raise NoPathError(f"no arrival after {max_waypoints} waypoints")
 
 
