@@ -21,16 +21,17 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import linprog
 
-from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp
+from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp, demand_direction
 from autovoyage.allocation.solvers import PROJECTED, StepData, make_solver
 from autovoyage.errors import InfeasibleAllocationError, InputError
-from autovoyage.symbolic.allocation import azimuth_command, safe_projection
+from autovoyage.symbolic.allocation import azimuth_command, closed_form, safe_projection
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
 __all__ = ["Allocation", "AllocationStats", "Capacity", "ThrustAllocator"]
 
 _LIMIT_TOL = 1e-6  # scaled: a solver result past the limit by more than this is rejected
+_RESIDUAL_TOL = 1e-6  # scaled: |B f - t d| above this (off the demand's direction): rejected
 
 
 def _is_csad(thrusters: Azimuths) -> bool:
@@ -186,7 +187,8 @@ class ThrustAllocator:
                 "solver `c` is the generated allocation for CSAD's default thrusters and "
                 "weights; use solver='osqp' for others, or regenerate `allocation_qp`"
             )
-        self.solver = make_solver(solver, self.qp)
+        tier0 = closed_form(self.thrusters, self.weights) if solver == "osqp" else None
+        self.solver = make_solver(solver, self.qp, tier0)
         self.stats = AllocationStats()
         self._intact = self.capacity()
         # One implementation of the azimuth-rate rule: the symbolic one (the generated C for
@@ -309,14 +311,14 @@ class ThrustAllocator:
             raise InputError(f"`tau` must be 3 finite numbers [X, Y, N], got {tau!r}")
         qp, w = self.qp, self.weights
         tau_s = demand / qp.scale
-        l, u = qp.bounds(self.in_service)
-        l, u = l.copy(), u.copy()
-        l[:3] = u[:3] = tau_s
+        d, size = demand_direction(tau_s)
+        l, u = qp.bounds(self.in_service, size)
         step = StepData(
-            tau_s, self._f_prev, self.in_service.copy(), qp.linear_cost(self._f_prev, w), l, u
-        )
+            tau_s, d, size, self._f_prev, self.in_service.copy(),
+            qp.linear_cost(self._f_prev, w), l, u,
+        )  # fmt: skip
         z, status = self.solver.solve(step)
-        f, sigma, rejected = self._check(z)
+        f, sigma, rejected = self._check(z, d, size)
         if rejected:
             f, sigma = self._safe_projection(demand)
         fallback = rejected or status == PROJECTED
@@ -332,8 +334,16 @@ class ThrustAllocator:
             fallback,
         )  # fmt: skip
 
-    def _check(self, z: FloatArray | None) -> tuple[FloatArray, float, bool]:
-        """Accept a solver result only if finite and within limits (up to a tolerance)."""
+    def _check(
+        self, z: FloatArray | None, d: FloatArray, size: float
+    ) -> tuple[FloatArray, float, bool]:
+        """Accept a solver result only if finite, along the demand and within the limits.
+
+        Returns the forces (scaled, clipped radially to the limits by the solver's tolerance),
+        the unmet fraction sigma = 1 - t / ``|tau~|`` with t = d' B f the size produced along the
+        demand (from the forces themselves, whatever the solver reports as t), and whether the
+        result was rejected.
+        """
         n = self.thrusters.count
         if z is None or not np.all(np.isfinite(z)):
             return np.zeros(2 * n), 1.0, True
@@ -345,15 +355,18 @@ class ThrustAllocator:
         self.stats.max_limit_excess = max(
             self.stats.max_limit_excess, excess * self.thrusters.thrust_max
         )
-        sigma = float(z[-1])
-        if excess > _LIMIT_TOL or not (-1e-6 <= sigma <= 1.0 + 1e-6):
+        produced = self.qp.B @ f
+        t = float(d @ produced)
+        off_direction = float(np.max(np.abs(produced - t * d)))
+        if excess > _LIMIT_TOL or off_direction > _RESIDUAL_TOL or t > size + _RESIDUAL_TOL:
             return f, 1.0, True
         # Clip the solver's tolerance-sized overshoot so the result never exceeds a limit.
         shrink = np.minimum(1.0, 1.0 / np.maximum(norms, 1e-300))
         shrink[~self.in_service] = 0.0
         f[0::2] *= shrink
         f[1::2] *= shrink
-        return f, min(max(sigma, 0.0), 1.0), False
+        sigma = 0.0 if size == 0.0 else 1.0 - min(max(t, 0.0), size) / size
+        return f, sigma, False
 
     def _safe_projection(self, demand: FloatArray) -> tuple[FloatArray, float]:
         """Scaled forces and unmet fraction of the safe projection of ``demand`` (N, N, N m).

@@ -1,20 +1,29 @@
 """The thrust-allocation QP in the extended (Cartesian) formulation, scaled, and its solvers.
 
-Decision variables, scaled: z = [f~ (2n); sigma], with f~_i = (fx_i, fy_i) / f_max the force of
-azimuth i in the body frame, and sigma in [0, 1] the fraction of the demand that is left unmet:
+Decision variables, scaled: z = [f~ (2n); t], with f~_i = (fx_i, fy_i) / f_max the force of
+azimuth i in the body frame, and t the size of the generalised force produced along the unit
+direction d = tau~ / T of the demand, where T = ``|tau~|``::
 
-    minimise    (1 + w_p) sum |f~_i|^2 - 2 w_p f~_prev' f~ + w_s sigma + (eps / 2) sigma^2
-    subject to  B~ f~ + s~ = tau~,   s~ = sigma tau~           (equality with a slack along tau)
-                a_k' f~_i <= cos(pi / m)  for k = 1..m           (inscribed m-gon, each thruster)
-                0 <= sigma <= 1
+    minimise    (1 + w_p) sum |f~_i|^2 - 2 w_p f~_prev' f~ - w_s t + (eps / 2) t^2
+    subject to  B~ f~ - t d = 0                            (produce t along the demand)
+                a_k' f~_i <= cos(pi / m)  for k = 1..m      (inscribed m-gon, each thruster)
+                0 <= t <= T
+
+The unmet fraction is sigma = 1 - t / T (0 for a zero demand).
 
 Scaling: forces by f_max and the yaw moment by a reference length L_ref (the largest thruster
-lever arm), so every entry of B~ and tau~ is of order one. The slack is confined to the
-direction of the demand, so the force produced, (1 - sigma) tau, always points along tau: under
-saturation the allocation keeps the direction of [X, Y, N / L_ref] exactly and scales its
-magnitude down to what the thrusters can give. The linear weight w_s makes the penalty exact:
-whenever tau is attainable, sigma = 0 and tau is produced exactly (w_s exceeds the multiplier
-of the equality, which is the thrust cost of the last bit of demand).
+lever arm), so every entry of B~ is of order one. The demand enters only through its unit
+direction d and the bound T, so every coefficient of the QP stays of order one whatever the
+size of the demand (1 N or 1e12 N): the penalty on the shortfall does not fade as the demand
+grows. (Weighting the unmet *fraction* instead, as before issue 20, made the last newton of
+thrust worth w_s / T, and large demands starved the ship: about 6140 N / T.)
+
+Because the force produced is t d, it always points along tau: under saturation the
+allocation keeps the direction of [X, Y, N / L_ref] exactly and its size is the capacity along
+that direction. The linear weight w_s makes the penalty exact: whenever tau is attainable,
+t = T and tau is produced exactly (w_s - eps T exceeds lambda' d, the thrust cost of the last
+bit of demand, which is of order one); and when it is not, t is the largest attainable size
+(w_s exceeds the marginal thrust cost there as well).
 """
 
 from __future__ import annotations
@@ -28,7 +37,9 @@ from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
-__all__ = ["AllocationWeights", "ScaledQP", "build_qp"]
+__all__ = ["AllocationWeights", "ScaledQP", "build_qp", "demand_direction"]
+
+T_BOUND_MAX = 1e20  # scaled: the bound |tau~| is capped here (no thruster set comes near it)
 
 
 @dataclass(frozen=True)
@@ -41,30 +52,60 @@ class AllocationWeights:
         w_p, weight of |f_i - f_i,prev|^2 relative to |f_i|^2; keeps azimuth angles and thrust
         changing smoothly from step to step.
     shortfall : float
-        w_s, linear weight of the unmet fraction sigma of the demand (scaled units). Large
-        enough to be exact: sigma > 0 only where the demand is not attainable.
+        w_s, linear weight of the size t of the force produced along the demand (scaled
+        units, per unit of f_max). The default is large enough to be exact: t < ``|tau~|``
+        only where the demand is not attainable, and then t is the capacity along its
+        direction. A weight of the order of the thrust cost (about 10 or less) makes the
+        allocation give up part of attainable demands to save thrust.
     polygon_sides : int
-        m, sides of the regular polygon inscribed in each thrust-limit circle. 16 sides keep
-        at least cos(pi/16) = 98.1 % of the circle's radius in every direction (99.4 % of
-        its area).
+        m, sides of the regular polygon inscribed in each thrust-limit circle. 128 sides keep
+        at least cos(pi/128) = 99.97 % of the circle's radius in every direction, so the
+        capacity in any direction is within 0.03 % of the circles' (16 sides: 1.9 %), and the
+        sum of f^2 within 0.4 % of the round limits' optimum where they bind (64 sides: 1.3 %;
+        ``benchmarks/bench_allocation.py``).
     """
 
     smoothing: float = 0.1
     shortfall: float = 1.0e3
-    polygon_sides: int = 16
+    polygon_sides: int = 128
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.smoothing) and self.smoothing >= 0):
             raise InputError(f"`smoothing` must be >= 0, got {self.smoothing!r}")
         if not (np.isfinite(self.shortfall) and self.shortfall > 0):
             raise InputError(f"`shortfall` must be positive, got {self.shortfall!r}")
-        if self.polygon_sides < 3:
-            raise InputError(f"`polygon_sides` must be at least 3, got {self.polygon_sides}")
+        if not (isinstance(self.polygon_sides, int | np.integer) and self.polygon_sides >= 3):
+            raise InputError(
+                f"`polygon_sides` must be an integer of at least 3, got {self.polygon_sides!r}"
+            )
 
     @property
     def polygon_radius(self) -> float:
         """Inradius of the inscribed polygon as a fraction of the thrust limit."""
         return float(np.cos(np.pi / self.polygon_sides))
+
+
+def demand_direction(tau_scaled: FloatArray) -> tuple[FloatArray, float]:
+    """Return the unit direction d and the size ``|tau~|`` of a scaled demand, without overflow.
+
+    Parameters
+    ----------
+    tau_scaled : ndarray, shape (3,)
+        tau~, finite.
+
+    Returns
+    -------
+    d : ndarray, shape (3,)
+        tau~ / ``|tau~|``, zero for a zero demand.
+    size : float
+        ``|tau~|``, capped at :data:`T_BOUND_MAX` (a demand of 1e308 N has a finite size here).
+    """
+    peak = float(np.max(np.abs(tau_scaled)))
+    if peak == 0.0:
+        return np.zeros(3), 0.0
+    unit = tau_scaled / peak  # entries in [-1, 1]: the norm cannot overflow
+    norm = float(np.linalg.norm(unit))
+    return unit / norm, min(peak * norm, T_BOUND_MAX)
 
 
 @dataclass(frozen=True)
@@ -74,20 +115,21 @@ class ScaledQP:
     Parameters
     ----------
     P : scipy.sparse.csc_matrix, shape (2n + 1, 2n + 1)
-        Diagonal Hessian: 2 (1 + w_p) for each force component, eps = 1 for sigma.
+        Diagonal Hessian: 2 (1 + w_p) for each force component, eps = 1 for t.
     A : scipy.sparse.csc_matrix, shape (3 + n m + 1, 2n + 1)
-        Rows 0-2: [B~ | tau~] (the tau~ column is rewritten every step); then the polygon rows
-        of each thruster; last row: sigma.
+        Rows 0-2: [B~ | -d] (the -d column is rewritten every step); then the polygon rows
+        of each thruster; last row: t.
     l : ndarray, shape (3 + n m + 1,)
-        Lower bounds for all thrusters in service: 0 on rows 0-2 and sigma, -inf on polygons.
+        Lower bounds for all thrusters in service: 0 on rows 0-2 and on t, -inf on polygons.
     u : ndarray, shape (3 + n m + 1,)
-        Upper bounds likewise: 0 on rows 0-2, the polygon inradius cos(pi / m), 1 on sigma.
+        Upper bounds likewise: 0 on rows 0-2, the polygon inradius cos(pi / m), and on t the
+        size ``|tau~|`` (rewritten every step).
     B : ndarray, shape (3, 2n)
         Scaled configuration matrix of the Cartesian forces.
     scale : ndarray, shape (3,)
         [f_max, f_max, f_max L_ref] [N, N, N m]: tau~ = tau / scale.
-    tau_col : ndarray of int, shape (3,)
-        Positions of the tau~ column's three entries in ``A.data`` (for ``Ax_idx`` updates).
+    d_col : ndarray of int, shape (3,)
+        Positions of the -d column's three entries in ``A.data`` (for ``Ax_idx`` updates).
     n_poly : int
         m, polygon rows per thruster.
     """
@@ -98,7 +140,7 @@ class ScaledQP:
     u: FloatArray
     B: FloatArray
     scale: FloatArray
-    tau_col: np.ndarray
+    d_col: np.ndarray
     n_poly: int
 
     @property
@@ -106,28 +148,39 @@ class ScaledQP:
         """Number of thrusters n."""
         return self.B.shape[1] // 2
 
-    def bounds(self, in_service: np.ndarray) -> tuple[FloatArray, FloatArray]:
-        """Return the bounds, the polygon of each thruster out of service shrunk to the origin.
+    @property
+    def facets(self) -> FloatArray:
+        """Outward unit normals of the polygon, shape (m, 2), the same for every thruster."""
+        return self.A[3 : 3 + self.n_poly, :2].toarray()
+
+    def bounds(
+        self, in_service: np.ndarray, size: float = 0.0
+    ) -> tuple[FloatArray, FloatArray]:
+        """Return the bounds of one step.
 
         Parameters
         ----------
         in_service : ndarray of bool, shape (n,)
-            Which thrusters may produce force.
+            Which thrusters may produce force; the polygon of each other one shrinks to the
+            origin.
+        size : float, optional
+            ``|tau~|``, the upper bound of t.
 
         Returns
         -------
         l : ndarray, shape (3 + n m + 1,)
             The constant lower bounds ``self.l`` themselves (not a copy).
         u : ndarray, shape (3 + n m + 1,)
-            A copy of ``self.u`` with the polygon rows of the thrusters out of service at 0.
+            A copy of ``self.u`` with those polygons at 0 and the bound of t set.
         """
         u = self.u.copy()
         for i in np.flatnonzero(~np.asarray(in_service, dtype=bool)):
             u[3 + i * self.n_poly : 3 + (i + 1) * self.n_poly] = 0.0
+        u[-1] = size
         return self.l, u
 
     def linear_cost(self, f_prev_scaled: FloatArray, weights: AllocationWeights) -> FloatArray:
-        """Return the linear cost q = [-2 w_p f~_prev; w_s].
+        """Return the linear cost q = [-2 w_p f~_prev; -w_s].
 
         Parameters
         ----------
@@ -139,9 +192,9 @@ class ScaledQP:
         Returns
         -------
         ndarray, shape (2n + 1,)
-            q, the force components' entries first and sigma's last.
+            q, the force components' entries first and t's last.
         """
-        return np.append(-2.0 * weights.smoothing * f_prev_scaled, weights.shortfall)
+        return np.append(-2.0 * weights.smoothing * f_prev_scaled, -weights.shortfall)
 
 
 def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
@@ -157,7 +210,7 @@ def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
     Returns
     -------
     ScaledQP
-        P, A, l and u with every thruster in service, the tau~ column of A zero.
+        P, A, l and u with every thruster in service, the -d column of A zero.
     """
     n, m = thrusters.count, weights.polygon_sides
     lx, ly = thrusters.positions[:, 0], thrusters.positions[:, 1]
@@ -170,22 +223,22 @@ def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
     angles = 2.0 * np.pi * np.arange(m) / m
     facet = np.column_stack([np.cos(angles), np.sin(angles)])  # outward normals, (m, 2)
     poly = sp.block_diag([facet] * n)
-    tau_col = np.ones((3, 1))  # placeholder values; the structure must hold all three entries
+    d_col = np.ones((3, 1))  # placeholder values; the structure must hold all three entries
     A = sp.bmat(
-        [[sp.csc_matrix(B), sp.csc_matrix(tau_col)],
+        [[sp.csc_matrix(B), sp.csc_matrix(d_col)],
          [poly, None],
          [None, sp.csc_matrix(np.ones((1, 1)))]],
         format="csc",
     )  # fmt: skip
     A.sort_indices()
     last = A.indptr[2 * n]
-    tau_idx = np.arange(last, last + 3)
-    if not np.array_equal(A.indices[tau_idx], [0, 1, 2]):  # pragma: no cover - layout guard
+    d_idx = np.arange(last, last + 3)
+    if not np.array_equal(A.indices[d_idx], [0, 1, 2]):  # pragma: no cover - layout guard
         raise RuntimeError("unexpected sparsity layout of the allocation constraint matrix")
-    A.data[tau_idx] = 0.0
+    A.data[d_idx] = 0.0
     r = weights.polygon_radius
     l = np.r_[np.zeros(3), np.full(n * m, -np.inf), 0.0]
-    u = np.r_[np.zeros(3), np.full(n * m, r), 1.0]
+    u = np.r_[np.zeros(3), np.full(n * m, r), 0.0]
     p_diag = np.r_[np.full(2 * n, 2.0 * (1.0 + weights.smoothing)), 1.0]
     P = sp.diags(p_diag, format="csc")
-    return ScaledQP(P, A, l, u, B, scale, tau_idx, m)
+    return ScaledQP(P, A, l, u, B, scale, d_idx, m)

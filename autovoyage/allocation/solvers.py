@@ -2,10 +2,11 @@
 
 - ``"c"``: the generated C of :func:`autovoyage.symbolic.allocation.allocation_qp` (closed
   form where it is optimal, else DAQP, else a safe projection), called through its buffer;
-- ``"osqp"``: OSQP, set up once, updated and warm-started each step;
+- ``"osqp"``: the closed form where it is optimal, else OSQP's own API, set up once, updated
+  and warm-started each step;
 - ``"daqp"``, ``"quadprog"`` (or any other solver qpsolvers knows): dense, through qpsolvers.
 
-Each back-end's ``solve(step)`` returns ``(z, status)``: z = [f~; sigma] scaled, or None when
+Each back-end's ``solve(step)`` returns ``(z, status)``: z = [f~; t] scaled, or None when
 the solver did not report an optimal solution. Status :data:`PROJECTED` means that z is the
 safe projection (:func:`autovoyage.symbolic.allocation.safe_projection`) that the back-end
 fell back to itself: the allocator uses it and counts a fallback.
@@ -24,7 +25,7 @@ from autovoyage.allocation.qp import ScaledQP
 from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 
-__all__ = ["PROJECTED", "SOLVERS", "StepData", "make_solver"]
+__all__ = ["OSQP_SETTINGS", "PROJECTED", "SOLVERS", "StepData", "make_solver"]
 
 SOLVERS = ("c", "osqp", "daqp", "quadprog")
 PROJECTED = "fallback"  # status of a result that is the back-end's own safe projection
@@ -38,6 +39,11 @@ class StepData:
     ----------
     tau : ndarray, shape (3,)
         tau~, the demand [N, N, N m] over ``ScaledQP.scale``.
+    d : ndarray, shape (3,)
+        Its unit direction (zero for a zero demand), from
+        :func:`~autovoyage.allocation.qp.demand_direction`.
+    size : float
+        ``|tau~|``, the upper bound of t.
     f_prev : ndarray, shape (2n,)
         f~_prev, the Cartesian forces [N] applied at the previous step over f_max, body frame.
     in_service : ndarray of bool, shape (n,)
@@ -45,12 +51,14 @@ class StepData:
     q : ndarray, shape (2n + 1,)
         Linear cost, from :meth:`ScaledQP.linear_cost`.
     l : ndarray, shape (3 + n m + 1,)
-        Lower bounds, rows 0-2 equal to ``tau``.
+        Lower bounds (0 on rows 0-2).
     u : ndarray, shape (3 + n m + 1,)
-        Upper bounds, rows 0-2 equal to ``tau``, polygons of thrusters out of service at 0.
+        Upper bounds: 0 on rows 0-2, polygons of thrusters out of service at 0, ``size`` on t.
     """
 
     tau: FloatArray  # tau~, shape (3,)
+    d: FloatArray  # tau~ / |tau~|, shape (3,)
+    size: float  # |tau~|
     f_prev: FloatArray  # f~_prev, shape (2n,)
     in_service: np.ndarray  # bool, shape (n,)
     q: FloatArray
@@ -82,33 +90,55 @@ class GeneratedSolver:
         k = int(tier[0])
         self.tiers[k] += 1
         # tier 2: the generated code's own safe projection, the same as the allocator's
-        return np.append(f / f_max, sigma), ("closed form", "solved", PROJECTED)[k]
+        t = (1.0 - sigma[0]) * step.size
+        return np.append(f / f_max, t), ("closed form", "solved", PROJECTED)[k]
+
+
+OSQP_SETTINGS = {
+    "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000, "polishing": True,
+    "polish_refine_iter": 3, "warm_starting": True, "scaling": 10, "adaptive_rho": True,
+    "check_termination": 25, "verbose": False,
+}  # fmt: skip
+"""OSQP's settings, from ``benchmarks/bench_allocation.py --osqp-grid`` (see the README)."""
 
 
 class OSQPSolver:
-    """OSQP with the problem set up once; each step updates q, bounds and the tau~ column.
+    """OSQP's own API: set up once; each step updates q, the bounds and the -d column.
 
-    OSQP warm-starts from the previous solution; ``polishing`` refines the ADMM iterate with
-    an active-set step, which brings |B f - tau| to machine precision on feasible steps.
+    Where the closed form is the QP's optimum (:func:`~autovoyage.symbolic.allocation.
+    closed_form`, the generated allocation's tier 0) it is taken as is and OSQP is not
+    called; elsewhere OSQP warm-starts from its previous solution, and polishing refines the
+    ADMM iterate with an active-set step, which lands on the exact optimum when it guesses
+    the active set. An iterate whose polish succeeded is accepted even if ADMM itself stopped
+    short (the allocator then checks it against the limits and the demand's direction).
     """
 
     name = "osqp"
 
-    def __init__(self, qp: ScaledQP) -> None:
+    def __init__(self, qp: ScaledQP, closed_form: object | None = None) -> None:
         self._solver = osqp.OSQP()
         self._solver.setup(
-            P=qp.P, q=np.zeros(qp.P.shape[0]), A=qp.A, l=qp.l, u=qp.u, verbose=False,
-            polishing=True, polish_refine_iter=5, eps_abs=1e-7, eps_rel=1e-7,
-            max_iter=10_000, warm_starting=True,
-        )  # fmt: skip
-        self._tau_idx = qp.tau_col
+            P=qp.P, q=np.zeros(qp.P.shape[0]), A=qp.A, l=qp.l, u=qp.u, **OSQP_SETTINGS
+        )
+        self._d_idx = qp.d_col
+        self._scale = qp.scale
+        self._closed_form = closed_form
+        self.osqp_calls = 0  # steps that needed OSQP (the closed form was not optimal)
 
     def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
-        """Update the step's data and solve."""
-        self._solver.update(q=step.q, l=step.l, u=step.u, Ax=step.tau, Ax_idx=self._tau_idx)
+        """Take the closed form where it is optimal, else update the step's data and solve."""
+        if self._closed_form is not None:
+            f, optimal = self._closed_form(
+                step.tau * self._scale, step.f_prev * self._scale[0], step.in_service
+            )
+            if float(optimal) > 0.5:
+                return np.append(np.asarray(f).ravel() / self._scale[0], step.size), "closed form"
+        self.osqp_calls += 1
+        self._solver.update(q=step.q, l=step.l, u=step.u, Ax=-step.d, Ax_idx=self._d_idx)
         res = self._solver.solve(raise_error=False)
         status = str(res.info.status)
-        return (res.x if status == "solved" else None), status
+        polished = res.info.status_polish == 1
+        return (res.x if status == "solved" or polished else None), status
 
 
 class QpsolversSolver:
@@ -126,7 +156,7 @@ class QpsolversSolver:
     def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
         """Solve with rows 0-2 as equalities and every other row as inequalities."""
         A = self._A
-        A[:3, -1] = step.tau
+        A[:3, -1] = -step.d
         upper, lower = step.u[3:], step.l[3:]
         has_lower = np.isfinite(lower)
         G = np.vstack([A[3:], -A[3:][has_lower]])
@@ -137,7 +167,9 @@ class QpsolversSolver:
         return z, ("solved" if z is not None else "failed")
 
 
-def make_solver(name: str, qp: ScaledQP) -> GeneratedSolver | OSQPSolver | QpsolversSolver:
+def make_solver(
+    name: str, qp: ScaledQP, closed_form: object | None = None
+) -> GeneratedSolver | OSQPSolver | QpsolversSolver:
     """Return the back-end ``name`` for ``qp``.
 
     Parameters
@@ -147,6 +179,8 @@ def make_solver(name: str, qp: ScaledQP) -> GeneratedSolver | OSQPSolver | Qpsol
         (``"daqp"``, ``"quadprog"``, ...).
     qp : ScaledQP
         The problem: OSQP is set up with it once, the qpsolvers back-ends copy P and A dense.
+    closed_form : casadi.Function, optional
+        Tier 0 (:func:`~autovoyage.symbolic.allocation.closed_form`) for OSQP to try first.
 
     Returns
     -------
@@ -161,5 +195,5 @@ def make_solver(name: str, qp: ScaledQP) -> GeneratedSolver | OSQPSolver | Qpsol
     if name == "c":
         return GeneratedSolver(qp)
     if name == "osqp":
-        return OSQPSolver(qp)
+        return OSQPSolver(qp, closed_form)
     return QpsolversSolver(qp, name)

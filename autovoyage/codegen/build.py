@@ -50,16 +50,21 @@ def cache_dir() -> Path:
 def _solver_flags(source: bytes) -> list[str]:
     """Include and link flags for solvers that generated code calls (CasADi's own copies).
 
-    ``casadi.conic('daqp')`` generates calls into DAQP; CasADi's wheel ships its headers and a
-    static library, so the built library is self-contained.
+    ``casadi.conic('daqp')`` and ``casadi.conic('osqp')`` generate calls into DAQP and OSQP;
+    CasADi's wheel ships their headers and static libraries, so the built library is
+    self-contained and nothing is downloaded.
     """
-    if b"#include <daqp/" not in source:
-        return []
     root = Path(casadi.__file__).parent
-    static = root / "libdaqpstat.a"
-    if not static.is_file():
-        raise CodegenError(f"generated code calls DAQP but {static} is missing")
-    return [f"-I{root / 'include'}", str(static)]
+    flags: list[str] = []
+    for header, archive in ((b"#include <daqp/", "libdaqpstat.a"),
+                            (b"#include <osqp/", "libosqpstatic.a")):  # fmt: skip
+        if header not in source:
+            continue
+        static = root / archive
+        if not static.is_file():
+            raise CodegenError(f"generated code calls a solver but {static} is missing")
+        flags.append(str(static))
+    return [f"-I{root / 'include'}", *flags] if flags else []
 
 
 def _compiler() -> str:

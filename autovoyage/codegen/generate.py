@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -101,6 +102,7 @@ def write_generated(out_dir: Path | str | None = None) -> dict[str, object]:
         cg = ca.CodeGenerator(f"{key}.c", CODEGEN_OPTIONS)
         cg.add(f)
         cg.generate(str(out) + os.sep)  # a trailing separator keeps it out of the cwd
+        _osqp_status_is_data(out / f"{key}.c")
         files = {fn: _sha256(out / fn) for fn in (f"{key}.c", f"{key}.h")}
         functions[key] = {"inputs": _io(f, "in"), "outputs": _io(f, "out"), "files": files}
     manifest = {"casadi_version": ca.__version__, "functions": functions}
@@ -170,4 +172,37 @@ def generate_function(f: ca.Function, out_dir: Path | str) -> Path:
     cg = ca.CodeGenerator(f"{f.name()}.c", CODEGEN_OPTIONS)
     cg.add(f)
     cg.generate(str(out) + os.sep)
+    _osqp_status_is_data(out / f"{f.name()}.c")
     return out / f"{f.name()}.c"
+
+
+# CasADi's generated OSQP call returns a nonzero flag for every status but "solved", which
+# aborts the whole generated function (``error_on_fail`` is not honoured in generated code):
+# one inaccurate solve would stop a voyage. Callers here check every QP answer themselves
+# (residual along the demand, limits; else the safe projection), so the status becomes data.
+_OSQP_FAIL = re.compile(
+    r"  if \(work->info->status_val != OSQP_SOLVED\) \{\n    if \(.*?\) \{\n      return 4;\n"
+    r"    \} else \{\n      return 1;\n    \}\n  \}\n"
+)
+
+
+def _osqp_status_is_data(source: Path) -> None:
+    """Rewrite CasADi's OSQP status check in ``source`` so a failed solve returns its iterate.
+
+    Raises
+    ------
+    CodegenError
+        The source calls OSQP but the check is not in the form this rewrite knows (a CasADi
+        version that generates it differently): refuse rather than ship the abort.
+    """
+    text = source.read_text()
+    if "osqp_solve(work)" not in text:
+        return
+    note = "  /* status checked by the caller (autovoyage codegen) */\n"
+    new, count = _OSQP_FAIL.subn(note, text)
+    if count != text.count("osqp_solve(work)"):
+        raise CodegenError(
+            f"{source.name}: CasADi's OSQP status check has an unknown form; "
+            "update autovoyage.codegen.generate._OSQP_FAIL"
+        )
+    source.write_text(new)

@@ -21,18 +21,94 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from autovoyage.allocation.qp import AllocationWeights, build_qp
+from autovoyage.allocation.solvers import OSQP_SETTINGS
+from autovoyage.allocation.qp import T_BOUND_MAX, AllocationWeights, ScaledQP, build_qp
 from autovoyage.vessel import Azimuths
 
-__all__ = ["allocation_qp", "azimuth_command", "safe_projection"]
+__all__ = ["allocation_qp", "azimuth_command", "closed_form", "safe_projection"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
 _DET_MIN = 1e-9  # det(B W B') at or below this: the thrusters in service span less than 3 DOF
 
 
+
 def _scipy_to_sparsity(M) -> ca.Sparsity:  # noqa: ANN001 - scipy.sparse matrix
     M = M.tocsc()
     return ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
+
+
+def _direction(tau_s: ca.MX) -> tuple[ca.MX, ca.MX]:
+    """Unit direction d and size ``|tau~|`` of a scaled demand, free of overflow.
+
+    The same as :func:`~autovoyage.allocation.qp.demand_direction`: d is zero for a zero
+    demand and the size is capped at ``T_BOUND_MAX``.
+    """
+    peak = ca.mmax(ca.fabs(tau_s))
+    unit = tau_s / ca.fmax(peak, 1e-300)
+    norm = ca.norm_2(unit)
+    d = ca.if_else(peak > 0, unit / ca.fmax(norm, 1e-300), ca.MX.zeros(3))
+    return d, ca.fmin(peak * norm, T_BOUND_MAX)
+
+
+def _closed_form(
+    qp: ScaledQP, w: AllocationWeights, tau_s: ca.MX, d: ca.MX, size: ca.MX, f_prev_s: ca.MX,
+    W: ca.MX,
+) -> tuple[ca.MX, ca.MX, ca.MX, ca.MX]:  # fmt: skip
+    """Tier 0: the equality-constrained optimum with t = ``|tau~|``, and whether it is the QP's.
+
+    f = f0 + W B'(B W B')^-1 (tau~ - B f0), f0 = w_p / (1 + w_p) W f~_prev, is the optimum of
+    the QP whenever it lies inside every polygon and the multiplier of t <= ``|tau~|``, which is
+    w_s - eps ``|tau~|`` + lambda' d (eps = 1, lambda = -2 (1 + w_p) (B W B')^-1 (...)), is not
+    negative (the KKT conditions of the full QP). Scaled units throughout.
+
+    Returns the forces (2n), the flag, G = B W B' and its determinant.
+    """
+    n, r = qp.n_thrusters, w.polygon_radius
+    B = ca.DM(qp.B)
+    f0 = w.smoothing / (1.0 + w.smoothing) * W * f_prev_s
+    G = B @ ca.diag(W) @ B.T
+    det_G = _det3(G)
+    mult = ca.inv(G + 1e-12 * ca.DM.eye(3)) @ (tau_s - B @ f0)
+    f_cf = f0 + W * (B.T @ mult)
+    lam = -2.0 * (1.0 + w.smoothing) * mult
+    ok = ca.logic_and(
+        ca.logic_and(det_G > _DET_MIN, w.shortfall - size + ca.dot(lam, d) >= 0),
+        _inside(f_cf, qp.n_poly, n, r, 0.0),
+    )
+    return f_cf, ok, G, det_G
+
+
+def closed_form(
+    thrusters: Azimuths | None = None, weights: AllocationWeights | None = None
+) -> ca.Function:
+    """Build tier 0 of :func:`allocation_qp` alone, for back-ends that solve the QP outside it.
+
+    Parameters
+    ----------
+    thrusters, weights : optional
+        CSAD's azimuths and the default weights unless given.
+
+    Returns
+    -------
+    casadi.Function ``allocation_closed_form_tier``
+        Inputs ``tau`` (3) [N, N, N m], ``f_prev`` (2n) [N], ``in_service`` (n). Outputs
+        ``f`` (2n) the closed-form forces [N] and ``optimal`` (1): 1 where they are the
+        QP's optimum (then t = ``|tau~|``: the demand is produced exactly), else 0.
+    """
+    thr = thrusters or Azimuths()
+    w = weights or AllocationWeights()
+    qp = build_qp(thr, w)
+    n = thr.count
+    tau, f_prev = ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n)
+    in_service = ca.MX.sym("in_service", n)
+    tau_s = tau / ca.DM(qp.scale)
+    d, size = _direction(tau_s)
+    W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)
+    f_cf, ok, _, _ = _closed_form(qp, w, tau_s, d, size, f_prev / thr.thrust_max, W)
+    return ca.Function(
+        "allocation_closed_form_tier", [tau, f_prev, in_service], [f_cf * thr.thrust_max, ok],
+        ["tau", "f_prev", "in_service"], ["f", "optimal"],
+    )  # fmt: skip
 
 
 def allocation_qp(
@@ -46,8 +122,9 @@ def allocation_qp(
     thrusters, weights : optional
         CSAD's azimuths and the default weights unless given.
     plugin : str, optional
-        CasADi conic plugin of tier 1. DAQP is the one that code-generates and links from
-        CasADi's wheel; others (``"qrqp"``, ``"osqp"``) serve for comparison.
+        CasADi conic plugin of tier 1: ``"daqp"`` (the default; it code-generates and links
+        from CasADi's wheel) or ``"osqp"`` (likewise, set up once per memory and updated on
+        each call). Others (``"qrqp"``) serve for comparison in CasADi's own evaluation.
 
     Returns
     -------
@@ -55,7 +132,7 @@ def allocation_qp(
         Inputs ``tau`` (3) demand [X (N), Y (N), N (N m)] body, ``f_prev`` (2n) previous
         Cartesian forces [fx_1, fy_1, ...] (N), ``in_service`` (n) 1 or 0 per thruster.
         Outputs ``f`` (2n) Cartesian forces (N), ``sigma`` (1) unmet fraction of the demand,
-        ``tier`` (1) 0 closed form, 1 DAQP, 2 safe projection.
+        ``tier`` (1) 0 closed form, 1 QP solver, 2 safe projection.
     """
     thr = thrusters or Azimuths()
     w = weights or AllocationWeights()
@@ -63,91 +140,66 @@ def allocation_qp(
     n, m, r = thr.count, qp.n_poly, w.polygon_radius
     f_max = thr.thrust_max
     B = ca.DM(qp.B)
-    facet = ca.DM(qp.A[3 : 3 + m, :2].toarray())  # the m outward normals, same for all
 
     tau = ca.MX.sym("tau", 3)
     f_prev = ca.MX.sym("f_prev", 2 * n)
     in_service = ca.MX.sym("in_service", n)
     tau_s = tau / ca.DM(qp.scale)
+    d, size = _direction(tau_s)
     W = ca.repmat(in_service.T, 2, 1)
     W = ca.reshape(W, 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
 
-    # Tier 0: closed form of the equality-constrained problem with sigma = 0.
-    f0 = w.smoothing / (1.0 + w.smoothing) * W * f_prev / f_max
-    G = B @ ca.diag(W) @ B.T
-    det_G = _det3(G)
-    G_inv = ca.inv(G + 1e-12 * ca.DM.eye(3))
-    mult = G_inv @ (tau_s - B @ f0)
-    f_cf = f0 + W * (B.T @ mult)
-    lam = -2.0 * (1.0 + w.smoothing) * mult
-    cf_ok = ca.logic_and(
-        ca.logic_and(det_G > _DET_MIN, w.shortfall + ca.dot(lam, tau_s) >= 0),
-        _inside(f_cf, facet, n, r, 0.0),
-    )
+    # Tier 0: closed form of the equality-constrained problem with t = |tau~|.
+    f_cf, cf_ok, G, det_G = _closed_form(qp, w, tau_s, d, size, f_prev / f_max, W)
 
-    # Tier 1: the QP with DAQP. First with only the 3 facets of each polygon nearest the
-    # closed-form force's direction (22 rows instead of 100: DAQP's set-up cost, which
-    # CasADi's interface pays on every call, scales with them); the answer is the QP's
-    # optimum when it also meets every other facet, else the full QP is solved.
-    opts = {"error_on_fail": False}
-    if plugin == "qrqp":
-        opts.update(print_iter=False, print_header=False, print_info=False)
+    # Tier 1: the QP. CasADi's conic interfaces set the problem up on every call, at a cost
+    # that grows with the rows, so DAQP first sees only a window of the facets of each
+    # polygon, around the previous force's direction, then around that answer's; an answer
+    # that also meets every other facet is the QP's optimum (a relaxation's optimum that is
+    # feasible), else the full QP is solved. OSQP is set up once, so it solves the full QP.
+    opts: dict = {"error_on_fail": False}
+    if plugin == "osqp":
+        # The Python back-end's settings (one set, chosen by measurement), less warm starting:
+        # CasADi's generated call cold-starts each solve.
+        opts["osqp"] = {k: v for k, v in OSQP_SETTINGS.items() if k != "warm_starting"}
     big = 1e20
     h = ca.DM(_scipy_to_sparsity(qp.P), qp.P.data)
-    free = {"lbx": -big * ca.DM.ones(2 * n + 1), "ubx": big * ca.DM.ones(2 * n + 1)}
+    free = {"lbx": -ca.inf * ca.DM.ones(2 * n + 1), "ubx": ca.inf * ca.DM.ones(2 * n + 1)}
     args = [tau, f_prev, in_service]
-    g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, w.shortfall)
+    g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, -w.shortfall)
 
     def check(x: ca.MX) -> ca.MX:
-        f_x, sigma_x = x[: 2 * n], x[2 * n]
-        residual = ca.mmax(ca.fabs(B @ f_x + sigma_x * tau_s - tau_s))
+        f_x, t_x = x[: 2 * n], x[2 * n]
+        residual = ca.mmax(ca.fabs(B @ f_x - t_x * d))
         failed_force = ca.mmax(ca.fabs((1 - W) * f_x))
         return ca.logic_and(
             ca.logic_and(residual <= _TOL, failed_force <= _TOL),
-            ca.logic_and(ca.logic_and(sigma_x >= -_TOL, sigma_x <= 1 + _TOL),
-                         _inside(f_x, facet, n, r, _TOL)),
+            ca.logic_and(ca.logic_and(t_x >= -_TOL, t_x <= size + _TOL),
+                         _inside(f_x, m, n, r, _TOL)),
         )  # fmt: skip
-
-    near = 3
-    rows = [ca.horzcat(B, tau_s)]
-    F_cf = ca.reshape(f_cf, 2, n)
-    for i in range(n):
-        k_i = ca.floor(ca.atan2(F_cf[1, i], F_cf[0, i]) / (2 * ca.pi / m) + 0.5)
-        for d in (-1, 0, 1):
-            phi = (k_i + d) * 2 * ca.pi / m
-            rows.append(ca.horzcat(ca.MX.zeros(1, 2 * i), ca.cos(phi), ca.sin(phi),
-                                   ca.MX.zeros(1, 2 * n + 1 - 2 * i - 2)))  # fmt: skip
-    rows.append(ca.horzcat(ca.MX.zeros(1, 2 * n), 1.0))
-    a_near = ca.densify(ca.vertcat(*rows))
-    near_qp = ca.conic("allocation_qpsol_near", plugin,
-                       {"h": h.sparsity(), "a": a_near.sparsity()}, opts)  # fmt: skip
-    x_near = near_qp(
-        h=h, g=g, a=a_near, lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * near), 0.0),
-        uba=ca.vertcat(tau_s, ca.kron(in_service, ca.DM.ones(near, 1)) * r, 1.0), **free,
-    )["x"]  # fmt: skip
 
     sp_a = _scipy_to_sparsity(qp.A)
     full_qp = ca.conic("allocation_qpsol", plugin, {"h": h.sparsity(), "a": sp_a}, opts)
     a_nz = ca.MX(ca.DM(qp.A.data))
-    a_nz[qp.tau_col.tolist()] = tau_s
+    a_nz[qp.d_col.tolist()] = -d
     x_full = full_qp(
-        h=h, g=g, a=ca.MX(sp_a, a_nz), lba=ca.vertcat(tau_s, -big * ca.DM.ones(n * m), 0.0),
-        uba=ca.vertcat(tau_s, ca.kron(in_service, ca.DM.ones(m, 1)) * r, 1.0), **free,
+        h=h, g=g, a=ca.MX(sp_a, a_nz),
+        lba=ca.vertcat(ca.DM.zeros(3), -big * ca.DM.ones(n * m), 0.0),
+        uba=ca.vertcat(ca.DM.zeros(3), ca.kron(in_service, ca.DM.ones(m, 1)) * r, size), **free,
     )["x"]  # fmt: skip
-    # Explicit conditionals, so that each QP is solved at most once and only when needed
-    # (an if_else(..., True) per output would solve the same QP once per output).
-    x_in = ca.MX.sym("x_near", 2 * n + 1)
-    solve_full = ca.Function("allocation_full_qp", [*args, x_in], [x_full])
-    keep = ca.Function("allocation_keep_near", [*args, x_in], [x_in])
-    pick = ca.Function.conditional("allocation_near_or_full", [solve_full], keep)
-    x_qp = pick(check(x_near), *args, x_near)  # case 0: near answer fails -> full QP
+    if plugin == "daqp":
+        x_qp = _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf)
+    else:
+        x_qp = x_full
 
     # Tier 2: least-norm forces, scaled uniformly into the polygons (keeps the direction).
-    f_sp, sigma_sp = _projection(qp.B, r, in_service, W, G, det_G, tau_s)
+    f_sp, sigma_sp = _projection(qp.B, r, in_service, W, G, det_G, d, size)
     qp_ok = check(x_qp)
+    t_qp = ca.fmin(size, ca.fmax(0.0, ca.dot(d, B @ x_qp[: 2 * n])))
+    sigma_qp = _unmet(t_qp, size)
     tier12 = ca.if_else(
         qp_ok,
-        ca.vertcat(x_qp[: 2 * n], ca.fmin(1.0, ca.fmax(0.0, x_qp[2 * n])), 1.0),
+        ca.vertcat(x_qp[: 2 * n], sigma_qp, 1.0),
         ca.vertcat(f_sp, sigma_sp, 2.0),
     )  # cheap values: no short circuit needed
     solve12 = ca.Function("allocation_tier12", args, [tier12])
@@ -166,34 +218,94 @@ def allocation_qp(
     )  # fmt: skip
 
 
+WINDOW = 3  # facets of each polygon that a windowed QP sees, centred on a force's direction
+
+
+def _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf):  # noqa: ANN001, ANN202
+    """DAQP on windows of facets: around the previous forces' directions, then the answer's.
+
+    Returns the QP's answer: the first windowed answer that meets every facet, else the full
+    QP's. Each stage is a ``conditional``, so a later stage runs only when needed.
+    """
+    n, m, r = qp.n_thrusters, qp.n_poly, w.polygon_radius
+    big = 1e20
+    half = WINDOW // 2
+
+    def window_qp(centre: ca.MX, name: str) -> ca.MX:
+        rows = [ca.horzcat(ca.DM(qp.B), -d)]
+        F = ca.reshape(centre, 2, n)
+        for i in range(n):
+            k_i = ca.floor(ca.atan2(F[1, i], F[0, i]) / (2 * ca.pi / m) + 0.5)
+            for j in range(-half, half + 1):
+                phi = (k_i + j) * 2 * ca.pi / m
+                rows.append(ca.horzcat(ca.MX.zeros(1, 2 * i), ca.cos(phi), ca.sin(phi),
+                                       ca.MX.zeros(1, 2 * n + 1 - 2 * i - 2)))  # fmt: skip
+        rows.append(ca.horzcat(ca.MX.zeros(1, 2 * n), 1.0))
+        a = ca.densify(ca.vertcat(*rows))
+        solver = ca.conic(name, "daqp", {"h": h.sparsity(), "a": a.sparsity()},
+                          {"error_on_fail": False})  # fmt: skip
+        return solver(
+            h=h, g=g, a=a, lba=ca.vertcat(ca.DM.zeros(3), -big * ca.DM.ones(n * WINDOW), 0.0),
+            uba=ca.vertcat(ca.DM.zeros(3), ca.kron(in_service, ca.DM.ones(WINDOW, 1)) * r, size),
+            **free,
+        )["x"]  # fmt: skip
+
+    x_in = ca.MX.sym("x_window", 2 * n + 1)
+    keep = ca.Function("allocation_keep_window", [*args, x_in], [x_in])
+    # Stage 2: the window around the first answer's directions, else the full QP.
+    x_second = window_qp(x_in[: 2 * n], "allocation_qpsol_window2")
+    full = ca.Function("allocation_full_qp", [*args, x_in], [x_full])
+    last = ca.Function.conditional("allocation_window2_or_full", [full], keep)
+    second = ca.Function(
+        "allocation_window2", [*args, x_in], [last(check(x_second), *args, x_second)]
+    )
+    pick = ca.Function.conditional("allocation_window1_or_more", [second], keep)
+    # Window 1 around each thruster's previous force (a step's answer is nearly always the
+    # last one's, moved a little), or the closed form's where the thruster was idle.
+    f_prev = args[1]
+    prev = ca.reshape(f_prev, 2, n)
+    idle = ca.repmat(ca.sum1(prev * prev) <= 1e-12, 2, 1)
+    centre = ca.if_else(ca.reshape(idle, 2 * n, 1), f_cf, f_prev)
+    x_first = window_qp(centre, "allocation_qpsol_window1")
+    return pick(check(x_first), *args, x_first)
+
+
 def _projection(
-    B_np: np.ndarray, r: float, in_service: ca.MX, W: ca.MX, G: ca.MX, det_G: ca.MX, tau_s: ca.MX
-) -> tuple[ca.MX, ca.MX]:
+    B_np: np.ndarray, r: float, in_service: ca.MX, W: ca.MX, G: ca.MX, det_G: ca.MX,
+    d: ca.MX, size: ca.MX,
+) -> tuple[ca.MX, ca.MX]:  # fmt: skip
     """Least-norm forces of the thrusters in service, scaled uniformly into the polygons.
 
     All in scaled units: ``B_np`` the scaled configuration (3 x 2n ndarray), ``W`` the
-    in-service flag per force component, ``G = B diag(W) B'`` and its determinant. Returns the
-    forces f (2n) and the unmet fraction sigma of ``tau_s``.
+    in-service flag per force component, ``G = B diag(W) B'`` and its determinant, ``d`` and
+    ``size`` the demand's unit direction and size (see :func:`_direction`). Returns the forces
+    f (2n) and the unmet fraction sigma of the demand.
 
-    The least-norm forces are pinv(B diag(W)) tau: ``diag(W) B' G^-1 tau`` where G is regular
+    The least-norm forces are pinv(B diag(W)) d: ``diag(W) B' G^-1 d`` where G is regular
     (two or more thrusters apart); where it is not (one thruster, or all in service at one
     place) each thruster in service takes an equal share of the one-thruster least-squares
-    force pinv(B_i) tau. Both are exact, so no regularisation error enters. Uniform scaling
-    keeps the direction of the demand; the polygon's inradius ``r`` is the bound.
+    force pinv(B_i) d. Both are exact, so no regularisation error enters. They are scaled by
+    the size of the demand or, if less, by what brings the largest force to the polygon's
+    inradius ``r``: the direction of the demand is kept, and any size (up to 1e308 N) is
+    handled without overflow.
     """
     n = B_np.shape[1] // 2
     B = ca.DM(B_np)
     P = ca.DM(np.vstack([np.linalg.pinv(B_np[:, 2 * i : 2 * i + 2]) for i in range(n)]))
     regular = det_G > _DET_MIN
-    f_spread = W * (B.T @ ca.solve(ca.if_else(regular, G, ca.DM.eye(3)), tau_s))
-    f_shared = W * (P @ tau_s) / ca.fmax(ca.sum1(in_service), 1.0)
-    f_ln = ca.if_else(regular, f_spread, f_shared)
-    peak = ca.mmax(_norms(f_ln, n))
-    gamma = ca.fmin(1.0, r / ca.fmax(peak, 1e-300))
-    f_sp = gamma * f_ln
-    produced = B @ f_sp
-    attained = ca.dot(produced, tau_s) / ca.fmax(ca.dot(tau_s, tau_s), 1e-300)
-    return f_sp, 1.0 - ca.fmin(1.0, ca.fmax(0.0, attained))
+    f_spread = W * (B.T @ ca.solve(ca.if_else(regular, G, ca.DM.eye(3)), d))
+    f_shared = W * (P @ d) / ca.fmax(ca.sum1(in_service), 1.0)
+    f_unit = ca.if_else(regular, f_spread, f_shared)
+    peak = ca.mmax(_norms(f_unit, n))
+    gamma = ca.fmin(size, r / ca.fmax(peak, 1e-300))
+    f_sp = gamma * f_unit
+    attained = ca.fmin(size, ca.fmax(0.0, ca.dot(B @ f_sp, d)))
+    return f_sp, _unmet(attained, size)
+
+
+def _unmet(t: ca.MX, size: ca.MX) -> ca.MX:
+    """Unmet fraction 1 - t / ``|tau~|`` of a demand of size ``size`` (0 for a zero demand)."""
+    return ca.if_else(size > 0, 1.0 - t / ca.fmax(size, 1e-300), 0.0)
 
 
 def safe_projection(
@@ -227,7 +339,8 @@ def safe_projection(
     W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)
     B = ca.DM(qp.B)
     G = B @ ca.diag(W) @ B.T
-    f_sp, sigma_sp = _projection(qp.B, w.polygon_radius, in_service, W, G, _det3(G), tau_s)
+    d, size = _direction(tau_s)
+    f_sp, sigma_sp = _projection(qp.B, w.polygon_radius, in_service, W, G, _det3(G), d, size)
     return ca.Function(
         "allocation_safe_projection", [tau, in_service], [f_sp * thr.thrust_max, sigma_sp],
         ["tau", "in_service"], ["f", "sigma"],
@@ -252,10 +365,17 @@ def _norms(f: ca.MX, n: int) -> ca.MX:
     return ca.sqrt(ca.sum1(F * F)).T
 
 
-def _inside(f: ca.MX, facet: ca.DM, n: int, r: float, tol: float) -> ca.MX:
-    """Return whether every force vector satisfies all facets a_k' f_i <= r + tol."""
+def _inside(f: ca.MX, m: int, n: int, r: float, tol: float) -> ca.MX:
+    """Return whether every force vector satisfies all m facets: a_k' f_i <= r + tol.
+
+    The facet that binds first on a vector is the one whose normal lies nearest to the
+    vector's direction, k = round(angle / (2 pi / m)): one facet per thruster is checked,
+    not m, and the answer is the same.
+    """
     F = ca.reshape(f, 2, n)  # column i is f_i
-    return ca.mmax(facet @ F) <= r + tol
+    width = 2 * np.pi / m
+    phi = ca.floor(ca.atan2(F[1, :], F[0, :]) / width + 0.5) * width
+    return ca.mmax(ca.cos(phi) * F[0, :] + ca.sin(phi) * F[1, :]) <= r + tol
 
 
 def azimuth_command(thrusters: Azimuths | None = None) -> ca.Function:

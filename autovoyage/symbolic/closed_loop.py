@@ -65,6 +65,7 @@ _ACTUATORS = ("allocation", "smooth", "ideal")
 _PLANTS = ("maneuvering", "design")
 _FEEDBACK = ("observer", "exact")
 _DAMPING = ("brorby", "clarke")
+_ALLOCATORS = ("daqp", "osqp")
 # [m/s] the speed Clarke's linear derivatives are evaluated at and then held: the thesis'
 # transit speed u_d (Damping.clarke_1983 scales them with U; they vanish in DP)
 CLARKE_U_REF = 0.1
@@ -97,6 +98,10 @@ class LoopOptions:
         Brørby's (2022) published set (:class:`~autovoyage.vessel.Damping`) or
         ``Damping.clarke_1983(U=CLARKE_U_REF)``, Clarke's linear sway-yaw terms at the transit
         speed 0.1 m/s (see :attr:`params`).
+    allocator : {"daqp", "osqp"}
+        The QP solver of the allocation (tier 1 of
+        :func:`~autovoyage.symbolic.allocation.allocation_qp`): DAQP on windows of facets (the
+        default), or OSQP, set up once and updated on each call.
 
     Raises
     ------
@@ -111,12 +116,14 @@ class LoopOptions:
     hold: bool = True
     segments: int = K_SEGMENTS
     damping: str = "brorby"
+    allocator: str = "daqp"
 
     def __post_init__(self) -> None:
         for name, value, choices in (("law", self.law, _LAWS), ("actuators", self.actuators,
                                       _ACTUATORS), ("plant", self.plant, _PLANTS),
                                      ("feedback", self.feedback, _FEEDBACK),
-                                     ("damping", self.damping, _DAMPING)):  # fmt: skip
+                                     ("damping", self.damping, _DAMPING),
+                                     ("allocator", self.allocator, _ALLOCATORS)):  # fmt: skip
             if value not in choices:
                 raise ValueError(f"`{name}` must be one of {choices}, got {value!r}")
         continuous = (self.plant, self.actuators, self.feedback) == ("design", "ideal", "exact")
@@ -135,15 +142,17 @@ class LoopOptions:
     def name(self) -> str:
         """The step Function's name: ``voyage_step_<law>`` for the voyage's set-up.
 
-        Other variants are named by their options; a damping other than the default adds
-        ``_<damping>`` (``..._k3_clarke``), so each variant has its own runtime C.
+        Other variants are named by their options; a damping or allocator other than the
+        default adds ``_<damping>`` or ``_<allocator>`` (``..._k3_clarke_osqp``), so each
+        variant has its own runtime C.
         """
         if self.is_voyage:
             return f"voyage_step_{self.law}"
         hold = "" if self.hold else "_continuous"
         damping = "" if self.damping == "brorby" else f"_{self.damping}"
+        allocator = "" if self.allocator == "daqp" else f"_{self.allocator}"
         return (f"loop_step_{self.law}_{self.actuators}_{self.plant}_{self.feedback}{hold}"
-                f"_k{self.segments}{damping}")  # fmt: skip
+                f"_k{self.segments}{damping}{allocator}")  # fmt: skip
 
     @property
     def params(self) -> CSADParameters:
@@ -196,7 +205,7 @@ def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
     f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
     zeros6 = ca.DM.zeros(6)
     if opts.actuators == "allocation":
-        f, unmet, tier = allocation.allocation_qp()(tau, f_prev, in_service)
+        f, unmet, tier = allocation.allocation_qp(plugin=opts.allocator)(tau, f_prev, in_service)
         thrust, alpha, tau_prod, _ = allocation.azimuth_command()(f, alpha_prev, in_service, dt)
         f_applied = ca.reshape(
             ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T), 12, 1

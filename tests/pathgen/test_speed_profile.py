@@ -53,7 +53,7 @@ def test_limits_follow_the_thrust_capacity_with_the_margin():
     assert lim.r_max == pytest.approx(0.5 * cap.Y_max / (M[0, 0] * 0.1), rel=1e-12)
     # the documented figures for margin 1/3 at 0.1 m/s
     assert (LIMITS.a_max, LIMITS.r_dot_max, LIMITS.r_max) == pytest.approx(
-        (0.0224, 0.0407, 0.2215), abs=2e-4)
+        (0.0229, 0.0410, 0.2247), abs=2e-4)
     with pytest.raises(InputError, match="margin"):
         SpeedLimits.for_vessel(0.1, margin=0.0)
     with pytest.raises(InputError, match="r_max"):
