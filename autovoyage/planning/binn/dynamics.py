@@ -169,9 +169,10 @@ class ShuntingNetwork:
         self.x_obstacle = np.zeros(self.shape)  # activity of obstacle cells (<= 0)
         self.obstacle = np.zeros(self.shape, dtype=bool)
         self.target = np.zeros(self.shape, dtype=bool)
-        self._pad = np.full((self.shape[0] + 2, self.shape[1] + 2), -np.inf)
-        self._buf = np.empty((len(DIRECTIONS), *self.shape))
-        self._top = np.empty(self.shape)
+        if backend == "numpy":  # the reference's work arrays (72 bytes a cell)
+            self._pad = np.full((self.shape[0] + 2, self.shape[1] + 2), -np.inf)
+            self._buf = np.empty((len(DIRECTIONS), *self.shape))
+            self._top = np.empty(self.shape)
         self._log_target = np.full(self.shape, -np.inf)
         self._corner_cut: dict[int, np.ndarray] = {}
         self._diag_block: dict[int, FloatArray] = {}

@@ -15,6 +15,7 @@ them all), indexed from 0; nothing is allocated for the columns outside it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -76,23 +77,23 @@ class LocalGrid:
                                  f"{self.leg_shape[1]} columns")  # fmt: skip
             object.__setattr__(self, "columns", (j0, n))
 
-    @property
+    @cached_property
     def length(self) -> float:
         """Length of the leg [m]."""
         return float(np.linalg.norm(self.p_next - self.p_k))
 
-    @property
+    @cached_property
     def e_y(self) -> FloatArray:
         """Unit vector along the leg (NED)."""
         return (self.p_next - self.p_k) / self.length
 
-    @property
+    @cached_property
     def e_x(self) -> FloatArray:
         """Unit vector across the leg, 90 degrees to port of e_y (NED)."""
         ey = self.e_y
         return np.array([ey[1], -ey[0]])
 
-    @property
+    @cached_property
     def leg_shape(self) -> tuple[int, int]:
         """(n_across, n_along) of the whole leg's grid, whatever the window."""
         along, across = self.cell
@@ -113,6 +114,11 @@ class LocalGrid:
 
     def _origin(self) -> FloatArray:
         """Local coordinates (x_l, y_l) of the corner of cell [0, 0]."""
+        return self._corner
+
+    @cached_property
+    def _corner(self) -> FloatArray:
+        """:meth:`_origin`, computed once (the grid is frozen)."""
         n_across, n_along = self.leg_shape
         along, across = self.cell
         span_y = n_along * along

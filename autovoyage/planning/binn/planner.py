@@ -354,7 +354,7 @@ class LocalPlanner:
 
     def _ranked(self, here: tuple[int, int], heading: float) -> list[tuple[int, int]]:
         """Open neighbours that climb, best eq. 6.6 score first, reversals last."""
-        logx = self.net.log_activity()
+        logx = self.net.z  # log x of free cells; -inf at obstacles (log_activity, uncopied)
         ahead, reverse = [], []  # (score, cell); turns above 135 degrees are a last resort
         # the network's own neighbours: free, inside the area, no corner cut past an obstacle
         for i, j in self.net.neighbours(here):
