@@ -39,6 +39,9 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--out", type=Path, default=Path("out/simulate"), help="results folder")
     simulate.add_argument("--backend", choices=("c", "casadi"), default="c",
                           help="generated C (default) or CasADi step by step")  # fmt: skip
+    simulate.add_argument("--allocator", choices=("daqp", "osqp"), default=None,
+                          help="the allocation's QP solver (default: the scenario's "
+                               "[thrusters] solver, else daqp)")  # fmt: skip
     simulate.add_argument("--gains", type=Path, default=None, metavar="GAINS.toml",
                           help="gains file ([backstepping], [pid], [observer] tables)")  # fmt: skip
     simulate.set_defaults(run=_cmd_simulate)
@@ -158,13 +161,19 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
 DEFAULT_SCENARIO = data_dir("scenarios") / "complete_fig9_7.toml"
 
 
-def _run_voyage(scenario_path: Path, out: Path, backend: str, gains: Path | None) -> int:
+def _run_voyage(
+    scenario_path: Path, out: Path, backend: str, gains: Path | None, allocator: str | None = None
+) -> int:
+    import dataclasses
+
     from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
     from autovoyage.sim.report import write_outputs
     from autovoyage.sim.scenario import load_scenario
     from autovoyage.sim.voyage import simulate_voyage
 
     scn = load_scenario(scenario_path)
+    if allocator is not None:
+        scn = dataclasses.replace(scn, allocator=allocator)
     kw = {}
     if gains is not None:
         kw = {"backstepping": BacksteppingGains.from_toml(gains), "pid": PIDGains.from_toml(gains),
@@ -185,7 +194,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    return _run_voyage(args.scenario, args.out, args.backend, args.gains)
+    return _run_voyage(args.scenario, args.out, args.backend, args.gains, args.allocator)
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:

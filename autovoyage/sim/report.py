@@ -70,6 +70,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
             zip(("p", "p_s", "p_ss", "p_sss", "psi_d"), map(float, jumps), strict=True)
         ),  # fmt: skip
         "allocation": {
+            "solver": r.scenario.allocator,
             "saturated_steps": int(np.sum(r.unmet > 1e-9)),
             "failures": int(np.sum(r.tier > 1.5)),
             "qp_steps": int(np.sum(np.abs(r.tier - 1.0) < 0.5)),

@@ -154,6 +154,10 @@ class Scenario:
         outside it there is no pose measurement (default: everywhere).
     failures : tuple of (thruster, t)
         Thruster (1-6) out of service from time t [s].
+    allocator : {"daqp", "osqp"}
+        The allocation's QP solver inside the generated stretch (``[thrusters] solver``):
+        DAQP on windows of facets (the default, the fastest) or OSQP
+        (:class:`~autovoyage.symbolic.closed_loop.LoopOptions`).
     dt, duration : float
         Step and upper bound of the voyage [s].
     seed : int
@@ -195,6 +199,7 @@ class Scenario:
     dropouts: tuple[tuple[float, float], ...] = ()
     coverage: tuple[float, float, float, float] = (-1e12, 1e12, -1e12, 1e12)
     failures: tuple[tuple[int, float], ...] = ()
+    allocator: str = "daqp"
     dt: float = 0.02
     duration: float = 3000.0
     seed: int = 0
@@ -218,7 +223,7 @@ _TABLES = {
     "control": {"law"},
     "vessel": {"damping"},
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
-    "thrusters": {"failures"},
+    "thrusters": {"failures", "solver"},
     "simulation": {"dt", "duration"},
 }
 _MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
@@ -327,6 +332,11 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             raise InputError("`sensors.coverage` must be [x_min, x_max, y_min, y_max] with "
                              "x_min < x_max and y_min < y_max")  # fmt: skip
         kw["coverage"] = cov
+    if "solver" in t["thrusters"]:
+        if t["thrusters"]["solver"] not in ("daqp", "osqp"):
+            raise InputError(f"`thrusters.solver` must be \"daqp\" or \"osqp\", got "
+                             f"{t['thrusters']['solver']!r}")  # fmt: skip
+        kw["allocator"] = t["thrusters"]["solver"]
     if "failures" in t["thrusters"]:
         fails = []
         for i, f in enumerate(t["thrusters"]["failures"]):

@@ -243,7 +243,8 @@ def simulate_voyage(
     decision_radius = max(scn.acceptance_radius, scn.decision_distance)
     chain = chain_cells(scn.chain_length, scn.cell[0])
     check_decision_radius(decision_radius, scn.cell, chain)
-    options = LoopOptions(scn.law, damping=scn.damping)  # the plant's and the designs' vessel
+    # the plant's and the designs' vessel, and the allocation's QP solver
+    options = LoopOptions(scn.law, damping=scn.damping, allocator=scn.allocator)
     runner = LoopRunner(options, backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
