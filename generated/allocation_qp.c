@@ -1302,6 +1302,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;
@@ -1392,6 +1393,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;
@@ -1482,6 +1484,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;

@@ -2852,6 +2852,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;
@@ -2942,6 +2943,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;
@@ -3032,6 +3034,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   p.qp = &p_qp;
   daqp_default_settings(&p.settings);
   p.integrality = 0;
+  p.settings.primal_tol = 1.0000000000000000e-10;
   casadi_daqp_setup(&p);
   d->prob = &p;
   d->qp = &d_qp;

@@ -29,6 +29,9 @@ __all__ = ["allocation_qp", "azimuth_command", "closed_form", "safe_projection"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
 _DET_MIN = 1e-9  # det(B W B') at or below this: the thrusters in service span less than 3 DOF
+# DAQP's primal tolerance (default 1e-6) lets a windowed answer short the demand by ~1e-7 of
+# its size near capacity and pass the checks; at 1e-10 the answer is the optimum to 1e-9 N.
+DAQP_SETTINGS = {"primal_tol": 1e-10}
 
 
 
@@ -158,6 +161,8 @@ def allocation_qp(
     # that also meets every other facet is the QP's optimum (a relaxation's optimum that is
     # feasible), else the full QP is solved. OSQP is set up once, so it solves the full QP.
     opts: dict = {"error_on_fail": False}
+    if plugin == "daqp":
+        opts["daqp"] = DAQP_SETTINGS
     if plugin == "osqp":
         # The Python back-end's settings (one set, chosen by measurement), less warm starting:
         # CasADi's generated call cold-starts each solve.
@@ -243,7 +248,7 @@ def _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf)
         rows.append(ca.horzcat(ca.MX.zeros(1, 2 * n), 1.0))
         a = ca.densify(ca.vertcat(*rows))
         solver = ca.conic(name, "daqp", {"h": h.sparsity(), "a": a.sparsity()},
-                          {"error_on_fail": False})  # fmt: skip
+                          {"error_on_fail": False, "daqp": DAQP_SETTINGS})  # fmt: skip
         return solver(
             h=h, g=g, a=a, lba=ca.vertcat(ca.DM.zeros(3), -big * ca.DM.ones(n * WINDOW), 0.0),
             uba=ca.vertcat(ca.DM.zeros(3), ca.kron(in_service, ca.DM.ones(WINDOW, 1)) * r, size),

@@ -1,6 +1,6 @@
 """Issue 20: the allocation is exact at every magnitude and within 0.5 % of the round limits.
 
-Checked against the independent references of :mod:`references` (LPs on fine polygons for the
+Checked against the independent references of :mod:`allocation_references` (LPs on fine polygons for the
 capacity along a direction, SLSQP on the true circles for the least thrust), never against
 the allocator's own numbers.
 """
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from autovoyage.allocation import ThrustAllocator
-from tests.allocation.references import F_MAX, circle_capacity, least_thrust
+from allocation_references import F_MAX, circle_capacity, least_thrust
 
 # OSQP is not among them: on these problems its ADMM often stops at max_iter (measured in
 # benchmarks/bench_allocation.py); test_osqp_is_exact_or_says_it_fell_back checks it.
