@@ -68,18 +68,8 @@ extern "C" {
 #define casadi_f11_decref CASADI_PREFIX(f11_decref)
 #define casadi_f11_incref CASADI_PREFIX(f11_incref)
 #define casadi_f12 CASADI_PREFIX(f12)
-#define casadi_f12_alloc_mem CASADI_PREFIX(f12_alloc_mem)
-#define casadi_f12_checkout CASADI_PREFIX(f12_checkout)
 #define casadi_f12_decref CASADI_PREFIX(f12_decref)
-#define casadi_f12_free_mem CASADI_PREFIX(f12_free_mem)
 #define casadi_f12_incref CASADI_PREFIX(f12_incref)
-#define casadi_f12_init_mem CASADI_PREFIX(f12_init_mem)
-#define casadi_f12_mem CASADI_PREFIX(f12_mem)
-#define casadi_f12_mem_counter CASADI_PREFIX(f12_mem_counter)
-#define casadi_f12_ref_counter CASADI_PREFIX(f12_ref_counter)
-#define casadi_f12_release CASADI_PREFIX(f12_release)
-#define casadi_f12_unused_stack CASADI_PREFIX(f12_unused_stack)
-#define casadi_f12_unused_stack_counter CASADI_PREFIX(f12_unused_stack_counter)
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f13_decref CASADI_PREFIX(f13_decref)
 #define casadi_f13_incref CASADI_PREFIX(f13_incref)
@@ -87,21 +77,27 @@ extern "C" {
 #define casadi_f14_decref CASADI_PREFIX(f14_decref)
 #define casadi_f14_incref CASADI_PREFIX(f14_incref)
 #define casadi_f15 CASADI_PREFIX(f15)
-#define casadi_f15_alloc_mem CASADI_PREFIX(f15_alloc_mem)
-#define casadi_f15_checkout CASADI_PREFIX(f15_checkout)
 #define casadi_f15_decref CASADI_PREFIX(f15_decref)
-#define casadi_f15_free_mem CASADI_PREFIX(f15_free_mem)
 #define casadi_f15_incref CASADI_PREFIX(f15_incref)
-#define casadi_f15_init_mem CASADI_PREFIX(f15_init_mem)
-#define casadi_f15_mem CASADI_PREFIX(f15_mem)
-#define casadi_f15_mem_counter CASADI_PREFIX(f15_mem_counter)
-#define casadi_f15_ref_counter CASADI_PREFIX(f15_ref_counter)
-#define casadi_f15_release CASADI_PREFIX(f15_release)
-#define casadi_f15_unused_stack CASADI_PREFIX(f15_unused_stack)
-#define casadi_f15_unused_stack_counter CASADI_PREFIX(f15_unused_stack_counter)
 #define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f16_decref CASADI_PREFIX(f16_decref)
+#define casadi_f16_incref CASADI_PREFIX(f16_incref)
 #define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f17_decref CASADI_PREFIX(f17_decref)
+#define casadi_f17_incref CASADI_PREFIX(f17_incref)
 #define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f18_alloc_mem CASADI_PREFIX(f18_alloc_mem)
+#define casadi_f18_checkout CASADI_PREFIX(f18_checkout)
+#define casadi_f18_decref CASADI_PREFIX(f18_decref)
+#define casadi_f18_free_mem CASADI_PREFIX(f18_free_mem)
+#define casadi_f18_incref CASADI_PREFIX(f18_incref)
+#define casadi_f18_init_mem CASADI_PREFIX(f18_init_mem)
+#define casadi_f18_mem CASADI_PREFIX(f18_mem)
+#define casadi_f18_mem_counter CASADI_PREFIX(f18_mem_counter)
+#define casadi_f18_ref_counter CASADI_PREFIX(f18_ref_counter)
+#define casadi_f18_release CASADI_PREFIX(f18_release)
+#define casadi_f18_unused_stack CASADI_PREFIX(f18_unused_stack)
+#define casadi_f18_unused_stack_counter CASADI_PREFIX(f18_unused_stack_counter)
 #define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f1_decref CASADI_PREFIX(f1_decref)
 #define casadi_f1_incref CASADI_PREFIX(f1_incref)
@@ -109,8 +105,11 @@ extern "C" {
 #define casadi_f20 CASADI_PREFIX(f20)
 #define casadi_f21 CASADI_PREFIX(f21)
 #define casadi_f22 CASADI_PREFIX(f22)
-#define casadi_f22_decref CASADI_PREFIX(f22_decref)
-#define casadi_f22_incref CASADI_PREFIX(f22_incref)
+#define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f25_decref CASADI_PREFIX(f25_decref)
+#define casadi_f25_incref CASADI_PREFIX(f25_incref)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
@@ -403,18 +402,12 @@ static int casadi_f9_unused_stack[CASADI_MAX_NUM_THREADS];
 static struct casadi_daqp_data casadi_f9_mem[CASADI_MAX_NUM_THREADS];
 
 static int casadi_f9_ref_counter = 0;
-static int casadi_f12_mem_counter = 0;
-static int casadi_f12_unused_stack_counter = -1;
-static int casadi_f12_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f12_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f18_mem_counter = 0;
+static int casadi_f18_unused_stack_counter = -1;
+static int casadi_f18_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f18_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f12_ref_counter = 0;
-static int casadi_f15_mem_counter = 0;
-static int casadi_f15_unused_stack_counter = -1;
-static int casadi_f15_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f15_mem[CASADI_MAX_NUM_THREADS];
-
-static int casadi_f15_ref_counter = 0;
+static int casadi_f18_ref_counter = 0;
 casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 /* Pre-c99 compatibility */
 #if __STDC_VERSION__ < 199901L
@@ -2824,7 +2817,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* allocation_qpsol_window1:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
+/* allocation_qpsol_window:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
 static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   struct casadi_daqp_data* d=&casadi_f9_mem[mem];
   struct casadi_daqp_prob p;
@@ -2915,100 +2908,9 @@ void casadi_f9_decref(void) {
   }
 }
 
-/* allocation_qpsol_window2:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f12_mem[mem];
-  struct casadi_daqp_prob p;
-  struct casadi_qp_data d_qp;
-  struct casadi_qp_prob p_qp;
-  d_qp.prob = &p_qp;
-  p_qp.sp_a = casadi_s0;
-  p_qp.sp_h = casadi_s1;
-  casadi_qp_setup(&p_qp);
-  casadi_qp_set_work(&d_qp, &arg, &res, &iw, &w);
-  d_qp.h = arg[0];
-  d_qp.g = arg[1];
-  d_qp.a = arg[2];
-  d_qp.lbx = arg[5];
-  d_qp.ubx = arg[6];
-  d_qp.lba = arg[3];
-  d_qp.uba = arg[4];
-  d_qp.x0 = arg[7];
-  d_qp.lam_x0 = arg[8];
-  d_qp.lam_a0 = arg[9];
-  d_qp.f = res[1];
-  d_qp.x = res[0];
-  d_qp.lam_x = res[3];
-  d_qp.lam_a = res[2];
-  p.qp = &p_qp;
-  daqp_default_settings(&p.settings);
-  p.integrality = 0;
-  p.settings.primal_tol = 1.0000000000000000e-10;
-  casadi_daqp_setup(&p);
-  d->prob = &p;
-  d->qp = &d_qp;
-  casadi_daqp_set_work(d, &arg, &res, &iw, &w);
-  casadi_daqp_solve(d, arg, res, iw, w);
-  if (!d_qp.success) {
-    return -1;
-  }
-  return 0;
-  return 0;
-}
-
-int casadi_f12_alloc_mem(void) {
-  return casadi_f12_mem_counter++;
-}
-
-int casadi_f12_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f12_mem[mem]);
-  return 0;
-}
-
-void casadi_f12_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f12_mem[mem]);
-}
-
-int casadi_f12_checkout(void) {
-  int mid;
-  if (casadi_f12_unused_stack_counter>=0) {
-    return casadi_f12_unused_stack[casadi_f12_unused_stack_counter--];
-  } else {
-    if (casadi_f12_mem_counter==CASADI_MAX_NUM_THREADS) {
-      return -1;
-    }
-    mid = casadi_f12_alloc_mem();
-    if (mid<0) {
-      return -1;
-    }
-    if (casadi_f12_init_mem(mid)) {
-      return -1;
-    }
-    return mid;
-  }
-}
-
-void casadi_f12_release(int mem) {
-  casadi_f12_unused_stack[++casadi_f12_unused_stack_counter] = mem;
-  return;
-}
-
-void casadi_f12_incref(void) {
-  casadi_f12_ref_counter++;
-}
-
-void casadi_f12_decref(void) {
-  casadi_f12_ref_counter--;
-  if (casadi_f12_ref_counter==0) {
-    while (casadi_f12_mem_counter>0) {
-      casadi_f12_free_mem(--casadi_f12_mem_counter);
-    }
-  }
-}
-
 /* allocation_qpsol:(h[13x13,13nz],g[13],a[772x13,1562nz],lba[772],uba[772],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[772],q[],p[])->(x[13],cost,lam_a[772],lam_x[13]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f15_mem[mem];
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f18_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -3047,62 +2949,62 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f15_alloc_mem(void) {
-  return casadi_f15_mem_counter++;
+int casadi_f18_alloc_mem(void) {
+  return casadi_f18_mem_counter++;
 }
 
-int casadi_f15_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f15_mem[mem]);
+int casadi_f18_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f18_mem[mem]);
   return 0;
 }
 
-void casadi_f15_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f15_mem[mem]);
+void casadi_f18_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f18_mem[mem]);
 }
 
-int casadi_f15_checkout(void) {
+int casadi_f18_checkout(void) {
   int mid;
-  if (casadi_f15_unused_stack_counter>=0) {
-    return casadi_f15_unused_stack[casadi_f15_unused_stack_counter--];
+  if (casadi_f18_unused_stack_counter>=0) {
+    return casadi_f18_unused_stack[casadi_f18_unused_stack_counter--];
   } else {
-    if (casadi_f15_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f18_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f15_alloc_mem();
+    mid = casadi_f18_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f15_init_mem(mid)) {
+    if (casadi_f18_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f15_release(int mem) {
-  casadi_f15_unused_stack[++casadi_f15_unused_stack_counter] = mem;
+void casadi_f18_release(int mem) {
+  casadi_f18_unused_stack[++casadi_f18_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f15_incref(void) {
-  casadi_f15_ref_counter++;
+void casadi_f18_incref(void) {
+  casadi_f18_ref_counter++;
 }
 
-void casadi_f15_decref(void) {
-  casadi_f15_ref_counter--;
-  if (casadi_f15_ref_counter==0) {
-    while (casadi_f15_mem_counter>0) {
-      casadi_f15_free_mem(--casadi_f15_mem_counter);
+void casadi_f18_decref(void) {
+  casadi_f18_ref_counter--;
+  if (casadi_f18_ref_counter==0) {
+    while (casadi_f18_mem_counter>0) {
+      casadi_f18_free_mem(--casadi_f18_mem_counter);
     }
   }
 }
 
 /* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w05=w+12590, *w06=w+12603, *w07=w+14165, *w08=w+14168, w09, w10;
-  casadi_real w11, *w13=w+14171, *w14=w+14299, *w15=w+15067, *w16=w+15839, *w17=w+15852, *w18=w+15865, *w19=w+15878, *w20=w+15891, *w22=w+16663;
-  const casadi_real **arg1=arg+4, *cs, *wr00, *wr03, *wr06, *wr12;
+  casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w06=w+12590, *w07=w+12603, *w08=w+14165, *w09=w+14168, w10, w11;
+  casadi_real w12, *w14=w+14171, *w15=w+14299, *w16=w+15067, *w17=w+15839, *w18=w+15852, *w19=w+15865, *w20=w+15878, *w21=w+15891, *w23=w+16663;
+  const casadi_real **arg1=arg+4, *cs, *wr00, *wr05, *wr07, *wr13;
   int flag, mid;
   /* #0: @0 = sparse: 13-by-13, 13 nnz
    (0, 0) -> 2.2
@@ -3130,131 +3032,139 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
   /* #4: @4 = @3' */
   for (i=0, rr=w04, cs=w03; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
   /* #5: @4 = vec(@4) */
-  /* #6: @4 = (@1*@4) */
-  for (i=0, rr=w04, cs=w04; i<12; ++i) (*rr++)  = (w01*(*cs++));
-  /* #7: @3 = input[1][0] */
-  wr03 = arg[1] ? arg[1] : casadi_zeros;
-  /* #8: @4 = (@4*@3) */
-  for (i=0, rr=w04, cs=wr03; i<12; ++i) (*rr++) *= (*cs++);
+  /* #6: @3 = (@1*@4) */
+  for (i=0, rr=w03, cs=w04; i<12; ++i) (*rr++)  = (w01*(*cs++));
+  /* #7: @5 = input[1][0] */
+  wr05 = arg[1] ? arg[1] : casadi_zeros;
+  /* #8: @3 = (@3*@5) */
+  for (i=0, rr=w03, cs=wr05; i<12; ++i) (*rr++) *= (*cs++);
   /* #9: @1 = 1.5 */
   w01 = 1.5000000000000000e+00;
-  /* #10: @4 = (@4/@1) */
-  for (i=0, rr=w04; i<12; ++i) (*rr++) /= w01;
+  /* #10: @3 = (@3/@1) */
+  for (i=0, rr=w03; i<12; ++i) (*rr++) /= w01;
   /* #11: @1 = -1000 */
   w01 = -1000.;
-  /* #12: @5 = vertcat(@4, @1) */
-  rr=w05;
-  for (i=0, cs=w04; i<12; ++i) *rr++ = *cs++;
+  /* #12: @6 = vertcat(@3, @1) */
+  rr=w06;
+  for (i=0, cs=w03; i<12; ++i) *rr++ = *cs++;
   *rr++ = w01;
-  /* #13: @6 = [1, 1, 0.998795, ..., 0, 0, 1] */
-  wr06 = casadi_c1;
+  /* #13: @7 = [1, 1, 0.998795, ..., 0, 0, 1] */
+  wr07 = casadi_c1;
   /* #14: @1 = 0 */
   w01 = 0.;
-  /* #15: @7 = input[0][0] */
-  casadi_copy(arg[0], 3, w07);
-  /* #16: @8 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w08);
-  /* #17: @7 = (@7/@8) */
-  for (i=0, rr=w07, cs=w08; i<3; ++i) (*rr++) /= (*cs++);
-  /* #18: @8 = fabs(@7) */
-  for (i=0, rr=w08, cs=w07; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #19: @9 = max(@8) */
-  w09 = casadi_mmax(w08, 3, 1);
-  /* #20: @1 = (@1<@9) */
-  w01  = (w01<w09);
-  /* #21: @10 = 1e-300 */
-  w10 = 1.0000000000000000e-300;
-  /* #22: @10 = fmax(@10,@9) */
-  w10  = casadi_fmax(w10,w09);
-  /* #23: @7 = (@7/@10) */
-  for (i=0, rr=w07; i<3; ++i) (*rr++) /= w10;
-  /* #24: @10 = 1e-300 */
-  w10 = 1.0000000000000000e-300;
-  /* #25: @11 = ||@7||_F */
-  w11 = casadi_norm_2(3, w07);
-  /* #26: @10 = fmax(@10,@11) */
-  w10  = casadi_fmax(w10,w11);
-  /* #27: @7 = (@7/@10) */
-  for (i=0, rr=w07; i<3; ++i) (*rr++) /= w10;
-  /* #28: @7 = (@1?@7:0) */
-  for (i=0, rr=w07, cs=w07; i<3; ++i) (*rr++)  = (w01?cs[i]:0);
-  /* #29: @7 = (-@7) */
-  for (i=0, rr=w07, cs=w07; i<3; ++i) *rr++ = (- *cs++ );
-  /* #30: (@6[1558:1561] = @7) */
-  casadi_copy(wr06, 1562, w06);
-  for (rr=w06+1558, cs=w07; rr!=w06+1561; rr+=1) *rr = *cs++;
-  /* #31: @6 = sparsity_cast(@6) */
-  /* #32: @12 = [0, 0, 0, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, 0] */
-  wr12 = casadi_c3;
-  /* #33: @7 = zeros(3x1) */
-  casadi_clear(w07, 3);
+  /* #15: @8 = input[0][0] */
+  casadi_copy(arg[0], 3, w08);
+  /* #16: @9 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w09);
+  /* #17: @8 = (@8/@9) */
+  for (i=0, rr=w08, cs=w09; i<3; ++i) (*rr++) /= (*cs++);
+  /* #18: @9 = fabs(@8) */
+  for (i=0, rr=w09, cs=w08; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #19: @10 = max(@9) */
+  w10 = casadi_mmax(w09, 3, 1);
+  /* #20: @1 = (@1<@10) */
+  w01  = (w01<w10);
+  /* #21: @11 = 1e-300 */
+  w11 = 1.0000000000000000e-300;
+  /* #22: @11 = fmax(@11,@10) */
+  w11  = casadi_fmax(w11,w10);
+  /* #23: @8 = (@8/@11) */
+  for (i=0, rr=w08; i<3; ++i) (*rr++) /= w11;
+  /* #24: @11 = 1e-300 */
+  w11 = 1.0000000000000000e-300;
+  /* #25: @12 = ||@8||_F */
+  w12 = casadi_norm_2(3, w08);
+  /* #26: @11 = fmax(@11,@12) */
+  w11  = casadi_fmax(w11,w12);
+  /* #27: @8 = (@8/@11) */
+  for (i=0, rr=w08; i<3; ++i) (*rr++) /= w11;
+  /* #28: @8 = (@1?@8:0) */
+  for (i=0, rr=w08, cs=w08; i<3; ++i) (*rr++)  = (w01?cs[i]:0);
+  /* #29: @8 = (-@8) */
+  for (i=0, rr=w08, cs=w08; i<3; ++i) *rr++ = (- *cs++ );
+  /* #30: (@7[1558:1561] = @8) */
+  casadi_copy(wr07, 1562, w07);
+  for (rr=w07+1558, cs=w08; rr!=w07+1561; rr+=1) *rr = *cs++;
+  /* #31: @7 = sparsity_cast(@7) */
+  /* #32: @13 = [0, 0, 0, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, 0] */
+  wr13 = casadi_c3;
+  /* #33: @8 = zeros(3x1) */
+  casadi_clear(w08, 3);
   /* #34: @1 = 0.999699 */
   w01 = 9.9969881869620425e-01;
-  /* #35: @13 = ones(128x1) */
-  casadi_fill(w13, 128, 1.);
-  /* #36: @14 = kron(@2, @13) */
-  casadi_kron_dense(w02, 6, 1, w13, 128, 1, w14);
-  /* #37: @14 = (@1*@14) */
-  for (i=0, rr=w14, cs=w14; i<768; ++i) (*rr++)  = (w01*(*cs++));
+  /* #35: @14 = ones(128x1) */
+  casadi_fill(w14, 128, 1.);
+  /* #36: @15 = kron(@2, @14) */
+  casadi_kron_dense(w02, 6, 1, w14, 128, 1, w15);
+  /* #37: @15 = (@1*@15) */
+  for (i=0, rr=w15, cs=w15; i<768; ++i) (*rr++)  = (w01*(*cs++));
   /* #38: @1 = 1e+20 */
   w01 = 1.0000000000000000e+20;
-  /* #39: @9 = (@9*@11) */
-  w09 *= w11;
-  /* #40: @1 = fmin(@1,@9) */
-  w01  = casadi_fmin(w01,w09);
-  /* #41: @15 = vertcat(@7, @14, @1) */
-  rr=w15;
-  for (i=0, cs=w07; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w14; i<768; ++i) *rr++ = *cs++;
+  /* #39: @10 = (@10*@12) */
+  w10 *= w12;
+  /* #40: @1 = fmin(@1,@10) */
+  w01  = casadi_fmin(w01,w10);
+  /* #41: @16 = vertcat(@8, @15, @1) */
+  rr=w16;
+  for (i=0, cs=w08; i<3; ++i) *rr++ = *cs++;
+  for (i=0, cs=w15; i<768; ++i) *rr++ = *cs++;
   *rr++ = w01;
-  /* #42: @16 = -inf(13x1) */
-  casadi_fill(w16, 13, -casadi_inf);
-  /* #43: @17 = inf(13x1) */
-  casadi_fill(w17, 13, casadi_inf);
-  /* #44: @18 = zeros(13x1) */
-  casadi_clear(w18, 13);
-  /* #45: @19 = zeros(13x1) */
+  /* #42: @3 = (-@4) */
+  for (i=0, rr=w03, cs=w04; i<12; ++i) *rr++ = (- *cs++ );
+  /* #43: @10 = 0 */
+  w10 = 0.;
+  /* #44: @17 = vertcat(@3, @10) */
+  rr=w17;
+  for (i=0, cs=w03; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w10;
+  /* #45: @18 = vertcat(@4, @1) */
+  rr=w18;
+  for (i=0, cs=w04; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w01;
+  /* #46: @19 = zeros(13x1) */
   casadi_clear(w19, 13);
-  /* #46: @20 = zeros(772x1) */
-  casadi_clear(w20, 772);
-  /* #47: @21 = 0x0 */
-  /* #48: {@22, NULL, NULL, NULL} = allocation_qpsol(@0, @5, @6, @12, @15, @16, @17, @18, @19, @20, @21, @21) */
+  /* #47: @20 = zeros(13x1) */
+  casadi_clear(w20, 13);
+  /* #48: @21 = zeros(772x1) */
+  casadi_clear(w21, 772);
+  /* #49: @22 = 0x0 */
+  /* #50: {@23, NULL, NULL, NULL} = allocation_qpsol(@0, @6, @7, @13, @16, @17, @18, @19, @20, @21, @22, @22) */
   arg1[0]=wr00;
-  arg1[1]=w05;
-  arg1[2]=w06;
-  arg1[3]=wr12;
-  arg1[4]=w15;
-  arg1[5]=w16;
-  arg1[6]=w17;
-  arg1[7]=w18;
-  arg1[8]=w19;
-  arg1[9]=w20;
+  arg1[1]=w06;
+  arg1[2]=w07;
+  arg1[3]=wr13;
+  arg1[4]=w16;
+  arg1[5]=w17;
+  arg1[6]=w18;
+  arg1[7]=w19;
+  arg1[8]=w20;
+  arg1[9]=w21;
   arg1[10]=0;
   arg1[11]=0;
-  res1[0]=w22;
+  res1[0]=w23;
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f15_checkout();
+  mid = casadi_f18_checkout();
   if (mid<0) return 1;
-  flag = casadi_f15(arg1, res1, iw, w, mid);
-  casadi_f15_release(mid);
+  flag = casadi_f18(arg1, res1, iw, w, mid);
+  casadi_f18_release(mid);
   if (flag) return 1;
-  /* #49: output[0][0] = @22 */
-  casadi_copy(w22, 13, res[0]);
+  /* #51: output[0][0] = @23 */
+  casadi_copy(w23, 13, res[0]);
   return 0;
 }
 
-void casadi_f14_incref(void) {
-  casadi_f15_incref();
+void casadi_f17_incref(void) {
+  casadi_f18_incref();
 }
 
-void casadi_f14_decref(void) {
-  casadi_f15_decref();
+void casadi_f17_decref(void) {
+  casadi_f18_decref();
 }
 
 /* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real *wr0;
   /* #0: @0 = input[3][0] */
   wr0 = arg[3] ? arg[3] : casadi_zeros;
@@ -3263,32 +3173,32 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* allocation_window2_or_full:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f17(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f13_incref(void) {
-  casadi_f14_incref();
+void casadi_f16_incref(void) {
+  casadi_f17_incref();
 }
 
-void casadi_f13_decref(void) {
-  casadi_f14_decref();
+void casadi_f16_decref(void) {
+  casadi_f17_decref();
 }
 
-/* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_window4:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+1, *rr, *w00=w+17465, *w02=w+17468, w03, *w04=w+17481, *w05=w+17487, *w06=w+17499, *w08=w+17511, *w10=w+17524, *w11=w+17527, *w12=w+17530;
-  casadi_real w13, w14, w15, *w16=w+17533, *w17=w+17572, w18, w19, *w20=w+17611, w21, w22, *w23=w+17624, *w24=w+17635;
-  casadi_real *w25=w+17648, *w26=w+17661, *w27=w+17663, *w28=w+17672, *w29=w+17685, *w30=w+17698, *w31=w+17711, *w32=w+17715, *w33=w+17722, *w34=w+17735, *w35=w+17748, *w36=w+17761;
-  casadi_real *w37=w+17767, *w38=w+17772, *w39=w+17785, *w40=w+17798, *w41=w+17811, *w42=w+17819, *w43=w+17832, *w44=w+17845, *w45=w+17858, *w46=w+17868, *w47=w+17881, *w48=w+17894;
-  casadi_real *w49=w+17907, *w50=w+17920, *w51=w+18206, *w53=w+18492, *w54=w+18495, *w55=w+18513, *w56=w+18535, *w58=w+18557, *w59=w+18569, *w60=w+18575;
+  casadi_real **res1=res+1, *rr, *w00=w+17477, *w02=w+17480, w03, *w04=w+17493, *w05=w+17499, *w06=w+17511, *w08=w+17523, *w10=w+17536, *w11=w+17539, *w12=w+17542;
+  casadi_real w13, w14, w15, *w16=w+17545, *w17=w+17584, w18, w19, *w20=w+17623, w21, w22, *w23=w+17636, *w24=w+17647;
+  casadi_real *w25=w+17660, *w26=w+17673, *w27=w+17675, *w28=w+17684, *w29=w+17697, *w30=w+17710, *w31=w+17723, *w32=w+17727, *w33=w+17734, *w34=w+17747, *w35=w+17760, *w36=w+17773;
+  casadi_real *w37=w+17779, *w38=w+17784, *w39=w+17797, *w40=w+17810, *w41=w+17823, *w42=w+17831, *w43=w+17844, *w44=w+17857, *w45=w+17870, *w46=w+17880, *w47=w+17893, *w48=w+17906;
+  casadi_real *w49=w+17919, *w50=w+17932, *w51=w+18218, *w53=w+18504, *w54=w+18507, *w55=w+18525, *w56=w+18547, *w58=w+18569, *w59=w+18581, *w60=w+18587;
   const casadi_real **arg1=arg+4, *cr, *cs, *wr01, *wr02, *wr05, *wr07, *wr09, *wr20, *wr52;
   int flag, mid;
   /* #0: @0 = zeros(3x1) */
@@ -4029,18 +3939,26 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
   for (i=0, cs=w54; i<18; ++i) *rr++ = *cs++;
   *rr++ = w14;
-  /* #320: @20 = -inf(13x1) */
-  casadi_fill(w20, 13, -casadi_inf);
-  /* #321: @24 = inf(13x1) */
-  casadi_fill(w24, 13, casadi_inf);
-  /* #322: @25 = zeros(13x1) */
+  /* #320: @5 = (-@6) */
+  for (i=0, rr=w05, cs=w06; i<12; ++i) *rr++ = (- *cs++ );
+  /* #321: @13 = 0 */
+  w13 = 0.;
+  /* #322: @20 = vertcat(@5, @13) */
+  rr=w20;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w13;
+  /* #323: @24 = vertcat(@6, @14) */
+  rr=w24;
+  for (i=0, cs=w06; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #324: @25 = zeros(13x1) */
   casadi_clear(w25, 13);
-  /* #323: @28 = zeros(13x1) */
+  /* #325: @28 = zeros(13x1) */
   casadi_clear(w28, 13);
-  /* #324: @56 = zeros(22x1) */
+  /* #326: @56 = zeros(22x1) */
   casadi_clear(w56, 22);
-  /* #325: @57 = 0x0 */
-  /* #326: {@29, NULL, NULL, NULL} = allocation_qpsol_window2(@2, @8, @51, @52, @55, @20, @24, @25, @28, @56, @57, @57) */
+  /* #327: @57 = 0x0 */
+  /* #328: {@29, NULL, NULL, NULL} = allocation_qpsol_window(@2, @8, @51, @52, @55, @20, @24, @25, @28, @56, @57, @57) */
   arg1[0]=wr02;
   arg1[1]=w08;
   arg1[2]=w51;
@@ -4057,131 +3975,1977 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f12_checkout();
+  mid = casadi_f9_checkout();
   if (mid<0) return 1;
-  flag = casadi_f12(arg1, res1, iw, w, mid);
-  casadi_f12_release(mid);
+  flag = casadi_f9(arg1, res1, iw, w, mid);
+  casadi_f9_release(mid);
   if (flag) return 1;
-  /* #327: @5 = @29[:12] */
+  /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
-  /* #328: @0 = mac(@1,@5,@0) */
+  /* #330: @0 = mac(@1,@5,@0) */
   casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
-  /* #329: @13 = @29[12] */
+  /* #331: @13 = @29[12] */
   for (rr=(&w13), cs=w29+12; cs!=w29+13; cs+=1) *rr++ = *cs;
-  /* #330: @11 = (@13*@11) */
+  /* #332: @11 = (@13*@11) */
   for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w13*(*cs++));
-  /* #331: @11 = (@3?@11:0) */
+  /* #333: @11 = (@3?@11:0) */
   for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w03?cs[i]:0);
-  /* #332: @0 = (@0-@11) */
+  /* #334: @0 = (@0-@11) */
   for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) -= (*cs++);
-  /* #333: @0 = fabs(@0) */
+  /* #335: @0 = fabs(@0) */
   for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #334: @3 = max(@0) */
+  /* #336: @3 = max(@0) */
   w03 = casadi_mmax(w00, 3, 1);
-  /* #335: @15 = 1e-06 */
+  /* #337: @15 = 1e-06 */
   w15 = 9.9999999999999995e-07;
-  /* #336: @3 = (@3<=@15) */
+  /* #338: @3 = (@3<=@15) */
   w03  = (w03<=w15);
-  /* #337: @58 = ones(12x1) */
+  /* #339: @58 = ones(12x1) */
   casadi_fill(w58, 12, 1.);
-  /* #338: @58 = (@58-@6) */
+  /* #340: @58 = (@58-@6) */
   for (i=0, rr=w58, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
-  /* #339: @58 = (@58*@5) */
+  /* #341: @58 = (@58*@5) */
   for (i=0, rr=w58, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
-  /* #340: @58 = fabs(@58) */
+  /* #342: @58 = fabs(@58) */
   for (i=0, rr=w58, cs=w58; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #341: @15 = max(@58) */
+  /* #343: @15 = max(@58) */
   w15 = casadi_mmax(w58, 12, 1);
-  /* #342: @18 = 1e-06 */
+  /* #344: @18 = 1e-06 */
   w18 = 9.9999999999999995e-07;
-  /* #343: @15 = (@15<=@18) */
+  /* #345: @15 = (@15<=@18) */
   w15  = (w15<=w18);
-  /* #344: @3 = (@3&&@15) */
+  /* #346: @3 = (@3&&@15) */
   w03  = (w03&&w15);
-  /* #345: @15 = -1e-06 */
+  /* #347: @15 = -1e-06 */
   w15 = -9.9999999999999995e-07;
-  /* #346: @15 = (@15<=@13) */
+  /* #348: @15 = (@15<=@13) */
   w15  = (w15<=w13);
-  /* #347: @18 = 1e-06 */
+  /* #349: @18 = 1e-06 */
   w18 = 9.9999999999999995e-07;
-  /* #348: @18 = (@18+@14) */
+  /* #350: @18 = (@18+@14) */
   w18 += w14;
-  /* #349: @13 = (@13<=@18) */
+  /* #351: @13 = (@13<=@18) */
   w13  = (w13<=w18);
-  /* #350: @15 = (@15&&@13) */
+  /* #352: @15 = (@15&&@13) */
   w15  = (w15&&w13);
-  /* #351: @13 = 0.0490874 */
+  /* #353: @13 = 0.0490874 */
   w13 = 4.9087385212340517e-02;
-  /* #352: @36 = all_0.5(1x6) */
+  /* #354: @36 = all_0.5(1x6) */
   casadi_fill(w36, 6, 5.0000000000000000e-01);
-  /* #353: @5 = reshape(@5) */
-  /* #354: @59 = @5[1:13:2] */
+  /* #355: @5 = reshape(@5) */
+  /* #356: @59 = @5[1:13:2] */
   for (rr=w59, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
-  /* #355: @60 = @5[:12:2] */
+  /* #357: @60 = @5[:12:2] */
   for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
-  /* #356: @59 = atan2(@59,@60) */
+  /* #358: @59 = atan2(@59,@60) */
   for (i=0, rr=w59, cr=w59, cs=w60; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
-  /* #357: @18 = 0.0490874 */
+  /* #359: @18 = 0.0490874 */
   w18 = 4.9087385212340517e-02;
-  /* #358: @59 = (@59/@18) */
+  /* #360: @59 = (@59/@18) */
   for (i=0, rr=w59; i<6; ++i) (*rr++) /= w18;
-  /* #359: @36 = (@36+@59) */
+  /* #361: @36 = (@36+@59) */
   for (i=0, rr=w36, cs=w59; i<6; ++i) (*rr++) += (*cs++);
-  /* #360: @36 = floor(@36) */
+  /* #362: @36 = floor(@36) */
   for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = floor( *cs++ );
-  /* #361: @36 = (@13*@36) */
+  /* #363: @36 = (@13*@36) */
   for (i=0, rr=w36, cs=w36; i<6; ++i) (*rr++)  = (w13*(*cs++));
-  /* #362: @59 = cos(@36) */
+  /* #364: @59 = cos(@36) */
   for (i=0, rr=w59, cs=w36; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #363: @60 = @5[:12:2] */
+  /* #365: @60 = @5[:12:2] */
   for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
-  /* #364: @59 = (@59*@60) */
+  /* #366: @59 = (@59*@60) */
   for (i=0, rr=w59, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
-  /* #365: @36 = sin(@36) */
+  /* #367: @36 = sin(@36) */
   for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #366: @60 = @5[1:13:2] */
+  /* #368: @60 = @5[1:13:2] */
   for (rr=w60, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
-  /* #367: @36 = (@36*@60) */
+  /* #369: @36 = (@36*@60) */
   for (i=0, rr=w36, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
-  /* #368: @59 = (@59+@36) */
+  /* #370: @59 = (@59+@36) */
   for (i=0, rr=w59, cs=w36; i<6; ++i) (*rr++) += (*cs++);
-  /* #369: @13 = max(@59) */
+  /* #371: @13 = max(@59) */
   w13 = casadi_mmax(w59, 6, 1);
-  /* #370: @18 = 0.9997 */
+  /* #372: @18 = 0.9997 */
   w18 = 9.9969981869620428e-01;
-  /* #371: @13 = (@13<=@18) */
+  /* #373: @13 = (@13<=@18) */
   w13  = (w13<=w18);
-  /* #372: @15 = (@15&&@13) */
+  /* #374: @15 = (@15&&@13) */
   w15  = (w15&&w13);
-  /* #373: @3 = (@3&&@15) */
+  /* #375: @3 = (@3&&@15) */
   w03  = (w03&&w15);
-  /* #374: @2 = allocation_window2_or_full(@3, @10, @7, @4, @29) */
+  /* #376: @2 = allocation_window4_or_more(@3, @10, @7, @4, @29) */
   arg1[0]=(&w03);
   arg1[1]=w10;
   arg1[2]=wr07;
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f13(arg1, res1, iw, w, 0)) return 1;
-  /* #375: output[0][0] = @2 */
+  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
+  /* #377: output[0][0] = @2 */
+  casadi_copy(w02, 13, res[0]);
+  return 0;
+}
+
+void casadi_f15_incref(void) {
+  casadi_f9_incref();
+  casadi_f16_incref();
+}
+
+void casadi_f15_decref(void) {
+  casadi_f9_decref();
+  casadi_f16_decref();
+}
+
+/* allocation_window3_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+void casadi_f14_incref(void) {
+  casadi_f15_incref();
+}
+
+void casadi_f14_decref(void) {
+  casadi_f15_decref();
+}
+
+/* allocation_window3:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i, j;
+  casadi_real **res1=res+1, *rr, *w00=w+18707, *w02=w+18710, w03, *w04=w+18723, *w05=w+18729, *w06=w+18741, *w08=w+18753, *w10=w+18766, *w11=w+18769, *w12=w+18772;
+  casadi_real w13, w14, w15, *w16=w+18775, *w17=w+18814, w18, w19, *w20=w+18853, w21, w22, *w23=w+18866, *w24=w+18877;
+  casadi_real *w25=w+18890, *w26=w+18903, *w27=w+18905, *w28=w+18914, *w29=w+18927, *w30=w+18940, *w31=w+18953, *w32=w+18957, *w33=w+18964, *w34=w+18977, *w35=w+18990, *w36=w+19003;
+  casadi_real *w37=w+19009, *w38=w+19014, *w39=w+19027, *w40=w+19040, *w41=w+19053, *w42=w+19061, *w43=w+19074, *w44=w+19087, *w45=w+19100, *w46=w+19110, *w47=w+19123, *w48=w+19136;
+  casadi_real *w49=w+19149, *w50=w+19162, *w51=w+19448, *w53=w+19734, *w54=w+19737, *w55=w+19755, *w56=w+19777, *w58=w+19799, *w59=w+19811, *w60=w+19817;
+  const casadi_real **arg1=arg+4, *cr, *cs, *wr01, *wr02, *wr05, *wr07, *wr09, *wr20, *wr52;
+  int flag, mid;
+  /* #0: @0 = zeros(3x1) */
+  casadi_clear(w00, 3);
+  /* #1: @1 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr01 = casadi_c4;
+  /* #2: @2 = sparse: 13-by-13, 13 nnz
+   (0, 0) -> 2.2
+   (1, 1) -> 2.2
+   (2, 2) -> 2.2
+   (3, 3) -> 2.2
+   (4, 4) -> 2.2
+   (5, 5) -> 2.2
+   (6, 6) -> 2.2
+   (7, 7) -> 2.2
+   (8, 8) -> 2.2
+   (9, 9) -> 2.2
+   (10, 10) -> 2.2
+   (11, 11) -> 2.2
+   (12, 12) -> 1 */
+  wr02 = casadi_c0;
+  /* #3: @3 = -0.2 */
+  w03 = -2.0000000000000001e-01;
+  /* #4: @4 = input[2][0] */
+  casadi_copy(arg[2], 6, w04);
+  /* #5: @5 = horzcat(@4, @4) */
+  rr=w05;
+  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
+  /* #6: @6 = @5' */
+  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #7: @6 = vec(@6) */
+  /* #8: @5 = (@3*@6) */
+  for (i=0, rr=w05, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
+  /* #9: @7 = input[1][0] */
+  wr07 = arg[1] ? arg[1] : casadi_zeros;
+  /* #10: @5 = (@5*@7) */
+  for (i=0, rr=w05, cs=wr07; i<12; ++i) (*rr++) *= (*cs++);
+  /* #11: @3 = 1.5 */
+  w03 = 1.5000000000000000e+00;
+  /* #12: @5 = (@5/@3) */
+  for (i=0, rr=w05; i<12; ++i) (*rr++) /= w03;
+  /* #13: @3 = -1000 */
+  w03 = -1000.;
+  /* #14: @8 = vertcat(@5, @3) */
+  rr=w08;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w03;
+  /* #15: @9 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr09 = casadi_c4;
+  /* #16: @3 = 0 */
+  w03 = 0.;
+  /* #17: @10 = input[0][0] */
+  casadi_copy(arg[0], 3, w10);
+  /* #18: @11 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w11);
+  /* #19: @11 = (@10/@11) */
+  for (i=0, rr=w11, cr=w10, cs=w11; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
+  /* #20: @12 = fabs(@11) */
+  for (i=0, rr=w12, cs=w11; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #21: @13 = max(@12) */
+  w13 = casadi_mmax(w12, 3, 1);
+  /* #22: @3 = (@3<@13) */
+  w03  = (w03<w13);
+  /* #23: @14 = 1e-300 */
+  w14 = 1.0000000000000000e-300;
+  /* #24: @14 = fmax(@14,@13) */
+  w14  = casadi_fmax(w14,w13);
+  /* #25: @11 = (@11/@14) */
+  for (i=0, rr=w11; i<3; ++i) (*rr++) /= w14;
+  /* #26: @14 = 1e-300 */
+  w14 = 1.0000000000000000e-300;
+  /* #27: @15 = ||@11||_F */
+  w15 = casadi_norm_2(3, w11);
+  /* #28: @14 = fmax(@14,@15) */
+  w14  = casadi_fmax(w14,w15);
+  /* #29: @11 = (@11/@14) */
+  for (i=0, rr=w11; i<3; ++i) (*rr++) /= w14;
+  /* #30: @12 = (@3?@11:0) */
+  for (i=0, rr=w12, cs=w11; i<3; ++i) (*rr++)  = (w03?cs[i]:0);
+  /* #31: @12 = (-@12) */
+  for (i=0, rr=w12, cs=w12; i<3; ++i) *rr++ = (- *cs++ );
+  /* #32: @16 = horzcat(@9, @12) */
+  rr=w16;
+  for (i=0, cs=wr09; i<36; ++i) *rr++ = *cs++;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #33: @17 = @16' */
+  for (i=0, rr=w17, cs=w16; i<13; ++i) for (j=0; j<3; ++j) rr[i+j*13] = *cs++;
+  /* #34: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #35: @18 = -1 */
+  w18 = -1.;
+  /* #36: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #37: @20 = input[3][0] */
+  wr20 = arg[3] ? arg[3] : casadi_zeros;
+  /* #38: @5 = @20[:12] */
+  wr05 = wr20+0;
+  /* #39: @5 = reshape(@5) */
+  /* #40: @21 = @5[1] */
+  w21 = wr05[1];
+  /* #41: @22 = @5[0] */
+  w22 = wr05[0];
+  /* #42: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #43: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #44: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #45: @19 = (@19+@21) */
+  w19 += w21;
+  /* #46: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #47: @18 = (@18+@19) */
+  w18 += w19;
+  /* #48: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #49: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #50: @18 = 128 */
+  w18 = 128.;
+  /* #51: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #52: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #53: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #54: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #55: @20 = horzcat(@18, @14, @23) */
+  rr=w20;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #56: @20 = @20' */
+  /* #57: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #58: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #59: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #60: @14 = 128 */
+  w14 = 128.;
+  /* #61: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #62: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #63: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #64: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #65: @24 = horzcat(@14, @18, @23) */
+  rr=w24;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #66: @24 = @24' */
+  /* #67: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #68: @18 = 1 */
+  w18 = 1.;
+  /* #69: @18 = (@18+@19) */
+  w18 += w19;
+  /* #70: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #71: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #72: @18 = 128 */
+  w18 = 128.;
+  /* #73: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #74: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #75: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #76: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #77: @25 = horzcat(@18, @14, @23) */
+  rr=w25;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #78: @25 = @25' */
+  /* #79: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #80: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #81: @14 = -1 */
+  w14 = -1.;
+  /* #82: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #83: @21 = @5[3] */
+  w21 = wr05[3];
+  /* #84: @22 = @5[2] */
+  w22 = wr05[2];
+  /* #85: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #86: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #87: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #88: @19 = (@19+@21) */
+  w19 += w21;
+  /* #89: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #90: @14 = (@14+@19) */
+  w14 += w19;
+  /* #91: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #92: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #93: @14 = 128 */
+  w14 = 128.;
+  /* #94: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #95: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #96: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #97: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #98: @28 = horzcat(@26, @14, @18, @27) */
+  rr=w28;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #99: @28 = @28' */
+  /* #100: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #101: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #102: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #103: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #104: @18 = 128 */
+  w18 = 128.;
+  /* #105: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #106: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #107: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #108: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #109: @29 = horzcat(@26, @18, @14, @27) */
+  rr=w29;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #110: @29 = @29' */
+  /* #111: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #112: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #113: @14 = 1 */
+  w14 = 1.;
+  /* #114: @14 = (@14+@19) */
+  w14 += w19;
+  /* #115: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #116: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #117: @14 = 128 */
+  w14 = 128.;
+  /* #118: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #119: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #120: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #121: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #122: @30 = horzcat(@26, @14, @18, @27) */
+  rr=w30;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #123: @30 = @30' */
+  /* #124: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #125: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #126: @18 = -1 */
+  w18 = -1.;
+  /* #127: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #128: @21 = @5[5] */
+  w21 = wr05[5];
+  /* #129: @22 = @5[4] */
+  w22 = wr05[4];
+  /* #130: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #131: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #132: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #133: @19 = (@19+@21) */
+  w19 += w21;
+  /* #134: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #135: @18 = (@18+@19) */
+  w18 += w19;
+  /* #136: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #137: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #138: @18 = 128 */
+  w18 = 128.;
+  /* #139: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #140: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #141: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #142: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #143: @33 = horzcat(@31, @18, @14, @32) */
+  rr=w33;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #144: @33 = @33' */
+  /* #145: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #146: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #147: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #148: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #149: @14 = 128 */
+  w14 = 128.;
+  /* #150: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #151: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #152: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #153: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #154: @34 = horzcat(@31, @14, @18, @32) */
+  rr=w34;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #155: @34 = @34' */
+  /* #156: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #157: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #158: @18 = 1 */
+  w18 = 1.;
+  /* #159: @18 = (@18+@19) */
+  w18 += w19;
+  /* #160: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #161: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #162: @18 = 128 */
+  w18 = 128.;
+  /* #163: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #164: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #165: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #166: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #167: @35 = horzcat(@31, @18, @14, @32) */
+  rr=w35;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #168: @35 = @35' */
+  /* #169: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #170: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #171: @14 = -1 */
+  w14 = -1.;
+  /* #172: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #173: @21 = @5[7] */
+  w21 = wr05[7];
+  /* #174: @22 = @5[6] */
+  w22 = wr05[6];
+  /* #175: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #176: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #177: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #178: @19 = (@19+@21) */
+  w19 += w21;
+  /* #179: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #180: @14 = (@14+@19) */
+  w14 += w19;
+  /* #181: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #182: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #183: @14 = 128 */
+  w14 = 128.;
+  /* #184: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #185: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #186: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #187: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #188: @38 = horzcat(@36, @14, @18, @37) */
+  rr=w38;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #189: @38 = @38' */
+  /* #190: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #191: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #192: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #193: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #194: @18 = 128 */
+  w18 = 128.;
+  /* #195: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #196: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #197: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #198: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #199: @39 = horzcat(@36, @18, @14, @37) */
+  rr=w39;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #200: @39 = @39' */
+  /* #201: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #202: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #203: @14 = 1 */
+  w14 = 1.;
+  /* #204: @14 = (@14+@19) */
+  w14 += w19;
+  /* #205: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #206: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #207: @14 = 128 */
+  w14 = 128.;
+  /* #208: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #209: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #210: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #211: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #212: @40 = horzcat(@36, @14, @18, @37) */
+  rr=w40;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #213: @40 = @40' */
+  /* #214: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #215: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #216: @18 = -1 */
+  w18 = -1.;
+  /* #217: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #218: @21 = @5[9] */
+  w21 = wr05[9];
+  /* #219: @22 = @5[8] */
+  w22 = wr05[8];
+  /* #220: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #221: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #222: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #223: @19 = (@19+@21) */
+  w19 += w21;
+  /* #224: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #225: @18 = (@18+@19) */
+  w18 += w19;
+  /* #226: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #227: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #228: @18 = 128 */
+  w18 = 128.;
+  /* #229: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #230: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #231: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #232: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #233: @42 = horzcat(@41, @18, @14, @12) */
+  rr=w42;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #234: @42 = @42' */
+  /* #235: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #236: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #237: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #238: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #239: @14 = 128 */
+  w14 = 128.;
+  /* #240: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #241: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #242: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #243: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #244: @43 = horzcat(@41, @14, @18, @12) */
+  rr=w43;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #245: @43 = @43' */
+  /* #246: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #247: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #248: @18 = 1 */
+  w18 = 1.;
+  /* #249: @18 = (@18+@19) */
+  w18 += w19;
+  /* #250: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #251: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #252: @18 = 128 */
+  w18 = 128.;
+  /* #253: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #254: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #255: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #256: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #257: @44 = horzcat(@41, @18, @14, @12) */
+  rr=w44;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #258: @44 = @44' */
+  /* #259: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #260: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #261: @14 = -1 */
+  w14 = -1.;
+  /* #262: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #263: @21 = @5[11] */
+  w21 = wr05[11];
+  /* #264: @22 = @5[10] */
+  w22 = wr05[10];
+  /* #265: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #266: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #267: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #268: @19 = (@19+@21) */
+  w19 += w21;
+  /* #269: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #270: @14 = (@14+@19) */
+  w14 += w19;
+  /* #271: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #272: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #273: @14 = 128 */
+  w14 = 128.;
+  /* #274: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #275: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #276: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #277: @21 = 0 */
+  w21 = 0.;
+  /* #278: @46 = horzcat(@45, @14, @18, @21) */
+  rr=w46;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  *rr++ = w21;
+  /* #279: @46 = @46' */
+  /* #280: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #281: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #282: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #283: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #284: @18 = 128 */
+  w18 = 128.;
+  /* #285: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #286: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #287: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #288: @21 = 0 */
+  w21 = 0.;
+  /* #289: @47 = horzcat(@45, @18, @14, @21) */
+  rr=w47;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  *rr++ = w21;
+  /* #290: @47 = @47' */
+  /* #291: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #292: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #293: @14 = 1 */
+  w14 = 1.;
+  /* #294: @14 = (@14+@19) */
+  w14 += w19;
+  /* #295: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #296: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #297: @14 = 128 */
+  w14 = 128.;
+  /* #298: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #299: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #300: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #301: @19 = 0 */
+  w19 = 0.;
+  /* #302: @48 = horzcat(@45, @14, @18, @19) */
+  rr=w48;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  *rr++ = w19;
+  /* #303: @48 = @48' */
+  /* #304: @5 = zeros(1x12) */
+  casadi_clear(w05, 12);
+  /* #305: @14 = 1 */
+  w14 = 1.;
+  /* #306: @49 = horzcat(@5, @14) */
+  rr=w49;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #307: @49 = @49' */
+  /* #308: @50 = horzcat(@17, @20, @24, @25, @28, @29, @30, @33, @34, @35, @38, @39, @40, @42, @43, @44, @46, @47, @48, @49) */
+  rr=w50;
+  for (i=0, cs=w17; i<39; ++i) *rr++ = *cs++;
+  for (i=0, cs=w20; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w24; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w25; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w28; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w29; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w30; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w33; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w34; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w35; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w38; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w39; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w40; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w42; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w43; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w44; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w46; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w47; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w48; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w49; i<13; ++i) *rr++ = *cs++;
+  /* #309: @51 = @50' */
+  for (i=0, rr=w51, cs=w50; i<22; ++i) for (j=0; j<13; ++j) rr[i+j*22] = *cs++;
+  /* #310: @52 = [0, 0, 0, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, 0] */
+  wr52 = casadi_c5;
+  /* #311: @12 = zeros(3x1) */
+  casadi_clear(w12, 3);
+  /* #312: @14 = 0.999699 */
+  w14 = 9.9969881869620425e-01;
+  /* #313: @53 = ones(3x1) */
+  casadi_fill(w53, 3, 1.);
+  /* #314: @54 = kron(@4, @53) */
+  casadi_kron_dense(w04, 6, 1, w53, 3, 1, w54);
+  /* #315: @54 = (@14*@54) */
+  for (i=0, rr=w54, cs=w54; i<18; ++i) (*rr++)  = (w14*(*cs++));
+  /* #316: @14 = 1e+20 */
+  w14 = 1.0000000000000000e+20;
+  /* #317: @13 = (@13*@15) */
+  w13 *= w15;
+  /* #318: @14 = fmin(@14,@13) */
+  w14  = casadi_fmin(w14,w13);
+  /* #319: @55 = vertcat(@12, @54, @14) */
+  rr=w55;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  for (i=0, cs=w54; i<18; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #320: @5 = (-@6) */
+  for (i=0, rr=w05, cs=w06; i<12; ++i) *rr++ = (- *cs++ );
+  /* #321: @13 = 0 */
+  w13 = 0.;
+  /* #322: @20 = vertcat(@5, @13) */
+  rr=w20;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w13;
+  /* #323: @24 = vertcat(@6, @14) */
+  rr=w24;
+  for (i=0, cs=w06; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #324: @25 = zeros(13x1) */
+  casadi_clear(w25, 13);
+  /* #325: @28 = zeros(13x1) */
+  casadi_clear(w28, 13);
+  /* #326: @56 = zeros(22x1) */
+  casadi_clear(w56, 22);
+  /* #327: @57 = 0x0 */
+  /* #328: {@29, NULL, NULL, NULL} = allocation_qpsol_window(@2, @8, @51, @52, @55, @20, @24, @25, @28, @56, @57, @57) */
+  arg1[0]=wr02;
+  arg1[1]=w08;
+  arg1[2]=w51;
+  arg1[3]=wr52;
+  arg1[4]=w55;
+  arg1[5]=w20;
+  arg1[6]=w24;
+  arg1[7]=w25;
+  arg1[8]=w28;
+  arg1[9]=w56;
+  arg1[10]=0;
+  arg1[11]=0;
+  res1[0]=w29;
+  res1[1]=0;
+  res1[2]=0;
+  res1[3]=0;
+  mid = casadi_f9_checkout();
+  if (mid<0) return 1;
+  flag = casadi_f9(arg1, res1, iw, w, mid);
+  casadi_f9_release(mid);
+  if (flag) return 1;
+  /* #329: @5 = @29[:12] */
+  for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
+  /* #330: @0 = mac(@1,@5,@0) */
+  casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
+  /* #331: @13 = @29[12] */
+  for (rr=(&w13), cs=w29+12; cs!=w29+13; cs+=1) *rr++ = *cs;
+  /* #332: @11 = (@13*@11) */
+  for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w13*(*cs++));
+  /* #333: @11 = (@3?@11:0) */
+  for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w03?cs[i]:0);
+  /* #334: @0 = (@0-@11) */
+  for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) -= (*cs++);
+  /* #335: @0 = fabs(@0) */
+  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #336: @3 = max(@0) */
+  w03 = casadi_mmax(w00, 3, 1);
+  /* #337: @15 = 1e-06 */
+  w15 = 9.9999999999999995e-07;
+  /* #338: @3 = (@3<=@15) */
+  w03  = (w03<=w15);
+  /* #339: @58 = ones(12x1) */
+  casadi_fill(w58, 12, 1.);
+  /* #340: @58 = (@58-@6) */
+  for (i=0, rr=w58, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
+  /* #341: @58 = (@58*@5) */
+  for (i=0, rr=w58, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
+  /* #342: @58 = fabs(@58) */
+  for (i=0, rr=w58, cs=w58; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #343: @15 = max(@58) */
+  w15 = casadi_mmax(w58, 12, 1);
+  /* #344: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #345: @15 = (@15<=@18) */
+  w15  = (w15<=w18);
+  /* #346: @3 = (@3&&@15) */
+  w03  = (w03&&w15);
+  /* #347: @15 = -1e-06 */
+  w15 = -9.9999999999999995e-07;
+  /* #348: @15 = (@15<=@13) */
+  w15  = (w15<=w13);
+  /* #349: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #350: @18 = (@18+@14) */
+  w18 += w14;
+  /* #351: @13 = (@13<=@18) */
+  w13  = (w13<=w18);
+  /* #352: @15 = (@15&&@13) */
+  w15  = (w15&&w13);
+  /* #353: @13 = 0.0490874 */
+  w13 = 4.9087385212340517e-02;
+  /* #354: @36 = all_0.5(1x6) */
+  casadi_fill(w36, 6, 5.0000000000000000e-01);
+  /* #355: @5 = reshape(@5) */
+  /* #356: @59 = @5[1:13:2] */
+  for (rr=w59, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
+  /* #357: @60 = @5[:12:2] */
+  for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
+  /* #358: @59 = atan2(@59,@60) */
+  for (i=0, rr=w59, cr=w59, cs=w60; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
+  /* #359: @18 = 0.0490874 */
+  w18 = 4.9087385212340517e-02;
+  /* #360: @59 = (@59/@18) */
+  for (i=0, rr=w59; i<6; ++i) (*rr++) /= w18;
+  /* #361: @36 = (@36+@59) */
+  for (i=0, rr=w36, cs=w59; i<6; ++i) (*rr++) += (*cs++);
+  /* #362: @36 = floor(@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = floor( *cs++ );
+  /* #363: @36 = (@13*@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) (*rr++)  = (w13*(*cs++));
+  /* #364: @59 = cos(@36) */
+  for (i=0, rr=w59, cs=w36; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #365: @60 = @5[:12:2] */
+  for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
+  /* #366: @59 = (@59*@60) */
+  for (i=0, rr=w59, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
+  /* #367: @36 = sin(@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #368: @60 = @5[1:13:2] */
+  for (rr=w60, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
+  /* #369: @36 = (@36*@60) */
+  for (i=0, rr=w36, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
+  /* #370: @59 = (@59+@36) */
+  for (i=0, rr=w59, cs=w36; i<6; ++i) (*rr++) += (*cs++);
+  /* #371: @13 = max(@59) */
+  w13 = casadi_mmax(w59, 6, 1);
+  /* #372: @18 = 0.9997 */
+  w18 = 9.9969981869620428e-01;
+  /* #373: @13 = (@13<=@18) */
+  w13  = (w13<=w18);
+  /* #374: @15 = (@15&&@13) */
+  w15  = (w15&&w13);
+  /* #375: @3 = (@3&&@15) */
+  w03  = (w03&&w15);
+  /* #376: @2 = allocation_window3_or_more(@3, @10, @7, @4, @29) */
+  arg1[0]=(&w03);
+  arg1[1]=w10;
+  arg1[2]=wr07;
+  arg1[3]=w04;
+  arg1[4]=w29;
+  res1[0]=w02;
+  if (casadi_f14(arg1, res1, iw, w, 0)) return 1;
+  /* #377: output[0][0] = @2 */
+  casadi_copy(w02, 13, res[0]);
+  return 0;
+}
+
+void casadi_f13_incref(void) {
+  casadi_f9_incref();
+  casadi_f14_incref();
+}
+
+void casadi_f13_decref(void) {
+  casadi_f9_decref();
+  casadi_f14_decref();
+}
+
+/* allocation_window2_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+void casadi_f12_incref(void) {
+  casadi_f13_incref();
+}
+
+void casadi_f12_decref(void) {
+  casadi_f13_decref();
+}
+
+/* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i, j;
+  casadi_real **res1=res+1, *rr, *w00=w+19937, *w02=w+19940, w03, *w04=w+19953, *w05=w+19959, *w06=w+19971, *w08=w+19983, *w10=w+19996, *w11=w+19999, *w12=w+20002;
+  casadi_real w13, w14, w15, *w16=w+20005, *w17=w+20044, w18, w19, *w20=w+20083, w21, w22, *w23=w+20096, *w24=w+20107;
+  casadi_real *w25=w+20120, *w26=w+20133, *w27=w+20135, *w28=w+20144, *w29=w+20157, *w30=w+20170, *w31=w+20183, *w32=w+20187, *w33=w+20194, *w34=w+20207, *w35=w+20220, *w36=w+20233;
+  casadi_real *w37=w+20239, *w38=w+20244, *w39=w+20257, *w40=w+20270, *w41=w+20283, *w42=w+20291, *w43=w+20304, *w44=w+20317, *w45=w+20330, *w46=w+20340, *w47=w+20353, *w48=w+20366;
+  casadi_real *w49=w+20379, *w50=w+20392, *w51=w+20678, *w53=w+20964, *w54=w+20967, *w55=w+20985, *w56=w+21007, *w58=w+21029, *w59=w+21041, *w60=w+21047;
+  const casadi_real **arg1=arg+4, *cr, *cs, *wr01, *wr02, *wr05, *wr07, *wr09, *wr20, *wr52;
+  int flag, mid;
+  /* #0: @0 = zeros(3x1) */
+  casadi_clear(w00, 3);
+  /* #1: @1 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr01 = casadi_c4;
+  /* #2: @2 = sparse: 13-by-13, 13 nnz
+   (0, 0) -> 2.2
+   (1, 1) -> 2.2
+   (2, 2) -> 2.2
+   (3, 3) -> 2.2
+   (4, 4) -> 2.2
+   (5, 5) -> 2.2
+   (6, 6) -> 2.2
+   (7, 7) -> 2.2
+   (8, 8) -> 2.2
+   (9, 9) -> 2.2
+   (10, 10) -> 2.2
+   (11, 11) -> 2.2
+   (12, 12) -> 1 */
+  wr02 = casadi_c0;
+  /* #3: @3 = -0.2 */
+  w03 = -2.0000000000000001e-01;
+  /* #4: @4 = input[2][0] */
+  casadi_copy(arg[2], 6, w04);
+  /* #5: @5 = horzcat(@4, @4) */
+  rr=w05;
+  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w04; i<6; ++i) *rr++ = *cs++;
+  /* #6: @6 = @5' */
+  for (i=0, rr=w06, cs=w05; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #7: @6 = vec(@6) */
+  /* #8: @5 = (@3*@6) */
+  for (i=0, rr=w05, cs=w06; i<12; ++i) (*rr++)  = (w03*(*cs++));
+  /* #9: @7 = input[1][0] */
+  wr07 = arg[1] ? arg[1] : casadi_zeros;
+  /* #10: @5 = (@5*@7) */
+  for (i=0, rr=w05, cs=wr07; i<12; ++i) (*rr++) *= (*cs++);
+  /* #11: @3 = 1.5 */
+  w03 = 1.5000000000000000e+00;
+  /* #12: @5 = (@5/@3) */
+  for (i=0, rr=w05; i<12; ++i) (*rr++) /= w03;
+  /* #13: @3 = -1000 */
+  w03 = -1000.;
+  /* #14: @8 = vertcat(@5, @3) */
+  rr=w08;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w03;
+  /* #15: @9 = 
+  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
+   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
+   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
+  wr09 = casadi_c4;
+  /* #16: @3 = 0 */
+  w03 = 0.;
+  /* #17: @10 = input[0][0] */
+  casadi_copy(arg[0], 3, w10);
+  /* #18: @11 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w11);
+  /* #19: @11 = (@10/@11) */
+  for (i=0, rr=w11, cr=w10, cs=w11; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
+  /* #20: @12 = fabs(@11) */
+  for (i=0, rr=w12, cs=w11; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #21: @13 = max(@12) */
+  w13 = casadi_mmax(w12, 3, 1);
+  /* #22: @3 = (@3<@13) */
+  w03  = (w03<w13);
+  /* #23: @14 = 1e-300 */
+  w14 = 1.0000000000000000e-300;
+  /* #24: @14 = fmax(@14,@13) */
+  w14  = casadi_fmax(w14,w13);
+  /* #25: @11 = (@11/@14) */
+  for (i=0, rr=w11; i<3; ++i) (*rr++) /= w14;
+  /* #26: @14 = 1e-300 */
+  w14 = 1.0000000000000000e-300;
+  /* #27: @15 = ||@11||_F */
+  w15 = casadi_norm_2(3, w11);
+  /* #28: @14 = fmax(@14,@15) */
+  w14  = casadi_fmax(w14,w15);
+  /* #29: @11 = (@11/@14) */
+  for (i=0, rr=w11; i<3; ++i) (*rr++) /= w14;
+  /* #30: @12 = (@3?@11:0) */
+  for (i=0, rr=w12, cs=w11; i<3; ++i) (*rr++)  = (w03?cs[i]:0);
+  /* #31: @12 = (-@12) */
+  for (i=0, rr=w12, cs=w12; i<3; ++i) *rr++ = (- *cs++ );
+  /* #32: @16 = horzcat(@9, @12) */
+  rr=w16;
+  for (i=0, cs=wr09; i<36; ++i) *rr++ = *cs++;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #33: @17 = @16' */
+  for (i=0, rr=w17, cs=w16; i<13; ++i) for (j=0; j<3; ++j) rr[i+j*13] = *cs++;
+  /* #34: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #35: @18 = -1 */
+  w18 = -1.;
+  /* #36: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #37: @20 = input[3][0] */
+  wr20 = arg[3] ? arg[3] : casadi_zeros;
+  /* #38: @5 = @20[:12] */
+  wr05 = wr20+0;
+  /* #39: @5 = reshape(@5) */
+  /* #40: @21 = @5[1] */
+  w21 = wr05[1];
+  /* #41: @22 = @5[0] */
+  w22 = wr05[0];
+  /* #42: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #43: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #44: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #45: @19 = (@19+@21) */
+  w19 += w21;
+  /* #46: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #47: @18 = (@18+@19) */
+  w18 += w19;
+  /* #48: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #49: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #50: @18 = 128 */
+  w18 = 128.;
+  /* #51: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #52: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #53: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #54: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #55: @20 = horzcat(@18, @14, @23) */
+  rr=w20;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #56: @20 = @20' */
+  /* #57: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #58: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #59: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #60: @14 = 128 */
+  w14 = 128.;
+  /* #61: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #62: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #63: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #64: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #65: @24 = horzcat(@14, @18, @23) */
+  rr=w24;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #66: @24 = @24' */
+  /* #67: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #68: @18 = 1 */
+  w18 = 1.;
+  /* #69: @18 = (@18+@19) */
+  w18 += w19;
+  /* #70: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #71: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #72: @18 = 128 */
+  w18 = 128.;
+  /* #73: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #74: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #75: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #76: @23 = zeros(1x11) */
+  casadi_clear(w23, 11);
+  /* #77: @25 = horzcat(@18, @14, @23) */
+  rr=w25;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w23; i<11; ++i) *rr++ = *cs++;
+  /* #78: @25 = @25' */
+  /* #79: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #80: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #81: @14 = -1 */
+  w14 = -1.;
+  /* #82: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #83: @21 = @5[3] */
+  w21 = wr05[3];
+  /* #84: @22 = @5[2] */
+  w22 = wr05[2];
+  /* #85: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #86: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #87: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #88: @19 = (@19+@21) */
+  w19 += w21;
+  /* #89: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #90: @14 = (@14+@19) */
+  w14 += w19;
+  /* #91: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #92: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #93: @14 = 128 */
+  w14 = 128.;
+  /* #94: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #95: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #96: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #97: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #98: @28 = horzcat(@26, @14, @18, @27) */
+  rr=w28;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #99: @28 = @28' */
+  /* #100: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #101: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #102: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #103: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #104: @18 = 128 */
+  w18 = 128.;
+  /* #105: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #106: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #107: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #108: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #109: @29 = horzcat(@26, @18, @14, @27) */
+  rr=w29;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #110: @29 = @29' */
+  /* #111: @26 = zeros(1x2) */
+  casadi_clear(w26, 2);
+  /* #112: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #113: @14 = 1 */
+  w14 = 1.;
+  /* #114: @14 = (@14+@19) */
+  w14 += w19;
+  /* #115: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #116: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #117: @14 = 128 */
+  w14 = 128.;
+  /* #118: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #119: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #120: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #121: @27 = zeros(1x9) */
+  casadi_clear(w27, 9);
+  /* #122: @30 = horzcat(@26, @14, @18, @27) */
+  rr=w30;
+  for (i=0, cs=w26; i<2; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w27; i<9; ++i) *rr++ = *cs++;
+  /* #123: @30 = @30' */
+  /* #124: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #125: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #126: @18 = -1 */
+  w18 = -1.;
+  /* #127: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #128: @21 = @5[5] */
+  w21 = wr05[5];
+  /* #129: @22 = @5[4] */
+  w22 = wr05[4];
+  /* #130: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #131: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #132: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #133: @19 = (@19+@21) */
+  w19 += w21;
+  /* #134: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #135: @18 = (@18+@19) */
+  w18 += w19;
+  /* #136: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #137: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #138: @18 = 128 */
+  w18 = 128.;
+  /* #139: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #140: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #141: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #142: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #143: @33 = horzcat(@31, @18, @14, @32) */
+  rr=w33;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #144: @33 = @33' */
+  /* #145: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #146: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #147: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #148: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #149: @14 = 128 */
+  w14 = 128.;
+  /* #150: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #151: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #152: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #153: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #154: @34 = horzcat(@31, @14, @18, @32) */
+  rr=w34;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #155: @34 = @34' */
+  /* #156: @31 = zeros(1x4) */
+  casadi_clear(w31, 4);
+  /* #157: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #158: @18 = 1 */
+  w18 = 1.;
+  /* #159: @18 = (@18+@19) */
+  w18 += w19;
+  /* #160: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #161: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #162: @18 = 128 */
+  w18 = 128.;
+  /* #163: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #164: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #165: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #166: @32 = zeros(1x7) */
+  casadi_clear(w32, 7);
+  /* #167: @35 = horzcat(@31, @18, @14, @32) */
+  rr=w35;
+  for (i=0, cs=w31; i<4; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w32; i<7; ++i) *rr++ = *cs++;
+  /* #168: @35 = @35' */
+  /* #169: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #170: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #171: @14 = -1 */
+  w14 = -1.;
+  /* #172: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #173: @21 = @5[7] */
+  w21 = wr05[7];
+  /* #174: @22 = @5[6] */
+  w22 = wr05[6];
+  /* #175: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #176: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #177: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #178: @19 = (@19+@21) */
+  w19 += w21;
+  /* #179: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #180: @14 = (@14+@19) */
+  w14 += w19;
+  /* #181: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #182: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #183: @14 = 128 */
+  w14 = 128.;
+  /* #184: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #185: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #186: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #187: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #188: @38 = horzcat(@36, @14, @18, @37) */
+  rr=w38;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #189: @38 = @38' */
+  /* #190: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #191: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #192: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #193: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #194: @18 = 128 */
+  w18 = 128.;
+  /* #195: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #196: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #197: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #198: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #199: @39 = horzcat(@36, @18, @14, @37) */
+  rr=w39;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #200: @39 = @39' */
+  /* #201: @36 = zeros(1x6) */
+  casadi_clear(w36, 6);
+  /* #202: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #203: @14 = 1 */
+  w14 = 1.;
+  /* #204: @14 = (@14+@19) */
+  w14 += w19;
+  /* #205: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #206: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #207: @14 = 128 */
+  w14 = 128.;
+  /* #208: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #209: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #210: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #211: @37 = zeros(1x5) */
+  casadi_clear(w37, 5);
+  /* #212: @40 = horzcat(@36, @14, @18, @37) */
+  rr=w40;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w37; i<5; ++i) *rr++ = *cs++;
+  /* #213: @40 = @40' */
+  /* #214: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #215: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #216: @18 = -1 */
+  w18 = -1.;
+  /* #217: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #218: @21 = @5[9] */
+  w21 = wr05[9];
+  /* #219: @22 = @5[8] */
+  w22 = wr05[8];
+  /* #220: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #221: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #222: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #223: @19 = (@19+@21) */
+  w19 += w21;
+  /* #224: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #225: @18 = (@18+@19) */
+  w18 += w19;
+  /* #226: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #227: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #228: @18 = 128 */
+  w18 = 128.;
+  /* #229: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #230: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #231: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #232: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #233: @42 = horzcat(@41, @18, @14, @12) */
+  rr=w42;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #234: @42 = @42' */
+  /* #235: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #236: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #237: @14 = (2.*@19) */
+  w14 = (2.* w19 );
+  /* #238: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #239: @14 = 128 */
+  w14 = 128.;
+  /* #240: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #241: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #242: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #243: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #244: @43 = horzcat(@41, @14, @18, @12) */
+  rr=w43;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #245: @43 = @43' */
+  /* #246: @41 = zeros(1x8) */
+  casadi_clear(w41, 8);
+  /* #247: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #248: @18 = 1 */
+  w18 = 1.;
+  /* #249: @18 = (@18+@19) */
+  w18 += w19;
+  /* #250: @18 = (2.*@18) */
+  w18 = (2.* w18 );
+  /* #251: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #252: @18 = 128 */
+  w18 = 128.;
+  /* #253: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #254: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #255: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #256: @12 = zeros(1x3) */
+  casadi_clear(w12, 3);
+  /* #257: @44 = horzcat(@41, @18, @14, @12) */
+  rr=w44;
+  for (i=0, cs=w41; i<8; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  /* #258: @44 = @44' */
+  /* #259: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #260: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #261: @14 = -1 */
+  w14 = -1.;
+  /* #262: @19 = 0.5 */
+  w19 = 5.0000000000000000e-01;
+  /* #263: @21 = @5[11] */
+  w21 = wr05[11];
+  /* #264: @22 = @5[10] */
+  w22 = wr05[10];
+  /* #265: @21 = atan2(@21,@22) */
+  w21  = atan2(w21,w22);
+  /* #266: @22 = 0.0490874 */
+  w22 = 4.9087385212340517e-02;
+  /* #267: @21 = (@21/@22) */
+  w21 /= w22;
+  /* #268: @19 = (@19+@21) */
+  w19 += w21;
+  /* #269: @19 = floor(@19) */
+  w19 = floor( w19 );
+  /* #270: @14 = (@14+@19) */
+  w14 += w19;
+  /* #271: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #272: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #273: @14 = 128 */
+  w14 = 128.;
+  /* #274: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #275: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #276: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #277: @21 = 0 */
+  w21 = 0.;
+  /* #278: @46 = horzcat(@45, @14, @18, @21) */
+  rr=w46;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  *rr++ = w21;
+  /* #279: @46 = @46' */
+  /* #280: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #281: @14 = 3.14159 */
+  w14 = 3.1415926535897931e+00;
+  /* #282: @18 = (2.*@19) */
+  w18 = (2.* w19 );
+  /* #283: @14 = (@14*@18) */
+  w14 *= w18;
+  /* #284: @18 = 128 */
+  w18 = 128.;
+  /* #285: @14 = (@14/@18) */
+  w14 /= w18;
+  /* #286: @18 = cos(@14) */
+  w18 = cos( w14 );
+  /* #287: @14 = sin(@14) */
+  w14 = sin( w14 );
+  /* #288: @21 = 0 */
+  w21 = 0.;
+  /* #289: @47 = horzcat(@45, @18, @14, @21) */
+  rr=w47;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w18;
+  *rr++ = w14;
+  *rr++ = w21;
+  /* #290: @47 = @47' */
+  /* #291: @45 = zeros(1x10) */
+  casadi_clear(w45, 10);
+  /* #292: @18 = 3.14159 */
+  w18 = 3.1415926535897931e+00;
+  /* #293: @14 = 1 */
+  w14 = 1.;
+  /* #294: @14 = (@14+@19) */
+  w14 += w19;
+  /* #295: @14 = (2.*@14) */
+  w14 = (2.* w14 );
+  /* #296: @18 = (@18*@14) */
+  w18 *= w14;
+  /* #297: @14 = 128 */
+  w14 = 128.;
+  /* #298: @18 = (@18/@14) */
+  w18 /= w14;
+  /* #299: @14 = cos(@18) */
+  w14 = cos( w18 );
+  /* #300: @18 = sin(@18) */
+  w18 = sin( w18 );
+  /* #301: @19 = 0 */
+  w19 = 0.;
+  /* #302: @48 = horzcat(@45, @14, @18, @19) */
+  rr=w48;
+  for (i=0, cs=w45; i<10; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  *rr++ = w18;
+  *rr++ = w19;
+  /* #303: @48 = @48' */
+  /* #304: @5 = zeros(1x12) */
+  casadi_clear(w05, 12);
+  /* #305: @14 = 1 */
+  w14 = 1.;
+  /* #306: @49 = horzcat(@5, @14) */
+  rr=w49;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #307: @49 = @49' */
+  /* #308: @50 = horzcat(@17, @20, @24, @25, @28, @29, @30, @33, @34, @35, @38, @39, @40, @42, @43, @44, @46, @47, @48, @49) */
+  rr=w50;
+  for (i=0, cs=w17; i<39; ++i) *rr++ = *cs++;
+  for (i=0, cs=w20; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w24; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w25; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w28; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w29; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w30; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w33; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w34; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w35; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w38; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w39; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w40; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w42; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w43; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w44; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w46; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w47; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w48; i<13; ++i) *rr++ = *cs++;
+  for (i=0, cs=w49; i<13; ++i) *rr++ = *cs++;
+  /* #309: @51 = @50' */
+  for (i=0, rr=w51, cs=w50; i<22; ++i) for (j=0; j<13; ++j) rr[i+j*22] = *cs++;
+  /* #310: @52 = [0, 0, 0, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, -1e+20, 0] */
+  wr52 = casadi_c5;
+  /* #311: @12 = zeros(3x1) */
+  casadi_clear(w12, 3);
+  /* #312: @14 = 0.999699 */
+  w14 = 9.9969881869620425e-01;
+  /* #313: @53 = ones(3x1) */
+  casadi_fill(w53, 3, 1.);
+  /* #314: @54 = kron(@4, @53) */
+  casadi_kron_dense(w04, 6, 1, w53, 3, 1, w54);
+  /* #315: @54 = (@14*@54) */
+  for (i=0, rr=w54, cs=w54; i<18; ++i) (*rr++)  = (w14*(*cs++));
+  /* #316: @14 = 1e+20 */
+  w14 = 1.0000000000000000e+20;
+  /* #317: @13 = (@13*@15) */
+  w13 *= w15;
+  /* #318: @14 = fmin(@14,@13) */
+  w14  = casadi_fmin(w14,w13);
+  /* #319: @55 = vertcat(@12, @54, @14) */
+  rr=w55;
+  for (i=0, cs=w12; i<3; ++i) *rr++ = *cs++;
+  for (i=0, cs=w54; i<18; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #320: @5 = (-@6) */
+  for (i=0, rr=w05, cs=w06; i<12; ++i) *rr++ = (- *cs++ );
+  /* #321: @13 = 0 */
+  w13 = 0.;
+  /* #322: @20 = vertcat(@5, @13) */
+  rr=w20;
+  for (i=0, cs=w05; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w13;
+  /* #323: @24 = vertcat(@6, @14) */
+  rr=w24;
+  for (i=0, cs=w06; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #324: @25 = zeros(13x1) */
+  casadi_clear(w25, 13);
+  /* #325: @28 = zeros(13x1) */
+  casadi_clear(w28, 13);
+  /* #326: @56 = zeros(22x1) */
+  casadi_clear(w56, 22);
+  /* #327: @57 = 0x0 */
+  /* #328: {@29, NULL, NULL, NULL} = allocation_qpsol_window(@2, @8, @51, @52, @55, @20, @24, @25, @28, @56, @57, @57) */
+  arg1[0]=wr02;
+  arg1[1]=w08;
+  arg1[2]=w51;
+  arg1[3]=wr52;
+  arg1[4]=w55;
+  arg1[5]=w20;
+  arg1[6]=w24;
+  arg1[7]=w25;
+  arg1[8]=w28;
+  arg1[9]=w56;
+  arg1[10]=0;
+  arg1[11]=0;
+  res1[0]=w29;
+  res1[1]=0;
+  res1[2]=0;
+  res1[3]=0;
+  mid = casadi_f9_checkout();
+  if (mid<0) return 1;
+  flag = casadi_f9(arg1, res1, iw, w, mid);
+  casadi_f9_release(mid);
+  if (flag) return 1;
+  /* #329: @5 = @29[:12] */
+  for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
+  /* #330: @0 = mac(@1,@5,@0) */
+  casadi_mtimes_dense(wr01, 3, 12, w05, 1, w00, 0);
+  /* #331: @13 = @29[12] */
+  for (rr=(&w13), cs=w29+12; cs!=w29+13; cs+=1) *rr++ = *cs;
+  /* #332: @11 = (@13*@11) */
+  for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w13*(*cs++));
+  /* #333: @11 = (@3?@11:0) */
+  for (i=0, rr=w11, cs=w11; i<3; ++i) (*rr++)  = (w03?cs[i]:0);
+  /* #334: @0 = (@0-@11) */
+  for (i=0, rr=w00, cs=w11; i<3; ++i) (*rr++) -= (*cs++);
+  /* #335: @0 = fabs(@0) */
+  for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #336: @3 = max(@0) */
+  w03 = casadi_mmax(w00, 3, 1);
+  /* #337: @15 = 1e-06 */
+  w15 = 9.9999999999999995e-07;
+  /* #338: @3 = (@3<=@15) */
+  w03  = (w03<=w15);
+  /* #339: @58 = ones(12x1) */
+  casadi_fill(w58, 12, 1.);
+  /* #340: @58 = (@58-@6) */
+  for (i=0, rr=w58, cs=w06; i<12; ++i) (*rr++) -= (*cs++);
+  /* #341: @58 = (@58*@5) */
+  for (i=0, rr=w58, cs=w05; i<12; ++i) (*rr++) *= (*cs++);
+  /* #342: @58 = fabs(@58) */
+  for (i=0, rr=w58, cs=w58; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #343: @15 = max(@58) */
+  w15 = casadi_mmax(w58, 12, 1);
+  /* #344: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #345: @15 = (@15<=@18) */
+  w15  = (w15<=w18);
+  /* #346: @3 = (@3&&@15) */
+  w03  = (w03&&w15);
+  /* #347: @15 = -1e-06 */
+  w15 = -9.9999999999999995e-07;
+  /* #348: @15 = (@15<=@13) */
+  w15  = (w15<=w13);
+  /* #349: @18 = 1e-06 */
+  w18 = 9.9999999999999995e-07;
+  /* #350: @18 = (@18+@14) */
+  w18 += w14;
+  /* #351: @13 = (@13<=@18) */
+  w13  = (w13<=w18);
+  /* #352: @15 = (@15&&@13) */
+  w15  = (w15&&w13);
+  /* #353: @13 = 0.0490874 */
+  w13 = 4.9087385212340517e-02;
+  /* #354: @36 = all_0.5(1x6) */
+  casadi_fill(w36, 6, 5.0000000000000000e-01);
+  /* #355: @5 = reshape(@5) */
+  /* #356: @59 = @5[1:13:2] */
+  for (rr=w59, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
+  /* #357: @60 = @5[:12:2] */
+  for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
+  /* #358: @59 = atan2(@59,@60) */
+  for (i=0, rr=w59, cr=w59, cs=w60; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
+  /* #359: @18 = 0.0490874 */
+  w18 = 4.9087385212340517e-02;
+  /* #360: @59 = (@59/@18) */
+  for (i=0, rr=w59; i<6; ++i) (*rr++) /= w18;
+  /* #361: @36 = (@36+@59) */
+  for (i=0, rr=w36, cs=w59; i<6; ++i) (*rr++) += (*cs++);
+  /* #362: @36 = floor(@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = floor( *cs++ );
+  /* #363: @36 = (@13*@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) (*rr++)  = (w13*(*cs++));
+  /* #364: @59 = cos(@36) */
+  for (i=0, rr=w59, cs=w36; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #365: @60 = @5[:12:2] */
+  for (rr=w60, cs=w05+0; cs!=w05+12; cs+=2) *rr++ = *cs;
+  /* #366: @59 = (@59*@60) */
+  for (i=0, rr=w59, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
+  /* #367: @36 = sin(@36) */
+  for (i=0, rr=w36, cs=w36; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #368: @60 = @5[1:13:2] */
+  for (rr=w60, cs=w05+1; cs!=w05+13; cs+=2) *rr++ = *cs;
+  /* #369: @36 = (@36*@60) */
+  for (i=0, rr=w36, cs=w60; i<6; ++i) (*rr++) *= (*cs++);
+  /* #370: @59 = (@59+@36) */
+  for (i=0, rr=w59, cs=w36; i<6; ++i) (*rr++) += (*cs++);
+  /* #371: @13 = max(@59) */
+  w13 = casadi_mmax(w59, 6, 1);
+  /* #372: @18 = 0.9997 */
+  w18 = 9.9969981869620428e-01;
+  /* #373: @13 = (@13<=@18) */
+  w13  = (w13<=w18);
+  /* #374: @15 = (@15&&@13) */
+  w15  = (w15&&w13);
+  /* #375: @3 = (@3&&@15) */
+  w03  = (w03&&w15);
+  /* #376: @2 = allocation_window2_or_more(@3, @10, @7, @4, @29) */
+  arg1[0]=(&w03);
+  arg1[1]=w10;
+  arg1[2]=wr07;
+  arg1[3]=w04;
+  arg1[4]=w29;
+  res1[0]=w02;
+  if (casadi_f12(arg1, res1, iw, w, 0)) return 1;
+  /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
 void casadi_f11_incref(void) {
+  casadi_f9_incref();
   casadi_f12_incref();
-  casadi_f13_incref();
 }
 
 void casadi_f11_decref(void) {
+  casadi_f9_decref();
   casadi_f12_decref();
-  casadi_f13_decref();
 }
 
 /* allocation_window1_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
   } else {
     if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
   }
@@ -4199,13 +5963,13 @@ void casadi_f10_decref(void) {
 /* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
 static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+18695, *w02=w+18698, *w04=w+18701, w05, *w06=w+18714, *w07=w+18720;
-  casadi_real *w08=w+18732, *w09=w+18744, *w10=w+18756, *w12=w+18769, *w13=w+18772, *w14=w+18775, w15, w16, w17, *w18=w+18778, *w19=w+18781, *w20=w+18784;
-  casadi_real *w21=w+18823, w22, w23, *w24=w+18862, *w25=w+18868, w26, *w27=w+18870, *w28=w+18876, *w29=w+18888, *w30=w+18900, *w31=w+18909, *w32=w+18918;
-  casadi_real *w33=w+18927, *w35=w+18963, *w36=w+18975, w37, *w38=w+18978, *w39=w+18989, *w40=w+19002, *w41=w+19015, *w42=w+19028, *w43=w+19041, *w44=w+19054, *w45=w+19067;
-  casadi_real *w46=w+19071, *w47=w+19078, *w48=w+19091, *w49=w+19104, *w50=w+19117, *w51=w+19122, *w52=w+19135, *w53=w+19148, *w54=w+19161, *w55=w+19169, *w56=w+19182, *w57=w+19195;
-  casadi_real *w58=w+19208, *w59=w+19218, *w60=w+19231, *w61=w+19244, *w62=w+19257, *w63=w+19270, *w64=w+19556, *w66=w+19842, *w67=w+19860, *w68=w+19882, *w70=w+19904, *w71=w+19910;
-  casadi_real w72, w73, *w74=w+19924;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+21167, *w02=w+21170, *w04=w+21173, w05, *w06=w+21186, *w07=w+21192;
+  casadi_real *w08=w+21204, *w09=w+21216, *w10=w+21228, *w12=w+21241, *w13=w+21244, *w14=w+21247, w15, w16, w17, *w18=w+21250, *w19=w+21253, *w20=w+21256;
+  casadi_real *w21=w+21295, w22, w23, *w24=w+21334, *w25=w+21340, w26, *w27=w+21342, *w28=w+21348, *w29=w+21360, *w30=w+21372, *w31=w+21381, *w32=w+21390;
+  casadi_real *w33=w+21399, *w35=w+21435, *w36=w+21447, w37, *w38=w+21450, *w39=w+21461, *w40=w+21474, *w41=w+21487, *w42=w+21500, *w43=w+21513, *w44=w+21526, *w45=w+21539;
+  casadi_real *w46=w+21543, *w47=w+21550, *w48=w+21563, *w49=w+21576, *w50=w+21589, *w51=w+21594, *w52=w+21607, *w53=w+21620, *w54=w+21633, *w55=w+21641, *w56=w+21654, *w57=w+21667;
+  casadi_real *w58=w+21680, *w59=w+21690, *w60=w+21703, *w61=w+21716, *w62=w+21729, *w63=w+21742, *w64=w+22028, *w66=w+22314, *w67=w+22332, *w68=w+22354, *w70=w+22376, *w71=w+22382;
+  casadi_real w72, w73, *w74=w+22396;
   const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr07, *wr09, *wr11, *wr30, *wr31;
   const casadi_real *wr33, *wr34, *wr65;
   int flag, mid;
@@ -5080,18 +6844,26 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   for (i=0, cs=w19; i<3; ++i) *rr++ = *cs++;
   for (i=0, cs=w66; i<18; ++i) *rr++ = *cs++;
   *rr++ = w16;
-  /* #363: @39 = -inf(13x1) */
-  casadi_fill(w39, 13, -casadi_inf);
-  /* #364: @40 = inf(13x1) */
-  casadi_fill(w40, 13, casadi_inf);
-  /* #365: @41 = zeros(13x1) */
+  /* #363: @7 = (-@8) */
+  for (i=0, rr=w07, cs=w08; i<12; ++i) *rr++ = (- *cs++ );
+  /* #364: @15 = 0 */
+  w15 = 0.;
+  /* #365: @39 = vertcat(@7, @15) */
+  rr=w39;
+  for (i=0, cs=w07; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w15;
+  /* #366: @40 = vertcat(@8, @16) */
+  rr=w40;
+  for (i=0, cs=w08; i<12; ++i) *rr++ = *cs++;
+  *rr++ = w16;
+  /* #367: @41 = zeros(13x1) */
   casadi_clear(w41, 13);
-  /* #366: @42 = zeros(13x1) */
+  /* #368: @42 = zeros(13x1) */
   casadi_clear(w42, 13);
-  /* #367: @68 = zeros(22x1) */
+  /* #369: @68 = zeros(22x1) */
   casadi_clear(w68, 22);
-  /* #368: @69 = 0x0 */
-  /* #369: {@43, NULL, NULL, NULL} = allocation_qpsol_window1(@4, @10, @64, @65, @67, @39, @40, @41, @42, @68, @69, @69) */
+  /* #370: @69 = 0x0 */
+  /* #371: {@43, NULL, NULL, NULL} = allocation_qpsol_window(@4, @10, @64, @65, @67, @39, @40, @41, @42, @68, @69, @69) */
   arg1[0]=wr04;
   arg1[1]=w10;
   arg1[2]=w64;
@@ -5113,100 +6885,100 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   flag = casadi_f9(arg1, res1, iw, w, mid);
   casadi_f9_release(mid);
   if (flag) return 1;
-  /* #370: @7 = @43[:12] */
+  /* #372: @7 = @43[:12] */
   for (rr=w07, cs=w43+0; cs!=w43+12; cs+=1) *rr++ = *cs;
-  /* #371: @2 = mac(@3,@7,@2) */
+  /* #373: @2 = mac(@3,@7,@2) */
   casadi_mtimes_dense(wr03, 3, 12, w07, 1, w02, 0);
-  /* #372: @15 = @43[12] */
+  /* #374: @15 = @43[12] */
   for (rr=(&w15), cs=w43+12; cs!=w43+13; cs+=1) *rr++ = *cs;
-  /* #373: @19 = (@15*@14) */
+  /* #375: @19 = (@15*@14) */
   for (i=0, rr=w19, cs=w14; i<3; ++i) (*rr++)  = (w15*(*cs++));
-  /* #374: @19 = (@5?@19:0) */
+  /* #376: @19 = (@5?@19:0) */
   for (i=0, rr=w19, cs=w19; i<3; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #375: @2 = (@2-@19) */
+  /* #377: @2 = (@2-@19) */
   for (i=0, rr=w02, cs=w19; i<3; ++i) (*rr++) -= (*cs++);
-  /* #376: @2 = fabs(@2) */
+  /* #378: @2 = fabs(@2) */
   for (i=0, rr=w02, cs=w02; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #377: @17 = max(@2) */
+  /* #379: @17 = max(@2) */
   w17 = casadi_mmax(w02, 3, 1);
-  /* #378: @22 = 1e-06 */
+  /* #380: @22 = 1e-06 */
   w22 = 9.9999999999999995e-07;
-  /* #379: @17 = (@17<=@22) */
+  /* #381: @17 = (@17<=@22) */
   w17  = (w17<=w22);
-  /* #380: @28 = ones(12x1) */
+  /* #382: @28 = ones(12x1) */
   casadi_fill(w28, 12, 1.);
-  /* #381: @28 = (@28-@8) */
+  /* #383: @28 = (@28-@8) */
   for (i=0, rr=w28, cs=w08; i<12; ++i) (*rr++) -= (*cs++);
-  /* #382: @28 = (@28*@7) */
+  /* #384: @28 = (@28*@7) */
   for (i=0, rr=w28, cs=w07; i<12; ++i) (*rr++) *= (*cs++);
-  /* #383: @28 = fabs(@28) */
+  /* #385: @28 = fabs(@28) */
   for (i=0, rr=w28, cs=w28; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #384: @22 = max(@28) */
+  /* #386: @22 = max(@28) */
   w22 = casadi_mmax(w28, 12, 1);
-  /* #385: @23 = 1e-06 */
+  /* #387: @23 = 1e-06 */
   w23 = 9.9999999999999995e-07;
-  /* #386: @22 = (@22<=@23) */
+  /* #388: @22 = (@22<=@23) */
   w22  = (w22<=w23);
-  /* #387: @17 = (@17&&@22) */
+  /* #389: @17 = (@17&&@22) */
   w17  = (w17&&w22);
-  /* #388: @22 = -1e-06 */
+  /* #390: @22 = -1e-06 */
   w22 = -9.9999999999999995e-07;
-  /* #389: @22 = (@22<=@15) */
+  /* #391: @22 = (@22<=@15) */
   w22  = (w22<=w15);
-  /* #390: @23 = 1e-06 */
+  /* #392: @23 = 1e-06 */
   w23 = 9.9999999999999995e-07;
-  /* #391: @23 = (@23+@16) */
+  /* #393: @23 = (@23+@16) */
   w23 += w16;
-  /* #392: @15 = (@15<=@23) */
+  /* #394: @15 = (@15<=@23) */
   w15  = (w15<=w23);
-  /* #393: @22 = (@22&&@15) */
+  /* #395: @22 = (@22&&@15) */
   w22  = (w22&&w15);
-  /* #394: @15 = 0.0490874 */
+  /* #396: @15 = 0.0490874 */
   w15 = 4.9087385212340517e-02;
-  /* #395: @27 = all_0.5(1x6) */
+  /* #397: @27 = all_0.5(1x6) */
   casadi_fill(w27, 6, 5.0000000000000000e-01);
-  /* #396: @7 = reshape(@7) */
-  /* #397: @24 = @7[1:13:2] */
+  /* #398: @7 = reshape(@7) */
+  /* #399: @24 = @7[1:13:2] */
   for (rr=w24, cs=w07+1; cs!=w07+13; cs+=2) *rr++ = *cs;
-  /* #398: @70 = @7[:12:2] */
+  /* #400: @70 = @7[:12:2] */
   for (rr=w70, cs=w07+0; cs!=w07+12; cs+=2) *rr++ = *cs;
-  /* #399: @24 = atan2(@24,@70) */
+  /* #401: @24 = atan2(@24,@70) */
   for (i=0, rr=w24, cr=w24, cs=w70; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
-  /* #400: @23 = 0.0490874 */
+  /* #402: @23 = 0.0490874 */
   w23 = 4.9087385212340517e-02;
-  /* #401: @24 = (@24/@23) */
+  /* #403: @24 = (@24/@23) */
   for (i=0, rr=w24; i<6; ++i) (*rr++) /= w23;
-  /* #402: @27 = (@27+@24) */
+  /* #404: @27 = (@27+@24) */
   for (i=0, rr=w27, cs=w24; i<6; ++i) (*rr++) += (*cs++);
-  /* #403: @27 = floor(@27) */
+  /* #405: @27 = floor(@27) */
   for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = floor( *cs++ );
-  /* #404: @27 = (@15*@27) */
+  /* #406: @27 = (@15*@27) */
   for (i=0, rr=w27, cs=w27; i<6; ++i) (*rr++)  = (w15*(*cs++));
-  /* #405: @24 = cos(@27) */
+  /* #407: @24 = cos(@27) */
   for (i=0, rr=w24, cs=w27; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #406: @70 = @7[:12:2] */
+  /* #408: @70 = @7[:12:2] */
   for (rr=w70, cs=w07+0; cs!=w07+12; cs+=2) *rr++ = *cs;
-  /* #407: @24 = (@24*@70) */
+  /* #409: @24 = (@24*@70) */
   for (i=0, rr=w24, cs=w70; i<6; ++i) (*rr++) *= (*cs++);
-  /* #408: @27 = sin(@27) */
+  /* #410: @27 = sin(@27) */
   for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #409: @70 = @7[1:13:2] */
+  /* #411: @70 = @7[1:13:2] */
   for (rr=w70, cs=w07+1; cs!=w07+13; cs+=2) *rr++ = *cs;
-  /* #410: @27 = (@27*@70) */
+  /* #412: @27 = (@27*@70) */
   for (i=0, rr=w27, cs=w70; i<6; ++i) (*rr++) *= (*cs++);
-  /* #411: @24 = (@24+@27) */
+  /* #413: @24 = (@24+@27) */
   for (i=0, rr=w24, cs=w27; i<6; ++i) (*rr++) += (*cs++);
-  /* #412: @15 = max(@24) */
+  /* #414: @15 = max(@24) */
   w15 = casadi_mmax(w24, 6, 1);
-  /* #413: @23 = 0.9997 */
+  /* #415: @23 = 0.9997 */
   w23 = 9.9969981869620428e-01;
-  /* #414: @15 = (@15<=@23) */
+  /* #416: @15 = (@15<=@23) */
   w15  = (w15<=w23);
-  /* #415: @22 = (@22&&@15) */
+  /* #417: @22 = (@22&&@15) */
   w22  = (w22&&w15);
-  /* #416: @17 = (@17&&@22) */
+  /* #418: @17 = (@17&&@22) */
   w17  = (w17&&w22);
-  /* #417: @4 = allocation_window1_or_more(@17, @12, @9, @6, @43) */
+  /* #419: @4 = allocation_window1_or_more(@17, @12, @9, @6, @43) */
   arg1[0]=(&w17);
   arg1[1]=w12;
   arg1[2]=wr09;
@@ -5214,220 +6986,220 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[4]=w43;
   res1[0]=w04;
   if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
-  /* #418: @9 = @4[:12] */
+  /* #420: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
-  /* #419: @0 = mac(@1,@9,@0) */
+  /* #421: @0 = mac(@1,@9,@0) */
   casadi_mtimes_dense(wr01, 3, 12, w09, 1, w00, 0);
-  /* #420: @17 = @4[12] */
+  /* #422: @17 = @4[12] */
   for (rr=(&w17), cs=w04+12; cs!=w04+13; cs+=1) *rr++ = *cs;
-  /* #421: @14 = (@17*@14) */
+  /* #423: @14 = (@17*@14) */
   for (i=0, rr=w14, cs=w14; i<3; ++i) (*rr++)  = (w17*(*cs++));
-  /* #422: @14 = (@5?@14:0) */
+  /* #424: @14 = (@5?@14:0) */
   for (i=0, rr=w14, cs=w14; i<3; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #423: @0 = (@0-@14) */
+  /* #425: @0 = (@0-@14) */
   for (i=0, rr=w00, cs=w14; i<3; ++i) (*rr++) -= (*cs++);
-  /* #424: @0 = fabs(@0) */
+  /* #426: @0 = fabs(@0) */
   for (i=0, rr=w00, cs=w00; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #425: @5 = max(@0) */
+  /* #427: @5 = max(@0) */
   w05 = casadi_mmax(w00, 3, 1);
-  /* #426: @22 = 1e-06 */
+  /* #428: @22 = 1e-06 */
   w22 = 9.9999999999999995e-07;
-  /* #427: @5 = (@5<=@22) */
+  /* #429: @5 = (@5<=@22) */
   w05  = (w05<=w22);
-  /* #428: @7 = ones(12x1) */
+  /* #430: @7 = ones(12x1) */
   casadi_fill(w07, 12, 1.);
-  /* #429: @7 = (@7-@8) */
+  /* #431: @7 = (@7-@8) */
   for (i=0, rr=w07, cs=w08; i<12; ++i) (*rr++) -= (*cs++);
-  /* #430: @7 = (@7*@9) */
+  /* #432: @7 = (@7*@9) */
   for (i=0, rr=w07, cs=w09; i<12; ++i) (*rr++) *= (*cs++);
-  /* #431: @7 = fabs(@7) */
+  /* #433: @7 = fabs(@7) */
   for (i=0, rr=w07, cs=w07; i<12; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #432: @22 = max(@7) */
+  /* #434: @22 = max(@7) */
   w22 = casadi_mmax(w07, 12, 1);
-  /* #433: @15 = 1e-06 */
+  /* #435: @15 = 1e-06 */
   w15 = 9.9999999999999995e-07;
-  /* #434: @22 = (@22<=@15) */
+  /* #436: @22 = (@22<=@15) */
   w22  = (w22<=w15);
-  /* #435: @5 = (@5&&@22) */
+  /* #437: @5 = (@5&&@22) */
   w05  = (w05&&w22);
-  /* #436: @22 = -1e-06 */
+  /* #438: @22 = -1e-06 */
   w22 = -9.9999999999999995e-07;
-  /* #437: @22 = (@22<=@17) */
+  /* #439: @22 = (@22<=@17) */
   w22  = (w22<=w17);
-  /* #438: @15 = 1e-06 */
+  /* #440: @15 = 1e-06 */
   w15 = 9.9999999999999995e-07;
-  /* #439: @15 = (@15+@16) */
+  /* #441: @15 = (@15+@16) */
   w15 += w16;
-  /* #440: @17 = (@17<=@15) */
+  /* #442: @17 = (@17<=@15) */
   w17  = (w17<=w15);
-  /* #441: @22 = (@22&&@17) */
+  /* #443: @22 = (@22&&@17) */
   w22  = (w22&&w17);
-  /* #442: @17 = 0.0490874 */
+  /* #444: @17 = 0.0490874 */
   w17 = 4.9087385212340517e-02;
-  /* #443: @24 = all_0.5(1x6) */
+  /* #445: @24 = all_0.5(1x6) */
   casadi_fill(w24, 6, 5.0000000000000000e-01);
-  /* #444: @9 = reshape(@9) */
-  /* #445: @27 = @9[1:13:2] */
+  /* #446: @9 = reshape(@9) */
+  /* #447: @27 = @9[1:13:2] */
   for (rr=w27, cs=w09+1; cs!=w09+13; cs+=2) *rr++ = *cs;
-  /* #446: @70 = @9[:12:2] */
+  /* #448: @70 = @9[:12:2] */
   for (rr=w70, cs=w09+0; cs!=w09+12; cs+=2) *rr++ = *cs;
-  /* #447: @27 = atan2(@27,@70) */
+  /* #449: @27 = atan2(@27,@70) */
   for (i=0, rr=w27, cr=w27, cs=w70; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
-  /* #448: @15 = 0.0490874 */
+  /* #450: @15 = 0.0490874 */
   w15 = 4.9087385212340517e-02;
-  /* #449: @27 = (@27/@15) */
+  /* #451: @27 = (@27/@15) */
   for (i=0, rr=w27; i<6; ++i) (*rr++) /= w15;
-  /* #450: @24 = (@24+@27) */
+  /* #452: @24 = (@24+@27) */
   for (i=0, rr=w24, cs=w27; i<6; ++i) (*rr++) += (*cs++);
-  /* #451: @24 = floor(@24) */
+  /* #453: @24 = floor(@24) */
   for (i=0, rr=w24, cs=w24; i<6; ++i) *rr++ = floor( *cs++ );
-  /* #452: @24 = (@17*@24) */
+  /* #454: @24 = (@17*@24) */
   for (i=0, rr=w24, cs=w24; i<6; ++i) (*rr++)  = (w17*(*cs++));
-  /* #453: @27 = cos(@24) */
+  /* #455: @27 = cos(@24) */
   for (i=0, rr=w27, cs=w24; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #454: @70 = @9[:12:2] */
+  /* #456: @70 = @9[:12:2] */
   for (rr=w70, cs=w09+0; cs!=w09+12; cs+=2) *rr++ = *cs;
-  /* #455: @27 = (@27*@70) */
+  /* #457: @27 = (@27*@70) */
   for (i=0, rr=w27, cs=w70; i<6; ++i) (*rr++) *= (*cs++);
-  /* #456: @24 = sin(@24) */
+  /* #458: @24 = sin(@24) */
   for (i=0, rr=w24, cs=w24; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #457: @70 = @9[1:13:2] */
+  /* #459: @70 = @9[1:13:2] */
   for (rr=w70, cs=w09+1; cs!=w09+13; cs+=2) *rr++ = *cs;
-  /* #458: @24 = (@24*@70) */
+  /* #460: @24 = (@24*@70) */
   for (i=0, rr=w24, cs=w70; i<6; ++i) (*rr++) *= (*cs++);
-  /* #459: @27 = (@27+@24) */
+  /* #461: @27 = (@27+@24) */
   for (i=0, rr=w27, cs=w24; i<6; ++i) (*rr++) += (*cs++);
-  /* #460: @17 = max(@27) */
+  /* #462: @17 = max(@27) */
   w17 = casadi_mmax(w27, 6, 1);
-  /* #461: @15 = 0.9997 */
+  /* #463: @15 = 0.9997 */
   w15 = 9.9969981869620428e-01;
-  /* #462: @17 = (@17<=@15) */
+  /* #464: @17 = (@17<=@15) */
   w17  = (w17<=w15);
-  /* #463: @22 = (@22&&@17) */
+  /* #465: @22 = (@22&&@17) */
   w22  = (w22&&w17);
-  /* #464: @5 = (@5&&@22) */
+  /* #466: @5 = (@5&&@22) */
   w05  = (w05&&w22);
-  /* #465: @9 = @4[:12] */
+  /* #467: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
-  /* #466: @22 = 0 */
+  /* #468: @22 = 0 */
   w22 = 0.;
-  /* #467: @22 = (@22<@16) */
+  /* #469: @22 = (@22<@16) */
   w22  = (w22<w16);
-  /* #468: @17 = 1 */
+  /* #470: @17 = 1 */
   w17 = 1.;
-  /* #469: @15 = 0 */
+  /* #471: @15 = 0 */
   w15 = 0.;
-  /* #470: @0 = zeros(3x1) */
+  /* #472: @0 = zeros(3x1) */
   casadi_clear(w00, 3);
-  /* #471: @1 = 
+  /* #473: @1 = 
   [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
    [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
    [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
   wr01 = casadi_c4;
-  /* #472: @7 = @4[:12] */
+  /* #474: @7 = @4[:12] */
   for (rr=w07, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
-  /* #473: @0 = mac(@1,@7,@0) */
+  /* #475: @0 = mac(@1,@7,@0) */
   casadi_mtimes_dense(wr01, 3, 12, w07, 1, w00, 0);
-  /* #474: @23 = dot(@18, @0) */
+  /* #476: @23 = dot(@18, @0) */
   w23 = casadi_dot(3, w18, w00);
-  /* #475: @15 = fmax(@15,@23) */
+  /* #477: @15 = fmax(@15,@23) */
   w15  = casadi_fmax(w15,w23);
-  /* #476: @15 = fmin(@16,@15) */
+  /* #478: @15 = fmin(@16,@15) */
   w15  = casadi_fmin(w16,w15);
-  /* #477: @23 = 1e-300 */
+  /* #479: @23 = 1e-300 */
   w23 = 1.0000000000000000e-300;
-  /* #478: @23 = fmax(@23,@16) */
+  /* #480: @23 = fmax(@23,@16) */
   w23  = casadi_fmax(w23,w16);
-  /* #479: @15 = (@15/@23) */
+  /* #481: @15 = (@15/@23) */
   w15 /= w23;
-  /* #480: @17 = (@17-@15) */
+  /* #482: @17 = (@17-@15) */
   w17 -= w15;
-  /* #481: @22 = (@22?@17:0) */
+  /* #483: @22 = (@22?@17:0) */
   w22  = (w22?w17:0);
-  /* #482: @17 = 1 */
+  /* #484: @17 = 1 */
   w17 = 1.;
-  /* #483: @71 = vertcat(@9, @22, @17) */
+  /* #485: @71 = vertcat(@9, @22, @17) */
   rr=w71;
   for (i=0, cs=w09; i<12; ++i) *rr++ = *cs++;
   *rr++ = w22;
   *rr++ = w17;
-  /* #484: @71 = (@5?@71:0) */
+  /* #486: @71 = (@5?@71:0) */
   for (i=0, rr=w71, cs=w71; i<14; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #485: @5 = (!@5) */
+  /* #487: @5 = (!@5) */
   w05 = (! w05 );
-  /* #486: @22 = 0.999699 */
+  /* #488: @22 = 0.999699 */
   w22 = 9.9969881869620425e-01;
-  /* #487: @17 = 1e-300 */
+  /* #489: @17 = 1e-300 */
   w17 = 1.0000000000000000e-300;
-  /* #488: @27 = zeros(1x6) */
+  /* #490: @27 = zeros(1x6) */
   casadi_clear(w27, 6);
-  /* #489: @25 = ones(1x2) */
+  /* #491: @25 = ones(1x2) */
   casadi_fill(w25, 2, 1.);
-  /* #490: @15 = 1e-09 */
+  /* #492: @15 = 1e-09 */
   w15 = 1.0000000000000001e-09;
-  /* #491: @23 = @32[0] */
+  /* #493: @23 = @32[0] */
   for (rr=(&w23), cs=w32+0; cs!=w32+1; cs+=1) *rr++ = *cs;
-  /* #492: @26 = @32[4] */
+  /* #494: @26 = @32[4] */
   for (rr=(&w26), cs=w32+4; cs!=w32+5; cs+=1) *rr++ = *cs;
-  /* #493: @37 = @32[8] */
+  /* #495: @37 = @32[8] */
   for (rr=(&w37), cs=w32+8; cs!=w32+9; cs+=1) *rr++ = *cs;
-  /* #494: @26 = (@26*@37) */
+  /* #496: @26 = (@26*@37) */
   w26 *= w37;
-  /* #495: @37 = @32[7] */
+  /* #497: @37 = @32[7] */
   for (rr=(&w37), cs=w32+7; cs!=w32+8; cs+=1) *rr++ = *cs;
-  /* #496: @72 = @32[5] */
+  /* #498: @72 = @32[5] */
   for (rr=(&w72), cs=w32+5; cs!=w32+6; cs+=1) *rr++ = *cs;
-  /* #497: @37 = (@37*@72) */
+  /* #499: @37 = (@37*@72) */
   w37 *= w72;
-  /* #498: @26 = (@26-@37) */
+  /* #500: @26 = (@26-@37) */
   w26 -= w37;
-  /* #499: @23 = (@23*@26) */
+  /* #501: @23 = (@23*@26) */
   w23 *= w26;
-  /* #500: @26 = @32[3] */
+  /* #502: @26 = @32[3] */
   for (rr=(&w26), cs=w32+3; cs!=w32+4; cs+=1) *rr++ = *cs;
-  /* #501: @37 = @32[1] */
+  /* #503: @37 = @32[1] */
   for (rr=(&w37), cs=w32+1; cs!=w32+2; cs+=1) *rr++ = *cs;
-  /* #502: @72 = @32[8] */
+  /* #504: @72 = @32[8] */
   for (rr=(&w72), cs=w32+8; cs!=w32+9; cs+=1) *rr++ = *cs;
-  /* #503: @37 = (@37*@72) */
+  /* #505: @37 = (@37*@72) */
   w37 *= w72;
-  /* #504: @72 = @32[7] */
+  /* #506: @72 = @32[7] */
   for (rr=(&w72), cs=w32+7; cs!=w32+8; cs+=1) *rr++ = *cs;
-  /* #505: @73 = @32[2] */
+  /* #507: @73 = @32[2] */
   for (rr=(&w73), cs=w32+2; cs!=w32+3; cs+=1) *rr++ = *cs;
-  /* #506: @72 = (@72*@73) */
+  /* #508: @72 = (@72*@73) */
   w72 *= w73;
-  /* #507: @37 = (@37-@72) */
+  /* #509: @37 = (@37-@72) */
   w37 -= w72;
-  /* #508: @26 = (@26*@37) */
+  /* #510: @26 = (@26*@37) */
   w26 *= w37;
-  /* #509: @23 = (@23-@26) */
+  /* #511: @23 = (@23-@26) */
   w23 -= w26;
-  /* #510: @26 = @32[6] */
+  /* #512: @26 = @32[6] */
   for (rr=(&w26), cs=w32+6; cs!=w32+7; cs+=1) *rr++ = *cs;
-  /* #511: @37 = @32[1] */
+  /* #513: @37 = @32[1] */
   for (rr=(&w37), cs=w32+1; cs!=w32+2; cs+=1) *rr++ = *cs;
-  /* #512: @72 = @32[5] */
+  /* #514: @72 = @32[5] */
   for (rr=(&w72), cs=w32+5; cs!=w32+6; cs+=1) *rr++ = *cs;
-  /* #513: @37 = (@37*@72) */
+  /* #515: @37 = (@37*@72) */
   w37 *= w72;
-  /* #514: @72 = @32[4] */
+  /* #516: @72 = @32[4] */
   for (rr=(&w72), cs=w32+4; cs!=w32+5; cs+=1) *rr++ = *cs;
-  /* #515: @73 = @32[2] */
+  /* #517: @73 = @32[2] */
   for (rr=(&w73), cs=w32+2; cs!=w32+3; cs+=1) *rr++ = *cs;
-  /* #516: @72 = (@72*@73) */
+  /* #518: @72 = (@72*@73) */
   w72 *= w73;
-  /* #517: @37 = (@37-@72) */
+  /* #519: @37 = (@37-@72) */
   w37 -= w72;
-  /* #518: @26 = (@26*@37) */
+  /* #520: @26 = (@26*@37) */
   w26 *= w37;
-  /* #519: @23 = (@23+@26) */
+  /* #521: @23 = (@23+@26) */
   w23 += w26;
-  /* #520: @15 = (@15<@23) */
+  /* #522: @15 = (@15<@23) */
   w15  = (w15<w23);
-  /* #521: @9 = zeros(12x1) */
+  /* #523: @9 = zeros(12x1) */
   casadi_clear(w09, 12);
-  /* #522: @1 = 
+  /* #524: @1 = 
   [[1, 0, -0], 
    [0, 1, 0.917039], 
    [1, 0, -0.0944693], 
@@ -5441,19 +7213,19 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [1, 0, -0.141189], 
    [0, 1, -0.851168]] */
   wr01 = casadi_c6;
-  /* #523: @32 = (@15?@32:0) */
+  /* #525: @32 = (@15?@32:0) */
   for (i=0, rr=w32, cs=w32; i<9; ++i) (*rr++)  = (w15?cs[i]:0);
-  /* #524: @23 = (!@15) */
+  /* #526: @23 = (!@15) */
   w23 = (! w15 );
-  /* #525: @0 = ones(3x3,3nz) */
+  /* #527: @0 = ones(3x3,3nz) */
   casadi_fill(w00, 3, 1.);
-  /* #526: @0 = (@23?@0:0) */
+  /* #528: @0 = (@23?@0:0) */
   for (i=0, rr=w00, cs=w00; i<3; ++i) (*rr++)  = (w23?cs[i]:0);
-  /* #527: @30 = dense(@0) */
+  /* #529: @30 = dense(@0) */
   casadi_densify(w00, casadi_s8, w30, 0);
-  /* #528: @32 = (@32+@30) */
+  /* #530: @32 = (@32+@30) */
   for (i=0, rr=w32, cs=w30; i<9; ++i) (*rr++) += (*cs++);
-  /* #529: @0 = (@32\@18) */
+  /* #531: @0 = (@32\@18) */
   rr = w00;
   ss = w32;
   casadi_copy(w18, 3, rr);
@@ -5463,17 +7235,17 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   qr_w = w+15;
   casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
   casadi_qr_solve(rr, 1, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #530: @9 = mac(@1,@0,@9) */
+  /* #532: @9 = mac(@1,@0,@9) */
   casadi_mtimes_dense(wr01, 12, 3, w00, 1, w09, 0);
-  /* #531: @9 = (@8*@9) */
+  /* #533: @9 = (@8*@9) */
   for (i=0, rr=w09, cr=w08, cs=w09; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #532: @9 = (@15?@9:0) */
+  /* #534: @9 = (@15?@9:0) */
   for (i=0, rr=w09, cs=w09; i<12; ++i) (*rr++)  = (w15?cs[i]:0);
-  /* #533: @15 = (!@15) */
+  /* #535: @15 = (!@15) */
   w15 = (! w15 );
-  /* #534: @7 = zeros(12x1) */
+  /* #536: @7 = zeros(12x1) */
   casadi_clear(w07, 12);
-  /* #535: @1 = 
+  /* #537: @1 = 
   [[1, 0, 0], 
    [0, 0.543195, 0.498131], 
    [0.994601, 0.0458646, -0.0571541], 
@@ -5487,90 +7259,90 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
    [0.988573, -0.0688912, -0.0809372], 
    [-0.0688912, 0.584683, -0.487937]] */
   wr01 = casadi_c9;
-  /* #536: @7 = mac(@1,@18,@7) */
+  /* #538: @7 = mac(@1,@18,@7) */
   casadi_mtimes_dense(wr01, 12, 3, w18, 1, w07, 0);
-  /* #537: @8 = (@8*@7) */
+  /* #539: @8 = (@8*@7) */
   for (i=0, rr=w08, cs=w07; i<12; ++i) (*rr++) *= (*cs++);
-  /* #538: @23 = 1 */
+  /* #540: @23 = 1 */
   w23 = 1.;
-  /* #539: @26 = 0 */
+  /* #541: @26 = 0 */
   w26 = 0.;
-  /* #540: @24 = ones(1x6) */
+  /* #542: @24 = ones(1x6) */
   casadi_fill(w24, 6, 1.);
-  /* #541: @26 = mac(@24,@6,@26) */
+  /* #543: @26 = mac(@24,@6,@26) */
   casadi_mtimes_dense(w24, 1, 6, w06, 1, (&w26), 0);
-  /* #542: @23 = fmax(@23,@26) */
+  /* #544: @23 = fmax(@23,@26) */
   w23  = casadi_fmax(w23,w26);
-  /* #543: @8 = (@8/@23) */
+  /* #545: @8 = (@8/@23) */
   for (i=0, rr=w08; i<12; ++i) (*rr++) /= w23;
-  /* #544: @8 = (@15?@8:0) */
+  /* #546: @8 = (@15?@8:0) */
   for (i=0, rr=w08, cs=w08; i<12; ++i) (*rr++)  = (w15?cs[i]:0);
-  /* #545: @9 = (@9+@8) */
+  /* #547: @9 = (@9+@8) */
   for (i=0, rr=w09, cs=w08; i<12; ++i) (*rr++) += (*cs++);
-  /* #546: @8 = reshape(@9) */
+  /* #548: @8 = reshape(@9) */
   casadi_copy(w09, 12, w08);
-  /* #547: @8 = sq(@8) */
+  /* #549: @8 = sq(@8) */
   for (i=0, rr=w08, cs=w08; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #548: @27 = mac(@25,@8,@27) */
+  /* #550: @27 = mac(@25,@8,@27) */
   casadi_mtimes_dense(w25, 1, 2, w08, 6, w27, 0);
-  /* #549: @27 = sqrt(@27) */
+  /* #551: @27 = sqrt(@27) */
   for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #550: @27 = @27' */
-  /* #551: @15 = max(@27) */
+  /* #552: @27 = @27' */
+  /* #553: @15 = max(@27) */
   w15 = casadi_mmax(w27, 6, 1);
-  /* #552: @17 = fmax(@17,@15) */
+  /* #554: @17 = fmax(@17,@15) */
   w17  = casadi_fmax(w17,w15);
-  /* #553: @22 = (@22/@17) */
+  /* #555: @22 = (@22/@17) */
   w22 /= w17;
-  /* #554: @22 = fmin(@16,@22) */
+  /* #556: @22 = fmin(@16,@22) */
   w22  = casadi_fmin(w16,w22);
-  /* #555: @9 = (@22*@9) */
+  /* #557: @9 = (@22*@9) */
   for (i=0, rr=w09, cs=w09; i<12; ++i) (*rr++)  = (w22*(*cs++));
-  /* #556: @22 = 0 */
+  /* #558: @22 = 0 */
   w22 = 0.;
-  /* #557: @22 = (@22<@16) */
+  /* #559: @22 = (@22<@16) */
   w22  = (w22<w16);
-  /* #558: @17 = 1 */
+  /* #560: @17 = 1 */
   w17 = 1.;
-  /* #559: @15 = 0 */
+  /* #561: @15 = 0 */
   w15 = 0.;
-  /* #560: @0 = zeros(3x1) */
+  /* #562: @0 = zeros(3x1) */
   casadi_clear(w00, 3);
-  /* #561: @1 = 
+  /* #563: @1 = 
   [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
    [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
    [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
   wr01 = casadi_c4;
-  /* #562: @0 = mac(@1,@9,@0) */
+  /* #564: @0 = mac(@1,@9,@0) */
   casadi_mtimes_dense(wr01, 3, 12, w09, 1, w00, 0);
-  /* #563: @23 = dot(@0, @18) */
+  /* #565: @23 = dot(@0, @18) */
   w23 = casadi_dot(3, w00, w18);
-  /* #564: @15 = fmax(@15,@23) */
+  /* #566: @15 = fmax(@15,@23) */
   w15  = casadi_fmax(w15,w23);
-  /* #565: @15 = fmin(@16,@15) */
+  /* #567: @15 = fmin(@16,@15) */
   w15  = casadi_fmin(w16,w15);
-  /* #566: @23 = 1e-300 */
+  /* #568: @23 = 1e-300 */
   w23 = 1.0000000000000000e-300;
-  /* #567: @23 = fmax(@23,@16) */
+  /* #569: @23 = fmax(@23,@16) */
   w23  = casadi_fmax(w23,w16);
-  /* #568: @15 = (@15/@23) */
+  /* #570: @15 = (@15/@23) */
   w15 /= w23;
-  /* #569: @17 = (@17-@15) */
+  /* #571: @17 = (@17-@15) */
   w17 -= w15;
-  /* #570: @22 = (@22?@17:0) */
+  /* #572: @22 = (@22?@17:0) */
   w22  = (w22?w17:0);
-  /* #571: @17 = 2 */
+  /* #573: @17 = 2 */
   w17 = 2.;
-  /* #572: @74 = vertcat(@9, @22, @17) */
+  /* #574: @74 = vertcat(@9, @22, @17) */
   rr=w74;
   for (i=0, cs=w09; i<12; ++i) *rr++ = *cs++;
   *rr++ = w22;
   *rr++ = w17;
-  /* #573: @74 = (@5?@74:0) */
+  /* #575: @74 = (@5?@74:0) */
   for (i=0, rr=w74, cs=w74; i<14; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #574: @71 = (@71+@74) */
+  /* #576: @71 = (@71+@74) */
   for (i=0, rr=w71, cs=w74; i<14; ++i) (*rr++) += (*cs++);
-  /* #575: output[0][0] = @71 */
+  /* #577: output[0][0] = @71 */
   casadi_copy(w71, 14, res[0]);
   return 0;
 }
@@ -5586,7 +7358,7 @@ void casadi_f8_decref(void) {
 }
 
 /* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
   casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
@@ -5722,7 +7494,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 /* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
 static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f17(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
     if (casadi_f8(arg+1, res, iw, w, 0)) return 1;
   }
@@ -5740,9 +7512,9 @@ void casadi_f7_decref(void) {
 /* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+20114, *w02=w+20120, *w03=w+20132, w04, *w05=w+20144;
-  casadi_real *w06=w+20150, *w07=w+20156, w08, *w09=w+20158, *w10=w+20167, w12, w13, w14, w15, w16, *w17=w+20203, *w18=w+20206;
-  casadi_real *w19=w+20209, w20, *w21=w+20212, *w22=w+20215, *w23=w+20224, *w24=w+20233, *w25=w+20236, *w26=w+20248, *w27=w+20260, *w28=w+20266, *w29=w+20272, *w30=w+20278;
+  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+22586, *w02=w+22592, *w03=w+22604, w04, *w05=w+22616;
+  casadi_real *w06=w+22622, *w07=w+22628, w08, *w09=w+22630, *w10=w+22639, w12, w13, w14, w15, w16, *w17=w+22675, *w18=w+22678;
+  casadi_real *w19=w+22681, w20, *w21=w+22684, *w22=w+22687, *w23=w+22696, *w24=w+22705, *w25=w+22708, *w26=w+22720, *w27=w+22732, *w28=w+22738, *w29=w+22744, *w30=w+22750;
   const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr22, *wr23, *wr25;
   /* #0: @0 = 1.5 */
   w00 = 1.5000000000000000e+00;
@@ -6081,7 +7853,7 @@ void casadi_f6_decref(void) {
 }
 
 /* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25;
@@ -6447,7 +8219,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* csad_thrust_force:(thrust[6],alpha[6])->(tau[3]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=arg[0]? arg[0][0] : 0;
@@ -6530,7 +8302,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* csad_rk4_tau:(x[6],tau[3],v_c[2],b[3],dt)->(x_next[6]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -7034,7 +8806,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* observer_step:(x_hat[10],y[3],valid,tau[3],K2[3],K3[3],K4[3],T[3],t_resume,dt)->(x_hat_next[10],dropout) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -7623,10 +9395,10 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
 /* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+20337, w02, *w03=w+20376, *w04=w+20378, w05, w06, *w07=w+20380, *w08=w+20419, *w09=w+20425;
-  casadi_real *w10=w+20428, w11, w12, w13, w14, w15, w16, *w18=w+20431, *w19=w+20473, *w20=w+20515, *w21=w+20557, *w22=w+20560;
-  casadi_real *w23=w+20563, *w28=w+20566, w29, *w30=w+20569, *w31=w+20572, *w32=w+20575, *w33=w+20587, *w34=w+20593, *w35=w+20605, *w36=w+20611, *w37=w+20617, *w39=w+20623;
-  casadi_real w40, w41, w42, w43, *w44=w+20627;
+  casadi_real **res1=res+2, *rr, w00, *w01=w+22809, w02, *w03=w+22848, *w04=w+22850, w05, w06, *w07=w+22852, *w08=w+22891, *w09=w+22897;
+  casadi_real *w10=w+22900, w11, w12, w13, w14, w15, w16, *w18=w+22903, *w19=w+22945, *w20=w+22987, *w21=w+23029, *w22=w+23032;
+  casadi_real *w23=w+23035, *w28=w+23038, w29, *w30=w+23041, *w31=w+23044, *w32=w+23047, *w33=w+23059, *w34=w+23065, *w35=w+23077, *w36=w+23083, *w37=w+23089, *w39=w+23095;
+  casadi_real w40, w41, w42, w43, *w44=w+23099;
   const casadi_real **arg1=arg+15, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
   const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr32, *wr35, *wr38;
   /* #0: @0 = 0.5 */
@@ -7823,12 +9595,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=w37;
   res1[2]=w09;
   res1[3]=0;
-  if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
   /* #77: @10 = csad_thrust_force(@36, @37) */
   arg1[0]=w36;
   arg1[1]=w37;
   res1[0]=w10;
-  if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
   /* #78: @3 = input[10][0] */
   casadi_copy(arg[10], 2, w03);
   /* #79: @22 = input[11][0] */
@@ -7840,7 +9612,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w22;
   arg1[4]=(&w12);
   res1[0]=w35;
-  if (casadi_f20(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   /* #81: @38 = @1[6:16] */
   wr38 = wr01+6;
   /* #82: @10 = @1[:3] */
@@ -7908,7 +9680,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[9]=(&w12);
   res1[0]=w44;
   res1[1]=(&w41);
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
   /* #109: @12 = (@12*@29) */
   w12 *= w29;
   /* #110: @12 = (@2?@12:0) */
@@ -7992,9 +9764,9 @@ void casadi_f3_decref(void) {
 
 /* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[42x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10],coverage[4x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+20827, *w01=w+20866, w02, *w03=w+20869, w05, w06, *w07=w+20875, w08, w09, *w10=w+20877, *w11=w+20879;
-  casadi_real w12, *w14=w+20882, *w15=w+20886, *w16=w+20925, *w17=w+20958, *w18=w+20991, *w19=w+21024, *w20=w+21057, *w21=w+21090, *w22=w+21123, *w23=w+21156, *w24=w+21189;
-  casadi_real *w25=w+21222;
+  casadi_real **res1=res+2, *w00=w+23299, *w01=w+23338, w02, *w03=w+23341, w05, w06, *w07=w+23347, w08, w09, *w10=w+23349, *w11=w+23351;
+  casadi_real w12, *w14=w+23354, *w15=w+23358, *w16=w+23397, *w17=w+23430, *w18=w+23463, *w19=w+23496, *w20=w+23529, *w21=w+23562, *w22=w+23595, *w23=w+23628, *w24=w+23661;
+  casadi_real *w25=w+23694;
   const casadi_real **arg1=arg+15, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -8520,9 +10292,9 @@ void casadi_f2_decref(void) {
 }
 
 /* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[42x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100],coverage[4x100])->(X_next[39x100],log[33x100]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+21417, *w15=w+21456, *w16=w+21846, *w17=w+22176, *w18=w+22506, *w19=w+22836, *w20=w+23166, *w21=w+23496, *w22=w+23826, *w23=w+24156, *w24=w+24486;
-  casadi_real *w25=w+24816;
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real **res1=res+2, *w00=w+23889, *w15=w+23928, *w16=w+24318, *w17=w+24648, *w18=w+24978, *w19=w+25308, *w20=w+25638, *w21=w+25968, *w22=w+26298, *w23=w+26628, *w24=w+26958;
+  casadi_real *w25=w+27288;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14;
   /* #0: @0 = input[0][0] */
@@ -9058,17 +10830,17 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-void casadi_f22_incref(void) {
+void casadi_f25_incref(void) {
   casadi_f2_incref();
 }
 
-void casadi_f22_decref(void) {
+void casadi_f25_decref(void) {
   casadi_f2_decref();
 }
 
 /* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[42x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250],coverage[4x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+26966, *w15=w+27005, *w16=w+27395, *w17=w+27725, *w18=w+28055, *w19=w+28385, *w20=w+28715, *w34=w+29045, *w35=w+32945, *w36=w+36245;
+  casadi_real **res1=res+2, *w00=w+29438, *w15=w+29477, *w16=w+29867, *w17=w+30197, *w18=w+30527, *w19=w+30857, *w20=w+31187, *w34=w+31517, *w35=w+35417, *w36=w+38717;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31, *wr32, *wr33;
@@ -9375,7 +11147,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w35;
-  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
   /* #101: output[0][5] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+1950);
   /* #102: {NULL, @0} = horzsplit(@34) */
@@ -9426,7 +11198,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w36;
-  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
   /* #118: output[0][6] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+5850);
   /* #119: output[1][0] = @16 */
@@ -9448,19 +11220,19 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 void casadi_f1_incref(void) {
   casadi_f2_incref();
-  casadi_f22_incref();
+  casadi_f25_incref();
 }
 
 void casadi_f1_decref(void) {
   casadi_f2_decref();
-  casadi_f22_decref();
+  casadi_f25_decref();
 }
 
 /* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+59265, w06, *w07=w+90765, *w08=w+91015, *w09=w+91265, *w10=w+91267, *w11=w+91767, *w12=w+92017, *w13=w+92267, *w14=w+92767, *w15=w+92770;
-  casadi_real *w16=w+93520, *w18=w+93770, *w19=w+101270, *w20=w+101274, *w21=w+102274, *w22=w+112024;
+  casadi_real **res1=res+2, *w05=w+61737, w06, *w07=w+93237, *w08=w+93487, *w09=w+93737, *w10=w+93739, *w11=w+94239, *w12=w+94489, *w13=w+94739, *w14=w+95239, *w15=w+95242;
+  casadi_real *w16=w+95992, *w18=w+96242, *w19=w+103742, *w20=w+103746, *w21=w+104746, *w22=w+114496;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -9658,18 +11430,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_out(
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 115;
-  if (sz_res) *sz_res = 23;
+  if (sz_arg) *sz_arg = 133;
+  if (sz_res) *sz_res = 27;
   if (sz_iw) *sz_iw = 785;
-  if (sz_w) *sz_w = 120274;
+  if (sz_w) *sz_w = 122746;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 115*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 23*sizeof(casadi_real*);
+  if (sz_arg) *sz_arg = 133*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 27*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 785*sizeof(casadi_int);
-  if (sz_w) *sz_w = 120274*sizeof(casadi_real);
+  if (sz_w) *sz_w = 122746*sizeof(casadi_real);
   return 0;
 }
 

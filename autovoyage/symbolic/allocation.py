@@ -169,7 +169,10 @@ def allocation_qp(
         opts["osqp"] = {k: v for k, v in OSQP_SETTINGS.items() if k != "warm_starting"}
     big = 1e20
     h = ca.DM(_scipy_to_sparsity(qp.P), qp.P.data)
-    free = {"lbx": -ca.inf * ca.DM.ones(2 * n + 1), "ubx": ca.inf * ca.DM.ones(2 * n + 1)}
+    # Simple bounds: each force component within [-1, 1] (the square around the thrust
+    # circle, so a relaxation that omits facets stays bounded), 0 for thrusters out of
+    # service, t within [0, |tau~|].
+    free = {"lbx": ca.vertcat(-W, 0.0), "ubx": ca.vertcat(W, size)}
     args = [tau, f_prev, in_service]
     g = ca.vertcat(-2.0 * w.smoothing * W * f_prev / f_max, -w.shortfall)
 
@@ -224,19 +227,25 @@ def allocation_qp(
 
 
 WINDOW = 3  # facets of each polygon that a windowed QP sees, centred on a force's direction
+WINDOW_STAGES = 4  # windowed QPs, each centred on the last one's answer, before the full QP
 
 
 def _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf):  # noqa: ANN001, ANN202
     """DAQP on windows of facets: around the previous forces' directions, then the answer's.
 
-    Returns the QP's answer: the first windowed answer that meets every facet, else the full
-    QP's. Each stage is a ``conditional``, so a later stage runs only when needed.
+    Returns the QP's answer: the first windowed answer that meets every facet (the optimum of
+    a relaxation that is feasible is the optimum), else, after ``WINDOW_STAGES`` windows,
+    each centred on the last answer's directions, the full QP's. Each stage is a
+    ``conditional``, so a later stage runs only when needed.
     """
     n, m, r = qp.n_thrusters, qp.n_poly, w.polygon_radius
     big = 1e20
     half = WINDOW // 2
+    sparsity = ca.Sparsity.dense(3 + n * WINDOW + 1, 2 * n + 1)
+    solver = ca.conic("allocation_qpsol_window", "daqp", {"h": h.sparsity(), "a": sparsity},
+                      {"error_on_fail": False, "daqp": DAQP_SETTINGS})  # fmt: skip
 
-    def window_qp(centre: ca.MX, name: str) -> ca.MX:
+    def window_qp(centre: ca.MX) -> ca.MX:
         rows = [ca.horzcat(ca.DM(qp.B), -d)]
         F = ca.reshape(centre, 2, n)
         for i in range(n):
@@ -246,32 +255,30 @@ def _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf)
                 rows.append(ca.horzcat(ca.MX.zeros(1, 2 * i), ca.cos(phi), ca.sin(phi),
                                        ca.MX.zeros(1, 2 * n + 1 - 2 * i - 2)))  # fmt: skip
         rows.append(ca.horzcat(ca.MX.zeros(1, 2 * n), 1.0))
-        a = ca.densify(ca.vertcat(*rows))
-        solver = ca.conic(name, "daqp", {"h": h.sparsity(), "a": a.sparsity()},
-                          {"error_on_fail": False, "daqp": DAQP_SETTINGS})  # fmt: skip
         return solver(
-            h=h, g=g, a=a, lba=ca.vertcat(ca.DM.zeros(3), -big * ca.DM.ones(n * WINDOW), 0.0),
+            h=h, g=g, a=ca.densify(ca.vertcat(*rows)),
+            lba=ca.vertcat(ca.DM.zeros(3), -big * ca.DM.ones(n * WINDOW), 0.0),
             uba=ca.vertcat(ca.DM.zeros(3), ca.kron(in_service, ca.DM.ones(WINDOW, 1)) * r, size),
             **free,
         )["x"]  # fmt: skip
 
     x_in = ca.MX.sym("x_window", 2 * n + 1)
     keep = ca.Function("allocation_keep_window", [*args, x_in], [x_in])
-    # Stage 2: the window around the first answer's directions, else the full QP.
-    x_second = window_qp(x_in[: 2 * n], "allocation_qpsol_window2")
-    full = ca.Function("allocation_full_qp", [*args, x_in], [x_full])
-    last = ca.Function.conditional("allocation_window2_or_full", [full], keep)
-    second = ca.Function(
-        "allocation_window2", [*args, x_in], [last(check(x_second), *args, x_second)]
-    )
-    pick = ca.Function.conditional("allocation_window1_or_more", [second], keep)
+    # From the last stage back: stage k re-centres on x_in, keeps its answer if it meets every
+    # facet, else hands it to stage k + 1; after the last window comes the full QP.
+    later = ca.Function("allocation_full_qp", [*args, x_in], [x_full])
+    for k in range(WINDOW_STAGES, 1, -1):
+        x_k = window_qp(x_in[: 2 * n])
+        pick = ca.Function.conditional(f"allocation_window{k}_or_more", [later], keep)
+        later = ca.Function(f"allocation_window{k}", [*args, x_in],
+                            [pick(check(x_k), *args, x_k)])  # fmt: skip
     # Window 1 around each thruster's previous force (a step's answer is nearly always the
     # last one's, moved a little), or the closed form's where the thruster was idle.
     f_prev = args[1]
     prev = ca.reshape(f_prev, 2, n)
     idle = ca.repmat(ca.sum1(prev * prev) <= 1e-12, 2, 1)
-    centre = ca.if_else(ca.reshape(idle, 2 * n, 1), f_cf, f_prev)
-    x_first = window_qp(centre, "allocation_qpsol_window1")
+    x_first = window_qp(ca.if_else(ca.reshape(idle, 2 * n, 1), f_cf, f_prev))
+    pick = ca.Function.conditional("allocation_window1_or_more", [later], keep)
     return pick(check(x_first), *args, x_first)
 
 
