@@ -62,8 +62,18 @@ extern "C" {
 #define casadi_f0_incref CASADI_PREFIX(f0_incref)
 #define casadi_f1 CASADI_PREFIX(f1)
 #define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f10_alloc_mem CASADI_PREFIX(f10_alloc_mem)
+#define casadi_f10_checkout CASADI_PREFIX(f10_checkout)
 #define casadi_f10_decref CASADI_PREFIX(f10_decref)
+#define casadi_f10_free_mem CASADI_PREFIX(f10_free_mem)
 #define casadi_f10_incref CASADI_PREFIX(f10_incref)
+#define casadi_f10_init_mem CASADI_PREFIX(f10_init_mem)
+#define casadi_f10_mem CASADI_PREFIX(f10_mem)
+#define casadi_f10_mem_counter CASADI_PREFIX(f10_mem_counter)
+#define casadi_f10_ref_counter CASADI_PREFIX(f10_ref_counter)
+#define casadi_f10_release CASADI_PREFIX(f10_release)
+#define casadi_f10_unused_stack CASADI_PREFIX(f10_unused_stack)
+#define casadi_f10_unused_stack_counter CASADI_PREFIX(f10_unused_stack_counter)
 #define casadi_f11 CASADI_PREFIX(f11)
 #define casadi_f11_decref CASADI_PREFIX(f11_decref)
 #define casadi_f11_incref CASADI_PREFIX(f11_incref)
@@ -86,19 +96,21 @@ extern "C" {
 #define casadi_f17_decref CASADI_PREFIX(f17_decref)
 #define casadi_f17_incref CASADI_PREFIX(f17_incref)
 #define casadi_f18 CASADI_PREFIX(f18)
-#define casadi_f18_alloc_mem CASADI_PREFIX(f18_alloc_mem)
-#define casadi_f18_checkout CASADI_PREFIX(f18_checkout)
 #define casadi_f18_decref CASADI_PREFIX(f18_decref)
-#define casadi_f18_free_mem CASADI_PREFIX(f18_free_mem)
 #define casadi_f18_incref CASADI_PREFIX(f18_incref)
-#define casadi_f18_init_mem CASADI_PREFIX(f18_init_mem)
-#define casadi_f18_mem CASADI_PREFIX(f18_mem)
-#define casadi_f18_mem_counter CASADI_PREFIX(f18_mem_counter)
-#define casadi_f18_ref_counter CASADI_PREFIX(f18_ref_counter)
-#define casadi_f18_release CASADI_PREFIX(f18_release)
-#define casadi_f18_unused_stack CASADI_PREFIX(f18_unused_stack)
-#define casadi_f18_unused_stack_counter CASADI_PREFIX(f18_unused_stack_counter)
 #define casadi_f19 CASADI_PREFIX(f19)
+#define casadi_f19_alloc_mem CASADI_PREFIX(f19_alloc_mem)
+#define casadi_f19_checkout CASADI_PREFIX(f19_checkout)
+#define casadi_f19_decref CASADI_PREFIX(f19_decref)
+#define casadi_f19_free_mem CASADI_PREFIX(f19_free_mem)
+#define casadi_f19_incref CASADI_PREFIX(f19_incref)
+#define casadi_f19_init_mem CASADI_PREFIX(f19_init_mem)
+#define casadi_f19_mem CASADI_PREFIX(f19_mem)
+#define casadi_f19_mem_counter CASADI_PREFIX(f19_mem_counter)
+#define casadi_f19_ref_counter CASADI_PREFIX(f19_ref_counter)
+#define casadi_f19_release CASADI_PREFIX(f19_release)
+#define casadi_f19_unused_stack CASADI_PREFIX(f19_unused_stack)
+#define casadi_f19_unused_stack_counter CASADI_PREFIX(f19_unused_stack_counter)
 #define casadi_f1_decref CASADI_PREFIX(f1_decref)
 #define casadi_f1_incref CASADI_PREFIX(f1_incref)
 #define casadi_f2 CASADI_PREFIX(f2)
@@ -108,8 +120,9 @@ extern "C" {
 #define casadi_f23 CASADI_PREFIX(f23)
 #define casadi_f24 CASADI_PREFIX(f24)
 #define casadi_f25 CASADI_PREFIX(f25)
-#define casadi_f25_decref CASADI_PREFIX(f25_decref)
-#define casadi_f25_incref CASADI_PREFIX(f25_incref)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f26_decref CASADI_PREFIX(f26_decref)
+#define casadi_f26_incref CASADI_PREFIX(f26_incref)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
@@ -127,18 +140,8 @@ extern "C" {
 #define casadi_f8_decref CASADI_PREFIX(f8_decref)
 #define casadi_f8_incref CASADI_PREFIX(f8_incref)
 #define casadi_f9 CASADI_PREFIX(f9)
-#define casadi_f9_alloc_mem CASADI_PREFIX(f9_alloc_mem)
-#define casadi_f9_checkout CASADI_PREFIX(f9_checkout)
 #define casadi_f9_decref CASADI_PREFIX(f9_decref)
-#define casadi_f9_free_mem CASADI_PREFIX(f9_free_mem)
 #define casadi_f9_incref CASADI_PREFIX(f9_incref)
-#define casadi_f9_init_mem CASADI_PREFIX(f9_init_mem)
-#define casadi_f9_mem CASADI_PREFIX(f9_mem)
-#define casadi_f9_mem_counter CASADI_PREFIX(f9_mem_counter)
-#define casadi_f9_ref_counter CASADI_PREFIX(f9_ref_counter)
-#define casadi_f9_release CASADI_PREFIX(f9_release)
-#define casadi_f9_unused_stack CASADI_PREFIX(f9_unused_stack)
-#define casadi_f9_unused_stack_counter CASADI_PREFIX(f9_unused_stack_counter)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fill CASADI_PREFIX(fill)
 #define casadi_fmax CASADI_PREFIX(fmax)
@@ -396,18 +399,18 @@ int casadi_daqp_solve(struct casadi_daqp_data* d, const double** arg, double** r
   return 0;
 }
 
-static int casadi_f9_mem_counter = 0;
-static int casadi_f9_unused_stack_counter = -1;
-static int casadi_f9_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f9_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f10_mem_counter = 0;
+static int casadi_f10_unused_stack_counter = -1;
+static int casadi_f10_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f10_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f9_ref_counter = 0;
-static int casadi_f18_mem_counter = 0;
-static int casadi_f18_unused_stack_counter = -1;
-static int casadi_f18_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f18_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f10_ref_counter = 0;
+static int casadi_f19_mem_counter = 0;
+static int casadi_f19_unused_stack_counter = -1;
+static int casadi_f19_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f19_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f18_ref_counter = 0;
+static int casadi_f19_ref_counter = 0;
 casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 /* Pre-c99 compatibility */
 #if __STDC_VERSION__ < 199901L
@@ -2818,8 +2821,8 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 /* allocation_qpsol_window:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f9_mem[mem];
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f10_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2858,59 +2861,59 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-int casadi_f9_alloc_mem(void) {
-  return casadi_f9_mem_counter++;
+int casadi_f10_alloc_mem(void) {
+  return casadi_f10_mem_counter++;
 }
 
-int casadi_f9_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f9_mem[mem]);
+int casadi_f10_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f10_mem[mem]);
   return 0;
 }
 
-void casadi_f9_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f9_mem[mem]);
+void casadi_f10_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f10_mem[mem]);
 }
 
-int casadi_f9_checkout(void) {
+int casadi_f10_checkout(void) {
   int mid;
-  if (casadi_f9_unused_stack_counter>=0) {
-    return casadi_f9_unused_stack[casadi_f9_unused_stack_counter--];
+  if (casadi_f10_unused_stack_counter>=0) {
+    return casadi_f10_unused_stack[casadi_f10_unused_stack_counter--];
   } else {
-    if (casadi_f9_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f10_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f9_alloc_mem();
+    mid = casadi_f10_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f9_init_mem(mid)) {
+    if (casadi_f10_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f9_release(int mem) {
-  casadi_f9_unused_stack[++casadi_f9_unused_stack_counter] = mem;
+void casadi_f10_release(int mem) {
+  casadi_f10_unused_stack[++casadi_f10_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f9_incref(void) {
-  casadi_f9_ref_counter++;
+void casadi_f10_incref(void) {
+  casadi_f10_ref_counter++;
 }
 
-void casadi_f9_decref(void) {
-  casadi_f9_ref_counter--;
-  if (casadi_f9_ref_counter==0) {
-    while (casadi_f9_mem_counter>0) {
-      casadi_f9_free_mem(--casadi_f9_mem_counter);
+void casadi_f10_decref(void) {
+  casadi_f10_ref_counter--;
+  if (casadi_f10_ref_counter==0) {
+    while (casadi_f10_mem_counter>0) {
+      casadi_f10_free_mem(--casadi_f10_mem_counter);
     }
   }
 }
 
 /* allocation_qpsol:(h[13x13,13nz],g[13],a[772x13,1562nz],lba[772],uba[772],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[772],q[],p[])->(x[13],cost,lam_a[772],lam_x[13]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f18_mem[mem];
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f19_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2949,58 +2952,58 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f18_alloc_mem(void) {
-  return casadi_f18_mem_counter++;
+int casadi_f19_alloc_mem(void) {
+  return casadi_f19_mem_counter++;
 }
 
-int casadi_f18_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f18_mem[mem]);
+int casadi_f19_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f19_mem[mem]);
   return 0;
 }
 
-void casadi_f18_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f18_mem[mem]);
+void casadi_f19_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f19_mem[mem]);
 }
 
-int casadi_f18_checkout(void) {
+int casadi_f19_checkout(void) {
   int mid;
-  if (casadi_f18_unused_stack_counter>=0) {
-    return casadi_f18_unused_stack[casadi_f18_unused_stack_counter--];
+  if (casadi_f19_unused_stack_counter>=0) {
+    return casadi_f19_unused_stack[casadi_f19_unused_stack_counter--];
   } else {
-    if (casadi_f18_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f19_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f18_alloc_mem();
+    mid = casadi_f19_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f18_init_mem(mid)) {
+    if (casadi_f19_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f18_release(int mem) {
-  casadi_f18_unused_stack[++casadi_f18_unused_stack_counter] = mem;
+void casadi_f19_release(int mem) {
+  casadi_f19_unused_stack[++casadi_f19_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f18_incref(void) {
-  casadi_f18_ref_counter++;
+void casadi_f19_incref(void) {
+  casadi_f19_ref_counter++;
 }
 
-void casadi_f18_decref(void) {
-  casadi_f18_ref_counter--;
-  if (casadi_f18_ref_counter==0) {
-    while (casadi_f18_mem_counter>0) {
-      casadi_f18_free_mem(--casadi_f18_mem_counter);
+void casadi_f19_decref(void) {
+  casadi_f19_ref_counter--;
+  if (casadi_f19_ref_counter==0) {
+    while (casadi_f19_mem_counter>0) {
+      casadi_f19_free_mem(--casadi_f19_mem_counter);
     }
   }
 }
 
 /* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w06=w+12590, *w07=w+12603, *w08=w+14165, *w09=w+14168, w10, w11;
   casadi_real w12, *w14=w+14171, *w15=w+14299, *w16=w+15067, *w17=w+15839, *w18=w+15852, *w19=w+15865, *w20=w+15878, *w21=w+15891, *w23=w+16663;
@@ -3145,13 +3148,41 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f18_checkout();
+  mid = casadi_f19_checkout();
   if (mid<0) return 1;
-  flag = casadi_f18(arg1, res1, iw, w, mid);
-  casadi_f18_release(mid);
+  flag = casadi_f19(arg1, res1, iw, w, mid);
+  casadi_f19_release(mid);
   if (flag) return 1;
   /* #51: output[0][0] = @23 */
   casadi_copy(w23, 13, res[0]);
+  return 0;
+}
+
+void casadi_f18_incref(void) {
+  casadi_f19_incref();
+}
+
+void casadi_f18_decref(void) {
+  casadi_f19_decref();
+}
+
+/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 13, res[0]);
+  return 0;
+}
+
+/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+  }
   return 0;
 }
 
@@ -3163,36 +3194,8 @@ void casadi_f17_decref(void) {
   casadi_f18_decref();
 }
 
-/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real *wr0;
-  /* #0: @0 = input[3][0] */
-  wr0 = arg[3] ? arg[3] : casadi_zeros;
-  /* #1: output[0][0] = @0 */
-  casadi_copy(wr0, 13, res[0]);
-  return 0;
-}
-
-/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f17(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f16_incref(void) {
-  casadi_f17_incref();
-}
-
-void casadi_f16_decref(void) {
-  casadi_f17_decref();
-}
-
 /* allocation_window4:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+17477, *w02=w+17480, w03, *w04=w+17493, *w05=w+17499, *w06=w+17511, *w08=w+17523, *w10=w+17536, *w11=w+17539, *w12=w+17542;
   casadi_real w13, w14, w15, *w16=w+17545, *w17=w+17584, w18, w19, *w20=w+17623, w21, w22, *w23=w+17636, *w24=w+17647;
@@ -3975,10 +3978,10 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -4080,42 +4083,42 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f15_incref(void) {
-  casadi_f9_incref();
-  casadi_f16_incref();
+void casadi_f16_incref(void) {
+  casadi_f10_incref();
+  casadi_f17_incref();
 }
 
-void casadi_f15_decref(void) {
-  casadi_f9_decref();
-  casadi_f16_decref();
+void casadi_f16_decref(void) {
+  casadi_f10_decref();
+  casadi_f17_decref();
 }
 
 /* allocation_window3_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f14_incref(void) {
-  casadi_f15_incref();
+void casadi_f15_incref(void) {
+  casadi_f16_incref();
 }
 
-void casadi_f14_decref(void) {
-  casadi_f15_decref();
+void casadi_f15_decref(void) {
+  casadi_f16_decref();
 }
 
 /* allocation_window3:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+18707, *w02=w+18710, w03, *w04=w+18723, *w05=w+18729, *w06=w+18741, *w08=w+18753, *w10=w+18766, *w11=w+18769, *w12=w+18772;
   casadi_real w13, w14, w15, *w16=w+18775, *w17=w+18814, w18, w19, *w20=w+18853, w21, w22, *w23=w+18866, *w24=w+18877;
@@ -4898,10 +4901,10 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -5003,42 +5006,42 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f14(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f13_incref(void) {
-  casadi_f9_incref();
-  casadi_f14_incref();
+void casadi_f14_incref(void) {
+  casadi_f10_incref();
+  casadi_f15_incref();
 }
 
-void casadi_f13_decref(void) {
-  casadi_f9_decref();
-  casadi_f14_decref();
+void casadi_f14_decref(void) {
+  casadi_f10_decref();
+  casadi_f15_decref();
 }
 
 /* allocation_window2_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f12_incref(void) {
-  casadi_f13_incref();
+void casadi_f13_incref(void) {
+  casadi_f14_incref();
 }
 
-void casadi_f12_decref(void) {
-  casadi_f13_decref();
+void casadi_f13_decref(void) {
+  casadi_f14_decref();
 }
 
 /* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+19937, *w02=w+19940, w03, *w04=w+19953, *w05=w+19959, *w06=w+19971, *w08=w+19983, *w10=w+19996, *w11=w+19999, *w12=w+20002;
   casadi_real w13, w14, w15, *w16=w+20005, *w17=w+20044, w18, w19, *w20=w+20083, w21, w22, *w23=w+20096, *w24=w+20107;
@@ -5821,10 +5824,10 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -5926,42 +5929,42 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f12(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f13(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f11_incref(void) {
-  casadi_f9_incref();
-  casadi_f12_incref();
+void casadi_f12_incref(void) {
+  casadi_f10_incref();
+  casadi_f13_incref();
 }
 
-void casadi_f11_decref(void) {
-  casadi_f9_decref();
-  casadi_f12_decref();
+void casadi_f12_decref(void) {
+  casadi_f10_decref();
+  casadi_f13_decref();
 }
 
 /* allocation_window1_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f12(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f10_incref(void) {
-  casadi_f11_incref();
+void casadi_f11_incref(void) {
+  casadi_f12_incref();
 }
 
-void casadi_f10_decref(void) {
-  casadi_f11_decref();
+void casadi_f11_decref(void) {
+  casadi_f12_decref();
 }
 
 /* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+21167, *w02=w+21170, *w04=w+21173, w05, *w06=w+21186, *w07=w+21192;
   casadi_real *w08=w+21204, *w09=w+21216, *w10=w+21228, *w12=w+21241, *w13=w+21244, *w14=w+21247, w15, w16, w17, *w18=w+21250, *w19=w+21253, *w20=w+21256;
@@ -6880,10 +6883,10 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #372: @7 = @43[:12] */
   for (rr=w07, cs=w43+0; cs!=w43+12; cs+=1) *rr++ = *cs;
@@ -6985,7 +6988,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w06;
   arg1[4]=w43;
   res1[0]=w04;
-  if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f11(arg1, res1, iw, w, 0)) return 1;
   /* #420: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
   /* #421: @0 = mac(@1,@9,@0) */
@@ -7347,18 +7350,18 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-void casadi_f8_incref(void) {
-  casadi_f9_incref();
+void casadi_f9_incref(void) {
   casadi_f10_incref();
+  casadi_f11_incref();
 }
 
-void casadi_f8_decref(void) {
-  casadi_f9_decref();
+void casadi_f9_decref(void) {
   casadi_f10_decref();
+  casadi_f11_decref();
 }
 
 /* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
   casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
@@ -7492,25 +7495,25 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f21(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f8(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f9(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f7_incref(void) {
-  casadi_f8_incref();
+void casadi_f8_incref(void) {
+  casadi_f9_incref();
 }
 
-void casadi_f7_decref(void) {
-  casadi_f8_decref();
+void casadi_f8_decref(void) {
+  casadi_f9_decref();
 }
 
 /* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+22586, *w02=w+22592, *w03=w+22604, w04, *w05=w+22616;
   casadi_real *w06=w+22622, *w07=w+22628, w08, *w09=w+22630, *w10=w+22639, w12, w13, w14, w15, w16, *w17=w+22675, *w18=w+22678;
@@ -7800,7 +7803,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[2]=wr25;
   arg1[3]=w01;
   res1[0]=w30;
-  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f8(arg1, res1, iw, w, 0)) return 1;
   /* #118: @25 = @30[:12] */
   for (rr=w25, cs=w30+0; cs!=w30+12; cs+=1) *rr++ = *cs;
   /* #119: @2 = reshape(@25) */
@@ -7844,16 +7847,16 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-void casadi_f6_incref(void) {
-  casadi_f7_incref();
+void casadi_f7_incref(void) {
+  casadi_f8_incref();
 }
 
-void casadi_f6_decref(void) {
-  casadi_f7_decref();
+void casadi_f7_decref(void) {
+  casadi_f8_decref();
 }
 
 /* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25;
@@ -8218,8 +8221,81 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
+/* allocation_step:(tau[3],f_prev[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i, j;
+  casadi_real **res1=res+7, *rr, *w00=w+22809, *w01=w+22812, *w02=w+22824, *w03=w+22830, w04, w05, *w06=w+22842, w07, *w08=w+22848, *w09=w+22854;
+  casadi_real w10;
+  const casadi_real **arg1=arg+5, *cr, *cs, *wr01;
+  /* #0: @0 = input[0][0] */
+  casadi_copy(arg[0], 3, w00);
+  /* #1: @1 = input[1][0] */
+  wr01 = arg[1] ? arg[1] : casadi_zeros;
+  /* #2: @2 = input[3][0] */
+  casadi_copy(arg[3], 6, w02);
+  /* #3: {@3, @4, @5} = allocation_qp(@0, @1, @2) */
+  arg1[0]=w00;
+  arg1[1]=wr01;
+  arg1[2]=w02;
+  res1[0]=w03;
+  res1[1]=(&w04);
+  res1[2]=(&w05);
+  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
+  /* #4: @6 = input[2][0] */
+  casadi_copy(arg[2], 6, w06);
+  /* #5: @7 = input[4][0] */
+  w07 = arg[4] ? arg[4][0] : 0;
+  /* #6: {@8, @9, @0, @10} = allocation_azimuths(@3, @6, @2, @7) */
+  arg1[0]=w03;
+  arg1[1]=w06;
+  arg1[2]=w02;
+  arg1[3]=(&w07);
+  res1[0]=w08;
+  res1[1]=w09;
+  res1[2]=w00;
+  res1[3]=(&w10);
+  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
+  /* #7: output[0][0] = @8 */
+  casadi_copy(w08, 6, res[0]);
+  /* #8: output[1][0] = @9 */
+  casadi_copy(w09, 6, res[1]);
+  /* #9: output[2][0] = @0 */
+  casadi_copy(w00, 3, res[2]);
+  /* #10: @6 = cos(@9) */
+  for (i=0, rr=w06, cs=w09; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #11: @6 = (@8*@6) */
+  for (i=0, rr=w06, cr=w08, cs=w06; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
+  /* #12: @9 = sin(@9) */
+  for (i=0, rr=w09, cs=w09; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #13: @8 = (@8*@9) */
+  for (i=0, rr=w08, cs=w09; i<6; ++i) (*rr++) *= (*cs++);
+  /* #14: @3 = horzcat(@6, @8) */
+  rr=w03;
+  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
+  /* #15: @1 = @3' */
+  for (i=0, rr=w01, cs=w03; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #16: output[3][0] = @1 */
+  casadi_copy(w01, 12, res[3]);
+  /* #17: output[4][0] = @4 */
+  if (res[4]) res[4][0] = w04;
+  /* #18: output[5][0] = @5 */
+  if (res[5]) res[5][0] = w05;
+  /* #19: output[6][0] = @10 */
+  if (res[6]) res[6][0] = w10;
+  return 0;
+}
+
+void casadi_f6_incref(void) {
+  casadi_f7_incref();
+}
+
+void casadi_f6_decref(void) {
+  casadi_f7_decref();
+}
+
 /* csad_thrust_force:(thrust[6],alpha[6])->(tau[3]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=arg[0]? arg[0][0] : 0;
@@ -8302,7 +8378,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* csad_rk4_tau:(x[6],tau[3],v_c[2],b[3],dt)->(x_next[6]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -8806,7 +8882,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* observer_step:(x_hat[10],y[3],valid,tau[3],K2[3],K3[3],K4[3],T[3],t_resume,dt)->(x_hat_next[10],dropout) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9394,13 +9470,13 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 /* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+22809, w02, *w03=w+22848, *w04=w+22850, w05, w06, *w07=w+22852, *w08=w+22891, *w09=w+22897;
-  casadi_real *w10=w+22900, w11, w12, w13, w14, w15, w16, *w18=w+22903, *w19=w+22945, *w20=w+22987, *w21=w+23029, *w22=w+23032;
-  casadi_real *w23=w+23035, *w28=w+23038, w29, *w30=w+23041, *w31=w+23044, *w32=w+23047, *w33=w+23059, *w34=w+23065, *w35=w+23077, *w36=w+23083, *w37=w+23089, *w39=w+23095;
-  casadi_real w40, w41, w42, w43, *w44=w+23099;
+  casadi_int i;
+  casadi_real **res1=res+2, *rr, w00, *w01=w+22864, w02, *w03=w+22903, *w04=w+22905, w05, w06, *w07=w+22907, *w09=w+22946, *w10=w+22949;
+  casadi_real w11, w12, w13, w14, w15, w16, *w18=w+22952, *w19=w+22994, *w20=w+23036, *w21=w+23078, *w22=w+23081, *w23=w+23084;
+  casadi_real *w28=w+23087, w29, *w30=w+23090, *w31=w+23093, *w33=w+23096, *w34=w+23102, *w35=w+23108, *w36=w+23114, *w37=w+23120, *w39=w+23132, w40, w41;
+  casadi_real w42, w43, *w44=w+23136;
   const casadi_real **arg1=arg+15, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
-  const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr32, *wr35, *wr38;
+  const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr32, *wr33, *wr38;
   /* #0: @0 = 0.5 */
   w00 = 5.0000000000000000e-01;
   /* #1: @1 = input[0][0] */
@@ -9572,102 +9648,98 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
   /* #71: @32 = @1[20:32] */
   wr32 = wr01+20;
-  /* #72: @33 = input[3][0] */
-  casadi_copy(arg[3], 6, w33);
-  /* #73: {@34, @15, @16} = allocation_qp(@28, @32, @33) */
+  /* #72: @33 = @1[32:38] */
+  wr33 = wr01+32;
+  /* #73: @34 = input[3][0] */
+  casadi_copy(arg[3], 6, w34);
+  /* #74: @15 = input[12][0] */
+  w15 = arg[12] ? arg[12][0] : 0;
+  /* #75: {@35, @36, @9, @37, @16, @12, NULL} = allocation_step(@28, @32, @33, @34, @15) */
   arg1[0]=w28;
   arg1[1]=wr32;
-  arg1[2]=w33;
-  res1[0]=w34;
-  res1[1]=(&w15);
-  res1[2]=(&w16);
-  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
-  /* #74: @35 = @1[32:38] */
-  wr35 = wr01+32;
-  /* #75: @12 = input[12][0] */
-  w12 = arg[12] ? arg[12][0] : 0;
-  /* #76: {@36, @37, @9, NULL} = allocation_azimuths(@34, @35, @33, @12) */
-  arg1[0]=w34;
-  arg1[1]=wr35;
-  arg1[2]=w33;
-  arg1[3]=(&w12);
-  res1[0]=w36;
-  res1[1]=w37;
+  arg1[2]=wr33;
+  arg1[3]=w34;
+  arg1[4]=(&w15);
+  res1[0]=w35;
+  res1[1]=w36;
   res1[2]=w09;
-  res1[3]=0;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
-  /* #77: @10 = csad_thrust_force(@36, @37) */
-  arg1[0]=w36;
-  arg1[1]=w37;
+  res1[3]=w37;
+  res1[4]=(&w16);
+  res1[5]=(&w12);
+  res1[6]=0;
+  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
+  /* #76: @10 = csad_thrust_force(@35, @36) */
+  arg1[0]=w35;
+  arg1[1]=w36;
   res1[0]=w10;
-  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
-  /* #78: @3 = input[10][0] */
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
+  /* #77: @3 = input[10][0] */
   casadi_copy(arg[10], 2, w03);
-  /* #79: @22 = input[11][0] */
+  /* #78: @22 = input[11][0] */
   casadi_copy(arg[11], 3, w22);
-  /* #80: @35 = csad_rk4_tau(@8, @10, @3, @22, @12) */
+  /* #79: @33 = csad_rk4_tau(@8, @10, @3, @22, @15) */
   arg1[0]=wr08;
   arg1[1]=w10;
   arg1[2]=w03;
   arg1[3]=w22;
-  arg1[4]=(&w12);
-  res1[0]=w35;
-  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
-  /* #81: @38 = @1[6:16] */
+  arg1[4]=(&w15);
+  res1[0]=w33;
+  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
+  /* #80: @38 = @1[6:16] */
   wr38 = wr01+6;
-  /* #82: @10 = @1[:3] */
+  /* #81: @10 = @1[:3] */
   wr10 = wr01+0;
-  /* #83: @22 = input[1][0] */
+  /* #82: @22 = input[1][0] */
   casadi_copy(arg[1], 3, w22);
-  /* #84: @10 = (@10+@22) */
+  /* #83: @10 = (@10+@22) */
   for (i=0, rr=w10, cr=wr10, cs=w22; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #85: @13 = input[2][0] */
+  /* #84: @13 = input[2][0] */
   w13 = arg[2] ? arg[2][0] : 0;
-  /* #86: @39 = input[14][0] */
+  /* #85: @39 = input[14][0] */
   casadi_copy(arg[14], 4, w39);
-  /* #87: @40 = @39[0] */
+  /* #86: @40 = @39[0] */
   for (rr=(&w40), cs=w39+0; cs!=w39+1; cs+=1) *rr++ = *cs;
-  /* #88: @41 = @1[0] */
+  /* #87: @41 = @1[0] */
   w41 = wr01[0];
-  /* #89: @40 = (@40<=@41) */
+  /* #88: @40 = (@40<=@41) */
   w40  = (w40<=w41);
-  /* #90: @41 = @1[0] */
+  /* #89: @41 = @1[0] */
   w41 = wr01[0];
-  /* #91: @42 = @39[1] */
+  /* #90: @42 = @39[1] */
   for (rr=(&w42), cs=w39+1; cs!=w39+2; cs+=1) *rr++ = *cs;
-  /* #92: @41 = (@41<=@42) */
+  /* #91: @41 = (@41<=@42) */
   w41  = (w41<=w42);
-  /* #93: @40 = (@40&&@41) */
+  /* #92: @40 = (@40&&@41) */
   w40  = (w40&&w41);
-  /* #94: @41 = @39[2] */
+  /* #93: @41 = @39[2] */
   for (rr=(&w41), cs=w39+2; cs!=w39+3; cs+=1) *rr++ = *cs;
-  /* #95: @42 = @1[1] */
+  /* #94: @42 = @1[1] */
   w42 = wr01[1];
-  /* #96: @41 = (@41<=@42) */
+  /* #95: @41 = (@41<=@42) */
   w41  = (w41<=w42);
-  /* #97: @42 = @1[1] */
+  /* #96: @42 = @1[1] */
   w42 = wr01[1];
-  /* #98: @43 = @39[3] */
+  /* #97: @43 = @39[3] */
   for (rr=(&w43), cs=w39+3; cs!=w39+4; cs+=1) *rr++ = *cs;
-  /* #99: @42 = (@42<=@43) */
+  /* #98: @42 = (@42<=@43) */
   w42  = (w42<=w43);
-  /* #100: @41 = (@41&&@42) */
+  /* #99: @41 = (@41&&@42) */
   w41  = (w41&&w42);
-  /* #101: @40 = (@40&&@41) */
+  /* #100: @40 = (@40&&@41) */
   w40  = (w40&&w41);
-  /* #102: @13 = (@13*@40) */
+  /* #101: @13 = (@13*@40) */
   w13 *= w40;
-  /* #103: @22 = @25[17:20] */
+  /* #102: @22 = @25[17:20] */
   wr22 = wr25+17;
-  /* #104: @23 = @25[20:23] */
+  /* #103: @23 = @25[20:23] */
   wr23 = wr25+20;
-  /* #105: @24 = @25[23:26] */
+  /* #104: @24 = @25[23:26] */
   wr24 = wr25+23;
-  /* #106: @26 = @25[26:29] */
+  /* #105: @26 = @25[26:29] */
   wr26 = wr25+26;
-  /* #107: @40 = @25[29] */
+  /* #106: @40 = @25[29] */
   w40 = wr25[29];
-  /* #108: {@44, @41} = observer_step(@38, @10, @13, @9, @22, @23, @24, @26, @40, @12) */
+  /* #107: {@44, @41} = observer_step(@38, @10, @13, @9, @22, @23, @24, @26, @40, @15) */
   arg1[0]=wr38;
   arg1[1]=w10;
   arg1[2]=(&w13);
@@ -9677,79 +9749,64 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[6]=wr24;
   arg1[7]=wr26;
   arg1[8]=(&w40);
-  arg1[9]=(&w12);
+  arg1[9]=(&w15);
   res1[0]=w44;
   res1[1]=(&w41);
-  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
-  /* #109: @12 = (@12*@29) */
-  w12 *= w29;
-  /* #110: @12 = (@2?@12:0) */
-  w12  = (w02?w12:0);
-  /* #111: @11 = (@11+@12) */
-  w11 += w12;
-  /* #112: @11 = fmin(@11,@14) */
+  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  /* #108: @15 = (@15*@29) */
+  w15 *= w29;
+  /* #109: @15 = (@2?@15:0) */
+  w15  = (w02?w15:0);
+  /* #110: @11 = (@11+@15) */
+  w11 += w15;
+  /* #111: @11 = fmin(@11,@14) */
   w11  = casadi_fmin(w11,w14);
-  /* #113: @10 = @1[17:20] */
+  /* #112: @10 = @1[17:20] */
   wr10 = wr01+17;
-  /* #114: @8 = cos(@37) */
-  for (i=0, rr=w08, cs=w37; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #115: @8 = (@36*@8) */
-  for (i=0, rr=w08, cr=w36, cs=w08; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #116: @33 = sin(@37) */
-  for (i=0, rr=w33, cs=w37; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #117: @33 = (@36*@33) */
-  for (i=0, rr=w33, cr=w36, cs=w33; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #118: @34 = horzcat(@8, @33) */
-  rr=w34;
-  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w33; i<6; ++i) *rr++ = *cs++;
-  /* #119: @32 = @34' */
-  for (i=0, rr=w32, cs=w34; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #120: @32 = vec(@32) */
-  /* #121: @14 = 0 */
+  /* #113: @14 = 0 */
   w14 = 0.;
-  /* #122: @1 = vertcat(@35, @44, @11, @10, @32, @37, @14) */
+  /* #114: @1 = vertcat(@33, @44, @11, @10, @37, @36, @14) */
   rr=w01;
-  for (i=0, cs=w35; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w33; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w44; i<10; ++i) *rr++ = *cs++;
   *rr++ = w11;
   for (i=0, cs=wr10; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w32; i<12; ++i) *rr++ = *cs++;
-  for (i=0, cs=w37; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w37; i<12; ++i) *rr++ = *cs++;
+  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
   *rr++ = w14;
-  /* #123: @1 = (@5?@1:0) */
+  /* #115: @1 = (@5?@1:0) */
   for (i=0, rr=w01, cs=w01; i<39; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #124: @7 = (@7+@1) */
+  /* #116: @7 = (@7+@1) */
   for (i=0, rr=w07, cs=w01; i<39; ++i) (*rr++) += (*cs++);
-  /* #125: output[0][0] = @7 */
+  /* #117: output[0][0] = @7 */
   casadi_copy(w07, 39, res[0]);
-  /* #126: output[1][0] = @28 */
+  /* #118: output[1][0] = @28 */
   casadi_copy(w28, 3, res[1]);
-  /* #127: output[1][1] = @9 */
+  /* #119: output[1][1] = @9 */
   if (res[1]) casadi_copy(w09, 3, res[1]+3);
-  /* #128: output[1][2] = @36 */
-  if (res[1]) casadi_copy(w36, 6, res[1]+6);
-  /* #129: output[1][3] = @37 */
-  if (res[1]) casadi_copy(w37, 6, res[1]+12);
-  /* #130: output[1][4] = @21 */
+  /* #120: output[1][2] = @35 */
+  if (res[1]) casadi_copy(w35, 6, res[1]+6);
+  /* #121: output[1][3] = @36 */
+  if (res[1]) casadi_copy(w36, 6, res[1]+12);
+  /* #122: output[1][4] = @21 */
   if (res[1]) casadi_copy(w21, 3, res[1]+18);
-  /* #131: output[1][5] = @6 */
+  /* #123: output[1][5] = @6 */
   if (res[1]) res[1][21] = w06;
-  /* #132: @2 = (@2?@29:0) */
+  /* #124: @2 = (@2?@29:0) */
   w02  = (w02?w29:0);
-  /* #133: output[1][6] = @2 */
+  /* #125: output[1][6] = @2 */
   if (res[1]) res[1][22] = w02;
-  /* #134: output[1][7] = @30 */
+  /* #126: output[1][7] = @30 */
   if (res[1]) casadi_copy(w30, 3, res[1]+23);
-  /* #135: output[1][8] = @31 */
+  /* #127: output[1][8] = @31 */
   if (res[1]) casadi_copy(w31, 3, res[1]+26);
-  /* #136: output[1][9] = @15 */
-  if (res[1]) res[1][29] = w15;
-  /* #137: output[1][10] = @16 */
-  if (res[1]) res[1][30] = w16;
-  /* #138: output[1][11] = @41 */
+  /* #128: output[1][9] = @16 */
+  if (res[1]) res[1][29] = w16;
+  /* #129: output[1][10] = @12 */
+  if (res[1]) res[1][30] = w12;
+  /* #130: output[1][11] = @41 */
   if (res[1]) res[1][31] = w41;
-  /* #139: output[1][12] = @0 */
+  /* #131: output[1][12] = @0 */
   if (res[1]) res[1][32] = w00;
   return 0;
 }
@@ -9764,9 +9821,9 @@ void casadi_f3_decref(void) {
 
 /* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[42x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10],coverage[4x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23299, *w01=w+23338, w02, *w03=w+23341, w05, w06, *w07=w+23347, w08, w09, *w10=w+23349, *w11=w+23351;
-  casadi_real w12, *w14=w+23354, *w15=w+23358, *w16=w+23397, *w17=w+23430, *w18=w+23463, *w19=w+23496, *w20=w+23529, *w21=w+23562, *w22=w+23595, *w23=w+23628, *w24=w+23661;
-  casadi_real *w25=w+23694;
+  casadi_real **res1=res+2, *w00=w+23354, *w01=w+23393, w02, *w03=w+23396, w05, w06, *w07=w+23402, w08, w09, *w10=w+23404, *w11=w+23406;
+  casadi_real w12, *w14=w+23409, *w15=w+23413, *w16=w+23452, *w17=w+23485, *w18=w+23518, *w19=w+23551, *w20=w+23584, *w21=w+23617, *w22=w+23650, *w23=w+23683, *w24=w+23716;
+  casadi_real *w25=w+23749;
   const casadi_real **arg1=arg+15, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -10292,9 +10349,9 @@ void casadi_f2_decref(void) {
 }
 
 /* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[42x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100],coverage[4x100])->(X_next[39x100],log[33x100]) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23889, *w15=w+23928, *w16=w+24318, *w17=w+24648, *w18=w+24978, *w19=w+25308, *w20=w+25638, *w21=w+25968, *w22=w+26298, *w23=w+26628, *w24=w+26958;
-  casadi_real *w25=w+27288;
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real **res1=res+2, *w00=w+23944, *w15=w+23983, *w16=w+24373, *w17=w+24703, *w18=w+25033, *w19=w+25363, *w20=w+25693, *w21=w+26023, *w22=w+26353, *w23=w+26683, *w24=w+27013;
+  casadi_real *w25=w+27343;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14;
   /* #0: @0 = input[0][0] */
@@ -10830,17 +10887,17 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-void casadi_f25_incref(void) {
+void casadi_f26_incref(void) {
   casadi_f2_incref();
 }
 
-void casadi_f25_decref(void) {
+void casadi_f26_decref(void) {
   casadi_f2_decref();
 }
 
 /* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[42x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250],coverage[4x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+29438, *w15=w+29477, *w16=w+29867, *w17=w+30197, *w18=w+30527, *w19=w+30857, *w20=w+31187, *w34=w+31517, *w35=w+35417, *w36=w+38717;
+  casadi_real **res1=res+2, *w00=w+29493, *w15=w+29532, *w16=w+29922, *w17=w+30252, *w18=w+30582, *w19=w+30912, *w20=w+31242, *w34=w+31572, *w35=w+35472, *w36=w+38772;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31, *wr32, *wr33;
@@ -11147,7 +11204,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w35;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
   /* #101: output[0][5] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+1950);
   /* #102: {NULL, @0} = horzsplit(@34) */
@@ -11198,7 +11255,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w36;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
   /* #118: output[0][6] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+5850);
   /* #119: output[1][0] = @16 */
@@ -11220,19 +11277,19 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 void casadi_f1_incref(void) {
   casadi_f2_incref();
-  casadi_f25_incref();
+  casadi_f26_incref();
 }
 
 void casadi_f1_decref(void) {
   casadi_f2_decref();
-  casadi_f25_decref();
+  casadi_f26_decref();
 }
 
 /* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+61737, w06, *w07=w+93237, *w08=w+93487, *w09=w+93737, *w10=w+93739, *w11=w+94239, *w12=w+94489, *w13=w+94739, *w14=w+95239, *w15=w+95242;
-  casadi_real *w16=w+95992, *w18=w+96242, *w19=w+103742, *w20=w+103746, *w21=w+104746, *w22=w+114496;
+  casadi_real **res1=res+2, *w05=w+61792, w06, *w07=w+93292, *w08=w+93542, *w09=w+93792, *w10=w+93794, *w11=w+94294, *w12=w+94544, *w13=w+94794, *w14=w+95294, *w15=w+95297;
+  casadi_real *w16=w+96047, *w18=w+96297, *w19=w+103797, *w20=w+103801, *w21=w+104801, *w22=w+114551;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -11430,18 +11487,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_out(
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 133;
-  if (sz_res) *sz_res = 27;
+  if (sz_arg) *sz_arg = 138;
+  if (sz_res) *sz_res = 34;
   if (sz_iw) *sz_iw = 785;
-  if (sz_w) *sz_w = 122746;
+  if (sz_w) *sz_w = 122801;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 133*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 27*sizeof(casadi_real*);
+  if (sz_arg) *sz_arg = 138*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 34*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 785*sizeof(casadi_int);
-  if (sz_w) *sz_w = 122746*sizeof(casadi_real);
+  if (sz_w) *sz_w = 122801*sizeof(casadi_real);
   return 0;
 }
 

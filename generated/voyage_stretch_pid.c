@@ -62,8 +62,18 @@ extern "C" {
 #define casadi_f0_incref CASADI_PREFIX(f0_incref)
 #define casadi_f1 CASADI_PREFIX(f1)
 #define casadi_f10 CASADI_PREFIX(f10)
+#define casadi_f10_alloc_mem CASADI_PREFIX(f10_alloc_mem)
+#define casadi_f10_checkout CASADI_PREFIX(f10_checkout)
 #define casadi_f10_decref CASADI_PREFIX(f10_decref)
+#define casadi_f10_free_mem CASADI_PREFIX(f10_free_mem)
 #define casadi_f10_incref CASADI_PREFIX(f10_incref)
+#define casadi_f10_init_mem CASADI_PREFIX(f10_init_mem)
+#define casadi_f10_mem CASADI_PREFIX(f10_mem)
+#define casadi_f10_mem_counter CASADI_PREFIX(f10_mem_counter)
+#define casadi_f10_ref_counter CASADI_PREFIX(f10_ref_counter)
+#define casadi_f10_release CASADI_PREFIX(f10_release)
+#define casadi_f10_unused_stack CASADI_PREFIX(f10_unused_stack)
+#define casadi_f10_unused_stack_counter CASADI_PREFIX(f10_unused_stack_counter)
 #define casadi_f11 CASADI_PREFIX(f11)
 #define casadi_f11_decref CASADI_PREFIX(f11_decref)
 #define casadi_f11_incref CASADI_PREFIX(f11_incref)
@@ -86,19 +96,21 @@ extern "C" {
 #define casadi_f17_decref CASADI_PREFIX(f17_decref)
 #define casadi_f17_incref CASADI_PREFIX(f17_incref)
 #define casadi_f18 CASADI_PREFIX(f18)
-#define casadi_f18_alloc_mem CASADI_PREFIX(f18_alloc_mem)
-#define casadi_f18_checkout CASADI_PREFIX(f18_checkout)
 #define casadi_f18_decref CASADI_PREFIX(f18_decref)
-#define casadi_f18_free_mem CASADI_PREFIX(f18_free_mem)
 #define casadi_f18_incref CASADI_PREFIX(f18_incref)
-#define casadi_f18_init_mem CASADI_PREFIX(f18_init_mem)
-#define casadi_f18_mem CASADI_PREFIX(f18_mem)
-#define casadi_f18_mem_counter CASADI_PREFIX(f18_mem_counter)
-#define casadi_f18_ref_counter CASADI_PREFIX(f18_ref_counter)
-#define casadi_f18_release CASADI_PREFIX(f18_release)
-#define casadi_f18_unused_stack CASADI_PREFIX(f18_unused_stack)
-#define casadi_f18_unused_stack_counter CASADI_PREFIX(f18_unused_stack_counter)
 #define casadi_f19 CASADI_PREFIX(f19)
+#define casadi_f19_alloc_mem CASADI_PREFIX(f19_alloc_mem)
+#define casadi_f19_checkout CASADI_PREFIX(f19_checkout)
+#define casadi_f19_decref CASADI_PREFIX(f19_decref)
+#define casadi_f19_free_mem CASADI_PREFIX(f19_free_mem)
+#define casadi_f19_incref CASADI_PREFIX(f19_incref)
+#define casadi_f19_init_mem CASADI_PREFIX(f19_init_mem)
+#define casadi_f19_mem CASADI_PREFIX(f19_mem)
+#define casadi_f19_mem_counter CASADI_PREFIX(f19_mem_counter)
+#define casadi_f19_ref_counter CASADI_PREFIX(f19_ref_counter)
+#define casadi_f19_release CASADI_PREFIX(f19_release)
+#define casadi_f19_unused_stack CASADI_PREFIX(f19_unused_stack)
+#define casadi_f19_unused_stack_counter CASADI_PREFIX(f19_unused_stack_counter)
 #define casadi_f1_decref CASADI_PREFIX(f1_decref)
 #define casadi_f1_incref CASADI_PREFIX(f1_incref)
 #define casadi_f2 CASADI_PREFIX(f2)
@@ -108,8 +120,9 @@ extern "C" {
 #define casadi_f23 CASADI_PREFIX(f23)
 #define casadi_f24 CASADI_PREFIX(f24)
 #define casadi_f25 CASADI_PREFIX(f25)
-#define casadi_f25_decref CASADI_PREFIX(f25_decref)
-#define casadi_f25_incref CASADI_PREFIX(f25_incref)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f26_decref CASADI_PREFIX(f26_decref)
+#define casadi_f26_incref CASADI_PREFIX(f26_incref)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
@@ -127,18 +140,8 @@ extern "C" {
 #define casadi_f8_decref CASADI_PREFIX(f8_decref)
 #define casadi_f8_incref CASADI_PREFIX(f8_incref)
 #define casadi_f9 CASADI_PREFIX(f9)
-#define casadi_f9_alloc_mem CASADI_PREFIX(f9_alloc_mem)
-#define casadi_f9_checkout CASADI_PREFIX(f9_checkout)
 #define casadi_f9_decref CASADI_PREFIX(f9_decref)
-#define casadi_f9_free_mem CASADI_PREFIX(f9_free_mem)
 #define casadi_f9_incref CASADI_PREFIX(f9_incref)
-#define casadi_f9_init_mem CASADI_PREFIX(f9_init_mem)
-#define casadi_f9_mem CASADI_PREFIX(f9_mem)
-#define casadi_f9_mem_counter CASADI_PREFIX(f9_mem_counter)
-#define casadi_f9_ref_counter CASADI_PREFIX(f9_ref_counter)
-#define casadi_f9_release CASADI_PREFIX(f9_release)
-#define casadi_f9_unused_stack CASADI_PREFIX(f9_unused_stack)
-#define casadi_f9_unused_stack_counter CASADI_PREFIX(f9_unused_stack_counter)
 #define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fill CASADI_PREFIX(fill)
 #define casadi_fmax CASADI_PREFIX(fmax)
@@ -396,18 +399,18 @@ int casadi_daqp_solve(struct casadi_daqp_data* d, const double** arg, double** r
   return 0;
 }
 
-static int casadi_f9_mem_counter = 0;
-static int casadi_f9_unused_stack_counter = -1;
-static int casadi_f9_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f9_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f10_mem_counter = 0;
+static int casadi_f10_unused_stack_counter = -1;
+static int casadi_f10_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f10_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f9_ref_counter = 0;
-static int casadi_f18_mem_counter = 0;
-static int casadi_f18_unused_stack_counter = -1;
-static int casadi_f18_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f18_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f10_ref_counter = 0;
+static int casadi_f19_mem_counter = 0;
+static int casadi_f19_unused_stack_counter = -1;
+static int casadi_f19_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f19_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f18_ref_counter = 0;
+static int casadi_f19_ref_counter = 0;
 casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 /* Pre-c99 compatibility */
 #if __STDC_VERSION__ < 199901L
@@ -2714,8 +2717,8 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 /* allocation_qpsol_window:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f9_mem[mem];
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f10_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2754,59 +2757,59 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-int casadi_f9_alloc_mem(void) {
-  return casadi_f9_mem_counter++;
+int casadi_f10_alloc_mem(void) {
+  return casadi_f10_mem_counter++;
 }
 
-int casadi_f9_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f9_mem[mem]);
+int casadi_f10_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f10_mem[mem]);
   return 0;
 }
 
-void casadi_f9_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f9_mem[mem]);
+void casadi_f10_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f10_mem[mem]);
 }
 
-int casadi_f9_checkout(void) {
+int casadi_f10_checkout(void) {
   int mid;
-  if (casadi_f9_unused_stack_counter>=0) {
-    return casadi_f9_unused_stack[casadi_f9_unused_stack_counter--];
+  if (casadi_f10_unused_stack_counter>=0) {
+    return casadi_f10_unused_stack[casadi_f10_unused_stack_counter--];
   } else {
-    if (casadi_f9_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f10_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f9_alloc_mem();
+    mid = casadi_f10_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f9_init_mem(mid)) {
+    if (casadi_f10_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f9_release(int mem) {
-  casadi_f9_unused_stack[++casadi_f9_unused_stack_counter] = mem;
+void casadi_f10_release(int mem) {
+  casadi_f10_unused_stack[++casadi_f10_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f9_incref(void) {
-  casadi_f9_ref_counter++;
+void casadi_f10_incref(void) {
+  casadi_f10_ref_counter++;
 }
 
-void casadi_f9_decref(void) {
-  casadi_f9_ref_counter--;
-  if (casadi_f9_ref_counter==0) {
-    while (casadi_f9_mem_counter>0) {
-      casadi_f9_free_mem(--casadi_f9_mem_counter);
+void casadi_f10_decref(void) {
+  casadi_f10_ref_counter--;
+  if (casadi_f10_ref_counter==0) {
+    while (casadi_f10_mem_counter>0) {
+      casadi_f10_free_mem(--casadi_f10_mem_counter);
     }
   }
 }
 
 /* allocation_qpsol:(h[13x13,13nz],g[13],a[772x13,1562nz],lba[772],uba[772],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[772],q[],p[])->(x[13],cost,lam_a[772],lam_x[13]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f18_mem[mem];
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f19_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2845,58 +2848,58 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f18_alloc_mem(void) {
-  return casadi_f18_mem_counter++;
+int casadi_f19_alloc_mem(void) {
+  return casadi_f19_mem_counter++;
 }
 
-int casadi_f18_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f18_mem[mem]);
+int casadi_f19_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f19_mem[mem]);
   return 0;
 }
 
-void casadi_f18_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f18_mem[mem]);
+void casadi_f19_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f19_mem[mem]);
 }
 
-int casadi_f18_checkout(void) {
+int casadi_f19_checkout(void) {
   int mid;
-  if (casadi_f18_unused_stack_counter>=0) {
-    return casadi_f18_unused_stack[casadi_f18_unused_stack_counter--];
+  if (casadi_f19_unused_stack_counter>=0) {
+    return casadi_f19_unused_stack[casadi_f19_unused_stack_counter--];
   } else {
-    if (casadi_f18_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f19_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f18_alloc_mem();
+    mid = casadi_f19_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f18_init_mem(mid)) {
+    if (casadi_f19_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f18_release(int mem) {
-  casadi_f18_unused_stack[++casadi_f18_unused_stack_counter] = mem;
+void casadi_f19_release(int mem) {
+  casadi_f19_unused_stack[++casadi_f19_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f18_incref(void) {
-  casadi_f18_ref_counter++;
+void casadi_f19_incref(void) {
+  casadi_f19_ref_counter++;
 }
 
-void casadi_f18_decref(void) {
-  casadi_f18_ref_counter--;
-  if (casadi_f18_ref_counter==0) {
-    while (casadi_f18_mem_counter>0) {
-      casadi_f18_free_mem(--casadi_f18_mem_counter);
+void casadi_f19_decref(void) {
+  casadi_f19_ref_counter--;
+  if (casadi_f19_ref_counter==0) {
+    while (casadi_f19_mem_counter>0) {
+      casadi_f19_free_mem(--casadi_f19_mem_counter);
     }
   }
 }
 
 /* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w06=w+12590, *w07=w+12603, *w08=w+14165, *w09=w+14168, w10, w11;
   casadi_real w12, *w14=w+14171, *w15=w+14299, *w16=w+15067, *w17=w+15839, *w18=w+15852, *w19=w+15865, *w20=w+15878, *w21=w+15891, *w23=w+16663;
@@ -3041,13 +3044,41 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f18_checkout();
+  mid = casadi_f19_checkout();
   if (mid<0) return 1;
-  flag = casadi_f18(arg1, res1, iw, w, mid);
-  casadi_f18_release(mid);
+  flag = casadi_f19(arg1, res1, iw, w, mid);
+  casadi_f19_release(mid);
   if (flag) return 1;
   /* #51: output[0][0] = @23 */
   casadi_copy(w23, 13, res[0]);
+  return 0;
+}
+
+void casadi_f18_incref(void) {
+  casadi_f19_incref();
+}
+
+void casadi_f18_decref(void) {
+  casadi_f19_decref();
+}
+
+/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 13, res[0]);
+  return 0;
+}
+
+/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+  }
   return 0;
 }
 
@@ -3059,36 +3090,8 @@ void casadi_f17_decref(void) {
   casadi_f18_decref();
 }
 
-/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real *wr0;
-  /* #0: @0 = input[3][0] */
-  wr0 = arg[3] ? arg[3] : casadi_zeros;
-  /* #1: output[0][0] = @0 */
-  casadi_copy(wr0, 13, res[0]);
-  return 0;
-}
-
-/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f17(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f16_incref(void) {
-  casadi_f17_incref();
-}
-
-void casadi_f16_decref(void) {
-  casadi_f17_decref();
-}
-
 /* allocation_window4:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+17477, *w02=w+17480, w03, *w04=w+17493, *w05=w+17499, *w06=w+17511, *w08=w+17523, *w10=w+17536, *w11=w+17539, *w12=w+17542;
   casadi_real w13, w14, w15, *w16=w+17545, *w17=w+17584, w18, w19, *w20=w+17623, w21, w22, *w23=w+17636, *w24=w+17647;
@@ -3871,10 +3874,10 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -3976,42 +3979,42 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f15_incref(void) {
-  casadi_f9_incref();
-  casadi_f16_incref();
+void casadi_f16_incref(void) {
+  casadi_f10_incref();
+  casadi_f17_incref();
 }
 
-void casadi_f15_decref(void) {
-  casadi_f9_decref();
-  casadi_f16_decref();
+void casadi_f16_decref(void) {
+  casadi_f10_decref();
+  casadi_f17_decref();
 }
 
 /* allocation_window3_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f14_incref(void) {
-  casadi_f15_incref();
+void casadi_f15_incref(void) {
+  casadi_f16_incref();
 }
 
-void casadi_f14_decref(void) {
-  casadi_f15_decref();
+void casadi_f15_decref(void) {
+  casadi_f16_decref();
 }
 
 /* allocation_window3:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+18707, *w02=w+18710, w03, *w04=w+18723, *w05=w+18729, *w06=w+18741, *w08=w+18753, *w10=w+18766, *w11=w+18769, *w12=w+18772;
   casadi_real w13, w14, w15, *w16=w+18775, *w17=w+18814, w18, w19, *w20=w+18853, w21, w22, *w23=w+18866, *w24=w+18877;
@@ -4794,10 +4797,10 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -4899,42 +4902,42 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f14(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f13_incref(void) {
-  casadi_f9_incref();
-  casadi_f14_incref();
+void casadi_f14_incref(void) {
+  casadi_f10_incref();
+  casadi_f15_incref();
 }
 
-void casadi_f13_decref(void) {
-  casadi_f9_decref();
-  casadi_f14_decref();
+void casadi_f14_decref(void) {
+  casadi_f10_decref();
+  casadi_f15_decref();
 }
 
 /* allocation_window2_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f12_incref(void) {
-  casadi_f13_incref();
+void casadi_f13_incref(void) {
+  casadi_f14_incref();
 }
 
-void casadi_f12_decref(void) {
-  casadi_f13_decref();
+void casadi_f13_decref(void) {
+  casadi_f14_decref();
 }
 
 /* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+19937, *w02=w+19940, w03, *w04=w+19953, *w05=w+19959, *w06=w+19971, *w08=w+19983, *w10=w+19996, *w11=w+19999, *w12=w+20002;
   casadi_real w13, w14, w15, *w16=w+20005, *w17=w+20044, w18, w19, *w20=w+20083, w21, w22, *w23=w+20096, *w24=w+20107;
@@ -5717,10 +5720,10 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -5822,42 +5825,42 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f12(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f13(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f11_incref(void) {
-  casadi_f9_incref();
-  casadi_f12_incref();
+void casadi_f12_incref(void) {
+  casadi_f10_incref();
+  casadi_f13_incref();
 }
 
-void casadi_f11_decref(void) {
-  casadi_f9_decref();
-  casadi_f12_decref();
+void casadi_f12_decref(void) {
+  casadi_f10_decref();
+  casadi_f13_decref();
 }
 
 /* allocation_window1_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f12(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f10_incref(void) {
-  casadi_f11_incref();
+void casadi_f11_incref(void) {
+  casadi_f12_incref();
 }
 
-void casadi_f10_decref(void) {
-  casadi_f11_decref();
+void casadi_f11_decref(void) {
+  casadi_f12_decref();
 }
 
 /* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+21167, *w02=w+21170, *w04=w+21173, w05, *w06=w+21186, *w07=w+21192;
   casadi_real *w08=w+21204, *w09=w+21216, *w10=w+21228, *w12=w+21241, *w13=w+21244, *w14=w+21247, w15, w16, w17, *w18=w+21250, *w19=w+21253, *w20=w+21256;
@@ -6776,10 +6779,10 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f9_checkout();
+  mid = casadi_f10_checkout();
   if (mid<0) return 1;
-  flag = casadi_f9(arg1, res1, iw, w, mid);
-  casadi_f9_release(mid);
+  flag = casadi_f10(arg1, res1, iw, w, mid);
+  casadi_f10_release(mid);
   if (flag) return 1;
   /* #372: @7 = @43[:12] */
   for (rr=w07, cs=w43+0; cs!=w43+12; cs+=1) *rr++ = *cs;
@@ -6881,7 +6884,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w06;
   arg1[4]=w43;
   res1[0]=w04;
-  if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f11(arg1, res1, iw, w, 0)) return 1;
   /* #420: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
   /* #421: @0 = mac(@1,@9,@0) */
@@ -7243,18 +7246,18 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-void casadi_f8_incref(void) {
-  casadi_f9_incref();
+void casadi_f9_incref(void) {
   casadi_f10_incref();
+  casadi_f11_incref();
 }
 
-void casadi_f8_decref(void) {
-  casadi_f9_decref();
+void casadi_f9_decref(void) {
   casadi_f10_decref();
+  casadi_f11_decref();
 }
 
 /* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
   casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
@@ -7388,25 +7391,25 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f21(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f8(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f9(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f7_incref(void) {
-  casadi_f8_incref();
+void casadi_f8_incref(void) {
+  casadi_f9_incref();
 }
 
-void casadi_f7_decref(void) {
-  casadi_f8_decref();
+void casadi_f8_decref(void) {
+  casadi_f9_decref();
 }
 
 /* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+22586, *w02=w+22592, *w03=w+22604, w04, *w05=w+22616;
   casadi_real *w06=w+22622, *w07=w+22628, w08, *w09=w+22630, *w10=w+22639, w12, w13, w14, w15, w16, *w17=w+22675, *w18=w+22678;
@@ -7696,7 +7699,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[2]=wr25;
   arg1[3]=w01;
   res1[0]=w30;
-  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f8(arg1, res1, iw, w, 0)) return 1;
   /* #118: @25 = @30[:12] */
   for (rr=w25, cs=w30+0; cs!=w30+12; cs+=1) *rr++ = *cs;
   /* #119: @2 = reshape(@25) */
@@ -7740,16 +7743,16 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-void casadi_f6_incref(void) {
-  casadi_f7_incref();
+void casadi_f7_incref(void) {
+  casadi_f8_incref();
 }
 
-void casadi_f6_decref(void) {
-  casadi_f7_decref();
+void casadi_f7_decref(void) {
+  casadi_f8_decref();
 }
 
 /* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25;
@@ -8114,8 +8117,81 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
+/* allocation_step:(tau[3],f_prev[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i, j;
+  casadi_real **res1=res+7, *rr, *w00=w+22809, *w01=w+22812, *w02=w+22824, *w03=w+22830, w04, w05, *w06=w+22842, w07, *w08=w+22848, *w09=w+22854;
+  casadi_real w10;
+  const casadi_real **arg1=arg+5, *cr, *cs, *wr01;
+  /* #0: @0 = input[0][0] */
+  casadi_copy(arg[0], 3, w00);
+  /* #1: @1 = input[1][0] */
+  wr01 = arg[1] ? arg[1] : casadi_zeros;
+  /* #2: @2 = input[3][0] */
+  casadi_copy(arg[3], 6, w02);
+  /* #3: {@3, @4, @5} = allocation_qp(@0, @1, @2) */
+  arg1[0]=w00;
+  arg1[1]=wr01;
+  arg1[2]=w02;
+  res1[0]=w03;
+  res1[1]=(&w04);
+  res1[2]=(&w05);
+  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
+  /* #4: @6 = input[2][0] */
+  casadi_copy(arg[2], 6, w06);
+  /* #5: @7 = input[4][0] */
+  w07 = arg[4] ? arg[4][0] : 0;
+  /* #6: {@8, @9, @0, @10} = allocation_azimuths(@3, @6, @2, @7) */
+  arg1[0]=w03;
+  arg1[1]=w06;
+  arg1[2]=w02;
+  arg1[3]=(&w07);
+  res1[0]=w08;
+  res1[1]=w09;
+  res1[2]=w00;
+  res1[3]=(&w10);
+  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
+  /* #7: output[0][0] = @8 */
+  casadi_copy(w08, 6, res[0]);
+  /* #8: output[1][0] = @9 */
+  casadi_copy(w09, 6, res[1]);
+  /* #9: output[2][0] = @0 */
+  casadi_copy(w00, 3, res[2]);
+  /* #10: @6 = cos(@9) */
+  for (i=0, rr=w06, cs=w09; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #11: @6 = (@8*@6) */
+  for (i=0, rr=w06, cr=w08, cs=w06; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
+  /* #12: @9 = sin(@9) */
+  for (i=0, rr=w09, cs=w09; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #13: @8 = (@8*@9) */
+  for (i=0, rr=w08, cs=w09; i<6; ++i) (*rr++) *= (*cs++);
+  /* #14: @3 = horzcat(@6, @8) */
+  rr=w03;
+  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
+  /* #15: @1 = @3' */
+  for (i=0, rr=w01, cs=w03; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
+  /* #16: output[3][0] = @1 */
+  casadi_copy(w01, 12, res[3]);
+  /* #17: output[4][0] = @4 */
+  if (res[4]) res[4][0] = w04;
+  /* #18: output[5][0] = @5 */
+  if (res[5]) res[5][0] = w05;
+  /* #19: output[6][0] = @10 */
+  if (res[6]) res[6][0] = w10;
+  return 0;
+}
+
+void casadi_f6_incref(void) {
+  casadi_f7_incref();
+}
+
+void casadi_f6_decref(void) {
+  casadi_f7_decref();
+}
+
 /* csad_thrust_force:(thrust[6],alpha[6])->(tau[3]) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=arg[0]? arg[0][0] : 0;
@@ -8198,7 +8274,7 @@ static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* csad_rk4_tau:(x[6],tau[3],v_c[2],b[3],dt)->(x_next[6]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -8702,7 +8778,7 @@ static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* observer_step:(x_hat[10],y[3],valid,tau[3],K2[3],K3[3],K4[3],T[3],t_resume,dt)->(x_hat_next[10],dropout) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -9290,13 +9366,13 @@ static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 /* voyage_step_pid:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+22809, w02, *w03=w+22848, *w04=w+22850, w05, w06, *w07=w+22852, *w08=w+22891, *w09=w+22897;
-  casadi_real *w10=w+22900, *w11=w+22903, w12, w13, w14, w15, w16, w17, *w19=w+22906, *w20=w+22948, *w21=w+22990, *w22=w+23032;
-  casadi_real *w23=w+23035, *w28=w+23038, *w29=w+23041, *w30=w+23044, *w31=w+23056, *w32=w+23062, *w33=w+23074, *w34=w+23080, *w35=w+23086, w37, *w38=w+23092, w39;
-  casadi_real w40, w41, w42, *w43=w+23096;
+  casadi_int i;
+  casadi_real **res1=res+2, *rr, w00, *w01=w+22864, w02, *w03=w+22903, *w04=w+22905, w05, w06, *w07=w+22907, *w09=w+22946, *w10=w+22949;
+  casadi_real *w11=w+22952, w12, w13, w14, w15, w16, w17, *w19=w+22955, *w20=w+22997, *w21=w+23039, *w22=w+23081, *w23=w+23084;
+  casadi_real *w28=w+23087, *w29=w+23090, *w31=w+23093, *w32=w+23099, *w33=w+23105, *w34=w+23111, *w35=w+23117, w37, *w38=w+23129, w39, w40, w41;
+  casadi_real w42, *w43=w+23133;
   const casadi_real **arg1=arg+15, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr11, *wr18, *wr19;
-  const casadi_real *wr20, *wr21, *wr23, *wr24, *wr25, *wr26, *wr27, *wr30, *wr33, *wr36;
+  const casadi_real *wr20, *wr21, *wr23, *wr24, *wr25, *wr26, *wr27, *wr30, *wr31, *wr36;
   /* #0: @0 = 0.5 */
   w00 = 5.0000000000000000e-01;
   /* #1: @1 = input[0][0] */
@@ -9455,102 +9531,98 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
   /* #67: @30 = @1[20:32] */
   wr30 = wr01+20;
-  /* #68: @31 = input[3][0] */
-  casadi_copy(arg[3], 6, w31);
-  /* #69: {@32, @14, @16} = allocation_qp(@28, @30, @31) */
+  /* #68: @31 = @1[32:38] */
+  wr31 = wr01+32;
+  /* #69: @32 = input[3][0] */
+  casadi_copy(arg[3], 6, w32);
+  /* #70: @14 = input[12][0] */
+  w14 = arg[12] ? arg[12][0] : 0;
+  /* #71: {@33, @34, @9, @35, @16, @17, NULL} = allocation_step(@28, @30, @31, @32, @14) */
   arg1[0]=w28;
   arg1[1]=wr30;
-  arg1[2]=w31;
-  res1[0]=w32;
-  res1[1]=(&w14);
-  res1[2]=(&w16);
-  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
-  /* #70: @33 = @1[32:38] */
-  wr33 = wr01+32;
-  /* #71: @17 = input[12][0] */
-  w17 = arg[12] ? arg[12][0] : 0;
-  /* #72: {@34, @35, @9, NULL} = allocation_azimuths(@32, @33, @31, @17) */
-  arg1[0]=w32;
-  arg1[1]=wr33;
-  arg1[2]=w31;
-  arg1[3]=(&w17);
-  res1[0]=w34;
-  res1[1]=w35;
+  arg1[2]=wr31;
+  arg1[3]=w32;
+  arg1[4]=(&w14);
+  res1[0]=w33;
+  res1[1]=w34;
   res1[2]=w09;
-  res1[3]=0;
-  if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
-  /* #73: @10 = csad_thrust_force(@34, @35) */
-  arg1[0]=w34;
-  arg1[1]=w35;
+  res1[3]=w35;
+  res1[4]=(&w16);
+  res1[5]=(&w17);
+  res1[6]=0;
+  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
+  /* #72: @10 = csad_thrust_force(@33, @34) */
+  arg1[0]=w33;
+  arg1[1]=w34;
   res1[0]=w10;
-  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
-  /* #74: @3 = input[10][0] */
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
+  /* #73: @3 = input[10][0] */
   casadi_copy(arg[10], 2, w03);
-  /* #75: @23 = input[11][0] */
+  /* #74: @23 = input[11][0] */
   casadi_copy(arg[11], 3, w23);
-  /* #76: @33 = csad_rk4_tau(@8, @10, @3, @23, @17) */
+  /* #75: @31 = csad_rk4_tau(@8, @10, @3, @23, @14) */
   arg1[0]=wr08;
   arg1[1]=w10;
   arg1[2]=w03;
   arg1[3]=w23;
-  arg1[4]=(&w17);
-  res1[0]=w33;
-  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
-  /* #77: @36 = @1[6:16] */
+  arg1[4]=(&w14);
+  res1[0]=w31;
+  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
+  /* #76: @36 = @1[6:16] */
   wr36 = wr01+6;
-  /* #78: @10 = @1[:3] */
+  /* #77: @10 = @1[:3] */
   wr10 = wr01+0;
-  /* #79: @23 = input[1][0] */
+  /* #78: @23 = input[1][0] */
   casadi_copy(arg[1], 3, w23);
-  /* #80: @10 = (@10+@23) */
+  /* #79: @10 = (@10+@23) */
   for (i=0, rr=w10, cr=wr10, cs=w23; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #81: @37 = input[2][0] */
+  /* #80: @37 = input[2][0] */
   w37 = arg[2] ? arg[2][0] : 0;
-  /* #82: @38 = input[14][0] */
+  /* #81: @38 = input[14][0] */
   casadi_copy(arg[14], 4, w38);
-  /* #83: @39 = @38[0] */
+  /* #82: @39 = @38[0] */
   for (rr=(&w39), cs=w38+0; cs!=w38+1; cs+=1) *rr++ = *cs;
-  /* #84: @40 = @1[0] */
+  /* #83: @40 = @1[0] */
   w40 = wr01[0];
-  /* #85: @39 = (@39<=@40) */
+  /* #84: @39 = (@39<=@40) */
   w39  = (w39<=w40);
-  /* #86: @40 = @1[0] */
+  /* #85: @40 = @1[0] */
   w40 = wr01[0];
-  /* #87: @41 = @38[1] */
+  /* #86: @41 = @38[1] */
   for (rr=(&w41), cs=w38+1; cs!=w38+2; cs+=1) *rr++ = *cs;
-  /* #88: @40 = (@40<=@41) */
+  /* #87: @40 = (@40<=@41) */
   w40  = (w40<=w41);
-  /* #89: @39 = (@39&&@40) */
+  /* #88: @39 = (@39&&@40) */
   w39  = (w39&&w40);
-  /* #90: @40 = @38[2] */
+  /* #89: @40 = @38[2] */
   for (rr=(&w40), cs=w38+2; cs!=w38+3; cs+=1) *rr++ = *cs;
-  /* #91: @41 = @1[1] */
+  /* #90: @41 = @1[1] */
   w41 = wr01[1];
-  /* #92: @40 = (@40<=@41) */
+  /* #91: @40 = (@40<=@41) */
   w40  = (w40<=w41);
-  /* #93: @41 = @1[1] */
+  /* #92: @41 = @1[1] */
   w41 = wr01[1];
-  /* #94: @42 = @38[3] */
+  /* #93: @42 = @38[3] */
   for (rr=(&w42), cs=w38+3; cs!=w38+4; cs+=1) *rr++ = *cs;
-  /* #95: @41 = (@41<=@42) */
+  /* #94: @41 = (@41<=@42) */
   w41  = (w41<=w42);
-  /* #96: @40 = (@40&&@41) */
+  /* #95: @40 = (@40&&@41) */
   w40  = (w40&&w41);
-  /* #97: @39 = (@39&&@40) */
+  /* #96: @39 = (@39&&@40) */
   w39  = (w39&&w40);
-  /* #98: @37 = (@37*@39) */
+  /* #97: @37 = (@37*@39) */
   w37 *= w39;
-  /* #99: @23 = @24[17:20] */
+  /* #98: @23 = @24[17:20] */
   wr23 = wr24+17;
-  /* #100: @25 = @24[20:23] */
+  /* #99: @25 = @24[20:23] */
   wr25 = wr24+20;
-  /* #101: @26 = @24[23:26] */
+  /* #100: @26 = @24[23:26] */
   wr26 = wr24+23;
-  /* #102: @27 = @24[26:29] */
+  /* #101: @27 = @24[26:29] */
   wr27 = wr24+26;
-  /* #103: @39 = @24[29] */
+  /* #102: @39 = @24[29] */
   w39 = wr24[29];
-  /* #104: {@43, @40} = observer_step(@36, @10, @37, @9, @23, @25, @26, @27, @39, @17) */
+  /* #103: {@43, @40} = observer_step(@36, @10, @37, @9, @23, @25, @26, @27, @39, @14) */
   arg1[0]=wr36;
   arg1[1]=w10;
   arg1[2]=(&w37);
@@ -9560,85 +9632,70 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[6]=wr26;
   arg1[7]=wr27;
   arg1[8]=(&w39);
-  arg1[9]=(&w17);
+  arg1[9]=(&w14);
   res1[0]=w43;
   res1[1]=(&w40);
-  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
-  /* #105: @37 = (@17*@13) */
-  w37  = (w17*w13);
-  /* #106: @37 = (@2?@37:0) */
+  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  /* #104: @37 = (@14*@13) */
+  w37  = (w14*w13);
+  /* #105: @37 = (@2?@37:0) */
   w37  = (w02?w37:0);
-  /* #107: @12 = (@12+@37) */
+  /* #106: @12 = (@12+@37) */
   w12 += w37;
-  /* #108: @12 = fmin(@12,@15) */
+  /* #107: @12 = fmin(@12,@15) */
   w12  = casadi_fmin(w12,w15);
-  /* #109: @29 = (@17*@29) */
-  for (i=0, rr=w29, cs=w29; i<3; ++i) (*rr++)  = (w17*(*cs++));
-  /* #110: @11 = (@11+@29) */
+  /* #108: @29 = (@14*@29) */
+  for (i=0, rr=w29, cs=w29; i<3; ++i) (*rr++)  = (w14*(*cs++));
+  /* #109: @11 = (@11+@29) */
   for (i=0, rr=w11, cr=wr11, cs=w29; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #111: @8 = cos(@35) */
-  for (i=0, rr=w08, cs=w35; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #112: @8 = (@34*@8) */
-  for (i=0, rr=w08, cr=w34, cs=w08; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #113: @31 = sin(@35) */
-  for (i=0, rr=w31, cs=w35; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #114: @31 = (@34*@31) */
-  for (i=0, rr=w31, cr=w34, cs=w31; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #115: @32 = horzcat(@8, @31) */
-  rr=w32;
-  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w31; i<6; ++i) *rr++ = *cs++;
-  /* #116: @30 = @32' */
-  for (i=0, rr=w30, cs=w32; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #117: @30 = vec(@30) */
-  /* #118: @17 = 0 */
-  w17 = 0.;
-  /* #119: @1 = vertcat(@33, @43, @12, @11, @30, @35, @17) */
+  /* #110: @14 = 0 */
+  w14 = 0.;
+  /* #111: @1 = vertcat(@31, @43, @12, @11, @35, @34, @14) */
   rr=w01;
-  for (i=0, cs=w33; i<6; ++i) *rr++ = *cs++;
+  for (i=0, cs=w31; i<6; ++i) *rr++ = *cs++;
   for (i=0, cs=w43; i<10; ++i) *rr++ = *cs++;
   *rr++ = w12;
   for (i=0, cs=w11; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w30; i<12; ++i) *rr++ = *cs++;
-  for (i=0, cs=w35; i<6; ++i) *rr++ = *cs++;
-  *rr++ = w17;
-  /* #120: @1 = (@5?@1:0) */
+  for (i=0, cs=w35; i<12; ++i) *rr++ = *cs++;
+  for (i=0, cs=w34; i<6; ++i) *rr++ = *cs++;
+  *rr++ = w14;
+  /* #112: @1 = (@5?@1:0) */
   for (i=0, rr=w01, cs=w01; i<39; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #121: @7 = (@7+@1) */
+  /* #113: @7 = (@7+@1) */
   for (i=0, rr=w07, cs=w01; i<39; ++i) (*rr++) += (*cs++);
-  /* #122: output[0][0] = @7 */
+  /* #114: output[0][0] = @7 */
   casadi_copy(w07, 39, res[0]);
-  /* #123: output[1][0] = @28 */
+  /* #115: output[1][0] = @28 */
   casadi_copy(w28, 3, res[1]);
-  /* #124: output[1][1] = @9 */
+  /* #116: output[1][1] = @9 */
   if (res[1]) casadi_copy(w09, 3, res[1]+3);
-  /* #125: output[1][2] = @34 */
-  if (res[1]) casadi_copy(w34, 6, res[1]+6);
-  /* #126: output[1][3] = @35 */
-  if (res[1]) casadi_copy(w35, 6, res[1]+12);
-  /* #127: output[1][4] = @22 */
+  /* #117: output[1][2] = @33 */
+  if (res[1]) casadi_copy(w33, 6, res[1]+6);
+  /* #118: output[1][3] = @34 */
+  if (res[1]) casadi_copy(w34, 6, res[1]+12);
+  /* #119: output[1][4] = @22 */
   if (res[1]) casadi_copy(w22, 3, res[1]+18);
-  /* #128: output[1][5] = @6 */
+  /* #120: output[1][5] = @6 */
   if (res[1]) res[1][21] = w06;
-  /* #129: @2 = (@2?@13:0) */
+  /* #121: @2 = (@2?@13:0) */
   w02  = (w02?w13:0);
-  /* #130: output[1][6] = @2 */
+  /* #122: output[1][6] = @2 */
   if (res[1]) res[1][22] = w02;
-  /* #131: @22 = zeros(3x1) */
+  /* #123: @22 = zeros(3x1) */
   casadi_clear(w22, 3);
-  /* #132: output[1][7] = @22 */
+  /* #124: output[1][7] = @22 */
   if (res[1]) casadi_copy(w22, 3, res[1]+23);
-  /* #133: @22 = zeros(3x1) */
+  /* #125: @22 = zeros(3x1) */
   casadi_clear(w22, 3);
-  /* #134: output[1][8] = @22 */
+  /* #126: output[1][8] = @22 */
   if (res[1]) casadi_copy(w22, 3, res[1]+26);
-  /* #135: output[1][9] = @14 */
-  if (res[1]) res[1][29] = w14;
-  /* #136: output[1][10] = @16 */
-  if (res[1]) res[1][30] = w16;
-  /* #137: output[1][11] = @40 */
+  /* #127: output[1][9] = @16 */
+  if (res[1]) res[1][29] = w16;
+  /* #128: output[1][10] = @17 */
+  if (res[1]) res[1][30] = w17;
+  /* #129: output[1][11] = @40 */
   if (res[1]) res[1][31] = w40;
-  /* #138: output[1][12] = @0 */
+  /* #130: output[1][12] = @0 */
   if (res[1]) res[1][32] = w00;
   return 0;
 }
@@ -9653,9 +9710,9 @@ void casadi_f3_decref(void) {
 
 /* voyage_step_pid_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[42x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10],coverage[4x10])->(X_next[39x10],log[33x10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23296, *w01=w+23335, w02, *w03=w+23338, w05, w06, *w07=w+23344, w08, w09, *w10=w+23346, *w11=w+23348;
-  casadi_real w12, *w14=w+23351, *w15=w+23355, *w16=w+23394, *w17=w+23427, *w18=w+23460, *w19=w+23493, *w20=w+23526, *w21=w+23559, *w22=w+23592, *w23=w+23625, *w24=w+23658;
-  casadi_real *w25=w+23691;
+  casadi_real **res1=res+2, *w00=w+23351, *w01=w+23390, w02, *w03=w+23393, w05, w06, *w07=w+23399, w08, w09, *w10=w+23401, *w11=w+23403;
+  casadi_real w12, *w14=w+23406, *w15=w+23410, *w16=w+23449, *w17=w+23482, *w18=w+23515, *w19=w+23548, *w20=w+23581, *w21=w+23614, *w22=w+23647, *w23=w+23680, *w24=w+23713;
+  casadi_real *w25=w+23746;
   const casadi_real **arg1=arg+15, *wr00, *wr04, *wr13;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -10181,9 +10238,9 @@ void casadi_f2_decref(void) {
 }
 
 /* voyage_step_pid_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[42x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100],coverage[4x100])->(X_next[39x100],log[33x100]) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23886, *w15=w+23925, *w16=w+24315, *w17=w+24645, *w18=w+24975, *w19=w+25305, *w20=w+25635, *w21=w+25965, *w22=w+26295, *w23=w+26625, *w24=w+26955;
-  casadi_real *w25=w+27285;
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real **res1=res+2, *w00=w+23941, *w15=w+23980, *w16=w+24370, *w17=w+24700, *w18=w+25030, *w19=w+25360, *w20=w+25690, *w21=w+26020, *w22=w+26350, *w23=w+26680, *w24=w+27010;
+  casadi_real *w25=w+27340;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14;
   /* #0: @0 = input[0][0] */
@@ -10719,17 +10776,17 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-void casadi_f25_incref(void) {
+void casadi_f26_incref(void) {
   casadi_f2_incref();
 }
 
-void casadi_f25_decref(void) {
+void casadi_f26_decref(void) {
   casadi_f2_decref();
 }
 
 /* voyage_stretch_pid_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[42x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250],coverage[4x250])->(X_next[39x250],log[33x250]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+29435, *w15=w+29474, *w16=w+29864, *w17=w+30194, *w18=w+30524, *w19=w+30854, *w20=w+31184, *w34=w+31514, *w35=w+35414, *w36=w+38714;
+  casadi_real **res1=res+2, *w00=w+29490, *w15=w+29529, *w16=w+29919, *w17=w+30249, *w18=w+30579, *w19=w+30909, *w20=w+31239, *w34=w+31569, *w35=w+35469, *w36=w+38769;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   const casadi_real *wr11, *wr12, *wr13, *wr14, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
   const casadi_real *wr29, *wr30, *wr31, *wr32, *wr33;
@@ -11036,7 +11093,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w35;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
   /* #101: output[0][5] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+1950);
   /* #102: {NULL, @0} = horzsplit(@34) */
@@ -11087,7 +11144,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[14]=wr33;
   res1[0]=w34;
   res1[1]=w36;
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
   /* #118: output[0][6] = @34 */
   if (res[0]) casadi_copy(w34, 3900, res[0]+5850);
   /* #119: output[1][0] = @16 */
@@ -11109,19 +11166,19 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 void casadi_f1_incref(void) {
   casadi_f2_incref();
-  casadi_f25_incref();
+  casadi_f26_incref();
 }
 
 void casadi_f1_decref(void) {
   casadi_f2_decref();
-  casadi_f25_decref();
+  casadi_f26_decref();
 }
 
 /* voyage_stretch_pid:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X[39x250],log[33x250]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *w05=w+61734, w06, *w07=w+93234, *w08=w+93484, *w09=w+93734, *w10=w+93736, *w11=w+94236, *w12=w+94486, *w13=w+94736, *w14=w+95236, *w15=w+95239;
-  casadi_real *w16=w+95989, *w18=w+96239, *w19=w+103739, *w20=w+103743, *w21=w+104743, *w22=w+114493;
+  casadi_real **res1=res+2, *w05=w+61789, w06, *w07=w+93289, *w08=w+93539, *w09=w+93789, *w10=w+93791, *w11=w+94291, *w12=w+94541, *w13=w+94791, *w14=w+95291, *w15=w+95294;
+  casadi_real *w16=w+96044, *w18=w+96294, *w19=w+103794, *w20=w+103798, *w21=w+104798, *w22=w+114548;
   const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
@@ -11319,18 +11376,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_pid_sparsity_out(casadi_in
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 133;
-  if (sz_res) *sz_res = 27;
+  if (sz_arg) *sz_arg = 138;
+  if (sz_res) *sz_res = 34;
   if (sz_iw) *sz_iw = 785;
-  if (sz_w) *sz_w = 122743;
+  if (sz_w) *sz_w = 122798;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 133*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 27*sizeof(casadi_real*);
+  if (sz_arg) *sz_arg = 138*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 34*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 785*sizeof(casadi_int);
-  if (sz_w) *sz_w = 122743*sizeof(casadi_real);
+  if (sz_w) *sz_w = 122798*sizeof(casadi_real);
   return 0;
 }
 

@@ -31,10 +31,10 @@ const casadi_int* voyage_stretch_pid_sparsity_in(casadi_int i);
 const casadi_int* voyage_stretch_pid_sparsity_out(casadi_int i);
 int voyage_stretch_pid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int voyage_stretch_pid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define voyage_stretch_pid_SZ_ARG 133
-#define voyage_stretch_pid_SZ_RES 27
+#define voyage_stretch_pid_SZ_ARG 138
+#define voyage_stretch_pid_SZ_RES 34
 #define voyage_stretch_pid_SZ_IW 785
-#define voyage_stretch_pid_SZ_W 122743
+#define voyage_stretch_pid_SZ_W 122798
 void voyage_stretch_pid_casadi_version(int* major, int* minor, int* patch);
 int voyage_stretch_pid_casadi_int_size(void);
 int voyage_stretch_pid_casadi_real_size(void);

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp, demand_direction
-from autovoyage.allocation.solvers import PROJECTED, StepData, make_solver
+from autovoyage.allocation.solvers import PROJECTED, GeneratedSolver, StepData, make_solver
 from autovoyage.errors import InfeasibleAllocationError, InputError
 from autovoyage.symbolic.allocation import azimuth_command, closed_form, safe_projection
 from autovoyage.types import FloatArray
@@ -309,6 +309,8 @@ class ThrustAllocator:
         demand = np.asarray(tau, dtype=float).reshape(-1)
         if demand.shape != (3,) or not np.all(np.isfinite(demand)):
             raise InputError(f"`tau` must be 3 finite numbers [X, Y, N], got {tau!r}")
+        if isinstance(self.solver, GeneratedSolver):
+            return self._allocate_generated(demand)
         qp, w = self.qp, self.weights
         tau_s = demand / qp.scale
         d, size = demand_direction(tau_s)
@@ -331,6 +333,24 @@ class ThrustAllocator:
         self._count(status, saturated, rate_limited, fallback)
         return Allocation(
             thrust, angle, produced, demand, float(sigma), saturated, rate_limited, status,
+            fallback,
+        )  # fmt: skip
+
+    def _allocate_generated(self, demand: FloatArray) -> Allocation:
+        """The whole allocation in one generated call (``allocation_step``)."""
+        f_max = self.thrusters.thrust_max
+        thrust, angle, produced, f_applied, sigma, tier, held = self.solver.step(
+            demand, self._f_prev * f_max, self._angle, self.in_service,
+            -1.0 if self.dt is None else self.dt,
+        )  # fmt: skip
+        self._angle, self._f_prev = angle, f_applied / f_max
+        k = int(tier[0])
+        self.stats.max_limit_excess = max(self.stats.max_limit_excess, float(thrust.max()) - f_max)
+        saturated, rate_limited, fallback = bool(sigma[0] > 1e-9), bool(held[0] > 0.5), k == 2
+        status = ("closed form", "solved", PROJECTED)[k]
+        self._count(status, saturated, rate_limited, fallback)
+        return Allocation(
+            thrust, angle, produced, demand, float(sigma[0]), saturated, rate_limited, status,
             fallback,
         )  # fmt: skip
 

@@ -1,7 +1,8 @@
 """Solver back-ends of the allocation QP.
 
-- ``"c"``: the generated C of :func:`autovoyage.symbolic.allocation.allocation_qp` (closed
-  form where it is optimal, else DAQP, else a safe projection), called through its buffer;
+- ``"c"``: the generated C of :func:`autovoyage.symbolic.allocation.allocation_step` (closed
+  form where it is optimal, else DAQP on windows of facets, else a safe projection; then the
+  azimuth-rate rule), one call through its buffer;
 - ``"osqp"``: the closed form where it is optimal, else OSQP's own API, set up once, updated
   and warm-started each step;
 - ``"daqp"``, ``"quadprog"`` (or any other solver qpsolvers knows): dense, through qpsolvers.
@@ -67,31 +68,36 @@ class StepData:
 
 
 class GeneratedSolver:
-    """The generated C ``allocation_qp``, built for CSAD's default thrusters and weights."""
+    """The generated C ``allocation_step``: QP and azimuth rule in one call, for CSAD's default
+    thrusters and weights.
+
+    The generated code checks its own answers (tier 2 is its safe projection) and clips to the
+    limits, so :class:`~autovoyage.allocation.ThrustAllocator` takes its outputs as they are.
+    """
 
     name = "c"
 
     def __init__(self, qp: ScaledQP) -> None:
         from autovoyage.codegen import load_generated
 
-        self._f = load_generated("allocation_qp")
-        self._scale = qp.scale
+        self._f = load_generated("allocation_step")
         self.tiers = np.zeros(3, dtype=int)  # calls answered by closed form, DAQP, projection
 
-    def solve(self, step: StepData) -> tuple[FloatArray | None, str]:
-        """Evaluate the generated allocation."""
-        f_max = self._scale[0]
-        tau_in, f_prev_in, in_service_in = self._f.inputs
-        tau_in[:, 0] = step.tau * self._scale
-        f_prev_in[:, 0] = step.f_prev * f_max
-        in_service_in[:, 0] = step.in_service
+    def step(
+        self, tau: FloatArray, f_prev: FloatArray, alpha_prev: FloatArray,
+        in_service: np.ndarray, dt: float,
+    ) -> tuple[FloatArray, ...]:  # fmt: skip
+        """One allocation in physical units; see ``allocation_step``'s outputs (copies)."""
+        tau_in, f_prev_in, alpha_in, service_in, dt_in = self._f.inputs
+        tau_in[:, 0] = tau
+        f_prev_in[:, 0] = f_prev
+        alpha_in[:, 0] = alpha_prev
+        service_in[:, 0] = in_service
+        dt_in[0, 0] = dt
         self._f.trigger()
-        f, sigma, tier = (out[:, 0] for out in self._f.outputs)
-        k = int(tier[0])
-        self.tiers[k] += 1
-        # tier 2: the generated code's own safe projection, the same as the allocator's
-        t = (1.0 - sigma[0]) * step.size
-        return np.append(f / f_max, t), ("closed form", "solved", PROJECTED)[k]
+        out = tuple(o[:, 0].copy() for o in self._f.outputs)
+        self.tiers[int(out[5][0])] += 1
+        return out
 
 
 OSQP_SETTINGS = {

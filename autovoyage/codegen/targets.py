@@ -26,6 +26,7 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_rollout": lambda: csad.rollout(steps=ROLLOUT_STEPS),
     "allocation_qp": allocation.allocation_qp,
     "allocation_azimuths": allocation.azimuth_command,
+    "allocation_step": allocation.allocation_step,
     "path_segment": pathgen.segment,
     "path_point": pathgen.path_point,
     "path_heading": pathgen.heading,

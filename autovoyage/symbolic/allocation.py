@@ -25,7 +25,7 @@ from autovoyage.allocation.solvers import OSQP_SETTINGS
 from autovoyage.allocation.qp import T_BOUND_MAX, AllocationWeights, ScaledQP, build_qp
 from autovoyage.vessel import Azimuths
 
-__all__ = ["allocation_qp", "azimuth_command", "closed_form", "safe_projection"]
+__all__ = ["allocation_qp", "allocation_step", "azimuth_command", "closed_form", "safe_projection"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
 _DET_MIN = 1e-9  # det(B W B') at or below this: the thrusters in service span less than 3 DOF
@@ -388,6 +388,49 @@ def _inside(f: ca.MX, m: int, n: int, r: float, tol: float) -> ca.MX:
     width = 2 * np.pi / m
     phi = ca.floor(ca.atan2(F[1, :], F[0, :]) / width + 0.5) * width
     return ca.mmax(ca.cos(phi) * F[0, :] + ca.sin(phi) * F[1, :]) <= r + tol
+
+
+def allocation_step(
+    thrusters: Azimuths | None = None, weights: AllocationWeights | None = None, *,
+    plugin: str = "daqp",
+) -> ca.Function:  # fmt: skip
+    """One allocation as the simulator and the allocator run it: QP, then the azimuth rule.
+
+    :func:`allocation_qp` followed by :func:`azimuth_command`, in one Function, so that one
+    generated call does a whole allocation (the voyage's step and
+    :class:`~autovoyage.allocation.ThrustAllocator` both use it).
+
+    Parameters
+    ----------
+    thrusters, weights : optional
+        CSAD's azimuths and the default weights unless given.
+    plugin : {"daqp", "osqp"}, optional
+        The QP solver of :func:`allocation_qp`.
+
+    Returns
+    -------
+    casadi.Function ``allocation_step``
+        Inputs ``tau`` (3) [N, N, N m], ``f_prev`` (2n) the Cartesian forces applied at the
+        last step [N], ``alpha_prev`` (n) [rad], ``in_service`` (n), ``dt`` [s] (<= 0: no rate
+        limit). Outputs ``thrust`` (n) [N], ``alpha`` (n) [rad], ``tau_produced`` (3),
+        ``f_applied`` (2n) the Cartesian forces of thrust and alpha [N], ``sigma`` (1) the
+        unmet fraction, ``tier`` (1), ``rate_limited`` (1).
+    """
+    thr = thrusters or Azimuths()
+    n = thr.count
+    tau, f_prev = ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n)
+    alpha_prev, in_service = ca.MX.sym("alpha_prev", n), ca.MX.sym("in_service", n)
+    dt = ca.MX.sym("dt")
+    f, sigma, tier = allocation_qp(thr, weights, plugin=plugin)(tau, f_prev, in_service)
+    thrust, alpha, tau_prod, held = azimuth_command(thr)(f, alpha_prev, in_service, dt)
+    f_applied = ca.reshape(ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T),
+                           2 * n, 1)  # fmt: skip
+    return ca.Function(
+        "allocation_step", [tau, f_prev, alpha_prev, in_service, dt],
+        [thrust, alpha, tau_prod, f_applied, sigma, tier, held],
+        ["tau", "f_prev", "alpha_prev", "in_service", "dt"],
+        ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited"],
+    )  # fmt: skip
 
 
 def azimuth_command(thrusters: Azimuths | None = None) -> ca.Function:

@@ -205,11 +205,9 @@ def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
     f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
     zeros6 = ca.DM.zeros(6)
     if opts.actuators == "allocation":
-        f, unmet, tier = allocation.allocation_qp(plugin=opts.allocator)(tau, f_prev, in_service)
-        thrust, alpha, tau_prod, _ = allocation.azimuth_command()(f, alpha_prev, in_service, dt)
-        f_applied = ca.reshape(
-            ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T), 12, 1
-        )
+        thrust, alpha, tau_prod, f_applied, unmet, tier, _ = allocation.allocation_step(
+            plugin=opts.allocator
+        )(tau, f_prev, alpha_prev, in_service, dt)
         return {"tau_produced": tau_prod, "thrust": thrust, "alpha": alpha,
                 "f_applied": f_applied, "unmet": unmet, "tier": tier}  # fmt: skip
     if opts.actuators == "smooth":

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from autovoyage import InputError
 from autovoyage.allocation import AllocationWeights, ThrustAllocator
 from autovoyage.errors import InfeasibleAllocationError
-from autovoyage.symbolic.allocation import safe_projection
+from autovoyage.symbolic.allocation import azimuth_command, safe_projection
 from autovoyage.vessel import Azimuths
 
 THR = Azimuths()
@@ -159,19 +159,23 @@ def test_losing_the_last_thruster_is_an_infeasible_allocation():
 def test_generated_fallback_result_is_used_and_counted(monkeypatch):
     # When the generated code answers with its tier 2 (its safe projection), the allocator
     # takes that answer instead of recomputing it, and counts a fallback. The generated call
-    # is replaced by the symbolic function's own evaluation with tier 2: reaching tier 2 in
+    # is replaced by the symbolic functions' own evaluation with tier 2: reaching tier 2 in
     # the C takes demands at which DAQP's set-up can fail on uninitialised stack memory.
     alloc = ThrustAllocator(solver="c")
     generated = alloc.solver._f
-    projection = safe_projection()
+    projection, azimuths = safe_projection(), azimuth_command()
 
     class Tier2:
         inputs, outputs = generated.inputs, generated.outputs
 
         def trigger(self):
-            tau, _, in_service = (i[:, 0] for i in self.inputs)
+            tau, _, alpha_prev, in_service, dt = (i[:, 0] for i in self.inputs)
             f, sigma = projection(tau, in_service)
-            for out, value in zip(self.outputs, (f, sigma, 2.0), strict=True):
+            thrust, alpha, tau_prod, held = azimuths(f, alpha_prev, in_service, dt)
+            thrust, alpha = np.asarray(thrust).ravel(), np.asarray(alpha).ravel()
+            f_applied = np.ravel(np.column_stack([np.cos(alpha), np.sin(alpha)]) * thrust[:, None])
+            for out, value in zip(self.outputs, (thrust, alpha, tau_prod, f_applied, sigma, 2.0,
+                                                 held), strict=True):  # fmt: skip
                 out[:, 0] = np.asarray(value, float).ravel()
 
     monkeypatch.setattr(alloc.solver, "_f", Tier2())
