@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from autovoyage.colregs.situation import ColregSettings
 from autovoyage.errors import InputError
 
 __all__ = ["MovingObstacleSpec", "Scenario", "load_scenario"]
@@ -137,6 +138,11 @@ class Scenario:
         (:meth:`~autovoyage.pathgen.speed_profile.SpeedLimits.for_vessel`).
     moving_obstacles : tuple of MovingObstacleSpec
         Other vessels.
+    colregs : ColregSettings
+        Encounter assessment and the rule-keeping landscape (``[colregs]``: the safety
+        distance between hull outlines, 1.0 m by default, the TCPA horizon, when the
+        stand-on vessel acts, the zones' margin; ``enabled = false`` gives the thesis'
+        zones; :mod:`autovoyage.colregs`).
     current : (2,)
         Constant NED current [m/s].
     law : {"backstepping", "pid"}
@@ -191,6 +197,7 @@ class Scenario:
     speed_profile: str = "curvature"
     speed_margin: float = 0.8
     moving_obstacles: tuple[MovingObstacleSpec, ...] = ()
+    colregs: ColregSettings = field(default_factory=ColregSettings)
     current: tuple[float, float] = (0.0, 0.0)
     law: str = "backstepping"
     damping: str = "brorby"
@@ -225,6 +232,7 @@ _TABLES = {
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
     "thrusters": {"failures", "solver"},
     "simulation": {"dt", "duration"},
+    "colregs": {"safety_distance", "tcpa_horizon", "stand_on_tcpa", "margin", "enabled"},
 }
 _MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
 
@@ -353,6 +361,18 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             kw[key] = _num(sim[key], f"simulation.{key}")
             if kw[key] <= 0:
                 raise InputError(f"`simulation.{key}` must be positive")
+    cr = t["colregs"]
+    if cr:
+        ckw: dict[str, Any] = {}
+        for key in ("safety_distance", "tcpa_horizon", "stand_on_tcpa", "margin"):
+            if key in cr:
+                ckw[key] = _num(cr[key], f"colregs.{key}")
+        if "enabled" in cr:
+            if not isinstance(cr["enabled"], bool):
+                raise InputError(f"`colregs.enabled` must be true or false, got "
+                                 f"{cr['enabled']!r}")  # fmt: skip
+            ckw["enabled"] = cr["enabled"]
+        kw["colregs"] = ColregSettings(**ckw)
     moving = data.get("moving_obstacles", [])
     if not isinstance(moving, list):
         raise InputError("[[moving_obstacles]] must be an array of tables")

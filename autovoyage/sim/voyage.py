@@ -19,6 +19,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from autovoyage.codegen.targets import STRETCH_STEPS
+from autovoyage.colregs import EncounterMemory, assess, encounter_zones
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
@@ -99,6 +100,8 @@ class VoyageResult:
     reason : str
     wall_time_s : float
     events : list of (time, kind, text)
+    encounters : list of (time, Encounter)
+        Each COLREG assessment of a moving obstacle at a decision (:mod:`autovoyage.colregs`).
     """
 
     scenario: Scenario
@@ -116,6 +119,7 @@ class VoyageResult:
     reason: str
     wall_time_s: float
     events: list = field(default_factory=list)
+    encounters: list = field(default_factory=list)
 
     eta = _state("Pose [x_n, y_e, psi] (3, N + 1) [m, m, rad].")
     nu = _state("Body velocity [u, v, r] (3, N + 1) [m/s, m/s, rad/s].")
@@ -285,10 +289,39 @@ def simulate_voyage(
     def positions(step: int) -> list[MovingObstacle]:
         return [o.moved(step * dt) for o in others]
 
+    # COLREGs (autovoyage.colregs): each decision assesses every vessel from CPA and TCPA and
+    # marks the zones that keep the rules; the hull zones sweep the time one decision commits
+    memory, assessed, last_state = EncounterMemory(), [], {}
+    sweep = (scn.cell[0] + decision_radius) / scn.speed  # [s]
+    gap = scn.cell[0] + decision_radius + 1.0  # [m]
+
+    def mark_moving(step: int, eta_hat: FloatArray, nu_hat: FloatArray) -> None:
+        nonlocal memory
+        now = positions(step)
+        if not now or not scn.colregs.enabled:
+            local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2])
+            return
+        c, s_ = np.cos(eta_hat[2]), np.sin(eta_hat[2])
+        v_own = np.array([c * nu_hat[0] - s_ * nu_hat[1], s_ * nu_hat[0] + c * nu_hat[1]])
+        encs, memory = assess(eta_hat[:2], eta_hat[2], v_own, now, memory, scn.colregs)
+        for e in encs:
+            assessed.append((step * dt, e))
+            state = (e.situation, e.act) if e.risk else None
+            if state != last_state.get(e.index):
+                text = (f"vessel {e.index + 1}: {e.situation} (rule {e.rule}, {e.role})"
+                        f"{', acting' if e.act else ''}; outline CPA {e.d_outline:.2f} m, "
+                        f"TCPA {e.t_cpa:.0f} s" if e.risk else f"vessel {e.index + 1}: clear")
+                events.append((step * dt, "colreg", text))
+                last_state[e.index] = state
+        area = shapely.union_all(list(local.grid.cell_boxes())).convex_hull
+        zones = encounter_zones(encs, now, eta_hat[:2], eta_hat[2], scn.colregs, sweep=sweep,
+                                gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
+        local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones)
+
     while k < n_total:
         if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
             eta_hat = STATE.get(X[:, k], "eta_hat")
-            local.set_moving_obstacles(positions(k), eta_hat[:2], eta_hat[2])
+            mark_moving(k, eta_hat, STATE.get(X[:, k], "nu_hat"))
             # The decision is the next neuron from the waypoint being approached, at the
             # path's heading there; it is made decision_distance before that waypoint, so
             # the speed profile can be replanned from where the path point is (bumpless)
@@ -307,6 +340,18 @@ def simulate_voyage(
             except NoPathError as exc:
                 reason = f"cannot proceed: {exc}"
                 break
+            if dec.status == "wait" and not path.segments:
+                # Blocked before the first segment (a vessel's COLREG zones close the way at
+                # the start): there is no path to hold on, so the own ship stays where it is,
+                # at rest as it starts, for one stretch's time, then looks again.
+                events.append((k * dt, "wait", "blocked at the start; holding"))
+                m = min(runner.steps, n_total - k)
+                X[:, k + 1 : k + 1 + m] = X[:, k : k + 1]
+                for j, o in enumerate(others):
+                    moving[j, k : k + m + 1] = [o.moved((k + q) * dt).position
+                                                for q in range(m + 1)]  # fmt: skip
+                k += m
+                continue
             if dec.status == "wait":
                 events.append((k * dt, "wait", "every neighbour cell blocked; holding"))
                 hold = np.array([1e9, 1e9])  # no event: run one stretch, then look again
@@ -374,5 +419,5 @@ def simulate_voyage(
     return VoyageResult(
         scn, backend, np.arange(n_done + 1) * dt, X[:, : n_done + 1], logs_all[:, :n_done],
         np.array(waypoints), np.asarray(route), path, moving[:, : n_done + 1], world, local_obs,
-        reached, reason, time.perf_counter() - t_wall, events,
+        reached, reason, time.perf_counter() - t_wall, events, assessed,
     )  # fmt: skip

@@ -46,6 +46,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
+from scipy import ndimage
 
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.planning.binn.dynamics import BINNParameters, ShuntingNetwork
@@ -244,8 +245,9 @@ class LocalPlanner:
             progress(total, total)
 
     def set_moving_obstacles(
-        self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float
-    ) -> None:
+        self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float, *,
+        zones: list | None = None,
+    ) -> None:  # fmt: skip
         """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
 
         Parameters
@@ -256,9 +258,13 @@ class LocalPlanner:
             Own ship (north, east) [m]: its cell, like the target's, is never marked.
         own_heading : float
             Own heading [rad], which decides each vessel's COLREG encounter.
+        zones : list of shapely Polygons, optional
+            The obstacle zones to mark instead of the footprints and
+            :func:`~autovoyage.planning.binn.obstacles.colreg_zones` (the rule-keeping zones
+            of :func:`autovoyage.colregs.encounter_zones`) [m, NED].
         """
-        shapes = []
-        for other in others:
+        shapes = list(zones) if zones is not None else []
+        for other in others if zones is None else []:
             shapes.append(other.footprint())
             shapes += colreg_zones(own_position, own_heading, other)
         self._moving = (
@@ -322,6 +328,12 @@ class LocalPlanner:
             return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
+        if self._moving.any() and not self._connected(here):
+            # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
+            # activity around it is only the decaying remainder of an older landscape, and
+            # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
+            # look again at the next decision.
+            return Decision("wait", np.asarray(position, float).copy(), here, steps)
         rejected = 0
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
@@ -335,6 +347,13 @@ class LocalPlanner:
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
         return self._blocked(position, here, steps, rejected)
+
+    def _connected(self, here: tuple[int, int]) -> bool:
+        """Whether free cells (8-connected) join ``here`` to the target neuron."""
+        free = ~self.obstacle
+        free[here] = True
+        labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+        return bool(labels[here] == labels[self.target_cell] != 0)
 
     def _chain(self, here: tuple[int, int], first: tuple[int, int]) -> tuple[tuple[int, int], int]:
         """The straight run of next-neuron choices from ``first`` on: its last cell, its length."""

@@ -1,0 +1,225 @@
+"""The rules written into the BINN's activity landscape: obstacle zones per encounter.
+
+The thesis' BINN avoids another vessel because its cells are obstacle neurons (ch. 6.2.2);
+activity then flows around it, and the next-neuron rule (eq. 6.6) climbs that activity.
+A rule is kept the same way, not by a separate controller: the water the rule forbids
+becomes obstacle neurons too, so the landscape's only open way round is the lawful one.
+Every zone is a rectangle in the other vessel's frame (``a`` along its heading, ``b`` to its
+starboard), grown by the safety distance, the own hull's extent towards it and a margin:
+
+- **hull zone**, every vessel, always: its outline swept ``sweep`` seconds ahead (the time
+  the own ship commits to the path of one decision), with the thesis' inflated footprint;
+- **crossing, give-way** (rules 15, 16): its track ahead, from the bow to ``far`` past the
+  point where it crosses the own ship's track: the own ship cannot cross ahead of it and
+  passes astern, which for a vessel on the starboard side is a turn to starboard;
+- **head-on** (rule 14): its track ahead up to ``gap`` short of the own ship, and the water
+  on its starboard side (the own ship's port side of it) beside the track: the way round is
+  to starboard, port to port;
+- **overtaking** (rule 13): the track ahead of it for ``ahead`` metres: the own ship keeps
+  clear on either side until past and clear ahead;
+- **overtaken** (rules 13, 17(a)(ii)): its track ahead, but for a strip across it at the own
+  ship's position, ``gap / 2`` either way, open only on the own ship's side of its track:
+  the own ship can only step out of its way sideways, away from its track; its hull zone
+  is not swept ahead (that would cover the own ship);
+- **crossing, stand-on**, once it must act (rule 17(b), 17(c)): its track ahead to ``far``
+  (no crossing ahead of it) and the own ship's port side ahead of it (no turn to port for a
+  vessel on the port side): what is left is to hold back, a speed change (rule 8(b)), or a
+  turn to starboard.
+
+Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
+speed (rule 17(a)(i)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from autovoyage.colregs.situation import ColregSettings, Encounter
+from autovoyage.planning.binn.obstacles import MovingObstacle
+from autovoyage.types import FloatArray
+from autovoyage.vessel import CSADParameters
+
+__all__ = ["encounter_zones", "own_extent"]
+
+TURN_ALLOWANCE = np.deg2rad(30.0)  # [rad] own heading change the extents allow for
+FAR = 60.0  # [m] "to the edge of the local area" for the long zones
+SIDE = 12.0  # [m] width of the side closures
+
+
+def own_extent(course: float, params: CSADParameters | None = None) -> tuple[float, float]:
+    """Return how far the own hull reaches along and across another vessel's track.
+
+    Parameters
+    ----------
+    course : float
+        The other vessel's heading minus the own heading, ``chi`` [rad].
+    params : CSADParameters, optional
+        The own vessel (CSAD by default).
+
+    Returns
+    -------
+    along, across : float
+        Largest reach of the own outline from its centre along the other's heading and
+        across it [m], over own headings within :data:`TURN_ALLOWANCE` of the present one.
+
+    Examples
+    --------
+    >>> [round(e, 2) for e in own_extent(np.pi)]  # head-on: across the track, about B/2
+    [1.29, 0.84]
+    """
+    h = (params or CSADParameters()).hull
+    half_l, half_b = h.length_pp / 2, h.beam / 2
+    angles = course + np.array([-TURN_ALLOWANCE, 0.0, TURN_ALLOWANCE])
+    along = np.abs(np.cos(angles)) * half_l + np.abs(np.sin(angles)) * half_b
+    across = np.abs(np.sin(angles)) * half_l + np.abs(np.cos(angles)) * half_b
+    return float(min(along.max(), half_l)), float(min(across.max(), half_l))
+
+
+def _box(other: MovingObstacle, back: float, front: float, port: float, stbd: float) -> Polygon:
+    """Rectangle ``a`` in [back, front] along, ``b`` in [-port, stbd] across, in its frame."""
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    s = np.array([-f[1], f[0]])
+    corners = [(back, -port), (front, -port), (front, stbd), (back, stbd)]
+    return Polygon([other.position + a * f + b * s for a, b in corners])
+
+
+def _along(other: MovingObstacle, point: FloatArray) -> tuple[float, float]:
+    """``(a, b)`` of ``point`` in the other vessel's frame [m]."""
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    d = np.asarray(point, float) - other.position
+    return float(d @ f), float(d[0] * -f[1] + d[1] * f[0])
+
+
+def _crossing(other: MovingObstacle, own_position: FloatArray, own_heading: float) -> float:
+    """Distance along the other's track to where it meets the own ship's track line [m]."""
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    g = np.array([np.cos(own_heading), np.sin(own_heading)])
+    den = f[0] * g[1] - f[1] * g[0]
+    d = np.asarray(own_position, float) - other.position
+    if abs(den) < 1e-6:
+        return _along(other, own_position)[0]
+    return float((d[0] * g[1] - d[1] * g[0]) / den)
+
+
+def _entry(other: MovingObstacle, inner: Polygon, back: float) -> float:
+    """``back``, or where the other's track enters ``inner`` if that lies ahead of ``back``."""
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    line = shapely.LineString([other.position + back * f, other.position + (back + 4 * FAR) * f])
+    part = line.intersection(inner)
+    if part.is_empty:
+        return back
+    a = [_along(other, q)[0] for g in getattr(part, "geoms", [part]) for q in g.coords]
+    return max(back, min(a))
+
+
+def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
+                    own_position: FloatArray, own_heading: float, settings: ColregSettings, *,
+                    sweep: float, gap: float, area: Polygon | None = None,
+                    passage: float = 2.5) -> list[Polygon]:  # fmt: skip
+    """Return the obstacle polygons that encode the encounters in the landscape.
+
+    Parameters
+    ----------
+    encounters : list of Encounter
+        :func:`~autovoyage.colregs.situation.assess` of ``others``, in the same order.
+    others : list of MovingObstacle
+        The other vessels now.
+    own_position : array_like, shape (2,)
+        Own ship (north, east) [m], NED.
+    own_heading : float
+        Own heading [rad].
+    settings : ColregSettings
+        Safety distance and margin.
+    sweep : float
+        How long ahead each hull zone sweeps the other's outline [s].
+    gap : float
+        How far short of the own ship the head-on and overtaken zones stop [m]: more than a
+        cell along the leg, so the own ship has cells to move to.
+    area : shapely.Polygon, optional
+        The local planner's operation area [m, NED]. The way astern of a vessel still
+        outside it lies outside the landscape, where activity cannot flow: a long zone then
+        starts ``passage`` inside the area's edge instead of at the vessel's stern, so the
+        landscape keeps the way round astern open (the hull zone still closes it while the
+        vessel is near).
+    passage : float, optional
+        Width of that opening [m].
+
+    Returns
+    -------
+    list of shapely.Polygon
+        Zones [m, NED] (the module docstring).
+
+    Examples
+    --------
+    A vessel crossing from starboard: its track ahead is closed across the own ship's
+    track, so the own ship's straight course is blocked and the way astern of it is open.
+
+    >>> from autovoyage.colregs.situation import EncounterMemory, assess
+    >>> other = MovingObstacle([20, 20], -np.pi / 2, 0.1)
+    >>> enc, _ = assess([0, 0], 0.0, [0.1, 0], [other], EncounterMemory(), ColregSettings())
+    >>> zones = shapely.union_all(encounter_zones(enc, [other], [0, 0], 0.0, ColregSettings(),
+    ...                                           sweep=50.0, gap=6.0))
+    >>> enc[0].situation, zones.contains(shapely.Point(20, 0)), zones.contains(shapely.Point(20, 25))
+    ('crossing-give-way', True, False)
+    """
+    out: list[Polygon] = []
+    ds, m = settings.safety_distance, settings.margin
+    inner = area.buffer(-passage) if area is not None else None
+    for enc, other in zip(encounters, others, strict=True):
+        half_l, half_b = other.size[0] / 2, other.size[1] / 2
+        e_along, e_across = own_extent(enc.course)
+        back = -half_l - e_along - ds - m
+        width = half_b + e_across + ds + m
+        out.append(other.footprint())  # the thesis' inflated footprint
+        if not settings.enabled:
+            continue
+        # a vessel closing from astern is not swept ahead: the sweep would cover the own
+        # ship, which it has not reached yet, and leave it no cell to move to
+        reach = 0.0 if enc.risk and enc.situation == "overtaken" else other.speed * sweep
+        out.append(_box(other, back, half_l + reach + e_along + ds + m, width, width))
+        if not enc.act:
+            continue
+        a_own, _ = _along(other, own_position)
+        front = half_l + reach
+        back_long = back if inner is None else _entry(other, inner, back)
+        if enc.situation == "crossing-give-way":
+            a_x = _crossing(other, own_position, own_heading)
+            if a_x > 0:
+                out.append(_box(other, back_long, max(a_x + FAR, front), width, width))
+        elif enc.situation == "head-on":
+            end = max(a_own - gap, front)
+            out.append(_box(other, back, end, width, width))
+            out.append(_box(other, back, end, -width, width + SIDE))  # its starboard side
+        elif enc.situation == "overtaking":
+            out.append(_box(other, back, front + 2 * width + 4.0, width, width))
+        elif enc.situation == "overtaken":
+            # its track ahead, but for the own ship's beam line (``step`` either way), so
+            # that the own ship can only step out of its way sideways
+            step = gap / 2
+            if a_own - step > front:
+                out.append(_box(other, back, a_own - step, width, width))
+            # (ahead of the own ship only so far: a track that crosses the leg at a fine
+            # angle would otherwise wall the own ship off from its target)
+            out.append(_box(other, max(a_own + step, back), a_own + gap + 2 * width, width,
+                            width))  # fmt: skip
+            # ... and only away from its track: the strip's far side of the own ship closes
+            _, b_own = _along(other, own_position)
+            near = 0.5 + e_across
+            if b_own < 0 and b_own + near < width:  # own ship on its port side: step to port
+                out.append(_box(other, a_own - step, a_own + step, -(b_own + near), width))
+            elif b_own >= 0 and b_own - near > -width:
+                out.append(_box(other, a_own - step, a_own + step, width, b_own - near))
+        elif enc.situation == "crossing-stand-on":
+            a_x = _crossing(other, own_position, own_heading)
+            out.append(_box(other, back_long, max(a_x, 0.0) + FAR, width, width))
+            if enc.bearing >= 0:
+                continue  # it is past, on the starboard side now: rule 17(c) no longer binds
+            g = np.array([np.cos(own_heading), np.sin(own_heading)])
+            port = np.array([g[1], -g[0]])
+            p = np.asarray(own_position, float)
+            lo = 0.5  # the own lane stays open; the water to port of it closes
+            out.append(Polygon([p + lo * port, p + lo * port + FAR * g,
+                                p + (lo + SIDE) * port + FAR * g, p + (lo + SIDE) * port]))
+    return [z for z in out if z.is_valid and not z.is_empty]
