@@ -141,10 +141,12 @@ class ThrustAllocator:
     weights : AllocationWeights, optional
         QP weights and polygon sides.
     solver : str, optional
-        "c": the generated allocation (closed form where optimal, else DAQP), CSAD's default
-        thrusters and weights only; "osqp": set up once and updated each step; "daqp" or
-        "quadprog": through qpsolvers. Default: "c" where it applies (fastest in
-        ``benchmarks/bench_allocation.py``), else "osqp".
+        "c": the generated allocation ``allocation_step`` (closed form where optimal, else
+        DAQP on windows of facets, then the azimuth rule, in one C call), CSAD's default
+        thrusters and weights only; "osqp": the closed form where optimal, else OSQP's own
+        API, set up once and updated; "daqp" or "quadprog": through qpsolvers. Default: "c"
+        where it applies (exact, and the fastest in ``benchmarks/bench_allocation.py``),
+        else "osqp".
     dt : float, optional
         Time between calls (s). When given, the azimuth-rate limit is applied; when None
         each call is a static allocation.

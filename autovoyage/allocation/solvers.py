@@ -156,6 +156,8 @@ class QpsolversSolver:
                 f"QP solver `{name}` is not installed; available: {qpsolvers.available_solvers}"
             )
         self.name = name
+        # DAQP's default primal tolerance (1e-6) shorts near-capacity demands by ~5e-7 N
+        self._options = {"primal_tol": 1e-10} if name == "daqp" else {}
         self._P = qp.P.toarray()
         self._A = qp.A.toarray()
 
@@ -169,7 +171,8 @@ class QpsolversSolver:
         h = np.r_[upper, -lower[has_lower]]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # solvers warn on converting dense matrices
-            z = qpsolvers.solve_qp(self._P, step.q, G, h, A[:3], step.u[:3], solver=self.name)
+            z = qpsolvers.solve_qp(self._P, step.q, G, h, A[:3], step.u[:3], solver=self.name,
+                                   **self._options)  # fmt: skip
         return z, ("solved" if z is not None else "failed")
 
 

@@ -1,19 +1,23 @@
 """Thrust allocation as a CasADi Function, for code generation and the generated-C simulator.
 
-The QP is that of :mod:`autovoyage.allocation.qp` (scaled extended formulation, demand-aligned
-slack). The function solves it in three tiers, chosen per call by a ``conditional`` so that
-only one tier runs:
+The QP is that of :mod:`autovoyage.allocation.qp` (scaled extended formulation, the force
+produced along the demand's unit direction). The function solves it in three tiers, chosen
+per call by a ``conditional`` so that only one tier runs:
 
 0. closed form: the equality-constrained optimum f = f0 + W B'(B W B')^-1 (tau - B f0), which
-   is the QP's optimum whenever it lies inside every polygon and the shortfall's multiplier
-   condition w_s + lambda' tau >= 0 holds (KKT of the full QP);
-1. otherwise the full QP with DAQP (``casadi.conic('daqp')``, linked from CasADi's wheel);
-2. if DAQP's answer fails the check (residual, limits, failed thrusters), a safe projection:
-   the least-norm forces scaled down uniformly into the polygons (:func:`safe_projection`,
-   which :class:`~autovoyage.allocation.ThrustAllocator` also evaluates when another solver
-   fails: one definition).
+   is the QP's optimum whenever it lies inside every polygon and the multiplier of
+   t <= |tau~|, w_s - |tau~| + lambda' d, is not negative (KKT of the full QP);
+1. otherwise the QP: with DAQP (``casadi.conic('daqp')``, linked from CasADi's wheel) on
+   windows of 3 facets per polygon, re-centred on each answer up to ``WINDOW_STAGES`` times,
+   then the full QP; or with OSQP (``plugin="osqp"``) on the full QP;
+2. if the answer fails the check (along the demand, limits, failed thrusters), a safe
+   projection: the least-norm forces scaled down uniformly into the polygons
+   (:func:`safe_projection`, which :class:`~autovoyage.allocation.ThrustAllocator` also
+   evaluates when another solver fails: one definition).
 
 Output forces are clipped radially to the thrust limit, so no tier can exceed it.
+:func:`allocation_step` adds the azimuth-rate rule (:func:`azimuth_command`): one call per
+allocation, for the voyage's step and the allocator alike.
 """
 
 from __future__ import annotations
@@ -230,7 +234,9 @@ WINDOW = 3  # facets of each polygon that a windowed QP sees, centred on a force
 WINDOW_STAGES = 4  # windowed QPs, each centred on the last one's answer, before the full QP
 
 
-def _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf):  # noqa: ANN001, ANN202
+def _windowed(  # noqa: ANN202
+    w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf,  # noqa: ANN001
+):
     """DAQP on windows of facets: around the previous forces' directions, then the answer's.
 
     Returns the QP's answer: the first windowed answer that meets every facet (the optimum of
