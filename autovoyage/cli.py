@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import re
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from autovoyage.errors import AutoVoyageError
+from autovoyage.errors import AutoVoyageError, InputError
 from autovoyage.resources import data_dir
 
 __all__ = ["main"]
@@ -80,16 +82,29 @@ def _parser() -> argparse.ArgumentParser:
     openwater.add_argument("--backend", choices=("c", "c-step", "casadi"), default="c")
     openwater.set_defaults(run=_cmd_open_water)
 
-    plan = sub.add_parser("plan", help="plan a global route on a GeoJSON map")
-    plan.add_argument("map", type=Path, metavar="MAP.geojson", help="map, local NED metres")
-    plan.add_argument("--start", type=_point_arg, required=True, metavar="X,Y",
-                      help="point of departure p0 (m, north, east)")  # fmt: skip
-    plan.add_argument("--goal", type=_point_arg, required=True, metavar="X,Y",
-                      help="destination pt (m, north, east)")  # fmt: skip
+    plan = sub.add_parser(
+        "plan", help="plan a global route on a GeoJSON map",
+        description="Plan a global route. On an RFC 7946 map (lon/lat) --start and --goal are "
+        "LON,LAT in degrees; on a map with \"autovoyage:frame\": \"local_ned\" they are "
+        "X,Y in metres (north, east).",
+    )  # fmt: skip
+    # "--start -5,5": a negative pair is a value, not an option (argparse only knows plain
+    # negative numbers such as -5 or -.5 as values).
+    plan._negative_number_matcher = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.eE+-]*,")
+    plan.add_argument("map", type=Path, metavar="MAP.geojson",
+                      help="map: RFC 7946 lon/lat, or local NED metres with the frame member")
+    plan.add_argument("--start", type=_point_arg, required=True, metavar="X,Y|LON,LAT",
+                      help="point of departure p0 (m north, east; or lon, lat in deg)")
+    plan.add_argument("--goal", type=_point_arg, required=True, metavar="X,Y|LON,LAT",
+                      help="destination pt (m north, east; or lon, lat in deg)")
     plan.add_argument("--clearance", type=float, default=1.0, help="clearance to obstacles (m)")
     plan.add_argument("--out", type=Path, default=Path("out/plan"), help="results folder")
     plan.add_argument("--json", action="store_true", help="also print route.json to stdout")
     plan.set_defaults(run=_cmd_plan)
+
+    from autovoyage.colregs.command import add_parser as add_encounters
+
+    add_encounters(sub)  # autovoyage encounters (issue 13)
 
     codegen = sub.add_parser(
         "codegen", help="write the C of every symbolic function into generated/"
@@ -110,7 +125,22 @@ def _point_arg(text: str) -> tuple[float, float]:
         x, y = (float(v) for v in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected X,Y (two numbers), got {text!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f"expected two finite numbers, got {text!r}")
     return x, y
+
+
+def _plan_point(world, point: tuple[float, float], option: str):  # noqa: ANN001, ANN202
+    """Return ``point`` in the map's frame: projected from lon/lat on a geographic map."""
+    if world.projection is None:
+        return point
+    lon, lat = point
+    if not (-180.0 <= lon <= 180.0 and -90.0 <= lat <= 90.0):
+        raise InputError(
+            f"`{option}` = {lon:g},{lat:g} is not LON,LAT in degrees; the map is geographic "
+            "(RFC 7946)"
+        )
+    return tuple(world.projection.to_ned([lon, lat]))
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -118,20 +148,23 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from autovoyage.planning.global_.plot import plot_route
 
     world = load_geojson(args.map)
+    p0 = _plan_point(world, args.start, "--start")
+    pt = _plan_point(world, args.goal, "--goal")
     t0 = time.perf_counter()
-    planner = GlobalPlanner(world, args.clearance)
-    route = planner.plan(args.start, args.goal)
-    result = route.to_json()
+    planner = GlobalPlanner(world, args.clearance)  # roadmap from the cache when it has it
+    route = planner.plan(p0, pt)
+    result = route.to_json(world.projection)
     result["plan_time_s"] = time.perf_counter() - t0  # roadmap included
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "route.json").write_text(json.dumps(result, indent=2) + "\n")
+    (args.out / "route.json").write_text(json.dumps(result, indent=2, allow_nan=False) + "\n")
     plot_route(planner, route, args.out / "route.png")
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(result, allow_nan=False))
     else:
+        clear = "no land" if result["clearance"] is None else f"{route.clearance:.2f} m"
         print(
             f"route of {len(route.waypoints)} waypoints, {route.length:.2f} m, clearance "
-            f"{route.clearance:.2f} m, planned in {result['plan_time_s'] * 1e3:.1f} ms; "
+            f"{clear}, planned in {result['plan_time_s'] * 1e3:.1f} ms; "
             f"wrote {args.out}/route.json and route.png"
         )
     return 0

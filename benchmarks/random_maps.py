@@ -9,9 +9,19 @@ from shapely.geometry import MultiPoint, Point, box
 from autovoyage.planning import Map
 
 
-def random_map(n_polygons: int, *, size: float = 1000.0, seed: int = 0, gap: float = 25.0) -> Map:
-    """``n_polygons`` convex polygons (hulls of random points) at least ``gap`` m apart."""
+def random_map(
+    n_polygons: int, *, size: float = 1000.0, seed: int = 0, gap: float = 25.0,
+    radius: tuple[float, float] | None = None,
+) -> Map:  # fmt: skip
+    """``n_polygons`` convex polygons (hulls of random points) at least ``gap`` m apart.
+
+    ``radius`` (m) bounds each polygon's half-width; default 1.5-6 % of ``size``. Placement
+    checks only the polygons in nearby cells of a grid, so 10,000 polygons take seconds.
+    """
     rng = np.random.default_rng(seed)
+    r_lo, r_hi = radius if radius is not None else (0.015 * size, 0.06 * size)
+    cell = 2 * np.sqrt(2) * r_hi + gap  # any two polygons that could touch share or neighbour a cell
+    grid: dict[tuple[int, int], list[int]] = {}
     polys: list = []
     attempts = 0
     while len(polys) < n_polygons:
@@ -19,13 +29,16 @@ def random_map(n_polygons: int, *, size: float = 1000.0, seed: int = 0, gap: flo
         if attempts > 200 * n_polygons:
             raise RuntimeError("could not place the polygons; lower n_polygons or gap")
         centre = rng.uniform(0.08 * size, 0.92 * size, 2)
-        radius = rng.uniform(0.015, 0.06) * size
-        pts = centre + rng.uniform(-radius, radius, (8, 2))
+        r = rng.uniform(r_lo, r_hi)
+        pts = centre + rng.uniform(-r, r, (8, 2))
         hull = MultiPoint(pts).convex_hull
-        if hull.geom_type != "Polygon" or hull.area < 0.2 * radius**2:
+        if hull.geom_type != "Polygon" or hull.area < 0.2 * r**2:
             continue
-        if any(hull.distance(p) < gap for p in polys):
+        gi, gj = int(centre[0] // cell), int(centre[1] // cell)
+        near = [k for di in (-1, 0, 1) for dj in (-1, 0, 1) for k in grid.get((gi + di, gj + dj), [])]
+        if any(hull.distance(polys[k]) < gap for k in near):
             continue
+        grid.setdefault((gi, gj), []).append(len(polys))
         polys.append(hull)
     return Map(box(0, 0, size, size), tuple(polys))
 
@@ -34,14 +47,15 @@ def free_points(world: Map, n: int, clearance: float, *, seed: int = 1) -> np.nd
     """``n`` points at least ``2 clearance`` from every obstacle and the boundary."""
     rng = np.random.default_rng(seed)
     minx, miny, maxx, maxy = world.boundary.bounds
-    union = shapely.union_all(world.obstacles)
+    land = world.land()
+    tree = shapely.STRtree(land) if land else None
     out = []
     while len(out) < n:
         p = rng.uniform([minx, miny], [maxx, maxy])
         pt = Point(p)
-        if (
-            union.distance(pt) > 2 * clearance
-            and world.boundary.exterior.distance(pt) > 2 * clearance
-        ):
-            out.append(p)
+        if not world.boundary.covers(pt) or world.boundary.exterior.distance(pt) <= 2 * clearance:
+            continue
+        if tree is not None and len(tree.query(pt, predicate="dwithin", distance=2 * clearance)):
+            continue
+        out.append(p)
     return np.array(out)

@@ -30,7 +30,8 @@ class ClearanceChecker:
     def __init__(self, world: Map, clearance: float) -> None:
         self.world = world
         self.clearance = float(clearance)
-        self._obstacles = np.array(world.obstacles, dtype=object)
+        # the boundary's holes are land too: they count in the distances
+        self._obstacles = np.array(world.land(), dtype=object)
         self._tree = STRtree(self._obstacles) if len(self._obstacles) else None
         inner = world.boundary.buffer(-self.clearance) if self.clearance > 0 else world.boundary
         self._inner = inner
@@ -135,7 +136,7 @@ class ClearanceChecker:
         Returns
         -------
         float
-            That distance [m]; inf on a map without obstacles.
+            That distance [m]; inf on a map without obstacles or holes.
         """
         if self._tree is None:
             return float("inf")

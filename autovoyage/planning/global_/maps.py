@@ -1,24 +1,22 @@
 """Maps of the operation area: a boundary polygon and obstacle polygons in local NED metres.
 
-GeoJSON input: a FeatureCollection whose coordinates are ``[x_north, y_east]`` in metres.
-Polygon and MultiPolygon features are obstacles, except one feature with
-``"properties": {"role": "boundary"}``, the operation area. Without it, the boundary is the
-obstacles' bounding box grown by ``margin``.
+The boundary may have holes (islands drawn as holes of the water area); they are land like
+the obstacles. A map read from a geographic file carries its :class:`LocalProjection`, the
+way back to longitude/latitude. Files: :mod:`autovoyage.planning.global_.geojson`.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon, box, shape
+from shapely.geometry import Polygon, box
 
 from autovoyage.errors import InputError
+from autovoyage.planning.global_.geo import LocalProjection
 
-__all__ = ["Map", "load_geojson"]
+__all__ = ["DEFAULT_MARGIN", "Map"]
 
 DEFAULT_MARGIN = 10.0  # m: boundary margin around the obstacles when none is given
 
@@ -45,6 +43,9 @@ class Map:
         The operation area.
     obstacles : tuple of shapely.Polygon
         Obstacles, each valid and non-empty.
+    projection : LocalProjection or None, optional
+        For a map read from longitude/latitude: the projection to the local frame. None for
+        a map drawn in local metres.
 
     Raises
     ------
@@ -54,6 +55,7 @@ class Map:
 
     boundary: Polygon
     obstacles: tuple[Polygon, ...]
+    projection: LocalProjection | None = None
 
     def __post_init__(self) -> None:
         _valid_polygon(self.boundary, "the boundary")
@@ -105,6 +107,16 @@ class Map:
         """
         return shapely.union_all(self.obstacles) if self.obstacles else Polygon()
 
+    def land(self) -> tuple[Polygon, ...]:
+        """Return every polygon of land inside the boundary: the obstacles, then the holes.
+
+        Returns
+        -------
+        tuple of shapely.Polygon
+            ``obstacles`` followed by one polygon per hole of the boundary [m, NED].
+        """
+        return self.obstacles + tuple(Polygon(h) for h in self.boundary.interiors)
+
 
 def _polygon(ring: object, what: str) -> Polygon:
     try:
@@ -123,65 +135,3 @@ def _bounding_box(polys: list[Polygon], margin: float) -> Polygon:
         raise InputError("a map without obstacles needs a boundary")
     minx, miny, maxx, maxy = shapely.total_bounds(polys)
     return box(minx - margin, miny - margin, maxx + margin, maxy + margin)
-
-
-def load_geojson(path: Path | str, *, margin: float = DEFAULT_MARGIN) -> Map:
-    """Read a map from a GeoJSON FeatureCollection (see the module docstring).
-
-    Parameters
-    ----------
-    path : path-like
-        The GeoJSON file, coordinates [x_north, y_east] in m.
-    margin : float, optional
-        Without a boundary feature: how far the boundary box reaches past the obstacles [m].
-
-    Returns
-    -------
-    Map
-        Its boundary and obstacles, MultiPolygon features split into their polygons.
-
-    Raises
-    ------
-    InputError
-        Empty or unreadable file, not a FeatureCollection, two boundaries, a feature that is
-        not a polygon, or an invalid polygon (with shapely's reason).
-    """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(f"cannot read map {path}: {exc.strerror}") from exc
-    if not text.strip():
-        raise InputError(f"map file {path} is empty")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            f"map file {path} is not valid JSON: {exc.msg} (line {exc.lineno})"
-        ) from exc
-    if not isinstance(data, dict) or data.get("type") != "FeatureCollection":
-        raise InputError(f"map file {path} must hold a GeoJSON FeatureCollection")
-    features = data.get("features") or []
-    if not features:
-        raise InputError(f"map file {path} has no features")
-    boundary, obstacles = None, []
-    for i, feature in enumerate(features):
-        try:
-            geom = shape(feature["geometry"])
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
-            raise InputError(f"feature {i} of {path} has no readable geometry: {exc}") from exc
-        role = (feature.get("properties") or {}).get("role")
-        parts = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
-        if role == "boundary":
-            if boundary is not None:
-                raise InputError(f"{path} has more than one boundary feature (feature {i})")
-            if len(parts) != 1:
-                raise InputError(f"the boundary (feature {i}) must be one polygon")
-            boundary = _valid_polygon(parts[0], f"the boundary (feature {i})")
-            continue
-        for j, part in enumerate(parts):
-            what = f"obstacle feature {i}" + (f" part {j}" if len(parts) > 1 else "")
-            obstacles.append(_valid_polygon(part, what))
-    if boundary is None:
-        boundary = _bounding_box(obstacles, margin)
-    return Map(boundary, tuple(obstacles))

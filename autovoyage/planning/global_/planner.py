@@ -6,16 +6,24 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from shapely.geometry import Point
+from shapely.geometry import Point, Polygon
 
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.pathgen.stepwise import _finite_point as _point  # one check of a point (x, y)
 from autovoyage.planning.global_.astar import astar, lazy_theta_star
+from autovoyage.planning.global_.cache import cached_roadmap
 from autovoyage.planning.global_.clearance import ClearanceChecker
+from autovoyage.planning.global_.geo import LocalProjection
 from autovoyage.planning.global_.maps import Map
+from autovoyage.planning.global_.visibility import (
+    FreeSpace,
+    build_free_space,
+    shortest_visible_path,
+)
 from autovoyage.planning.global_.voronoi import Roadmap, build_roadmap
 from autovoyage.planning.global_.waypoints import (
     path_length,
+    merge_close_turns,
     reduce_waypoints,
     remove_collinear,
     shorten,
@@ -25,6 +33,8 @@ from autovoyage.types import FloatArray
 __all__ = ["GlobalPlanner", "Route", "plan_route"]
 
 _CONNECT = 12  # roadmap nodes tried when connecting p0 or pt, nearest first
+MERGE_TURNS = 4.0  # turns of the refined route closer than this many clearances become one
+REFINE_GAIN = 0.01  # [-] the refined route is taken when this much shorter than the roadmap's
 
 
 @dataclass(frozen=True)
@@ -54,23 +64,43 @@ class Route:
     reduced: FloatArray
     plan_time_s: float
 
-    def to_json(self) -> dict[str, object]:
-        """Return the ``route.json`` content.
+    def to_json(self, projection: LocalProjection | None = None) -> dict[str, object]:
+        """Return the ``route.json`` content: valid JSON, ``null`` where a figure is not finite.
+
+        Parameters
+        ----------
+        projection : LocalProjection, optional
+            The map's projection (geographic maps): adds ``waypoints_lonlat`` and the frame.
 
         Returns
         -------
         dict
-            ``waypoints`` as a list of [x, y], ``length``, ``clearance`` and ``plan_time_s``;
-            the A* and reduced paths are left out.
+            ``waypoints`` as a list of [x_north, y_east] [m], ``length`` [m], ``clearance`` [m]
+            (None, JSON ``null``, on a map without land) and ``plan_time_s``; with a
+            projection also ``waypoints_lonlat`` ([lon, lat] [deg]) and ``frame``. The A* and
+            reduced paths are left out.
         """
-        return {
-            "waypoints": self.waypoints.tolist(), "length": self.length,
-            "clearance": self.clearance, "plan_time_s": self.plan_time_s,
+        out: dict[str, object] = {
+            "waypoints": self.waypoints.tolist(), "length": _finite(self.length),
+            "clearance": _finite(self.clearance), "plan_time_s": self.plan_time_s,
         }  # fmt: skip
+        if projection is not None:
+            out["waypoints_lonlat"] = projection.to_lonlat(self.waypoints).tolist()
+            out["frame"] = projection.to_json()
+        return out
+
+
+def _finite(value: float) -> float | None:
+    """Return ``value``, or None (JSON ``null``) where it is inf or NaN."""
+    return float(value) if np.isfinite(value) else None
 
 
 class GlobalPlanner:
     """Roadmap built once per map and clearance; :meth:`plan` answers queries.
+
+    The roadmap and the free space of the visibility refinement come from the roadmap cache
+    (:mod:`autovoyage.planning.global_.cache`) when it has them: a second planner on the same
+    map and clearance, in this process or a later one, does not rebuild them.
 
     Parameters
     ----------
@@ -81,16 +111,39 @@ class GlobalPlanner:
     prune : bool, optional
         Prune the roadmap by the clearance (default). With False, the thesis' roadmap is
         used and Algorithm 2's check with re-search does the work.
+    refine : bool, optional
+        Refine the roadmap's route by the visibility search among the clearance-inflated
+        land corners (default; :mod:`autovoyage.planning.global_.visibility`). False gives
+        the roadmap route pulled taut (the planner before the refinement).
+    cache : {"disk", "memory", None}, optional
+        Where built roadmaps are kept: memory and ``$AUTOVOYAGE_CACHE/roadmaps`` (default),
+        memory only, or nowhere.
     """
 
-    def __init__(self, world: Map, clearance: float, *, prune: bool = True) -> None:
+    def __init__(
+        self, world: Map, clearance: float, *, prune: bool = True, refine: bool = True,
+        cache: str | None = "disk",
+    ) -> None:  # fmt: skip
         if not (np.isfinite(clearance) and clearance >= 0):
             raise InputError(f"`clearance` must be >= 0, got {clearance!r}")
+        if cache not in ("disk", "memory", None):
+            raise InputError(f"`cache` must be 'disk', 'memory' or None, got {cache!r}")
         t0 = time.perf_counter()
         self.world = world
         self.clearance = float(clearance)
+        self.refine = bool(refine)
         self.checker = ClearanceChecker(world, self.clearance)
-        self.roadmap: Roadmap = build_roadmap(world, self.clearance, prune=prune)
+
+        def build() -> tuple[Roadmap, FreeSpace]:
+            return (build_roadmap(world, self.clearance, prune=prune),
+                    build_free_space(world, self.clearance))  # fmt: skip
+
+        if cache is None:
+            (self.roadmap, self.free_space), self.cache_source = build(), "built"
+        else:
+            self.roadmap, self.free_space, self.cache_source = cached_roadmap(
+                world, self.clearance, prune, build, disk=cache == "disk"
+            )
         self._adjacency = self.roadmap.adjacency()
         self.build_time_s = time.perf_counter() - t0
 
@@ -114,6 +167,12 @@ class GlobalPlanner:
     def _check_endpoint(self, p: FloatArray, name: str) -> None:
         pt = Point(p)
         label = "start" if name == "p0" else "goal"
+        for k, hole in enumerate(self.world.boundary.interiors):
+            if Polygon(hole).covers(pt):
+                raise InputError(
+                    f"{label} `{name}` = ({p[0]:g}, {p[1]:g}) lies in hole {k} of the boundary "
+                    "(land); move it"
+                )
         if not self.world.boundary.covers(pt):
             raise InputError(f"{label} `{name}` = ({p[0]:g}, {p[1]:g}) lies outside the boundary")
         for i, obstacle in enumerate(self.world.obstacles):
@@ -122,7 +181,7 @@ class GlobalPlanner:
                     f"{label} `{name}` = ({p[0]:g}, {p[1]:g}) lies inside obstacle {i}; move it"
                 )
         if not self.checker.point_ok(p):
-            d_obs = min((o.distance(pt) for o in self.world.obstacles), default=np.inf)
+            d_obs = min((o.distance(pt) for o in self.world.land()), default=np.inf)
             d_bnd = self.world.boundary.exterior.distance(pt)
             raise InputError(
                 f"{label} `{name}` = ({p[0]:g}, {p[1]:g}) is {min(d_obs, d_bnd):.3g} m from "
@@ -135,9 +194,14 @@ class GlobalPlanner:
         if len(nodes) == 0:
             return []
         d = np.linalg.norm(nodes - p, axis=1)
-        order = np.argsort(d)[:_CONNECT]
-        ok = self.checker.legs_ok(np.repeat(p[None], len(order), axis=0), nodes[order])
-        return [(int(k), float(d[k])) for k in order[ok]]
+        order = np.argsort(d)
+        # nearest first; when none of those is visible, further out (a point deep in a bay)
+        for lo, hi in ((0, _CONNECT), (_CONNECT, 16 * _CONNECT)):
+            part = order[lo:hi]
+            ok = self.checker.legs_ok(np.repeat(p[None], len(part), axis=0), nodes[part])
+            if np.any(ok):
+                return [(int(k), float(d[k])) for k in part[ok]]
+        return []
 
     def plan(self, p0: FloatArray, pt: FloatArray) -> Route:
         """Plan the route from ``p0`` to ``pt``.
@@ -210,6 +274,24 @@ class GlobalPlanner:
             if self.checker.first_violation(taut) is None:
                 candidates.append(taut)
         best = min(candidates, key=path_length)
+        if self.refine:
+            # the roadmap fixed a route of length L; the visibility search among the inflated
+            # land corners inside the ellipse of L finds the shortest, in any homotopy
+            # class; it replaces the roadmap's route only when it is
+            # REFINE_GAIN shorter, since its octagon corners come in close pairs that a
+            # vessel sails worse than the roadmap's fewer, spread-out waypoints
+            refined = shortest_visible_path(
+                self.free_space, p0, pt, bound=path_length(best) * (1 - REFINE_GAIN),
+                exact=self.checker.legs_ok, near=best,
+            )
+            if refined is not None:
+                gain = path_length(best) - path_length(refined)
+                refined = merge_close_turns(
+                    reduce_waypoints(refined, self.checker), self.checker,
+                    distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=0.5 * gain,
+                )  # fmt: skip
+                if self.checker.first_violation(refined) is None:
+                    best = refined
         return self._route(path, reduced, best, t0)
 
     def _route(self, astar_path, reduced, waypoints, t0) -> Route:  # noqa: ANN001
@@ -257,7 +339,7 @@ def plan_route(
     autovoyage.errors.InputError: start `p0` = (5, 0) lies inside obstacle 0; move it
     """
     t0 = time.perf_counter()
-    planner = GlobalPlanner(world, clearance, prune=prune)
+    planner = GlobalPlanner(world, clearance, prune=prune, cache="memory")
     route = planner.plan(p0, pt)
     return Route(route.waypoints, route.length, route.clearance, route.astar_path,
                  route.reduced, time.perf_counter() - t0)  # fmt: skip

@@ -58,7 +58,8 @@ class Roadmap:
 
 
 def _generators(world: Map, spacing: float) -> FloatArray:
-    rings = [world.boundary.exterior, *(p.exterior for p in world.obstacles)]
+    rings = [world.boundary.exterior, *world.boundary.interiors]  # holes: islands
+    rings += [p.exterior for p in world.obstacles]
     rings += [hole for p in world.obstacles for hole in p.interiors]
     dense = shapely.segmentize(np.array(rings, dtype=object), spacing)
     pts = np.vstack([shapely.get_coordinates(r)[:-1] for r in dense])

@@ -155,3 +155,60 @@ def shorten(
         if before - path_length(np.array(wp)) < tol:
             break
     return np.array(wp)
+
+
+def merge_close_turns(
+    waypoints: FloatArray, checker: ClearanceChecker, *, distance: float, budget: float
+) -> FloatArray:
+    """Replace two turns closer than ``distance`` by one, where the legs' lines meet.
+
+    A route that hugs a corner turns at two or more close vertices (the octagon corners of
+    the visibility refinement); a vessel sails one turn better. For waypoints b, c closer
+    than ``distance`` between a and d, the point X where the lines a-b and c-d meet, ahead
+    of both, replaces them when a -> X -> d keeps the clearance. Cheapest merges first,
+    while the length added stays within ``budget``.
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (n, 2)
+        Route [m, NED]; the ends are kept.
+    checker : ClearanceChecker
+        Judges the two new legs.
+    distance : float
+        Turns closer than this [m] are merged.
+    budget : float
+        Most length [m] the merges may add together.
+
+    Returns
+    -------
+    ndarray, shape (k, 2)
+        The route, k <= n, keeping the clearance where the input did.
+    """
+    wp = [np.asarray(p, dtype=float) for p in waypoints]
+    spent = 0.0
+    while True:
+        best = None
+        for k in range(1, len(wp) - 2):
+            a, b, c, d = wp[k - 1], wp[k], wp[k + 1], wp[k + 2]
+            if np.linalg.norm(c - b) >= distance:
+                continue
+            u, v = b - a, d - c
+            den = u[0] * v[1] - u[1] * v[0]
+            if abs(den) < 1e-12:
+                continue
+            w = c - a
+            s = (w[0] * v[1] - w[1] * v[0]) / den  # X = a + s u = c + t v
+            t = (w[0] * u[1] - w[1] * u[0]) / den
+            if s < 1.0 or t > 0.0:
+                continue  # the lines meet behind b or past c: no single turn there
+            x = a + s * u
+            cost = (np.linalg.norm(x - a) + np.linalg.norm(d - x)
+                    - np.linalg.norm(b - a) - np.linalg.norm(c - b) - np.linalg.norm(d - c))  # fmt: skip
+            if spent + cost <= budget and (best is None or cost < best[0]):
+                if checker.leg_ok(a, x) and checker.leg_ok(x, d):
+                    best = (cost, k, x)
+        if best is None:
+            return np.array(wp)
+        cost, k, x = best
+        spent += cost
+        wp[k : k + 2] = [x]

@@ -117,7 +117,8 @@ def test_bad_queries_raise_clear_errors(p0, pt, error, match):
 
 def _write(tmp_path, features):
     path = tmp_path / "map.geojson"
-    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    doc = {"type": "FeatureCollection", "autovoyage:frame": "local_ned", "features": features}
+    path.write_text(json.dumps(doc))
     return path
 
 
@@ -147,7 +148,8 @@ def test_geojson_boundary_multipolygon_and_default_margin(tmp_path):
         ("", r"is empty"),
         ("{not json", r"is not valid JSON"),
         ('{"type": "FeatureCollection", "features": []}', r"has no features"),
-        (json.dumps({"type": "FeatureCollection", "features": [_feature(
+        (json.dumps({"type": "FeatureCollection", "autovoyage:frame": "local_ned",
+                     "features": [_feature(
             [[[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]]])]}),
          r"not a valid polygon: Self-intersection"),
     ],

@@ -1,0 +1,237 @@
+"""Visibility refinement: the shortest route among the clearance-inflated land corners.
+
+The free space F is the boundary shrunk by r and less every land polygon grown by r, with
+corners drawn as octagon arcs (``quad_segs=2``) and r = c / cos(pi / 8), grown further where
+GEOS's arcs cut closer (r is raised until every offset ring is measured at least c from its
+land): every edge of F is at least c from the land, so every leg inside F keeps the clearance
+exactly (F lies inside the true clearance-c free space). The shortest path in a polygonal domain
+bends only at reflex vertices of F (Lee and Preparata 1984), so an A* over the visibility
+graph of those vertices, built lazily, finds the shortest route inside F.
+
+Two cuts keep a query short and lose nothing:
+
+* the ellipse: a vertex v lies on a route no longer than L only if
+  ``|p0 - v| + |v - pt| <= L``; with L the roadmap's route, every vertex outside is dropped;
+* tangency: a shortest path bends at v only where both ring neighbours of v lie on one side
+  of the incoming leg, so other legs are not even checked.
+
+What it costs against the circles of the exact clearance: an octagon's side is
+tan(pi/8) / (pi/8) = 1.055 times its arc, so the route is longer than the clearance-optimal
+one by at most 5.5 % of c per radian it turns around land (0.2 % on a 700 m route that turns
+3 rad at c = 10 m).
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from autovoyage.planning.global_.maps import Map
+from autovoyage.types import FloatArray
+
+__all__ = ["FreeSpace", "build_free_space", "shortest_visible_path"]
+
+QUAD_SEGS = 2  # octagon corners: 8 vertices per full turn
+GROWTH = 1.0 / np.cos(np.pi / (4 * QUAD_SEGS)) * (1 + 1e-9)  # r / c: chords reach c exactly
+MAX_CANDIDATES = 4000  # vertices one query may search; the nearest to the route are kept
+TURN_MIN = 1e-6  # rad: vertices that turn less are straight, not corners
+
+
+@dataclass(frozen=True)
+class FreeSpace:
+    """Clearance-c free space F and its reflex vertices.
+
+    Parameters
+    ----------
+    region : shapely.Geometry
+        F, a Polygon or MultiPolygon [m, NED]; prepared for repeated ``covers`` tests.
+    vertices : ndarray, shape (V, 2)
+        Reflex vertices of F (where F's interior angle exceeds pi) [m, NED].
+    before, after : ndarray, shape (V, 2)
+        Each vertex's ring neighbours (the tangency test).
+    """
+
+    region: shapely.Geometry
+    vertices: FloatArray
+    before: FloatArray
+    after: FloatArray
+
+    def sees(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
+        """Return which legs ``starts[k] -> ends[k]`` lie in F (so keep the clearance).
+
+        Parameters
+        ----------
+        starts, ends : array_like, shape (K, 2)
+            Leg ends [m, NED].
+
+        Returns
+        -------
+        ndarray of bool, shape (K,)
+            True where F covers the leg.
+        """
+        lines = shapely.linestrings(np.stack([np.atleast_2d(starts), np.atleast_2d(ends)], 1))
+        return shapely.covers(self.region, lines)
+
+
+def _reflex(ring: shapely.LinearRing, region_left: bool) -> tuple[FloatArray, ...]:
+    xy = np.asarray(ring.coords)[:-1]
+    prev, nxt = np.roll(xy, 1, axis=0), np.roll(xy, -1, axis=0)
+    u, v = xy - prev, nxt - xy
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    norm = np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1)
+    turn = cross / np.maximum(norm, 1e-300)
+    # the region on the left of the ring: a right turn (cross < 0) is a reflex vertex of it
+    mask = turn < -TURN_MIN if region_left else turn > TURN_MIN
+    return xy[mask], prev[mask], nxt[mask]
+
+
+def build_free_space(world: Map, clearance: float) -> FreeSpace:
+    """Build F for ``world`` and clearance c (see the module docstring).
+
+    Parameters
+    ----------
+    world : Map
+        Boundary (holes included) and obstacles.
+    clearance : float
+        c [m], >= 0.
+
+    Returns
+    -------
+    FreeSpace
+        F and its reflex vertices, with their ring neighbours.
+    """
+    land = np.array(world.land(), dtype=object)
+    outer = Polygon(world.boundary.exterior)
+    water, grown = outer, land
+    r = clearance * GROWTH
+    for _ in range(3):
+        if r <= 0:
+            break
+        water = shapely.buffer(outer, -r, quad_segs=QUAD_SEGS)
+        grown = shapely.buffer(land, r, quad_segs=QUAD_SEGS)
+        # GEOS may take fillet steps wider than pi / (2 quad_segs) (up to ~56 deg measured):
+        # measure how close each offset ring comes and grow r until it is at least c
+        near = [shapely.distance(land, shapely.get_exterior_ring(grown))] if len(land) else []
+        if not water.is_empty:
+            near.append(np.atleast_1d(shapely.distance(outer.exterior, shapely.boundary(water))))
+        closest = float(np.min(np.concatenate(near))) if near else np.inf
+        if closest >= clearance * (1 + 1e-12):
+            break
+        r *= clearance / closest * (1 + 1e-9)
+    region = shapely.difference(water, shapely.union_all(grown)) if len(grown) else water
+    verts, before, after = [], [], []
+    for poly in getattr(region, "geoms", [region]):
+        if poly.is_empty or not isinstance(poly, Polygon):
+            continue
+        poly = shapely.geometry.polygon.orient(poly, 1.0)  # exterior ccw, holes cw: F on left
+        for ring in (poly.exterior, *poly.interiors):
+            v, b, a = _reflex(ring, region_left=True)
+            verts.append(v)
+            before.append(b)
+            after.append(a)
+    cat = (lambda arrs: np.vstack(arrs) if arrs else np.zeros((0, 2)))  # noqa: E731
+    shapely.prepare(region)
+    return FreeSpace(region, cat(verts), cat(before), cat(after))
+
+
+def shortest_visible_path(
+    free: FreeSpace, p0: FloatArray, pt: FloatArray, *, bound: float, exact,  # noqa: ANN001
+    near: FloatArray | None = None,
+) -> FloatArray | None:  # fmt: skip
+    """Shortest path from p0 to pt inside F bending only at F's reflex vertices (A*).
+
+    Parameters
+    ----------
+    free : FreeSpace
+        F and its vertices.
+    p0, pt : array_like, shape (2,)
+        Start and goal [m, NED], each keeping the clearance (they may lie between F's
+        octagons and the clearance circles).
+    bound : float
+        Length [m] of a known route: vertices outside the ellipse ``|p0-v|+|v-pt| < bound``
+        are dropped, and a route is returned only when shorter.
+    exact : callable
+        ``exact(starts, ends) -> bool array``, the exact clearance test
+        (:meth:`ClearanceChecker.legs_ok`), used for the legs that leave p0 or reach pt.
+    near : array_like, shape (n, 2), optional
+        The known route: when more than :data:`MAX_CANDIDATES` vertices remain, those
+        nearest to it are kept.
+
+    Returns
+    -------
+    ndarray, shape (k, 2) or None
+        The waypoints from p0 to pt, or None when no route in F is shorter than ``bound``.
+    """
+    p0, pt = np.asarray(p0, float), np.asarray(pt, float)
+    V = free.vertices
+    if len(V):
+        h_all = np.linalg.norm(V - pt, axis=1)
+        keep = np.linalg.norm(V - p0, axis=1) + h_all < bound
+        idx = np.flatnonzero(keep)
+        if len(idx) > MAX_CANDIDATES and near is not None:
+            line = shapely.LineString(np.asarray(near, float))
+            d = shapely.distance(shapely.points(V[idx]), line)
+            idx = idx[np.argsort(d)[:MAX_CANDIDATES]]
+    else:
+        idx = np.zeros(0, dtype=int)
+    nodes = np.vstack([V[idx], p0, pt])
+    before = np.vstack([free.before[idx], p0, pt])
+    after = np.vstack([free.after[idx], p0, pt])
+    n = len(nodes)
+    start, goal = n - 2, n - 1
+    h = np.linalg.norm(nodes - pt, axis=1)
+    g = np.full(n, np.inf)
+    g[start] = 0.0
+    parent = np.full(n, -1)
+    closed = np.zeros(n, dtype=bool)
+    heap = [(h[start], start)]
+    best = bound
+    while heap:
+        f, u = heapq.heappop(heap)
+        if f >= best or u == goal:
+            break  # h is consistent: nothing left on the heap can beat the goal's g
+        if closed[u]:
+            continue
+        closed[u] = True
+        pu = nodes[u]
+        d = np.linalg.norm(nodes - pu, axis=1)
+        cand = (~closed) & (g[u] + d < g) & (g[u] + d + h < best)
+        cand[u] = False
+        ids = np.flatnonzero(cand)
+        if ids.size == 0:
+            continue
+        # tangency at v (the goal needs none): both ring neighbours on one side of u -> v
+        w = nodes[ids] - pu
+        s1 = w[:, 0] * (before[ids, 1] - pu[1]) - w[:, 1] * (before[ids, 0] - pu[0])
+        s2 = w[:, 0] * (after[ids, 1] - pu[1]) - w[:, 1] * (after[ids, 0] - pu[0])
+        tangent = (s1 * s2 >= 0) | (ids == goal)
+        ids = ids[tangent]
+        if ids.size == 0:
+            continue
+        starts = np.repeat(pu[None], len(ids), axis=0)
+        # legs from p0 or to pt: the exact test (the ends may lie outside F's octagons)
+        ends_leg = (ids == goal) | (u == start)
+        ok = np.zeros(len(ids), dtype=bool)
+        if np.any(~ends_leg):
+            ok[~ends_leg] = free.sees(starts[~ends_leg], nodes[ids[~ends_leg]])
+        if np.any(ends_leg):
+            ok[ends_leg] = exact(starts[ends_leg], nodes[ids[ends_leg]])
+        ids = ids[ok]
+        for v in ids.tolist():
+            gv = g[u] + d[v]
+            if gv < g[v]:
+                g[v] = gv
+                parent[v] = u
+                if v == goal:
+                    best = min(best, gv)
+                heapq.heappush(heap, (gv + h[v], v))
+    if not np.isfinite(g[goal]) or g[goal] >= bound:
+        return None
+    path = [goal]
+    while path[-1] != start:
+        path.append(int(parent[path[-1]]))
+    return nodes[path[::-1]]
