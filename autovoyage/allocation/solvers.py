@@ -102,10 +102,11 @@ class GeneratedSolver:
 
 OSQP_SETTINGS = {
     "eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 4000, "polishing": True,
-    "polish_refine_iter": 3, "warm_starting": True, "scaling": 10, "adaptive_rho": True,
-    "check_termination": 25, "verbose": False,
+    "polish_refine_iter": 3, "warm_starting": True, "scaling": 0, "rho": 1.0,
+    "adaptive_rho": True, "check_termination": 25, "verbose": False,
 }  # fmt: skip
-"""OSQP's settings, from ``benchmarks/bench_allocation.py --osqp-grid`` (see the README)."""
+"""OSQP's settings, from ``benchmarks/bench_allocation.py --osqp-grid``: on 1000 near-capacity
+demands eps 1e-6 without scaling, rho 1 falls back on 111 (scaling 10: 390; eps 1e-4: 478-526)."""
 
 
 class OSQPSolver:
