@@ -165,12 +165,37 @@ def osqp_grid(taus: np.ndarray) -> None:
     solvers.OSQP_SETTINGS.update(base)
 
 
+def voyage_with_each_allocator() -> None:
+    """Fig. 9.7's voyage with DAQP and with OSQP as the stretch's QP solver, side by side."""
+    import dataclasses
+
+    from autovoyage.resources import data_dir
+    from autovoyage.sim.scenario import load_scenario
+    from autovoyage.sim.voyage import simulate_voyage
+
+    scn = load_scenario(data_dir("scenarios") / "complete_fig9_7.toml")
+    print("\nFig. 9.7's voyage, generated stretch, each allocator (wall time excludes the build):")
+    runs = {}
+    for allocator in ("daqp", "osqp"):
+        simulate_voyage(dataclasses.replace(scn, duration=1.0, allocator=allocator))  # build
+        r = simulate_voyage(dataclasses.replace(scn, allocator=allocator))
+        runs[allocator] = r
+        qp = int(np.sum(np.abs(r.tier - 1.0) < 0.5))
+        print(f"  {allocator}: {r.reason} at {r.t[-1]:.1f} s, wall {r.wall_time_s:.2f} s, "
+              f"{qp} QP steps, {int(np.sum(r.tier > 1.5))} fallbacks, "
+              f"{int(np.sum(r.unmet > 1e-9))} saturated steps")
+    ratio = runs["osqp"].wall_time_s / runs["daqp"].wall_time_s
+    print(f"  wall time osqp / daqp: {ratio:.1f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10_000, help="length of the sequence")
     parser.add_argument("--near", type=int, default=1000, help="near-capacity demands")
     parser.add_argument("--huge", type=int, default=300, help="huge unattainable demands")
     parser.add_argument("--osqp-grid", action="store_true", help="also compare OSQP settings")
+    parser.add_argument("--voyage", action="store_true",
+                        help="also run Fig. 9.7's voyage with each allocator in the stretch")
     args = parser.parse_args()
 
     seq = demand_sequence(args.steps)
@@ -208,6 +233,8 @@ def main() -> None:
             print(f"  {label:<27}{plugin:<6}{cells}")
     if args.osqp_grid:
         osqp_grid(sets["near"][0])
+    if args.voyage:
+        voyage_with_each_allocator()
 
 
 if __name__ == "__main__":
