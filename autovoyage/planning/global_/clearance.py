@@ -33,6 +33,15 @@ class ClearanceChecker:
         # the boundary's holes are land too: they count in the distances
         self._obstacles = np.array(world.land(), dtype=object)
         self._tree = STRtree(self._obstacles) if len(self._obstacles) else None
+        # A leg from a point outside the land comes within c of it only by coming within c of
+        # its outline: the outlines cut into two-point segments, in a tree, make that test
+        # cost the same for a coastline of 10^4 vertices as for a square.
+        rings = [r for p in self._obstacles for r in (p.exterior, *p.interiors)]
+        if rings:
+            xy = [shapely.get_coordinates(r) for r in rings]
+            seg = np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in xy])
+            self._segments = shapely.linestrings(seg)
+            self._segment_tree = STRtree(self._segments)
         inner = world.boundary.buffer(-self.clearance) if self.clearance > 0 else world.boundary
         self._inner = inner
         shapely.prepare(self._inner)
@@ -54,16 +63,24 @@ class ClearanceChecker:
         starts, ends = np.atleast_2d(starts), np.atleast_2d(ends)
         lines = shapely.linestrings(np.stack([starts, ends], axis=1))
         ok = shapely.covers(self._inner, lines)
-        if self._tree is not None and np.any(ok):
-            if self.clearance > 0:
-                hits = self._tree.query(lines, predicate="dwithin", distance=self.clearance)
-            else:
-                hits = self._tree.query(lines, predicate="intersects")
+        if self._tree is None or not np.any(ok):
+            return ok
+        idx = np.flatnonzero(ok)
+        if self.clearance > 0:
+            hits = self._segment_tree.query(lines[idx], predicate="dwithin",
+                                            distance=self.clearance)  # fmt: skip
             # dwithin counts a distance of exactly c as a hit; touching at c is allowed.
             if hits.size:
-                d = shapely.distance(lines[hits[0]], self._obstacles[hits[1]])
-                bad = hits[0][d < self.clearance * (1 - 1e-12)] if self.clearance > 0 else hits[0]
-                ok[np.unique(bad)] = False
+                d = shapely.distance(lines[idx[hits[0]]], self._segments[hits[1]])
+                ok[idx[hits[0][d < self.clearance * (1 - 1e-12)]]] = False
+        else:
+            hits = self._segment_tree.query(lines[idx], predicate="intersects")
+            ok[idx[hits[0]]] = False
+        # a leg that starts on land and never nears its outline lies inside it
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            inside = self._tree.query(shapely.points(starts[idx]), predicate="intersects")
+            ok[idx[inside[0]]] = False
         return ok
 
     def leg_ok(self, a: FloatArray, b: FloatArray) -> bool:

@@ -90,6 +90,28 @@ class Route:
         return out
 
 
+class _QueryAdjacency:
+    """The roadmap's neighbour lists with a query's extra links, without copying them."""
+
+    def __init__(self, base: list[list[tuple[int, float]]]) -> None:
+        self._base = base
+        self._extra: dict[int, list[tuple[int, float]]] = {}
+
+    def __getitem__(self, n: int) -> list[tuple[int, float]]:
+        if n in self._extra:
+            return self._extra[n]
+        return self._base[n] if n < len(self._base) else self._extra.setdefault(n, [])
+
+    def __setitem__(self, n: int, value: list[tuple[int, float]]) -> None:
+        self._extra[n] = value
+
+    def link(self, a: int, b: int, w: float) -> None:
+        for m, k in ((a, b), (b, a)):
+            if m not in self._extra:
+                self._extra[m] = list(self._base[m]) if m < len(self._base) else []
+            self._extra[m].append((k, w))
+
+
 def _finite(value: float) -> float | None:
     """Return ``value``, or None (JSON ``null``) where it is inf or NaN."""
     return float(value) if np.isfinite(value) else None
@@ -234,7 +256,7 @@ class GlobalPlanner:
             return self._route(direct, direct, direct, t0)
         n = len(self.roadmap.nodes)
         start, goal = n, n + 1
-        adjacency = [list(a) for a in self._adjacency] + [[], []]
+        adjacency = _QueryAdjacency(self._adjacency)  # the roadmap's, plus p0's and pt's links
         nodes = np.vstack([self.roadmap.nodes, p0, pt]) if n else np.array([p0, pt])
         for end, p in ((start, p0), (goal, pt)):
             links = self._connect(p)
@@ -244,8 +266,7 @@ class GlobalPlanner:
                     f"cannot reach the roadmap while keeping {self.clearance:g} m clearance"
                 )
             for k, w in links:
-                adjacency[end].append((k, w))
-                adjacency[k].append((end, w))
+                adjacency.link(end, k, w)
         banned: set[tuple[int, int]] = set()
         for _ in range(len(self.roadmap.edges) + 2):
             ids = astar(nodes, adjacency, start, goal, banned)
@@ -260,26 +281,13 @@ class GlobalPlanner:
                 break
             banned.add((ids[bad], ids[bad + 1]))  # drop the violating edge, search again
         reduced = reduce_waypoints(remove_collinear(path, self.checker), self.checker)
-        # Past the thesis: an any-angle search over the same roadmap finds the passage whose
-        # taut route is shortest; both candidates are pulled taut and the shorter is kept.
-        blocked = {tuple(sorted(e)) for e in banned}
-
-        def sees(i: int, j: int) -> bool:
-            return tuple(sorted((i, j))) not in blocked and self.checker.leg_ok(nodes[i], nodes[j])
-
-        any_angle = lazy_theta_star(nodes, adjacency, start, goal, sees)
-        candidates = [shorten(reduced, self.checker)]
-        if any_angle is not None:  # its fallback edges are roadmap edges: check them too
-            taut = shorten(nodes[any_angle], self.checker)
-            if self.checker.first_violation(taut) is None:
-                candidates.append(taut)
-        best = min(candidates, key=path_length)
+        best = self._taut(nodes, adjacency, start, goal, banned, reduced)
         if self.refine:
-            # the roadmap fixed a route of length L; the visibility search among the inflated
-            # land corners inside the ellipse of L finds the shortest, in any homotopy
-            # class; it replaces the roadmap's route only when it is
-            # REFINE_GAIN shorter, since its octagon corners come in close pairs that a
-            # vessel sails worse than the roadmap's fewer, spread-out waypoints
+            # The roadmap fixed a route of length L; the visibility search among the inflated
+            # land corners inside the ellipse of L finds the shortest, in any homotopy class.
+            # It replaces the roadmap's route only when REFINE_GAIN shorter: its octagon
+            # corners come in close pairs, which a vessel sails worse than the roadmap's
+            # fewer, spread-out turns; close pairs are merged for half the gain at most.
             refined = shortest_visible_path(
                 self.free_space, p0, pt, bound=path_length(best) * (1 - REFINE_GAIN),
                 exact=self.checker.legs_ok, near=best,
@@ -293,6 +301,23 @@ class GlobalPlanner:
                 if self.checker.first_violation(refined) is None:
                     best = refined
         return self._route(path, reduced, best, t0)
+
+    def _taut(self, nodes, adjacency, start, goal, banned, reduced) -> FloatArray:  # noqa: ANN001
+        """The roadmap's route pulled taut (the planner before the visibility refinement)."""
+        # Past the thesis: an any-angle search over the same roadmap finds the passage whose
+        # taut route is shortest; both candidates are pulled taut and the shorter is kept.
+        blocked = {tuple(sorted(e)) for e in banned}
+
+        def sees(i: int, j: int) -> bool:
+            return tuple(sorted((i, j))) not in blocked and self.checker.leg_ok(nodes[i], nodes[j])
+
+        any_angle = lazy_theta_star(nodes, adjacency, start, goal, sees)
+        candidates = [shorten(reduced, self.checker)]
+        if any_angle is not None:  # its fallback edges are roadmap edges: check them too
+            taut = shorten(nodes[any_angle], self.checker)
+            if self.checker.first_violation(taut) is None:
+                candidates.append(taut)
+        return min(candidates, key=path_length)
 
     def _route(self, astar_path, reduced, waypoints, t0) -> Route:  # noqa: ANN001
         if self.checker.first_violation(waypoints) is not None:  # pragma: no cover - guard

@@ -39,6 +39,8 @@ QUAD_SEGS = 2  # octagon corners: 8 vertices per full turn
 GROWTH = 1.0 / np.cos(np.pi / (4 * QUAD_SEGS)) * (1 + 1e-9)  # r / c: chords reach c exactly
 MAX_CANDIDATES = 4000  # vertices one query may search; the nearest to the route are kept
 TURN_MIN = 1e-6  # rad: vertices that turn less are straight, not corners
+GRID_CELLS = 1000  # cells of the land grid along the map's longer side, at most
+COARSE_SAMPLES = 16  # points per leg of the land grid's first look
 
 
 @dataclass(frozen=True)
@@ -53,12 +55,54 @@ class FreeSpace:
         Reflex vertices of F (where F's interior angle exceeds pi) [m, NED].
     before, after : ndarray, shape (V, 2)
         Each vertex's ring neighbours (the tangency test).
+    land_grid : ndarray of bool, shape (nx, ny)
+        Cells of a grid over the map that lie wholly on land: a leg with a point in one
+        crosses land, so it is refused before the exact test (most long legs of a
+        visibility graph are, and are refused for a few array look-ups).
+    grid_origin : ndarray, shape (2,)
+        Corner (min north, min east) of cell (0, 0) [m].
+    grid_cell : float
+        Side of a cell [m].
     """
 
     region: shapely.Geometry
     vertices: FloatArray
     before: FloatArray
     after: FloatArray
+    land_grid: np.ndarray
+    grid_origin: FloatArray
+    grid_cell: float
+
+    def blocked(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
+        """Return which legs certainly cross land, from the land grid alone.
+
+        Parameters
+        ----------
+        starts, ends : array_like, shape (K, 2)
+            Leg ends [m, NED].
+
+        Returns
+        -------
+        ndarray of bool, shape (K,)
+            True where a point of the leg, sampled at half a cell, lies in a land cell;
+            False says nothing (the exact test decides).
+        """
+        a, b = np.atleast_2d(starts), np.atleast_2d(ends)
+        out = self._blocked(a, b, COARSE_SAMPLES)  # most blocked legs show in a few samples
+        rest = np.flatnonzero(~out)
+        if rest.size:
+            n = np.max(np.linalg.norm(b[rest] - a[rest], axis=1), initial=0.0)
+            out[rest] = self._blocked(a[rest], b[rest], int(np.ceil(n / (0.5 * self.grid_cell))))
+        return out
+
+    def _blocked(self, a: FloatArray, b: FloatArray, n: int) -> np.ndarray:
+        t = np.linspace(0.0, 1.0, max(n, 1) + 1)
+        pts = a[:, None, :] + t[None, :, None] * (b - a)[:, None, :]
+        ij = np.floor((pts - self.grid_origin) / self.grid_cell).astype(np.int64)
+        nx, ny = self.land_grid.shape
+        np.clip(ij[..., 0], 0, nx - 1, out=ij[..., 0])  # outside the grid: edge cells, and
+        np.clip(ij[..., 1], 0, ny - 1, out=ij[..., 1])  # legs stay inside the boundary
+        return self.land_grid[ij[..., 0], ij[..., 1]].any(axis=1)
 
     def sees(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
         """Return which legs ``starts[k] -> ends[k]`` lie in F (so keep the clearance).
@@ -135,7 +179,27 @@ def build_free_space(world: Map, clearance: float) -> FreeSpace:
             after.append(a)
     cat = (lambda arrs: np.vstack(arrs) if arrs else np.zeros((0, 2)))  # noqa: E731
     shapely.prepare(region)
-    return FreeSpace(region, cat(verts), cat(before), cat(after))
+    grid, origin, cell = _land_grid(world, clearance)
+    return FreeSpace(region, cat(verts), cat(before), cat(after), grid, origin, cell)
+
+
+def _land_grid(world: Map, clearance: float) -> tuple[np.ndarray, FloatArray, float]:
+    minx, miny, maxx, maxy = world.boundary.bounds
+    size = max(maxx - minx, maxy - miny, 1e-9)
+    cell = max(clearance, size / GRID_CELLS)
+    nx, ny = int(np.ceil((maxx - minx) / cell)) + 1, int(np.ceil((maxy - miny) / cell)) + 1
+    origin = np.array([minx, miny])
+    land = world.land()
+    if not land:
+        return np.zeros((nx, ny), dtype=bool), origin, cell
+    # a cell lies wholly on land when its centre lies in the land shrunk by half its diagonal
+    core = shapely.union_all(shapely.buffer(np.array(land, dtype=object), -cell * 0.7072))
+    shapely.prepare(core)
+    cx = minx + (np.arange(nx) + 0.5) * cell
+    cy = miny + (np.arange(ny) + 0.5) * cell
+    X, Y = np.meshgrid(cx, cy, indexing="ij")
+    grid = shapely.contains_xy(core, X.ravel(), Y.ravel()).reshape(nx, ny)
+    return grid, origin, cell
 
 
 def shortest_visible_path(
@@ -155,8 +219,9 @@ def shortest_visible_path(
         Length [m] of a known route: vertices outside the ellipse ``|p0-v|+|v-pt| < bound``
         are dropped, and a route is returned only when shorter.
     exact : callable
-        ``exact(starts, ends) -> bool array``, the exact clearance test
-        (:meth:`ClearanceChecker.legs_ok`), used for the legs that leave p0 or reach pt.
+        ``exact(starts, ends) -> bool array``, the exact clearance test of each leg
+        (:meth:`ClearanceChecker.legs_ok`). Every leg inside F passes it; it also passes
+        legs between F's octagons and the clearance circles, as those from p0 and to pt.
     near : array_like, shape (n, 2), optional
         The known route: when more than :data:`MAX_CANDIDATES` vertices remain, those
         nearest to it are kept.
@@ -213,13 +278,9 @@ def shortest_visible_path(
         if ids.size == 0:
             continue
         starts = np.repeat(pu[None], len(ids), axis=0)
-        # legs from p0 or to pt: the exact test (the ends may lie outside F's octagons)
-        ends_leg = (ids == goal) | (u == start)
-        ok = np.zeros(len(ids), dtype=bool)
-        if np.any(~ends_leg):
-            ok[~ends_leg] = free.sees(starts[~ends_leg], nodes[ids[~ends_leg]])
-        if np.any(ends_leg):
-            ok[ends_leg] = exact(starts[ends_leg], nodes[ids[ends_leg]])
+        ok = ~free.blocked(starts, nodes[ids])
+        if np.any(ok):
+            ok[ok] = exact(starts[ok], nodes[ids[ok]])
         ids = ids[ok]
         for v in ids.tolist():
             gv = g[u] + d[v]

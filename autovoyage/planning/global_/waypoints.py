@@ -11,7 +11,7 @@ import numpy as np
 from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.types import FloatArray
 
-__all__ = ["path_length", "reduce_waypoints", "remove_collinear", "shorten"]
+__all__ = ["merge_close_turns", "path_length", "reduce_waypoints", "remove_collinear", "shorten"]
 
 
 def path_length(waypoints: FloatArray) -> float:
