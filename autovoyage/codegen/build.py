@@ -95,7 +95,16 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     Raises
     ------
     CodegenError
-        When the source is missing or does not compile; the message holds the compiler's output.
+        When the source is missing or does not compile (the message holds the compiler's
+        output), or the cache folder cannot be written (the message names it and
+        ``AUTOVOYAGE_CACHE``).
+
+    Notes
+    -----
+    Each library is stored with the SHA-256 of its bytes (``<library>.sha256``), written when
+    it was built; a library that no longer matches (truncated, altered) is rebuilt. Builds
+    write a temporary file and rename it, the compiler dies with this process, and temporary
+    files of builds whose process is gone are removed by the next build.
     """
     gen = Path(generated_dir) if generated_dir is not None else default_generated_dir()
     src = gen / f"{name}.c"
@@ -108,18 +117,121 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     out_dir = cache_dir()
     # The prefix keeps clear of the libraries the solver wheels bundle (libosqp.so, ...).
     lib = out_dir / f"autovoyage_{name}-{digest[:16]}.so"
-    if lib.is_file():
+    if _intact(lib):
         return lib
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".so", dir=out_dir)
+    _writable(out_dir)
+    _remove_orphans(out_dir)
+    fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{os.getpid()}-", suffix=".so", dir=out_dir)
     os.close(fd)
-    cmd = [cc, *CFLAGS, str(src), "-o", tmp, *extra, "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    if proc.returncode != 0:
-        os.unlink(tmp)
-        lines = [ln for ln in proc.stderr.splitlines() if ": error:" in ln] or [proc.stderr.strip()]
-        raise CodegenError(
-            f"compiling {src.name} failed: {lines[0]}\n`{' '.join(cmd)}` said:\n{proc.stderr}"
-        )
-    os.replace(tmp, lib)  # atomic: a concurrent build never sees half a library
+    try:
+        cmd = [cc, *CFLAGS, str(src), "-o", tmp, *extra, "-lm"]
+        returncode, stderr = _compile(cmd)
+        if returncode != 0:
+            lines = [ln for ln in stderr.splitlines() if ": error:" in ln] or [stderr.strip()]
+            raise CodegenError(
+                f"compiling {src.name} failed: {lines[0]}\n`{' '.join(cmd)}` said:\n{stderr}"
+            )
+        _write_atomic(_checksum_path(lib), _sha256(Path(tmp)))
+        os.replace(tmp, lib)  # atomic: a concurrent build never sees half a library
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return lib
+
+
+_TMP_PREFIX = ".building-"  # temporary libraries: .building-<pid>-<random>.so
+
+
+def _checksum_path(lib: Path) -> Path:
+    return lib.with_name(lib.name + ".sha256")
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _intact(lib: Path) -> bool:
+    """True if ``lib`` exists and matches the checksum recorded when it was built.
+
+    A library that is truncated or altered (or has no checksum: built by an older version)
+    is removed, so that it is rebuilt; a concurrent process that rebuilt it meanwhile is
+    harmless (the rename is atomic and the content the same).
+    """
+    if not lib.is_file():
+        return False
+    stamp = _checksum_path(lib)
+    try:
+        if stamp.read_text().strip() == _sha256(lib):
+            return True
+    except OSError:
+        pass
+    for path in (lib, stamp):
+        try:
+            path.unlink()
+        except OSError:
+            pass
+    return False
+
+
+def _writable(folder: Path) -> None:
+    """Create ``folder`` if needed; a one-line CodegenError if it cannot hold the libraries."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=_TMP_PREFIX, delete=True)
+        probe.close()
+    except OSError as exc:
+        raise CodegenError(
+            f"the library cache {folder} cannot be written ({exc.strerror or exc}); set "
+            "AUTOVOYAGE_CACHE to a writable folder"
+        ) from None
+
+
+def _remove_orphans(folder: Path) -> None:
+    """Delete temporary libraries left by builds whose process no longer runs."""
+    for path in folder.glob(f"{_TMP_PREFIX}*"):
+        pid = path.name[len(_TMP_PREFIX):].split("-", 1)[0]
+        if pid.isdigit() and not _running(int(pid)):
+            try:
+                path.unlink()
+            except OSError:
+                pass
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _compile(cmd: list[str]) -> tuple[int, str]:
+    """Run the compiler; it dies with this process (Linux: PR_SET_PDEATHSIG), and is killed
+    if this process is interrupted while it runs."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_die_with_parent)  # fmt: skip
+    try:
+        _, stderr = proc.communicate()
+    except BaseException:
+        proc.kill()
+        proc.wait()
+        raise
+    return proc.returncode, stderr
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the child
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).prctl(1, 9)  # PR_SET_PDEATHSIG = 1, SIGKILL = 9
+    except (OSError, AttributeError):
+        pass
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{os.getpid()}-", dir=path.parent)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text + "\n")
+    os.replace(tmp, path)

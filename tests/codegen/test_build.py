@@ -75,3 +75,49 @@ def test_compile_error_names_file_and_first_error(tmp_path, monkeypatch):
 def test_missing_source_says_to_run_codegen(tmp_path):
     with pytest.raises(CodegenError, match=r"does not exist; run `autovoyage codegen`"):
         build_library("csad_rk4", tmp_path)
+
+
+def test_a_truncated_library_in_the_cache_is_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path))
+    lib = build_library(SMALLEST)
+    good = lib.read_bytes()
+    lib.write_bytes(good[: len(good) // 3])  # a crash or a full disk mid-copy
+    again = build_library(SMALLEST)
+    assert again == lib and again.read_bytes() == good
+
+
+def test_a_library_without_its_checksum_is_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path))
+    lib = build_library(SMALLEST)
+    stamp = lib.with_name(lib.name + ".sha256")
+    stamp.unlink()
+    lib.write_bytes(b"not a library")
+    assert build_library(SMALLEST).read_bytes() != b"not a library" and stamp.is_file()
+
+
+def test_a_cache_that_is_a_file_is_a_one_line_error_naming_the_variable(tmp_path, monkeypatch):
+    cache = tmp_path / "cache"
+    cache.write_text("a file, not a folder")
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(cache))
+    with pytest.raises(CodegenError, match=r"library cache .*cache cannot be written.*"
+                                           r"AUTOVOYAGE_CACHE") as info:  # fmt: skip
+        build_library(SMALLEST)
+    assert "\n" not in str(info.value)
+
+
+def test_temporary_files_of_dead_builds_are_removed_and_none_are_left(tmp_path, monkeypatch):
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path))
+    tmp_path.mkdir(exist_ok=True)
+    orphan = tmp_path / f"{build._TMP_PREFIX}999999999-abc.so"  # no such process
+    orphan.write_bytes(b"half a library")
+    build_library(SMALLEST)
+    assert not orphan.exists()
+    assert not list(tmp_path.glob(f"{build._TMP_PREFIX}*"))  # the build's own are gone too
+
+
+def test_a_failed_compile_leaves_no_temporary_file(tmp_path, monkeypatch):
+    monkeypatch.setenv("AUTOVOYAGE_CACHE", str(tmp_path / "cache"))
+    (tmp_path / "broken.c").write_text("int f(void) { return }\n")
+    with pytest.raises(CodegenError, match="compiling broken.c failed"):
+        build_library("broken", tmp_path)
+    assert not list((tmp_path / "cache").glob(f"{build._TMP_PREFIX}*"))
