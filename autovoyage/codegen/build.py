@@ -5,8 +5,10 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 
 import casadi
@@ -125,7 +127,7 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     os.close(fd)
     try:
         cmd = [cc, *CFLAGS, str(src), "-o", tmp, *extra, "-lm"]
-        returncode, stderr = _compile(cmd)
+        returncode, stderr = _compile(cmd, tmp)
         if returncode != 0:
             lines = [ln for ln in stderr.splitlines() if ": error:" in ln] or [stderr.strip()]
             raise CodegenError(
@@ -177,7 +179,7 @@ def _writable(folder: Path) -> None:
     """Create ``folder`` if needed; a one-line CodegenError if it cannot hold the libraries."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=_TMP_PREFIX, delete=True)
+        probe = tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-", delete=True)
         probe.close()
     except OSError as exc:
         raise CodegenError(
@@ -198,26 +200,54 @@ def _remove_orphans(folder: Path) -> None:
 
 
 def _running(pid: int) -> bool:
+    """True if process ``pid`` exists and is not a zombie."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:  # a zombie (dead, not yet reaped) still answers kill(pid, 0)
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        return stat[stat.rindex(")") + 2] != "Z"
+    except (OSError, ValueError, IndexError):
+        return True
 
 
-def _compile(cmd: list[str]) -> tuple[int, str]:
-    """Run the compiler; it dies with this process (Linux: PR_SET_PDEATHSIG), and is killed
-    if this process is interrupted while it runs."""
+def _compile(cmd: list[str], scratch: str) -> tuple[int, str]:
+    """Run the compiler in its own process group, killed as a whole if this process is
+    interrupted (an exception, or SIGTERM) while it runs; the driver also dies with this
+    process if it is killed outright (Linux: PR_SET_PDEATHSIG). On SIGTERM the file
+    ``scratch`` is removed before this process dies."""
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_die_with_parent)  # fmt: skip
+                            preexec_fn=_die_with_parent, start_new_session=True)  # fmt: skip
+
+    def kill_group() -> None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except OSError:
+            pass
+        proc.wait()
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+
+        def on_term(signum: int, frame: object) -> None:
+            kill_group()
+            if os.path.exists(scratch):
+                os.unlink(scratch)
+            signal.signal(signal.SIGTERM, previous)
+            os.kill(os.getpid(), signal.SIGTERM)  # then die as the previous handler says
+
+        previous = signal.signal(signal.SIGTERM, on_term)
     try:
         _, stderr = proc.communicate()
     except BaseException:
-        proc.kill()
-        proc.wait()
+        kill_group()
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return proc.returncode, stderr
 
 

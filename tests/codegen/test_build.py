@@ -121,3 +121,30 @@ def test_a_failed_compile_leaves_no_temporary_file(tmp_path, monkeypatch):
     with pytest.raises(CodegenError, match="compiling broken.c failed"):
         build_library("broken", tmp_path)
     assert not list((tmp_path / "cache").glob(f"{build._TMP_PREFIX}*"))
+
+
+def test_sigterm_during_a_build_kills_the_compiler_and_leaves_no_temporary_file(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = dict(os.environ, AUTOVOYAGE_CACHE=str(tmp_path))
+    size = {n: (default_generated_dir() / f"{n}.c").stat().st_size for n in TARGETS}
+    largest = max(sorted(size), key=size.get)
+    code = f"from autovoyage.codegen.build import build_library; build_library({largest!r})"
+    proc = subprocess.Popen([sys.executable, "-c", code], env=env)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(f"{build._TMP_PREFIX}*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    scratch = list(tmp_path.glob(f"{build._TMP_PREFIX}*"))
+    assert scratch, "the build never started"
+    time.sleep(0.5)  # the compiler is running
+    assert subprocess.run(["pgrep", "-f", scratch[0].name], capture_output=True).returncode == 0
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) in (-signal.SIGTERM, 128 + signal.SIGTERM)
+    time.sleep(0.2)
+    left = subprocess.run(["pgrep", "-f", scratch[0].name], capture_output=True, text=True)
+    assert left.stdout.strip() == "", "a compiler outlived the build"
+    assert not list(tmp_path.glob(f"{build._TMP_PREFIX}*")) and not list(tmp_path.glob("*.so"))
