@@ -106,6 +106,10 @@ def _parser() -> argparse.ArgumentParser:
 
     add_encounters(sub)  # autovoyage encounters (issue 13)
 
+    from autovoyage.sweep.command import add_parser as add_sweep
+
+    add_sweep(sub)  # autovoyage sweep (issue 18); Dask is imported only when it runs
+
     codegen = sub.add_parser(
         "codegen", help="write the C of every symbolic function into generated/"
     )

@@ -1,0 +1,101 @@
+"""The ``autovoyage sweep`` subcommand: a batch of voyages on Dask, one results table."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from autovoyage.errors import InputError
+
+__all__ = ["add_parser"]
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add ``sweep`` to the command line's subcommands.
+
+    Parameters
+    ----------
+    sub : argparse subparsers
+        The ``autovoyage`` command's subcommands.
+    """
+    p = sub.add_parser(
+        "sweep", help="run a batch of voyages (a sweep file) on Dask and write one table",
+        description="Run every voyage of a sweep file (a base scenario, [sweep.uniform], "
+        "[sweep.grid], [sweep.derived]) on a Dask LocalCluster of --workers processes, or on "
+        "the existing cluster at --scheduler; write results.parquet, results.csv (a row per "
+        "voyage), summary.json, parameters.png and errors.png into --out. A second call with "
+        "the same --out runs only the voyages it has no row for.",
+    )  # fmt: skip
+    p.add_argument("sweep", type=Path, metavar="SWEEP.toml")
+    p.add_argument("--out", type=Path, default=Path("out/sweep"), help="results folder")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes of the local cluster (default: the CPUs; 0: run "
+                   "in this process, no Dask)")  # fmt: skip
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of an existing Dask scheduler (tcp://host:8786) instead of "
+                   "a local cluster")  # fmt: skip
+    p.add_argument("--task-size", type=int, default=None, metavar="N",
+                   help="voyages per task (default: about 4 tasks per worker, at most 16)")
+    p.add_argument("--keep-trajectories", action="store_true",
+                   help="also write trajectories/run-NNNNN.csv for every voyage")  # fmt: skip
+    p.add_argument("--retry-failed", action="store_true",
+                   help="run voyages whose row records a failure again")  # fmt: skip
+    p.add_argument("--no-plots", action="store_true", help="skip parameters.png, errors.png")
+    p.set_defaults(run=_run)
+
+
+def _client(args: argparse.Namespace):  # noqa: ANN202 - distributed is imported lazily
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError("`autovoyage sweep` on Dask needs the sweep extra: pip install "
+                         "'autovoyage[sweep]' (or --workers 0 to run in this process)") from None
+    if args.scheduler is not None:
+        try:
+            return Client(args.scheduler, timeout="20s"), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"`--scheduler`: cannot connect to {args.scheduler}: {exc}") from None
+    import os
+
+    n = args.workers or os.cpu_count() or 1
+    # One thread per process: a voyage holds the GIL between stretches of generated C.
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None)  # fmt: skip
+    return Client(cluster), cluster
+
+
+def _run(args: argparse.Namespace) -> int:
+    from autovoyage.sweep.results import varied_columns, write_results
+    from autovoyage.sweep.runner import pending_runs, run_sweep
+    from autovoyage.sweep.spec import load_sweep
+
+    if args.workers is not None and args.workers < 0:
+        raise InputError(f"`--workers` must be >= 0, got {args.workers}")
+    if args.task_size is not None and args.task_size < 1:
+        raise InputError(f"`--task-size` must be >= 1, got {args.task_size}")
+    if args.scheduler is not None and args.workers is not None:
+        raise InputError("`--workers` and `--scheduler` exclude each other: the scheduler's "
+                         "cluster has its own workers")  # fmt: skip
+    spec = load_sweep(args.sweep)  # validated before any cluster starts
+    t0 = time.perf_counter()
+    client = cluster = None
+    if args.workers != 0 and pending_runs(spec, args.out, args.retry_failed):
+        client, cluster = _client(args)  # no cluster to start when every row is there
+    try:
+        outcome = run_sweep(spec, args.out, client=client, size=args.task_size,
+                            keep_trajectories=args.keep_trajectories,
+                            retry_failed=args.retry_failed)  # fmt: skip
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    varied = varied_columns(spec.varied, outcome.rows)
+    summary = write_results(outcome.rows, varied, args.out, plots=not args.no_plots)
+    print(f"{spec.name}: {summary['voyages']} voyages ({outcome.ran} run now on "
+          f"{outcome.workers} worker(s) in {outcome.tasks} tasks, {outcome.reused} from an "
+          f"earlier run), {summary['reached']} reached, {summary['failed']} failed, in "
+          f"{time.perf_counter() - t0:.1f} s; wrote {args.out}/results.parquet, results.csv, "
+          "summary.json" + ("" if args.no_plots else ", parameters.png, errors.png"))  # fmt: skip
+    return 0

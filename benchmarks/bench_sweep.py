@@ -1,0 +1,160 @@
+"""Sweeps on Dask (issue 18): throughput against simulate_voyage in a loop, and resumption.
+
+The batch is Fig. 9.7's voyage (the default scenario) with a uniform random current in
+[-0.02, 0.02]^2 m/s and position noise 0 or 0.01 m, a fresh noise seed per run
+(``scenarios/sweeps/current_noise.toml`` with ``samples = N / 2``). Side by side on this
+machine, the same N runs:
+
+- ``loop``: ``simulate_voyage`` + ``summarize`` called in a loop (the reference);
+- ``inproc``: ``run_sweep`` without a client (the bookkeeping: tasks, rows.jsonl, fsync);
+- ``dask-1`` / ``dask-2``: ``run_sweep`` on a LocalCluster of 1 and 2 worker processes
+  (cluster start-up reported apart, and with).
+
+Then ``--resume``: ``autovoyage sweep --workers 0`` in a child process is interrupted
+(SIGINT) after some rows are written and started again with the same --out; the rows the
+first call had written must all be reused, and the table must have every run once.
+
+    .venv/bin/python benchmarks/bench_sweep.py [--voyages 200] [--modes loop,dask-1,dask-2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "scenarios" / "sweeps" / "current_noise.toml"
+
+
+def _spec(voyages: int):
+    from autovoyage.sweep import sweep_from_dict
+
+    data = tomllib.loads(SPEC.read_text())
+    data["sweep"]["samples"] = max(1, voyages // 2)
+    return sweep_from_dict(data, SPEC.parent, name="bench")
+
+
+def _loop(spec) -> float:
+    from autovoyage.sim.report import summarize
+    from autovoyage.sim.voyage import simulate_voyage
+
+    t0 = time.perf_counter()
+    for run in spec.runs:
+        summarize(simulate_voyage(spec.scenario(run), progress=False))
+    return time.perf_counter() - t0
+
+
+def _sweep(spec, workers: int | None, out: Path) -> dict:
+    from autovoyage.sweep import run_sweep
+
+    shutil.rmtree(out, ignore_errors=True)
+    if workers is None:
+        o = run_sweep(spec, out, progress=False)
+        return {"wall_s": o.wall_time_s, "startup_s": 0.0, "tasks": o.tasks,
+                "task_size": o.task_size, "failed": o.failed}  # fmt: skip
+    from distributed import Client, LocalCluster
+
+    t0 = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)  # fmt: skip
+    client = Client(cluster)
+    startup = time.perf_counter() - t0
+    try:
+        o = run_sweep(spec, out, client=client, progress=False)
+    finally:
+        client.close()
+        cluster.close()
+    return {"wall_s": o.wall_time_s, "startup_s": startup, "tasks": o.tasks,
+            "task_size": o.task_size, "failed": o.failed,
+            "voyage_s": sum(r.get("task_wall_s", 0.0) for r in o.rows)}  # fmt: skip
+
+
+def _resume(voyages: int, tmp: Path) -> dict:
+    """Interrupt a sweep after some rows, run it again, count what was kept."""
+    data = tomllib.loads(SPEC.read_text())
+    data["sweep"]["samples"] = max(1, voyages // 2)
+    data["sweep"]["scenario"] = str(SPEC.parent / data["sweep"]["scenario"])
+    import tomli_w
+
+    spec_file = tmp / "resume.toml"
+    spec_file.write_text(tomli_w.dumps(data))
+    out = tmp / "resume"
+    cmd = [sys.executable, "-m", "autovoyage.cli", "sweep", str(spec_file), "--out", str(out),
+           "--workers", "0", "--task-size", "1", "--no-plots"]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    rows = out / "rows.jsonl"
+    want = max(2, voyages // 4)
+    while proc.poll() is None:
+        if rows.is_file() and len(rows.read_text().splitlines()) >= want:
+            proc.send_signal(signal.SIGINT)
+            break
+        time.sleep(0.2)
+    proc.wait(timeout=120)
+    before = {json.loads(line)["fingerprint"] for line in rows.read_text().splitlines()}
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(out / "results.parquet").to_pylist()
+    kept = sum(r["fingerprint"] in before for r in table)
+    return {"rows_before_interrupt": len(before), "kept_after_restart": kept,
+            "table_rows": len(table), "distinct_runs": len({r["run"] for r in table}),
+            "voyages": voyages, "second_call": again.stdout.strip()}  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--voyages", type=int, default=200)
+    ap.add_argument("--modes", default="loop,inproc,dask-1,dask-2")
+    ap.add_argument("--resume", type=int, default=0, metavar="N",
+                    help="also the interruption check on N voyages (0: skip)")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+    spec = _spec(args.voyages)
+    n = len(spec.runs)
+    res: dict = {"voyages": n, "cpus": os.cpu_count(), "load_avg": os.getloadavg()}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for mode in args.modes.split(","):
+            if mode == "loop":
+                res[mode] = {"wall_s": _loop(spec)}
+            elif mode == "inproc":
+                res[mode] = _sweep(spec, None, tmp / mode)
+            elif mode.startswith("dask-"):
+                res[mode] = _sweep(spec, int(mode.split("-")[1]), tmp / mode)
+            else:
+                raise SystemExit(f"unknown mode {mode}")
+            r = res[mode]
+            print(f"{mode:>7}: {n} voyages in {r['wall_s']:7.1f} s = {n / r['wall_s']:.3f} "
+                  f"voyages/s" + (f" (+ {r['startup_s']:.1f} s cluster start)"
+                                  if r.get("startup_s") else ""), flush=True)  # fmt: skip
+        if "loop" in res:
+            base = res["loop"]["wall_s"]
+            for mode in res:
+                if isinstance(res[mode], dict) and mode != "loop" and "wall_s" in res[mode]:
+                    w = res[mode]["wall_s"]
+                    print(f"{mode:>7} / loop: {w / base:.3f} of the loop's wall time "
+                          f"({(w - base) / n * 1e3:+.1f} ms per voyage)")
+        if "dask-1" in res and "dask-2" in res:
+            sp = res["dask-1"]["wall_s"] / res["dask-2"]["wall_s"]
+            res["speedup_2_over_1"] = sp
+            print(f"2 workers over 1: {sp:.2f}x (target >= 1.7x)")
+        if args.resume:
+            res["resume"] = _resume(args.resume, tmp)
+            print(f"resume: {res['resume']}")
+    res["load_avg_end"] = os.getloadavg()
+    print(f"load average at start {res['load_avg']}, at end {res['load_avg_end']}")
+    if args.json:
+        args.json.write_text(json.dumps(res, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
