@@ -35,7 +35,8 @@ from autovoyage.errors import InputError
 from autovoyage.sim.scenario import MovingObstacleSpec, Scenario
 
 __all__ = ["BEARINGS", "CPA_OFFSETS", "SPEED_RATIOS", "TEMPLATES", "EncounterCase",
-           "base_scenario", "collision_course", "multi_encounters", "sweep_encounters"]
+           "base_scenario", "collision_course", "multi_encounters", "sweep_encounters",
+           "with_vessels"]
 
 BEARINGS = tuple(range(0, 360, 15))  # [deg] relative bearing at the start
 SPEED_RATIOS = (0.5, 0.75, 1.0, 1.5, 2.0)  # other vessel's speed / own speed

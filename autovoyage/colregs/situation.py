@@ -23,8 +23,9 @@ Sectors (tested in this order, the first that holds decides):
    starboard side (``beta > 0``), stand-on (rule 17) when on the port side.
 
 Action is needed (``risk``) when the predicted distance between the hull outlines (not the
-centres: :func:`~autovoyage.colregs.cpa.outline_cpa`) falls below the safety distance within
-the TCPA horizon. Once a vessel is a risk, its situation is kept (latched in
+centres: :func:`~autovoyage.colregs.cpa.outline_cpa`) falls below the safety distance plus a
+risk margin (the prediction is a straight line, the own path is not) within the TCPA
+horizon. Once a vessel is a risk, its situation is kept (latched in
 :class:`EncounterMemory`) until the vessels open (``t_cpa <= 0``) with the outlines farther
 apart than the safety distance: the own ship's manoeuvre changes the angles, and a situation
 that flipped mid-manoeuvre would undo it (a give-way turn that reclassified the crosser as
@@ -71,6 +72,9 @@ class ColregSettings:
     ----------
     safety_distance : float
         Least distance between the hull outlines [m] (1.0 m: about 0.4 of CSAD's 2.58 m).
+    risk_margin : float
+        Action is needed when the predicted outline CPA is below ``safety_distance +
+        risk_margin`` [m]: the prediction is a straight line, the own ship's path is not.
     tcpa_horizon : float
         A CPA further ahead than this is no risk yet [s].
     stand_on_tcpa : float
@@ -90,15 +94,17 @@ class ColregSettings:
     """
 
     safety_distance: float = 1.0
+    risk_margin: float = 1.5
     tcpa_horizon: float = 250.0
     stand_on_tcpa: float = 100.0
     margin: float = 0.25
     enabled: bool = True
 
     def __post_init__(self) -> None:
-        if not (self.safety_distance >= 0 and self.margin >= 0):
-            raise InputError(f"`colregs.safety_distance` and `colregs.margin` must be >= 0, got "
-                             f"{self.safety_distance!r} and {self.margin!r}")  # fmt: skip
+        for key in ("safety_distance", "risk_margin", "margin"):
+            value = getattr(self, key)
+            if not (np.isfinite(value) and value >= 0):
+                raise InputError(f"`colregs.{key}` must be >= 0, got {value!r}")
         if not (self.tcpa_horizon > 0 and self.stand_on_tcpa > 0):
             raise InputError(f"`colregs.tcpa_horizon` and `colregs.stand_on_tcpa` must be "
                              f"positive, got {self.tcpa_horizon!r} and "
@@ -254,7 +260,7 @@ def assess(own_position: FloatArray, own_heading: float, own_velocity: FloatArra
         d_out, _ = outline_cpa(p_o, own_heading, v_o, other.position, other.heading,
                                other.velocity, other.size, horizon=settings.tcpa_horizon)  # fmt: skip
         closing = t_cpa > 0
-        danger = d_out < settings.safety_distance
+        danger = d_out < settings.safety_distance + settings.risk_margin
         if i in latched and not closing and d_out >= settings.safety_distance:
             del latched[i]  # passed and clear: the encounter is over
         if i not in latched and danger:
@@ -267,7 +273,7 @@ def assess(own_position: FloatArray, own_heading: float, own_velocity: FloatArra
         # closing from astern on a collision course is apparently not keeping out of the way
         # and stepping aside takes the own ship long at this scale
         act = risk and (acting or situation != "crossing-stand-on"
-                        or t_cpa < settings.stand_on_tcpa or d_out <= 0.0)  # fmt: skip
+                        or t_cpa < settings.stand_on_tcpa)  # fmt: skip
         if risk:
             latched[i] = (situation, act)
         out.append(Encounter(i, situation, bearing, course, aspect, d_cpa, t_cpa, d_out, risk,

@@ -12,9 +12,8 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
 - **crossing, give-way** (rules 15, 16): its track ahead, from the bow to ``far`` past the
   point where it crosses the own ship's track: the own ship cannot cross ahead of it and
   passes astern, which for a vessel on the starboard side is a turn to starboard;
-- **head-on** (rule 14): its track ahead up to ``gap`` short of the own ship, and the water
-  on its starboard side (the own ship's port side of it) beside the track: the way round is
-  to starboard, port to port;
+- **head-on** (rule 14): its whole track ahead, and the water on its starboard side (the own
+  ship's port side of it) beside the track: the way round is to starboard, port to port;
 - **overtaking** (rule 13): the track ahead of it for ``ahead`` metres: the own ship keeps
   clear on either side until past and clear ahead;
 - **overtaken** (rules 13, 17(a)(ii)): its track ahead, but for a strip across it at the own
@@ -27,7 +26,11 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   turn to starboard.
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
-speed (rule 17(a)(i)).
+speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
+across the track at the own ship (``gap`` towards the other vessel, ``gap / 2`` beyond),
+open only towards the side it may
+leave by (to starboard in a head-on, else the nearer side); otherwise every neighbour cell
+would be closed and the own ship would hold where the other vessel is going.
 """
 
 from __future__ import annotations
@@ -101,6 +104,34 @@ def _crossing(other: MovingObstacle, own_position: FloatArray, own_heading: floa
     if abs(den) < 1e-6:
         return _along(other, own_position)[0]
     return float((d[0] * g[1] - d[1] * g[0]) / den)
+
+
+def _corridor(other: MovingObstacle, back: float, end: float, width: float,
+              own_position: FloatArray, step: float, near: float, escape: int) -> list[Polygon]:
+    """Its track from ``back`` to ``end``, with a way out for an own ship caught inside.
+
+    An own ship inside the track zone would find every neighbour cell closed and hold
+    position where the other vessel is going to be. The zone therefore leaves a strip across
+    the track at the own ship (from ``2 step`` towards the other vessel to ``step`` beyond),
+    open only from the own ship towards ``escape`` (+1: the other's starboard side, -1: its
+    port side, 0: the nearer).
+    """
+    a_own, b_own = _along(other, own_position)
+    if not (back < a_own < end and abs(b_own) < width + near):
+        return [_box(other, back, end, width, width)]
+    side = escape or (1 if b_own >= 0 else -1)
+    out = []
+    # twice as far towards the other vessel: the way out runs forward and aside, not square
+    lo, hi = (a_own - 2 * step, a_own + step)
+    if lo > back:
+        out.append(_box(other, back, lo, width, width))
+    if hi < end:
+        out.append(_box(other, hi, end, width, width))
+    if side < 0 and b_own + near < width:  # open towards its port side (b < 0)
+        out.append(_box(other, lo, hi, -(b_own + near), width))
+    elif side > 0 and b_own - near > -width:
+        out.append(_box(other, lo, hi, width, b_own - near))
+    return out
 
 
 def _entry(other: MovingObstacle, inner: Polygon, back: float) -> float:
@@ -184,36 +215,32 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
         a_own, _ = _along(other, own_position)
         front = half_l + reach
         back_long = back if inner is None else _entry(other, inner, back)
+        step, near = gap / 2, 0.5 + e_across
         if enc.situation == "crossing-give-way":
             a_x = _crossing(other, own_position, own_heading)
             if a_x > 0:
-                out.append(_box(other, back_long, max(a_x + FAR, front), width, width))
+                out += _corridor(other, back_long, max(a_x + FAR, front), width, own_position,
+                                 step, near, 0)  # fmt: skip
         elif enc.situation == "head-on":
-            end = max(a_own - gap, front)
-            out.append(_box(other, back, end, width, width))
+            # its whole track ahead, the own ship's way out only to its starboard (the
+            # other's port side), and the water on the other's starboard side
+            out += _corridor(other, back, max(a_own + FAR, front), width, own_position, step,
+                             near, -1)  # fmt: skip
+            end = max(a_own - step, front)
             out.append(_box(other, back, end, -width, width + SIDE))  # its starboard side
         elif enc.situation == "overtaking":
             out.append(_box(other, back, front + 2 * width + 4.0, width, width))
         elif enc.situation == "overtaken":
             # its track ahead, but for the own ship's beam line (``step`` either way), so
             # that the own ship can only step out of its way sideways
-            step = gap / 2
-            if a_own - step > front:
-                out.append(_box(other, back, a_own - step, width, width))
             # (ahead of the own ship only so far: a track that crosses the leg at a fine
             # angle would otherwise wall the own ship off from its target)
-            out.append(_box(other, max(a_own + step, back), a_own + gap + 2 * width, width,
-                            width))  # fmt: skip
-            # ... and only away from its track: the strip's far side of the own ship closes
-            _, b_own = _along(other, own_position)
-            near = 0.5 + e_across
-            if b_own < 0 and b_own + near < width:  # own ship on its port side: step to port
-                out.append(_box(other, a_own - step, a_own + step, -(b_own + near), width))
-            elif b_own >= 0 and b_own - near > -width:
-                out.append(_box(other, a_own - step, a_own + step, width, b_own - near))
+            out += _corridor(other, back, a_own + gap + 2 * width, width, own_position, step,
+                             near, 0)  # fmt: skip
         elif enc.situation == "crossing-stand-on":
             a_x = _crossing(other, own_position, own_heading)
-            out.append(_box(other, back_long, max(a_x, 0.0) + FAR, width, width))
+            out += _corridor(other, back_long, max(a_x, 0.0) + FAR, width, own_position, step,
+                             near, 0)  # fmt: skip
             if enc.bearing >= 0:
                 continue  # it is past, on the starboard side now: rule 17(c) no longer binds
             g = np.array([np.cos(own_heading), np.sin(own_heading)])

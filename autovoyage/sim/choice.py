@@ -221,6 +221,12 @@ def choose_waypoint(local: LocalPlanner, path: StepwisePath, position: FloatArra
             continue
         if dec.status != "wait" or dec.rejected == 0 or tier == len(TIERS) - 1:
             return dec, tier
+    if local.moving_present:
+        # Every candidate fails the rules while another vessel (or its COLREG zones) is in
+        # the grid: that changes as it moves, so hold and look again (rule 8: a speed change)
+        # rather than end the voyage.
+        here = local.grid.cell_of(position) or (0, 0)
+        return Decision("wait", np.asarray(position, float).copy(), here, 0), len(TIERS) - 1
     if error is None:
         error = NoPathError("no candidate waypoint keeps the hull off the obstacles")
     raise error

@@ -232,7 +232,8 @@ _TABLES = {
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
     "thrusters": {"failures", "solver"},
     "simulation": {"dt", "duration"},
-    "colregs": {"safety_distance", "tcpa_horizon", "stand_on_tcpa", "margin", "enabled"},
+    "colregs": {"safety_distance", "risk_margin", "tcpa_horizon", "stand_on_tcpa", "margin",
+                "enabled"},
 }
 _MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
 
@@ -364,7 +365,7 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
     cr = t["colregs"]
     if cr:
         ckw: dict[str, Any] = {}
-        for key in ("safety_distance", "tcpa_horizon", "stand_on_tcpa", "margin"):
+        for key in ("safety_distance", "risk_margin", "tcpa_horizon", "stand_on_tcpa", "margin"):
             if key in cr:
                 ckw[key] = _num(cr[key], f"colregs.{key}")
         if "enabled" in cr:

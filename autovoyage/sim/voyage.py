@@ -303,6 +303,8 @@ def simulate_voyage(
             return
         c, s_ = np.cos(eta_hat[2]), np.sin(eta_hat[2])
         v_own = np.array([c * nu_hat[0] - s_ * nu_hat[1], s_ * nu_hat[0] + c * nu_hat[1]])
+        if np.linalg.norm(v_own) < 0.5 * scn.speed:  # at rest or holding: judge by the plan
+            v_own = scn.speed * np.array([c, s_])
         encs, memory = assess(eta_hat[:2], eta_hat[2], v_own, now, memory, scn.colregs)
         for e in encs:
             assessed.append((step * dt, e))

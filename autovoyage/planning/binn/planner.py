@@ -216,6 +216,11 @@ class LocalPlanner:
 
     # -- landscape -----------------------------------------------------------------------
     @property
+    def moving_present(self) -> bool:
+        """Whether any cell is marked by a moving obstacle (or its COLREG zones) now."""
+        return bool(self._moving.any())
+
+    @property
     def obstacle(self) -> np.ndarray:
         """Obstacle neurons now (static and moving), shape (n_across, n_along)."""
         return self._static | self._moving
@@ -388,6 +393,10 @@ class LocalPlanner:
             # A reversal makes the C^3 path double back through a cusp; take it only when
             # nothing else is open.
             (reverse if diff > 0.75 * np.pi else ahead).append((score, (i, j)))
+        if self._moving.any():
+            # With another vessel about, turning back is no manoeuvre: hold instead (a speed
+            # change, COLREG rule 8) and decide again once the way ahead opens.
+            reverse = []
         # stable sorts: among equal scores the first neighbour found wins, as it always has
         return [cell for group in (ahead, reverse)
                 for _, cell in sorted(group, key=lambda sc: -sc[0])]  # fmt: skip

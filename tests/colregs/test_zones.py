@@ -1,0 +1,70 @@
+import numpy as np
+import shapely
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from autovoyage.colregs import ColregSettings, EncounterMemory, assess, encounter_zones
+from autovoyage.colregs.generator import collision_course
+from autovoyage.planning.binn import MovingObstacle
+
+S = ColregSettings()
+
+
+def _zones(other, own=(0.0, 0.0), psi=0.0, u=0.1, memory=None, settings=S):
+    v = u * np.array([np.cos(psi), np.sin(psi)])
+    enc, mem = assess(own, psi, v, [other], memory or EncounterMemory(), settings)
+    z = shapely.union_all(encounter_zones(enc, [other], own, psi, settings, sweep=50.0,
+                                          gap=6.0))
+    return enc[0], z, mem
+
+
+def _vessel(bearing, k, t_meet=200.0):
+    spec = collision_course(bearing, k, t_meet=t_meet)
+    if spec is None:
+        return None
+    return MovingObstacle(spec.start, spec.heading, spec.speed, spec.size, spec.inflate)
+
+
+@given(st.floats(20, 110), st.floats(1.2, 2.0), st.floats(120, 250))
+def test_give_way_zone_closes_the_crossing_ahead_and_leaves_astern_open(b, k, t):
+    other = _vessel(b, k, t)
+    assume(other is not None)
+    enc, z, _ = _zones(other)
+    if enc.situation != "crossing-give-way":
+        return  # fine bow and fast: may read as head-on
+    meet = np.array([0.1 * t, 0.0])
+    assert z.contains(shapely.Point(meet))  # crossing its track where it will be: closed
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    astern = other.position - (other.size[0] / 2 + 4.5) * f  # 4.5 m behind its stern
+    assert not z.contains(shapely.Point(astern))
+
+
+@given(st.floats(-8, 8), st.floats(1.0, 2.0))
+def test_head_on_zone_closes_the_own_port_side_and_leaves_starboard_open(b, k):
+    other = _vessel(b, k)
+    enc, z, _ = _zones(other)
+    assert enc.situation == "head-on"
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    stbd_of_other = np.array([-f[1], f[0]])  # its starboard: the own ship's port side of it
+    side = 4.0
+    assert z.contains(shapely.Point(other.position + side * stbd_of_other))
+    assert not z.contains(shapely.Point(other.position - side * stbd_of_other))
+
+
+def test_stand_on_keeps_course_before_rule_17b_then_may_not_turn_to_port():
+    other = MovingObstacle([20, -20], np.pi / 2, 0.1)  # from port, will cross to starboard
+    enc, z, mem = _zones(other)
+    assert enc.situation == "crossing-stand-on" and not enc.act
+    assert not z.contains(shapely.Point(20, 0))  # only its hull zone: nothing on the course
+    enc, z, _ = _zones(other.moved(110), own=(11.0, 0.0), memory=mem)
+    assert enc.act
+    assert z.contains(shapely.Point(20, 0))  # no crossing ahead of it
+    assert z.contains(shapely.Point(14, -3))  # no turn to port
+    assert not z.contains(shapely.Point(14, 3))  # starboard stays open
+
+
+def test_disabled_settings_give_the_thesis_footprint_only():
+    other = MovingObstacle([20, 20], -np.pi / 2, 0.1)
+    s = ColregSettings(enabled=False)
+    _, z, _ = _zones(other, settings=s)
+    assert z.equals(other.footprint())
