@@ -42,7 +42,30 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--retry-failed", action="store_true",
                    help="run voyages whose row records a failure again")  # fmt: skip
     p.add_argument("--no-plots", action="store_true", help="skip parameters.png, errors.png")
+    tune = p.add_argument_group(
+        "robust tuning", "--tune tunes the law's gains on the mean cost over the sweep's "
+        "voyages instead (in this process; writes gains.toml, tuning.json, convergence.png)")
+    tune.add_argument("--tune", action="store_true", help="tune gains over the sweep")
+    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="gradient")
+    tune.add_argument("--law", choices=("backstepping", "pid"), default=None)
+    tune.add_argument("--horizon", type=float, default=None, metavar="S",
+                      help="tune on the first S seconds of each voyage")  # fmt: skip
+    tune.add_argument("--maxiter", type=int, default=30, help="optimiser iterations")
     p.set_defaults(run=_run)
+
+
+def _tune(args: argparse.Namespace, spec) -> int:  # noqa: ANN001 - a SweepSpec
+    from autovoyage.sweep.robust import tune_over_sweep
+    from autovoyage.tuning.report import write_tuning
+
+    r = tune_over_sweep(spec, law=args.law, method=args.method, horizon=args.horizon,
+                        maxiter=args.maxiter)  # fmt: skip
+    write_tuning(r.result, args.out, argv=args.argv, sources=r.sources)
+    print(f"{r.result.law} gains by {r.result.method} over {r.runs} voyages of {spec.name}: "
+          f"mean cost {r.mean_before:.4g} -> {r.mean_after:.4g} in {r.result.iterations} "
+          f"iterations, {r.result.wall_time_s:.1f} s; wrote {args.out}/gains.toml, tuning.json, "
+          "convergence.png")  # fmt: skip
+    return 0
 
 
 def _client(args: argparse.Namespace):  # noqa: ANN202 - distributed is imported lazily
@@ -78,6 +101,8 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError("`--workers` and `--scheduler` exclude each other: the scheduler's "
                          "cluster has its own workers")  # fmt: skip
     spec = load_sweep(args.sweep)  # validated before any cluster starts
+    if args.tune:
+        return _tune(args, spec)
     t0 = time.perf_counter()
     client = cluster = None
     if args.workers != 0 and pending_runs(spec, args.out, args.retry_failed):

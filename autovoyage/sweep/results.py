@@ -161,8 +161,10 @@ def _plot_parameters(rows: list[dict[str, Any]], varied: list[str], path: Path) 
             ax = axes[i, j]
             y = np.array([np.nan if r.get(fig_key) is None else float(r[fig_key]) for r in rows])
             ax.plot(x, y, "o", ms=3, alpha=0.6)
-            if fig_key == "reached" and len(np.unique(x)) <= 12:  # a grid key: rate per value
-                u = np.unique(x)
+            u = np.unique(x)
+            if np.isnan(y).all():
+                ax.text(0.5, 0.5, "none in this sweep", ha="center", transform=ax.transAxes)
+            elif fig_key == "reached" and len(u) <= 12 and len(u) < len(x):  # rate per value
                 ax.plot(u, [np.nanmean(y[x == v]) for v in u], "k-", lw=1, label="rate")
                 ax.legend(fontsize=8)
             ax.set(xlabel=col, ylabel=label)

@@ -82,8 +82,9 @@ def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
     if isinstance(value, dict):
         for k, v in value.items():
             _flatten(f"{prefix}.{k}" if prefix else k, v, out)
-    elif isinstance(value, list | tuple) and all(isinstance(v, int | float | None)
-                                                 for v in value):  # fmt: skip
+    elif isinstance(value, list | tuple) and value and all(
+        isinstance(v, int | float | None) and not isinstance(v, bool) for v in value
+    ):
         for i, v in enumerate(value):
             out[f"{prefix}[{i}]"] = v
     elif isinstance(value, list | tuple):
@@ -105,7 +106,7 @@ def flatten_summary(summary: dict[str, Any]) -> dict[str, Any]:
     dict
         Nested tables joined by dots (``allocation.saturated_steps``, ``targets.time_ratio``),
         number lists split by index (``targets.tau_ratio[0]``), other lists joined by ``"; "``
-        (``targets.missed``), and ``events`` replaced by their count.
+        (``targets.missed``; ``""`` when empty), and ``events`` replaced by their count.
 
     Examples
     --------

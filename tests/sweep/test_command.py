@@ -61,3 +61,17 @@ samples = 2
     # Resumed with every row there: nothing runs, no cluster is started.
     assert main(["sweep", str(sweep), "--out", str(out), "--no-plots"]) == 0
     assert "0 run now" in capsys.readouterr().out
+
+
+def test_tune_over_a_sweep_reports_the_mean_cost(write_sweep, tmp_path, capsys):
+    sweep = write_sweep('[sweep.grid]\n"environment.current" = [[0.0, 0.0], [0.01, 0.0]]\n')
+    out = tmp_path / "tune"
+    code = main(["sweep", str(sweep), "--tune", "--method", "nelder-mead", "--horizon", "2",
+                 "--maxiter", "1", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    info = json.loads((out / "tuning.json").read_text())
+    assert [s["run"] for s in info["scenarios"]] == [0, 1]
+    assert info["cost_after"] <= info["cost_before"]
+    mean = f"mean cost {info['cost_before'] / 2:.4g} -> {info['cost_after'] / 2:.4g}"
+    assert mean in capsys.readouterr().out
+    assert (out / "gains.toml").is_file()
