@@ -24,7 +24,7 @@ from autovoyage.planning.global_.voronoi import Roadmap
 
 __all__ = ["FORMAT", "cached_roadmap", "roadmap_key"]
 
-FORMAT = "roadmap-v3"  # bump when the roadmap or the free space is built differently
+FORMAT = "roadmap-v4"  # bump when the roadmap or the free space is built differently
 MEMORY_ENTRIES = 8  # maps kept in memory, least recently used dropped first
 _MEMORY: OrderedDict[str, tuple[Roadmap, FreeSpace]] = OrderedDict()
 
@@ -68,7 +68,6 @@ def _save(path: Path, roadmap: Roadmap, free: FreeSpace) -> None:
         with open(tmp, "wb") as fh:
             np.savez(
                 fh, nodes=roadmap.nodes, edges=roadmap.edges, all_edges=roadmap.all_edges,
-                region=np.frombuffer(shapely.to_wkb(free.region), dtype=np.uint8),
                 vertices=free.vertices, before=free.before, after=free.after,
                 land_grid=free.land_grid, grid_origin=free.grid_origin,
                 grid_cell=np.array(free.grid_cell),
@@ -82,12 +81,10 @@ def _load(path: Path) -> tuple[Roadmap, FreeSpace] | None:
     try:
         with np.load(path) as z:
             roadmap = Roadmap(z["nodes"], z["edges"], z["all_edges"])
-            region = shapely.from_wkb(z["region"].tobytes())
-            free = FreeSpace(region, z["vertices"], z["before"], z["after"], z["land_grid"],
+            free = FreeSpace(z["vertices"], z["before"], z["after"], z["land_grid"],
                              z["grid_origin"], float(z["grid_cell"]))  # fmt: skip
-    except (OSError, KeyError, ValueError, shapely.errors.GEOSException):
+    except (OSError, KeyError, ValueError):
         return None  # unreadable or from another format: rebuilt and written again
-    shapely.prepare(region)
     return roadmap, free
 
 

@@ -26,6 +26,7 @@ from autovoyage.types import FloatArray
 __all__ = ["MAX_SCALE_ERROR", "LocalProjection"]
 
 MAX_SCALE_ERROR = 1e-3  # [-] largest linear scale error accepted over a map (d ~ 470 km)
+NEAR_CENTRE = 1e-8  # [deg] closer to the centre (1 mm), the tangent plane is used
 EQUATOR_SNAP = 1e-6  # [deg] a centre this close to the equator or meridian 0 is put on it
 
 
@@ -47,7 +48,7 @@ class LocalProjection:
     >>> proj = LocalProjection(10.6, 59.25)
     >>> ned = proj.to_ned([[10.6, 59.25], [10.6, 59.26]])
     >>> bool(abs(ned[0]).max() < 1e-9), round(float(ned[1, 0]), 1)  # 0.01 deg north
-    (True, 1112.2)
+    (True, 1114.0)
     >>> LocalProjection(10.6, 95.0)
     Traceback (most recent call last):
     ...
@@ -61,7 +62,9 @@ class LocalProjection:
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.lon0) and -180.0 <= self.lon0 <= 180.0):
-            raise InputError(f"projection centre `lon0` = {self.lon0:g} must lie in [-180, 180] deg")
+            raise InputError(
+                f"projection centre `lon0` = {self.lon0:g} must lie in [-180, 180] deg"
+            )
         if not (np.isfinite(self.lat0) and -90.0 < self.lat0 < 90.0):
             raise InputError(f"projection centre `lat0` = {self.lat0:g} must lie in (-90, 90) deg")
         for name in ("lon0", "lat0"):
@@ -126,7 +129,14 @@ class LocalProjection:
         ll = np.asarray(lonlat, dtype=float)
         flat = ll.reshape(-1, 2)
         east, north = self._forward.transform(flat[:, 0], flat[:, 1], errcheck=True)
-        return np.column_stack([north, east]).reshape(ll.shape)
+        ned = np.column_stack([north, east])
+        # PROJ puts points within 1e-10 rad (0.6 mm) of the centre on it; there the frame is
+        # the tangent plane to 1e-11 m: meridian and parallel radii of curvature
+        d = np.column_stack([flat[:, 1] - self.lat0, (flat[:, 0] - self.lon0 + 180) % 360 - 180])
+        near = np.all(np.abs(d) < NEAR_CENTRE, axis=1)
+        if np.any(near):
+            ned[near] = np.deg2rad(d[near]) * self._radii
+        return ned.reshape(ll.shape)
 
     def to_lonlat(self, ned: FloatArray) -> FloatArray:
         """Return [lon, lat] of local-frame points (the inverse of :meth:`to_ned`).
@@ -144,7 +154,22 @@ class LocalProjection:
         xy = np.asarray(ned, dtype=float)
         flat = xy.reshape(-1, 2)
         lon, lat = self._inverse.transform(flat[:, 1], flat[:, 0], errcheck=True)
-        return np.column_stack([lon, lat]).reshape(xy.shape)
+        ll = np.column_stack([lon, lat])
+        near = np.all(np.abs(flat) < np.deg2rad(NEAR_CENTRE) * self._radii, axis=1)
+        if np.any(near):  # the tangent plane, as in to_ned
+            d = np.rad2deg(flat[near] / self._radii)
+            ll[near] = np.column_stack([self.lon0 + d[:, 1], self.lat0 + d[:, 0]])
+        return ll.reshape(xy.shape)
+
+    @property
+    def _radii(self) -> FloatArray:
+        """Metres per radian of latitude and of longitude at the centre (WGS 84)."""
+        a, f = 6378137.0, 1 / 298.257223563
+        e2 = f * (2 - f)
+        s2 = np.sin(np.deg2rad(self.lat0)) ** 2
+        m = a * (1 - e2) / (1 - e2 * s2) ** 1.5  # meridian radius of curvature
+        n = a / np.sqrt(1 - e2 * s2)  # prime vertical radius of curvature
+        return np.array([m, n * np.cos(np.deg2rad(self.lat0))])
 
     def scale_error(self, lonlat: FloatArray) -> float:
         """Return the largest linear scale error ``|k - 1|`` of the projection at the points.

@@ -124,13 +124,14 @@ def load_geojson(path: Path | str, *, margin: float = DEFAULT_MARGIN) -> Map:
     >>> _ = path.write_text(json.dumps(doc))
     >>> world = load_geojson(path)
     >>> round(world.obstacles[0].bounds[2] - world.obstacles[0].bounds[0])  # 0.01 deg north, m
-    1113
+    1114
     >>> doc["features"][0]["geometry"]["coordinates"] = [[[0, 0], [500, 0], [500, 9], [0, 0]]]
     >>> _ = path.write_text(json.dumps(doc))
     >>> load_geojson(path)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    autovoyage.errors.InputError: map file ...: feature 0 has the point (500, 0), which is not [longitude, latitude] (RFC 7946); a map in local metres [x_north, y_east] needs the top-level member "autovoyage:frame": "local_ned"
+    autovoyage.errors.InputError: map file ...: feature 0 has the point (500, 0), which is not
+    [longitude, latitude] (RFC 7946); ... needs the top-level member "autovoyage:frame": ...
     """
     path = Path(path)
     data = _read_collection(path)

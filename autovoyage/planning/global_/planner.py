@@ -261,20 +261,20 @@ class GlobalPlanner:
         for end, p in ((start, p0), (goal, pt)):
             links = self._connect(p)
             if not links:
-                raise NoPathError(
+                return self._without_roadmap(p0, pt, t0, (
                     f"no path: {'start' if end == start else 'goal'} ({p[0]:g}, {p[1]:g}) "
                     f"cannot reach the roadmap while keeping {self.clearance:g} m clearance"
-                )
+                ))  # fmt: skip
             for k, w in links:
                 adjacency.link(end, k, w)
         banned: set[tuple[int, int]] = set()
         for _ in range(len(self.roadmap.edges) + 2):
             ids = astar(nodes, adjacency, start, goal, banned)
             if ids is None:
-                raise NoPathError(
+                return self._without_roadmap(p0, pt, t0, (
                     f"no path from ({p0[0]:g}, {p0[1]:g}) to ({pt[0]:g}, {pt[1]:g}) keeps "
                     f"{self.clearance:g} m clearance"
-                )
+                ))  # fmt: skip
             path = nodes[ids]
             bad = self.checker.first_violation(path)  # Algorithm 2 on the A* path
             if bad is None:
@@ -301,6 +301,22 @@ class GlobalPlanner:
                 if self.checker.first_violation(refined) is None:
                     best = refined
         return self._route(path, reduced, best, t0)
+
+    def _without_roadmap(self, p0: FloatArray, pt: FloatArray, t0: float, message: str) -> Route:
+        """Where the roadmap finds no route, search the visibility graph alone; else raise.
+
+        The roadmap misses passages whose Voronoi ridges are pruned or where p0 or pt sees
+        none of its nodes; the visibility search has no such gaps (it misses only passages
+        narrower than F's octagons leave, less than 2 r wide).
+        """
+        if self.refine:
+            found = shortest_visible_path(self.free_space, p0, pt, bound=np.inf,
+                                          exact=self.checker.legs_ok)  # fmt: skip
+            if found is not None:
+                found = reduce_waypoints(found, self.checker)
+                if self.checker.first_violation(found) is None:
+                    return self._route(found, found, found, t0)
+        raise NoPathError(message)
 
     def _taut(self, nodes, adjacency, start, goal, banned, reduced) -> FloatArray:  # noqa: ANN001
         """The roadmap's route pulled taut (the planner before the visibility refinement)."""

@@ -45,12 +45,10 @@ COARSE_SAMPLES = 16  # points per leg of the land grid's first look
 
 @dataclass(frozen=True)
 class FreeSpace:
-    """Clearance-c free space F and its reflex vertices.
+    """Reflex vertices of the clearance-c free space F, and a grid of its land.
 
     Parameters
     ----------
-    region : shapely.Geometry
-        F, a Polygon or MultiPolygon [m, NED]; prepared for repeated ``covers`` tests.
     vertices : ndarray, shape (V, 2)
         Reflex vertices of F (where F's interior angle exceeds pi) [m, NED].
     before, after : ndarray, shape (V, 2)
@@ -65,7 +63,6 @@ class FreeSpace:
         Side of a cell [m].
     """
 
-    region: shapely.Geometry
     vertices: FloatArray
     before: FloatArray
     after: FloatArray
@@ -104,8 +101,8 @@ class FreeSpace:
         np.clip(ij[..., 1], 0, ny - 1, out=ij[..., 1])  # legs stay inside the boundary
         return self.land_grid[ij[..., 0], ij[..., 1]].any(axis=1)
 
-    def sees(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
-        """Return which legs ``starts[k] -> ends[k]`` lie in F (so keep the clearance).
+    def blocked(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
+        """Return which legs certainly cross land, from the land grid alone.
 
         Parameters
         ----------
@@ -115,10 +112,25 @@ class FreeSpace:
         Returns
         -------
         ndarray of bool, shape (K,)
-            True where F covers the leg.
+            True where a point of the leg, sampled at half a cell, lies in a land cell;
+            False says nothing (the exact test decides).
         """
-        lines = shapely.linestrings(np.stack([np.atleast_2d(starts), np.atleast_2d(ends)], 1))
-        return shapely.covers(self.region, lines)
+        a, b = np.atleast_2d(starts), np.atleast_2d(ends)
+        out = self._blocked(a, b, COARSE_SAMPLES)  # most blocked legs show in a few samples
+        rest = np.flatnonzero(~out)
+        if rest.size:
+            n = np.max(np.linalg.norm(b[rest] - a[rest], axis=1), initial=0.0)
+            out[rest] = self._blocked(a[rest], b[rest], int(np.ceil(n / (0.5 * self.grid_cell))))
+        return out
+
+    def _blocked(self, a: FloatArray, b: FloatArray, n: int) -> np.ndarray:
+        t = np.linspace(0.0, 1.0, max(n, 1) + 1)
+        pts = a[:, None, :] + t[None, :, None] * (b - a)[:, None, :]
+        ij = np.floor((pts - self.grid_origin) / self.grid_cell).astype(np.int64)
+        nx, ny = self.land_grid.shape
+        np.clip(ij[..., 0], 0, nx - 1, out=ij[..., 0])  # outside the grid: edge cells, and
+        np.clip(ij[..., 1], 0, ny - 1, out=ij[..., 1])  # legs stay inside the boundary
+        return self.land_grid[ij[..., 0], ij[..., 1]].any(axis=1)
 
 
 def _reflex(ring: shapely.LinearRing, region_left: bool) -> tuple[FloatArray, ...]:
@@ -146,7 +158,7 @@ def build_free_space(world: Map, clearance: float) -> FreeSpace:
     Returns
     -------
     FreeSpace
-        F and its reflex vertices, with their ring neighbours.
+        F's reflex vertices with their ring neighbours, and the land grid.
     """
     land = np.array(world.land(), dtype=object)
     outer = Polygon(world.boundary.exterior)
@@ -166,21 +178,39 @@ def build_free_space(world: Map, clearance: float) -> FreeSpace:
         if closest >= clearance * (1 + 1e-12):
             break
         r *= clearance / closest * (1 + 1e-9)
-    region = shapely.difference(water, shapely.union_all(grown)) if len(grown) else water
-    verts, before, after = [], [], []
-    for poly in getattr(region, "geoms", [region]):
-        if poly.is_empty or not isinstance(poly, Polygon):
+    # F's reflex vertices without F itself (a union of 10^4 polygons costs seconds): the
+    # convex corners of each grown polygon (F on their right), and the reflex corners of the
+    # shrunk water (F on its left), less those inside another grown polygon or outside the
+    # water. Corners where two grown polygons cross are concave for F: no shortest path
+    # bends there, so none is lost.
+    verts, before, after, owner = [], [], [], []
+    for k, poly in enumerate(getattr(grown, "tolist", lambda: list(grown))()):
+        if r <= 0 or poly.is_empty:
             continue
-        poly = shapely.geometry.polygon.orient(poly, 1.0)  # exterior ccw, holes cw: F on left
-        for ring in (poly.exterior, *poly.interiors):
-            v, b, a = _reflex(ring, region_left=True)
-            verts.append(v)
-            before.append(b)
-            after.append(a)
+        for part in getattr(poly, "geoms", [poly]):
+            part = shapely.geometry.polygon.orient(part, 1.0)
+            for ring in (part.exterior, *part.interiors):
+                v, bf, af = _reflex(ring, region_left=False)
+                verts.append(v), before.append(bf), after.append(af)
+                owner.append(np.full(len(v), k))
+    for part in getattr(water, "geoms", [water]):
+        if part.is_empty:
+            continue
+        part = shapely.geometry.polygon.orient(part, 1.0)
+        for ring in (part.exterior, *part.interiors):
+            v, bf, af = _reflex(ring, region_left=True)
+            verts.append(v), before.append(bf), after.append(af)
+            owner.append(np.full(len(v), -1))
     cat = (lambda arrs: np.vstack(arrs) if arrs else np.zeros((0, 2)))  # noqa: E731
-    shapely.prepare(region)
+    V, B, A = cat(verts), cat(before), cat(after)
+    own = np.concatenate(owner) if owner else np.zeros(0, dtype=int)
+    keep = shapely.covers(water, shapely.points(V)) if len(V) else np.zeros(0, dtype=bool)
+    if len(V) and r > 0 and len(grown):
+        hits = shapely.STRtree(grown).query(shapely.points(V), predicate="within")
+        inside = hits[0][hits[1] != own[hits[0]]]
+        keep[inside] = False
     grid, origin, cell = _land_grid(world, clearance)
-    return FreeSpace(region, cat(verts), cat(before), cat(after), grid, origin, cell)
+    return FreeSpace(V[keep], B[keep], A[keep], grid, origin, cell)
 
 
 def _land_grid(world: Map, clearance: float) -> tuple[np.ndarray, FloatArray, float]:
@@ -192,13 +222,19 @@ def _land_grid(world: Map, clearance: float) -> tuple[np.ndarray, FloatArray, fl
     land = world.land()
     if not land:
         return np.zeros((nx, ny), dtype=bool), origin, cell
-    # a cell lies wholly on land when its centre lies in the land shrunk by half its diagonal
-    core = shapely.union_all(shapely.buffer(np.array(land, dtype=object), -cell * 0.7072))
-    shapely.prepare(core)
-    cx = minx + (np.arange(nx) + 0.5) * cell
-    cy = miny + (np.arange(ny) + 0.5) * cell
-    X, Y = np.meshgrid(cx, cy, indexing="ij")
-    grid = shapely.contains_xy(core, X.ravel(), Y.ravel()).reshape(nx, ny)
+    # a cell lies wholly on land when its centre lies in the land shrunk by half its
+    # diagonal; each polygon is tested only on the cells of its own box (no union)
+    grid = np.zeros((nx, ny), dtype=bool)
+    core = shapely.buffer(np.array(land, dtype=object), -cell * 0.7072)
+    for poly in core[~shapely.is_empty(core)]:
+        x0, y0, x1, y1 = poly.bounds
+        i0, j0 = max(int((x0 - minx) // cell), 0), max(int((y0 - miny) // cell), 0)
+        i1, j1 = min(int((x1 - minx) // cell) + 1, nx), min(int((y1 - miny) // cell) + 1, ny)
+        if i1 <= i0 or j1 <= j0:
+            continue
+        X, Y = np.meshgrid(minx + (np.arange(i0, i1) + 0.5) * cell,
+                           miny + (np.arange(j0, j1) + 0.5) * cell, indexing="ij")  # fmt: skip
+        grid[i0:i1, j0:j1] |= shapely.contains_xy(poly, X, Y)
     return grid, origin, cell
 
 

@@ -202,8 +202,8 @@ def merge_close_turns(
             if s < 1.0 or t > 0.0:
                 continue  # the lines meet behind b or past c: no single turn there
             x = a + s * u
-            cost = (np.linalg.norm(x - a) + np.linalg.norm(d - x)
-                    - np.linalg.norm(b - a) - np.linalg.norm(c - b) - np.linalg.norm(d - c))  # fmt: skip
+            old = np.linalg.norm(b - a) + np.linalg.norm(c - b) + np.linalg.norm(d - c)
+            cost = np.linalg.norm(x - a) + np.linalg.norm(d - x) - old
             if spent + cost <= budget and (best is None or cost < best[0]):
                 if checker.leg_ok(a, x) and checker.leg_ok(x, d):
                     best = (cost, k, x)

@@ -41,7 +41,8 @@ def _collection(features, frame=None):
 
 
 def _ring(poly):
-    return [list(map(list, poly.exterior.coords))] + [list(map(list, h.coords)) for h in poly.interiors]
+    rings = (poly.exterior, *poly.interiors)
+    return [[list(xy) for xy in ring.coords] for ring in rings]
 
 
 CENTRES = st.tuples(st.floats(-179, 179), st.floats(-80, 80))
