@@ -65,7 +65,7 @@ def _sweep(spec, workers: int | None, out: Path) -> dict:
 
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None)  # fmt: skip
+                           dashboard_address="127.0.0.1:0")  # fmt: skip
     client = Client(cluster)
     startup = time.perf_counter() - t0
     try:

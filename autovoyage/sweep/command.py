@@ -82,9 +82,10 @@ def _client(args: argparse.Namespace):  # noqa: ANN202 - distributed is imported
     import os
 
     n = args.workers or os.cpu_count() or 1
-    # One thread per process: a voyage holds the GIL between stretches of generated C.
+    # One thread per process: a voyage holds the GIL between stretches of generated C. The
+    # dashboard (and /metrics) on a free local port: 8787 may be taken by another cluster.
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None)  # fmt: skip
+                           dashboard_address="127.0.0.1:0")  # fmt: skip
     return Client(cluster), cluster
 
 
