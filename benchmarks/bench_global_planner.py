@@ -33,7 +33,6 @@ from random_maps import free_points, random_map
 
 from autovoyage.errors import NoPathError
 from autovoyage.planning import GlobalPlanner, load_geojson
-from autovoyage.planning.global_.cache import roadmap_key
 
 CLEARANCE = 10.0
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -61,6 +60,17 @@ def visibility_environment(world, clearance):  # noqa: ANN001, ANN201
     return env
 
 
+def reference_key(world, clearance: float, pts: np.ndarray) -> str:  # noqa: ANN001
+    """SHA-256 of the map's polygons (WKB), the clearance and the query points."""
+    h = hashlib.sha256(repr(float(clearance)).encode())
+    polys = np.array([world.boundary, *world.obstacles], dtype=object)
+    for blob in shapely.to_wkb(polys, byte_order=1):
+        h.update(len(blob).to_bytes(8, "little"))
+        h.update(blob)
+    h.update(np.ascontiguousarray(pts, dtype=float).tobytes())
+    return h.hexdigest()
+
+
 def optimum(env, a, b) -> float:  # noqa: ANN001
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -75,7 +85,7 @@ def run(name: str, world, clearance: float, queries: int, seed: int = 5) -> None
     pts = free_points(world, 2 * queries, clearance, seed=seed)
     # the reference takes minutes on dense maps: its lengths are kept, keyed by the map's
     # content, the clearance and the query points
-    key = hashlib.sha256(roadmap_key(world, clearance, True).encode() + pts.tobytes()).hexdigest()
+    key = reference_key(world, clearance, pts)
     store = RESULTS / f"optimum_{key[:16]}.json"
     if store.exists():
         ref, note = np.array(json.loads(store.read_text()), dtype=float), "kept from an earlier run"

@@ -20,7 +20,7 @@ def random_map(
     """
     rng = np.random.default_rng(seed)
     r_lo, r_hi = radius if radius is not None else (0.015 * size, 0.06 * size)
-    cell = 2 * np.sqrt(2) * r_hi + gap  # any two polygons that could touch share or neighbour a cell
+    cell = 2 * np.sqrt(2) * r_hi + gap  # polygons that could touch share or neighbour a cell
     grid: dict[tuple[int, int], list[int]] = {}
     polys: list = []
     attempts = 0
@@ -35,7 +35,8 @@ def random_map(
         if hull.geom_type != "Polygon" or hull.area < 0.2 * r**2:
             continue
         gi, gj = int(centre[0] // cell), int(centre[1] // cell)
-        near = [k for di in (-1, 0, 1) for dj in (-1, 0, 1) for k in grid.get((gi + di, gj + dj), [])]
+        cells = [(gi + di, gj + dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)]
+        near = [k for key in cells for k in grid.get(key, [])]
         if any(hull.distance(polys[k]) < gap for k in near):
             continue
         grid.setdefault((gi, gj), []).append(len(polys))
