@@ -53,10 +53,10 @@ def _loop(spec) -> dict:
     from autovoyage.sim.report import summarize
     from autovoyage.sim.voyage import simulate_voyage
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for run in spec.runs:
         summarize(simulate_voyage(spec.scenario(run), progress=False))
-    return {"wall_s": time.perf_counter() - t0}
+    return {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
 
 
 def _cluster(workers: int):
@@ -74,7 +74,8 @@ def _sweep(spec, client, out: Path) -> dict:
     shutil.rmtree(out, ignore_errors=True)
     o = run_sweep(spec, out, client=client, progress=False)
     return {"wall_s": o.wall_time_s, "tasks": o.tasks, "failed": o.failed,
-            "voyage_s": sum(r.get("task_wall_s", 0.0) for r in o.rows)}  # fmt: skip
+            "voyage_s": sum(r.get("task_wall_s", 0.0) for r in o.rows),
+            "cpu_s": sum(r.get("task_cpu_s", 0.0) for r in o.rows)}  # fmt: skip
 
 
 def _resume(voyages: int, tmp: Path) -> dict:
@@ -135,7 +136,8 @@ def main() -> None:
     from dataclasses import replace
 
     bounds = [round(i * n / args.rounds) for i in range(args.rounds + 1)]
-    total = {m: {"wall_s": 0.0, "voyage_s": 0.0, "tasks": 0, "failed": 0} for m in modes}
+    total = {m: {"wall_s": 0.0, "voyage_s": 0.0, "cpu_s": 0.0, "tasks": 0, "failed": 0}
+             for m in modes}  # fmt: skip
     try:
         with tempfile.TemporaryDirectory() as tmp:
             for k in range(args.rounds):
@@ -167,6 +169,9 @@ def main() -> None:
             over = t["wall_s"] / t["voyage_s"] * int(mode.split("-")[1] if "-" in mode else 1)
             line += (f"; voyages themselves {t['voyage_s']:.1f} s, wall x workers / that = "
                      f"{over:.3f}, {(t['wall_s'] - t['voyage_s'] / int(mode.split('-')[1] if '-' in mode else 1)) / max(t['tasks'], 1) * 1e3:.1f} ms per task of {n / max(t['tasks'], 1):.1f} voyages")
+        if t["cpu_s"]:  # a voyage's CPU time over its wall time: below 1, the CPU was shared
+            own = t["voyage_s"] or t["wall_s"]
+            line += f"; CPU {t['cpu_s']:.1f} s = {t['cpu_s'] / own:.2f} of the voyages' wall"
         print(line)
     if "loop" in total:
         base = total["loop"]["wall_s"]

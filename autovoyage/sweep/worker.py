@@ -143,7 +143,7 @@ def _run_one(task: VoyageTask) -> dict[str, Any]:
 
     row: dict[str, Any] = {"run": task.index, "fingerprint": task.fingerprint,
                            **_values_columns(task.values)}  # fmt: skip
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         scn = build_scenario(task.document, task.base_dir, task.name)
         result = simulate_voyage(scn, progress=False, **(task.gains or {}))
@@ -161,6 +161,7 @@ def _run_one(task: VoyageTask) -> dict[str, Any]:
                    reason="error")  # fmt: skip
         row["_traceback"] = traceback.format_exc(limit=8)
     row["task_wall_s"] = time.perf_counter() - t0
+    row["task_cpu_s"] = time.process_time() - c0  # below task_wall_s: the CPU was shared
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
 
@@ -177,7 +178,8 @@ def run_tasks(tasks: list[VoyageTask]) -> list[dict[str, Any]]:
     list of dict
         Each row: ``run``, ``fingerprint``, the varied keys, ``status`` (``"ok"`` or
         ``"failed"``), ``error``, the flattened summary (:func:`flatten_summary`),
-        ``task_wall_s`` (the voyage's wall time with its summary [s]) and ``worker``.
+        ``task_wall_s`` and ``task_cpu_s`` (the voyage's wall and CPU time with its summary
+        [s]) and ``worker``.
     """
     return [_run_one(t) for t in tasks]
 
