@@ -17,9 +17,11 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
 - **overtaking** (rule 13): the track ahead of it for ``ahead`` metres: the own ship keeps
   clear on either side until past and clear ahead;
 - **overtaken** (rules 13, 17(a)(ii)): its track ahead, but for a strip across it at the own
-  ship's position, ``gap / 2`` either way, open only on the own ship's side of its track:
-  the own ship can only step out of its way sideways, away from its track; its hull zone
-  is not swept ahead (that would cover the own ship);
+  ship's position, open only towards its starboard side (the own starboard, for a vessel
+  coming up astern on about the own course): the own ship steps out of its way to starboard,
+  and does not hold (:meth:`~autovoyage.planning.binn.LocalPlanner.set_moving_obstacles`
+  ``hold``: holding would let it run the own ship down); its hull zone is not swept ahead
+  (that would cover the own ship);
 - **crossing, stand-on**, once it must act (rule 17(b), 17(c)): its track ahead to ``far``
   (no crossing ahead of it) and the own ship's port side ahead of it (no turn to port for a
   vessel on the port side): what is left is to hold back, a speed change (rule 8(b)), or a
@@ -235,8 +237,10 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
             # that the own ship can only step out of its way sideways
             # (ahead of the own ship only so far: a track that crosses the leg at a fine
             # angle would otherwise wall the own ship off from its target)
+            # (the way out is to its starboard side, which for a vessel from astern is the
+            # own starboard: never a turn to port towards a vessel crossing from port)
             out += _corridor(other, back, a_own + gap + 2 * width, width, own_position, step,
-                             near, 0)  # fmt: skip
+                             near, 1 if abs(enc.course) < np.pi / 2 else 0)  # fmt: skip
         elif enc.situation == "crossing-stand-on":
             a_x = _crossing(other, own_position, own_heading)
             out += _corridor(other, back_long, max(a_x, 0.0) + FAR, width, own_position, step,

@@ -318,7 +318,8 @@ def simulate_voyage(
         area = shapely.union_all(list(local.grid.cell_boxes())).convex_hull
         zones = encounter_zones(encs, now, eta_hat[:2], eta_hat[2], scn.colregs, sweep=sweep,
                                 gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
-        local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones)
+        astern = any(e.act and e.situation == "overtaken" for e in encs)
+        local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones, hold=not astern)
 
     while k < n_total:
         if target is None:  # decide the next local waypoint (eq. 6.5-6.6)

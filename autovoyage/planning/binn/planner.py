@@ -251,7 +251,7 @@ class LocalPlanner:
 
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float, *,
-        zones: list | None = None,
+        zones: list | None = None, hold: bool = True,
     ) -> None:  # fmt: skip
         """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
 
@@ -267,7 +267,12 @@ class LocalPlanner:
             The obstacle zones to mark instead of the footprints and
             :func:`~autovoyage.planning.binn.obstacles.colreg_zones` (the rule-keeping zones
             of :func:`autovoyage.colregs.encounter_zones`) [m, NED].
+        hold : bool, optional
+            Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
+            target; False while a vessel closes from astern (holding would let it run the
+            own ship down), so the best climbing neighbour is taken even then.
         """
+        self._may_hold = bool(hold)
         shapes = list(zones) if zones is not None else []
         for other in others if zones is None else []:
             shapes.append(other.footprint())
@@ -333,7 +338,7 @@ class LocalPlanner:
             return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
-        if self._moving.any() and not self._connected(here):
+        if self._moving.any() and getattr(self, "_may_hold", True) and not self._connected(here):
             # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
             # activity around it is only the decaying remainder of an older landscape, and
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
