@@ -134,8 +134,9 @@ def summarize_outcomes(outcomes: list[EncounterOutcome], reference: float,
         "max_joint_jump": continuity,
         "situations": situations,
         "met": {
-            "encounters_without_contact_or_pass_below_safety":
-                len(outcomes) - len(below) >= TARGETS["encounters"],
+            # the target: none below the safety distance, over >= 500 encounters
+            "no_contact_or_pass_below_safety_in_500":
+                len(outcomes) >= TARGETS["encounters"] and not below,
             "side_share": share >= TARGETS["side_share"],
             "median_delay": median <= TARGETS["median_delay"],
             "c3_and_psi_d": continuity <= CONTINUITY,
