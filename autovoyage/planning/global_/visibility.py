@@ -101,37 +101,6 @@ class FreeSpace:
         np.clip(ij[..., 1], 0, ny - 1, out=ij[..., 1])  # legs stay inside the boundary
         return self.land_grid[ij[..., 0], ij[..., 1]].any(axis=1)
 
-    def blocked(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
-        """Return which legs certainly cross land, from the land grid alone.
-
-        Parameters
-        ----------
-        starts, ends : array_like, shape (K, 2)
-            Leg ends [m, NED].
-
-        Returns
-        -------
-        ndarray of bool, shape (K,)
-            True where a point of the leg, sampled at half a cell, lies in a land cell;
-            False says nothing (the exact test decides).
-        """
-        a, b = np.atleast_2d(starts), np.atleast_2d(ends)
-        out = self._blocked(a, b, COARSE_SAMPLES)  # most blocked legs show in a few samples
-        rest = np.flatnonzero(~out)
-        if rest.size:
-            n = np.max(np.linalg.norm(b[rest] - a[rest], axis=1), initial=0.0)
-            out[rest] = self._blocked(a[rest], b[rest], int(np.ceil(n / (0.5 * self.grid_cell))))
-        return out
-
-    def _blocked(self, a: FloatArray, b: FloatArray, n: int) -> np.ndarray:
-        t = np.linspace(0.0, 1.0, max(n, 1) + 1)
-        pts = a[:, None, :] + t[None, :, None] * (b - a)[:, None, :]
-        ij = np.floor((pts - self.grid_origin) / self.grid_cell).astype(np.int64)
-        nx, ny = self.land_grid.shape
-        np.clip(ij[..., 0], 0, nx - 1, out=ij[..., 0])  # outside the grid: edge cells, and
-        np.clip(ij[..., 1], 0, ny - 1, out=ij[..., 1])  # legs stay inside the boundary
-        return self.land_grid[ij[..., 0], ij[..., 1]].any(axis=1)
-
 
 def _reflex(ring: shapely.LinearRing, region_left: bool) -> tuple[FloatArray, ...]:
     xy = np.asarray(ring.coords)[:-1]
