@@ -247,6 +247,10 @@ def tune(
         raise InputError(f"`horizon` must be a positive number of seconds, got {horizon!r}")
     if isinstance(maxiter, bool) or not isinstance(maxiter, int | np.integer) or maxiter < 1:
         raise InputError(f"`maxiter` must be an integer >= 1, got {maxiter!r}")
+    dt_max = max(s.dt for s in scns)
+    if horizon is not None and horizon < 2 * dt_max:
+        raise InputError(f"`horizon` {horizon:g} s is shorter than two steps (dt = {dt_max:g} s): "
+                         "there is nothing to tune over")  # fmt: skip
     t0 = time.perf_counter()
     scns = [replace(s, law=law, duration=min(horizon or s.duration, s.duration)) for s in scns]
     gains0 = pack_gains(backstepping, pid, observer)

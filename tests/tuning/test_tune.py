@@ -162,6 +162,7 @@ def test_scenarios_of_different_laws_need_a_law():
     ("kw", "match"),
     [({"horizon": -1.0}, r"`horizon` must be a positive .* got -1.0"),
      ({"maxiter": 0}, r"`maxiter` must be an integer >= 1, got 0"),
+     ({"horizon": 0.01}, r"`horizon` 0.01 s is shorter than two steps \(dt = 0.02 s\)"),
      ({"method": "bfgs"}, r"`method` must be .* got 'bfgs'")],
 )  # fmt: skip
 def test_bad_options_name_the_argument(kw, match):
