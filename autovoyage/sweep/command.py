@@ -119,8 +119,9 @@ def _run(args: argparse.Namespace) -> int:
             cluster.close()
     varied = varied_columns(spec.varied, outcome.rows)
     summary = write_results(outcome.rows, varied, args.out, plots=not args.no_plots)
-    print(f"{spec.name}: {summary['voyages']} voyages ({outcome.ran} run now on "
-          f"{outcome.workers} worker(s) in {outcome.tasks} tasks, {outcome.reused} from an "
+    where = "in this process" if client is None else f"on {outcome.workers} worker(s)"
+    print(f"{spec.name}: {summary['voyages']} voyages ({outcome.ran} run now {where} "
+          f"in {outcome.tasks} tasks, {outcome.reused} from an "
           f"earlier run), {summary['reached']} reached, {summary['failed']} failed, in "
           f"{time.perf_counter() - t0:.1f} s; wrote {args.out}/results.parquet, results.csv, "
           "summary.json" + ("" if args.no_plots else ", parameters.png, errors.png"))  # fmt: skip
