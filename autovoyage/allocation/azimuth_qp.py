@@ -24,7 +24,9 @@ from scipy.optimize import linprog
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp, demand_direction
 from autovoyage.allocation.solvers import PROJECTED, GeneratedSolver, StepData, make_solver
 from autovoyage.errors import InfeasibleAllocationError, InputError
-from autovoyage.symbolic.allocation import azimuth_command, closed_form, safe_projection
+# A module, not names: autovoyage.symbolic.allocation imports this package's qp and solvers,
+# so whichever side is imported first, the other may still be initialising here.
+from autovoyage.symbolic import allocation as symbolic_allocation
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
@@ -189,7 +191,8 @@ class ThrustAllocator:
                 "solver `c` is the generated allocation for CSAD's default thrusters and "
                 "weights; use solver='osqp' for others, or regenerate `allocation_qp`"
             )
-        tier0 = closed_form(self.thrusters, self.weights) if solver == "osqp" else None
+        tier0 = (symbolic_allocation.closed_form(self.thrusters, self.weights)
+                 if solver == "osqp" else None)  # fmt: skip
         self.solver = make_solver(solver, self.qp, tier0)
         self.stats = AllocationStats()
         self._intact = self.capacity()
@@ -200,7 +203,7 @@ class ThrustAllocator:
 
             self._azimuths = load_generated("allocation_azimuths")
         else:
-            self._azimuths = azimuth_command(self.thrusters)
+            self._azimuths = symbolic_allocation.azimuth_command(self.thrusters)
         self._projection: ca.Function | None = None  # the safe projection, built when needed
 
     # -- thruster failures ---------------------------------------------------------------
@@ -398,7 +401,7 @@ class ThrustAllocator:
         first fallback) and evaluated by CasADi.
         """
         if self._projection is None:
-            self._projection = safe_projection(self.thrusters, self.weights)
+            self._projection = symbolic_allocation.safe_projection(self.thrusters, self.weights)
         f, sigma = self._projection(demand, self.in_service.astype(float))
         return np.asarray(f, dtype=float).ravel() / self.thrusters.thrust_max, float(sigma)
 
