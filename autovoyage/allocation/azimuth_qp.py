@@ -196,14 +196,15 @@ class ThrustAllocator:
         self.solver = make_solver(solver, self.qp, tier0)
         self.stats = AllocationStats()
         self._intact = self.capacity()
-        # One implementation of the azimuth-rate rule: the symbolic one (the generated C for
-        # CSAD, CasADi's own evaluation for other geometries).
-        if generated_applies:
+        # One implementation of the azimuth-rate rule: the symbolic one (inside
+        # ``allocation_step`` for solver "c"; the generated C for CSAD's other solvers,
+        # CasADi's own evaluation for other geometries).
+        self._azimuths: object | None = None
+        if solver != "c":
             from autovoyage.codegen import load_generated
 
-            self._azimuths = load_generated("allocation_azimuths")
-        else:
-            self._azimuths = symbolic_allocation.azimuth_command(self.thrusters)
+            self._azimuths = (load_generated("allocation_azimuths") if generated_applies
+                              else symbolic_allocation.azimuth_command(self.thrusters))  # fmt: skip
         self._projection: ca.Function | None = None  # the safe projection, built when needed
 
     # -- thruster failures ---------------------------------------------------------------
@@ -328,7 +329,7 @@ class ThrustAllocator:
         f, sigma, rejected = self._check(z, d, size)
         if rejected:
             f, sigma = self._safe_projection(demand)
-        fallback = rejected or status == PROJECTED
+        fallback = rejected
         thrust, angle, rate_limited = self._to_azimuths(f)
         self._angle = angle
         self._f_prev = np.ravel(np.column_stack([np.cos(angle), np.sin(angle)]) * thrust[:, None])

@@ -7,10 +7,11 @@
   and warm-started each step;
 - ``"daqp"``, ``"quadprog"`` (or any other solver qpsolvers knows): dense, through qpsolvers.
 
-Each back-end's ``solve(step)`` returns ``(z, status)``: z = [f~; t] scaled, or None when
-the solver did not report an optimal solution. Status :data:`PROJECTED` means that z is the
-safe projection (:func:`autovoyage.symbolic.allocation.safe_projection`) that the back-end
-fell back to itself: the allocator uses it and counts a fallback.
+The OSQP and qpsolvers back-ends' ``solve(step)`` returns ``(z, status)``: z = [f~; t]
+scaled, or None when the solver did not report an optimal solution. The generated back-end's
+``step(...)`` does the whole allocation; its status :data:`PROJECTED` marks the answers of its
+own safe projection (:func:`autovoyage.symbolic.allocation.safe_projection`), which the
+allocator takes and counts as fallbacks.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ class GeneratedSolver:
 
     name = "c"
 
-    def __init__(self, qp: ScaledQP) -> None:
+    def __init__(self) -> None:
         from autovoyage.codegen import load_generated
 
         self._f = load_generated("allocation_step")
@@ -203,7 +204,7 @@ def make_solver(
         ``name`` is a qpsolvers solver that is not installed (or no solver at all).
     """
     if name == "c":
-        return GeneratedSolver(qp)
+        return GeneratedSolver()
     if name == "osqp":
         return OSQPSolver(qp, closed_form)
     return QpsolversSolver(qp, name)
