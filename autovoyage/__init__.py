@@ -8,8 +8,9 @@ and control laws written in CasADi (:mod:`autovoyage.symbolic`) and run as gener
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from autovoyage._lazy import lazy_exports
 
 # Public names, loaded on first use (PEP 562): `import autovoyage` and the command line's
 # `--help` stay light; `autovoyage.simulate_voyage` imports the simulator when first read.
@@ -83,17 +84,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, eagerly
     from autovoyage.vessel import CSADParameters as CSADParameters
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value  # later reads do not come here again
-        return value
-    raise AttributeError(f"module 'autovoyage' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 __version__ = "0.1.0"
 
