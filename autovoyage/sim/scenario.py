@@ -6,50 +6,49 @@ shape is an :class:`InputError` that names the key. See README "Scenario files".
 
 from __future__ import annotations
 
-import tomllib
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from autovoyage.colregs.situation import ColregSettings
 from autovoyage.errors import InputError
+from autovoyage.inputs import check_keys, choice, flag, integer, load_toml, real, show, vector
 
-__all__ = ["MovingObstacleSpec", "Scenario", "load_scenario"]
+__all__ = [
+    "BINN_BYTES_PER_CELL",
+    "DT_MAX",
+    "DT_MIN",
+    "U_MAX",
+    "MovingObstacleSpec",
+    "Scenario",
+    "load_scenario",
+    "scenario_from_dict",
+]
 
-
-def _num(value: Any, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
-        raise InputError(f"`{key}` must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _vec(value: Any, key: str, n: int) -> tuple[float, ...]:
-    if not isinstance(value, list | tuple) or len(value) != n:
-        raise InputError(f"`{key}` must be a list of {n} numbers, got {value!r}")
-    return tuple(_num(v, f"{key}[{i}]") for i, v in enumerate(value))
-
-
-def _polygons(value: Any, key: str) -> tuple[tuple[tuple[float, float], ...], ...]:
-    if not isinstance(value, list):
-        raise InputError(f"`{key}` must be a list of polygons [[[x, y], ...], ...]")
-    out = []
-    for i, ring in enumerate(value):
-        if not isinstance(ring, list) or len(ring) < 3:
-            raise InputError(f"`{key}[{i}]` must be a polygon of at least 3 points [[x, y], ...]")
-        out.append(tuple(_vec(p, f"{key}[{i}][{j}]", 2) for j, p in enumerate(ring)))
-    return tuple(out)
-
-
-def _table(data: dict[str, Any], name: str, allowed: set[str]) -> dict[str, Any]:
-    table = data.get(name, {})
-    if not isinstance(table, dict):
-        raise InputError(f"[{name}] must be a table")
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise InputError(f"unknown key `{name}.{unknown[0]}`; [{name}] takes {sorted(allowed)}")
-    return table
+# Bounds of the step (issue 16, item 1). The closed-loop step turns the state to NaN above
+# dt = 2.29-2.63 s (bisected on complete_fig9_7, current_beam, obstacle_course_fig9_5 and
+# head_on_fig9_6, backstepping and PID: the first dt whose voyage leaves 1 km or goes NaN
+# within 800 s). Well below that the result degrades first: on complete_fig9_7 the largest
+# cross-track error is 0.135 m at dt = 0.02-0.1 s, 0.143 m at 0.5 s, 0.204 m at 1.0 s and
+# 3.34 m at 1.5 s (0.122, 0.145, 0.198, 0.378 m on obstacle_course_fig9_5). 1 s keeps
+# better than half of the divergence margin and a track within 0.1 m of the fine step's.
+DT_MAX = 1.0  # [s] largest step
+# Below 1 ms a voyage costs a thousand steps per simulated second (50 times the thesis'
+# 0.02 s, 20 times the fastest sensor loop of the lab) for no finer answer: the figures
+# above do not change between 0.02 s and 0.1 s.
+DT_MIN = 1e-3  # [s] smallest step
+# CSAD's top speed through the water: the full surge thrust X_max = 9.0 N of the allocation
+# balances the surge damping 2.33 u + 8.56 u^3 at u = 0.93 m/s. No desired speed above it
+# can be sailed, and no current above it can be stemmed even head-on (a 10 m/s current
+# turns the state to NaN).
+U_MAX = 0.9  # [m/s] largest `voyage.speed` and current speed
+# Memory of one BINN cell, from the arrays of ShuntingNetwork (log activity, obstacle
+# activity, padded field, 8 neighbour buffers, top, target, kind and open bits: 18 doubles
+# and 6 bytes), its C kernel's work arrays (3 doubles) and the planner's masks (2 bytes):
+# 21 x 8 + 8 = 176 bytes, rounded up.
+BINN_BYTES_PER_CELL = 200  # [B]
 
 
 @dataclass(frozen=True)
@@ -75,6 +74,25 @@ class MovingObstacleSpec:
     speed: float = 0.1
     size: tuple[float, float] = (2.5, 0.4)
     inflate: float = 2.0
+
+    def __post_init__(self) -> None:
+        _set(self, _check_moving(self, "moving obstacle"))
+
+
+def _check_moving(spec: object, where: str) -> dict[str, Any]:
+    """The fields of a MovingObstacleSpec, checked (``where`` names it in messages)."""
+    return {
+        "start": vector(spec.start, f"{where}.start", 2),
+        "heading": real(spec.heading, f"{where}.heading"),
+        "speed": real(spec.speed, f"{where}.speed", lo=0, hi=U_MAX, unit="m/s"),
+        "size": vector(spec.size, f"{where}.size", 2, lo=0, lo_open=True, unit="m"),
+        "inflate": real(spec.inflate, f"{where}.inflate", lo=1),
+    }  # fmt: skip
+
+
+def _set(obj: object, values: dict[str, Any]) -> None:
+    for key, value in values.items():
+        object.__setattr__(obj, key, value)
 
 
 @dataclass(frozen=True)
@@ -213,6 +231,10 @@ class Scenario:
     name: str = "scenario"
     extra: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        _set(self, _check_fields({f.name: getattr(self, f.name) for f in fields(self)},
+                                 _FIELD_NAME))  # fmt: skip
+
     @property
     def has_map(self) -> bool:
         """Whether a map (inline or file) is given."""
@@ -237,171 +259,282 @@ _TABLES = {
 }
 _MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
 
+# Scenario field <- TOML key (the key path that messages of a file name).
+_TOML_KEY = {
+    "start": "voyage.start", "goal": "voyage.goal", "heading": "voyage.heading",
+    "speed": "voyage.speed", "boundary": "map.boundary", "obstacles": "map.obstacles",
+    "map_file": "map.file", "local_obstacles": "map.local_obstacles",
+    "use_global": "planner.global", "clearance": "planner.clearance", "cell": "planner.cell",
+    "acceptance_radius": "planner.acceptance_radius", "local_area": "planner.local_area",
+    "lam": "planner.lambda", "lam_rule": "planner.lambda_rule",
+    "lam_cap_factor": "planner.lambda_cap", "hull_clearance": "planner.hull_clearance",
+    "decision_distance": "planner.decision_distance", "chain_length": "planner.chain_length",
+    "window": "planner.window", "speed_profile": "guidance.speed_profile",
+    "speed_margin": "guidance.margin", "current": "environment.current",
+    "law": "control.law", "damping": "vessel.damping",
+    "position_noise": "sensors.position_noise", "heading_noise": "sensors.heading_noise",
+    "dropouts": "sensors.dropouts", "coverage": "sensors.coverage", "seed": "sensors.seed",
+    "failures": "thrusters.failures", "allocator": "thrusters.solver", "dt": "simulation.dt",
+    "duration": "simulation.duration",
+}  # fmt: skip
+
+
+def _FIELD_NAME(name: str) -> str:  # noqa: N802 - a constant naming function
+    return name
+
+
+def _toml_name(name: str) -> str:
+    return _TOML_KEY.get(name, name)
+
+
+def _positive(value: object, key: str) -> float:
+    return real(value, key, lo=0, lo_open=True)
+
+
+def _nonnegative(value: object, key: str) -> float:
+    return real(value, key, lo=0)
+
+
+def _ring(value: object, key: str) -> tuple[tuple[float, float], ...]:
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if not isinstance(value, list | tuple) or len(value) < 3:
+        raise InputError(f"`{key}` must be a polygon of at least 3 points [[x, y], ...], got "
+                         f"{show(value)}")  # fmt: skip
+    return tuple(vector(p, f"{key}[{j}]", 2) for j, p in enumerate(value))
+
+
+def _polygons(value: object, key: str) -> tuple:
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
+        raise InputError(f"`{key}` must be a list of polygons [[[x, y], ...], ...], got "
+                         f"{show(value)}")  # fmt: skip
+    return tuple(_valid(_ring(ring, f"{key}[{i}]"), f"{key}[{i}]") for i, ring in enumerate(value))
+
+
+def _valid(ring: tuple, key: str) -> tuple:
+    """``ring`` if it outlines a valid polygon of positive area (e.g. not self-intersecting)."""
+    from shapely import is_valid_reason
+    from shapely.geometry import Polygon
+
+    poly = Polygon(ring)
+    if not poly.is_valid:
+        raise InputError(f"`{key}` is not a valid polygon: {is_valid_reason(poly)}")
+    if not poly.area > 0:
+        raise InputError(f"`{key}` is not a valid polygon: zero area")
+    return ring
+
+
+def _windows(value: object, key: str) -> tuple[tuple[float, float], ...]:
+    if not isinstance(value, list | tuple):
+        raise InputError(f"`{key}` must be a list of [t_start, t_end] windows, got {show(value)}")
+    out = []
+    for i, w in enumerate(value):
+        a, b = vector(w, f"{key}[{i}]", 2, lo=0, unit="s")
+        if b <= a:
+            raise InputError(f"`{key}[{i}]` = {show(w)} must be [t_start, t_end] with "
+                             "t_end > t_start")  # fmt: skip
+        out.append((a, b))
+    return tuple(out)
+
+
+def _coverage(value: object, key: str) -> tuple[float, float, float, float]:
+    cov = vector(value, key, 4)
+    if not (cov[0] < cov[1] and cov[2] < cov[3]):
+        raise InputError(f"`{key}` must be [x_min, x_max, y_min, y_max] with x_min < x_max and "
+                         f"y_min < y_max, got {show(value)}")  # fmt: skip
+    return cov  # type: ignore[return-value]
+
+
+def _failures(value: object, key: str) -> tuple[tuple[int, float], ...]:
+    if not isinstance(value, list | tuple):
+        raise InputError(f"`{key}` must be a list of [thruster, t] pairs, got {show(value)}")
+    out = []
+    for i, f in enumerate(value):
+        if not isinstance(f, list | tuple) or len(f) != 2:
+            raise InputError(f"`{key}[{i}]` must be [thruster, t], got {show(f)}")
+        idx = f[0]
+        if (not isinstance(idx, int) or isinstance(idx, bool) or not 1 <= idx <= 6) and not (
+                isinstance(idx, float) and idx in (1, 2, 3, 4, 5, 6)):  # fmt: skip
+            raise InputError(f"`{key}[{i}]`: thruster index must be 1-6, got {show(idx)}")
+        out.append((int(idx), real(f[1], f"{key}[{i}][1]", lo=0, unit="s")))
+    return tuple(out)
+
+
+def _current(value: object, key: str) -> tuple[float, float]:
+    cur = vector(value, key, 2)
+    if math.hypot(*cur) > U_MAX:
+        raise InputError(f"`{key}` = {show(value)} is a current of {math.hypot(*cur):.3g} m/s, "
+                         f"faster than CSAD's top speed through the water ({U_MAX:g} m/s)")
+    return cur  # type: ignore[return-value]
+
+
+def _map_file(value: object, key: str) -> Path | None:
+    if value is None:
+        return None
+    if not isinstance(value, str | Path) or not str(value):
+        raise InputError(f"`{key}` must be a path string, got {show(value)}")
+    return Path(value)
+
+
+def _moving(value: object, key: str) -> tuple[MovingObstacleSpec, ...]:
+    if not isinstance(value, list | tuple) or not all(
+            isinstance(m, MovingObstacleSpec) for m in value):  # fmt: skip
+        raise InputError(f"`{key}` must be a tuple of MovingObstacleSpec, got {show(value)}")
+    return tuple(value)
+
+
+def _instance(cls: type) -> Callable[[object, str], object]:
+    def check(value: object, key: str) -> object:
+        if not isinstance(value, cls):
+            raise InputError(f"`{key}` must be a {cls.__name__}, got {show(value)}")
+        return value
+
+    return check
+
+
+def _name(value: object, key: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise InputError(f"`{key}` must be a non-empty string, got {show(value)}")
+    return value
+
+
+_CHECKS: dict[str, Callable[[object, str], object]] = {
+    "start": lambda v, k: vector(v, k, 2), "goal": lambda v, k: vector(v, k, 2),
+    "heading": real, "speed": lambda v, k: real(v, k, lo=0, lo_open=True, hi=U_MAX, unit="m/s"),
+    "boundary": lambda v, k: None if v is None else _valid(_ring(v, k), k),
+    "obstacles": _polygons, "map_file": _map_file, "local_obstacles": _polygons,
+    "use_global": flag, "clearance": _nonnegative, "cell": lambda v, k: vector(
+        v, k, 2, lo=0, lo_open=True, unit="m"),
+    "acceptance_radius": _positive, "decision_distance": _positive,
+    "local_area": lambda v, k: vector(v, k, 2, lo=0, lo_open=True, unit="m"),
+    "lam": _positive, "lam_rule": lambda v, k: choice(v, k, ("chord", "fixed")),
+    "lam_cap_factor": _positive, "hull_clearance": _nonnegative, "chain_length": _positive,
+    "window": lambda v, k: integer(v, k, lo=2),
+    "speed_profile": lambda v, k: choice(v, k, ("curvature", "constant")),
+    "speed_margin": lambda v, k: real(v, k, lo=0, lo_open=True, hi=1),
+    "moving_obstacles": _moving, "colregs": _instance(ColregSettings), "current": _current,
+    "law": lambda v, k: choice(v, k, ("backstepping", "pid")),
+    "damping": lambda v, k: choice(v, k, ("brorby", "clarke")),
+    "position_noise": _nonnegative, "heading_noise": _nonnegative, "dropouts": _windows,
+    "coverage": _coverage, "failures": _failures,
+    "allocator": lambda v, k: choice(v, k, ("daqp", "osqp")),
+    "dt": lambda v, k: real(v, k, lo=DT_MIN, hi=DT_MAX, unit="s"),
+    "duration": lambda v, k: real(v, k, lo=0, lo_open=True, unit="s"),
+    "seed": lambda v, k: integer(v, k, lo=0), "name": _name, "extra": _instance(dict),
+}  # fmt: skip
+
+
+def _check_fields(values: dict[str, Any], name: Callable[[str], str]) -> dict[str, Any]:
+    """Check each field of a Scenario and the sizes they imply; return them normalised.
+
+    ``name(field)`` is the key a message names: the field itself for the Python API, the TOML
+    key path for a file.
+    """
+    out = {key: _CHECKS[key](value, name(key)) for key, value in values.items()}
+    _check_sizes(out, name)
+    return out
+
+
+def _check_sizes(v: dict[str, Any], name: Callable[[str], str]) -> None:
+    """The relations between fields: the step against the time limit, speed and circle of
+    acceptance, and the memory of the BINN grid (before any work)."""
+    if "dt" in v and "duration" in v and not v["duration"] > v["dt"]:
+        raise InputError(f"`{name('duration')}` = {v['duration']:g} s must be longer than the "
+                         f"step `{name('dt')}` = {v['dt']:g} s")  # fmt: skip
+    if all(k in v for k in ("speed", "dt", "acceptance_radius")):
+        step = v["speed"] * v["dt"]
+        if step >= 2 * v["acceptance_radius"]:
+            raise InputError(
+                f"at `{name('speed')}` = {v['speed']:g} m/s a step `{name('dt')}` = "
+                f"{v['dt']:g} s moves {step:g} m, not less than the circle of acceptance "
+                f"(2 x `{name('acceptance_radius')}` = {2 * v['acceptance_radius']:g} m): the "
+                "vessel can step over it; use a shorter step"
+            )
+    if not all(k in v for k in ("cell", "local_area", "window")):
+        return
+    (along, across), (width, reach) = v["cell"], v["local_area"]
+    if across > width:
+        raise InputError(f"`{name('cell')}` across the leg ({across:g} m) is wider than the "
+                         f"local area `{name('local_area')}[0]` ({width:g} m)")  # fmt: skip
+    from autovoyage.planning.binn.planner import MAX_CELLS  # late: scipy
+
+    n_across = math.ceil(width / across - 1e-9)
+    points = [v.get("start", (0.0, 0.0)), v.get("goal", (0.0, 0.0))]
+    for key in ("boundary", "obstacles", "local_obstacles"):
+        item = v.get(key)
+        rings = [] if item is None else [item] if key == "boundary" else list(item)
+        points += [p for ring in rings for p in ring]
+    if v.get("map_file") is None:
+        xs, ys = [p[0] for p in points], [p[1] for p in points]
+        extent = math.hypot(max(xs) - min(xs), max(ys) - min(ys))  # the longest leg
+        n_along = min(v["window"], math.ceil((extent + 2 * reach) / along - 1e-9))
+    else:
+        n_along = v["window"]  # the map's legs are not known before it is read
+    cells = n_across * n_along
+    if cells > MAX_CELLS:
+        raise InputError(
+            f"local grid of {n_across} x {n_along} cells ({along:g} m x {across:g} m cells of "
+            f"`{name('cell')}`, `{name('local_area')}` = [{width:g}, {reach:g}] m) exceeds the "
+            f"largest BINN grid of {MAX_CELLS:,} cells: it needs about "
+            f"{cells * BINN_BYTES_PER_CELL / 1e9:.3g} GB at {BINN_BYTES_PER_CELL} B per cell "
+            f"(the largest: {MAX_CELLS * BINN_BYTES_PER_CELL / 1e6:.0f} MB); use larger cells or "
+            "a narrower local area"
+        )
+
+
+_SIZE_KEYS = ("speed", "dt", "duration", "acceptance_radius", "cell", "local_area", "window")
+
+
+def _colregs(table: dict[str, Any]) -> ColregSettings:
+    ckw: dict[str, Any] = {}
+    for key in ("safety_distance", "risk_margin", "margin"):
+        if key in table:
+            ckw[key] = real(table[key], f"colregs.{key}", lo=0, unit="m")
+    for key in ("tcpa_horizon", "stand_on_tcpa"):
+        if key in table:
+            ckw[key] = real(table[key], f"colregs.{key}", lo=0, lo_open=True, unit="s")
+    if "enabled" in table:
+        ckw["enabled"] = flag(table["enabled"], "colregs.enabled")
+    return ColregSettings(**ckw)
+
+
+def _moving_specs(moving: object) -> tuple[MovingObstacleSpec, ...]:
+    if not isinstance(moving, list) or not all(isinstance(m, dict) for m in moving):
+        raise InputError(f"`moving_obstacles` must be an array of tables [[moving_obstacles]] "
+                         f"with `start`, got {show(moving)}")  # fmt: skip
+    specs = []
+    for i, m in enumerate(moving):
+        where = f"moving_obstacles[{i}]"
+        check_keys(m, _MOVING_KEYS, where)
+        if "start" not in m:
+            raise InputError(f"`{where}` needs `start`")
+        spec = MovingObstacleSpec.__new__(MovingObstacleSpec)
+        defaults = {f.name: f.default for f in fields(MovingObstacleSpec)}
+        _set(spec, {**defaults, **m})
+        specs.append(MovingObstacleSpec(**_check_moving(spec, where)))
+    return tuple(specs)
+
 
 def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
                        name: str = "scenario") -> Scenario:  # fmt: skip
-    """Validate a parsed TOML document into a :class:`Scenario`."""
-    unknown = sorted(set(data) - set(_TABLES) - {"moving_obstacles"})
-    if unknown:
-        raise InputError(f"unknown table or key `{unknown[0]}`; expected {sorted(_TABLES)}"
-                         " and [[moving_obstacles]]")  # fmt: skip
-    t = {k: _table(data, k, v) for k, v in _TABLES.items()}
-    voyage, mp, pl = t["voyage"], t["map"], t["planner"]
-    if "start" not in voyage or "goal" not in voyage:
-        raise InputError("[voyage] needs `start` and `goal`")
-    kw: dict[str, Any] = {
-        "start": _vec(voyage["start"], "voyage.start", 2),
-        "goal": _vec(voyage["goal"], "voyage.goal", 2), "name": name,
-    }  # fmt: skip
-    for key in ("heading", "speed"):
-        if key in voyage:
-            kw[key] = _num(voyage[key], f"voyage.{key}")
-    if kw.get("speed", 0.1) <= 0:
-        raise InputError("`voyage.speed` must be positive")
-    if "boundary" in mp:
-        kw["boundary"] = _polygons([mp["boundary"]], "map.boundary")[0]
-    if "obstacles" in mp:
-        kw["obstacles"] = _polygons(mp["obstacles"], "map.obstacles")
-    if "local_obstacles" in mp:
-        kw["local_obstacles"] = _polygons(mp["local_obstacles"], "map.local_obstacles")
-    if "file" in mp:
-        if not isinstance(mp["file"], str):
-            raise InputError("`map.file` must be a path string")
-        kw["map_file"] = (base or Path(".")) / mp["file"]
-    if "global" in pl:
-        if not isinstance(pl["global"], bool):
-            raise InputError(f"`planner.global` must be true or false, got {pl['global']!r}")
-        kw["use_global"] = pl["global"]
-    for key, target in (("clearance", "clearance"), ("acceptance_radius", "acceptance_radius"),
-                        ("lambda", "lam"), ("hull_clearance", "hull_clearance"),
-                        ("decision_distance", "decision_distance"),
-                        ("lambda_cap", "lam_cap_factor"), ("chain_length", "chain_length")):  # fmt: skip
-        if key in pl:
-            kw[target] = _num(pl[key], f"planner.{key}")
-            if kw[target] < 0 and key == "hull_clearance":
-                raise InputError("`planner.hull_clearance` must be >= 0")
-            if kw[target] <= 0 and key not in ("clearance", "hull_clearance"):
-                raise InputError(f"`planner.{key}` must be positive")
-    if "window" in pl:
-        w = _num(pl["window"], "planner.window")
-        if w != int(w) or w < 2:
-            raise InputError(f"`planner.window` must be a whole number of columns >= 2, got "
-                             f"{pl['window']!r}")  # fmt: skip
-        kw["window"] = int(w)
-    for key in ("cell", "local_area"):
-        if key in pl:
-            kw[key] = _vec(pl[key], f"planner.{key}", 2)
-            if min(kw[key]) <= 0:
-                raise InputError(f"`planner.{key}` must be positive")
-    if "lambda_rule" in pl:
-        if pl["lambda_rule"] not in ("chord", "fixed"):
-            raise InputError(f"`planner.lambda_rule` must be \"chord\" or \"fixed\", got "
-                             f"{pl['lambda_rule']!r}")  # fmt: skip
-        kw["lam_rule"] = pl["lambda_rule"]
-    gd = t["guidance"]
-    if "speed_profile" in gd:
-        if gd["speed_profile"] not in ("curvature", "constant"):
-            raise InputError(f"`guidance.speed_profile` must be \"curvature\" or \"constant\", "
-                             f"got {gd['speed_profile']!r}")  # fmt: skip
-        kw["speed_profile"] = gd["speed_profile"]
-    if "margin" in gd:
-        kw["speed_margin"] = _num(gd["margin"], "guidance.margin")
-        if not 0 < kw["speed_margin"] <= 1:
-            raise InputError(f"`guidance.margin` must be in (0, 1], got {gd['margin']!r}")
-    if "current" in t["environment"]:
-        kw["current"] = _vec(t["environment"]["current"], "environment.current", 2)
-    if "law" in t["control"]:
-        if t["control"]["law"] not in ("backstepping", "pid"):
-            raise InputError(f"`control.law` must be \"backstepping\" or \"pid\", got "
-                             f"{t['control']['law']!r}")  # fmt: skip
-        kw["law"] = t["control"]["law"]
-    if "damping" in t["vessel"]:
-        if t["vessel"]["damping"] not in ("brorby", "clarke"):
-            raise InputError(f"`vessel.damping` must be \"brorby\" or \"clarke\", got "
-                             f"{t['vessel']['damping']!r}")  # fmt: skip
-        kw["damping"] = t["vessel"]["damping"]
-    sn = t["sensors"]
-    for key in ("position_noise", "heading_noise"):
-        if key in sn:
-            kw[key] = _num(sn[key], f"sensors.{key}")
-            if kw[key] < 0:
-                raise InputError(f"`sensors.{key}` must be >= 0")
-    if "seed" in sn:
-        kw["seed"] = int(_num(sn["seed"], "sensors.seed"))
-    if "dropouts" in sn:
-        windows = [_vec(w, f"sensors.dropouts[{i}]", 2) for i, w in enumerate(sn["dropouts"])]
-        if any(b <= a for a, b in windows):
-            raise InputError(
-                "each `sensors.dropouts` window must be [t_start, t_end], t_end > t_start"
-            )
-        kw["dropouts"] = tuple(windows)
-    if "coverage" in sn:
-        cov = _vec(sn["coverage"], "sensors.coverage", 4)
-        if not (cov[0] < cov[1] and cov[2] < cov[3]):
-            raise InputError("`sensors.coverage` must be [x_min, x_max, y_min, y_max] with "
-                             "x_min < x_max and y_min < y_max")  # fmt: skip
-        kw["coverage"] = cov
-    if "solver" in t["thrusters"]:
-        if t["thrusters"]["solver"] not in ("daqp", "osqp"):
-            raise InputError(f"`thrusters.solver` must be \"daqp\" or \"osqp\", got "
-                             f"{t['thrusters']['solver']!r}")  # fmt: skip
-        kw["allocator"] = t["thrusters"]["solver"]
-    if "failures" in t["thrusters"]:
-        fails = []
-        for i, f in enumerate(t["thrusters"]["failures"]):
-            idx, when = _vec(f, f"thrusters.failures[{i}]", 2)
-            if idx != int(idx) or not 1 <= idx <= 6:
-                raise InputError(
-                    f"`thrusters.failures[{i}]`: thruster index must be 1-6, got {idx:g}"
-                )
-            fails.append((int(idx), when))
-        kw["failures"] = tuple(fails)
-    sim = t["simulation"]
-    for key in ("dt", "duration"):
-        if key in sim:
-            kw[key] = _num(sim[key], f"simulation.{key}")
-            if kw[key] <= 0:
-                raise InputError(f"`simulation.{key}` must be positive")
-    cr = t["colregs"]
-    if cr:
-        ckw: dict[str, Any] = {}
-        for key in ("safety_distance", "risk_margin", "tcpa_horizon", "stand_on_tcpa", "margin"):
-            if key in cr:
-                ckw[key] = _num(cr[key], f"colregs.{key}")
-        if "enabled" in cr:
-            if not isinstance(cr["enabled"], bool):
-                raise InputError(f"`colregs.enabled` must be true or false, got "
-                                 f"{cr['enabled']!r}")  # fmt: skip
-            ckw["enabled"] = cr["enabled"]
-        kw["colregs"] = ColregSettings(**ckw)
-    moving = data.get("moving_obstacles", [])
-    if not isinstance(moving, list):
-        raise InputError("[[moving_obstacles]] must be an array of tables")
-    specs = []
-    for i, m in enumerate(moving):
-        extra = sorted(set(m) - _MOVING_KEYS)
-        if extra:
-            raise InputError(f"unknown key `moving_obstacles[{i}].{extra[0]}`")
-        if "start" not in m:
-            raise InputError(f"`moving_obstacles[{i}]` needs `start`")
-        spec = {"start": _vec(m["start"], f"moving_obstacles[{i}].start", 2)}
-        for key in ("heading", "speed", "inflate"):
-            if key in m:
-                spec[key] = _num(m[key], f"moving_obstacles[{i}].{key}")
-        if "size" in m:
-            spec["size"] = _vec(m["size"], f"moving_obstacles[{i}].size", 2)
-        specs.append(MovingObstacleSpec(**spec))
-    kw["moving_obstacles"] = tuple(specs)
-    return Scenario(**kw)
+    """Validate a parsed TOML document into a :class:`Scenario`.
 
-
-def load_scenario(path: Path | str) -> Scenario:
-    """Read and validate a scenario TOML file.
+    Every key is checked before anything is built: its table and name (an unknown one with
+    the closest known one suggested), its type (a bool or a string is not a number; a count
+    or a seed is a whole number), finiteness, range and shape, then the sizes the keys imply
+    together (``simulation.duration`` longer than ``simulation.dt``, a step shorter than the
+    circle of acceptance, the BINN grid within its memory).
 
     Parameters
     ----------
-    path : path-like
-        The TOML file; a ``[map] file`` in it is relative to the file's folder.
+    data : dict
+        The TOML document.
+    base : Path, optional
+        Folder a ``[map] file`` is relative to.
+    name : str, optional
+        The scenario's name.
 
     Returns
     -------
@@ -410,13 +543,82 @@ def load_scenario(path: Path | str) -> Scenario:
     Raises
     ------
     InputError
-        The file cannot be read, is not TOML, or a key is unknown or has a bad value.
+        The first bad key, named by its path (``environment.current[1]``) with its value.
     """
+    if not isinstance(data, dict):
+        raise InputError(f"a scenario must be a table of tables, got {show(data)}")
+    unknown = sorted(set(data) - set(_TABLES) - {"moving_obstacles"}, key=str)
+    if unknown:
+        from autovoyage.inputs import suggest
+
+        hint = suggest(unknown[0], [*_TABLES, "moving_obstacles"])
+        hint = hint.replace("mean ", "mean [").replace("?", "]?") if hint else ""
+        raise InputError(f"unknown table or key `{unknown[0]}`{hint}; expected "
+                         f"{sorted(_TABLES)} and [[moving_obstacles]]")  # fmt: skip
+    t = {}
+    for table, allowed in _TABLES.items():
+        value = data.get(table, {})
+        if not isinstance(value, dict):
+            raise InputError(f"[{table}] must be a table, got `{table}` = {show(value)}")
+        unknown = sorted(set(value) - allowed, key=str)
+        if unknown:
+            from autovoyage.inputs import suggest
+
+            raise InputError(f"unknown key `{table}.{unknown[0]}`"
+                             f"{suggest(unknown[0], allowed)}; [{table}] takes "
+                             f"{sorted(allowed)}")  # fmt: skip
+        t[table] = value
+    if "start" not in t["voyage"] or "goal" not in t["voyage"]:
+        raise InputError("[voyage] needs `start` and `goal`")
+    mp = t["map"]
+    inline = sorted(k for k in ("boundary", "obstacles") if k in mp)
+    if "file" in mp and inline:
+        raise InputError(
+            f"`map.file` and `map.{inline[0]}` conflict: the map is read from the file, and "
+            f"inline {' and '.join(inline)} would be ignored; draw them in the file, or give "
+            "obstacles only the local planner sees as `map.local_obstacles`"
+        )
+    field_of = {key: f for f, key in _TOML_KEY.items()}
+    values: dict[str, Any] = {"name": name}
+    for table, content in t.items():
+        if table == "colregs":
+            continue
+        for key, value in content.items():
+            values[field_of[f"{table}.{key}"]] = value
+    if "map_file" in values:
+        values["map_file"] = _map_file(values["map_file"], "map.file")
+        values["map_file"] = (base or Path(".")) / values["map_file"]
+    # the defaults take part in the checks of sizes (a file's `dt` against the default
+    # duration), then only the keys given are passed on
+    defaults = {f.name: f.default for f in fields(Scenario) if f.name in _SIZE_KEYS}
+    checked = _check_fields({**defaults, **values}, _toml_name)
+    checked = {k: checked[k] for k in values}
+    if t["colregs"]:
+        checked["colregs"] = _colregs(t["colregs"])
+    checked["moving_obstacles"] = _moving_specs(data.get("moving_obstacles", []))
+    return Scenario(**checked)
+
+
+def load_scenario(path: Path | str) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    path : path-like
+        The TOML file (UTF-8); a ``[map] file`` in it is relative to the file's folder.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    InputError
+        The file cannot be read, is not UTF-8 (the byte offset) or not TOML (the line), or a
+        key is unknown or has a bad value (:func:`scenario_from_dict`).
+    """
+    if not isinstance(path, str | Path):
+        raise InputError(f"`path` must be a path, got {show(path)}")
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise InputError(f"cannot read scenario {path}: {exc.strerror}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"scenario {path} is not valid TOML: {exc}") from exc
+    data = load_toml(path, "scenario")
     return scenario_from_dict(data, base=path.parent, name=path.stem)
