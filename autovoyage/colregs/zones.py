@@ -197,60 +197,106 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     >>> enc[0].situation, zones.contains(shapely.Point(20, 0)), zones.contains(shapely.Point(20, 25))
     ('crossing-give-way', True, False)
     """
-    out: list[Polygon] = []
+    result: list[Polygon] = []
     ds, m = settings.safety_distance, settings.margin
     inner = area.buffer(-passage) if area is not None else None
     for enc, other in zip(encounters, others, strict=True):
+        out: list[Polygon] = []  # this vessel's zones
         half_l, half_b = other.size[0] / 2, other.size[1] / 2
         e_along, e_across = own_extent(enc.course)
         back = -half_l - e_along - ds - m
         width = half_b + e_across + ds + m
         out.append(other.footprint())  # the thesis' inflated footprint
-        if not settings.enabled:
-            continue
-        # a vessel closing from astern is not swept ahead: the sweep would cover the own
-        # ship, which it has not reached yet, and leave it no cell to move to
-        reach = 0.0 if enc.risk and enc.situation == "overtaken" else other.speed * sweep
-        out.append(_box(other, back, half_l + reach + e_along + ds + m, width, width))
-        if not enc.act:
-            continue
-        a_own, _ = _along(other, own_position)
-        front = half_l + reach
-        back_long = back if inner is None else _entry(other, inner, back)
-        step, near = gap / 2, 0.5 + e_across
-        if enc.situation == "crossing-give-way":
-            a_x = _crossing(other, own_position, own_heading)
-            if a_x > 0:
-                out += _corridor(other, back_long, max(a_x + FAR, front), width, own_position,
-                                 step, near, 0)  # fmt: skip
-        elif enc.situation == "head-on":
-            # its whole track ahead, the own ship's way out only to its starboard (the
-            # other's port side), and the water on the other's starboard side
-            out += _corridor(other, back, max(a_own + FAR, front), width, own_position, step,
-                             near, -1)  # fmt: skip
-            end = max(a_own - step, front)
-            out.append(_box(other, back, end, -width, width + SIDE))  # its starboard side
-        elif enc.situation == "overtaking":
-            out.append(_box(other, back, front + 2 * width + 4.0, width, width))
-        elif enc.situation == "overtaken":
-            # its track ahead, but for the own ship's beam line (``step`` either way), so
-            # that the own ship can only step out of its way sideways
-            # (ahead of the own ship only so far: a track that crosses the leg at a fine
-            # angle would otherwise wall the own ship off from its target)
-            # (the way out is to its starboard side, which for a vessel from astern is the
-            # own starboard: never a turn to port towards a vessel crossing from port)
-            out += _corridor(other, back, a_own + gap + 2 * width, width, own_position, step,
-                             near, 1 if abs(enc.course) < np.pi / 2 else 0)  # fmt: skip
-        elif enc.situation == "crossing-stand-on":
-            a_x = _crossing(other, own_position, own_heading)
-            out += _corridor(other, back_long, max(a_x, 0.0) + FAR, width, own_position, step,
-                             near, 0)  # fmt: skip
-            if enc.bearing >= 0:
-                continue  # it is past, on the starboard side now: rule 17(c) no longer binds
-            g = np.array([np.cos(own_heading), np.sin(own_heading)])
-            port = np.array([g[1], -g[0]])
-            p = np.asarray(own_position, float)
-            lo = 0.5  # the own lane stays open; the water to port of it closes
-            out.append(Polygon([p + lo * port, p + lo * port + FAR * g,
-                                p + (lo + SIDE) * port + FAR * g, p + (lo + SIDE) * port]))
-    return [z for z in out if z.is_valid and not z.is_empty]
+        if settings.enabled:
+            _rule_zones(out, enc, other, own_position, own_heading, settings, sweep=sweep,
+                        gap=gap, inner=inner, back=back, width=width, e_along=e_along,
+                        e_across=e_across)  # fmt: skip
+            lane = _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
+                                width=width, e_along=e_along)  # fmt: skip
+            if lane is not None:
+                out = [z.difference(lane) for z in out]
+        result += out
+    return [z for z in result if z.is_valid and not z.is_empty]
+
+
+def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray,
+                 settings: ColregSettings, *, sweep: float, gap: float, width: float,
+                 e_along: float) -> Polygon | None:  # fmt: skip
+    """The lane out of the way of a vessel that would run down an own ship holding here.
+
+    The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
+    it then holds (a speed change) where the other vessel's outline will pass within the
+    safety distance in the next ``2 sweep`` seconds, holding is no longer a safe action.
+    The lane, a band across the other's track at the own ship (``gap / 2 + 1`` m either way
+    along it, never nearer its bow than the hull zone's own front), from the own ship out
+    to the near side of the track and past every zone of that vessel, is cut out of this
+    vessel's zones, so the landscape's way goes sideways out of its path. The side is the
+    one the own ship is on already: the lane never crosses the track ahead of the vessel.
+    None when a stationary own ship is in no such danger.
+    """
+    a_own, b_own = _along(other, own_position)
+    half_l = other.size[0] / 2
+    ds = settings.safety_distance
+    front = half_l + other.speed * 2 * sweep + e_along + ds
+    bow = half_l + e_along + ds + settings.margin
+    if not (abs(b_own) < width and bow < a_own < front):
+        return None
+    side = 1.0 if b_own > 0 else -1.0
+    half = gap / 2 + 1.0
+    lo, hi = max(a_own - half, bow), a_own + half
+    inner, outer = b_own - side * 0.5, side * (width + SIDE + 2.0)
+    return _box(other, lo, hi, -min(inner, outer), max(inner, outer))
+
+
+def _rule_zones(out: list[Polygon], enc: Encounter, other: MovingObstacle,
+                own_position: FloatArray, own_heading: float, settings: ColregSettings, *,
+                sweep: float, gap: float, inner: Polygon | None, back: float, width: float,
+                e_along: float, e_across: float) -> None:  # fmt: skip
+    """Append the hull zone and the rule's zones of one vessel to ``out`` (module doc)."""
+    ds, m = settings.safety_distance, settings.margin
+    half_l = other.size[0] / 2
+    # a vessel closing from astern is not swept ahead: the sweep would cover the own
+    # ship, which it has not reached yet, and leave it no cell to move to
+    reach = 0.0 if enc.risk and enc.situation == "overtaken" else other.speed * sweep
+    out.append(_box(other, back, half_l + reach + e_along + ds + m, width, width))
+    if not enc.act:
+        return
+    a_own, _ = _along(other, own_position)
+    front = half_l + reach
+    back_long = back if inner is None else _entry(other, inner, back)
+    step, near = gap / 2, 0.5 + e_across
+    if enc.situation == "crossing-give-way":
+        a_x = _crossing(other, own_position, own_heading)
+        if a_x > 0:
+            out += _corridor(other, back_long, max(a_x + FAR, front), width, own_position,
+                             step, near, 0)  # fmt: skip
+    elif enc.situation == "head-on":
+        # its whole track ahead, the own ship's way out only to its starboard (the
+        # other's port side), and the water on the other's starboard side
+        out += _corridor(other, back, max(a_own + FAR, front), width, own_position, step,
+                         near, -1)  # fmt: skip
+        end = max(a_own - step, front)
+        out.append(_box(other, back, end, -width, width + SIDE))  # its starboard side
+    elif enc.situation == "overtaking":
+        out.append(_box(other, back, front + 2 * width + 4.0, width, width))
+    elif enc.situation == "overtaken":
+        # its track ahead, but for the own ship's beam line (``step`` either way), so
+        # that the own ship can only step out of its way sideways
+        # (ahead of the own ship only so far: a track that crosses the leg at a fine
+        # angle would otherwise wall the own ship off from its target)
+        # (the way out is to its starboard side, which for a vessel from astern is the
+        # own starboard: never a turn to port towards a vessel crossing from port)
+        out += _corridor(other, back, a_own + gap + 2 * width, width, own_position, step,
+                         near, 1 if abs(enc.course) < np.pi / 2 else 0)  # fmt: skip
+    elif enc.situation == "crossing-stand-on":
+        a_x = _crossing(other, own_position, own_heading)
+        out += _corridor(other, back_long, max(a_x, 0.0) + FAR, width, own_position, step,
+                         near, 0)  # fmt: skip
+        if enc.bearing >= 0:
+            return  # it is past, on the starboard side now: rule 17(c) no longer binds
+        g = np.array([np.cos(own_heading), np.sin(own_heading)])
+        port = np.array([g[1], -g[0]])
+        p = np.asarray(own_position, float)
+        lo = 0.5  # the own lane stays open; the water to port of it closes
+        out.append(Polygon([p + lo * port, p + lo * port + FAR * g,
+                            p + (lo + SIDE) * port + FAR * g, p + (lo + SIDE) * port]))
