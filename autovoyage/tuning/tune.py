@@ -17,12 +17,22 @@ Methods
   voyages.
 - ``"nelder-mead"``: scipy's derivative-free simplex directly on the summed voyage cost, every
   evaluation one full generated-C voyage per scenario.
+
+Parallel evaluation
+-------------------
+Every batch of per-scenario work (the voyages of one cost evaluation, the twins' J and
+gradients of one L-BFGS-B step) goes through ``map_fn(func, items)``, the builtin ``map`` by
+default. A ``map_fn`` that runs ``func`` elsewhere (``autovoyage.sweep.robust.client_map``:
+Dask workers) gives the same result to the last bit: the items and ``func`` are plain,
+picklable data and module-level functions, the results come back in the order of the items
+and are summed here in that order.
 """
 
 from __future__ import annotations
 
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -37,9 +47,12 @@ from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
 from autovoyage.types import FloatArray
 
-__all__ = ["ScenarioCost", "TuningResult", "tune", "voyage_cost"]
+__all__ = ["MapFunction", "ScenarioCost", "TuningResult", "tune", "voyage_cost"]
 
 WEIGHTS = (1.0, 1.0, 0.1)
+
+#: ``map_fn(func, items) -> list``: ``func`` applied to every item, results in their order.
+MapFunction = Callable[[Callable, Iterable], Iterable]
 
 
 @dataclass(frozen=True)
@@ -164,6 +177,50 @@ def _surrogate(law: str, steps: int, n_segments: int) -> GeneratedFunction:
     return runtime_generated(sym.rollout_cost(law, steps, n_segments))
 
 
+_TWINS: dict[tuple[str, int, int], GeneratedFunction] = {}
+_TWIN_LOCK = threading.Lock()  # a twin's buffers are shared: one call at a time per process
+
+
+def _twin_call(law: str, steps: int, n_segments: int, theta: FloatArray,
+               consts: tuple) -> tuple[float, FloatArray]:  # fmt: skip
+    """J and dJ/dtheta of the twin of that shape, built (or taken from the cache) once."""
+    with _TWIN_LOCK:
+        key = (law, steps, n_segments)
+        if key not in _TWINS:
+            _TWINS[key] = _surrogate(law, steps, n_segments)
+        J, dJ = _TWINS[key](theta, *consts)
+    return float(J[0, 0]), dJ.ravel()
+
+
+@dataclass(frozen=True)
+class _VoyageJob:
+    """One scenario's voyage with given gains (an item of ``map_fn``: plain data)."""
+
+    scenario: Scenario
+    gains: tuple  # (backstepping, pid, observer)
+    weights: tuple
+    twin: bool  # also return what the scenario's twin is built from
+
+
+def _voyage_job(job: _VoyageJob) -> tuple[float, tuple | None]:
+    """The voyage's cost J and, if asked, (steps, segments, X0, C) of its twin (None: no step)."""
+    b, p, o = job.gains
+    r = simulate_voyage(job.scenario, backstepping=b, pid=p, observer=o, progress=False)
+    cost = voyage_cost(r, job.weights)
+    if not job.twin:
+        return cost, None
+    steps = r.X.shape[1] - 1
+    if steps < 1:
+        return cost, None
+    C = np.column_stack([seg.c for seg in r.path.segments])
+    return cost, (steps, len(r.path.segments), r.X[:, 0].copy(), C)
+
+
+def _twin_job(job: tuple) -> tuple[float, FloatArray]:
+    """An item of ``map_fn``: (law, steps, segments, theta, consts) -> (J, dJ/dtheta)."""
+    return _twin_call(*job)
+
+
 def _scenario_list(scenarios: Scenario | Sequence[Scenario]) -> list[Scenario]:
     scns = [scenarios] if isinstance(scenarios, Scenario) else list(scenarios)
     if not scns:
@@ -191,6 +248,7 @@ def tune(
     method: str = "gradient", horizon: float | None = None, maxiter: int = 30,
     weights: tuple = WEIGHTS, backstepping: BacksteppingGains | None = None,
     pid: PIDGains | None = None, observer: ObserverGains | None = None,
+    map_fn: MapFunction | None = None,
 ) -> TuningResult:  # fmt: skip
     """Tune the law's gains on the summed cost of ``scenarios`` (each its first ``horizon`` s).
 
@@ -210,6 +268,11 @@ def tune(
         Cost weights [w_pos, w_psi, w_tau].
     backstepping, pid, observer : gain dataclasses, optional
         Starting gains (the observer's and kappa1 are kept, not tuned).
+    map_fn : callable, optional
+        ``map_fn(func, items)`` returning ``[func(item) for item in items]`` in order, however
+        it computes them (default the builtin ``map``, in this process); every batch of
+        voyages and twin evaluations goes through it (see "Parallel evaluation" in the module
+        docstring). The result does not depend on it.
 
     Returns
     -------
@@ -259,17 +322,19 @@ def tune(
     def gains_of(theta: FloatArray) -> tuple:
         return unpack_gains(sym.theta_to_gains(np.asarray(theta, dtype=float), gains0, law))
 
-    def run_all(theta: FloatArray) -> tuple[list[float], list[VoyageResult]]:
-        b, p, o = gains_of(theta)
-        results = [simulate_voyage(s, backstepping=b, pid=p, observer=o, progress=False)
-                   for s in scns]  # fmt: skip
-        return [voyage_cost(r, weights) for r in results], results
+    mapper = map if map_fn is None else map_fn
+
+    def run_all(theta: FloatArray, twin: bool = False) -> tuple[list[float], list]:
+        gains = gains_of(theta)
+        jobs = [_VoyageJob(s, gains, tuple(weights), twin) for s in scns]
+        out = list(mapper(_voyage_job, jobs))
+        return [c for c, _ in out], [t for _, t in out]
 
     def run(theta: FloatArray) -> float:
         return float(sum(run_all(theta)[0]))
 
     theta0 = sym.gains_to_theta(gains0, law)
-    costs0, nominals = run_all(theta0)
+    costs0, shapes = run_all(theta0, twin=method == "gradient")
     cost0 = float(sum(costs0))
     history: list[float] = [cost0]
     bounds = [(t - np.log(20.0), t + np.log(20.0)) for t in theta0]
@@ -289,29 +354,31 @@ def tune(
                        callback=lambda xk: history.append(f(xk)))  # fmt: skip
         theta, n_eval = np.clip(res.x, lo, hi), evals[0]
     else:
-        twins = []  # (F, consts) per scenario whose nominal voyage took at least one step
-        for s, nominal in zip(scns, nominals, strict=True):
-            steps = nominal.X.shape[1] - 1
-            if steps < 1:
+        twins = []  # (steps, segments, consts) per scenario whose nominal voyage took a step
+        for s, shape in zip(scns, shapes, strict=True):
+            if shape is None:
                 twins.append(None)
                 continue
-            segments = nominal.path.segments
-            C = np.column_stack([seg.c for seg in segments])
-            consts = (nominal.X[:, 0], C, s.speed, np.asarray(s.current, float), s.dt, gains0,
-                      weights)  # fmt: skip
-            twins.append((_surrogate(law, steps, len(segments)), consts))
+            steps, n_seg, X0, C = shape
+            consts = (X0, C, s.speed, np.asarray(s.current, float), s.dt, gains0, weights)
+            twins.append((steps, n_seg, consts))
+            if map_fn is not None:  # build each shape here first: workers sharing the
+                _twin_call(law, steps, n_seg, theta0, consts)  # cache find it compiled
         count = [0]
 
         def twin_costs(theta: FloatArray) -> tuple[list[float | None], FloatArray]:
+            jobs = [(law, t[0], t[1], np.asarray(theta, dtype=float), t[2])
+                    for t in twins if t is not None]  # fmt: skip
+            answers = iter(list(mapper(_twin_job, jobs)))
             Js: list[float | None] = []
             grad = np.zeros(theta0.size)
             for twin in twins:
                 if twin is None:
                     Js.append(None)
                     continue
-                J, dJ = twin[0](theta, *twin[1])
-                Js.append(float(J[0, 0]))
-                grad += dJ.ravel()
+                J, dJ = next(answers)
+                Js.append(J)
+                grad += dJ
             return Js, grad
 
         def fg(theta: FloatArray) -> tuple[float, FloatArray]:

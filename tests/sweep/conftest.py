@@ -39,3 +39,15 @@ def write_sweep(tmp_path: Path, base: Path):
         return path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def client():
+    """A LocalCluster of 2 worker processes (one thread each) and its client, for the session."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address="127.0.0.1:0")  # fmt: skip
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
