@@ -6,7 +6,7 @@ They are read from and written to TOML, one table each (``[backstepping]``, ``[p
 
 from __future__ import annotations
 
-import tomllib
+import numbers
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any, Self
@@ -15,6 +15,7 @@ import numpy as np
 import tomli_w
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import load_toml, real, show, suggest
 from autovoyage.symbolic.layout import GAINS
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
@@ -31,12 +32,28 @@ __all__ = [
 
 
 def _vector3(value: object, name: str, *, positive: bool = True) -> tuple[float, float, float]:
-    arr = np.asarray(value, dtype=float).reshape(-1)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"gain `{name}` must be 3 finite numbers (a diagonal), got {value!r}")
+    items = value.tolist() if isinstance(value, np.ndarray) else value
+    if (not isinstance(items, list | tuple) or len(items) != 3
+            or not all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in items)
+            or not all(np.isfinite(float(v)) for v in items)):  # fmt: skip
+        raise InputError(f"gain `{name}` must be 3 finite numbers (a diagonal), got "
+                         f"{show(value)}")  # fmt: skip
+    arr = np.array([float(v) for v in items])
     if positive and not np.all(arr > 0):
         raise InputError(f"gain `{name}` must be positive definite (all > 0), got {arr.tolist()}")
     return (float(arr[0]), float(arr[1]), float(arr[2]))
+
+
+def _scalar(value: object, name: str, *, positive: bool = False) -> float:
+    """A scalar gain: a finite real >= 0 (> 0 with ``positive``), not a bool or a string."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if ok:
+        x = float(value)
+        ok = bool(np.isfinite(x)) and (x > 0 if positive else x >= 0)
+    if not ok:
+        bound = "positive" if positive else ">= 0"
+        raise InputError(f"gain `{name}` must be {bound} (a finite number), got {show(value)}")
+    return x
 
 
 class _Gains:
@@ -48,10 +65,13 @@ class _Gains:
     def from_dict(cls, data: dict[str, Any]) -> Self:
         """Build from a TOML table; unknown keys are an error that names them."""
         known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
-        unknown = sorted(set(data) - known)
+        if not isinstance(data, dict):
+            raise InputError(f"[{cls.TABLE}] must be a table, got {show(data)}")
+        unknown = sorted(set(data) - known, key=str)
         if unknown:
             raise InputError(
-                f"unknown key(s) {unknown} in [{cls.TABLE}]; expected some of {sorted(known)}"
+                f"unknown key(s) {unknown} in [{cls.TABLE}]{suggest(unknown[0], known)}; "
+                f"expected some of {sorted(known)}"
             )
         return cls(**data)
 
@@ -91,10 +111,7 @@ class BacksteppingGains(_Gains):
         object.__setattr__(self, "K1", _vector3(self.K1, "K1"))
         object.__setattr__(self, "K2", _vector3(self.K2, "K2"))
         for name in ("kappa1", "mu"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise InputError(f"gain `{name}` must be >= 0, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, _scalar(getattr(self, name), name))
 
 
 @dataclass(frozen=True)
@@ -152,15 +169,15 @@ class PIDGains(_Gains):
         InputError
             ``omega`` is not positive and finite.
         """
-        if not (np.isfinite(omega) and omega > 0):
-            raise InputError(f"`omega` must be positive, got {omega!r}")
+        omega = real(omega, "omega", lo=0, lo_open=True, unit="rad/s")
         return cls(Kp=(3 * omega**2,) * 3, Ki=(omega**3,) * 3, Kd=(3 * omega,) * 3)
 
 
 def _observer_rule(omega: float, params: CSADParameters | None = None) -> tuple[tuple, ...]:
     """(K2, K3, K4) placing each axis' error dynamics at a triple pole -omega; see below."""
-    if not (np.isfinite(omega) and omega > 0):
-        raise InputError(f"`omega` must be positive, got {omega!r}")
+    omega = real(omega, "omega", lo=0, lo_open=True, unit="rad/s")
+    if params is not None and not isinstance(params, CSADParameters):
+        raise InputError(f"`params` must be CSADParameters, got {show(params)}")
     p = params or CSADParameters()
     m, d = np.diag(p.M()), np.diag(p.D())
     k2 = 3 * omega - d / m
@@ -200,8 +217,7 @@ class ObserverGains(_Gains):
     def __post_init__(self) -> None:
         for name in ("K2", "K3", "K4", "T"):
             object.__setattr__(self, name, _vector3(getattr(self, name), name))
-        if not (np.isfinite(self.t_resume) and self.t_resume > 0):
-            raise InputError(f"`t_resume` must be positive, got {self.t_resume!r}")
+        object.__setattr__(self, "t_resume", _scalar(self.t_resume, "t_resume", positive=True))
 
     @classmethod
     def from_bandwidth(
@@ -236,6 +252,7 @@ class ObserverGains(_Gains):
             ``omega`` is not positive and finite.
         """
         k2, k3, k4 = _observer_rule(omega, params)
+        T = real(T, "T", lo=0, lo_open=True, unit="s")
         return cls(K2=k2, K3=k3, K4=k4, T=(T, T, T))
 
 
@@ -260,14 +277,27 @@ def read_gains(path: Path | str, cls: type[_Gains]) -> Any:
         The file cannot be read or parsed, the entry is not a table, or it has unknown keys
         or invalid gains.
     """
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"cannot read gains file {path}: {exc}") from exc
+    if not (isinstance(cls, type) and issubclass(cls, _Gains) and cls.TABLE):
+        raise InputError(f"`cls` must be BacksteppingGains, PIDGains or ObserverGains, got "
+                         f"{show(cls)}")  # fmt: skip
+    if not isinstance(path, str | Path):
+        raise InputError(f"`path` must be a path, got {show(path)}")
+    data = load_toml(path, "gains file")
+    unknown = sorted(set(data) - set(TABLES), key=str)
+    if unknown:
+        hint = suggest(unknown[0], TABLES)
+        hint = hint.replace("mean ", "mean [").replace("?", "]?") if hint else ""
+        raise InputError(f"gains file {path}: unknown table `[{unknown[0]}]`{hint} (a gains "
+                         f"file holds {', '.join(f'[{t}]' for t in TABLES)})")  # fmt: skip
     table = data.get(cls.TABLE, {})
     if not isinstance(table, dict):
-        raise InputError(f"[{cls.TABLE}] in {path} must be a table")
-    return cls.from_dict(table)
+        raise InputError(f"gains file {path}: [{cls.TABLE}] must be a table, got "
+                         f"`{cls.TABLE}` = {show(table)}")  # fmt: skip
+    try:
+        return cls.from_dict(table)
+    except InputError as exc:
+        where = "" if f"[{cls.TABLE}]" in str(exc) else f" [{cls.TABLE}]"
+        raise InputError(f"gains file {path}{where}: {exc}") from None
 
 
 def write_gains(path: Path | str, *gains: _Gains) -> None:
@@ -282,6 +312,8 @@ def write_gains(path: Path | str, *gains: _Gains) -> None:
     """
     Path(path).write_text(tomli_w.dumps({g.TABLE: g.to_dict() for g in gains}))
 
+
+TABLES = ("backstepping", "pid", "observer")  # the tables of a gains file
 
 # The gain vector of the closed-loop step: each dataclass's fields under their own names,
 # the observer's with the prefix "obs_" (layout GAINS).
@@ -342,7 +374,10 @@ def unpack_gains(vector: FloatArray) -> tuple[BacksteppingGains, PIDGains, Obser
     InputError
         The vector has the wrong size, or a gain is not valid (e.g. not positive).
     """
-    v = np.asarray(vector, dtype=float).reshape(-1)
+    try:
+        v = np.asarray(vector, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"a gain vector must be {GAINS.size} numbers, got {show(vector)}") from None
     if v.size != GAINS.size:
         raise InputError(f"a gain vector has {GAINS.size} elements, got {v.size}")
     out = []
