@@ -43,14 +43,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="run voyages whose row records a failure again")  # fmt: skip
     p.add_argument("--no-plots", action="store_true", help="skip parameters.png, errors.png")
     tune = p.add_argument_group(
-        "robust tuning", "--tune tunes the law's gains on the mean cost over the sweep's "
-        "voyages instead (in this process; writes gains.toml, tuning.json, convergence.png)")
+        "robust tuning", "--tune tunes the law's gains on the mean voyage cost over the "
+        "sweep's runs instead of writing the table: every batch of voyages (and, with the "
+        "gradient method, of the runs' exact gradients) runs on the same Dask workers "
+        "(--workers, --scheduler, --task-size; --workers 0: in this process); writes "
+        "gains.toml, tuning.json and convergence.png into --out")  # fmt: skip
     tune.add_argument("--tune", action="store_true", help="tune gains over the sweep")
-    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="gradient")
-    tune.add_argument("--law", choices=("backstepping", "pid"), default=None)
+    tune.add_argument("--method", choices=("gradient", "nelder-mead"), default="gradient",
+                      help="as `autovoyage tune --method`")  # fmt: skip
+    tune.add_argument("--law", choices=("backstepping", "pid"), default=None,
+                      help="law to tune (default: the runs', which must agree)")  # fmt: skip
     tune.add_argument("--horizon", type=float, default=None, metavar="S",
                       help="tune on the first S seconds of each voyage")  # fmt: skip
     tune.add_argument("--maxiter", type=int, default=30, help="optimiser iterations")
+    tune.add_argument("--weights", type=float, nargs=3, default=None,
+                      metavar=("W_POS", "W_PSI", "W_TAU"),
+                      help="cost weights (default 1 1 0.1)")  # fmt: skip
     p.set_defaults(run=_run)
 
 
@@ -58,13 +66,33 @@ def _tune(args: argparse.Namespace, spec) -> int:  # noqa: ANN001 - a SweepSpec
     from autovoyage.sweep.robust import tune_over_sweep
     from autovoyage.tuning.report import write_tuning
 
-    r = tune_over_sweep(spec, law=args.law, method=args.method, horizon=args.horizon,
-                        maxiter=args.maxiter)  # fmt: skip
+    laws = {spec.scenario(run).law for run in spec.runs}
+    if args.law is None and len(laws) > 1:
+        raise InputError(f"`--law`: the sweep's runs use {' and '.join(sorted(laws))}; choose "
+                         "one with --law")  # fmt: skip
+    dt = max(spec.scenario(run).dt for run in spec.runs)
+    if args.horizon is not None and args.horizon < 2 * dt:
+        raise InputError(f"`--horizon` {args.horizon:g} s is shorter than two steps of the "
+                         f"runs (dt = {dt:g} s): there is nothing to tune over")  # fmt: skip
+    weights = None if args.weights is None else tuple(args.weights)
+    client = cluster = None
+    if args.workers != 0:
+        client, cluster = _client(args)
+    try:
+        r = tune_over_sweep(spec, law=args.law, method=args.method, horizon=args.horizon,
+                            maxiter=args.maxiter, weights=weights, client=client,
+                            task_size=args.task_size)  # fmt: skip
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
     write_tuning(r.result, args.out, argv=args.argv, sources=r.sources)
-    print(f"{r.result.law} gains by {r.result.method} over {r.runs} voyages of {spec.name}: "
-          f"mean cost {r.mean_before:.4g} -> {r.mean_after:.4g} in {r.result.iterations} "
-          f"iterations, {r.result.wall_time_s:.1f} s; wrote {args.out}/gains.toml, tuning.json, "
-          "convergence.png")  # fmt: skip
+    where = "in this process" if client is None else f"on {r.workers} worker(s)"
+    print(f"{r.result.law} gains by {r.result.method} over {r.runs} voyages of {spec.name} "
+          f"{where}: mean cost {r.mean_before:.4g} -> {r.mean_after:.4g} in "
+          f"{r.result.iterations} iterations, {r.result.wall_time_s:.1f} s; wrote "
+          f"{args.out}/gains.toml, tuning.json, convergence.png")  # fmt: skip
     return 0
 
 
@@ -78,7 +106,7 @@ def _client(args: argparse.Namespace):  # noqa: ANN202 - distributed is imported
         try:
             return Client(args.scheduler, timeout="20s"), None
         except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"`--scheduler`: cannot connect to {args.scheduler}: {exc}") from None
+            raise InputError(f"`--scheduler`: cannot connect to {args.scheduler!r}: {exc}") from None
     import os
 
     n = args.workers or os.cpu_count() or 1
@@ -94,14 +122,26 @@ def _run(args: argparse.Namespace) -> int:
     from autovoyage.sweep.runner import pending_runs, run_sweep
     from autovoyage.sweep.spec import load_sweep
 
+    import os
+
+    from autovoyage.tuning.command import check_out_folder, check_tuning_options
+
     if args.workers is not None and args.workers < 0:
         raise InputError(f"`--workers` must be >= 0, got {args.workers}")
+    cpus = os.cpu_count() or 1
+    if args.workers is not None and args.workers > max(64, 4 * cpus):
+        raise InputError(f"`--workers` {args.workers} is more than {max(64, 4 * cpus)} local "
+                         f"processes ({cpus} CPUs here); for a larger cluster start one and "
+                         "pass --scheduler")  # fmt: skip
     if args.task_size is not None and args.task_size < 1:
         raise InputError(f"`--task-size` must be >= 1, got {args.task_size}")
     if args.scheduler is not None and args.workers is not None:
         raise InputError("`--workers` and `--scheduler` exclude each other: the scheduler's "
                          "cluster has its own workers")  # fmt: skip
+    if args.tune:
+        check_tuning_options(args.horizon, args.maxiter, args.weights)
     spec = load_sweep(args.sweep)  # validated before any cluster starts
+    check_out_folder(args.out)
     if args.tune:
         return _tune(args, spec)
     t0 = time.perf_counter()

@@ -31,6 +31,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +46,8 @@ from autovoyage.sweep.keys import is_variable, parse_key, set_key
 
 __all__ = ["SweepRun", "SweepSpec", "load_sweep", "sweep_from_dict"]
 
+#: The most runs one sweep file may expand to (each is validated when the file is loaded).
+MAX_RUNS = 100_000
 _SWEEP_KEYS = {"scenario", "samples", "seed", "gains", "uniform", "grid", "derived", "name"}
 _RESERVED = {"run", "sample", "pi", "gains"}  # names a variable may not take (gains: grid only)
 
@@ -294,6 +297,11 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     gains = _gains_path(sw["gains"], folder, "sweep.gains") if "gains" in sw else None
     if gains is not None and "gains" in tables["grid"]:
         raise InputError("`sweep.gains` and `sweep.grid.gains` exclude each other")
+    total = int(samples) * math.prod(len(values) for _, values in grid)
+    if total > MAX_RUNS:
+        raise InputError(f"the sweep has {total} runs (`sweep.samples` = {int(samples)} x "
+                         f"{total // int(samples)} grid points), more than {MAX_RUNS}; split "
+                         "it into several sweep files")  # fmt: skip
     runs = _expand(base, scenario_path, int(samples), int(seed), uniform, tuple(grid),
                    tuple(derived), gains, name)  # fmt: skip
     return SweepSpec(name, scenario_path, base, int(samples), int(seed), uniform, tuple(grid),

@@ -3,9 +3,80 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import tempfile
 from pathlib import Path
 
-__all__ = ["add_parser"]
+from autovoyage.errors import InputError
+
+__all__ = ["add_parser", "check_out_folder", "check_tuning_options"]
+
+
+def check_out_folder(path: Path, option: str = "--out") -> None:
+    """Refuse a results folder that cannot be written, before any work; create it.
+
+    Parameters
+    ----------
+    path : Path
+        The folder (created with its parents if missing).
+    option : str, optional
+        The option that named it, for the message.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a file, lies under a file, or its folder cannot be written (the probe
+        file cannot be created): one line naming the folder.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"`{option}` {path} is a file, not a folder")
+    above = path
+    while not above.exists() and above != above.parent:
+        above = above.parent
+    if above.exists() and not above.is_dir():
+        raise InputError(f"`{option}` {path} lies under {above}, which is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=path, prefix=".autovoyage-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        where = path if path.is_dir() else above
+        raise InputError(f"`{option}` {path}: cannot write into the folder {where}: "
+                         f"{exc.strerror or exc}") from None  # fmt: skip
+
+
+def check_tuning_options(horizon: float | None, maxiter: int,
+                         weights: list[float] | None) -> None:  # fmt: skip
+    """Refuse tuning options that name no tuning, in one line naming the option.
+
+    Parameters
+    ----------
+    horizon : float or None
+        ``--horizon`` [s]: positive and finite.
+    maxiter : int
+        ``--maxiter``: at least 1.
+    weights : list of float or None
+        ``--weights``: three finite numbers >= 0, not all 0.
+
+    Raises
+    ------
+    InputError
+        The first bad option, with its value.
+    """
+    if horizon is not None and not (math.isfinite(horizon) and horizon > 0):
+        raise InputError(f"`--horizon` must be a positive, finite number of seconds, got "
+                         f"{horizon:g}")  # fmt: skip
+    if maxiter < 1:
+        raise InputError(f"`--maxiter` must be an iteration count >= 1, got {maxiter}")
+    if weights is not None:
+        text = " ".join(f"{w:g}" for w in weights)
+        if not all(math.isfinite(w) and w >= 0 for w in weights):
+            raise InputError(f"`--weights` must be three finite numbers >= 0, got {text}")
+        if not any(w > 0 for w in weights):
+            raise InputError(f"`--weights` {text} make every cost 0: give one > 0")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -20,7 +91,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "tune", help="tune controller gains on the summed cost of a set of scenarios",
         description="Tune the law's gains by optimisation on the sum of the voyage costs of "
         "the scenario files and of --random N random voyages; writes gains.toml, tuning.json "
-        "(the command line, scenarios, gains and costs before and after) and convergence.png.",
+        "(the command line, scenarios, gains and costs before and after) and convergence.png. To "
+        "tune on the mean cost over a sweep file's family of voyages, with the voyages run in "
+        "parallel on Dask, use `autovoyage sweep SWEEP.toml --tune`.",
     )  # fmt: skip
     tune.add_argument("scenario", type=Path, nargs="+", metavar="SCENARIO.toml",
                       help="scenario files, tuned on together")  # fmt: skip
@@ -48,27 +121,36 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     import hashlib
 
-    from autovoyage.errors import InputError
     from autovoyage.sim.scenario import load_scenario
     from autovoyage.tuning.report import write_tuning
     from autovoyage.tuning.tune import tune
 
     if args.random < 0:
         raise InputError(f"`--random` must be a count >= 0, got {args.random}")
+    if args.random_seed < 0:
+        raise InputError(f"`--random-seed` must be a seed >= 0, got {args.random_seed}")
+    check_tuning_options(args.horizon, args.maxiter, args.weights)
     scns = [load_scenario(p) for p in args.scenario]
     sources: list[dict] = [{"file": str(p), "sha256": hashlib.sha256(p.read_bytes()).hexdigest()}
                            for p in args.scenario]  # fmt: skip
+    laws = {s.law for s in scns}
+    if args.law is None and len(laws) > 1:
+        named = ", ".join(f"{p}: {s.law}" for p, s in zip(args.scenario, scns, strict=True))
+        raise InputError(f"`--law`: the scenarios' laws differ ({named}); choose one with --law")
+    if args.horizon is not None:
+        dt = max(s.dt for s in scns)
+        if args.horizon < 2 * dt:
+            raise InputError(f"`--horizon` {args.horizon:g} s is shorter than two steps of the "
+                             f"scenarios (dt = {dt:g} s): there is nothing to tune over")
+    check_out_folder(args.out)
     if args.random:
         from autovoyage.sim.random_voyages import random_voyage
 
-        laws = {s.law for s in scns}
         law = args.law or (laws.pop() if len(laws) == 1 else None)
         kw = {"law": law} if law else {}
         for seed in range(args.random_seed, args.random_seed + args.random):
             scns.append(random_voyage(seed, **kw))
             sources.append({"random_voyage": {"seed": seed, **kw}})
-    if args.weights is not None and not all(w >= 0 and w == w for w in args.weights):
-        raise InputError(f"`--weights` must be three numbers >= 0, got {args.weights}")
     weights = {} if args.weights is None else {"weights": tuple(args.weights)}
     result = tune(scns, law=args.law, method=args.method, horizon=args.horizon,
                   maxiter=args.maxiter, **weights)  # fmt: skip

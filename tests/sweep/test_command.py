@@ -28,15 +28,39 @@ def test_bad_usage_exits_2(write_sweep):
         ("", ["--workers", "-1"], "--workers"),
         ("", ["--task-size", "0"], "--task-size"),
         ("", ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+        ("", ["--workers", "100000"], "`--workers` 100000 is more than"),
+        ("", ["--scheduler", "nonsense"], "`--scheduler`: cannot connect to 'nonsense'"),
+        ("", ["--out", "{tmp}/afile"], "`--out` {tmp}/afile is a file, not a folder"),
+        ("", ["--out", "{tmp}/afile/x"], "`--out` {tmp}/afile/x lies under {tmp}/afile, which"),
+        ("samples = 200001\n", [], "the sweep has 200001 runs"),
+        ('samples = 2.5\n', [], "`sweep.samples` must be a whole number >= 1, got 2.5"),
+        ('seed = -1\n', [], "`sweep.seed` must be a whole number >= 0, got -1"),
+        ('bogus = 1\n', [], "unknown key `sweep.bogus`"),
+        ('[sweep.uniform]\n"environment.current" = [1.0]\n', [],
+         'sweep.uniform."environment.current"'),
+        ('[sweep.grid]\n"sensors.position_noise" = []\n', [], 'sweep.grid."sensors.position_noise"'),
+        ('[sweep.derived]\n"sensors.seed" = "nope + 1"\n', [], "unknown name `nope`"),
+        ("", ["--tune", "--horizon", "nan"], "`--horizon` must be a positive, finite number"),
+        ("", ["--tune", "--horizon", "-1"], "`--horizon` must be a positive, finite number"),
+        ("", ["--tune", "--horizon", "0.01"], "`--horizon` 0.01 s is shorter than two steps"),
+        ("", ["--tune", "--maxiter", "0"], "`--maxiter` must be an iteration count >= 1, got 0"),
+        ("", ["--tune", "--weights", "1", "nan", "1"], "`--weights` must be three finite"),
+        ('[sweep.grid]\n"control.law" = ["pid", "backstepping"]\n', ["--tune"],
+         "`--law`: the sweep's runs use backstepping and pid"),
     ],
 )
 def test_bad_input_is_one_line_naming_it_exit_1(write_sweep, tmp_path, capsys, body, args,
                                                 names):
-    code = main(["sweep", str(write_sweep(body)), "--out", str(tmp_path / "out"), *args])
-    err = capsys.readouterr().err
+    (tmp_path / "afile").write_text("x")
+    args = [a.format(tmp=tmp_path) for a in args]
+    out = [] if "--out" in args else ["--out", str(tmp_path / "out")]
+    code = main(["sweep", str(write_sweep(body)), *out, *args])
+    captured = capsys.readouterr()
     assert code == 1
-    assert err.startswith("autovoyage: error: ") and err.count("\n") == 1
-    assert names in err
+    assert captured.err.startswith("autovoyage: error: ") and captured.err.count("\n") == 1
+    assert names.format(tmp=tmp_path) in captured.err
+    assert "Traceback" not in captured.err and captured.out == ""
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
 @pytest.mark.slow
@@ -67,11 +91,30 @@ def test_tune_over_a_sweep_reports_the_mean_cost(write_sweep, tmp_path, capsys):
     sweep = write_sweep('[sweep.grid]\n"environment.current" = [[0.0, 0.0], [0.01, 0.0]]\n')
     out = tmp_path / "tune"
     code = main(["sweep", str(sweep), "--tune", "--method", "nelder-mead", "--horizon", "2",
-                 "--maxiter", "1", "--out", str(out)])
+                 "--maxiter", "1", "--out", str(out), "--workers", "0"])
     assert code == 0, capsys.readouterr().err
     info = json.loads((out / "tuning.json").read_text())
     assert [s["run"] for s in info["scenarios"]] == [0, 1]
     assert info["cost_after"] <= info["cost_before"]
     mean = f"mean cost {info['cost_before'] / 2:.4g} -> {info['cost_after'] / 2:.4g}"
-    assert mean in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert mean in printed and "in this process" in printed
     assert (out / "gains.toml").is_file()
+
+
+@pytest.mark.slow
+def test_tune_over_a_sweep_on_two_workers_gives_the_serial_gains(write_sweep, tmp_path, capsys):
+    sweep = write_sweep('samples = 3\n[sweep.uniform]\n'
+                        '"environment.current" = [[-0.01, -0.01], [0.01, 0.01]]\n')
+    info = {}
+    for workers in ("0", "2"):
+        out = tmp_path / f"tune-{workers}"
+        code = main(["sweep", str(sweep), "--tune", "--horizon", "3", "--maxiter", "2",
+                     "--out", str(out), "--workers", workers])  # fmt: skip
+        assert code == 0, capsys.readouterr().err
+        info[workers] = json.loads((out / "tuning.json").read_text())
+    assert "on 2 worker(s)" in capsys.readouterr().out
+    assert info["2"]["cost_after"] == pytest.approx(info["0"]["cost_after"], rel=1e-9)
+    assert info["2"]["history"] == pytest.approx(info["0"]["history"], rel=1e-9)
+    assert info["2"]["gains_after"] == info["0"]["gains_after"]
+    assert info["0"]["cost_after"] < info["0"]["cost_before"]
