@@ -109,8 +109,18 @@ def load_toml(path: Path | str, what: str) -> dict[str, Any]:
         raise InputError(f"{what} {path} is nested too deeply to read") from None
 
 
-def load_json(path: Path | str, what: str) -> Any:
+def load_json(path: Path | str, what: str, *, constants: bool = False) -> Any:
     """Return a JSON file's document, read as UTF-8 (strict: no NaN or Infinity).
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    what : str
+        What it is, for the message.
+    constants : bool, optional
+        Read ``NaN``, ``Infinity`` and ``-Infinity`` as floats (for a caller that refuses
+        them naming their key) instead of refusing the file.
 
     Raises
     ------
@@ -123,6 +133,8 @@ def load_json(path: Path | str, what: str) -> Any:
         raise InputError(f"{what} {path} is empty")
 
     def constant(name: str) -> float:
+        if constants:
+            return float(name.replace("Infinity", "inf"))
         raise InputError(f"{what} {path} holds {name}, which is not JSON; write a number")
 
     try:

@@ -30,6 +30,7 @@ no speed above g_min u_d can fly, has a large slack.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +47,11 @@ __all__ = ["ProfilePlan", "SpeedLimits", "curvature", "plan_profile", "plan_prof
 _SAMPLES = 120  # theta grid of the LP's constraints
 _SLACK_WEIGHT = 1e3  # per unit relative excess of g, against the mean of g (the time's proxy)
 _G_FLOOR = 1e-6  # smallest allowed g the relative slack is measured against
+
+
+def _is_real(value: object) -> bool:
+    """A real number (numpy's too), not a bool, a string or a complex number."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 @dataclass(frozen=True)
@@ -78,13 +84,15 @@ class SpeedLimits:
     def __post_init__(self) -> None:
         for name in ("u_d", "r_max", "r_dot_max", "a_max"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            if not (_is_real(value) and np.isfinite(value) and value > 0):
                 raise InputError(f"SpeedLimits `{name}` must be positive and finite, got "
                                  f"{value!r}")  # fmt: skip
+            object.__setattr__(self, name, float(value))
         for name in ("g_min", "beta"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and 0 < value < 1):
+            if not (_is_real(value) and np.isfinite(value) and 0 < value < 1):
                 raise InputError(f"SpeedLimits `{name}` must be in (0, 1), got {value!r}")
+            object.__setattr__(self, name, float(value))
 
     @classmethod
     def for_vessel(cls, u_d: float, *, margin: float = 1 / 3, params: object = None
@@ -119,9 +127,9 @@ class SpeedLimits:
         from autovoyage.allocation import ThrustAllocator  # late: allocation builds C
         from autovoyage.vessel import CSADParameters
 
-        if not (np.isfinite(margin) and 0 < margin <= 1):
+        if not (_is_real(margin) and np.isfinite(margin) and 0 < margin <= 1):
             raise InputError(f"`margin` must be in (0, 1], got {margin!r}")
-        if not (np.isfinite(u_d) and u_d > 0):
+        if not (_is_real(u_d) and np.isfinite(u_d) and u_d > 0):
             raise InputError(f"`u_d` must be positive, got {u_d!r}")
         p = params if params is not None else CSADParameters()
         cap = ThrustAllocator(p.thrusters).capacity()

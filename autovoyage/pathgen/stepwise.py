@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import real, show, vector
 from autovoyage.pathgen.speed_profile import ProfilePlan, SpeedLimits, plan_profile, plan_profiles
 from autovoyage.symbolic import pathgen as sym_pathgen
 from autovoyage.types import FloatArray
@@ -93,10 +94,12 @@ def _frozen(segment: PathSegment) -> PathSegment:
 
 
 def _finite_point(q: object, name: str) -> FloatArray:
-    arr = np.asarray(q, dtype=float).reshape(-1)
-    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"`{name}` must be a finite point (x, y), got {q!r}")
-    return arr
+    """``q`` as an array (2,) of finite reals: not strings, bools, complex, NaN or ragged."""
+    items = np.asarray(q).reshape(-1).tolist() if isinstance(q, np.ndarray) else q
+    try:
+        return np.array(vector(items, name, 2))
+    except InputError:
+        raise InputError(f"`{name}` must be a finite point (x, y), got {show(q)}") from None
 
 
 class StepwisePath:
@@ -150,19 +153,27 @@ class StepwisePath:
         lam_cap: float | None = None, limits: SpeedLimits | None = None,
         heading: float | None = None, backend: str = "c",
     ) -> None:  # fmt: skip
-        if not (np.isfinite(lam) and lam > 0):
-            raise InputError(f"`lam` must be positive, got {lam!r}")
-        if lam_rule not in LAMBDA_RULES:
-            raise InputError(f"`lam_rule` must be one of {LAMBDA_RULES}, got {lam_rule!r}")
-        if lam_cap is not None and not (np.isfinite(lam_cap) and lam_cap > 0):
-            raise InputError(f"`lam_cap` must be positive, got {lam_cap!r}")
+        try:
+            lam = real(lam, "lam", lo=0, lo_open=True)
+        except InputError:
+            raise InputError(f"`lam` must be positive, got {show(lam)}") from None
+        if not isinstance(lam_rule, str) or lam_rule not in LAMBDA_RULES:
+            raise InputError(f"`lam_rule` must be one of {LAMBDA_RULES}, got {show(lam_rule)}")
+        if lam_cap is not None:
+            try:
+                lam_cap = real(lam_cap, "lam_cap", lo=0, lo_open=True)
+            except InputError:
+                raise InputError(f"`lam_cap` must be positive, got {show(lam_cap)}") from None
         self.lam_cap = lam_cap
         if limits is not None and not isinstance(limits, SpeedLimits):
             raise InputError(f"`limits` must be a SpeedLimits, got {type(limits).__name__}")
-        if backend not in ("c", "casadi"):
-            raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
-        if heading is not None and not np.isfinite(heading):
-            raise InputError(f"`heading` must be finite, got {heading!r}")
+        if not isinstance(backend, str) or backend not in ("c", "casadi"):
+            raise InputError(f"`backend` must be 'c' or 'casadi', got {show(backend)}")
+        if heading is not None:
+            try:
+                heading = real(heading, "heading")
+            except InputError:
+                raise InputError(f"`heading` must be finite, got {show(heading)}") from None
         self.lam = float(lam)
         self.lam_rule = lam_rule
         self.limits = limits
@@ -271,6 +282,8 @@ class StepwisePath:
                ) -> tuple[PathSegment, PathSegment | None]:  # fmt: skip
         """The new segment, and the last one with its replanned profile (or None)."""
         qt = _finite_point(q, "q")
+        if replan_from is not None:
+            replan_from = real(replan_from, "replan_from")
         q0 = self._waypoints[-1]
         k = len(self._waypoints) + 1  # 1-based number of the new waypoint
         chord = qt - q0
@@ -356,9 +369,11 @@ class StepwisePath:
         """
         if not self._segments:
             raise InputError("the path has no segment yet; call `extend` first")
-        if not np.isfinite(s):
-            raise InputError(f"`s` must be finite, got {s!r}")
-        s = min(max(float(s), 0.0), self.s_max)
+        try:
+            s = real(s, "s")
+        except InputError:
+            raise InputError(f"`s` must be finite, got {show(s)}") from None
+        s = min(max(s, 0.0), self.s_max)
         i = min(int(np.floor(s)) + 1, len(self._segments))
         return i, s - (i - 1)
 
@@ -379,6 +394,7 @@ class StepwisePath:
         PathReference
         """
         i, theta = self.locate(s)
+        u_d, u_d_dot = real(u_d, "u_d"), real(u_d_dot, "u_d_dot")
         c = self._segments[i - 1].c
         eta_d, eta_s, eta_ss, v_s, v_t, v_ss = _call(
             "path_reference", self.backend, c, theta, u_d, u_d_dot

@@ -33,6 +33,7 @@ import shapely
 from shapely.geometry import LineString, MultiPoint, Polygon
 
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.inputs import real, show, vector
 from autovoyage.planning import GlobalPlanner, Map
 from autovoyage.resources import data_dir
 from autovoyage.sim.metrics import GuidanceTargets, check_targets, guidance_metrics
@@ -61,26 +62,41 @@ LOCAL_DRAWS = 5  # draws k of the local obstacles on one map before the map is d
 def _check_args(seed: int, size: tuple[float, float], n_obstacles: int,
                 obstacle_size: tuple[float, float], distance: tuple[float, float],
                 speed: float, law: str, duration: float | None,
-                n_local: int = 0) -> None:  # fmt: skip
+                n_local: int = 0, current: object = (0.0, 0.0)) -> None:  # fmt: skip
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"`seed` must be an integer >= 0, got {seed!r}")
-    if len(size) != 2 or not all(np.isfinite(size)) or min(size) <= 0:
-        raise InputError(f"`size` must be two positive lengths (m), got {size!r}")
-    if not isinstance(n_obstacles, int | np.integer) or n_obstacles < 0:
-        raise InputError(f"`n_obstacles` must be an integer >= 0, got {n_obstacles!r}")
-    if isinstance(n_local, bool) or not isinstance(n_local, int | np.integer) or n_local < 0:
-        raise InputError(f"`n_local` must be an integer >= 0, got {n_local!r}")
-    if len(obstacle_size) != 2 or not 0 < obstacle_size[0] <= obstacle_size[1]:
-        raise InputError(f"`obstacle_size` must be (smallest, largest) > 0 m, got "
-                         f"{obstacle_size!r}")  # fmt: skip
-    if len(distance) != 2 or not 0 < distance[0] <= distance[1]:
-        raise InputError(f"`distance` must be (shortest, longest) > 0 m, got {distance!r}")
-    if not (np.isfinite(speed) and speed > 0):
-        raise InputError(f"`speed` must be positive (m/s), got {speed!r}")
-    if law not in ("backstepping", "pid"):
-        raise InputError(f'`law` must be "backstepping" or "pid", got {law!r}')
-    if duration is not None and not (np.isfinite(duration) and duration > 0):
-        raise InputError(f"`duration` must be positive (s) or None, got {duration!r}")
+        raise InputError(f"`seed` must be an integer >= 0, got {show(seed)}")
+    try:
+        size = vector(size, "size", 2, lo=0, lo_open=True)
+    except InputError:
+        raise InputError(f"`size` must be two positive lengths (m), got {show(size)}") from None
+    for name, value in (("n_obstacles", n_obstacles), ("n_local", n_local)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+            raise InputError(f"`{name}` must be an integer >= 0, got {show(value)}")
+    for name, value, what in (("obstacle_size", obstacle_size, "(smallest, largest)"),
+                              ("distance", distance, "(shortest, longest)")):  # fmt: skip
+        try:
+            lo, hi = vector(value, name, 2, lo=0, lo_open=True)
+        except InputError:
+            lo, hi = 1.0, 0.0
+        if not lo <= hi:
+            raise InputError(f"`{name}` must be {what} > 0 m, got {show(value)}")
+    try:
+        real(speed, "speed", lo=0, lo_open=True)
+    except InputError:
+        raise InputError(f"`speed` must be positive (m/s), got {show(speed)}") from None
+    try:
+        vector(current, "current", 2)
+    except InputError:
+        raise InputError(f"`current` must be two finite numbers (m/s), got {show(current)}"
+                         ) from None  # fmt: skip
+    if not isinstance(law, str) or law not in ("backstepping", "pid"):
+        raise InputError(f'`law` must be "backstepping" or "pid", got {show(law)}')
+    if duration is not None:
+        try:
+            real(duration, "duration", lo=0, lo_open=True)
+        except InputError:
+            raise InputError(f"`duration` must be positive (s) or None, got {show(duration)}"
+                             ) from None  # fmt: skip
 
 
 def _endpoints(rng: np.random.Generator, size: tuple[float, float], margin: float,
@@ -234,8 +250,9 @@ def random_voyage(
     ...
     autovoyage.errors.InputError: cannot place `n_obstacles` = 400 obstacles ...
     """
+    _check_args(seed, size, n_obstacles, obstacle_size, distance, speed, law, duration, n_local,
+                current)  # fmt: skip
     size = (float(size[0]), float(size[1]))
-    _check_args(seed, size, n_obstacles, obstacle_size, distance, speed, law, duration, n_local)
     template = load_scenario(data_dir("scenarios") / TEMPLATE)
     margin = template.clearance + GAP
     if distance[0] > math.hypot(size[0] - 2 * margin, size[1] - 2 * margin):

@@ -21,6 +21,7 @@ import numpy as np
 import shapely
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import real, show, vector
 from autovoyage.types import FloatArray
 
 __all__ = ["LocalGrid"]
@@ -53,14 +54,23 @@ class LocalGrid:
     columns: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
-        p_k = np.asarray(self.p_k, dtype=float).reshape(2)
-        p_next = np.asarray(self.p_next, dtype=float).reshape(2)
-        if not (np.all(np.isfinite(p_k)) and np.all(np.isfinite(p_next))):
-            raise InputError("the leg's waypoints must be finite")
+        try:
+            p_k, p_next = (np.array(vector(np.asarray(p).reshape(-1).tolist() if isinstance(
+                p, np.ndarray) else p, name, 2)) for p, name in ((self.p_k, "p_k"),
+                                                                  (self.p_next, "p_next")))
+        except InputError as exc:
+            raise InputError(f"the leg's waypoints must be finite points (x, y): {exc}") from None
         length = float(np.linalg.norm(p_next - p_k))
-        along, across = (float(c) for c in self.cell)
-        if not (along > 0 and across > 0):
-            raise InputError(f"`cell` sizes must be positive, got {self.cell}")
+        cell = self.cell.tolist() if isinstance(self.cell, np.ndarray) else self.cell
+        try:
+            along, across = vector(cell, "cell", 2, lo=0, lo_open=True, unit="m")
+        except InputError:
+            raise InputError(f"`cell` sizes must be positive, got {show(self.cell)}") from None
+        width = real(self.width, "width", lo=0, lo_open=True, unit="m")
+        extension = real(self.extension, "extension", lo=0, unit="m")
+        object.__setattr__(self, "cell", (along, across))
+        object.__setattr__(self, "width", width)
+        object.__setattr__(self, "extension", extension)
         if length <= 0:
             raise InputError("the leg has zero length: p_k equals p_k+1")
         if along > length or across > self.width:

@@ -21,6 +21,8 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import real, show, vector
+from autovoyage.pathgen.stepwise import _finite_point
 from autovoyage.types import FloatArray
 
 __all__ = ["MovingObstacle", "colreg_zones", "encounter"]
@@ -64,14 +66,20 @@ class MovingObstacle:
     inflate: float = 2.0
 
     def __post_init__(self) -> None:
-        pos = np.asarray(self.position, dtype=float).reshape(-1)
-        if pos.shape != (2,) or not np.all(np.isfinite(pos)):
-            raise InputError(f"moving obstacle `position` must be (x, y), got {self.position!r}")
-        if not (np.isfinite(self.heading) and np.isfinite(self.speed) and self.speed >= 0):
-            raise InputError("moving obstacle `heading` and `speed` must be finite, speed >= 0")
-        if min(self.size) <= 0 or self.inflate < 1:
-            raise InputError(f"`size` must be positive and `inflate` >= 1, got {self.size}, "
-                             f"{self.inflate}")  # fmt: skip
+        try:
+            pos = _finite_point(self.position, "position")
+        except InputError:
+            raise InputError(f"moving obstacle `position` must be (x, y), got "
+                             f"{show(self.position)}") from None  # fmt: skip
+        heading = real(self.heading, "moving obstacle heading")
+        speed = real(self.speed, "moving obstacle speed", lo=0, unit="m/s")
+        size = vector(self.size.tolist() if isinstance(self.size, np.ndarray) else self.size,
+                      "moving obstacle size", 2, lo=0, lo_open=True, unit="m")  # fmt: skip
+        inflate = real(self.inflate, "moving obstacle inflate", lo=1)
+        object.__setattr__(self, "heading", heading)
+        object.__setattr__(self, "speed", speed)
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "inflate", inflate)
         object.__setattr__(self, "position", pos)
 
     @property

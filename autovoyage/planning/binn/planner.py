@@ -41,6 +41,7 @@ decision hands over one cell (the vessel must look again at every cell).
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -49,6 +50,8 @@ import shapely
 from scipy import ndimage
 
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.inputs import real, show
+from autovoyage.pathgen.stepwise import _finite_point  # one check of a point (x, y)
 from autovoyage.planning.binn.dynamics import BINNParameters, ShuntingNetwork
 from autovoyage.planning.binn.grid import LocalGrid
 from autovoyage.planning.binn.obstacles import MovingObstacle, colreg_zones
@@ -134,11 +137,24 @@ class LocalPlanner:
         chain: int = 1, progress: Callable[[int, int], None] | None = None,
         backend: str = "c",
     ) -> None:  # fmt: skip
-        leg = LocalGrid(np.asarray(p_k, float), np.asarray(p_next, float), tuple(cell),
-                        width, extension)  # fmt: skip
-        if int(window) < 2 or int(chain) < 1:
+        p_k, p_next = _finite_point(p_k, "p_k"), _finite_point(p_next, "p_next")
+        leg = LocalGrid(p_k, p_next, cell, width, extension)
+        if not (_whole(window) and _whole(chain)) or int(window) < 2 or int(chain) < 1:
             raise InputError(f"`window` must be >= 2 columns and `chain` >= 1 cell, got "
                              f"{window!r} and {chain!r}")  # fmt: skip
+        if not _whole(decision_steps) or int(decision_steps) < 1:
+            raise InputError(f"`decision_steps` must be a whole number >= 1, got "
+                             f"{show(decision_steps)}")  # fmt: skip
+        if params is not None and not isinstance(params, BINNParameters):
+            raise InputError(f"`params` must be BINNParameters or None, got {show(params)}")
+        if progress is not None and not callable(progress):
+            raise InputError(f"`progress` must be callable or None, got {show(progress)}")
+        if isinstance(obstacles, shapely.Geometry) or not isinstance(obstacles, tuple | list):
+            raise InputError(f"`obstacles` must be a tuple of shapely geometries, got "
+                             f"{show(obstacles)}")  # fmt: skip
+        for i, g in enumerate(obstacles):
+            if g is not None and not isinstance(g, shapely.Geometry):
+                raise InputError(f"`obstacles[{i}]` must be a shapely geometry, got {show(g)}")
         n_across, n_along = leg.leg_shape
         n_window = min(n_along, int(window))
         if n_across * n_window > MAX_CELLS:
@@ -272,6 +288,14 @@ class LocalPlanner:
             target; False while a vessel closes from astern (holding would let it run the
             own ship down), so the best climbing neighbour is taken even then.
         """
+        if not isinstance(others, list | tuple) or not all(
+                isinstance(o, MovingObstacle) for o in others):  # fmt: skip
+            raise InputError(f"`others` must be a list of MovingObstacle, got {show(others)}")
+        own_position = _finite_point(own_position, "own_position")
+        own_heading = real(own_heading, "own_heading")
+        if zones is not None and (not isinstance(zones, list | tuple) or not all(
+                isinstance(z, shapely.Geometry) for z in zones)):  # fmt: skip
+            raise InputError(f"`zones` must be a list of shapely Polygons, got {show(zones)}")
         self._may_hold = bool(hold)
         shapes = list(zones) if zones is not None else []
         for other in others if zones is None else []:
@@ -326,6 +350,14 @@ class LocalPlanner:
             target cannot be reached), or ``accept`` rejects every candidate (the hull cannot
             pass).
         """
+        position = _finite_point(position, "position")
+        try:
+            heading = real(heading, "heading")
+        except InputError:
+            raise InputError(f"`heading` (theta_n of eq. 6.6) must be a finite angle in rad, got "
+                             f"{show(heading)}") from None  # fmt: skip
+        if accept is not None and not callable(accept):
+            raise InputError(f"`accept` must be callable or None, got {show(accept)}")
         self._follow(position)
         here = self.grid.cell_of(position)
         if here is None:
@@ -450,8 +482,11 @@ class LocalPlanner:
             The target cannot be reached, the path revisits a cell, or it has not arrived
             after ``max_waypoints`` decisions.
         """
-        points = [np.asarray(start, float)]
-        pos, hdg = points[0], float(heading)
+        if not _whole(max_waypoints) or int(max_waypoints) < 1:
+            raise InputError(f"`max_waypoints` must be a whole number >= 1, got "
+                             f"{show(max_waypoints)}")  # fmt: skip
+        points = [_finite_point(start, "start")]
+        pos, hdg = points[0], real(heading, "heading")
         visited = set()
         for _ in range(max_waypoints):
             dec = self.decide(pos, hdg)
@@ -468,6 +503,11 @@ class LocalPlanner:
                 raise NoPathError(f"the BINN path revisits cell {cell}: no progress")
             visited.add(cell)
         raise NoPathError(f"no arrival after {max_waypoints} waypoints")
+
+
+def _whole(value: object) -> bool:
+    """An integer (numpy's too), not a bool or a float."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def _accepts(accept: Callable[[FloatArray], bool] | None, waypoint: FloatArray) -> bool:

@@ -20,6 +20,7 @@ error names the member.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, mapping, shape
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import load_json, real, show
 from autovoyage.planning.global_.geo import MAX_SCALE_ERROR, LocalProjection
 from autovoyage.planning.global_.maps import DEFAULT_MARGIN, Map, _bounding_box, _valid_polygon
 from autovoyage.types import FloatArray
@@ -38,34 +40,76 @@ FRAME_LOCAL_NED = "local_ned"  # its one value: coordinates [x_north, y_east] in
 
 
 def _read_collection(path: Path) -> dict:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(f"cannot read map {path}: {exc.strerror}") from exc
-    if not text.strip():
-        raise InputError(f"map file {path} is empty")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            f"map file {path} is not valid JSON: {exc.msg} (line {exc.lineno})"
-        ) from exc
+    # NaN and Infinity are read as numbers here, to be refused by their key path below
+    data = load_json(path, "map file", constants=True)
     if not isinstance(data, dict) or data.get("type") != "FeatureCollection":
-        raise InputError(f"map file {path} must hold a GeoJSON FeatureCollection")
+        got = data.get("type") if isinstance(data, dict) else type(data).__name__
+        raise InputError(f"map file {path} must hold a GeoJSON FeatureCollection, got "
+                         f"{show(got)}")  # fmt: skip
     return data
 
 
+# GeoJSON geometry types, the depth of their coordinate arrays and whether a map takes them
+_DEPTH = {"Polygon": 3, "MultiPolygon": 4}
+_OTHER = ("Point", "MultiPoint", "LineString", "MultiLineString", "GeometryCollection")
+
+
+def _coordinates(value: object, depth: int, key: str) -> None:
+    """Check a GeoJSON coordinate array of ``depth`` levels (positions of 2-3 finite reals)."""
+    if not isinstance(value, list):
+        raise InputError(f"`{key}` must be an array, got {show(value)}")
+    if depth == 1:
+        if not 2 <= len(value) <= 3:
+            raise InputError(f"`{key}` must be a position [x, y], got {show(value)}")
+        for k, c in enumerate(value):
+            if isinstance(c, bool) or not isinstance(c, int | float):
+                raise InputError(f"`{key}[{k}]` must be a number, got {show(c)}")
+            if not math.isfinite(c):
+                raise InputError(f"`{key}[{k}]` must be a finite number, got {show(c)}")
+        return
+    for k, item in enumerate(value):
+        _coordinates(item, depth - 1, f"{key}[{k}]")
+    if depth == 2 and len(value) < 4:
+        raise InputError(f"`{key}` must be a closed ring of at least 4 positions, got "
+                         f"{len(value)}")  # fmt: skip
+
+
 def _geometries(data: dict, path: Path) -> list[tuple[str | None, list[Polygon], int]]:
-    features = data.get("features") or []
+    features = data.get("features")
+    if not isinstance(features, list):
+        raise InputError(f"map file {path}: `features` must be an array of Features, got "
+                         f"{show(features)}")  # fmt: skip
     if not features:
         raise InputError(f"map file {path} has no features")
     out = []
     for i, feature in enumerate(features):
+        key = f"features[{i}]"
+        if not isinstance(feature, dict) or feature.get("type") != "Feature":
+            got = feature.get("type") if isinstance(feature, dict) else feature
+            raise InputError(f"map file {path}: `{key}` must be a Feature, got {show(got)}")
+        props = feature.get("properties")
+        if props is not None and not isinstance(props, dict):
+            raise InputError(f"map file {path}: `{key}.properties` must be an object or null, "
+                             f'got {show(props)}; a boundary has {{"role": "boundary"}}')
+        role = (props or {}).get("role")
+        if role is not None and not isinstance(role, str):
+            raise InputError(f"map file {path}: `{key}.properties.role` must be a string, got "
+                             f"{show(role)}")  # fmt: skip
+        geometry = feature.get("geometry")
+        if not isinstance(geometry, dict):
+            raise InputError(f"map file {path}: `{key}.geometry` must be a geometry object, "
+                             f"got {show(geometry)}")  # fmt: skip
+        kind = geometry.get("type")
+        if kind not in _DEPTH:
+            what = "is not a GeoJSON geometry type" if kind not in _OTHER else "is not an area"
+            raise InputError(f"map file {path}: `{key}.geometry.type` = {show(kind)} {what}; a "
+                             "map takes Polygon and MultiPolygon")  # fmt: skip
+        _coordinates(geometry.get("coordinates"), _DEPTH[kind], f"{key}.geometry.coordinates")
         try:
-            geom = shape(feature["geometry"])
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
-            raise InputError(f"feature {i} of {path} has no readable geometry: {exc}") from exc
-        role = (feature.get("properties") or {}).get("role")
+            geom = shape(geometry)
+        except (KeyError, TypeError, ValueError, AttributeError, shapely.errors.GEOSException
+                ) as exc:  # fmt: skip
+            raise InputError(f"map file {path}: `{key}.geometry` cannot be read: {exc}") from exc
         parts = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
         out.append((role, parts, i))
     return out
@@ -133,7 +177,19 @@ def load_geojson(path: Path | str, *, margin: float = DEFAULT_MARGIN) -> Map:
     autovoyage.errors.InputError: map file ...: feature 0 has the point (500, 0), which is not
     [longitude, latitude] (RFC 7946); ... needs the top-level member "autovoyage:frame": ...
     """
+    if not isinstance(path, str | Path):
+        raise InputError(f"`path` must be a path, got {show(path)}")
+    margin = real(margin, "margin", lo=0, unit="m")
     path = Path(path)
+    try:
+        return _load(path, margin)
+    except InputError as exc:
+        if str(path) in str(exc):
+            raise
+        raise InputError(f"map file {path}: {exc}") from None
+
+
+def _load(path: Path, margin: float) -> Map:
     data = _read_collection(path)
     frame = data.get(FRAME_MEMBER)
     if frame is not None and frame != FRAME_LOCAL_NED:

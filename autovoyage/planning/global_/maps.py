@@ -14,6 +14,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import real, show, vector
 from autovoyage.planning.global_.geo import LocalProjection
 
 __all__ = ["DEFAULT_MARGIN", "Map"]
@@ -59,8 +60,14 @@ class Map:
 
     def __post_init__(self) -> None:
         _valid_polygon(self.boundary, "the boundary")
+        if not isinstance(self.obstacles, tuple | list):
+            raise InputError(f"`obstacles` must be a tuple of polygons, got {show(self.obstacles)}")
         for i, obstacle in enumerate(self.obstacles):
             _valid_polygon(obstacle, f"obstacle {i}")
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        if self.projection is not None and not isinstance(self.projection, LocalProjection):
+            raise InputError(f"`projection` must be a LocalProjection or None, got "
+                             f"{show(self.projection)}")  # fmt: skip
 
     @classmethod
     def from_coordinates(
@@ -88,6 +95,12 @@ class Map:
             Coordinates that are not finite numbers, a ring of fewer than 3 points, an
             invalid polygon, or neither obstacles nor a boundary.
         """
+        if isinstance(obstacles, np.ndarray):
+            obstacles = list(obstacles)
+        if not isinstance(obstacles, list | tuple):
+            raise InputError(f"`obstacles` must be a list of rings [[[x, y], ...], ...], got "
+                             f"{show(obstacles)}")  # fmt: skip
+        margin = real(margin, "margin", lo=0, unit="m")
         polys = []
         for i, ring in enumerate(obstacles):
             polys.append(_valid_polygon(_polygon(ring, f"obstacle {i}"), f"obstacle {i}"))
@@ -119,15 +132,17 @@ class Map:
 
 
 def _polygon(ring: object, what: str) -> Polygon:
+    if isinstance(ring, np.ndarray):
+        ring = ring.tolist()
+    if not isinstance(ring, list | tuple) or len(ring) < 3:
+        shape = np.shape(ring) if isinstance(ring, list | tuple) else type(ring).__name__
+        raise InputError(f"{what}: needs at least 3 points [[x, y], ...], got {show(ring)} "
+                         f"({shape})")  # fmt: skip
     try:
-        arr = np.asarray(ring, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{what}: coordinates must be [[x, y], ...] numbers") from exc
-    if arr.ndim != 2 or arr.shape[1] != 2 or len(arr) < 3:
-        raise InputError(f"{what}: needs at least 3 points [[x, y], ...], got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{what}: coordinates must be finite")
-    return Polygon(arr)
+        points = [vector(p, f"{what}[{k}]", 2) for k, p in enumerate(ring)]
+    except InputError as exc:
+        raise InputError(f"{what}: coordinates must be finite [[x, y], ...] numbers: {exc}") from None
+    return Polygon(points)
 
 
 def _bounding_box(polys: list[Polygon], margin: float) -> Polygon:

@@ -9,6 +9,7 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.inputs import real, show
 from autovoyage.pathgen.stepwise import _finite_point as _point  # one check of a point (x, y)
 from autovoyage.planning.global_.astar import astar, lazy_theta_star
 from autovoyage.planning.global_.cache import cached_roadmap
@@ -146,9 +147,13 @@ class GlobalPlanner:
         self, world: Map, clearance: float, *, prune: bool = True, refine: bool = True,
         cache: str | None = "disk",
     ) -> None:  # fmt: skip
-        if not (np.isfinite(clearance) and clearance >= 0):
-            raise InputError(f"`clearance` must be >= 0, got {clearance!r}")
-        if cache not in ("disk", "memory", None):
+        if not isinstance(world, Map):
+            raise InputError(f"`world` must be a Map, got {show(world)}")
+        clearance = real(clearance, "clearance", lo=0, unit="m")
+        for name, value in (("prune", prune), ("refine", refine)):
+            if not isinstance(value, bool | np.bool_):
+                raise InputError(f"`{name}` must be True or False, got {show(value)}")
+        if not (cache is None or isinstance(cache, str)) or cache not in ("disk", "memory", None):
             raise InputError(f"`cache` must be 'disk', 'memory' or None, got {cache!r}")
         t0 = time.perf_counter()
         self.world = world
