@@ -37,6 +37,8 @@ would be closed and the own ship would hold where the other vessel is going.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -208,11 +210,14 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
         width = half_b + e_across + ds + m
         out.append(other.footprint())  # the thesis' inflated footprint
         if settings.enabled:
-            _rule_zones(out, enc, other, own_position, own_heading, settings, sweep=sweep,
-                        gap=gap, inner=inner, back=back, width=width, e_along=e_along,
+            lane = (None if enc.situation == "overtaken" else  # it never holds for those
+                    _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
+                                 width=width, e_along=e_along))  # fmt: skip
+            # in the way already (rules 2(b), 17(b)): only the hull zone, less the lane
+            _rule_zones(out, replace(enc, act=False) if lane is not None else enc, other,
+                        own_position, own_heading, settings, sweep=sweep, gap=gap,
+                        inner=inner, back=back, width=width, e_along=e_along,
                         e_across=e_across)  # fmt: skip
-            lane = _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
-                                width=width, e_along=e_along)  # fmt: skip
             if lane is not None:
                 out = [z.difference(lane) for z in out]
         result += out
@@ -227,12 +232,14 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
     it then holds (a speed change) where the other vessel's outline will pass within the
     safety distance in the next ``2 sweep`` seconds, holding is no longer a safe action.
-    The lane, a band across the other's track at the own ship (``gap / 2 + 1`` m either way
-    along it, never nearer its bow than the hull zone's own front), from the own ship out
-    to the near side of the track and past every zone of that vessel, is cut out of this
-    vessel's zones, so the landscape's way goes sideways out of its path. The side is the
-    one the own ship is on already: the lane never crosses the track ahead of the vessel.
-    None when a stationary own ship is in no such danger.
+    The lane is a band across the other's track at the own ship (``gap / 2 + 1`` m either
+    way along it, never nearer its bow than the hull zone's front), from 0.5 m short of the
+    own ship out to the near side of the track and past every zone of that vessel. It is
+    cut out of this vessel's zones, and the vessel's rule zones are left out meanwhile
+    (rules 2(b) and 17(b): the own ship is in its way already), so the landscape's way
+    leads sideways out of its path. The side is the one the own ship is on: the lane never
+    crosses the track ahead of the vessel. None when a stationary own ship is in no such
+    danger.
     """
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2
