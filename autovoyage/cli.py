@@ -1,7 +1,11 @@
 """The ``autovoyage`` command line.
 
-Exit status: 0 on success, 1 on bad input or a failed check (one line
-``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse).
+Exit status: 0 on success, 1 on bad input, a failed check or a diverged voyage (one line
+``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse), 130 on SIGINT and 143 on
+SIGTERM (a voyage writes what was simulated first, marked ``"interrupted": true``).
+
+Results folders (``--out``) are checked before any work and replaced as a whole when the
+run ends (:mod:`autovoyage.outputs`): complete, or absent.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ def _parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the default voyage and write its plots and summary")
     demo.add_argument("--out", type=Path, default=Path("out/demo"), help="results folder")
     demo.add_argument("--backend", choices=("c", "casadi"), default="c")
+    _output_options(demo)
     demo.set_defaults(run=_cmd_demo)
 
     simulate = sub.add_parser("simulate", help="run the voyage of a scenario file")
@@ -46,6 +51,7 @@ def _parser() -> argparse.ArgumentParser:
                                "[thrusters] solver, else daqp)")  # fmt: skip
     simulate.add_argument("--gains", type=Path, default=None, metavar="GAINS.toml",
                           help="gains file ([backstepping], [pid], [observer] tables)")  # fmt: skip
+    _output_options(simulate)
     simulate.set_defaults(run=_cmd_simulate)
 
     from autovoyage.tuning.command import add_parser as add_tune
@@ -100,6 +106,17 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _output_options(p: argparse.ArgumentParser) -> None:
+    """The options of a voyage's results: the trajectory's format, plots or none."""
+    p.add_argument("--format", choices=("csv", "parquet", "npz"), default="csv",
+                   dest="trajectory_format",
+                   help="trajectory file: trajectory.csv (default), .parquet (pyarrow) or "
+                        ".npz")  # fmt: skip
+    p.add_argument("--no-plots", dest="plots", action="store_false",
+                   help="write summary.json and the trajectory only (no map.png, "
+                        "timeseries.png)")  # fmt: skip
+
+
 def _point_arg(text: str) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in text.split(","))
@@ -127,17 +144,20 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from autovoyage.planning import GlobalPlanner, load_geojson
     from autovoyage.planning.global_.plot import plot_route
 
-    world = load_geojson(args.map)
-    p0 = _plan_point(world, args.start, "--start")
-    pt = _plan_point(world, args.goal, "--goal")
-    t0 = time.perf_counter()
-    planner = GlobalPlanner(world, args.clearance)  # roadmap from the cache when it has it
-    route = planner.plan(p0, pt)
-    result = route.to_json(world.projection)
-    result["plan_time_s"] = time.perf_counter() - t0  # roadmap included
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "route.json").write_text(json.dumps(result, indent=2, allow_nan=False) + "\n")
-    plot_route(planner, route, args.out / "route.png")
+    from autovoyage.outputs import results_folder
+
+    with results_folder(args.out, "plan", owned=("route.json", "route.png")) as folder:
+        world = load_geojson(args.map)
+        p0 = _plan_point(world, args.start, "--start")
+        pt = _plan_point(world, args.goal, "--goal")
+        t0 = time.perf_counter()
+        planner = GlobalPlanner(world, args.clearance)  # roadmap from the cache if it has it
+        route = planner.plan(p0, pt)
+        result = route.to_json(world.projection)
+        result["plan_time_s"] = time.perf_counter() - t0  # roadmap included
+        text = json.dumps(result, indent=2, allow_nan=False)
+        (folder.path / "route.json").write_text(text + "\n")
+        plot_route(planner, route, folder.path / "route.png")
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
@@ -174,68 +194,96 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
 DEFAULT_SCENARIO = data_dir("scenarios") / "complete_fig9_7.toml"
 
 
-def _run_voyage(
-    scenario_path: Path, out: Path, backend: str, gains: Path | None, allocator: str | None = None
-) -> int:
+def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> int:
     import dataclasses
 
     from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
-    from autovoyage.sim.report import write_outputs
+    from autovoyage.interrupts import Interrupted, deferred, exit_status
+    from autovoyage.outputs import results_folder
+    from autovoyage.sim.report import OUTPUT_FILES, write_outputs
     from autovoyage.sim.scenario import load_scenario
     from autovoyage.sim.voyage import simulate_voyage
 
-    scn = load_scenario(scenario_path)
-    if allocator is not None:
-        scn = dataclasses.replace(scn, allocator=allocator)
-    kw = {}
-    if gains is not None:
-        kw = {"backstepping": BacksteppingGains.from_toml(gains), "pid": PIDGains.from_toml(gains),
-              "observer": ObserverGains.from_toml(gains)}  # fmt: skip
-    result = simulate_voyage(scn, backend=backend, **kw)
-    summary = write_outputs(result, out)
+    out, stopped = args.out, None
+    with results_folder(out, command, owned=OUTPUT_FILES) as folder:  # checked before work
+        scn = load_scenario(scenario_path)
+        if getattr(args, "allocator", None) is not None:
+            scn = dataclasses.replace(scn, allocator=args.allocator)
+        kw = {}
+        if getattr(args, "gains", None) is not None:
+            kw = {"backstepping": BacksteppingGains.from_toml(args.gains),
+                  "pid": PIDGains.from_toml(args.gains),
+                  "observer": ObserverGains.from_toml(args.gains)}  # fmt: skip
+        try:
+            result = simulate_voyage(scn, backend=args.backend, **kw)
+        except Interrupted as exc:  # what was simulated is written, marked interrupted
+            result, stopped = exc.partial, exc
+        with deferred():  # a signal now waits until the results are whole and in place
+            summary = write_outputs(result, folder.path, trajectory_format=args.trajectory_format,
+                                    plots=args.plots)  # fmt: skip
+            folder.commit()
+    files = ", ".join(["summary.json", f"trajectory.{args.trajectory_format}"]
+                      + (["map.png", "timeseries.png"] if args.plots else []))  # fmt: skip
+    if stopped is not None:
+        print(f"autovoyage: error: {result.reason}; wrote what was simulated to {out}",
+              file=sys.stderr)  # fmt: skip
+        return exit_status(stopped)
+    if result.diverged:
+        print(f"autovoyage: error: {scn.name}: the voyage {result.reason}; wrote the record "
+              f"up to there to {out}", file=sys.stderr)  # fmt: skip
+        return 1
+    rtf = summary["real_time_factor"]
+    cross = summary["max_cross_track_error_m"]
     print(
         f"{scn.name}: {summary['reason']} after {summary['sim_time_s']:.1f} s simulated in "
-        f"{summary['wall_time_s']:.2f} s ({summary['real_time_factor']:,.0f}x real time, "
-        f"{backend}); max cross-track {summary['max_cross_track_error_m']:.3f} m; wrote "
-        f"{out}/summary.json, trajectory.csv, map.png, timeseries.png"
+        f"{summary['wall_time_s']:.2f} s ({'n/a' if rtf is None else f'{rtf:,.0f}x'} real "
+        f"time, {args.backend}); max cross-track "
+        f"{'n/a' if cross is None else f'{cross:.3f} m'}; wrote {out}/: {files}"
     )
     return 0
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    return _run_voyage(DEFAULT_SCENARIO, args.out, args.backend, None)
+    return _run_voyage(args, DEFAULT_SCENARIO, "demo")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    return _run_voyage(args.scenario, args.out, args.backend, args.gains, args.allocator)
+    return _run_voyage(args, args.scenario, "simulate")
+
+
+OPEN_WATER_MAX_S = 2e4
+"""Longest open-water manoeuvre [s]: 1e6 steps of 0.02 s, about 150 MB of inputs and states."""
 
 
 def _cmd_open_water(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from autovoyage.errors import InputError
+    from autovoyage.outputs import results_folder
     from autovoyage.sim import default_manoeuvre, plot_open_water, simulate_open_water
 
-    if not (np.isfinite(args.duration) and args.duration > 0):
-        raise InputError(f"`--duration` must be positive, got {args.duration}")
     dt = 0.02
-    U = default_manoeuvre(args.duration, dt)
-    start = time.perf_counter()
-    result = simulate_open_water(np.zeros(6), U, dt=dt, backend=args.backend)
-    wall = time.perf_counter() - start
-    args.out.mkdir(parents=True, exist_ok=True)
-    plot_open_water(result, args.out / "open_water.png")
-    x = result.x
-    summary = {
-        "scenario": "open-water manoeuvre: ahead, crab to starboard, stop",
-        "backend": args.backend,
-        "steps": int(U.shape[1]),
-        "sim_time_s": float(result.t[-1]),
-        "wall_time_s": wall,
-        "final_state": dict(zip(("x", "y", "psi", "u", "v", "r"), x[:, -1].tolist(), strict=True)),
-        "max_speed_m_s": float(np.max(np.hypot(x[3], x[4]))),
-    }
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if not (np.isfinite(args.duration) and dt <= args.duration <= OPEN_WATER_MAX_S):
+        raise InputError(f"`--duration` must be a time from {dt} to {OPEN_WATER_MAX_S:g} s "
+                         "(the manoeuvre's inputs and states are held in memory), got "
+                         f"{args.duration:g}")  # fmt: skip
+    with results_folder(args.out, "open-water", owned=("open_water.png", "summary.json")) as f:
+        U = default_manoeuvre(args.duration, dt)
+        start = time.perf_counter()
+        result = simulate_open_water(np.zeros(6), U, dt=dt, backend=args.backend)
+        wall = time.perf_counter() - start
+        plot_open_water(result, f.path / "open_water.png")
+        x = result.x
+        summary = {
+            "scenario": "open-water manoeuvre: ahead, crab to starboard, stop",
+            "backend": args.backend,
+            "steps": int(U.shape[1]),
+            "sim_time_s": float(result.t[-1]),
+            "wall_time_s": wall,
+            "final_state": dict(zip(("x", "y", "psi", "u", "v", "r"), x[:, -1].tolist(),
+                                    strict=True)),  # fmt: skip
+            "max_speed_m_s": float(np.max(np.hypot(x[3], x[4]))),
+        }
+        (f.path / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(
         f"simulated {summary['sim_time_s']:.0f} s in {wall * 1e3:.1f} ms "
         f"({summary['sim_time_s'] / wall:,.0f}x real time); wrote {args.out}/open_water.png "
@@ -260,17 +308,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     # The command line only writes files: a non-interactive backend unless the user set one
     # (chosen here, when the command runs, never when the package is imported).
     os.environ.setdefault("MPLBACKEND", "Agg")
+    from autovoyage.interrupts import exit_status, signal_of, terminate_as_interrupt
+
     parser = _parser()
     args = parser.parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)  # recorded by `tune`
     try:
-        return int(args.run(args))
+        with terminate_as_interrupt():  # SIGTERM ends a run as Ctrl-C does
+            return int(args.run(args))
     except AutoVoyageError as exc:
         if args.debug:
             raise
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"autovoyage: error: {message}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as exc:  # before anything could be kept (see _run_voyage)
+        if args.debug:
+            raise
+        name = "SIGTERM" if signal_of(exc) == 15 else "SIGINT"
+        print(f"\nautovoyage: error: interrupted by {name}; no results written",
+              file=sys.stderr)  # fmt: skip
+        return exit_status(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ columns). Figures that do not exist (no static obstacle, goal not reached, no st
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -142,17 +143,41 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
         Distances [m]; ``inf`` where there is no such obstacle.
     """
     k = np.arange(0, r.X.shape[1], every)
-    hulls = shapely.polygons(hull_outline(r.eta[:, k]).transpose(2, 1, 0))  # (N, 6, 2)
+    outline = hull_outline(r.eta[:, k])  # (2, 6, N)
+    centre = r.eta[:2, k]
+    radius = float(np.max(np.linalg.norm(outline - centre[:, None, :], axis=0)))
     static = static_obstacles(r.world, r.local_obstacles)
-    d_static = float(np.min(shapely.distance(hulls, shapely.union_all(static)))) if static \
-        else np.inf  # fmt: skip
+    d_static = np.inf
+    if static:
+        land = shapely.union_all(static)
+        shapely.prepare(land)
+        d_centre = shapely.distance(shapely.points(centre.T), land)
+        d_static = _least_outline_distance(outline, d_centre, radius, lambda h, i: land)
     d_moving = np.inf
     for j, spec in enumerate(r.scenario.moving_obstacles):
         ring = np.asarray(MovingObstacle((0.0, 0.0), spec.heading, spec.speed, spec.size, 1.0)
                           .footprint().exterior.coords)  # fmt: skip
-        others = shapely.polygons(ring[None] + r.moving[j, k][:, None, :])
-        d_moving = min(d_moving, float(np.min(shapely.distance(hulls, others))))
+        other = r.moving[j, k]  # (N, 2)
+        reach = radius + float(np.max(np.linalg.norm(ring, axis=1)))
+        d_centre = np.linalg.norm(centre.T - other, axis=1)
+        d = _least_outline_distance(outline, d_centre, reach,
+                                    lambda h, i: shapely.polygons(ring[None] + other[i][:, None]))
+        d_moving = min(d_moving, d)
     return d_static, d_moving
+
+
+def _least_outline_distance(outline: FloatArray, d_centre: FloatArray, reach: float,
+                            other: Callable) -> float:  # fmt: skip
+    """The least outline distance over the steps, measured exactly only where it can be least.
+
+    Both outlines contain their centres, so a step's outline distance is at most the centres'
+    distance ``d_centre`` and at least ``d_centre - reach`` (``reach``: the outlines' radii
+    about their centres). The least over all steps is therefore at most ``min(d_centre)``, and
+    only the steps with ``d_centre - reach`` below that can hold it.
+    """
+    i = np.flatnonzero(d_centre - reach <= np.min(d_centre))
+    hulls = shapely.polygons(outline[:, :, i].transpose(2, 1, 0))
+    return float(np.min(shapely.distance(hulls, other(hulls, i))))
 
 
 def path_length(r: VoyageResult) -> float:

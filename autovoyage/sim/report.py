@@ -1,8 +1,15 @@
-"""Summary, trajectory CSV and plots of a voyage (as the thesis' Fig. 9.7 and 9.8)."""
+"""Summary, trajectory table and plots of a voyage (as the thesis' Fig. 9.7 and 9.8).
+
+summary.json is strict JSON (a figure that does not exist or is not finite is ``null``); the
+trajectory is written as CSV, Parquet or NPZ (:data:`TRAJECTORY_FORMATS`), every step; the
+plots draw decimated series (at most :data:`PLOT_POINTS` points a line), so a long voyage
+plots as fast as a short one.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -11,11 +18,48 @@ import numpy as np
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.sim.plots import hull_outline
+from autovoyage.errors import InputError
 from autovoyage.sim.voyage import VoyageResult
 from autovoyage.symbolic.layout import LOG, STATE
+from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
-__all__ = ["summarize", "write_outputs"]
+__all__ = ["OUTPUT_FILES", "PLOT_POINTS", "TRAJECTORY_FORMATS", "json_safe", "summarize",
+           "write_outputs"]  # fmt: skip
+
+TRAJECTORY_FORMATS = ("csv", "parquet", "npz")
+"""Formats of the trajectory file: ``trajectory.csv``, ``.parquet`` (pyarrow) or ``.npz``."""
+
+OUTPUT_FILES = ("summary.json", *(f"trajectory.{f}" for f in TRAJECTORY_FORMATS), "map.png",
+                "timeseries.png", "animation.gif", "animation.mp4")  # fmt: skip
+"""Every file a voyage's results folder can hold."""
+
+PLOT_POINTS = 4000
+"""Most points of one plotted line; longer series are decimated keeping each bin's extremes."""
+
+
+def json_safe(value: object) -> object:
+    """Return ``value`` with every non-finite float replaced by None (strict JSON).
+
+    Parameters
+    ----------
+    value : object
+        Nested dicts, lists and tuples of JSON-able values, numpy scalars included.
+
+    Returns
+    -------
+    object
+        The same structure; numpy scalars as Python numbers, NaN and infinities as None.
+    """
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def summarize(r: VoyageResult) -> dict[str, object]:
@@ -42,8 +86,8 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     ok = norm > 1e-12
     cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]
     heading_err = _wrap(eta[2, :n] - r.eta_d[2])
-    d_static, d_moving = outline_distances(r)
-    targets = guidance_metrics(r)
+    d_static, d_moving = outline_distances(r) if n else (np.inf, np.inf)
+    targets = guidance_metrics(r) if n else {}
     thrust = r.thrust
     jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
     steps = r.X.shape[1] - 1
@@ -52,6 +96,8 @@ def summarize(r: VoyageResult) -> dict[str, object]:
         "scenario": r.scenario.name,
         "reached": bool(r.reached),
         "reason": r.reason,
+        "interrupted": bool(r.interrupted),
+        "diverged": bool(r.diverged),
         "backend": r.backend,
         "sim_time_s": sim_time,
         "wall_time_s": r.wall_time_s,
@@ -63,9 +109,10 @@ def summarize(r: VoyageResult) -> dict[str, object]:
         # None where there is no such obstacle (JSON has no infinity)
         "min_obstacle_distance_m": float(d_static) if np.isfinite(d_static) else None,
         "min_moving_obstacle_distance_m": float(d_moving) if np.isfinite(d_moving) else None,
-        "max_cross_track_error_m": float(np.max(cross)) if cross.size else 0.0,
-        "max_position_error_m": float(np.max(np.linalg.norm(err, axis=0))) if n else 0.0,
-        "rms_heading_error_rad": float(np.sqrt(np.mean(heading_err**2))) if n else 0.0,
+        # None: no step was logged, so there is no such figure
+        "max_cross_track_error_m": float(np.max(cross)) if cross.size else None,
+        "max_position_error_m": float(np.max(np.linalg.norm(err, axis=0))) if n else None,
+        "rms_heading_error_rad": float(np.sqrt(np.mean(heading_err**2))) if n else None,
         "continuity": dict(
             zip(("p", "p_s", "p_ss", "p_sss", "psi_d"), map(float, jumps), strict=True)
         ),  # fmt: skip
@@ -79,7 +126,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
             ),  # fmt: skip
         },
         "events": [{"t": t, "kind": kind, "text": text} for t, kind, text in r.events],
-        "targets": {**targets, "missed": check_targets(targets)},
+        "targets": {**targets, "missed": check_targets(targets) if targets else []},
     }
 
 
@@ -89,14 +136,47 @@ _CSV = ((STATE, "eta"), (STATE, "nu"), (LOG, "eta_d"), (STATE, "s"), (LOG, "tau_
         (LOG, "thrust"), (LOG, "alpha"), (STATE, "eta_hat"), (LOG, "unmet"))  # fmt: skip
 
 
-def _trajectory_csv(r: VoyageResult, path: Path) -> None:
+def _trajectory(r: VoyageResult, path: Path, fmt: str) -> None:
+    """Write every step's columns (named by the layouts' labels) as ``fmt``."""
     n = r.log.shape[1]
     cols = {"t": r.t[:n]}
     for layout, name in _CSV:
         rows = np.atleast_2d(getattr(r, name))[:, :n]
         cols.update(zip(layout.labels_of(name), rows, strict=True))
-    data = np.column_stack(list(cols.values()))
-    np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+    if fmt == "npz":
+        np.savez(path, **cols)
+    elif fmt == "parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.table(cols), path)
+    else:
+        data = np.column_stack(list(cols.values()))
+        np.savetxt(path, data, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
+
+
+def _decimate(t: FloatArray, y: FloatArray, points: int = PLOT_POINTS) -> tuple:
+    """Return ``t``, ``y`` (y: (n,) or (m, n)) with at most ``points`` columns.
+
+    Each of ``points // 2`` bins keeps its smallest and largest value (in time order), so
+    spikes stay visible; a series already short enough is returned as it is.
+    """
+    y = np.asarray(y)
+    n = t.size
+    if n <= points:
+        return t, y
+    bins = points // 2
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    rows = np.atleast_2d(y)
+    keep = []
+    for row in rows:
+        lo = np.minimum.reduceat(row, edges[:-1])
+        hi = np.maximum.reduceat(row, edges[:-1])
+        keep.append((lo, hi))
+    # the time of each kept point: the bin's first and last instants
+    tt = np.column_stack([t[edges[:-1]], t[edges[1:] - 1]]).ravel()
+    yy = np.array([np.column_stack([lo, hi]).ravel() for lo, hi in keep])
+    return tt, (yy if y.ndim > 1 else yy[0])
 
 
 def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
@@ -114,8 +194,9 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
     ax.plot(r.route[:, 1], r.route[:, 0], "k--o", lw=0.8, ms=4, label="global route")
     ax.plot(r.waypoints[:, 1], r.waypoints[:, 0], "g.", ms=5, label="local waypoints")
     n = r.log.shape[1]
-    ax.plot(r.eta_d[1], r.eta_d[0], "c-", lw=1, label="path p_d(s)")
-    ax.plot(r.eta[1], r.eta[0], "b-", lw=1.2, label="CSAD")
+    every = max(1, r.eta.shape[1] // PLOT_POINTS)  # a smooth track: every k-th point
+    ax.plot(r.eta_d[1, ::every], r.eta_d[0, ::every], "c-", lw=1, label="path p_d(s)")
+    ax.plot(r.eta[1, ::every], r.eta[0, ::every], "b-", lw=1.2, label="CSAD")
     step = max(1, int(round(every_s / r.scenario.dt)))
     for k in range(0, n + 1, step):
         hull = hull_outline(r.eta[:, k])
@@ -123,7 +204,7 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
         for j in range(r.moving.shape[0]):
             ax.plot(r.moving[j, k, 1], r.moving[j, k, 0], "rs", ms=3)
     for j in range(r.moving.shape[0]):
-        ax.plot(r.moving[j, :, 1], r.moving[j, :, 0], "r:", lw=1,
+        ax.plot(r.moving[j, ::every, 1], r.moving[j, ::every, 0], "r:", lw=1,
                 label="moving obstacle" if j == 0 else None)  # fmt: skip
     ax.set(xlabel="East y (m)", ylabel="North x (m)",
            title=f"{r.scenario.name}: {'reached' if r.reached else r.reason}")  # fmt: skip
@@ -138,18 +219,20 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
     n = r.log.shape[1]
     t = r.t[:n]
     fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
-    err = r.eta[:2, :n] - r.eta_d[:2]
-    axes[0].plot(t, err[0], label="x - x_d")
-    axes[0].plot(t, err[1], label="y - y_d")
+    series = [  # (axes, label, values): each line decimated on its own, extremes kept
+        *((0, lab, e) for lab, e in zip(("x - x_d", "y - y_d"), r.eta[:2, :n] - r.eta_d[:2],
+                                        strict=True)),
+        (1, "psi - psi_d", _wrap(r.eta[2, :n] - r.eta_d[2])),
+        (2, "|nu_xy| (m/s)", np.hypot(r.nu[0, :n], r.nu[1, :n])),
+        *((3, lab, row) for lab, row in zip(("tau_X", "tau_Y", "tau_N"), r.tau_commanded,
+                                            strict=True)),
+    ]  # fmt: skip
+    for i, label, values in series:
+        axes[i].plot(*_decimate(t, values), label=label)
     axes[0].set(ylabel="position error (m)")
-    axes[1].plot(t, _wrap(r.eta[2, :n] - r.eta_d[2]), label="psi - psi_d")
     axes[1].set(ylabel="heading error (rad)")
-    speed = np.hypot(r.nu[0, :n], r.nu[1, :n])
-    axes[2].plot(t, speed, label="|nu_xy| (m/s)")
     axes[2].axhline(r.scenario.speed, color="k", ls="--", lw=0.8, label="u_d")
     axes[2].set(ylabel="speed (m/s)")
-    for name, row in zip(("tau_X", "tau_Y", "tau_N"), r.tau_commanded, strict=True):
-        axes[3].plot(t, row, label=name)
     axes[3].set(ylabel="commanded tau (N, N m)", xlabel="t (s)")
     for ax in axes:
         ax.grid(True)
@@ -159,24 +242,49 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
     plt.close(fig)
 
 
-def write_outputs(r: VoyageResult, out: Path) -> dict[str, object]:
-    """Write summary.json, trajectory.csv, map.png and timeseries.png into ``out``.
+def write_outputs(
+    r: VoyageResult, out: Path, *, trajectory_format: str = "csv", plots: bool = True
+) -> dict[str, object]:
+    """Write summary.json, the trajectory, map.png and timeseries.png into ``out``.
+
+    The files are written in place; the command line writes them into a temporary folder
+    and swaps it in whole (:func:`autovoyage.outputs.results_folder`), so that a reader
+    never sees a mix of two runs.
 
     Parameters
     ----------
     r : VoyageResult
     out : Path
         Folder; created if missing.
+    trajectory_format : {"csv", "parquet", "npz"}
+        ``trajectory.csv`` (default), ``trajectory.parquet`` (needs pyarrow) or
+        ``trajectory.npz`` (one array per column).
+    plots : bool
+        Draw map.png and timeseries.png (default True).
 
     Returns
     -------
     dict
-        The summary (as :func:`summarize`).
+        The summary (as :func:`summarize`, strict JSON: non-finite figures are None).
+
+    Raises
+    ------
+    InputError
+        An unknown format, or Parquet without pyarrow.
     """
+    if trajectory_format not in TRAJECTORY_FORMATS:
+        raise InputError(f"`trajectory_format` must be one of {', '.join(TRAJECTORY_FORMATS)}, "
+                         f"got {trajectory_format!r}")  # fmt: skip
+    if trajectory_format == "parquet":
+        try:
+            import pyarrow.parquet  # noqa: F401
+        except ImportError:
+            raise InputError("the parquet format needs pyarrow (pip install pyarrow)") from None
     out.mkdir(parents=True, exist_ok=True)
-    summary = summarize(r)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    _trajectory_csv(r, out / "trajectory.csv")
-    _plot_map(r, out / "map.png")
-    _plot_series(r, out / "timeseries.png")
+    summary = json_safe(summarize(r))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    _trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
+    if plots:
+        _plot_map(r, out / "map.png")
+        _plot_series(r, out / "timeseries.png")
     return summary

@@ -23,6 +23,7 @@ from autovoyage.colregs import EncounterMemory, assess, encounter_zones
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.interrupts import Interrupted, signal_of
 from autovoyage.pathgen import StepwisePath
 from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
@@ -35,8 +36,10 @@ from autovoyage.sim.choice import (
     choose_waypoint,
     leg_end,
 )
+from autovoyage.sim.guards import GuardLimits, StallWatch, first_divergence
 from autovoyage.sim.loop import LoopRunner, measurement_valid
 from autovoyage.sim.obstacles import static_obstacles
+from autovoyage.sim.record import Record
 from autovoyage.sim.scenario import Scenario
 from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE, Layout
@@ -102,6 +105,11 @@ class VoyageResult:
     events : list of (time, kind, text)
     encounters : list of (time, Encounter)
         Each COLREG assessment of a moving obstacle at a decision (:mod:`autovoyage.colregs`).
+    diverged : bool
+        The state left every physical range (``reason`` says where and when); the record
+        ends at the last state inside them.
+    interrupted : bool
+        SIGINT or SIGTERM ended the voyage; the record holds what was simulated.
     """
 
     scenario: Scenario
@@ -120,6 +128,8 @@ class VoyageResult:
     wall_time_s: float
     events: list = field(default_factory=list)
     encounters: list = field(default_factory=list)
+    diverged: bool = False
+    interrupted: bool = False
 
     eta = _state("Pose [x_n, y_e, psi] (3, N + 1) [m, m, rad].")
     nu = _state("Body velocity [u, v, r] (3, N + 1) [m/s, m/s, rad/s].")
@@ -191,7 +201,7 @@ class _Progress:
 def simulate_voyage(
     scenario: Scenario, *, backend: str = "c", backstepping: BacksteppingGains | None = None,
     pid: PIDGains | None = None, observer: ObserverGains | None = None,
-    progress: bool | None = None,
+    progress: bool | None = None, guard: GuardLimits | None = None,
 ) -> VoyageResult:  # fmt: skip
     """Run the voyage of ``scenario`` from p0 to pt (see the module docstring).
 
@@ -210,11 +220,16 @@ def simulate_voyage(
         Gains; defaults where left out. The scenario's ``law`` picks backstepping or PID.
     progress : bool, optional
         Show a progress bar on stderr; default: when stderr is a terminal.
+    guard : GuardLimits, optional
+        Where the voyage stops as diverged (a state no ship can have: ``diverged``) or as
+        stalled (no progress along the route for ``stall_time``); defaults of
+        :class:`~autovoyage.sim.guards.GuardLimits` where left out.
 
     Returns
     -------
     VoyageResult
-        The trajectory, its events and why it ended (``reached``, ``reason``).
+        The trajectory, its events and why it ended (``reached``, ``reason``): the goal
+        reached, the time limit, no way on, no progress, or divergence.
 
     Raises
     ------
@@ -222,6 +237,9 @@ def simulate_voyage(
         Bad scenario values (start or goal inside an obstacle, ...), from the planners.
     NoPathError
         The global planner finds no route.
+    autovoyage.interrupts.Interrupted
+        SIGINT (or SIGTERM, see :func:`~autovoyage.interrupts.terminate_as_interrupt`)
+        during the voyage; its ``partial`` is the voyage so far (``interrupted`` set).
     """
     scn = scenario
     t_wall = time.perf_counter()
@@ -252,13 +270,13 @@ def simulate_voyage(
     runner = LoopRunner(options, backend)
     rng = np.random.default_rng(scn.seed)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
-    X = np.zeros((STATE.size, n_total + 1))
-    logs_all = np.zeros((LOG.size, n_total))
     eta0 = np.array([*start, scn.heading], dtype=float)
-    X[:, 0] = STATE.pack(eta=eta0, eta_hat=eta0, conf=1.0)
+    # grows with the steps simulated, not with duration / dt
+    rec = Record(STATE.pack(eta=eta0, eta_hat=eta0, conf=1.0), LOG.size, n_total)
+    guard = guard or GuardLimits()
+    stall = StallWatch(guard)
     others = [MovingObstacle(m.start, m.heading, m.speed, m.size, m.inflate)
               for m in scn.moving_obstacles]  # fmt: skip
-    moving = np.zeros((len(others), n_total + 1, 2))
     events: list = []
     leg = 0
     bar = _Progress(scn.duration, progress)
@@ -285,6 +303,7 @@ def simulate_voyage(
     waypoints = [start.copy()]
     target = None
     k, reached, reason = 0, False, "time limit"
+    diverged, signum = False, None
 
     def positions(step: int) -> list[MovingObstacle]:
         return [o.moved(step * dt) for o in others]
@@ -321,106 +340,153 @@ def simulate_voyage(
         astern = any(e.act and e.situation == "overtaken" for e in encs)
         local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones, hold=not astern)
 
-    while k < n_total:
-        if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
-            eta_hat = STATE.get(X[:, k], "eta_hat")
-            mark_moving(k, eta_hat, STATE.get(X[:, k], "nu_hat"))
-            # The decision is the next neuron from the waypoint being approached, at the
-            # path's heading there; it is made decision_distance before that waypoint, so
-            # the speed profile can be replanned from where the path point is (bumpless)
-            # and the vessel slows down before a hard turn instead of inside it.
-            if path.segments:
-                here, psi_here = path.waypoints[-1], float(path.reference(path.s_max).eta_d[2])
-                replan: float | None = float(STATE.get(X[:, k], "s")) - (len(path.segments) - 1)
-            else:
-                here, psi_here, replan = eta_hat[:2], float(eta_hat[2]), None
-            try:
-                dec, tier = choose_waypoint(local, path, here, psi_here, static_raw, rules,
-                                            replan_from=replan)  # fmt: skip
-                if tier > 0:
-                    events.append((k * dt, "relaxed", f"waypoint rules relaxed to tier {tier}: "
-                                   f"{CHOICE_TIERS[tier]}"))  # fmt: skip
-            except NoPathError as exc:
-                reason = f"cannot proceed: {exc}"
-                break
-            if dec.status == "wait" and not path.segments:
-                # Blocked before the first segment (a vessel's COLREG zones close the way at
-                # the start): there is no path to hold on, so the own ship stays where it is,
-                # at rest as it starts, for one stretch's time, then looks again.
-                events.append((k * dt, "wait", "blocked at the start; holding"))
-                m = min(runner.steps, n_total - k)
-                X[:, k + 1 : k + 1 + m] = X[:, k : k + 1]
-                for j, o in enumerate(others):
-                    moving[j, k : k + m + 1] = [o.moved((k + q) * dt).position
-                                                for q in range(m + 1)]  # fmt: skip
-                k += m
-                continue
-            if dec.status == "wait":
-                events.append((k * dt, "wait", "every neighbour cell blocked; holding"))
-                hold = np.array([1e9, 1e9])  # no event: run one stretch, then look again
-                target_pt = hold
-            else:
-                if dec.status == "reached" and leg + 2 < len(route):  # not the goal itself
-                    end = leg_end(path, dec.waypoint, within=max(scn.cell))
-                    if np.any(end != dec.waypoint):
-                        events.append((k * dt, "leg end", "p_k+1 lies behind the path's end "
-                                       "in its cell; the leg ends at the path's end"))  # fmt: skip
-                        dec = replace(dec, waypoint=end)
-                if np.linalg.norm(dec.waypoint - path.waypoints[-1]) > 1e-9:
-                    try:
-                        path.extend(dec.waypoint, replan_from=replan)
-                    except InputError as exc:  # e.g. a reversal the path cannot make
-                        reason = f"cannot proceed: {exc}"
-                        break
-                    waypoints.append(dec.waypoint.copy())
-                target_pt = dec.waypoint
-                events.append((k * dt, dec.status, f"waypoint ({target_pt[0]:.2f}, "
-                                                   f"{target_pt[1]:.2f})"))  # fmt: skip
-            final = dec.status == "reached" and leg + 2 >= len(route)
-            radius = scn.acceptance_radius if final else decision_radius
-            target = (target_pt, dec.status, radius)
-        i0 = max(len(path.segments) - K_SEGMENTS, 0)
-        C = path.window(i0, K_SEGMENTS)
-        n = min(runner.steps, n_total - k)
-        t_steps = (k + np.arange(n)) * dt
-        noise = np.zeros((3, n))
-        if scn.position_noise > 0 or scn.heading_noise > 0:
-            sigma = np.array([[scn.position_noise], [scn.position_noise], [scn.heading_noise]])
-            noise = rng.normal(size=(3, n)) * sigma
-        valid = measurement_valid(t_steps, scn.dropouts)
-        in_service = np.ones((6, n))
-        for idx, when in scn.failures:
-            in_service[idx - 1, t_steps >= when] = 0.0
-        consts = [C, float(i0), path.s_max, target[0], target[2], scn.speed,
-                  np.asarray(scn.current, float), np.zeros(3), dt, gains,
-                  np.asarray(scn.coverage, float)]  # fmt: skip
-        Xs, logs = runner.run(X[:, k], noise, valid, in_service, consts)
-        hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)
-        m = int(hit[0]) + 1 if hit.size else n  # steps up to and including the event
-        X[:, k + 1 : k + 1 + m] = Xs[:, :m]
-        logs_all[:, k : k + m] = logs[:, :m]
-        for j, o in enumerate(others):
-            moving[j, k : k + m + 1] = [o.moved((k + q) * dt).position for q in range(m + 1)]
-        k += m
-        X[STATE.index("done"), k] = 0.0  # the event is consumed
-        bar.update(k * dt)
-        if hit.size:
-            status = target[1]
-            if status == "reached":
-                if leg + 2 >= len(route):
-                    reached, reason = True, "goal reached"
-                    events.append((k * dt, "goal", "inside the circle of acceptance of pt"))
+    def to_go(eta: FloatArray) -> float:
+        """Distance still to go along the route from ``eta`` [m] (the stall guard's)."""
+        rest = np.linalg.norm(np.diff(route[leg + 1 :], axis=0), axis=1).sum()
+        return float(np.linalg.norm(eta[:2] - route[leg + 1]) + rest)
+
+    try:
+        while k < n_total:
+            if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
+                x_k = rec.state
+                eta_hat = STATE.get(x_k, "eta_hat")
+                mark_moving(k, eta_hat, STATE.get(x_k, "nu_hat"))
+                # The decision is the next neuron from the waypoint being approached, at the
+                # path's heading there; it is made decision_distance before that waypoint,
+                # so the speed profile can be replanned from where the path point is
+                # (bumpless) and the vessel slows down before a hard turn, not inside it.
+                if path.segments:
+                    here = path.waypoints[-1]
+                    psi_here = float(path.reference(path.s_max).eta_d[2])
+                    replan: float | None = float(STATE.get(x_k, "s")) - (len(path.segments) - 1)
+                else:
+                    here, psi_here, replan = eta_hat[:2], float(eta_hat[2]), None
+                try:
+                    dec, tier = choose_waypoint(local, path, here, psi_here, static_raw, rules,
+                                                replan_from=replan)  # fmt: skip
+                    if tier > 0:
+                        events.append((k * dt, "relaxed", "waypoint rules relaxed to tier "
+                                       f"{tier}: {CHOICE_TIERS[tier]}"))  # fmt: skip
+                except NoPathError as exc:
+                    reason = f"cannot proceed: {exc}"
                     break
-                leg += 1
-                local = new_local(leg, start=target[0])
-                events.append((k * dt, "leg", f"global leg {leg + 1} of {len(route) - 1}"))
-            target = None
-        elif target[1] == "wait":
-            target = None
-    bar.close()
-    n_done = k
-    return VoyageResult(
-        scn, backend, np.arange(n_done + 1) * dt, X[:, : n_done + 1], logs_all[:, :n_done],
-        np.array(waypoints), np.asarray(route), path, moving[:, : n_done + 1], world, local_obs,
-        reached, reason, time.perf_counter() - t_wall, events, assessed,
+                if dec.status == "wait" and not path.segments:
+                    # Blocked before the first segment (a vessel's COLREG zones close the way
+                    # at the start): there is no path to hold on, so the own ship stays where
+                    # it is, at rest as it starts, for one stretch's time, then looks again.
+                    events.append((k * dt, "wait", "blocked at the start; holding"))
+                    m = min(runner.steps, n_total - k)
+                    rec.hold(m)
+                    k += m
+                    if stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
+                        reason = _stalled(guard)
+                        break
+                    continue
+                if dec.status == "wait":
+                    events.append((k * dt, "wait", "every neighbour cell blocked; holding"))
+                    target_pt = np.array([1e9, 1e9])  # no event: one stretch, then look again
+                else:
+                    if dec.status == "reached" and leg + 2 < len(route):  # not the goal itself
+                        end = leg_end(path, dec.waypoint, within=max(scn.cell))
+                        if np.any(end != dec.waypoint):
+                            events.append((k * dt, "leg end", "p_k+1 lies behind the path's "
+                                           "end in its cell; the leg ends at the path's end"))
+                            dec = replace(dec, waypoint=end)
+                    if np.linalg.norm(dec.waypoint - path.waypoints[-1]) > 1e-9:
+                        try:
+                            path.extend(dec.waypoint, replan_from=replan)
+                        except InputError as exc:  # e.g. a reversal the path cannot make
+                            reason = f"cannot proceed: {exc}"
+                            break
+                        waypoints.append(dec.waypoint.copy())
+                    target_pt = dec.waypoint
+                    events.append((k * dt, dec.status, f"waypoint ({target_pt[0]:.2f}, "
+                                                       f"{target_pt[1]:.2f})"))  # fmt: skip
+                final = dec.status == "reached" and leg + 2 >= len(route)
+                radius = scn.acceptance_radius if final else decision_radius
+                target = (target_pt, dec.status, radius)
+            i0 = max(len(path.segments) - K_SEGMENTS, 0)
+            C = path.window(i0, K_SEGMENTS)
+            n = min(runner.steps, n_total - k)
+            t_steps = (k + np.arange(n)) * dt
+            noise = np.zeros((3, n))
+            if scn.position_noise > 0 or scn.heading_noise > 0:
+                sigma = np.array([[scn.position_noise], [scn.position_noise],
+                                  [scn.heading_noise]])  # fmt: skip
+                noise = rng.normal(size=(3, n)) * sigma
+            valid = measurement_valid(t_steps, scn.dropouts)
+            in_service = np.ones((6, n))
+            for idx, when in scn.failures:
+                in_service[idx - 1, t_steps >= when] = 0.0
+            consts = [C, float(i0), path.s_max, target[0], target[2], scn.speed,
+                      np.asarray(scn.current, float), np.zeros(3), dt, gains,
+                      np.asarray(scn.coverage, float)]  # fmt: skip
+            Xs, logs = runner.run(rec.state, noise, valid, in_service, consts)
+            hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)
+            # steps up to and including the event (a runner may stop at it: fewer columns)
+            m = int(hit[0]) + 1 if hit.size else logs.shape[1]
+            bad = first_divergence(Xs[:, :m], guard)
+            bad_log = np.flatnonzero(~np.isfinite(logs[:, :m]).all(axis=0))
+            if bad is not None or bad_log.size:
+                j, why = bad if bad is not None else (m, "")
+                if bad_log.size and bad_log[0] <= j:
+                    j, why = int(bad_log[0]), "non-finite control output"
+                rec.append(Xs[:, :j], logs[:, :j])  # up to the last state inside the ranges
+                k += j
+                diverged, reason = True, f"diverged at t = {k * dt + dt:.2f} s: {why}"
+                events.append((k * dt + dt, "diverged", why))
+                break
+            rec.append(Xs[:, :m], logs[:, :m])
+            k += m
+            rec.state[STATE.index("done")] = 0.0  # the event is consumed
+            bar.update(k * dt)
+            if hit.size:
+                status = target[1]
+                if status == "reached":
+                    if leg + 2 >= len(route):
+                        reached, reason = True, "goal reached"
+                        events.append((k * dt, "goal", "inside the circle of acceptance of pt"))
+                        break
+                    leg += 1
+                    local = new_local(leg, start=target[0])
+                    events.append((k * dt, "leg", f"global leg {leg + 1} of {len(route) - 1}"))
+                target = None
+            elif target[1] == "wait":
+                target = None
+            if stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
+                reason = _stalled(guard)
+                events.append((k * dt, "stalled", reason))
+                break
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM as Terminated
+        signum = signal_of(exc)
+        reason = f"interrupted by {_SIGNAL_NAMES[signum]} at t = {rec.k * dt:.1f} s"
+        events.append((rec.k * dt, "interrupted", reason))
+    finally:
+        bar.close()  # the progress bar's line is ended before anything else is printed
+    X, log = rec.arrays()
+    t = np.arange(rec.k + 1) * dt
+    result = VoyageResult(
+        scn, backend, t, X, log, np.array(waypoints), np.asarray(route), path,
+        _positions(others, t), world, local_obs, reached, reason,
+        time.perf_counter() - t_wall, events, assessed, diverged, signum is not None,
     )  # fmt: skip
+    if signum is not None:
+        raise Interrupted(signum, result)
+    return result
+
+
+_SIGNAL_NAMES = {2: "SIGINT", 15: "SIGTERM"}
+
+
+def _stalled(limits: GuardLimits) -> str:
+    return (f"no progress for {limits.stall_time:g} s (the distance to go along the route "
+            f"shrank by less than {limits.progress:g} m)")  # fmt: skip
+
+
+def _positions(others: list[MovingObstacle], t: FloatArray) -> FloatArray:
+    """Positions of the moving obstacles at the times ``t``: (k, N + 1, 2) [m]."""
+    if not others:
+        return np.zeros((0, t.size, 2))
+    p0 = np.array([o.position for o in others])
+    v = np.array([o.velocity for o in others])
+    return p0[:, None, :] + t[None, :, None] * v[:, None, :]  # constant velocity

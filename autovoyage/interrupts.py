@@ -1,0 +1,94 @@
+"""SIGINT and SIGTERM: a clean end with what was done kept, and exit status 128 + signal.
+
+Ctrl-C raises :class:`KeyboardInterrupt` as always; :func:`terminate_as_interrupt` makes a
+SIGTERM raise :class:`Terminated` (a ``KeyboardInterrupt``) the same way, so one ``except``
+ends a run cleanly on both. A long computation that can keep what it did raises
+:class:`Interrupted` carrying it (``simulate_voyage`` does, with the voyage so far).
+:func:`deferred` holds signals back while results are written, so that they are whole.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+from collections.abc import Iterator
+
+__all__ = ["Interrupted", "Terminated", "deferred", "exit_status", "signal_of",
+           "terminate_as_interrupt"]  # fmt: skip
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by SIGTERM inside :func:`terminate_as_interrupt`."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run ended by SIGINT or SIGTERM, with what it did so far.
+
+    Parameters
+    ----------
+    signum : int
+        ``signal.SIGINT`` or ``signal.SIGTERM``.
+    partial : object
+        What was done before the signal (for a voyage: its :class:`VoyageResult`).
+    """
+
+    def __init__(self, signum: int, partial: object = None) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum, self.partial = int(signum), partial
+
+
+def signal_of(exc: BaseException) -> int:
+    """Return the signal behind an interrupt: SIGTERM for :class:`Terminated`, else SIGINT."""
+    if isinstance(exc, Interrupted):
+        return exc.signum
+    return int(signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
+
+
+def exit_status(exc: BaseException) -> int:
+    """Return the shell's exit status of a run ended by ``exc``: 130 (SIGINT), 143 (SIGTERM)."""
+    return 128 + signal_of(exc)
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(signal.Signals(signum).name)
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`Terminated` (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave the process's handling as it is
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back until the block ends, then raise the first one.
+
+    A second signal while one is held raises at once: a user who insists is not ignored.
+    """
+    held: list[int] = []
+
+    def hold(signum: int, frame: object) -> None:
+        if held:
+            raise (Terminated if signum == signal.SIGTERM else KeyboardInterrupt)()
+        held.append(signum)
+
+    try:
+        previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    if held:
+        raise Terminated() if held[0] == signal.SIGTERM else KeyboardInterrupt()

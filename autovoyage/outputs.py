@@ -1,0 +1,181 @@
+"""Results folders that are whole or absent: ``--out DIR`` checked first, swapped in last.
+
+A command checks its folder before any work (:func:`check_out`: not a file, not under a
+file, writable, and either new, empty or a results folder of an earlier run), then writes
+every file into a temporary sibling folder and swaps it in as a whole when the run succeeds
+(:func:`results_folder`). A reader sees the previous run's folder, for an instant none, then
+the new one; never a mix. A run that fails or is killed leaves no results: the previous
+run's are removed too, so that they cannot look current. A temporary folder left by a run
+killed with SIGKILL is removed by the next run into the same place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+
+from autovoyage.errors import InputError
+
+__all__ = ["MARKER", "ResultsFolder", "check_out", "results_folder"]
+
+MARKER = ".autovoyage.json"
+"""The file in every results folder that says which command wrote it."""
+
+_TMP, _OLD = ".tmp-", ".old-"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def _siblings(out: Path) -> Iterator[tuple[Path, int]]:
+    """Temporary and old folders of runs into ``out``: (path, pid)."""
+    if not out.parent.is_dir():
+        return
+    for p in out.parent.glob(f".{out.name}.*-*"):
+        tag, _, pid = p.name[len(out.name) + 1 :].rpartition("-")  # ".tmp", "-", "123"
+        if f"{tag}-" in (_TMP, _OLD) and pid.isdigit():
+            yield p, int(pid)
+
+
+def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> Path:
+    """Check that ``out`` can take a run's results; return it.
+
+    Parameters
+    ----------
+    out : Path
+        The results folder.
+    option : str
+        The argument's name in messages.
+    owned : tuple of str
+        File names an earlier autovoyage run of this command writes there (a folder of only
+        these, without the marker, is still a results folder: runs before the marker).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    InputError
+        ``out`` is a file, lies under a file, cannot be written, or is a folder of other
+        files (it would be replaced as a whole).
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"`{option}` {out} is a file, not a folder")
+    parent = out.parent
+    for above in (out, *out.parents):
+        if above.exists():
+            if not above.is_dir():
+                raise InputError(f"`{option}` {out} lies under {above}, which is a file")
+            break
+    writable = parent if parent.exists() else next(p for p in out.parents if p.exists())
+    if not os.access(writable, os.W_OK | os.X_OK):
+        raise InputError(f"`{option}` {out}: the folder {writable} cannot be written")
+    if out.is_dir():
+        entries = {p.name for p in out.iterdir()}
+        if entries and MARKER not in entries and not entries <= set(owned):
+            others = ", ".join(sorted(entries - set(owned))[:3])
+            raise InputError(f"`{option}` {out} holds files of something else ({others}); "
+                             "results folders are replaced as a whole: give a new or empty "
+                             "folder")  # fmt: skip
+    return out
+
+
+class ResultsFolder:
+    """A run's results on their way into ``out``: written into :attr:`path`, then committed.
+
+    Parameters
+    ----------
+    out : Path
+        The results folder (checked with :func:`check_out` first).
+    command : str
+        The command that writes it (recorded in the marker file).
+    owned : tuple of str
+        As in :func:`check_out`.
+
+    Attributes
+    ----------
+    path : Path
+        The temporary folder beside ``out`` to write into.
+    """
+
+    def __init__(self, out: Path, command: str, owned: tuple[str, ...] = ()) -> None:
+        self.out, self.command = check_out(out, owned=owned), command
+        self.out.parent.mkdir(parents=True, exist_ok=True)
+        for p, pid in _siblings(self.out):  # left by a run that was killed outright
+            if not _pid_alive(pid):
+                shutil.rmtree(p, ignore_errors=True)
+        self.path = self.out.parent / f".{self.out.name}{_TMP}{os.getpid()}"
+        shutil.rmtree(self.path, ignore_errors=True)
+        self.path.mkdir()
+        self.committed = False
+
+    def commit(self) -> None:
+        """Swap the written folder in as ``out`` (the previous results go)."""
+        marker = {"written_by": f"autovoyage {self.command}"}
+        (self.path / MARKER).write_text(json.dumps(marker) + "\n")
+        _remove(self.out)
+        os.rename(self.path, self.out)
+        self.committed = True
+
+    def abandon(self) -> None:
+        """Remove what was written, and the previous results (they would look current)."""
+        if not self.committed:
+            shutil.rmtree(self.path, ignore_errors=True)
+            _remove(self.out)
+
+
+@contextlib.contextmanager
+def results_folder(out: Path, command: str, owned: tuple[str, ...] = ()) -> Iterator[ResultsFolder]:
+    """Check ``out``, yield a :class:`ResultsFolder`, commit it when the block ends.
+
+    Parameters
+    ----------
+    out : Path
+        The results folder.
+    command : str
+        The command that writes it.
+    owned : tuple of str
+        As in :func:`check_out`.
+
+    Yields
+    ------
+    ResultsFolder
+        Write into its ``path``; the block may ``commit()`` early (to swap before a
+        signal held back is raised).
+
+    Notes
+    -----
+    An exception (or interrupt) before the commit removes the temporary folder and the
+    previous results in ``out``, then goes on; one after the commit leaves the results.
+    """
+    folder = ResultsFolder(out, command, owned)
+    try:
+        yield folder
+        if not folder.committed:
+            folder.commit()
+    except BaseException:
+        folder.abandon()
+        raise
+
+
+def _remove(out: Path) -> None:
+    """Remove the results folder ``out`` (renamed first, so that it vanishes at once)."""
+    if not out.is_dir():
+        return
+    old = out.parent / f".{out.name}{_OLD}{os.getpid()}"
+    shutil.rmtree(old, ignore_errors=True)
+    os.rename(out, old)
+    shutil.rmtree(old, ignore_errors=True)

@@ -1,0 +1,100 @@
+"""Guards of the voyage loop: divergence (a state no ship can have) and lack of progress."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from autovoyage.symbolic.layout import STATE
+from autovoyage.types import FloatArray
+
+__all__ = ["GuardLimits", "StallWatch", "first_divergence"]
+
+
+@dataclass(frozen=True)
+class GuardLimits:
+    """Where a voyage is stopped because it diverged or makes no progress.
+
+    Parameters
+    ----------
+    speed : float
+        Largest |u| or |v|, true or estimated [m/s]; CSAD's top speed at model scale is
+        below 0.5 m/s, so 5 m/s is numerical divergence, never a manoeuvre.
+    yaw_rate : float
+        Largest |r|, true or estimated [rad/s].
+    distance : float
+        Largest distance of the vessel or its estimate from the origin [m].
+    stall_time : float
+        Simulated time without progress after which the voyage stops [s].
+    progress : float
+        What counts as progress: the distance still to go along the route shorter by this
+        much than its best so far [m].
+    """
+
+    speed: float = 5.0
+    yaw_rate: float = 10.0
+    distance: float = 1e6
+    stall_time: float = 600.0
+    progress: float = 0.1
+
+
+def first_divergence(X: FloatArray, limits: GuardLimits) -> tuple[int, str] | None:
+    """Return the first column of ``X`` outside any physical range, and why; or None.
+
+    Parameters
+    ----------
+    X : (39, m)
+        Closed-loop states (layout ``STATE``).
+    limits : GuardLimits
+
+    Returns
+    -------
+    (int, str) or None
+        The column and a phrase naming the quantity, e.g. ``"u = 7.2 m/s, past 5 m/s"``.
+    """
+    # (bad columns, (label, values, bound, unit)); None: the finiteness test
+    tests: list[tuple[np.ndarray, tuple | None]] = [(~np.isfinite(X).all(axis=0), None)]
+    with np.errstate(invalid="ignore"):  # NaN compares False: the finiteness test has it
+        for name in ("nu", "nu_hat"):
+            v, labels = STATE.get(X, name), STATE.labels_of(name)
+            bounds = (limits.speed, limits.speed, limits.yaw_rate)
+            for i, unit in enumerate(("m/s", "m/s", "rad/s")):
+                tests.append((np.abs(v[i]) > bounds[i], (labels[i], v[i], bounds[i], unit)))
+        for name in ("eta", "eta_hat"):
+            d = np.hypot(*STATE.get(X, name)[:2])
+            tests.append((d > limits.distance, (f"|{name}_xy|", d, limits.distance, "m")))
+    first: tuple[int, tuple | None] | None = None
+    for bad, what in tests:
+        hits = np.flatnonzero(bad)
+        if hits.size and (first is None or hits[0] < first[0]):
+            first = (int(hits[0]), what)
+    if first is None:
+        return None
+    j, what = first
+    if what is None:
+        bad = [lab for lab, v in zip(STATE.labels, X[:, j], strict=True) if not np.isfinite(v)]
+        more = ", ..." if len(bad) > 4 else ""
+        return j, f"non-finite state ({', '.join(bad[:4])}{more})"
+    label, values, bound, unit = what
+    return j, f"{label} = {values[j]:.3g} {unit}, past {bound:g} {unit}"
+
+
+class StallWatch:
+    """Tracks the distance still to go; says when it has not shrunk for too long.
+
+    Parameters
+    ----------
+    limits : GuardLimits
+    """
+
+    def __init__(self, limits: GuardLimits) -> None:
+        self.limits = limits
+        self.best = np.inf
+        self.t_best = 0.0
+
+    def stalled(self, t: float, to_go: float) -> bool:
+        """Record the distance ``to_go`` [m] at time ``t`` [s]; True once progress stopped."""
+        if to_go < self.best - self.limits.progress:
+            self.best, self.t_best = to_go, t
+        return t - self.t_best > self.limits.stall_time

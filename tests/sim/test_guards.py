@@ -1,0 +1,94 @@
+"""The voyage's guards: divergence stops it with the record up to there; so does a stall."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from autovoyage.sim.guards import GuardLimits, StallWatch, first_divergence
+from autovoyage.sim.record import Record
+from autovoyage.sim.report import json_safe, summarize
+from autovoyage.sim.scenario import scenario_from_dict
+from autovoyage.sim.voyage import simulate_voyage
+from autovoyage.symbolic.layout import LOG, STATE
+
+
+def _scenario(**sections):
+    base = {"voyage": {"start": [0.0, 0.0], "goal": [8.0, 0.0]},
+            "planner": {"global": False, "cell": [1.0, 1.0]}}  # fmt: skip
+    for key, table in sections.items():
+        base.setdefault(key, {}).update(table)
+    return scenario_from_dict(base)
+
+
+@given(st.integers(0, 49), st.sampled_from(["nan", "u", "r_hat", "x"]))
+def test_first_divergence_finds_the_first_bad_column(j, what):
+    X = np.zeros((STATE.size, 50))
+    X[STATE.slice("nu")] = 0.2  # a ship at speed: inside every range
+    row = {"nan": STATE.slice("b_hat").start, "u": STATE.slice("nu").start,
+           "r_hat": STATE.slice("nu_hat").start + 2, "x": STATE.slice("eta").start}[what]
+    X[row, j:] = {"nan": np.nan, "u": 6.0, "r_hat": 11.0, "x": 2e6}[what]
+    found = first_divergence(X, GuardLimits())
+    assert found is not None and found[0] == j
+    assert first_divergence(X[:, :j], GuardLimits()) is None
+
+
+def test_a_current_no_ship_could_meet_is_a_divergence_with_a_finite_record_and_strict_json():
+    r = simulate_voyage(_scenario(environment={"current": [3.0, 3.0]}))
+    assert r.diverged and not r.reached and r.reason.startswith("diverged at t = ")
+    assert np.isfinite(r.X).all() and np.isfinite(r.log).all()
+    assert r.X.shape[1] == r.log.shape[1] + 1 == r.t.size
+    text = json.dumps(json_safe(summarize(r)), allow_nan=False)  # raises on NaN/inf
+    assert json.loads(text)["diverged"] is True
+
+
+def test_no_progress_for_the_stall_time_stops_the_voyage():
+    # a head current stronger than the ship can stem: it holds nowhere near the goal
+    scn = _scenario(environment={"current": [-0.6, 0.0]}, simulation={"duration": 1e6})
+    r = simulate_voyage(scn, guard=GuardLimits(stall_time=40.0))
+    assert not r.reached and r.reason.startswith("no progress for 40 s")
+    assert r.t[-1] < 200.0  # not the 1e6 s limit
+
+
+def test_the_record_grows_with_the_steps_simulated_not_with_the_time_limit():
+    short = simulate_voyage(_scenario())
+    long_limit = simulate_voyage(_scenario(simulation={"duration": 1e7}))
+    assert short.reached and long_limit.reached
+    np.testing.assert_array_equal(short.X, long_limit.X)
+    rec = Record(np.zeros(STATE.size), LOG.size, limit=10**9)
+    assert rec._X.nbytes < 2e6  # not 39 x 1e9 doubles
+
+
+@given(st.lists(st.integers(1, 3000), min_size=1, max_size=12))
+def test_record_keeps_every_appended_column_in_order(blocks):
+    rec = Record(np.zeros(2), 1, limit=sum(blocks))
+    k = 0
+    for m in blocks:
+        cols = np.arange(k + 1, k + m + 1, dtype=float)
+        rec.append(np.vstack([cols, -cols]), cols[None] - 1)
+        k += m
+    X, log = rec.arrays()
+    np.testing.assert_array_equal(X[0], np.arange(k + 1))
+    np.testing.assert_array_equal(log[0], np.arange(k))
+    with pytest.raises(ValueError, match="limit"):
+        rec.append(np.zeros((2, 1)), np.zeros((1, 1)))
+
+
+def test_stall_watch_counts_from_the_last_real_progress():
+    w = StallWatch(GuardLimits(stall_time=10.0, progress=0.5))
+    assert not w.stalled(0.0, 100.0)
+    assert not w.stalled(9.0, 99.8)  # 0.2 m: not progress
+    assert w.stalled(10.5, 99.7)
+    assert not w.stalled(11.0, 99.0)  # 1 m: progress again
+
+
+def test_a_voyage_of_no_steps_has_null_figures_not_zeros():
+    r = simulate_voyage(_scenario(voyage={"goal": [0.05, 0.0]}))
+    s = json_safe(summarize(r))
+    json.dumps(s, allow_nan=False)
+    if r.log.shape[1] == 0:
+        assert s["max_cross_track_error_m"] is None and s["rms_heading_error_rad"] is None

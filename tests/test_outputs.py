@@ -1,0 +1,86 @@
+"""Results folders: checked before work, swapped in whole, absent after a failure."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from autovoyage.errors import InputError
+from autovoyage.outputs import MARKER, check_out, results_folder
+
+
+def test_a_file_a_path_under_a_file_and_a_foreign_folder_are_refused(tmp_path):
+    f = tmp_path / "f"
+    f.write_text("x")
+    with pytest.raises(InputError, match="is a file"):
+        check_out(f)
+    with pytest.raises(InputError, match="lies under .* which is a file"):
+        check_out(f / "a" / "b")
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("keep me")
+    with pytest.raises(InputError, match="notes.txt"):
+        check_out(foreign, owned=("summary.json",))
+    assert (foreign / "notes.txt").read_text() == "keep me"  # untouched
+
+
+def test_a_folder_that_cannot_be_written_is_refused_before_work(tmp_path, monkeypatch):
+    # os.access decides (root may write anywhere, so the refusal is staged through it)
+    monkeypatch.setattr("autovoyage.outputs.os.access", lambda path, mode: False)
+    with pytest.raises(InputError, match=f"the folder {tmp_path} cannot be written"):
+        check_out(tmp_path / "out")
+
+
+def test_success_replaces_the_folder_as_a_whole(tmp_path):
+    out = tmp_path / "out"
+    with results_folder(out, "test") as f:
+        (f.path / "a.txt").write_text("1")
+        (f.path / "stale.txt").write_text("old")
+        assert not out.exists()  # nothing is visible before the end
+    with results_folder(out, "test") as f:
+        (f.path / "a.txt").write_text("2")
+        assert (out / "a.txt").read_text() == "1"  # the previous run stays until the swap
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "a.txt"]  # no stale file
+    assert (out / "a.txt").read_text() == "2"
+    assert json.loads((out / MARKER).read_text())["written_by"] == "autovoyage test"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no temporary folder left
+
+
+@pytest.mark.parametrize("error", [InputError("bad"), KeyboardInterrupt()])
+def test_a_failed_run_leaves_no_results_not_even_the_previous_ones(tmp_path, error):
+    out = tmp_path / "out"
+    with results_folder(out, "test") as f:
+        (f.path / "summary.json").write_text("{}")
+    with pytest.raises(type(error)), results_folder(out, "test") as f:
+        (f.path / "summary.json").write_text('{"half": ')
+        raise error
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_signal_after_the_commit_keeps_the_results(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt), results_folder(out, "test") as f:
+        (f.path / "summary.json").write_text("{}")
+        f.commit()
+        raise KeyboardInterrupt
+    assert (out / "summary.json").read_text() == "{}"
+
+
+def test_the_temporary_folder_of_a_killed_run_is_removed_by_the_next(tmp_path):
+    out = tmp_path / "out"
+    dead = 2**22 + 12345  # above the kernel's pid_max default: no such process
+    left = tmp_path / f".out.tmp-{dead}"
+    left.mkdir()
+    (left / "trajectory.csv").write_text("t,x\n0,")
+    with results_folder(out, "test") as f:
+        (f.path / "summary.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_folder_of_an_earlier_run_without_the_marker_is_still_a_results_folder(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text("{}")
+    (out / "map.png").write_bytes(b"")
+    assert check_out(out, owned=("summary.json", "map.png")) == out
