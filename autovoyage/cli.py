@@ -115,6 +115,9 @@ def _output_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-plots", dest="plots", action="store_false",
                    help="write summary.json and the trajectory only (no map.png, "
                         "timeseries.png)")  # fmt: skip
+    p.add_argument("--animate", nargs="?", const="gif", choices=("gif", "mp4"), default=None,
+                   help="also write animation.gif (default) or animation.mp4 (needs ffmpeg): "
+                        "hulls, path, other vessels and the BINN landscape at each decision")
 
 
 def _point_arg(text: str) -> tuple[float, float]:
@@ -215,15 +218,17 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
                   "pid": PIDGains.from_toml(args.gains),
                   "observer": ObserverGains.from_toml(args.gains)}  # fmt: skip
         try:
-            result = simulate_voyage(scn, backend=args.backend, **kw)
+            result = simulate_voyage(scn, backend=args.backend,
+                                     record_landscapes=args.animate is not None, **kw)
         except Interrupted as exc:  # what was simulated is written, marked interrupted
             result, stopped = exc.partial, exc
         with deferred():  # a signal now waits until the results are whole and in place
             summary = write_outputs(result, folder.path, trajectory_format=args.trajectory_format,
-                                    plots=args.plots)  # fmt: skip
+                                    plots=args.plots, animation=args.animate)  # fmt: skip
             folder.commit()
     files = ", ".join(["summary.json", f"trajectory.{args.trajectory_format}"]
-                      + (["map.png", "timeseries.png"] if args.plots else []))  # fmt: skip
+                      + (["map.png", "timeseries.png"] if args.plots else [])
+                      + ([f"animation.{args.animate}"] if args.animate else []))  # fmt: skip
     if stopped is not None:
         print(f"autovoyage: error: {result.reason}; wrote what was simulated to {out}",
               file=sys.stderr)  # fmt: skip

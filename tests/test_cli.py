@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -54,7 +55,7 @@ def test_open_water_bad_duration_is_one_line_error_before_any_work(duration, tmp
     ("args", "message"),
     [(["missing.toml"], "cannot read scenario missing.toml: No such file or directory"),
      (["{ok}", "--random", "-1"], "`--random` must be a count >= 0, got -1"),
-     (["{ok}", "--horizon", "0"], "`horizon` must be a positive number of seconds, got 0.0")],
+     (["{ok}", "--horizon", "0"], "`--horizon` must be a positive, finite number of seconds, got 0")],
 )  # fmt: skip
 def test_tune_bad_input_is_one_line_error_with_exit_one(args, message, tmp_path, capsys):
     ok = tmp_path / "ok.toml"
@@ -87,3 +88,62 @@ def test_tune_weights_are_recorded_and_checked(tmp_path, capsys):
     assert saved["weights"] == [2.0, 3.0, 0.5] and "--weights" in saved["argv"]
     assert main(["tune", "scenarios/head_on_fig9_6.toml", "--weights", "1", "-1", "0"]) == 1
     assert "autovoyage: error: `--weights`" in capsys.readouterr().err
+
+
+def _short_copy(tmp_path, name, duration):
+    """A committed scenario cut to ``duration`` seconds, with its map beside it."""
+    src = Path(__file__).parents[1] / "scenarios" / name
+    text = "\n".join(f"duration = {duration}" if line.startswith("duration =") else line
+                     for line in src.read_text().splitlines())  # fmt: skip
+    for f in src.parent.glob("*.geojson"):
+        (tmp_path / f.name).write_bytes(f.read_bytes())
+    (tmp_path / name).write_text(text + "\n")
+    return tmp_path / name
+
+
+def test_the_trajectory_formats_hold_the_same_columns_and_rows(tmp_path):
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    scn = str(_short_copy(tmp_path, "complete_fig9_7.toml", 30.0))
+    tables = {}
+    for fmt in ("csv", "parquet", "npz"):
+        out = tmp_path / fmt
+        assert main(["simulate", scn, "--out", str(out), "--format", fmt, "--no-plots"]) == 0
+        assert sorted(p.name for p in out.iterdir()) == [".autovoyage.json", "summary.json",
+                                                         f"trajectory.{fmt}"]  # fmt: skip
+        path = out / f"trajectory.{fmt}"
+        if fmt == "csv":
+            names = path.read_text().splitlines()[0].split(",")
+            tables[fmt] = dict(zip(names, np.loadtxt(path, delimiter=",", skiprows=1).T,
+                                   strict=True))  # fmt: skip
+        elif fmt == "npz":
+            tables[fmt] = dict(np.load(path))
+        else:
+            tables[fmt] = {k: np.asarray(v) for k, v in pq.read_table(path).to_pydict().items()}
+    assert list(tables["csv"]) == list(tables["npz"]) == list(tables["parquet"])
+    for name, col in tables["npz"].items():
+        np.testing.assert_array_equal(col, tables["parquet"][name])
+        np.testing.assert_allclose(tables["csv"][name], col, rtol=1e-8, atol=1e-12)  # %.9g
+
+
+def test_animate_writes_a_gif_of_the_voyage_with_the_closest_approach_on_the_map(tmp_path):
+    from PIL import Image
+
+    scn = str(_short_copy(tmp_path, "crossing_starboard.toml", 60.0))
+    out = tmp_path / "anim"
+    assert main(["simulate", scn, "--out", str(out), "--animate"]) == 0
+    with Image.open(out / "animation.gif") as im:
+        assert im.n_frames > 10
+    assert (out / "map.png").stat().st_size > 10_000
+
+
+def test_help_does_not_import_the_heavy_libraries():
+    # `autovoyage --help` builds every subcommand's parser: none may import casadi,
+    # scipy or matplotlib (they cost a second; issue 19)
+    code = ("import sys\nfrom autovoyage.cli import _parser\n_parser().format_help()\n"
+            "print(sorted(m for m in ('casadi', 'scipy', 'matplotlib', 'shapely', 'dask') "
+            "if m in sys.modules))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout  # fmt: skip
+    assert out.strip() == "[]"

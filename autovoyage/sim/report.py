@@ -206,6 +206,10 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
     for j in range(r.moving.shape[0]):
         ax.plot(r.moving[j, ::every, 1], r.moving[j, ::every, 0], "r:", lw=1,
                 label="moving obstacle" if j == 0 else None)  # fmt: skip
+    if r.moving.shape[0] and r.moving.shape[1]:  # each vessel at the closest approach
+        from autovoyage.colregs.plots import draw_closest_approaches
+
+        draw_closest_approaches(ax, r)
     ax.set(xlabel="East y (m)", ylabel="North x (m)",
            title=f"{r.scenario.name}: {'reached' if r.reached else r.reason}")  # fmt: skip
     ax.set_aspect("equal")
@@ -243,7 +247,8 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
 
 
 def write_outputs(
-    r: VoyageResult, out: Path, *, trajectory_format: str = "csv", plots: bool = True
+    r: VoyageResult, out: Path, *, trajectory_format: str = "csv", plots: bool = True,
+    animation: str | None = None,
 ) -> dict[str, object]:
     """Write summary.json, the trajectory, map.png and timeseries.png into ``out``.
 
@@ -261,6 +266,9 @@ def write_outputs(
         ``trajectory.npz`` (one array per column).
     plots : bool
         Draw map.png and timeseries.png (default True).
+    animation : {"gif", "mp4"}, optional
+        Also write animation.gif or animation.mp4
+        (:func:`~autovoyage.sim.animate.write_animation`).
 
     Returns
     -------
@@ -287,4 +295,8 @@ def write_outputs(
     if plots:
         _plot_map(r, out / "map.png")
         _plot_series(r, out / "timeseries.png")
+    if animation is not None:
+        from autovoyage.sim.animate import write_animation
+
+        write_animation(r, out / f"animation.{animation}")
     return summary

@@ -110,6 +110,9 @@ class VoyageResult:
         ends at the last state inside them.
     interrupted : bool
         SIGINT or SIGTERM ended the voyage; the record holds what was simulated.
+    landscapes : list of (time, corners, log_activity)
+        The BINN landscape at each decision, when asked for
+        (:func:`~autovoyage.sim.animate.landscape_record`; ``record_landscapes``).
     """
 
     scenario: Scenario
@@ -130,6 +133,7 @@ class VoyageResult:
     encounters: list = field(default_factory=list)
     diverged: bool = False
     interrupted: bool = False
+    landscapes: list = field(default_factory=list)
 
     eta = _state("Pose [x_n, y_e, psi] (3, N + 1) [m, m, rad].")
     nu = _state("Body velocity [u, v, r] (3, N + 1) [m/s, m/s, rad/s].")
@@ -202,6 +206,7 @@ def simulate_voyage(
     scenario: Scenario, *, backend: str = "c", backstepping: BacksteppingGains | None = None,
     pid: PIDGains | None = None, observer: ObserverGains | None = None,
     progress: bool | None = None, guard: GuardLimits | None = None,
+    record_landscapes: bool = False,
 ) -> VoyageResult:  # fmt: skip
     """Run the voyage of ``scenario`` from p0 to pt (see the module docstring).
 
@@ -224,6 +229,9 @@ def simulate_voyage(
         Where the voyage stops as diverged (a state no ship can have: ``diverged``) or as
         stalled (no progress along the route for ``stall_time``); defaults of
         :class:`~autovoyage.sim.guards.GuardLimits` where left out.
+    record_landscapes : bool, optional
+        Keep the BINN landscape of every decision in ``landscapes`` (for
+        :func:`~autovoyage.sim.animate.write_animation`; a copy of the grid per decision).
 
     Returns
     -------
@@ -278,6 +286,9 @@ def simulate_voyage(
     others = [MovingObstacle(m.start, m.heading, m.speed, m.size, m.inflate)
               for m in scn.moving_obstacles]  # fmt: skip
     events: list = []
+    landscapes: list = []
+    if record_landscapes:
+        from autovoyage.sim.animate import landscape_record
     leg = 0
     bar = _Progress(scn.duration, progress)
 
@@ -370,6 +381,8 @@ def simulate_voyage(
                 except NoPathError as exc:
                     reason = f"cannot proceed: {exc}"
                     break
+                if record_landscapes:
+                    landscapes.append(landscape_record(local, k * dt))
                 if dec.status == "wait" and not path.segments:
                     # Blocked before the first segment (a vessel's COLREG zones close the way
                     # at the start): there is no path to hold on, so the own ship stays where
@@ -469,6 +482,7 @@ def simulate_voyage(
         scn, backend, t, X, log, np.array(waypoints), np.asarray(route), path,
         _positions(others, t), world, local_obs, reached, reason,
         time.perf_counter() - t_wall, events, assessed, diverged, signum is not None,
+        landscapes,
     )  # fmt: skip
     if signum is not None:
         raise Interrupted(signum, result)
