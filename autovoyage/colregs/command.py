@@ -48,15 +48,21 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(f"`--every` must be >= 1, got {args.every}")
     if args.workers is not None and args.workers < 1:
         raise InputError(f"`--workers` must be >= 1, got {args.workers}")
-    base = base_scenario()
-    if args.safety_distance is not None:
-        base = replace(base, colregs=replace(base.colregs,
-                                             safety_distance=args.safety_distance))  # fmt: skip
-    cases = (sweep_encounters() + multi_encounters(args.seeds))[:: args.every]
-    t0 = time.perf_counter()
-    outcomes, reference = run_encounters(cases, base=base, workers=args.workers)
-    s = write_report(outcomes, reference, args.out,
-                     safety_distance=base.colregs.safety_distance)  # fmt: skip
+    if args.seeds < 0:
+        raise InputError(f"`--seeds` must be >= 0, got {args.seeds}")
+    from autovoyage.outputs import results_folder
+
+    owned = ("encounters.csv", "summary.json", "polar.png")
+    with results_folder(args.out, "encounters", owned=owned) as folder:  # checked first
+        base = base_scenario()
+        if args.safety_distance is not None:
+            base = replace(base, colregs=replace(base.colregs,
+                                                 safety_distance=args.safety_distance))  # fmt: skip
+        cases = (sweep_encounters() + multi_encounters(args.seeds))[:: args.every]
+        t0 = time.perf_counter()
+        outcomes, reference = run_encounters(cases, base=base, workers=args.workers)
+        s = write_report(outcomes, reference, folder.path,
+                         safety_distance=base.colregs.safety_distance)  # fmt: skip
     print(f"encounters: {s['encounters']} in {time.perf_counter() - t0:.0f} s; contacts "
           f"{s['contacts']}, below {s['safety_distance_m']:g} m {s['below_safety']}, least "
           f"{s['min_distance_m']:.2f} m; rule's side {100 * s['side_share']:.1f} % of "
