@@ -26,7 +26,7 @@ FIGURES = (
     "min_moving_obstacle_distance_m", "max_cross_track_error_m", "max_position_error_m",
     "rms_heading_error_rad", "targets.rms_heading_error_rad", "targets.max_position_error_m",
     "targets.max_tau_ratio", "targets.saturated_fraction", "targets.time_ratio",
-    "allocation.saturated_steps",
+    "allocation.saturated_steps", "encounter.min_distance_m", "encounter.delay",
 )  # fmt: skip
 _FIRST = ("run", "grid_point", "sample")
 _AFTER = ("status", "error", "reached", "reason")
@@ -120,7 +120,9 @@ def summarize_sweep(rows: list[dict[str, Any]], varied: list[str]) -> dict[str, 
         ``voyages``, ``failed`` (raised or lost), ``reached`` and ``reached_rate``,
         ``targets_met_rate`` (voyages with no missed target among those that ran), under
         ``figures`` the count, mean, min, p5, p50, p95 and max of each of :data:`FIGURES`
-        present, ``errors`` (the first 20 failures: run and error) and ``varied``.
+        present, ``errors`` (the first 20 failures: run and error), ``varied`` and, for an
+        encounter sweep, ``encounters``
+        (:func:`~autovoyage.sweep.encounters.encounter_summary`).
     """
     n = len(rows)
     ok = [r for r in rows if r.get("status") == "ok"]
@@ -133,6 +135,10 @@ def summarize_sweep(rows: list[dict[str, Any]], varied: list[str]) -> dict[str, 
                             **{f"p{p}": float(np.percentile(x, p)) for p in _PERCENTILES},
                             "max": float(x.max())}  # fmt: skip
     met = sum(1 for r in ok if not r.get("targets.missed"))
+    from autovoyage.sweep.encounters import encounter_summary
+
+    encounters = encounter_summary(rows)
+    extra = {} if encounters is None else {"encounters": encounters}
     return {
         "voyages": n,
         "failed": n - len(ok),
@@ -143,6 +149,7 @@ def summarize_sweep(rows: list[dict[str, Any]], varied: list[str]) -> dict[str, 
         "errors": [{"run": r["run"], "error": r.get("error")} for r in rows
                    if r.get("status") != "ok"][:20],  # fmt: skip
         "varied": varied,
+        **extra,
     }
 
 

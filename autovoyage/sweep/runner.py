@@ -238,7 +238,7 @@ def run_sweep(
         return VoyageTask(run.index, run.fingerprint, f"{spec.name}-{run.index:05d}",
                           run.document, str(spec.scenario_path.parent), run.values,
                           gains_cache.get(run.gains) if run.gains else None,
-                          keep_trajectories)  # fmt: skip
+                          keep_trajectories, spec.encounters is not None)  # fmt: skip
 
     tasks = [task(r) for r in pending]
     workers = 1

@@ -41,6 +41,14 @@ import numpy as np
 
 from autovoyage.errors import InputError
 from autovoyage.sim.scenario import Scenario, scenario_from_dict
+from autovoyage.sweep.encounters import (
+    ENCOUNTER_VARIABLES,
+    EncounterSet,
+    case_values,
+    encounter_cases,
+    encounter_document,
+    encounter_set,
+)
 from autovoyage.sweep.expr import evaluate, names_in
 from autovoyage.sweep.keys import is_variable, parse_key, set_key
 
@@ -48,7 +56,8 @@ __all__ = ["SweepRun", "SweepSpec", "load_sweep", "sweep_from_dict"]
 
 #: The most runs one sweep file may expand to (each is validated when the file is loaded).
 MAX_RUNS = 100_000
-_SWEEP_KEYS = {"scenario", "samples", "seed", "gains", "uniform", "grid", "derived", "name"}
+_SWEEP_KEYS = {"scenario", "encounters", "samples", "seed", "gains", "uniform", "grid",
+               "derived", "name"}
 _RESERVED = {"run", "sample", "pi", "gains"}  # names a variable may not take (gains: grid only)
 
 
@@ -111,6 +120,10 @@ class SweepSpec:
         Gains file of every run (unless the grid varies ``gains``).
     runs : tuple of SweepRun
         Every run, validated.
+    encounters : EncounterSet, optional
+        For an encounter sweep (``[sweep] encounters``), which generated cases it runs; then
+        ``scenario_path`` is the sweep file itself and ``base`` the first case's document
+        (:mod:`autovoyage.sweep.encounters`).
     """
 
     name: str
@@ -123,11 +136,13 @@ class SweepSpec:
     derived: tuple[tuple[str, str], ...]
     gains: Path | None
     runs: tuple[SweepRun, ...]
+    encounters: EncounterSet | None = None
 
     @property
     def varied(self) -> tuple[str, ...]:
         """The varied keys and variables, in the order of the results' columns."""
-        return (*(k for k, _, _ in self.uniform), *(k for k, _ in self.grid),
+        cases = ENCOUNTER_VARIABLES if self.encounters is not None else ()
+        return (*cases, *(k for k, _, _ in self.uniform), *(k for k, _ in self.grid),
                 *(k for k, _ in self.derived))  # fmt: skip
 
     def scenario(self, run: SweepRun) -> Scenario:
@@ -246,15 +261,33 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     unknown = sorted(set(sw) - _SWEEP_KEYS)
     if unknown:
         raise InputError(f"unknown key `sweep.{unknown[0]}`; [sweep] takes {sorted(_SWEEP_KEYS)}")
-    if "scenario" not in sw or not isinstance(sw["scenario"], str):
-        raise InputError("`sweep.scenario` must name the base scenario file")
-    scenario_path = (folder / sw["scenario"]).resolve()
-    try:
-        base = tomllib.loads(scenario_path.read_text())
-    except OSError as exc:
-        raise InputError(f"`sweep.scenario`: cannot read {scenario_path}: {exc.strerror}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"`sweep.scenario`: {scenario_path} is not valid TOML: {exc}") from exc
+    encounters = cases = None
+    if "encounters" in sw:
+        if "scenario" in sw:
+            raise InputError("`sweep.scenario` and `sweep.encounters` exclude each other: an "
+                             "encounter sweep's own voyage is the generator's")  # fmt: skip
+        encounters = encounter_set(sw["encounters"])
+        cases = encounter_cases(encounters)
+        if not cases:
+            raise InputError(f"`sweep.encounters` = {sw['encounters']!r} selects no case")
+        scenario_path = folder / f"{name}.toml"  # the sweep file: relative paths from there
+        base = encounter_document(cases[0], encounters.duration)
+    else:
+        if "scenario" not in sw or not isinstance(sw["scenario"], str):
+            raise InputError("`sweep.scenario` must name the base scenario file (or give "
+                             "`sweep.encounters` for the encounter generator's cases)")
+        scenario_path = (folder / sw["scenario"]).resolve()
+        try:
+            base = tomllib.loads(scenario_path.read_text())
+        except OSError as exc:
+            raise InputError(f"`sweep.scenario`: cannot read {scenario_path}: "
+                             f"{exc.strerror}") from exc  # fmt: skip
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"`sweep.scenario`: {scenario_path} is not valid TOML: "
+                             f"{exc}") from exc  # fmt: skip
+        except UnicodeDecodeError as exc:
+            raise InputError(f"`sweep.scenario`: {scenario_path} is not UTF-8 text (byte "
+                             f"{exc.start})") from None  # fmt: skip
     samples = _number(sw.get("samples", 1), "sweep.samples")
     if samples != int(samples) or samples < 1:
         raise InputError(f"`sweep.samples` must be a whole number >= 1, got {sw['samples']!r}")
@@ -273,6 +306,9 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     for t, table in tables.items():
         for key in table:
             _check_key(key, f"sweep.{t}")
+            if encounters is not None and key in ENCOUNTER_VARIABLES:
+                raise InputError(f'`sweep.{t}` key "{key}" is reserved in an encounter sweep '
+                                 f"({list(ENCOUNTER_VARIABLES)})")  # fmt: skip
             if key in seen:
                 raise InputError(f'key "{key}" is in both [sweep.{seen[key]}] and [sweep.{t}]')
             seen[key] = t
@@ -287,6 +323,8 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
                       for i, v in enumerate(values)]  # fmt: skip
         grid.append((key, tuple(values)))
     known = {k for k in seen if is_variable(k)} | {"run", "sample"}
+    if encounters is not None:
+        known |= set(ENCOUNTER_VARIABLES)
     derived = []
     for key, text in tables["derived"].items():
         missing = names_in(text, key) - known - {"pi"}
@@ -297,15 +335,16 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     gains = _gains_path(sw["gains"], folder, "sweep.gains") if "gains" in sw else None
     if gains is not None and "gains" in tables["grid"]:
         raise InputError("`sweep.gains` and `sweep.grid.gains` exclude each other")
-    total = int(samples) * math.prod(len(values) for _, values in grid)
+    per_point = int(samples) * (len(cases) if cases else 1)
+    total = per_point * math.prod(len(values) for _, values in grid)
     if total > MAX_RUNS:
-        raise InputError(f"the sweep has {total} runs (`sweep.samples` = {int(samples)} x "
-                         f"{total // int(samples)} grid points), more than {MAX_RUNS}; split "
-                         "it into several sweep files")  # fmt: skip
+        what = f"`sweep.samples` = {int(samples)}" + (f" x {len(cases)} cases" if cases else "")
+        raise InputError(f"the sweep has {total} runs ({what} x {total // per_point} grid "
+                         f"points), more than {MAX_RUNS}; split it into several sweep files")
     runs = _expand(base, scenario_path, int(samples), int(seed), uniform, tuple(grid),
-                   tuple(derived), gains, name)  # fmt: skip
+                   tuple(derived), gains, name, cases, encounters)  # fmt: skip
     return SweepSpec(name, scenario_path, base, int(samples), int(seed), uniform, tuple(grid),
-                     tuple(derived), gains, runs)  # fmt: skip
+                     tuple(derived), gains, runs, encounters)  # fmt: skip
 
 
 def _plain(value: Any) -> Any:
@@ -319,43 +358,54 @@ def _plain(value: Any) -> Any:
 
 def _expand(base: dict[str, Any], scenario_path: Path, samples: int, seed: int,
             uniform: tuple, grid: tuple, derived: tuple, gains: Path | None,
-            name: str) -> tuple[SweepRun, ...]:  # fmt: skip
+            name: str, cases: list | None = None,
+            encounters: EncounterSet | None = None) -> tuple[SweepRun, ...]:  # fmt: skip
     runs = []
     combos = list(itertools.product(*(values for _, values in grid))) if grid else [()]
     index = 0
     for g, combo in enumerate(combos):
-        for s in range(samples):
-            rng = np.random.default_rng([seed, g, s])
-            values: dict[str, Any] = {}
-            for key, lo, hi in uniform:
-                draw = rng.uniform(lo, hi)
-                values[key] = _plain(draw)
-            run_gains = gains
-            for (key, _), value in zip(grid, combo, strict=True):
-                if key == "gains":
-                    run_gains = value
-                    values[key] = str(value)
-                else:
-                    values[key] = value
-            variables = {k: v for k, v in values.items() if is_variable(k)}
-            variables.update(run=index, sample=s)
-            for key, text in derived:
-                values[key] = _plain(evaluate(text, variables, key))
-                if is_variable(key):
-                    variables[key] = values[key]
-            doc = base
-            for key, value in values.items():
-                if not is_variable(key):
-                    table = _table_of(key, uniform, grid)
-                    doc = set_key(doc, key, value, table)
-            try:
-                build_scenario(doc, str(scenario_path.parent), f"{name}-{index:05d}")
-            except InputError as exc:
-                varied = ", ".join(f"{k} = {v!r}" for k, v in values.items())
-                raise InputError(f"run {index} ({varied}): {exc}") from None
-            runs.append(SweepRun(index, g, s, values, doc, run_gains, _fingerprint(doc, run_gains)))
-            index += 1
+        for c, case in enumerate(cases or [None]):
+            if case is not None and encounters is not None:
+                base = encounter_document(case, encounters.duration)
+            for s in range(samples):
+                key = [seed, g, s] if case is None else [seed, g, c, s]
+                runs.append(_run(index, g, s, np.random.default_rng(key), base, scenario_path,
+                                 uniform, grid, combo, derived, gains, name, case))  # fmt: skip
+                index += 1
     return tuple(runs)
+
+
+def _run(index: int, g: int, s: int, rng: np.random.Generator, base: dict[str, Any],
+         scenario_path: Path, uniform: tuple, grid: tuple, combo: tuple, derived: tuple,
+         gains: Path | None, name: str, case: Any) -> SweepRun:  # fmt: skip
+    values: dict[str, Any] = case_values(case) if case is not None else {}
+    for key, lo, hi in uniform:
+        draw = rng.uniform(lo, hi)
+        values[key] = _plain(draw)
+    run_gains = gains
+    for (key, _), value in zip(grid, combo, strict=True):
+        if key == "gains":
+            run_gains = value
+            values[key] = str(value)
+        else:
+            values[key] = value
+    variables = {k: v for k, v in values.items() if is_variable(k)}
+    variables.update(run=index, sample=s)
+    for key, text in derived:
+        values[key] = _plain(evaluate(text, variables, key))
+        if is_variable(key):
+            variables[key] = values[key]
+    doc = base
+    for key, value in values.items():
+        if not is_variable(key):
+            table = _table_of(key, uniform, grid)
+            doc = set_key(doc, key, value, table)
+    try:
+        build_scenario(doc, str(scenario_path.parent), f"{name}-{index:05d}")
+    except InputError as exc:
+        varied = ", ".join(f"{k} = {v!r}" for k, v in values.items())
+        raise InputError(f"run {index} ({varied}): {exc}") from None
+    return SweepRun(index, g, s, values, doc, run_gains, _fingerprint(doc, run_gains))
 
 
 def _table_of(key: str, uniform: tuple, grid: tuple) -> str:

@@ -47,6 +47,9 @@ class VoyageTask:
         ``backstepping``, ``pid`` and ``observer`` gains, read on the client.
     keep_trajectory : bool
         Return the trajectory CSV's text with the row.
+    encounter : bool
+        Also measure the encounter (an encounter sweep's run:
+        :func:`~autovoyage.sweep.encounters.measure_encounter`).
     """
 
     index: int
@@ -57,6 +60,7 @@ class VoyageTask:
     values: dict
     gains: dict | None = None
     keep_trajectory: bool = False
+    encounter: bool = False
 
 
 def gains_of(path: Path | None) -> dict | None:
@@ -150,6 +154,10 @@ def _run_one(task: VoyageTask) -> dict[str, Any]:
         summary = summarize(result)
         row.update(status="ok", error=None)
         row.update(flatten_summary(summary))
+        if task.encounter:
+            from autovoyage.sweep.encounters import measure_encounter
+
+            row.update(measure_encounter(result, task.values, task.gains))
         if task.keep_trajectory:
             with tempfile.TemporaryDirectory() as tmp:
                 path = Path(tmp) / "trajectory.csv"
