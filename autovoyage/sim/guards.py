@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from autovoyage.errors import InputError
 from autovoyage.symbolic.layout import STATE
 from autovoyage.types import FloatArray
 
@@ -37,6 +38,14 @@ class GuardLimits:
     distance: float = 1e6
     stall_time: float = 600.0
     progress: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "yaw_rate", "distance", "stall_time", "progress"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not v > 0 \
+                    or not np.isfinite(v):  # fmt: skip
+                raise InputError(f"GuardLimits `{name}` must be a positive finite number, "
+                                 f"got {v!r}")  # fmt: skip
 
 
 def first_divergence(X: FloatArray, limits: GuardLimits) -> tuple[int, str] | None:

@@ -280,6 +280,9 @@ def write_outputs(
     InputError
         An unknown format, or Parquet without pyarrow.
     """
+    if not isinstance(r, VoyageResult):
+        raise InputError(f"`r` must be a VoyageResult (simulate_voyage), got {type(r).__name__}")
+    out = Path(out)
     if trajectory_format not in TRAJECTORY_FORMATS:
         raise InputError(f"`trajectory_format` must be one of {', '.join(TRAJECTORY_FORMATS)}, "
                          f"got {trajectory_format!r}")  # fmt: skip
@@ -296,7 +299,10 @@ def write_outputs(
         _plot_map(r, out / "map.png")
         _plot_series(r, out / "timeseries.png")
     if animation is not None:
-        from autovoyage.sim.animate import write_animation
+        from autovoyage.sim.animate import ANIMATION_SUFFIXES, write_animation
+
+        if f".{animation}" not in ANIMATION_SUFFIXES:
+            raise InputError(f"`animation` must be 'gif' or 'mp4', got {animation!r}")
 
         write_animation(r, out / f"animation.{animation}")
     return summary

@@ -251,6 +251,13 @@ def simulate_voyage(
     """
     scn = scenario
     t_wall = time.perf_counter()
+    if not isinstance(scn, Scenario):
+        raise InputError(f"`scenario` must be a Scenario (load_scenario, scenario_from_dict), "
+                         f"got {type(scn).__name__}")  # fmt: skip
+    if backend not in ("c", "casadi"):
+        raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
+    if guard is not None and not isinstance(guard, GuardLimits):
+        raise InputError(f"`guard` must be GuardLimits, got {type(guard).__name__}")
     gains = pack_gains(backstepping, pid, observer)
     world, local_obs = _world(scn)
     start, goal = np.array(scn.start), np.array(scn.goal)

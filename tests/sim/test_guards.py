@@ -37,8 +37,12 @@ def test_first_divergence_finds_the_first_bad_column(j, what):
     assert first_divergence(X[:, :j], GuardLimits()) is None
 
 
-def test_a_current_no_ship_could_meet_is_a_divergence_with_a_finite_record_and_strict_json():
-    r = simulate_voyage(_scenario(environment={"current": [3.0, 3.0]}))
+def test_an_unstable_observer_is_a_divergence_with_a_finite_record_and_strict_json():
+    # observer injection gains of 100 at a 1 s step: the explicit step is unstable
+    from autovoyage.control import ObserverGains
+
+    r = simulate_voyage(_scenario(simulation={"dt": 1.0}),
+                        observer=ObserverGains(K2=(100.0, 100.0, 100.0)))  # fmt: skip
     assert r.diverged and not r.reached and r.reason.startswith("diverged at t = ")
     assert np.isfinite(r.X).all() and np.isfinite(r.log).all()
     assert r.X.shape[1] == r.log.shape[1] + 1 == r.t.size
@@ -92,3 +96,24 @@ def test_a_voyage_of_no_steps_has_null_figures_not_zeros():
     json.dumps(s, allow_nan=False)
     if r.log.shape[1] == 0:
         assert s["max_cross_track_error_m"] is None and s["rms_heading_error_rad"] is None
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"scenario": "scenarios/complete_fig9_7.toml"}, "must be a Scenario"),
+    ({"backend": "fortran"}, "`backend` must be 'c' or 'casadi'"),
+    ({"guard": {"speed": 1}}, "`guard` must be GuardLimits"),
+])  # fmt: skip
+def test_simulate_voyage_refuses_wrong_types_in_one_line(kwargs, match):
+    from autovoyage.errors import InputError
+
+    args = {"scenario": _scenario(), **kwargs}
+    with pytest.raises(InputError, match=match):
+        simulate_voyage(args.pop("scenario"), **args)
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf"), "5", True, None])
+def test_guard_limits_must_be_positive_finite_numbers(value):
+    from autovoyage.errors import InputError
+
+    with pytest.raises(InputError, match="`stall_time` must be a positive finite number"):
+        GuardLimits(stall_time=value)
