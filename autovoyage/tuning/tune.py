@@ -47,7 +47,7 @@ from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
 from autovoyage.types import FloatArray
 
-__all__ = ["MapFunction", "ScenarioCost", "TuningResult", "tune", "voyage_cost"]
+__all__ = ["ScenarioCost", "TuningResult", "tune", "voyage_cost"]
 
 WEIGHTS = (1.0, 1.0, 0.1)
 
