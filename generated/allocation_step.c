@@ -70,23 +70,30 @@ extern "C" {
 #define casadi_f12_decref CASADI_PREFIX(f12_decref)
 #define casadi_f12_incref CASADI_PREFIX(f12_incref)
 #define casadi_f13 CASADI_PREFIX(f13)
-#define casadi_f13_alloc_mem CASADI_PREFIX(f13_alloc_mem)
-#define casadi_f13_checkout CASADI_PREFIX(f13_checkout)
 #define casadi_f13_decref CASADI_PREFIX(f13_decref)
-#define casadi_f13_free_mem CASADI_PREFIX(f13_free_mem)
 #define casadi_f13_incref CASADI_PREFIX(f13_incref)
-#define casadi_f13_init_mem CASADI_PREFIX(f13_init_mem)
-#define casadi_f13_mem CASADI_PREFIX(f13_mem)
-#define casadi_f13_mem_counter CASADI_PREFIX(f13_mem_counter)
-#define casadi_f13_ref_counter CASADI_PREFIX(f13_ref_counter)
-#define casadi_f13_release CASADI_PREFIX(f13_release)
-#define casadi_f13_unused_stack CASADI_PREFIX(f13_unused_stack)
-#define casadi_f13_unused_stack_counter CASADI_PREFIX(f13_unused_stack_counter)
 #define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f14_alloc_mem CASADI_PREFIX(f14_alloc_mem)
+#define casadi_f14_checkout CASADI_PREFIX(f14_checkout)
+#define casadi_f14_decref CASADI_PREFIX(f14_decref)
+#define casadi_f14_free_mem CASADI_PREFIX(f14_free_mem)
+#define casadi_f14_incref CASADI_PREFIX(f14_incref)
+#define casadi_f14_init_mem CASADI_PREFIX(f14_init_mem)
+#define casadi_f14_mem CASADI_PREFIX(f14_mem)
+#define casadi_f14_mem_counter CASADI_PREFIX(f14_mem_counter)
+#define casadi_f14_ref_counter CASADI_PREFIX(f14_ref_counter)
+#define casadi_f14_release CASADI_PREFIX(f14_release)
+#define casadi_f14_unused_stack CASADI_PREFIX(f14_unused_stack)
+#define casadi_f14_unused_stack_counter CASADI_PREFIX(f14_unused_stack_counter)
 #define casadi_f15 CASADI_PREFIX(f15)
 #define casadi_f16 CASADI_PREFIX(f16)
-#define casadi_f1_decref CASADI_PREFIX(f1_decref)
-#define casadi_f1_incref CASADI_PREFIX(f1_incref)
+#define casadi_f16_decref CASADI_PREFIX(f16_decref)
+#define casadi_f16_incref CASADI_PREFIX(f16_incref)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f17_decref CASADI_PREFIX(f17_decref)
+#define casadi_f17_incref CASADI_PREFIX(f17_incref)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
@@ -94,21 +101,21 @@ extern "C" {
 #define casadi_f3_decref CASADI_PREFIX(f3_decref)
 #define casadi_f3_incref CASADI_PREFIX(f3_incref)
 #define casadi_f4 CASADI_PREFIX(f4)
-#define casadi_f4_alloc_mem CASADI_PREFIX(f4_alloc_mem)
-#define casadi_f4_checkout CASADI_PREFIX(f4_checkout)
 #define casadi_f4_decref CASADI_PREFIX(f4_decref)
-#define casadi_f4_free_mem CASADI_PREFIX(f4_free_mem)
 #define casadi_f4_incref CASADI_PREFIX(f4_incref)
-#define casadi_f4_init_mem CASADI_PREFIX(f4_init_mem)
-#define casadi_f4_mem CASADI_PREFIX(f4_mem)
-#define casadi_f4_mem_counter CASADI_PREFIX(f4_mem_counter)
-#define casadi_f4_ref_counter CASADI_PREFIX(f4_ref_counter)
-#define casadi_f4_release CASADI_PREFIX(f4_release)
-#define casadi_f4_unused_stack CASADI_PREFIX(f4_unused_stack)
-#define casadi_f4_unused_stack_counter CASADI_PREFIX(f4_unused_stack_counter)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f5_alloc_mem CASADI_PREFIX(f5_alloc_mem)
+#define casadi_f5_checkout CASADI_PREFIX(f5_checkout)
 #define casadi_f5_decref CASADI_PREFIX(f5_decref)
+#define casadi_f5_free_mem CASADI_PREFIX(f5_free_mem)
 #define casadi_f5_incref CASADI_PREFIX(f5_incref)
+#define casadi_f5_init_mem CASADI_PREFIX(f5_init_mem)
+#define casadi_f5_mem CASADI_PREFIX(f5_mem)
+#define casadi_f5_mem_counter CASADI_PREFIX(f5_mem_counter)
+#define casadi_f5_ref_counter CASADI_PREFIX(f5_ref_counter)
+#define casadi_f5_release CASADI_PREFIX(f5_release)
+#define casadi_f5_unused_stack CASADI_PREFIX(f5_unused_stack)
+#define casadi_f5_unused_stack_counter CASADI_PREFIX(f5_unused_stack_counter)
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f6_decref CASADI_PREFIX(f6_decref)
 #define casadi_f6_incref CASADI_PREFIX(f6_incref)
@@ -176,6 +183,35 @@ extern "C" {
     #define CASADI_SYMBOL_EXPORT
   #endif
 #endif
+
+casadi_real casadi_sq(casadi_real x) { return x*x;}
+
+casadi_real casadi_fabs(casadi_real x) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>0 ? x : -x;
+#else
+  return fabs(x);
+#endif
+}
+
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
 
 struct casadi_qp_prob {
   const casadi_int *sp_a, *sp_h;
@@ -249,15 +285,6 @@ void casadi_copy(const casadi_real* x, casadi_int n, casadi_real* y) {
       for (i=0; i<n; ++i) *y++ = 0.;
     }
   }
-}
-
-casadi_real casadi_fabs(casadi_real x) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x>0 ? x : -x;
-#else
-  return fabs(x);
-#endif
 }
 
 struct casadi_daqp_prob {
@@ -368,27 +395,18 @@ int casadi_daqp_solve(struct casadi_daqp_data* d, const double** arg, double** r
   return 0;
 }
 
-static int casadi_f4_mem_counter = 0;
-static int casadi_f4_unused_stack_counter = -1;
-static int casadi_f4_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f4_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f5_mem_counter = 0;
+static int casadi_f5_unused_stack_counter = -1;
+static int casadi_f5_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f5_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f4_ref_counter = 0;
-static int casadi_f13_mem_counter = 0;
-static int casadi_f13_unused_stack_counter = -1;
-static int casadi_f13_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f13_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f5_ref_counter = 0;
+static int casadi_f14_mem_counter = 0;
+static int casadi_f14_unused_stack_counter = -1;
+static int casadi_f14_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f14_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f13_ref_counter = 0;
-casadi_real casadi_fmax(casadi_real x, casadi_real y) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x>y ? x : y;
-#else
-  return fmax(x, y);
-#endif
-}
-
+static int casadi_f14_ref_counter = 0;
 casadi_real casadi_vfmax(const casadi_real* x, casadi_int n, casadi_real r) {
   casadi_int i;
   for (i=0; i<n; ++i) r = casadi_fmax(r, x[i]);
@@ -441,15 +459,6 @@ void casadi_kron_dense(const casadi_real* a, casadi_int mA, casadi_int nA,
     }
 }
 
-casadi_real casadi_fmin(casadi_real x, casadi_real y) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x<y ? x : y;
-#else
-  return fmin(x, y);
-#endif
-}
-
 #define casadi_to_int(x) ((casadi_int) x)
 
 void casadi_mtimes_dense(const casadi_real* x, casadi_int nrow_x, casadi_int ncol_x,
@@ -473,8 +482,6 @@ void casadi_mtimes_dense(const casadi_real* x, casadi_int nrow_x, casadi_int nco
     }
   }
 }
-
-casadi_real casadi_sq(casadi_real x) { return x*x;}
 
 void casadi_mtimes_dense_sparse(const casadi_real* x, casadi_int nrow_x,
     const casadi_real* y, const casadi_int* sp_y, casadi_real* z) {
@@ -1274,9 +1281,334 @@ static const casadi_real casadi_c9[36] =
 static const casadi_real casadi_zeros[13] = 
   {0.};
 
+/* allocation_tier0:(tau[3],f_prev[12],in_service[6])->(f_cf[12],case) */
+static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=9.0909090909090912e-02;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00*a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=1.5000000000000000e+00;
+  a03=(a03/a04);
+  a03=(a02*a03);
+  a05=arg[2]? arg[2][1] : 0;
+  a06=(a01+a05);
+  a07=arg[2]? arg[2][2] : 0;
+  a06=(a06+a07);
+  a08=arg[2]? arg[2][3] : 0;
+  a06=(a06+a08);
+  a09=arg[2]? arg[2][4] : 0;
+  a06=(a06+a09);
+  a10=arg[2]? arg[2][5] : 0;
+  a06=(a06+a10);
+  a11=9.9999999999999998e-13;
+  a12=(a06+a11);
+  a13=8.4096019422413781e-01;
+  a13=(a13*a01);
+  a14=8.9244400555539734e-03;
+  a15=(a14*a05);
+  a13=(a13+a15);
+  a15=6.4396352054733574e-01;
+  a16=(a15*a05);
+  a13=(a13+a16);
+  a14=(a14*a07);
+  a13=(a13+a14);
+  a15=(a15*a07);
+  a13=(a13+a15);
+  a13=(a13+a08);
+  a15=1.9934219353708860e-02;
+  a14=(a15*a09);
+  a13=(a13+a14);
+  a14=7.2448693615387705e-01;
+  a16=(a14*a09);
+  a13=(a13+a16);
+  a15=(a15*a10);
+  a13=(a13+a15);
+  a14=(a14*a10);
+  a13=(a13+a14);
+  a11=(a13+a11);
+  a11=(a12*a11);
+  a14=9.1703881827550671e-01;
+  a15=(a14*a01);
+  a16=8.0247337684644449e-01;
+  a17=(a16*a05);
+  a15=(a15+a17);
+  a17=(a16*a07);
+  a15=(a15+a17);
+  a15=(a15-a08);
+  a17=-8.5116798351082090e-01;
+  a18=(a17*a09);
+  a15=(a15+a18);
+  a18=(a17*a10);
+  a15=(a15+a18);
+  a18=casadi_sq(a15);
+  a19=(a11-a18);
+  a20=(a12*a19);
+  a21=-9.4469254551700438e-02;
+  a22=(a21*a05);
+  a23=9.4469254551700438e-02;
+  a24=(a23*a07);
+  a22=(a22+a24);
+  a24=1.4118859498454137e-01;
+  a25=(a24*a09);
+  a22=(a22+a25);
+  a25=-1.4118859498454137e-01;
+  a26=(a25*a10);
+  a22=(a22+a26);
+  a26=(a12*a22);
+  a27=(a22*a26);
+  a20=(a20-a27);
+  a19=(a19/a20);
+  a27=arg[0]? arg[0][0] : 0;
+  a27=(a27/a04);
+  a28=(a00*a05);
+  a29=arg[1]? arg[1][2] : 0;
+  a29=(a29/a04);
+  a29=(a28*a29);
+  a30=(a03+a29);
+  a31=(a00*a07);
+  a32=arg[1]? arg[1][4] : 0;
+  a32=(a32/a04);
+  a32=(a31*a32);
+  a30=(a30+a32);
+  a33=(a00*a08);
+  a34=arg[1]? arg[1][6] : 0;
+  a34=(a34/a04);
+  a34=(a33*a34);
+  a30=(a30+a34);
+  a35=(a00*a09);
+  a36=arg[1]? arg[1][8] : 0;
+  a36=(a36/a04);
+  a36=(a35*a36);
+  a30=(a30+a36);
+  a00=(a00*a10);
+  a37=arg[1]? arg[1][10] : 0;
+  a37=(a37/a04);
+  a37=(a00*a37);
+  a30=(a30+a37);
+  a30=(a27-a30);
+  a19=(a19*a30);
+  a38=(a22*a15);
+  a38=(a38/a20);
+  a39=arg[0]? arg[0][1] : 0;
+  a39=(a39/a04);
+  a40=arg[1]? arg[1][1] : 0;
+  a40=(a40/a04);
+  a02=(a02*a40);
+  a40=arg[1]? arg[1][3] : 0;
+  a40=(a40/a04);
+  a28=(a28*a40);
+  a40=(a02+a28);
+  a41=arg[1]? arg[1][5] : 0;
+  a41=(a41/a04);
+  a31=(a31*a41);
+  a40=(a40+a31);
+  a41=arg[1]? arg[1][7] : 0;
+  a41=(a41/a04);
+  a33=(a33*a41);
+  a40=(a40+a33);
+  a41=arg[1]? arg[1][9] : 0;
+  a41=(a41/a04);
+  a35=(a35*a41);
+  a40=(a40+a35);
+  a41=arg[1]? arg[1][11] : 0;
+  a41=(a41/a04);
+  a00=(a00*a41);
+  a40=(a40+a00);
+  a40=(a39-a40);
+  a38=(a38*a40);
+  a19=(a19+a38);
+  a38=(a22*a12);
+  a38=(a38/a20);
+  a41=arg[0]? arg[0][2] : 0;
+  a04=1.7466000000000002e+00;
+  a41=(a41/a04);
+  a04=(a14*a02);
+  a42=(a21*a29);
+  a04=(a04+a42);
+  a42=(a16*a28);
+  a04=(a04+a42);
+  a42=(a23*a32);
+  a04=(a04+a42);
+  a42=(a16*a31);
+  a04=(a04+a42);
+  a04=(a04-a33);
+  a42=(a24*a36);
+  a04=(a04+a42);
+  a42=(a17*a35);
+  a04=(a04+a42);
+  a42=(a25*a37);
+  a04=(a04+a42);
+  a42=(a17*a00);
+  a04=(a04+a42);
+  a04=(a41-a04);
+  a38=(a38*a04);
+  a19=(a19-a38);
+  a38=(a01*a19);
+  a03=(a03+a38);
+  if (res[0]!=0) res[0][0]=a03;
+  a38=(a15*a22);
+  a38=(a38/a20);
+  a38=(a38*a30);
+  a42=casadi_sq(a22);
+  a11=(a11-a42);
+  a11=(a11/a20);
+  a11=(a11*a40);
+  a38=(a38+a11);
+  a15=(a12*a15);
+  a15=(a15/a20);
+  a11=(a15*a04);
+  a38=(a38-a11);
+  a12=casadi_sq(a12);
+  a12=(a12/a20);
+  a12=(a12*a04);
+  a26=(a26/a20);
+  a26=(a26*a30);
+  a15=(a15*a40);
+  a26=(a26+a15);
+  a12=(a12-a26);
+  a14=(a14*a12);
+  a14=(a38+a14);
+  a01=(a01*a14);
+  a02=(a02+a01);
+  if (res[0]!=0) res[0][1]=a02;
+  a21=(a21*a12);
+  a21=(a19+a21);
+  a21=(a05*a21);
+  a29=(a29+a21);
+  if (res[0]!=0) res[0][2]=a29;
+  a16=(a16*a12);
+  a16=(a38+a16);
+  a05=(a05*a16);
+  a28=(a28+a05);
+  if (res[0]!=0) res[0][3]=a28;
+  a23=(a23*a12);
+  a23=(a19+a23);
+  a23=(a07*a23);
+  a32=(a32+a23);
+  if (res[0]!=0) res[0][4]=a32;
+  a07=(a07*a16);
+  a31=(a31+a07);
+  if (res[0]!=0) res[0][5]=a31;
+  a07=(a08*a19);
+  a34=(a34+a07);
+  if (res[0]!=0) res[0][6]=a34;
+  a07=(a38-a12);
+  a08=(a08*a07);
+  a33=(a33+a08);
+  if (res[0]!=0) res[0][7]=a33;
+  a24=(a24*a12);
+  a24=(a19+a24);
+  a24=(a09*a24);
+  a36=(a36+a24);
+  if (res[0]!=0) res[0][8]=a36;
+  a17=(a17*a12);
+  a17=(a38+a17);
+  a09=(a09*a17);
+  a35=(a35+a09);
+  if (res[0]!=0) res[0][9]=a35;
+  a25=(a25*a12);
+  a25=(a19+a25);
+  a25=(a10*a25);
+  a37=(a37+a25);
+  if (res[0]!=0) res[0][10]=a37;
+  a10=(a10*a17);
+  a00=(a00+a10);
+  if (res[0]!=0) res[0][11]=a00;
+  a10=1.0000000000000001e-09;
+  a13=(a06*a13);
+  a13=(a13-a18);
+  a13=(a06*a13);
+  a06=(a06*a22);
+  a22=(a22*a06);
+  a13=(a13-a22);
+  a10=(a10<a13);
+  a13=0.;
+  a22=1000.;
+  a06=casadi_fabs(a27);
+  a18=casadi_fabs(a39);
+  a06=casadi_fmax(a06,a18);
+  a18=casadi_fabs(a41);
+  a06=casadi_fmax(a06,a18);
+  a18=1.0000000000000000e-300;
+  a17=casadi_fmax(a06,a18);
+  a27=(a27/a17);
+  a25=casadi_sq(a27);
+  a39=(a39/a17);
+  a09=casadi_sq(a39);
+  a25=(a25+a09);
+  a41=(a41/a17);
+  a17=casadi_sq(a41);
+  a25=(a25+a17);
+  a25=sqrt(a25);
+  a17=(a06*a25);
+  a09=1.0000000000000000e+20;
+  a17=casadi_fmin(a17,a09);
+  a22=(a22-a17);
+  a06=(a13<a06);
+  a17=-2.2000000000000002e+00;
+  a19=(a17*a19);
+  a25=casadi_fmax(a25,a18);
+  a27=(a27/a25);
+  a19=(a19*a27);
+  a38=(a17*a38);
+  a39=(a39/a25);
+  a38=(a38*a39);
+  a19=(a19+a38);
+  a17=(a17*a12);
+  a41=(a41/a25);
+  a17=(a17*a41);
+  a19=(a19+a17);
+  a06=(a06?a19:0);
+  a22=(a22+a06);
+  a13=(a13<=a22);
+  a10=(a10&&a13);
+  a03=casadi_sq(a03);
+  a02=casadi_sq(a02);
+  a03=(a03+a02);
+  a29=casadi_sq(a29);
+  a28=casadi_sq(a28);
+  a29=(a29+a28);
+  a03=casadi_fmax(a03,a29);
+  a32=casadi_sq(a32);
+  a31=casadi_sq(a31);
+  a32=(a32+a31);
+  a03=casadi_fmax(a03,a32);
+  a34=casadi_sq(a34);
+  a33=casadi_sq(a33);
+  a34=(a34+a33);
+  a03=casadi_fmax(a03,a34);
+  a36=casadi_sq(a36);
+  a35=casadi_sq(a35);
+  a36=(a36+a35);
+  a03=casadi_fmax(a03,a36);
+  a37=casadi_sq(a37);
+  a00=casadi_sq(a00);
+  a37=(a37+a00);
+  a03=casadi_fmax(a03,a37);
+  a37=9.9939772610379085e-01;
+  a37=(a03<=a37);
+  a00=2.;
+  a00=(a37?a00:0);
+  a37=(!a37);
+  a36=1.0000000020000002e+00;
+  a36=(a36<a03);
+  a36=(!a36);
+  a03=1.;
+  a36=(a36?a03:0);
+  a37=(a37?a36:0);
+  a00=(a00+a37);
+  a10=(a10?a00:0);
+  if (res[1]!=0) res[1][0]=a10;
+  return 0;
+}
+
 /* allocation_qpsol_window:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f4_mem[mem];
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f5_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -1315,59 +1647,59 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-int casadi_f4_alloc_mem(void) {
-  return casadi_f4_mem_counter++;
+int casadi_f5_alloc_mem(void) {
+  return casadi_f5_mem_counter++;
 }
 
-int casadi_f4_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f4_mem[mem]);
+int casadi_f5_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f5_mem[mem]);
   return 0;
 }
 
-void casadi_f4_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f4_mem[mem]);
+void casadi_f5_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f5_mem[mem]);
 }
 
-int casadi_f4_checkout(void) {
+int casadi_f5_checkout(void) {
   int mid;
-  if (casadi_f4_unused_stack_counter>=0) {
-    return casadi_f4_unused_stack[casadi_f4_unused_stack_counter--];
+  if (casadi_f5_unused_stack_counter>=0) {
+    return casadi_f5_unused_stack[casadi_f5_unused_stack_counter--];
   } else {
-    if (casadi_f4_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f5_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f4_alloc_mem();
+    mid = casadi_f5_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f4_init_mem(mid)) {
+    if (casadi_f5_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f4_release(int mem) {
-  casadi_f4_unused_stack[++casadi_f4_unused_stack_counter] = mem;
+void casadi_f5_release(int mem) {
+  casadi_f5_unused_stack[++casadi_f5_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f4_incref(void) {
-  casadi_f4_ref_counter++;
+void casadi_f5_incref(void) {
+  casadi_f5_ref_counter++;
 }
 
-void casadi_f4_decref(void) {
-  casadi_f4_ref_counter--;
-  if (casadi_f4_ref_counter==0) {
-    while (casadi_f4_mem_counter>0) {
-      casadi_f4_free_mem(--casadi_f4_mem_counter);
+void casadi_f5_decref(void) {
+  casadi_f5_ref_counter--;
+  if (casadi_f5_ref_counter==0) {
+    while (casadi_f5_mem_counter>0) {
+      casadi_f5_free_mem(--casadi_f5_mem_counter);
     }
   }
 }
 
 /* allocation_qpsol:(h[13x13,13nz],g[13],a[772x13,1562nz],lba[772],uba[772],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[772],q[],p[])->(x[13],cost,lam_a[772],lam_x[13]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f13_mem[mem];
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f14_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -1406,58 +1738,58 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f13_alloc_mem(void) {
-  return casadi_f13_mem_counter++;
+int casadi_f14_alloc_mem(void) {
+  return casadi_f14_mem_counter++;
 }
 
-int casadi_f13_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f13_mem[mem]);
+int casadi_f14_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f14_mem[mem]);
   return 0;
 }
 
-void casadi_f13_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f13_mem[mem]);
+void casadi_f14_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f14_mem[mem]);
 }
 
-int casadi_f13_checkout(void) {
+int casadi_f14_checkout(void) {
   int mid;
-  if (casadi_f13_unused_stack_counter>=0) {
-    return casadi_f13_unused_stack[casadi_f13_unused_stack_counter--];
+  if (casadi_f14_unused_stack_counter>=0) {
+    return casadi_f14_unused_stack[casadi_f14_unused_stack_counter--];
   } else {
-    if (casadi_f13_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f14_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f13_alloc_mem();
+    mid = casadi_f14_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f13_init_mem(mid)) {
+    if (casadi_f14_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f13_release(int mem) {
-  casadi_f13_unused_stack[++casadi_f13_unused_stack_counter] = mem;
+void casadi_f14_release(int mem) {
+  casadi_f14_unused_stack[++casadi_f14_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f13_incref(void) {
-  casadi_f13_ref_counter++;
+void casadi_f14_incref(void) {
+  casadi_f14_ref_counter++;
 }
 
-void casadi_f13_decref(void) {
-  casadi_f13_ref_counter--;
-  if (casadi_f13_ref_counter==0) {
-    while (casadi_f13_mem_counter>0) {
-      casadi_f13_free_mem(--casadi_f13_mem_counter);
+void casadi_f14_decref(void) {
+  casadi_f14_ref_counter--;
+  if (casadi_f14_ref_counter==0) {
+    while (casadi_f14_mem_counter>0) {
+      casadi_f14_free_mem(--casadi_f14_mem_counter);
     }
   }
 }
 
 /* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w06=w+12590, *w07=w+12603, *w08=w+14165, *w09=w+14168, w10, w11;
   casadi_real w12, *w14=w+14171, *w15=w+14299, *w16=w+15067, *w17=w+15839, *w18=w+15852, *w19=w+15865, *w20=w+15878, *w21=w+15891, *w23=w+16663;
@@ -1602,13 +1934,41 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f13_checkout();
+  mid = casadi_f14_checkout();
   if (mid<0) return 1;
-  flag = casadi_f13(arg1, res1, iw, w, mid);
-  casadi_f13_release(mid);
+  flag = casadi_f14(arg1, res1, iw, w, mid);
+  casadi_f14_release(mid);
   if (flag) return 1;
   /* #51: output[0][0] = @23 */
   casadi_copy(w23, 13, res[0]);
+  return 0;
+}
+
+void casadi_f13_incref(void) {
+  casadi_f14_incref();
+}
+
+void casadi_f13_decref(void) {
+  casadi_f14_decref();
+}
+
+/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 13, res[0]);
+  return 0;
+}
+
+/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
+  }
   return 0;
 }
 
@@ -1620,36 +1980,8 @@ void casadi_f12_decref(void) {
   casadi_f13_decref();
 }
 
-/* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  const casadi_real *wr0;
-  /* #0: @0 = input[3][0] */
-  wr0 = arg[3] ? arg[3] : casadi_zeros;
-  /* #1: output[0][0] = @0 */
-  casadi_copy(wr0, 13, res[0]);
-  return 0;
-}
-
-/* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f12(arg+1, res, iw, w, 0)) return 1;
-  }
-  return 0;
-}
-
-void casadi_f11_incref(void) {
-  casadi_f12_incref();
-}
-
-void casadi_f11_decref(void) {
-  casadi_f12_decref();
-}
-
 /* allocation_window4:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+17477, *w02=w+17480, w03, *w04=w+17493, *w05=w+17499, *w06=w+17511, *w08=w+17523, *w10=w+17536, *w11=w+17539, *w12=w+17542;
   casadi_real w13, w14, w15, *w16=w+17545, *w17=w+17584, w18, w19, *w20=w+17623, w21, w22, *w23=w+17636, *w24=w+17647;
@@ -2432,10 +2764,10 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f4_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f4(arg1, res1, iw, w, mid);
-  casadi_f4_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -2537,42 +2869,42 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f11(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f12(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f10_incref(void) {
-  casadi_f4_incref();
-  casadi_f11_incref();
+void casadi_f11_incref(void) {
+  casadi_f5_incref();
+  casadi_f12_incref();
 }
 
-void casadi_f10_decref(void) {
-  casadi_f4_decref();
-  casadi_f11_decref();
+void casadi_f11_decref(void) {
+  casadi_f5_decref();
+  casadi_f12_decref();
 }
 
 /* allocation_window3_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f10(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f9_incref(void) {
-  casadi_f10_incref();
+void casadi_f10_incref(void) {
+  casadi_f11_incref();
 }
 
-void casadi_f9_decref(void) {
-  casadi_f10_decref();
+void casadi_f10_decref(void) {
+  casadi_f11_decref();
 }
 
 /* allocation_window3:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+18707, *w02=w+18710, w03, *w04=w+18723, *w05=w+18729, *w06=w+18741, *w08=w+18753, *w10=w+18766, *w11=w+18769, *w12=w+18772;
   casadi_real w13, w14, w15, *w16=w+18775, *w17=w+18814, w18, w19, *w20=w+18853, w21, w22, *w23=w+18866, *w24=w+18877;
@@ -3355,10 +3687,10 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f4_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f4(arg1, res1, iw, w, mid);
-  casadi_f4_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -3460,42 +3792,42 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f9(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f8_incref(void) {
-  casadi_f4_incref();
-  casadi_f9_incref();
+void casadi_f9_incref(void) {
+  casadi_f5_incref();
+  casadi_f10_incref();
 }
 
-void casadi_f8_decref(void) {
-  casadi_f4_decref();
-  casadi_f9_decref();
+void casadi_f9_decref(void) {
+  casadi_f5_decref();
+  casadi_f10_decref();
 }
 
 /* allocation_window2_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f8(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f9(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f7_incref(void) {
-  casadi_f8_incref();
+void casadi_f8_incref(void) {
+  casadi_f9_incref();
 }
 
-void casadi_f7_decref(void) {
-  casadi_f8_decref();
+void casadi_f8_decref(void) {
+  casadi_f9_decref();
 }
 
 /* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+19937, *w02=w+19940, w03, *w04=w+19953, *w05=w+19959, *w06=w+19971, *w08=w+19983, *w10=w+19996, *w11=w+19999, *w12=w+20002;
   casadi_real w13, w14, w15, *w16=w+20005, *w17=w+20044, w18, w19, *w20=w+20083, w21, w22, *w23=w+20096, *w24=w+20107;
@@ -4278,10 +4610,10 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f4_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f4(arg1, res1, iw, w, mid);
-  casadi_f4_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -4383,42 +4715,42 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f8(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f6_incref(void) {
-  casadi_f4_incref();
-  casadi_f7_incref();
+void casadi_f7_incref(void) {
+  casadi_f5_incref();
+  casadi_f8_incref();
 }
 
-void casadi_f6_decref(void) {
-  casadi_f4_decref();
-  casadi_f7_decref();
+void casadi_f7_decref(void) {
+  casadi_f5_decref();
+  casadi_f8_decref();
 }
 
 /* allocation_window1_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f6(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f7(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f5_incref(void) {
-  casadi_f6_incref();
+void casadi_f6_incref(void) {
+  casadi_f7_incref();
 }
 
-void casadi_f5_decref(void) {
-  casadi_f6_decref();
+void casadi_f6_decref(void) {
+  casadi_f7_decref();
 }
 
-/* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_tier12:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+21167, *w02=w+21170, *w04=w+21173, w05, *w06=w+21186, *w07=w+21192;
   casadi_real *w08=w+21204, *w09=w+21216, *w10=w+21228, *w12=w+21241, *w13=w+21244, *w14=w+21247, w15, w16, w17, *w18=w+21250, *w19=w+21253, *w20=w+21256;
@@ -4427,7 +4759,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real *w46=w+21543, *w47=w+21550, *w48=w+21563, *w49=w+21576, *w50=w+21589, *w51=w+21594, *w52=w+21607, *w53=w+21620, *w54=w+21633, *w55=w+21641, *w56=w+21654, *w57=w+21667;
   casadi_real *w58=w+21680, *w59=w+21690, *w60=w+21703, *w61=w+21716, *w62=w+21729, *w63=w+21742, *w64=w+22028, *w66=w+22314, *w67=w+22332, *w68=w+22354, *w70=w+22376, *w71=w+22382;
   casadi_real w72, w73, *w74=w+22396;
-  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr07, *wr09, *wr11, *wr30, *wr31;
+  const casadi_real **arg1=arg+4, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr07, *wr09, *wr11, *wr30, *wr31;
   const casadi_real *wr33, *wr34, *wr65;
   int flag, mid;
   /* #0: @0 = zeros(3x1) */
@@ -5337,10 +5669,10 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f4_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f4(arg1, res1, iw, w, mid);
-  casadi_f4_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #372: @7 = @43[:12] */
   for (rr=w07, cs=w43+0; cs!=w43+12; cs+=1) *rr++ = *cs;
@@ -5442,7 +5774,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w06;
   arg1[4]=w43;
   res1[0]=w04;
-  if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
   /* #420: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
   /* #421: @0 = mac(@1,@9,@0) */
@@ -5804,157 +6136,179 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
+void casadi_f4_incref(void) {
+  casadi_f5_incref();
+  casadi_f6_incref();
+}
+
+void casadi_f4_decref(void) {
+  casadi_f5_decref();
+  casadi_f6_decref();
+}
+
+/* allocation_closed_form:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real w1;
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 12, res[0]);
+  /* #2: @1 = 0 */
+  w1 = 0.;
+  /* #3: output[0][1] = @1 */
+  if (res[0]) res[0][12] = w1;
+  /* #4: @1 = 0 */
+  w1 = 0.;
+  /* #5: output[0][2] = @1 */
+  if (res[0]) res[0][13] = w1;
+  return 0;
+}
+
+/* allocation_band_pick:(i0,i1[3],i2[12],i3[6],i4[12])->(o0[14]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+  } else {
+    if (casadi_f4(arg+1, res, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+void casadi_f17_incref(void) {
+  casadi_f4_incref();
+}
+
+void casadi_f17_decref(void) {
+  casadi_f4_decref();
+}
+
+/* allocation_band:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i;
+  casadi_real **res1=res+1, *rr, w0, *w1=w+22586, *w4=w+22592, *w5=w+22598, w6, *w7=w+22604, *w8=w+22607;
+  const casadi_real **arg1=arg+4, *cr, *cs, *wr2, *wr3;
+  /* #0: @0 = 0.0490874 */
+  w0 = 4.9087385212340517e-02;
+  /* #1: @1 = all_0.5(1x6) */
+  casadi_fill(w1, 6, 5.0000000000000000e-01);
+  /* #2: @2 = input[3][0] */
+  wr2 = arg[3] ? arg[3] : casadi_zeros;
+  /* #3: @3 = reshape(@2) */
+  wr3 = wr2;
+  /* #4: @4 = @3[1:13:2] */
+  for (rr=w4, cs=wr3+1; cs!=wr3+13; cs+=2) *rr++ = *cs;
+  /* #5: @5 = @3[:12:2] */
+  for (rr=w5, cs=wr3+0; cs!=wr3+12; cs+=2) *rr++ = *cs;
+  /* #6: @4 = atan2(@4,@5) */
+  for (i=0, rr=w4, cr=w4, cs=w5; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
+  /* #7: @6 = 0.0490874 */
+  w6 = 4.9087385212340517e-02;
+  /* #8: @4 = (@4/@6) */
+  for (i=0, rr=w4; i<6; ++i) (*rr++) /= w6;
+  /* #9: @1 = (@1+@4) */
+  for (i=0, rr=w1, cs=w4; i<6; ++i) (*rr++) += (*cs++);
+  /* #10: @1 = floor(@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) *rr++ = floor( *cs++ );
+  /* #11: @1 = (@0*@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) (*rr++)  = (w0*(*cs++));
+  /* #12: @4 = cos(@1) */
+  for (i=0, rr=w4, cs=w1; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #13: @5 = @3[:12:2] */
+  for (rr=w5, cs=wr3+0; cs!=wr3+12; cs+=2) *rr++ = *cs;
+  /* #14: @4 = (@4*@5) */
+  for (i=0, rr=w4, cs=w5; i<6; ++i) (*rr++) *= (*cs++);
+  /* #15: @1 = sin(@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #16: @5 = @3[1:13:2] */
+  for (rr=w5, cs=wr3+1; cs!=wr3+13; cs+=2) *rr++ = *cs;
+  /* #17: @1 = (@1*@5) */
+  for (i=0, rr=w1, cs=w5; i<6; ++i) (*rr++) *= (*cs++);
+  /* #18: @4 = (@4+@1) */
+  for (i=0, rr=w4, cs=w1; i<6; ++i) (*rr++) += (*cs++);
+  /* #19: @0 = max(@4) */
+  w0 = casadi_mmax(w4, 6, 1);
+  /* #20: @6 = 0.999699 */
+  w6 = 9.9969881869620425e-01;
+  /* #21: @0 = (@0<=@6) */
+  w0  = (w0<=w6);
+  /* #22: @7 = input[0][0] */
+  casadi_copy(arg[0], 3, w7);
+  /* #23: @3 = input[1][0] */
+  wr3 = arg[1] ? arg[1] : casadi_zeros;
+  /* #24: @4 = input[2][0] */
+  casadi_copy(arg[2], 6, w4);
+  /* #25: @8 = allocation_band_pick(@0, @7, @3, @4, @2) */
+  arg1[0]=(&w0);
+  arg1[1]=w7;
+  arg1[2]=wr3;
+  arg1[3]=w4;
+  arg1[4]=wr2;
+  res1[0]=w8;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
+  /* #26: output[0][0] = @8 */
+  casadi_copy(w8, 14, res[0]);
+  return 0;
+}
+
+void casadi_f16_incref(void) {
+  casadi_f17_incref();
+}
+
+void casadi_f16_decref(void) {
+  casadi_f17_decref();
+}
+
+/* allocation_select_case:(i0,i1[3],i2[12],i3[6],i4[12])->(o0[14]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  switch (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    case 0:
+    if (casadi_f4(arg+1, res, iw, w, 0)) return 1;
+    break;
+    case 1:
+    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
+    break;
+    default:
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+    break;
+  }
+  return 0;
+}
+
 void casadi_f3_incref(void) {
   casadi_f4_incref();
-  casadi_f5_incref();
+  casadi_f16_incref();
 }
 
 void casadi_f3_decref(void) {
   casadi_f4_decref();
-  casadi_f5_decref();
+  casadi_f16_decref();
 }
 
-/* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
-  casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
-  const casadi_real *cr, *cs, *ss, *wr04, *wr05, *wr07, *wr08, *wr10, *wr11;
-  /* #0: @0 = 0.0909091 */
-  w00 = 9.0909090909090912e-02;
-  /* #1: @1 = input[2][0] */
-  casadi_copy(arg[2], 6, w01);
-  /* #2: @2 = horzcat(@1, @1) */
-  rr=w02;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  /* #3: @3 = @2' */
-  for (i=0, rr=w03, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #4: @3 = vec(@3) */
-  /* #5: @2 = (@0*@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #6: @4 = input[1][0] */
-  wr04 = arg[1] ? arg[1] : casadi_zeros;
-  /* #7: @0 = 1.5 */
-  w00 = 1.5000000000000000e+00;
-  /* #8: @4 = (@4/@0) */
-  for (i=0, rr=w04, cr=wr04; i<12; ++i) (*rr++)  = ((*cr++)/w00);
-  /* #9: @2 = (@2*@4) */
-  for (i=0, rr=w02, cs=w04; i<12; ++i) (*rr++) *= (*cs++);
-  /* #10: @4 = zeros(12x1) */
-  casadi_clear(w04, 12);
-  /* #11: @5 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr05 = casadi_c6;
-  /* #12: @6 = zeros(3x1) */
-  casadi_clear(w06, 3);
-  /* #13: @7 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr07 = casadi_c7;
-  /* #14: @8 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr08 = casadi_c8;
-  /* #15: @9 = zeros(3x3) */
-  casadi_clear(w09, 9);
-  /* #16: @10 = zeros(3x12) */
-  casadi_clear(w10, 36);
-  /* #17: @11 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr11 = casadi_c4;
-  /* #18: @12 = sparsity_cast(@3) */
-  casadi_copy(w03, 12, w12);
-  /* #19: @10 = mac(@11,@12,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w12, casadi_s3, w10);
-  /* #20: @11 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr11 = casadi_c6;
-  /* #21: @9 = mac(@10,@11,@9) */
-  casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
-  /* #22: @8 = (@8+@9) */
-  for (i=0, rr=w08, cr=wr08, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #23: @7 = (@8\@7) */
-  rr = w07;
-  ss = w08;
-  casadi_copy(wr07, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
-  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #24: @13 = input[0][0] */
-  casadi_copy(arg[0], 3, w13);
-  /* #25: @14 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w14);
-  /* #26: @13 = (@13/@14) */
-  for (i=0, rr=w13, cs=w14; i<3; ++i) (*rr++) /= (*cs++);
-  /* #27: @14 = zeros(3x1) */
-  casadi_clear(w14, 3);
-  /* #28: @10 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr10 = casadi_c4;
-  /* #29: @14 = mac(@10,@2,@14) */
-  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w14, 0);
-  /* #30: @13 = (@13-@14) */
-  for (i=0, rr=w13, cs=w14; i<3; ++i) (*rr++) -= (*cs++);
-  /* #31: @6 = mac(@7,@13,@6) */
-  casadi_mtimes_dense(w07, 3, 3, w13, 1, w06, 0);
-  /* #32: @4 = mac(@5,@6,@4) */
-  casadi_mtimes_dense(wr05, 12, 3, w06, 1, w04, 0);
-  /* #33: @3 = (@3*@4) */
-  for (i=0, rr=w03, cs=w04; i<12; ++i) (*rr++) *= (*cs++);
-  /* #34: @2 = (@2+@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++) += (*cs++);
-  /* #35: output[0][0] = @2 */
-  casadi_copy(w02, 12, res[0]);
-  /* #36: @0 = 0 */
-  w00 = 0.;
-  /* #37: output[0][1] = @0 */
-  if (res[0]) res[0][12] = w00;
-  /* #38: @0 = 0 */
-  w00 = 0.;
-  /* #39: output[0][2] = @0 */
-  if (res[0]) res[0][13] = w00;
-  return 0;
-}
-
-/* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
+/* allocation_select:(case,tau[3],f_prev[12],in_service[6],f_cf[12])->(out[14]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
-  } else {
-    if (casadi_f3(arg+1, res, iw, w, 0)) return 1;
-  }
+  casadi_real **res1=res+1, w0, *w1=w+22647, *w3=w+22650, *w5=w+22656;
+  const casadi_real **arg1=arg+5, *wr2, *wr4;
+  /* #0: @0 = input[0][0] */
+  w0 = arg[0] ? arg[0][0] : 0;
+  /* #1: @1 = input[1][0] */
+  casadi_copy(arg[1], 3, w1);
+  /* #2: @2 = input[2][0] */
+  wr2 = arg[2] ? arg[2] : casadi_zeros;
+  /* #3: @3 = input[3][0] */
+  casadi_copy(arg[3], 6, w3);
+  /* #4: @4 = input[4][0] */
+  wr4 = arg[4] ? arg[4] : casadi_zeros;
+  /* #5: @5 = allocation_select_case(@0, @1, @2, @3, @4) */
+  arg1[0]=(&w0);
+  arg1[1]=w1;
+  arg1[2]=wr2;
+  arg1[3]=w3;
+  arg1[4]=wr4;
+  res1[0]=w5;
+  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
+  /* #6: output[0][0] = @5 */
+  casadi_copy(w5, 14, res[0]);
   return 0;
 }
 
@@ -5966,786 +6320,567 @@ void casadi_f2_decref(void) {
   casadi_f3_decref();
 }
 
-/* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
-static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+22586, *w02=w+22592, *w03=w+22604, w04, *w05=w+22616;
-  casadi_real *w06=w+22622, *w07=w+22628, w08, *w09=w+22630, *w10=w+22639, w12, w13, w14, w15, w16, *w17=w+22675, *w18=w+22678;
-  casadi_real *w19=w+22681, w20, *w21=w+22684, *w22=w+22687, *w23=w+22696, *w24=w+22705, *w25=w+22708, *w26=w+22720, *w27=w+22732, *w28=w+22738, *w29=w+22744, *w30=w+22750;
-  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr22, *wr23, *wr25;
-  /* #0: @0 = 1.5 */
-  w00 = 1.5000000000000000e+00;
-  /* #1: @1 = input[2][0] */
-  casadi_copy(arg[2], 6, w01);
-  /* #2: @2 = horzcat(@1, @1) */
-  rr=w02;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  /* #3: @3 = @2' */
-  for (i=0, rr=w03, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #4: @3 = vec(@3) */
-  /* #5: @4 = 1 */
-  w04 = 1.;
-  /* #6: @5 = all_1e-300(6x1) */
-  casadi_fill(w05, 6, 1.0000000000000000e-300);
-  /* #7: @6 = zeros(1x6) */
-  casadi_clear(w06, 6);
-  /* #8: @7 = ones(1x2) */
-  casadi_fill(w07, 2, 1.);
-  /* #9: @8 = 1e-09 */
-  w08 = 1.0000000000000001e-09;
-  /* #10: @9 = zeros(3x3) */
-  casadi_clear(w09, 9);
-  /* #11: @10 = zeros(3x12) */
-  casadi_clear(w10, 36);
-  /* #12: @11 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr11 = casadi_c4;
-  /* #13: @2 = sparsity_cast(@3) */
-  casadi_copy(w03, 12, w02);
-  /* #14: @10 = mac(@11,@2,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w02, casadi_s3, w10);
-  /* #15: @11 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr11 = casadi_c6;
-  /* #16: @9 = mac(@10,@11,@9) */
-  casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
-  /* #17: @12 = @9[0] */
-  for (rr=(&w12), cs=w09+0; cs!=w09+1; cs+=1) *rr++ = *cs;
-  /* #18: @13 = @9[4] */
-  for (rr=(&w13), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
-  /* #19: @14 = @9[8] */
-  for (rr=(&w14), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
-  /* #20: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #21: @14 = @9[7] */
-  for (rr=(&w14), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
-  /* #22: @15 = @9[5] */
-  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
-  /* #23: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #24: @13 = (@13-@14) */
-  w13 -= w14;
-  /* #25: @12 = (@12*@13) */
-  w12 *= w13;
-  /* #26: @13 = @9[3] */
-  for (rr=(&w13), cs=w09+3; cs!=w09+4; cs+=1) *rr++ = *cs;
-  /* #27: @14 = @9[1] */
-  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
-  /* #28: @15 = @9[8] */
-  for (rr=(&w15), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
-  /* #29: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #30: @15 = @9[7] */
-  for (rr=(&w15), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
-  /* #31: @16 = @9[2] */
-  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
-  /* #32: @15 = (@15*@16) */
-  w15 *= w16;
-  /* #33: @14 = (@14-@15) */
-  w14 -= w15;
-  /* #34: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #35: @12 = (@12-@13) */
-  w12 -= w13;
-  /* #36: @13 = @9[6] */
-  for (rr=(&w13), cs=w09+6; cs!=w09+7; cs+=1) *rr++ = *cs;
-  /* #37: @14 = @9[1] */
-  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
-  /* #38: @15 = @9[5] */
-  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
-  /* #39: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #40: @15 = @9[4] */
-  for (rr=(&w15), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
-  /* #41: @16 = @9[2] */
-  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
-  /* #42: @15 = (@15*@16) */
-  w15 *= w16;
-  /* #43: @14 = (@14-@15) */
-  w14 -= w15;
-  /* #44: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #45: @12 = (@12+@13) */
-  w12 += w13;
-  /* #46: @8 = (@8<@12) */
-  w08  = (w08<w12);
-  /* #47: @12 = 0 */
-  w12 = 0.;
-  /* #48: @13 = 1000 */
-  w13 = 1000.;
-  /* #49: @14 = 1e+20 */
-  w14 = 1.0000000000000000e+20;
-  /* #50: @17 = input[0][0] */
-  casadi_copy(arg[0], 3, w17);
-  /* #51: @18 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w18);
-  /* #52: @18 = (@17/@18) */
-  for (i=0, rr=w18, cr=w17, cs=w18; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
-  /* #53: @19 = fabs(@18) */
-  for (i=0, rr=w19, cs=w18; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #54: @15 = max(@19) */
-  w15 = casadi_mmax(w19, 3, 1);
-  /* #55: @16 = 1e-300 */
-  w16 = 1.0000000000000000e-300;
-  /* #56: @16 = fmax(@16,@15) */
-  w16  = casadi_fmax(w16,w15);
-  /* #57: @19 = (@18/@16) */
-  for (i=0, rr=w19, cr=w18; i<3; ++i) (*rr++)  = ((*cr++)/w16);
-  /* #58: @16 = ||@19||_F */
-  w16 = casadi_norm_2(3, w19);
-  /* #59: @20 = (@15*@16) */
-  w20  = (w15*w16);
-  /* #60: @14 = fmin(@14,@20) */
-  w14  = casadi_fmin(w14,w20);
-  /* #61: @13 = (@13-@14) */
-  w13 -= w14;
-  /* #62: @14 = -2.2 */
-  w14 = -2.2000000000000002e+00;
-  /* #63: @21 = zeros(3x1) */
-  casadi_clear(w21, 3);
-  /* #64: @22 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr22 = casadi_c7;
-  /* #65: @23 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr23 = casadi_c8;
-  /* #66: @23 = (@23+@9) */
-  for (i=0, rr=w23, cr=wr23, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #67: @22 = (@23\@22) */
-  rr = w22;
-  ss = w23;
-  casadi_copy(wr22, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
-  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #68: @24 = zeros(3x1) */
-  casadi_clear(w24, 3);
-  /* #69: @10 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr10 = casadi_c4;
-  /* #70: @20 = 0.0909091 */
-  w20 = 9.0909090909090912e-02;
-  /* #71: @2 = (@20*@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w20*(*cs++));
-  /* #72: @25 = input[1][0] */
-  wr25 = arg[1] ? arg[1] : casadi_zeros;
-  /* #73: @20 = 1.5 */
-  w20 = 1.5000000000000000e+00;
-  /* #74: @26 = (@25/@20) */
-  for (i=0, rr=w26, cr=wr25; i<12; ++i) (*rr++)  = ((*cr++)/w20);
-  /* #75: @2 = (@2*@26) */
-  for (i=0, rr=w02, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
-  /* #76: @24 = mac(@10,@2,@24) */
-  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w24, 0);
-  /* #77: @18 = (@18-@24) */
-  for (i=0, rr=w18, cs=w24; i<3; ++i) (*rr++) -= (*cs++);
-  /* #78: @21 = mac(@22,@18,@21) */
-  casadi_mtimes_dense(w22, 3, 3, w18, 1, w21, 0);
-  /* #79: @18 = (@14*@21) */
-  for (i=0, rr=w18, cs=w21; i<3; ++i) (*rr++)  = (w14*(*cs++));
-  /* #80: @14 = 0 */
-  w14 = 0.;
-  /* #81: @14 = (@14<@15) */
-  w14  = (w14<w15);
-  /* #82: @15 = 1e-300 */
-  w15 = 1.0000000000000000e-300;
-  /* #83: @15 = fmax(@15,@16) */
-  w15  = casadi_fmax(w15,w16);
-  /* #84: @19 = (@19/@15) */
-  for (i=0, rr=w19; i<3; ++i) (*rr++) /= w15;
-  /* #85: @19 = (@14?@19:0) */
-  for (i=0, rr=w19, cs=w19; i<3; ++i) (*rr++)  = (w14?cs[i]:0);
-  /* #86: @14 = dot(@18, @19) */
-  w14 = casadi_dot(3, w18, w19);
-  /* #87: @13 = (@13+@14) */
-  w13 += w14;
-  /* #88: @12 = (@12<=@13) */
-  w12  = (w12<=w13);
-  /* #89: @8 = (@8&&@12) */
-  w08  = (w08&&w12);
-  /* #90: @12 = 0.0490874 */
-  w12 = 4.9087385212340517e-02;
-  /* #91: @27 = all_0.5(1x6) */
-  casadi_fill(w27, 6, 5.0000000000000000e-01);
-  /* #92: @26 = zeros(12x1) */
-  casadi_clear(w26, 12);
-  /* #93: @10 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr10 = casadi_c6;
-  /* #94: @26 = mac(@10,@21,@26) */
-  casadi_mtimes_dense(wr10, 12, 3, w21, 1, w26, 0);
-  /* #95: @26 = (@3*@26) */
-  for (i=0, rr=w26, cr=w03, cs=w26; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #96: @2 = (@2+@26) */
-  for (i=0, rr=w02, cs=w26; i<12; ++i) (*rr++) += (*cs++);
-  /* #97: @2 = reshape(@2) */
-  /* #98: @28 = @2[1:13:2] */
-  for (rr=w28, cs=w02+1; cs!=w02+13; cs+=2) *rr++ = *cs;
-  /* #99: @29 = @2[:12:2] */
-  for (rr=w29, cs=w02+0; cs!=w02+12; cs+=2) *rr++ = *cs;
-  /* #100: @28 = atan2(@28,@29) */
-  for (i=0, rr=w28, cr=w28, cs=w29; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
-  /* #101: @13 = 0.0490874 */
-  w13 = 4.9087385212340517e-02;
-  /* #102: @28 = (@28/@13) */
-  for (i=0, rr=w28; i<6; ++i) (*rr++) /= w13;
-  /* #103: @27 = (@27+@28) */
-  for (i=0, rr=w27, cs=w28; i<6; ++i) (*rr++) += (*cs++);
-  /* #104: @27 = floor(@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = floor( *cs++ );
-  /* #105: @27 = (@12*@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) (*rr++)  = (w12*(*cs++));
-  /* #106: @28 = cos(@27) */
-  for (i=0, rr=w28, cs=w27; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #107: @29 = @2[:12:2] */
-  for (rr=w29, cs=w02+0; cs!=w02+12; cs+=2) *rr++ = *cs;
-  /* #108: @28 = (@28*@29) */
-  for (i=0, rr=w28, cs=w29; i<6; ++i) (*rr++) *= (*cs++);
-  /* #109: @27 = sin(@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #110: @29 = @2[1:13:2] */
-  for (rr=w29, cs=w02+1; cs!=w02+13; cs+=2) *rr++ = *cs;
-  /* #111: @27 = (@27*@29) */
-  for (i=0, rr=w27, cs=w29; i<6; ++i) (*rr++) *= (*cs++);
-  /* #112: @28 = (@28+@27) */
-  for (i=0, rr=w28, cs=w27; i<6; ++i) (*rr++) += (*cs++);
-  /* #113: @12 = max(@28) */
-  w12 = casadi_mmax(w28, 6, 1);
-  /* #114: @13 = 0.999699 */
-  w13 = 9.9969881869620425e-01;
-  /* #115: @12 = (@12<=@13) */
-  w12  = (w12<=w13);
-  /* #116: @8 = (@8&&@12) */
-  w08  = (w08&&w12);
-  /* #117: @30 = allocation_select(@8, @17, @25, @1) */
-  arg1[0]=(&w08);
-  arg1[1]=w17;
-  arg1[2]=wr25;
-  arg1[3]=w01;
-  res1[0]=w30;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #118: @25 = @30[:12] */
-  for (rr=w25, cs=w30+0; cs!=w30+12; cs+=1) *rr++ = *cs;
-  /* #119: @2 = reshape(@25) */
-  casadi_copy(w25, 12, w02);
-  /* #120: @2 = sq(@2) */
-  for (i=0, rr=w02, cs=w02; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #121: @6 = mac(@7,@2,@6) */
-  casadi_mtimes_dense(w07, 1, 2, w02, 6, w06, 0);
-  /* #122: @6 = sqrt(@6) */
-  for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #123: @6 = @6' */
-  /* #124: @5 = fmax(@5,@6) */
-  for (i=0, rr=w05, cr=w05, cs=w06; i<6; ++i) (*rr++)  = casadi_fmax((*cr++),(*cs++));
-  /* #125: @5 = (1./@5) */
-  for (i=0, rr=w05, cs=w05; i<6; ++i) *rr++ = (1./ *cs++ );
-  /* #126: @5 = fmin(@4,@5) */
-  for (i=0, rr=w05, cs=w05; i<6; ++i) (*rr++)  = casadi_fmin(w04,(*cs++));
-  /* #127: @2 = horzcat(@5, @5) */
-  rr=w02;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  /* #128: @26 = @2' */
-  for (i=0, rr=w26, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #129: @26 = vec(@26) */
-  /* #130: @3 = (@3*@26) */
-  for (i=0, rr=w03, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
-  /* #131: @3 = (@3*@25) */
-  for (i=0, rr=w03, cs=w25; i<12; ++i) (*rr++) *= (*cs++);
-  /* #132: @3 = (@0*@3) */
-  for (i=0, rr=w03, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #133: output[0][0] = @3 */
-  casadi_copy(w03, 12, res[0]);
-  /* #134: @0 = @30[12] */
-  for (rr=(&w00), cs=w30+12; cs!=w30+13; cs+=1) *rr++ = *cs;
-  /* #135: output[1][0] = @0 */
-  if (res[1]) res[1][0] = w00;
-  /* #136: @0 = @30[13] */
-  for (rr=(&w00), cs=w30+13; cs!=w30+14; cs+=1) *rr++ = *cs;
-  /* #137: output[2][0] = @0 */
-  if (res[2]) res[2][0] = w00;
-  return 0;
-}
-
-void casadi_f1_incref(void) {
-  casadi_f2_incref();
-}
-
-void casadi_f1_decref(void) {
-  casadi_f2_decref();
-}
-
-/* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_finish:(out[14],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38;
   a00=0.;
   a01=arg[3]? arg[3][0] : 0;
   a02=(a00<a01);
   a01=(2.*a01);
-  a03=arg[0]? arg[0][0] : 0;
-  a04=casadi_sq(a03);
-  a05=arg[0]? arg[0][1] : 0;
-  a06=casadi_sq(a05);
-  a04=(a04+a06);
-  a04=sqrt(a04);
-  a06=1.5000000000000002e-09;
-  a07=(a04<a06);
-  a08=arg[1]? arg[1][0] : 0;
-  a09=(a07?a08:0);
-  a07=(!a07);
-  a10=atan2(a05,a03);
-  a07=(a07?a10:0);
-  a09=(a09+a07);
-  a07=(a09-a08);
-  a07=sin(a07);
-  a10=(a09-a08);
-  a10=cos(a10);
-  a07=atan2(a07,a10);
-  a10=casadi_fabs(a07);
-  a10=(a01<a10);
-  a10=(a02&&a10);
-  a07=casadi_sign(a07);
-  a07=(a07*a01);
-  a08=(a08+a07);
-  a08=(a10?a08:0);
-  a07=(!a10);
-  a07=(a07?a09:0);
-  a08=(a08+a07);
-  a07=cos(a08);
-  a03=(a03*a07);
-  a07=sin(a08);
-  a05=(a05*a07);
-  a03=(a03+a05);
-  a03=casadi_fmax(a03,a00);
-  a05=1.5000000000000000e+00;
-  a03=casadi_fmin(a03,a05);
-  a03=(a10?a03:0);
-  a07=(!a10);
-  a04=casadi_fmin(a04,a05);
-  a07=(a07?a04:0);
-  a03=(a03+a07);
-  a07=arg[2]? arg[2][0] : 0;
-  a03=(a03*a07);
-  if (res[0]!=0) res[0][0]=a03;
-  a07=arg[0]? arg[0][2] : 0;
-  a04=casadi_sq(a07);
-  a09=arg[0]? arg[0][3] : 0;
-  a11=casadi_sq(a09);
-  a04=(a04+a11);
-  a04=sqrt(a04);
-  a11=(a04<a06);
-  a12=arg[1]? arg[1][1] : 0;
+  a03=1.5000000000000000e+00;
+  a04=arg[2]? arg[2][0] : 0;
+  a05=1.;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=casadi_sq(a06);
+  a08=arg[0]? arg[0][1] : 0;
+  a09=casadi_sq(a08);
+  a07=(a07+a09);
+  a07=sqrt(a07);
+  a09=1.0000000000000000e-300;
+  a07=casadi_fmax(a07,a09);
+  a07=(1./a07);
+  a07=casadi_fmin(a05,a07);
+  a10=(a04*a07);
+  a10=(a10*a06);
+  a10=(a03*a10);
+  a06=casadi_sq(a10);
+  a07=(a04*a07);
+  a07=(a07*a08);
+  a07=(a03*a07);
+  a08=casadi_sq(a07);
+  a06=(a06+a08);
+  a06=sqrt(a06);
+  a08=1.5000000000000002e-09;
+  a11=(a06<a08);
+  a12=arg[1]? arg[1][0] : 0;
   a13=(a11?a12:0);
   a11=(!a11);
-  a14=atan2(a09,a07);
+  a14=atan2(a07,a10);
   a11=(a11?a14:0);
   a13=(a13+a11);
   a11=(a13-a12);
-  a11=sin(a11);
-  a14=(a13-a12);
-  a14=cos(a14);
-  a11=atan2(a11,a14);
-  a14=casadi_fabs(a11);
-  a14=(a01<a14);
-  a14=(a02&&a14);
+  a14=6.2831853071795862e+00;
+  a15=3.1415926535897931e+00;
+  a16=(a11-a15);
+  a16=(a16/a14);
+  a16=ceil(a16);
+  a16=(a14*a16);
+  a11=(a11-a16);
+  a16=casadi_fabs(a11);
+  a16=(a01<a16);
+  a16=(a02&&a16);
   a11=casadi_sign(a11);
   a11=(a11*a01);
   a12=(a12+a11);
-  a12=(a14?a12:0);
-  a11=(!a14);
+  a12=(a16?a12:0);
+  a11=(!a16);
   a11=(a11?a13:0);
   a12=(a12+a11);
+  a11=(a12-a15);
+  a11=(a11/a14);
+  a11=ceil(a11);
+  a11=(a14*a11);
+  a12=(a12-a11);
   a11=cos(a12);
-  a07=(a07*a11);
-  a11=sin(a12);
-  a09=(a09*a11);
-  a07=(a07+a09);
-  a07=casadi_fmax(a07,a00);
-  a07=casadi_fmin(a07,a05);
-  a07=(a14?a07:0);
-  a09=(!a14);
-  a04=casadi_fmin(a04,a05);
-  a09=(a09?a04:0);
-  a07=(a07+a09);
-  a09=arg[2]? arg[2][1] : 0;
-  a07=(a07*a09);
-  if (res[0]!=0) res[0][1]=a07;
-  a09=arg[0]? arg[0][4] : 0;
-  a04=casadi_sq(a09);
-  a11=arg[0]? arg[0][5] : 0;
-  a13=casadi_sq(a11);
-  a04=(a04+a13);
-  a04=sqrt(a04);
-  a13=(a04<a06);
-  a15=arg[1]? arg[1][2] : 0;
-  a16=(a13?a15:0);
-  a13=(!a13);
-  a17=atan2(a11,a09);
-  a13=(a13?a17:0);
-  a16=(a16+a13);
-  a13=(a16-a15);
-  a13=sin(a13);
-  a17=(a16-a15);
-  a17=cos(a17);
-  a13=atan2(a13,a17);
-  a17=casadi_fabs(a13);
-  a17=(a01<a17);
-  a17=(a02&&a17);
-  a13=casadi_sign(a13);
-  a13=(a13*a01);
-  a15=(a15+a13);
-  a15=(a17?a15:0);
-  a13=(!a17);
-  a13=(a13?a16:0);
-  a15=(a15+a13);
-  a13=cos(a15);
-  a09=(a09*a13);
-  a13=sin(a15);
-  a11=(a11*a13);
-  a09=(a09+a11);
-  a09=casadi_fmax(a09,a00);
-  a09=casadi_fmin(a09,a05);
-  a09=(a17?a09:0);
-  a11=(!a17);
-  a04=casadi_fmin(a04,a05);
-  a11=(a11?a04:0);
-  a09=(a09+a11);
-  a11=arg[2]? arg[2][2] : 0;
-  a09=(a09*a11);
-  if (res[0]!=0) res[0][2]=a09;
-  a11=arg[0]? arg[0][6] : 0;
-  a04=casadi_sq(a11);
-  a13=arg[0]? arg[0][7] : 0;
-  a16=casadi_sq(a13);
-  a04=(a04+a16);
-  a04=sqrt(a04);
-  a16=(a04<a06);
-  a18=arg[1]? arg[1][3] : 0;
-  a19=(a16?a18:0);
-  a16=(!a16);
-  a20=atan2(a13,a11);
-  a16=(a16?a20:0);
-  a19=(a19+a16);
-  a16=(a19-a18);
-  a16=sin(a16);
-  a20=(a19-a18);
-  a20=cos(a20);
-  a16=atan2(a16,a20);
-  a20=casadi_fabs(a16);
-  a20=(a01<a20);
-  a20=(a02&&a20);
-  a16=casadi_sign(a16);
-  a16=(a16*a01);
-  a18=(a18+a16);
-  a18=(a20?a18:0);
-  a16=(!a20);
-  a16=(a16?a19:0);
-  a18=(a18+a16);
-  a16=cos(a18);
-  a11=(a11*a16);
-  a16=sin(a18);
-  a13=(a13*a16);
-  a11=(a11+a13);
-  a11=casadi_fmax(a11,a00);
-  a11=casadi_fmin(a11,a05);
-  a11=(a20?a11:0);
-  a13=(!a20);
-  a04=casadi_fmin(a04,a05);
-  a13=(a13?a04:0);
-  a11=(a11+a13);
-  a13=arg[2]? arg[2][3] : 0;
-  a11=(a11*a13);
-  if (res[0]!=0) res[0][3]=a11;
-  a13=arg[0]? arg[0][8] : 0;
-  a04=casadi_sq(a13);
-  a16=arg[0]? arg[0][9] : 0;
-  a19=casadi_sq(a16);
-  a04=(a04+a19);
-  a04=sqrt(a04);
-  a19=(a04<a06);
-  a21=arg[1]? arg[1][4] : 0;
-  a22=(a19?a21:0);
-  a19=(!a19);
-  a23=atan2(a16,a13);
-  a19=(a19?a23:0);
-  a22=(a22+a19);
-  a19=(a22-a21);
-  a19=sin(a19);
-  a23=(a22-a21);
-  a23=cos(a23);
-  a19=atan2(a19,a23);
-  a23=casadi_fabs(a19);
-  a23=(a01<a23);
-  a23=(a02&&a23);
-  a19=casadi_sign(a19);
-  a19=(a19*a01);
-  a21=(a21+a19);
-  a21=(a23?a21:0);
-  a19=(!a23);
-  a19=(a19?a22:0);
-  a21=(a21+a19);
-  a19=cos(a21);
-  a13=(a13*a19);
-  a19=sin(a21);
-  a16=(a16*a19);
-  a13=(a13+a16);
-  a13=casadi_fmax(a13,a00);
-  a13=casadi_fmin(a13,a05);
-  a13=(a23?a13:0);
-  a16=(!a23);
-  a04=casadi_fmin(a04,a05);
-  a16=(a16?a04:0);
-  a13=(a13+a16);
-  a16=arg[2]? arg[2][4] : 0;
-  a13=(a13*a16);
-  if (res[0]!=0) res[0][4]=a13;
-  a16=arg[0]? arg[0][10] : 0;
-  a04=casadi_sq(a16);
-  a19=arg[0]? arg[0][11] : 0;
-  a22=casadi_sq(a19);
-  a04=(a04+a22);
-  a04=sqrt(a04);
-  a06=(a04<a06);
-  a22=arg[1]? arg[1][5] : 0;
-  a24=(a06?a22:0);
-  a06=(!a06);
-  a25=atan2(a19,a16);
-  a06=(a06?a25:0);
-  a24=(a24+a06);
-  a06=(a24-a22);
-  a06=sin(a06);
-  a25=(a24-a22);
-  a25=cos(a25);
-  a06=atan2(a06,a25);
-  a25=casadi_fabs(a06);
-  a25=(a01<a25);
-  a02=(a02&&a25);
-  a06=casadi_sign(a06);
-  a06=(a06*a01);
-  a22=(a22+a06);
-  a22=(a02?a22:0);
-  a06=(!a02);
-  a06=(a06?a24:0);
-  a22=(a22+a06);
-  a06=cos(a22);
-  a16=(a16*a06);
-  a06=sin(a22);
-  a19=(a19*a06);
-  a16=(a16+a19);
-  a16=casadi_fmax(a16,a00);
-  a16=casadi_fmin(a16,a05);
-  a16=(a02?a16:0);
-  a00=(!a02);
-  a04=casadi_fmin(a04,a05);
-  a00=(a00?a04:0);
-  a16=(a16+a00);
-  a00=arg[2]? arg[2][5] : 0;
-  a16=(a16*a00);
-  if (res[0]!=0) res[0][5]=a16;
-  a00=sin(a08);
-  a08=cos(a08);
-  a00=atan2(a00,a08);
-  if (res[1]!=0) res[1][0]=a00;
-  a08=sin(a12);
-  a12=cos(a12);
-  a08=atan2(a08,a12);
-  if (res[1]!=0) res[1][1]=a08;
-  a12=sin(a15);
-  a15=cos(a15);
-  a12=atan2(a12,a15);
-  if (res[1]!=0) res[1][2]=a12;
-  a15=sin(a18);
-  a18=cos(a18);
-  a15=atan2(a15,a18);
-  if (res[1]!=0) res[1][3]=a15;
-  a18=sin(a21);
-  a21=cos(a21);
-  a18=atan2(a18,a21);
-  if (res[1]!=0) res[1][4]=a18;
-  a21=sin(a22);
-  a22=cos(a22);
-  a21=atan2(a21,a22);
-  if (res[1]!=0) res[1][5]=a21;
-  a22=cos(a00);
-  a22=(a03*a22);
-  a04=cos(a08);
-  a04=(a07*a04);
-  a22=(a22+a04);
-  a05=cos(a12);
-  a05=(a09*a05);
-  a22=(a22+a05);
-  a19=cos(a15);
-  a19=(a11*a19);
-  a22=(a22+a19);
-  a19=cos(a18);
-  a19=(a13*a19);
-  a22=(a22+a19);
-  a06=cos(a21);
-  a06=(a16*a06);
-  a22=(a22+a06);
-  if (res[2]!=0) res[2][0]=a22;
-  a00=sin(a00);
-  a03=(a03*a00);
-  a08=sin(a08);
-  a07=(a07*a08);
-  a08=(a03+a07);
-  a12=sin(a12);
-  a09=(a09*a12);
-  a08=(a08+a09);
-  a15=sin(a15);
-  a11=(a11*a15);
-  a08=(a08+a11);
-  a18=sin(a18);
-  a13=(a13*a18);
-  a08=(a08+a13);
-  a21=sin(a21);
-  a16=(a16*a21);
-  a08=(a08+a16);
-  if (res[2]!=0) res[2][1]=a08;
-  a08=1.0678000000000001e+00;
-  a08=(a08*a03);
-  a03=9.3440000000000001e-01;
+  a10=(a10*a11);
+  a13=sin(a12);
+  a07=(a07*a13);
+  a10=(a10+a07);
+  a10=casadi_fmax(a10,a00);
+  a10=casadi_fmin(a10,a03);
+  a10=(a16?a10:0);
+  a07=(!a16);
+  a06=casadi_fmin(a06,a03);
+  a07=(a07?a06:0);
+  a10=(a10+a07);
+  a10=(a10*a04);
+  if (res[0]!=0) res[0][0]=a10;
+  a04=arg[2]? arg[2][1] : 0;
+  a07=arg[0]? arg[0][2] : 0;
+  a06=casadi_sq(a07);
+  a17=arg[0]? arg[0][3] : 0;
+  a18=casadi_sq(a17);
+  a06=(a06+a18);
+  a06=sqrt(a06);
+  a06=casadi_fmax(a06,a09);
+  a06=(1./a06);
+  a06=casadi_fmin(a05,a06);
+  a18=(a04*a06);
+  a18=(a18*a07);
+  a18=(a03*a18);
+  a07=casadi_sq(a18);
+  a06=(a04*a06);
+  a06=(a06*a17);
+  a06=(a03*a06);
+  a17=casadi_sq(a06);
+  a07=(a07+a17);
+  a07=sqrt(a07);
+  a17=(a07<a08);
+  a19=arg[1]? arg[1][1] : 0;
+  a20=(a17?a19:0);
+  a17=(!a17);
+  a21=atan2(a06,a18);
+  a17=(a17?a21:0);
+  a20=(a20+a17);
+  a17=(a20-a19);
+  a21=(a17-a15);
+  a21=(a21/a14);
+  a21=ceil(a21);
+  a21=(a14*a21);
+  a17=(a17-a21);
+  a21=casadi_fabs(a17);
+  a21=(a01<a21);
+  a21=(a02&&a21);
+  a17=casadi_sign(a17);
+  a17=(a17*a01);
+  a19=(a19+a17);
+  a19=(a21?a19:0);
+  a17=(!a21);
+  a17=(a17?a20:0);
+  a19=(a19+a17);
+  a17=(a19-a15);
+  a17=(a17/a14);
+  a17=ceil(a17);
+  a17=(a14*a17);
+  a19=(a19-a17);
+  a17=cos(a19);
+  a18=(a18*a17);
+  a20=sin(a19);
+  a06=(a06*a20);
+  a18=(a18+a06);
+  a18=casadi_fmax(a18,a00);
+  a18=casadi_fmin(a18,a03);
+  a18=(a21?a18:0);
+  a06=(!a21);
+  a07=casadi_fmin(a07,a03);
+  a06=(a06?a07:0);
+  a18=(a18+a06);
+  a18=(a18*a04);
+  if (res[0]!=0) res[0][1]=a18;
+  a04=arg[2]? arg[2][2] : 0;
+  a06=arg[0]? arg[0][4] : 0;
+  a07=casadi_sq(a06);
+  a22=arg[0]? arg[0][5] : 0;
+  a23=casadi_sq(a22);
+  a07=(a07+a23);
+  a07=sqrt(a07);
+  a07=casadi_fmax(a07,a09);
+  a07=(1./a07);
+  a07=casadi_fmin(a05,a07);
+  a23=(a04*a07);
+  a23=(a23*a06);
+  a23=(a03*a23);
+  a06=casadi_sq(a23);
+  a07=(a04*a07);
+  a07=(a07*a22);
   a07=(a03*a07);
-  a21=1.1000000000000000e-01;
-  a21=(a21*a04);
-  a07=(a07-a21);
-  a08=(a08+a07);
-  a03=(a03*a09);
-  a09=-1.1000000000000000e-01;
-  a09=(a09*a05);
-  a03=(a03-a09);
-  a08=(a08+a03);
-  a03=-1.1644000000000001e+00;
-  a03=(a03*a11);
-  a08=(a08+a03);
-  a03=-9.9109999999999998e-01;
-  a13=(a03*a13);
-  a11=-1.6439999999999999e-01;
-  a11=(a11*a19);
-  a13=(a13-a11);
-  a08=(a08+a13);
-  a03=(a03*a16);
-  a16=1.6439999999999999e-01;
-  a16=(a16*a06);
-  a03=(a03-a16);
-  a08=(a08+a03);
-  if (res[2]!=0) res[2][2]=a08;
-  a10=casadi_fmax(a10,a14);
-  a10=casadi_fmax(a10,a17);
-  a10=casadi_fmax(a10,a20);
-  a10=casadi_fmax(a10,a23);
-  a10=casadi_fmax(a10,a02);
-  if (res[3]!=0) res[3][0]=a10;
+  a22=casadi_sq(a07);
+  a06=(a06+a22);
+  a06=sqrt(a06);
+  a22=(a06<a08);
+  a24=arg[1]? arg[1][2] : 0;
+  a25=(a22?a24:0);
+  a22=(!a22);
+  a26=atan2(a07,a23);
+  a22=(a22?a26:0);
+  a25=(a25+a22);
+  a22=(a25-a24);
+  a26=(a22-a15);
+  a26=(a26/a14);
+  a26=ceil(a26);
+  a26=(a14*a26);
+  a22=(a22-a26);
+  a26=casadi_fabs(a22);
+  a26=(a01<a26);
+  a26=(a02&&a26);
+  a22=casadi_sign(a22);
+  a22=(a22*a01);
+  a24=(a24+a22);
+  a24=(a26?a24:0);
+  a22=(!a26);
+  a22=(a22?a25:0);
+  a24=(a24+a22);
+  a22=(a24-a15);
+  a22=(a22/a14);
+  a22=ceil(a22);
+  a22=(a14*a22);
+  a24=(a24-a22);
+  a22=cos(a24);
+  a23=(a23*a22);
+  a25=sin(a24);
+  a07=(a07*a25);
+  a23=(a23+a07);
+  a23=casadi_fmax(a23,a00);
+  a23=casadi_fmin(a23,a03);
+  a23=(a26?a23:0);
+  a07=(!a26);
+  a06=casadi_fmin(a06,a03);
+  a07=(a07?a06:0);
+  a23=(a23+a07);
+  a23=(a23*a04);
+  if (res[0]!=0) res[0][2]=a23;
+  a04=arg[2]? arg[2][3] : 0;
+  a07=arg[0]? arg[0][6] : 0;
+  a06=casadi_sq(a07);
+  a27=arg[0]? arg[0][7] : 0;
+  a28=casadi_sq(a27);
+  a06=(a06+a28);
+  a06=sqrt(a06);
+  a06=casadi_fmax(a06,a09);
+  a06=(1./a06);
+  a06=casadi_fmin(a05,a06);
+  a28=(a04*a06);
+  a28=(a28*a07);
+  a28=(a03*a28);
+  a07=casadi_sq(a28);
+  a06=(a04*a06);
+  a06=(a06*a27);
+  a06=(a03*a06);
+  a27=casadi_sq(a06);
+  a07=(a07+a27);
+  a07=sqrt(a07);
+  a27=(a07<a08);
+  a29=arg[1]? arg[1][3] : 0;
+  a30=(a27?a29:0);
+  a27=(!a27);
+  a31=atan2(a06,a28);
+  a27=(a27?a31:0);
+  a30=(a30+a27);
+  a27=(a30-a29);
+  a31=(a27-a15);
+  a31=(a31/a14);
+  a31=ceil(a31);
+  a31=(a14*a31);
+  a27=(a27-a31);
+  a31=casadi_fabs(a27);
+  a31=(a01<a31);
+  a31=(a02&&a31);
+  a27=casadi_sign(a27);
+  a27=(a27*a01);
+  a29=(a29+a27);
+  a29=(a31?a29:0);
+  a27=(!a31);
+  a27=(a27?a30:0);
+  a29=(a29+a27);
+  a27=(a29-a15);
+  a27=(a27/a14);
+  a27=ceil(a27);
+  a27=(a14*a27);
+  a29=(a29-a27);
+  a27=cos(a29);
+  a28=(a28*a27);
+  a30=sin(a29);
+  a06=(a06*a30);
+  a28=(a28+a06);
+  a28=casadi_fmax(a28,a00);
+  a28=casadi_fmin(a28,a03);
+  a28=(a31?a28:0);
+  a06=(!a31);
+  a07=casadi_fmin(a07,a03);
+  a06=(a06?a07:0);
+  a28=(a28+a06);
+  a28=(a28*a04);
+  if (res[0]!=0) res[0][3]=a28;
+  a04=arg[2]? arg[2][4] : 0;
+  a06=arg[0]? arg[0][8] : 0;
+  a07=casadi_sq(a06);
+  a32=arg[0]? arg[0][9] : 0;
+  a33=casadi_sq(a32);
+  a07=(a07+a33);
+  a07=sqrt(a07);
+  a07=casadi_fmax(a07,a09);
+  a07=(1./a07);
+  a07=casadi_fmin(a05,a07);
+  a33=(a04*a07);
+  a33=(a33*a06);
+  a33=(a03*a33);
+  a06=casadi_sq(a33);
+  a07=(a04*a07);
+  a07=(a07*a32);
+  a07=(a03*a07);
+  a32=casadi_sq(a07);
+  a06=(a06+a32);
+  a06=sqrt(a06);
+  a32=(a06<a08);
+  a34=arg[1]? arg[1][4] : 0;
+  a35=(a32?a34:0);
+  a32=(!a32);
+  a36=atan2(a07,a33);
+  a32=(a32?a36:0);
+  a35=(a35+a32);
+  a32=(a35-a34);
+  a36=(a32-a15);
+  a36=(a36/a14);
+  a36=ceil(a36);
+  a36=(a14*a36);
+  a32=(a32-a36);
+  a36=casadi_fabs(a32);
+  a36=(a01<a36);
+  a36=(a02&&a36);
+  a32=casadi_sign(a32);
+  a32=(a32*a01);
+  a34=(a34+a32);
+  a34=(a36?a34:0);
+  a32=(!a36);
+  a32=(a32?a35:0);
+  a34=(a34+a32);
+  a32=(a34-a15);
+  a32=(a32/a14);
+  a32=ceil(a32);
+  a32=(a14*a32);
+  a34=(a34-a32);
+  a32=cos(a34);
+  a33=(a33*a32);
+  a35=sin(a34);
+  a07=(a07*a35);
+  a33=(a33+a07);
+  a33=casadi_fmax(a33,a00);
+  a33=casadi_fmin(a33,a03);
+  a33=(a36?a33:0);
+  a07=(!a36);
+  a06=casadi_fmin(a06,a03);
+  a07=(a07?a06:0);
+  a33=(a33+a07);
+  a33=(a33*a04);
+  if (res[0]!=0) res[0][4]=a33;
+  a04=arg[2]? arg[2][5] : 0;
+  a07=arg[0]? arg[0][10] : 0;
+  a06=casadi_sq(a07);
+  a37=arg[0]? arg[0][11] : 0;
+  a38=casadi_sq(a37);
+  a06=(a06+a38);
+  a06=sqrt(a06);
+  a06=casadi_fmax(a06,a09);
+  a06=(1./a06);
+  a05=casadi_fmin(a05,a06);
+  a06=(a04*a05);
+  a06=(a06*a07);
+  a06=(a03*a06);
+  a07=casadi_sq(a06);
+  a05=(a04*a05);
+  a05=(a05*a37);
+  a05=(a03*a05);
+  a37=casadi_sq(a05);
+  a07=(a07+a37);
+  a07=sqrt(a07);
+  a08=(a07<a08);
+  a37=arg[1]? arg[1][5] : 0;
+  a09=(a08?a37:0);
+  a08=(!a08);
+  a38=atan2(a05,a06);
+  a08=(a08?a38:0);
+  a09=(a09+a08);
+  a08=(a09-a37);
+  a38=(a08-a15);
+  a38=(a38/a14);
+  a38=ceil(a38);
+  a38=(a14*a38);
+  a08=(a08-a38);
+  a38=casadi_fabs(a08);
+  a38=(a01<a38);
+  a02=(a02&&a38);
+  a08=casadi_sign(a08);
+  a08=(a08*a01);
+  a37=(a37+a08);
+  a37=(a02?a37:0);
+  a08=(!a02);
+  a08=(a08?a09:0);
+  a37=(a37+a08);
+  a15=(a37-a15);
+  a15=(a15/a14);
+  a15=ceil(a15);
+  a14=(a14*a15);
+  a37=(a37-a14);
+  a14=cos(a37);
+  a06=(a06*a14);
+  a15=sin(a37);
+  a05=(a05*a15);
+  a06=(a06+a05);
+  a06=casadi_fmax(a06,a00);
+  a06=casadi_fmin(a06,a03);
+  a06=(a02?a06:0);
+  a00=(!a02);
+  a07=casadi_fmin(a07,a03);
+  a00=(a00?a07:0);
+  a06=(a06+a00);
+  a06=(a06*a04);
+  if (res[0]!=0) res[0][5]=a06;
+  if (res[1]!=0) res[1][0]=a12;
+  if (res[1]!=0) res[1][1]=a19;
+  if (res[1]!=0) res[1][2]=a24;
+  if (res[1]!=0) res[1][3]=a29;
+  if (res[1]!=0) res[1][4]=a34;
+  if (res[1]!=0) res[1][5]=a37;
+  a11=(a10*a11);
+  a17=(a18*a17);
+  a11=(a11+a17);
+  a22=(a23*a22);
+  a11=(a11+a22);
+  a27=(a28*a27);
+  a11=(a11+a27);
+  a32=(a33*a32);
+  a11=(a11+a32);
+  a14=(a06*a14);
+  a11=(a11+a14);
+  if (res[2]!=0) res[2][0]=a11;
+  a13=(a10*a13);
+  a20=(a18*a20);
+  a11=(a13+a20);
+  a25=(a23*a25);
+  a11=(a11+a25);
+  a30=(a28*a30);
+  a11=(a11+a30);
+  a35=(a33*a35);
+  a11=(a11+a35);
+  a15=(a06*a15);
+  a11=(a11+a15);
+  if (res[2]!=0) res[2][1]=a11;
+  a11=1.0678000000000001e+00;
+  a11=(a11*a13);
+  a13=9.3440000000000001e-01;
+  a20=(a13*a20);
+  a27=1.1000000000000000e-01;
+  a27=(a27*a17);
+  a20=(a20-a27);
+  a11=(a11+a20);
+  a13=(a13*a25);
+  a25=-1.1000000000000000e-01;
+  a25=(a25*a22);
+  a13=(a13-a25);
+  a11=(a11+a13);
+  a13=-1.1644000000000001e+00;
+  a13=(a13*a30);
+  a11=(a11+a13);
+  a13=-9.9109999999999998e-01;
+  a35=(a13*a35);
+  a30=-1.6439999999999999e-01;
+  a30=(a30*a32);
+  a35=(a35-a30);
+  a11=(a11+a35);
+  a13=(a13*a15);
+  a15=1.6439999999999999e-01;
+  a15=(a15*a14);
+  a13=(a13-a15);
+  a11=(a11+a13);
+  if (res[2]!=0) res[2][2]=a11;
+  a11=cos(a12);
+  a11=(a10*a11);
+  if (res[3]!=0) res[3][0]=a11;
+  a12=sin(a12);
+  a10=(a10*a12);
+  if (res[3]!=0) res[3][1]=a10;
+  a10=cos(a19);
+  a10=(a18*a10);
+  if (res[3]!=0) res[3][2]=a10;
+  a19=sin(a19);
+  a18=(a18*a19);
+  if (res[3]!=0) res[3][3]=a18;
+  a18=cos(a24);
+  a18=(a23*a18);
+  if (res[3]!=0) res[3][4]=a18;
+  a24=sin(a24);
+  a23=(a23*a24);
+  if (res[3]!=0) res[3][5]=a23;
+  a23=cos(a29);
+  a23=(a28*a23);
+  if (res[3]!=0) res[3][6]=a23;
+  a29=sin(a29);
+  a28=(a28*a29);
+  if (res[3]!=0) res[3][7]=a28;
+  a28=cos(a34);
+  a28=(a33*a28);
+  if (res[3]!=0) res[3][8]=a28;
+  a34=sin(a34);
+  a33=(a33*a34);
+  if (res[3]!=0) res[3][9]=a33;
+  a33=cos(a37);
+  a33=(a06*a33);
+  if (res[3]!=0) res[3][10]=a33;
+  a37=sin(a37);
+  a06=(a06*a37);
+  if (res[3]!=0) res[3][11]=a06;
+  a06=arg[0]? arg[0][12] : 0;
+  if (res[4]!=0) res[4][0]=a06;
+  a06=arg[0]? arg[0][13] : 0;
+  if (res[5]!=0) res[5][0]=a06;
+  a16=casadi_fmax(a16,a21);
+  a16=casadi_fmax(a16,a26);
+  a16=casadi_fmax(a16,a31);
+  a16=casadi_fmax(a16,a36);
+  a16=casadi_fmax(a16,a02);
+  if (res[6]!=0) res[6][0]=a16;
   return 0;
 }
 
 /* allocation_step:(tau[3],f_prev[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+7, *rr, *w00=w+22809, *w01=w+22812, *w02=w+22824, *w03=w+22830, w04, w05, *w06=w+22842, w07, *w08=w+22848, *w09=w+22854;
-  casadi_real w10;
-  const casadi_real **arg1=arg+5, *cr, *cs, *wr01;
+  casadi_real **res1=res+7, *w00=w+22695, *w01=w+22698, *w02=w+22710, *w03=w+22716, w04, *w05=w+22728, *w06=w+22742, *w07=w+22748, *w08=w+22754, w09, w10;
+  casadi_real w11;
+  const casadi_real **arg1=arg+5, *wr01;
   /* #0: @0 = input[0][0] */
   casadi_copy(arg[0], 3, w00);
   /* #1: @1 = input[1][0] */
   wr01 = arg[1] ? arg[1] : casadi_zeros;
   /* #2: @2 = input[3][0] */
   casadi_copy(arg[3], 6, w02);
-  /* #3: {@3, @4, @5} = allocation_qp(@0, @1, @2) */
+  /* #3: {@3, @4} = allocation_tier0(@0, @1, @2) */
   arg1[0]=w00;
   arg1[1]=wr01;
   arg1[2]=w02;
   res1[0]=w03;
   res1[1]=(&w04);
-  res1[2]=(&w05);
   if (casadi_f1(arg1, res1, iw, w, 0)) return 1;
-  /* #4: @6 = input[2][0] */
+  /* #4: @5 = allocation_select(@4, @0, @1, @2, @3) */
+  arg1[0]=(&w04);
+  arg1[1]=w00;
+  arg1[2]=wr01;
+  arg1[3]=w02;
+  arg1[4]=w03;
+  res1[0]=w05;
+  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
+  /* #5: @6 = input[2][0] */
   casadi_copy(arg[2], 6, w06);
-  /* #5: @7 = input[4][0] */
-  w07 = arg[4] ? arg[4][0] : 0;
-  /* #6: {@8, @9, @0, @10} = allocation_azimuths(@3, @6, @2, @7) */
-  arg1[0]=w03;
+  /* #6: @4 = input[4][0] */
+  w04 = arg[4] ? arg[4][0] : 0;
+  /* #7: {@7, @8, @0, @1, @9, @10, @11} = allocation_finish(@5, @6, @2, @4) */
+  arg1[0]=w05;
   arg1[1]=w06;
   arg1[2]=w02;
-  arg1[3]=(&w07);
-  res1[0]=w08;
-  res1[1]=w09;
+  arg1[3]=(&w04);
+  res1[0]=w07;
+  res1[1]=w08;
   res1[2]=w00;
-  res1[3]=(&w10);
-  if (casadi_f16(arg1, res1, iw, w, 0)) return 1;
-  /* #7: output[0][0] = @8 */
-  casadi_copy(w08, 6, res[0]);
-  /* #8: output[1][0] = @9 */
-  casadi_copy(w09, 6, res[1]);
-  /* #9: output[2][0] = @0 */
+  res1[3]=w01;
+  res1[4]=(&w09);
+  res1[5]=(&w10);
+  res1[6]=(&w11);
+  if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
+  /* #8: output[0][0] = @7 */
+  casadi_copy(w07, 6, res[0]);
+  /* #9: output[1][0] = @8 */
+  casadi_copy(w08, 6, res[1]);
+  /* #10: output[2][0] = @0 */
   casadi_copy(w00, 3, res[2]);
-  /* #10: @6 = cos(@9) */
-  for (i=0, rr=w06, cs=w09; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #11: @6 = (@8*@6) */
-  for (i=0, rr=w06, cr=w08, cs=w06; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #12: @9 = sin(@9) */
-  for (i=0, rr=w09, cs=w09; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #13: @8 = (@8*@9) */
-  for (i=0, rr=w08, cs=w09; i<6; ++i) (*rr++) *= (*cs++);
-  /* #14: @3 = horzcat(@6, @8) */
-  rr=w03;
-  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
-  /* #15: @1 = @3' */
-  for (i=0, rr=w01, cs=w03; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #16: output[3][0] = @1 */
+  /* #11: output[3][0] = @1 */
   casadi_copy(w01, 12, res[3]);
-  /* #17: output[4][0] = @4 */
-  if (res[4]) res[4][0] = w04;
-  /* #18: output[5][0] = @5 */
-  if (res[5]) res[5][0] = w05;
-  /* #19: output[6][0] = @10 */
-  if (res[6]) res[6][0] = w10;
+  /* #12: output[4][0] = @9 */
+  if (res[4]) res[4][0] = w09;
+  /* #13: output[5][0] = @10 */
+  if (res[5]) res[5][0] = w10;
+  /* #14: output[6][0] = @11 */
+  if (res[6]) res[6][0] = w11;
   return 0;
 }
 
 void casadi_f0_incref(void) {
-  casadi_f1_incref();
+  casadi_f2_incref();
 }
 
 void casadi_f0_decref(void) {
-  casadi_f1_decref();
+  casadi_f2_decref();
 }
 
 CASADI_SYMBOL_EXPORT int allocation_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
@@ -6826,18 +6961,18 @@ CASADI_SYMBOL_EXPORT const casadi_int* allocation_step_sparsity_out(casadi_int i
 }
 
 CASADI_SYMBOL_EXPORT int allocation_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 63;
+  if (sz_arg) *sz_arg = 76;
   if (sz_res) *sz_res = 24;
   if (sz_iw) *sz_iw = 785;
-  if (sz_w) *sz_w = 22860;
+  if (sz_w) *sz_w = 22760;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int allocation_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 63*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 76*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 24*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 785*sizeof(casadi_int);
-  if (sz_w) *sz_w = 22860*sizeof(casadi_real);
+  if (sz_w) *sz_w = 22760*sizeof(casadi_real);
   return 0;
 }
 

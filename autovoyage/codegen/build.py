@@ -16,12 +16,15 @@ import casadi
 from autovoyage.codegen.generate import default_generated_dir
 from autovoyage.errors import CodegenError
 
-__all__ = ["CFLAGS", "build_library", "cache_dir"]
+__all__ = ["CASADI_FLAGS", "CFLAGS", "build_library", "cache_dir"]
 
 # Strict warnings as errors. CasADi's fixed function signature passes work arrays (iw, w,
 # mem) that simple functions never touch, so unused parameters are the one warning allowed.
+# Speed without changing a result: -fno-math-errno lets sqrt be one instruction (errno is never
+# read). No -march: the flags are the same on every machine.
 CFLAGS = (
     "-O3",
+    "-fno-math-errno",
     "-fPIC",
     "-shared",
     "-std=c99",
@@ -67,6 +70,18 @@ def _solver_flags(source: bytes) -> list[str]:
             raise CodegenError(f"generated code calls a solver but {static} is missing")
         flags.append(str(static))
     return [f"-I{root / 'include'}", *flags] if flags else []
+
+
+# CasADi's generated C exports its API with CASADI_SYMBOL_EXPORT, which marks it visible when
+# GCC_HASCLASSVISIBILITY is defined; everything else (casadi_sq, casadi_fmax, casadi_copy, ...)
+# then becomes local to the library and is inlined instead of called through the PLT. About
+# 1.2x on the voyage's step (benchmarks/bench_step.py). Other C (the BINN kernel) keeps the
+# default visibility.
+CASADI_FLAGS = ("-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY")
+
+
+def _visibility_flags(source: bytes) -> list[str]:
+    return list(CASADI_FLAGS) if b"#define CASADI_SYMBOL_EXPORT" in source else []
 
 
 def _compiler() -> str:
@@ -115,7 +130,10 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     cc = _compiler()
     source = src.read_bytes()
     extra = _solver_flags(source)
-    digest = hashlib.sha256(source + " ".join((cc, *CFLAGS, *extra)).encode()).hexdigest()
+    visibility = _visibility_flags(source)
+    digest = hashlib.sha256(
+        source + " ".join((cc, *CFLAGS, *visibility, *extra)).encode()
+    ).hexdigest()
     out_dir = cache_dir()
     # The prefix keeps clear of the libraries the solver wheels bundle (libosqp.so, ...).
     lib = out_dir / f"autovoyage_{name}-{digest[:16]}.so"
@@ -126,7 +144,7 @@ def build_library(name: str, generated_dir: Path | str | None = None) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{os.getpid()}-", suffix=".so", dir=out_dir)
     os.close(fd)
     try:
-        cmd = [cc, *CFLAGS, str(src), "-o", tmp, *extra, "-lm"]
+        cmd = [cc, *CFLAGS, *visibility, str(src), "-o", tmp, *extra, "-lm"]
         returncode, stderr = _compile(cmd, tmp)
         if returncode != 0:
             lines = [ln for ln in stderr.splitlines() if ": error:" in ln] or [stderr.strip()]

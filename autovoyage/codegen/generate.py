@@ -11,6 +11,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from autovoyage.codegen.driver import driver_prototype, driver_source, is_loop_step
 from autovoyage.codegen.targets import TARGETS
 from autovoyage.errors import CodegenError
 from autovoyage.resources import data_dir
@@ -103,6 +104,7 @@ def write_generated(out_dir: Path | str | None = None) -> dict[str, object]:
         cg.add(f)
         cg.generate(str(out) + os.sep)  # a trailing separator keeps it out of the cwd
         _osqp_status_is_data(out / f"{key}.c")
+        _add_driver(f, out)
         files = {fn: _sha256(out / fn) for fn in (f"{key}.c", f"{key}.h")}
         functions[key] = {"inputs": _io(f, "in"), "outputs": _io(f, "out"), "files": files}
     manifest = {"casadi_version": ca.__version__, "functions": functions}
@@ -173,7 +175,31 @@ def generate_function(f: ca.Function, out_dir: Path | str) -> Path:
     cg.add(f)
     cg.generate(str(out) + os.sep)
     _osqp_status_is_data(out / f"{f.name()}.c")
+    _add_driver(f, out)
     return out / f"{f.name()}.c"
+
+
+_HEADER_END = '#ifdef __cplusplus\n} /* extern "C" */\n#endif\n'
+
+
+def _add_driver(f: ca.Function, out: Path) -> None:
+    """Append the closed-loop driver (:mod:`autovoyage.codegen.driver`) to a step's C and header.
+
+    Raises
+    ------
+    CodegenError
+        The header does not end the way this CasADi version writes it.
+    """
+    if not is_loop_step(f):
+        return
+    src, hdr = out / f"{f.name()}.c", out / f"{f.name()}.h"
+    with src.open("a") as fh:
+        fh.write(driver_source(f))
+    text = hdr.read_text()
+    if not text.endswith(_HEADER_END):
+        raise CodegenError(f"{hdr.name}: unexpected end of CasADi's header; update "
+                           "autovoyage.codegen.generate._add_driver")  # fmt: skip
+    hdr.write_text(text[: -len(_HEADER_END)] + driver_prototype(f) + _HEADER_END)
 
 
 # CasADi's generated OSQP call returns a nonzero flag for every status but "solved", which

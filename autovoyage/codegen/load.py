@@ -6,6 +6,7 @@ the buffer's trigger costs about 0.1 us, so simulations can afford it once per s
 
 from __future__ import annotations
 
+import ctypes
 from functools import cache
 from pathlib import Path
 
@@ -17,7 +18,8 @@ from autovoyage.codegen.generate import default_generated_dir, generate_function
 from autovoyage.errors import CodegenError
 from autovoyage.types import FloatArray
 
-__all__ = ["GeneratedFunction", "call", "load_generated", "runtime_generated", "target_function"]
+__all__ = ["GeneratedFunction", "GeneratedLoop", "call", "load_generated", "load_loop",
+           "runtime_generated", "target_function"]
 
 
 class GeneratedFunction:
@@ -80,6 +82,92 @@ class GeneratedFunction:
 
 
 _LOADED: dict[tuple[str, str], GeneratedFunction] = {}
+
+
+class GeneratedLoop:
+    """The driver ``<name>_run`` of a generated closed-loop step (:mod:`~.driver`), via ctypes.
+
+    Parameters
+    ----------
+    name : str
+        The step's name, e.g. ``"voyage_step_backstepping"``.
+    generated_dir : path, optional
+        Folder of its C; default :func:`default_generated_dir`.
+
+    Attributes
+    ----------
+    sizes_in : list of int
+        Elements of each of the step's inputs.
+    """
+
+    def __init__(self, name: str, generated_dir: Path | str | None = None) -> None:
+        from autovoyage.codegen.driver import RUN_SUFFIX
+
+        self.name = name
+        self.library = build_library(name, generated_dir)
+        self._lib = ctypes.CDLL(str(self.library))  # kept: the function pointers live in it
+        try:
+            run = getattr(self._lib, name + RUN_SUFFIX)
+            work = getattr(self._lib, name + "_work")
+            n_in = getattr(self._lib, name + "_n_in")
+            sparsity_in = getattr(self._lib, name + "_sparsity_in")
+        except AttributeError as exc:
+            raise CodegenError(f"`{name}` has no closed-loop driver; regenerate it") from exc
+        c_int, c_ptr = ctypes.c_longlong, ctypes.c_void_p
+        run.restype = c_int
+        run.argtypes = [c_int, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr]
+        self._run = run
+        sizes = [c_int() for _ in range(4)]  # sz_arg, sz_res, sz_iw, sz_w
+        work.argtypes = [ctypes.POINTER(c_int)] * 4
+        work(*(ctypes.byref(v) for v in sizes))
+        sizes = [v.value for v in sizes]
+        # work arrays of one process' runs (a runner is used by one thread at a time)
+        self._iw = np.zeros(max(int(sizes[2]), 1), dtype=np.int64)
+        self._w = np.zeros(max(int(sizes[3]), 1))
+        n_in.restype = c_int
+        sparsity_in.restype = ctypes.POINTER(c_int)
+        sparsity_in.argtypes = [c_int]
+        self.sizes_in = []
+        for i in range(int(n_in())):
+            sp = sparsity_in(i)
+            self.sizes_in.append(int(sp[0]) * int(sp[1]))
+
+    def run(self, n: int, X0: FloatArray, inputs: list, strides: FloatArray, X: FloatArray,
+            log: FloatArray) -> int:  # fmt: skip
+        """Call ``<name>_run`` (see :mod:`autovoyage.codegen.driver`); return its count.
+
+        ``inputs`` are float64 arrays (their data pointers are passed, nothing is copied),
+        ``strides`` an int64 array of 10 element strides, ``X`` and ``log`` float64 arrays the
+        strides describe. The caller checks the shapes.
+        """
+        ptrs = (ctypes.c_void_p * len(inputs))(*(a.ctypes.data if a is not None else None
+                                                   for a in inputs))  # fmt: skip
+        return int(self._run(n, X0.ctypes.data, ctypes.addressof(ptrs), strides.ctypes.data,
+                             X.ctypes.data,
+                             log.ctypes.data, self._iw.ctypes.data, self._w.ctypes.data))
+
+
+def load_loop(f: ca.Function, generated_dir: Path | str | None = None) -> GeneratedLoop:
+    """Return a :class:`GeneratedLoop` for the closed-loop step ``f``.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        The step; when ``generated_dir`` is None and ``f`` is not committed in ``generated/``
+        (a variant of the step), its C is generated into the cache as by
+        :func:`runtime_generated`.
+    generated_dir : path-like, optional
+        The folder that holds its C (default: ``generated/`` if the target is there).
+
+    Returns
+    -------
+    GeneratedLoop
+    """
+    gen = Path(generated_dir) if generated_dir is not None else default_generated_dir()
+    if generated_dir is None and not (gen / f"{f.name()}.c").is_file():
+        gen = cache_dir() / "runtime" / f.name()
+        generate_function(f, gen)
+    return GeneratedLoop(f.name(), gen)
 
 
 def load_generated(name: str, generated_dir: Path | str | None = None) -> GeneratedFunction:

@@ -2,7 +2,8 @@
 
 To add a function: write a pure builder in ``autovoyage/symbolic/`` that returns a named
 ``casadi.Function`` with dense inputs and outputs, add one line here (key = the Function's
-name = its C symbol), run ``autovoyage codegen`` and commit ``generated/``.
+name = its C symbol), run ``autovoyage codegen`` and commit ``generated/``. A closed-loop step
+(:func:`~autovoyage.codegen.driver.is_loop_step`) gets its C loop to the event in the same file.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from autovoyage.symbolic import allocation, backstepping, closed_loop, csad, obs
 __all__ = ["ROLLOUT_STEPS", "STRETCH_STEPS", "TARGETS"]
 
 ROLLOUT_STEPS = 1000  # RK4 steps per call of the generated plant rollout
-STRETCH_STEPS = 250  # closed-loop steps per call of the generated voyage stretch
+# closed-loop steps of a stretch that has no event to run to (a vessel holding looks again)
+STRETCH_STEPS = 250
 
 TARGETS: dict[str, Callable[[], ca.Function]] = {
     "csad_design_rhs": csad.design_model,
@@ -38,10 +40,7 @@ TARGETS: dict[str, Callable[[], ca.Function]] = {
     "pid_tau": pid.pid_law,
     "observer_rhs": observer.observer_rhs,
     "observer_step": observer.observer_step,
-    "voyage_stretch_backstepping": lambda: closed_loop.stretch(
-        closed_loop.LoopOptions("backstepping"), STRETCH_STEPS
-    ),
-    "voyage_stretch_pid": lambda: closed_loop.stretch(
-        closed_loop.LoopOptions("pid"), STRETCH_STEPS
-    ),
+    # the voyage's closed-loop steps, each with its C loop to the event (codegen.driver)
+    "voyage_step_backstepping": lambda: closed_loop.step(closed_loop.LoopOptions("backstepping")),
+    "voyage_step_pid": lambda: closed_loop.step(closed_loop.LoopOptions("pid")),
 }

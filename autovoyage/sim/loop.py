@@ -1,9 +1,11 @@
 """Runs the closed-loop step (:mod:`autovoyage.symbolic.closed_loop`) from Python.
 
-The one driver of the step for the voyage and the path-following reference: stretches of up
-to ``steps`` steps in one call of the generated C (``backend="c"``), or step by step through
-the CasADi Function (``backend="casadi"``, the reference the C is checked against). The step
-itself, its integrators and its laws are never re-implemented here.
+The one driver of the step for the voyage and the path-following reference: a stretch runs
+until the step's event (the last step returned) or its n steps, in one call of the generated
+C loop (``backend="c"``, :mod:`autovoyage.codegen.driver`, which reads the per-step inputs and
+writes the results in place through strides), or step by step through the CasADi Function
+(``backend="casadi"``, the reference the C is checked against). The step itself, its
+integrators and its laws are never re-implemented here.
 """
 
 from __future__ import annotations
@@ -13,9 +15,9 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from autovoyage.codegen.load import GeneratedFunction, load_generated, runtime_generated
+from autovoyage.codegen.load import GeneratedLoop, load_loop
 from autovoyage.codegen.targets import STRETCH_STEPS
-from autovoyage.errors import InputError
+from autovoyage.errors import CodegenError, InputError
 from autovoyage.symbolic import closed_loop
 from autovoyage.symbolic.closed_loop import LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE
@@ -30,10 +32,12 @@ def _step(options: LoopOptions) -> ca.Function:
 
 
 @cache
-def _stretch(options: LoopOptions) -> GeneratedFunction:
-    if options.is_voyage:  # committed in generated/
-        return load_generated(f"voyage_stretch_{options.law}")
-    return runtime_generated(closed_loop.stretch(options, STRETCH_STEPS))
+def _loop(options: LoopOptions) -> GeneratedLoop:
+    # the voyage's steps are committed in generated/; other variants are generated at run time
+    return load_loop(_step(options))
+
+
+_MAX_STEPS = 2**62  # a stretch's length has no limit of its own
 
 
 def measurement_valid(t: FloatArray, dropouts: object) -> FloatArray:
@@ -64,25 +68,36 @@ class LoopRunner:
     options : LoopOptions
         The variant of the step.
     backend : {"c", "casadi"}
-        Generated C, ``STRETCH_STEPS`` steps per call; or the CasADi Function step by step.
+        The generated C loop (:mod:`autovoyage.codegen.driver`), one call per stretch; or the
+        CasADi Function step by step.
 
     Raises
     ------
     InputError
         An unknown backend.
+
+    Attributes
+    ----------
+    steps : int
+        The length of a stretch that looks again without an event (a vessel holding): 250.
+    max_steps : int
+        The most steps one :meth:`run` takes (no limit: a stretch runs to its event).
     """
 
     steps = STRETCH_STEPS
+    max_steps = _MAX_STEPS
 
     def __init__(self, options: LoopOptions, backend: str = "c") -> None:
         if backend not in ("c", "casadi"):
             raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
         self.options, self.backend = options, backend
-        self._f = _stretch(options) if backend == "c" else _step(options)
+        # the generated loop (its .name is the step's C symbol) or the CasADi step
+        self._f: GeneratedLoop | ca.Function = _loop(options) if backend == "c" else _step(options)
 
     def run(self, X0: FloatArray, noise: FloatArray, valid: FloatArray, in_service: FloatArray,
-            consts: list) -> tuple[FloatArray, FloatArray]:  # fmt: skip
-        """Run ``n = noise.shape[1]`` steps (at most :attr:`steps`) from ``X0``.
+            consts: list, *, out: tuple[FloatArray, FloatArray] | None = None
+            ) -> tuple[FloatArray, FloatArray]:  # fmt: skip
+        """Run from ``X0`` until the event or ``n = noise.shape[1]`` steps.
 
         Parameters
         ----------
@@ -95,33 +110,94 @@ class LoopRunner:
         in_service : (6, n)
             1 for a thruster in service, 0 for a failed one.
         consts : list
-            The step's remaining inputs, in order (``C`` ... ``gains``).
+            The step's remaining inputs, in order (``C`` ... ``coverage``).
+        out : (X, log), optional
+            float64 arrays (or views) of shapes (39, >= n) and (33, >= n) that receive the
+            results in place (the C backend writes them directly; no copy is made).
 
         Returns
         -------
-        X : (39, n)
-            The state after each step.
-        log : (33, n)
+        X : (39, m)
+            The state after each step; m <= n, and where m < n step m - 1 is the event's.
+        log : (33, m)
             The per-step outputs (layout ``LOG``).
+
+        Raises
+        ------
+        ValueError
+            Inputs of the wrong shape.
+        CodegenError
+            The generated step returned an error.
+
+        Notes
+        -----
+        Per-step inputs and ``out`` are read and written through their strides: views of
+        arrays preallocated per voyage cost nothing per stretch.
         """
         n = noise.shape[1]
-        if n > self.steps:
-            raise ValueError(f"a stretch has at most {self.steps} steps, got {n}")
+        if n > self.max_steps:
+            raise ValueError(f"a stretch has at most {self.max_steps} steps, got {n}")
+        per_step = (noise, valid, in_service)
+        for arr, rows, label in zip(per_step, (3, 1, 6), ("noise", "valid", "in_service"),
+                                    strict=True):  # fmt: skip
+            if np.shape(arr) != (rows, n):
+                raise ValueError(f"`{label}` must have shape ({rows}, {n}), got {np.shape(arr)}")
+        if out is None:
+            X = np.empty((STATE.size, n), order="F")
+            log = np.empty((LOG.size, n), order="F")
+        else:
+            X, log = out
+            if X.shape[0] != STATE.size or log.shape[0] != LOG.size or min(
+                    X.shape[1], log.shape[1]) < n:  # fmt: skip
+                raise ValueError(f"`out` must hold ({STATE.size}, {n}) and ({LOG.size}, {n})")
         if self.backend == "c":
-            f = self._f
-            pad = self.steps - n
-            args = [X0, np.pad(noise, ((0, 0), (0, pad))), np.pad(valid, ((0, 0), (0, pad))),
-                    np.pad(in_service, ((0, 0), (0, pad)), constant_values=1.0),
-                    *consts]  # fmt: skip
-            for dst, src in zip(f.inputs, args, strict=True):
-                dst[...] = np.asarray(src, dtype=float).reshape(dst.shape, order="F")
-            f.trigger()
-            return f.outputs[0][:, :n].copy(), f.outputs[1][:, :n].copy()
-        X = np.empty((STATE.size, n))
-        log = np.empty((LOG.size, n))
-        x = ca.DM(X0)
+            m = self._run_c(n, X0, per_step, consts, X, log)
+        else:
+            m = self._run_casadi(n, X0, per_step, consts, X, log)
+        return X[:, :m], log[:, :m]
+
+    def _run_c(self, n: int, X0: FloatArray, per_step: tuple, consts: list, X: FloatArray,
+               log: FloatArray) -> int:  # fmt: skip
+        loop = self._f
+        sizes = loop.sizes_in
+        if len(consts) != len(sizes) - 4:
+            raise ValueError(f"`consts` must hold {len(sizes) - 4} inputs, got {len(consts)}")
+        if not (_strided_f64(X) and _strided_f64(log)):
+            raise ValueError("`out` arrays must be float64 with element strides")
+        # per-step inputs as they are where possible (strides, no copy); the constants of the
+        # stretch as small contiguous column-major copies
+        steps = [a if _strided_f64(a) else np.array(a, dtype=float) for a in per_step]
+        inputs = [None, *steps, *(_f64(c, sizes[4 + i], f"consts[{i}]")
+                                  for i, c in enumerate(consts))]  # fmt: skip
+        strides = np.array([s // 8 for a in (*steps, X, log) for s in a.strides], dtype=np.int64)
+        k = loop.run(n, _f64(X0, sizes[0], "X0"), inputs, strides, X, log)
+        if k < 0:
+            raise CodegenError(f"generated `{loop.name}` failed at step {-1 - k}")
+        return k
+
+    def _run_casadi(self, n: int, X0: FloatArray, per_step: tuple, consts: list, X: FloatArray,
+                    log: FloatArray) -> int:  # fmt: skip
+        noise, valid, in_service = per_step
+        x = ca.DM(np.asarray(X0, dtype=float))
         dms = [ca.DM(np.asarray(c, dtype=float)) for c in consts]
+        event = LOG.index("event")
         for k in range(n):
             x, lg = self._f(x, noise[:, k], valid[0, k], in_service[:, k], *dms)
             X[:, k], log[:, k] = x.full().ravel(), lg.full().ravel()
-        return X, log
+            if log[event, k] > 0.5:  # the planner takes over after the event's step
+                return k + 1
+        return n
+
+
+def _strided_f64(a: object) -> bool:
+    """True for a 2-D float64 ndarray whose strides are whole elements (any order, views)."""
+    return (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 2
+            and all(s % 8 == 0 for s in a.strides))  # fmt: skip
+
+
+def _f64(value: object, size: int, label: str) -> FloatArray:
+    """A contiguous column-major float64 copy (or the array itself) holding ``size`` elements."""
+    a = np.asarray(value, dtype=float)
+    if a.size != size:
+        raise ValueError(f"`{label}` needs {size} elements, got {a.size}")
+    return np.asfortranarray(a) if a.ndim > 1 else np.ascontiguousarray(a)

@@ -22,14 +22,18 @@ allocation, for the voyage's step and the allocator alike.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 
 from autovoyage.allocation.solvers import OSQP_SETTINGS
 from autovoyage.allocation.qp import T_BOUND_MAX, AllocationWeights, ScaledQP, build_qp
+from autovoyage.symbolic.csad import wrap_angle
 from autovoyage.vessel import Azimuths
 
-__all__ = ["allocation_qp", "allocation_step", "azimuth_command", "closed_form", "safe_projection"]
+__all__ = ["AllocationParts", "allocation_parts", "allocation_qp", "allocation_step",
+           "azimuth_command", "closed_form", "safe_projection"]
 
 _TOL = 1e-6  # scaled units: tolerance of the checks on a QP result
 _DET_MIN = 1e-9  # det(B W B') at or below this: the thrusters in service span less than 3 DOF
@@ -44,16 +48,16 @@ def _scipy_to_sparsity(M) -> ca.Sparsity:  # noqa: ANN001 - scipy.sparse matrix
     return ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
 
 
-def _direction(tau_s: ca.MX) -> tuple[ca.MX, ca.MX]:
+def _direction(tau_s: ca.SX | ca.MX) -> tuple:
     """Unit direction d and size ``|tau~|`` of a scaled demand, free of overflow.
 
     The same as :func:`~autovoyage.allocation.qp.demand_direction`: d is zero for a zero
-    demand and the size is capped at ``T_BOUND_MAX``.
+    demand and the size is capped at ``T_BOUND_MAX``. SX or MX.
     """
     peak = ca.mmax(ca.fabs(tau_s))
     unit = tau_s / ca.fmax(peak, 1e-300)
     norm = ca.norm_2(unit)
-    d = ca.if_else(peak > 0, unit / ca.fmax(norm, 1e-300), ca.MX.zeros(3))
+    d = ca.if_else(peak > 0, unit / ca.fmax(norm, 1e-300), ca.DM.zeros(3))
     return d, ca.fmin(peak * norm, T_BOUND_MAX)
 
 
@@ -70,7 +74,13 @@ def _closed_form(
 
     Returns the forces (2n), the flag, G = B W B' and its determinant.
     """
-    n, r = qp.n_thrusters, w.polygon_radius
+    f_cf, kkt, G, det_G = _closed_form_kkt(qp, w, tau_s, d, size, f_prev_s, W)
+    ok = ca.logic_and(kkt, _inside(f_cf, qp.n_poly, qp.n_thrusters, w.polygon_radius, 0.0))
+    return f_cf, ok, G, det_G
+
+
+def _closed_form_kkt(qp, w, tau_s, d, size, f_prev_s, W):  # noqa: ANN001, ANN202
+    """The closed form's forces, the KKT test less the polygons, G and det(G) (SX or MX)."""
     B = ca.DM(qp.B)
     f0 = w.smoothing / (1.0 + w.smoothing) * W * f_prev_s
     G = B @ ca.diag(W) @ B.T
@@ -78,11 +88,27 @@ def _closed_form(
     mult = ca.inv(G + 1e-12 * ca.DM.eye(3)) @ (tau_s - B @ f0)
     f_cf = f0 + W * (B.T @ mult)
     lam = -2.0 * (1.0 + w.smoothing) * mult
-    ok = ca.logic_and(
-        ca.logic_and(det_G > _DET_MIN, w.shortfall - size + ca.dot(lam, d) >= 0),
-        _inside(f_cf, qp.n_poly, n, r, 0.0),
-    )
-    return f_cf, ok, G, det_G
+    kkt = ca.logic_and(det_G > _DET_MIN, w.shortfall - size + ca.dot(lam, d) >= 0)
+    return f_cf, kkt, G, det_G
+
+
+# Tier 0's polygon test without angles: a force no longer than (1 - _BAND) r meets every
+# facet, one longer than (1 + _BAND) r / cos(pi / m) (the circumradius) misses one; only the
+# thin band between needs the facet test (atan2, sin, cos per thruster), and it runs lazily.
+_BAND = 1e-9
+CASE_QP, CASE_BAND, CASE_CLOSED = 0, 1, 2  # tier 0's verdict: the QP, the facet test, closed form
+
+
+def _tier0_case(qp, w, f_cf, kkt):  # noqa: ANN001, ANN202
+    """CASE_CLOSED where the closed form is optimal by the cheap test, CASE_BAND where the
+    facet test must decide, else CASE_QP."""
+    n, m, r = qp.n_thrusters, qp.n_poly, w.polygon_radius
+    F = ca.reshape(f_cf, 2, n)
+    sq = ca.mmax(ca.sum1(F * F))
+    inner = (r * (1 - _BAND)) ** 2
+    outer = (r * (1 + _BAND) / np.cos(np.pi / m)) ** 2
+    return ca.if_else(kkt, ca.if_else(sq <= inner, CASE_CLOSED,
+                                      ca.if_else(sq > outer, CASE_QP, CASE_BAND)), CASE_QP)
 
 
 def closed_form(
@@ -118,6 +144,109 @@ def closed_form(
     )  # fmt: skip
 
 
+@dataclass(frozen=True)
+class AllocationParts:
+    """The allocation in three pieces, so a closed-loop step can fuse the cheap ones.
+
+    ``tier0`` and ``finish`` are SX Functions: a caller that builds in SX inlines them into
+    its own expression graph (one straight-line C function, common sub-expressions shared
+    with the rest of the step). ``select`` is the one MX piece: a ``conditional`` that runs
+    the QP tiers only where tier 0 is not optimal.
+
+    Attributes
+    ----------
+    tier0 : casadi.Function ``allocation_tier0`` (SX)
+        ``tau`` (3), ``f_prev`` (2n), ``in_service`` (n) -> ``f_cf`` (2n) the closed form in
+        scaled units and ``case``: ``CASE_CLOSED`` where it is optimal (KKT, and every force
+        shorter than the polygons' inradius), ``CASE_BAND`` where a force lies in the thin
+        band between in- and circumradius (the facet test decides), else ``CASE_QP``.
+    select : casadi.Function ``allocation_select`` (MX)
+        ``case``, ``tau``, ``f_prev``, ``in_service``, ``f_cf`` -> ``out`` (2n + 2):
+        scaled forces, sigma and tier; the closed form passed through where it is optimal,
+        else tiers 1-2. Only the case's branch runs.
+    finish : casadi.Function ``allocation_finish`` (SX)
+        ``out`` (2n + 2), ``alpha_prev`` (n), ``in_service`` (n), ``dt`` -> the outputs of
+        :func:`allocation_step` (the radial clip, then the azimuth rule).
+    clip : casadi.Function ``allocation_clip`` (SX)
+        ``out`` (2n + 2), ``in_service`` (n) -> ``f`` (2n) [N], ``sigma``, ``tier``: the
+        outputs of :func:`allocation_qp`.
+    """
+
+    tier0: ca.Function
+    select: ca.Function
+    finish: ca.Function
+    clip: ca.Function
+
+
+def allocation_parts(
+    thrusters: Azimuths | None = None, weights: AllocationWeights | None = None, *,
+    plugin: str = "daqp",
+) -> AllocationParts:  # fmt: skip
+    """Build the pieces of :func:`allocation_qp` and :func:`allocation_step`.
+
+    Parameters
+    ----------
+    thrusters, weights : optional
+        CSAD's azimuths and the default weights unless given.
+    plugin : str, optional
+        CasADi conic plugin of tier 1 (see :func:`allocation_qp`).
+
+    Returns
+    -------
+    AllocationParts
+    """
+    thr = thrusters or Azimuths()
+    w = weights or AllocationWeights()
+    qp = build_qp(thr, w)
+    n, f_max = thr.count, thr.thrust_max
+
+    # Tier 0 in SX: closed form of the equality-constrained problem with t = |tau~|.
+    tau, f_prev, in_service = ca.SX.sym("tau", 3), ca.SX.sym("f_prev", 2 * n), ca.SX.sym(
+        "in_service", n)  # fmt: skip
+    tau_s = tau / ca.DM(qp.scale)
+    d, size = _direction(tau_s)
+    W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
+    f_cf, kkt, _, _ = _closed_form_kkt(qp, w, tau_s, d, size, f_prev / f_max, W)
+    tier0 = ca.Function("allocation_tier0", [tau, f_prev, in_service],
+                        [f_cf, _tier0_case(qp, w, f_cf, kkt)], ["tau", "f_prev", "in_service"],
+                        ["f_cf", "case"], {"cse": True})  # fmt: skip
+
+    # Tiers 1-2 in MX, behind a conditional: they run only where tier 0 is not optimal.
+    args = [ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n), ca.MX.sym("in_service", n)]
+    x_cf, case = ca.MX.sym("f_cf", 2 * n), ca.MX.sym("case")
+    solve12 = ca.Function("allocation_tier12", [*args, x_cf], [_tiers12(thr, w, qp, plugin,
+                                                                          *args)])  # fmt: skip
+    closed = ca.Function("allocation_closed_form", [*args, x_cf], [ca.vertcat(x_cf, 0.0, 0.0)])
+    # the band: the facet test decides between the closed form and the QP tiers
+    band_pick = ca.Function.conditional("allocation_band_pick", [solve12], closed)
+    band = ca.Function("allocation_band", [*args, x_cf], [band_pick(
+        _inside(x_cf, qp.n_poly, n, w.polygon_radius, 0.0), *args, x_cf)])  # fmt: skip
+    cond = ca.Function.conditional("allocation_select_case", [solve12, band], closed)
+    select = ca.Function("allocation_select", [case, *args, x_cf], [cond(case, *args, x_cf)],
+                         ["case", "tau", "f_prev", "in_service", "f_cf"], ["out"])  # fmt: skip
+
+    # Radial clip of solver tolerance, exact zero for thrusters out of service; then the
+    # azimuth-rate rule. SX.
+    out, in_sx = ca.SX.sym("out", 2 * n + 2), ca.SX.sym("in_service", n)
+    alpha_prev, dt = ca.SX.sym("alpha_prev", n), ca.SX.sym("dt")
+    f_out = out[: 2 * n]
+    shrink = ca.fmin(1.0, 1.0 / ca.fmax(_norms(f_out, n), 1e-300))
+    Wsx = ca.reshape(ca.repmat(in_sx.T, 2, 1), 2 * n, 1)
+    f_clip = Wsx * ca.reshape(ca.repmat(shrink.T, 2, 1), 2 * n, 1) * f_out * f_max
+    clip = ca.Function("allocation_clip", [out, in_sx], [f_clip, out[2 * n], out[2 * n + 1]],
+                       ["out", "in_service"], ["f", "sigma", "tier"])  # fmt: skip
+    thrust, alpha, tau_prod, held = azimuth_command(thr)(f_clip, alpha_prev, in_sx, dt)
+    f_applied = ca.reshape(ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T),
+                           2 * n, 1)  # fmt: skip
+    finish = ca.Function(
+        "allocation_finish", [out, alpha_prev, in_sx, dt],
+        [thrust, alpha, tau_prod, f_applied, out[2 * n], out[2 * n + 1], held],
+        ["out", "alpha_prev", "in_service", "dt"],
+        ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited"],
+    )  # fmt: skip
+    return AllocationParts(tier0, select, finish, clip)
+
+
 def allocation_qp(
     thrusters: Azimuths | None = None, weights: AllocationWeights | None = None, *,
     plugin: str = "daqp",
@@ -141,23 +270,28 @@ def allocation_qp(
         Outputs ``f`` (2n) Cartesian forces (N), ``sigma`` (1) unmet fraction of the demand,
         ``tier`` (1) 0 closed form, 1 QP solver, 2 safe projection.
     """
-    thr = thrusters or Azimuths()
-    w = weights or AllocationWeights()
-    qp = build_qp(thr, w)
+    n = (thrusters or Azimuths()).count
+    parts = allocation_parts(thrusters, weights, plugin=plugin)
+    tau, f_prev, in_service = ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n), ca.MX.sym(
+        "in_service", n)  # fmt: skip
+    f_cf, case = parts.tier0(tau, f_prev, in_service)
+    f, sigma, tier = parts.clip(parts.select(case, tau, f_prev, in_service, f_cf), in_service)
+    return ca.Function(
+        "allocation_qp", [tau, f_prev, in_service], [f, sigma, tier],
+        ["tau", "f_prev", "in_service"], ["f", "sigma", "tier"],
+    )  # fmt: skip
+
+
+def _tiers12(thr: Azimuths, w: AllocationWeights, qp: ScaledQP, plugin: str, tau: ca.MX,
+             f_prev: ca.MX, in_service: ca.MX) -> ca.MX:  # fmt: skip
+    """Tiers 1 and 2 in scaled units: [f (2n); sigma; tier] (MX)."""
     n, m, r = thr.count, qp.n_poly, w.polygon_radius
     f_max = thr.thrust_max
     B = ca.DM(qp.B)
-
-    tau = ca.MX.sym("tau", 3)
-    f_prev = ca.MX.sym("f_prev", 2 * n)
-    in_service = ca.MX.sym("in_service", n)
     tau_s = tau / ca.DM(qp.scale)
     d, size = _direction(tau_s)
-    W = ca.repmat(in_service.T, 2, 1)
-    W = ca.reshape(W, 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
-
-    # Tier 0: closed form of the equality-constrained problem with t = |tau~|.
-    f_cf, cf_ok, G, det_G = _closed_form(qp, w, tau_s, d, size, f_prev / f_max, W)
+    W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
+    f_cf, _, G, det_G = _closed_form(qp, w, tau_s, d, size, f_prev / f_max, W)
 
     # Tier 1: the QP. CasADi's conic interfaces set the problem up on every call, at a cost
     # that grows with the rows, so DAQP first sees only a window of the facets of each
@@ -209,25 +343,11 @@ def allocation_qp(
     qp_ok = check(x_qp)
     t_qp = ca.fmin(size, ca.fmax(0.0, ca.dot(d, B @ x_qp[: 2 * n])))
     sigma_qp = _unmet(t_qp, size)
-    tier12 = ca.if_else(
+    return ca.if_else(
         qp_ok,
         ca.vertcat(x_qp[: 2 * n], sigma_qp, 1.0),
         ca.vertcat(f_sp, sigma_sp, 2.0),
     )  # cheap values: no short circuit needed
-    solve12 = ca.Function("allocation_tier12", args, [tier12])
-    closed = ca.Function("allocation_closed_form", args, [ca.vertcat(f_cf, 0.0, 0.0)])
-    select = ca.Function.conditional("allocation_select", [solve12], closed)
-    out = select(cf_ok, *args)  # case 0: the closed form is not optimal -> QP tiers
-    f_out, sigma_out, tier = out[: 2 * n], out[2 * n], out[2 * n + 1]
-    # Radial clip of solver tolerance, and exact zero for thrusters out of service.
-    norms = _norms(f_out, n)
-    shrink = ca.fmin(1.0, 1.0 / ca.fmax(norms, 1e-300))
-    shrink2 = ca.reshape(ca.repmat(shrink.T, 2, 1), 2 * n, 1)
-    f_out = W * shrink2 * f_out * f_max
-    return ca.Function(
-        "allocation_qp", [tau, f_prev, in_service], [f_out, sigma_out, tier],
-        ["tau", "f_prev", "in_service"], ["f", "sigma", "tier"],
-    )  # fmt: skip
 
 
 WINDOW = 3  # facets of each polygon that a windowed QP sees, centred on a force's direction
@@ -422,18 +542,16 @@ def allocation_step(
         ``f_applied`` (2n) the Cartesian forces of thrust and alpha [N], ``sigma`` (1) the
         unmet fraction, ``tier`` (1), ``rate_limited`` (1).
     """
-    thr = thrusters or Azimuths()
-    n = thr.count
+    n = (thrusters or Azimuths()).count
+    parts = allocation_parts(thrusters, weights, plugin=plugin)
     tau, f_prev = ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n)
     alpha_prev, in_service = ca.MX.sym("alpha_prev", n), ca.MX.sym("in_service", n)
     dt = ca.MX.sym("dt")
-    f, sigma, tier = allocation_qp(thr, weights, plugin=plugin)(tau, f_prev, in_service)
-    thrust, alpha, tau_prod, held = azimuth_command(thr)(f, alpha_prev, in_service, dt)
-    f_applied = ca.reshape(ca.vertcat((thrust * ca.cos(alpha)).T, (thrust * ca.sin(alpha)).T),
-                           2 * n, 1)  # fmt: skip
+    f_cf, case = parts.tier0(tau, f_prev, in_service)
+    out = parts.select(case, tau, f_prev, in_service, f_cf)
     return ca.Function(
         "allocation_step", [tau, f_prev, alpha_prev, in_service, dt],
-        [thrust, alpha, tau_prod, f_applied, sigma, tier, held],
+        parts.finish(out, alpha_prev, in_service, dt),
         ["tau", "f_prev", "alpha_prev", "in_service", "dt"],
         ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited"],
     )  # fmt: skip
@@ -468,15 +586,16 @@ def azimuth_command(thrusters: Azimuths | None = None) -> ca.Function:
     thrust = ca.fmin(norm, f_max)
     idle = norm < 1e-9 * f_max
     angle = ca.if_else(idle, alpha_prev, ca.atan2(fy, fx))
-    step = ca.atan2(ca.sin(angle - alpha_prev), ca.cos(angle - alpha_prev))  # wrapped
+    step = wrap_angle(angle - alpha_prev)
     max_step = thr.azimuth_rate_max * dt
     held = ca.logic_and(dt > 0, ca.fabs(step) > max_step)
-    angle = ca.if_else(held, alpha_prev + ca.sign(step) * max_step, angle)
-    along = fx * ca.cos(angle) + fy * ca.sin(angle)
+    angle = wrap_angle(ca.if_else(held, alpha_prev + ca.sign(step) * max_step, angle))
+    # one sine and cosine per thruster: of the angle it is set to (atan2's, or the held one)
+    c, s = ca.cos(angle), ca.sin(angle)
+    along = fx * c + fy * s
     thrust = ca.if_else(held, ca.fmin(ca.fmax(along, 0.0), f_max), thrust) * in_service
-    angle = ca.atan2(ca.sin(angle), ca.cos(angle))
     lx, ly = ca.DM(thr.positions[:, 0]), ca.DM(thr.positions[:, 1])
-    gx, gy = thrust * ca.cos(angle), thrust * ca.sin(angle)
+    gx, gy = thrust * c, thrust * s
     tau = ca.vertcat(ca.sum1(gx), ca.sum1(gy), ca.sum1(lx * gy - ly * gx))
     return ca.Function(
         "allocation_azimuths", [f, alpha_prev, in_service, dt],

@@ -201,15 +201,12 @@ def _law(opts: LoopOptions, eta, nu, b_fb, xi, ref, g):  # noqa: ANN001, ANN202
 
 
 def _actuate(opts: LoopOptions, tau, X, in_service, dt) -> dict:  # noqa: ANN001
-    """Return what the actuators do with the demand ``tau``: the force and their state."""
+    """Return what the smooth or ideal actuators do with the demand ``tau``.
+
+    The allocation (``"allocation"``) is assembled in :func:`step` around its QP tiers.
+    """
     f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
     zeros6 = ca.DM.zeros(6)
-    if opts.actuators == "allocation":
-        thrust, alpha, tau_prod, f_applied, unmet, tier, _ = allocation.allocation_step(
-            plugin=opts.allocator
-        )(tau, f_prev, alpha_prev, in_service, dt)
-        return {"tau_produced": tau_prod, "thrust": thrust, "alpha": alpha,
-                "f_applied": f_applied, "unmet": unmet, "tier": tier}  # fmt: skip
     if opts.actuators == "smooth":
         # The allocation keeps the demand's direction and cuts its size to the capacity; here
         # the capacity is an ellipsoid with the pure-axis extremes as semi-axes, and the cut a
@@ -247,45 +244,117 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     casadi.Function ``options.name``
         Inputs ``X`` (39, :data:`STATE`), ``noise`` (3) measurement noise [m, m, rad],
         ``valid`` (1: a pose measurement, 0: dropout), ``in_service`` (6) thrusters (1/0),
-        ``C`` (17, segments) segment window, ``i0`` index of its first segment, ``s_end``
+        ``C`` (42, segments) segment window, ``i0`` index of its first segment, ``s_end``
         end of the known path, ``q_target`` (2) [m] and ``R`` [m] the event's circle of
         acceptance, ``u_d`` [m/s], ``v_c`` (2) NED current [m/s], ``b`` (3) NED force or
         design-model bias [N, N, N m], ``dt`` [s], ``gains`` (30, :data:`GAINS`),
         ``coverage`` (4) [x_min, x_max, y_min, y_max] where the pose is measured [m]
         (:data:`EVERYWHERE` for a reference that never drops).
         Outputs ``X_next`` (39) and ``log`` (33, :data:`LOG`) at the step's start.
+
+    Notes
+    -----
+    Everything but the allocation's QP tiers is built in SX, so the generated C of a step is
+    straight-line code with the common sub-expressions shared across the path, the law, the
+    allocation's closed form, the plant and the observer: ``<name>_law`` (SX: reference, law,
+    tier 0), the allocation's ``conditional`` (MX; the QP only where tier 0 is not optimal)
+    and ``<name>_plant`` (SX: clip, azimuths, RK4 plant, observer). Variants without the
+    allocation are one SX Function.
     """
     opts = options or LoopOptions()
-    X = ca.MX.sym("X", STATE.size)
-    noise, valid, in_service = ca.MX.sym("noise", 3), ca.MX.sym("valid"), ca.MX.sym("in_service", 6)
-    C = ca.MX.sym("C", pathgen.SEGMENT_SIZE, opts.segments)
-    i0, s_end, q_target, R = (ca.MX.sym(n, k) for n, k in (("i0", 1), ("s_end", 1),
-                                                            ("q_target", 2), ("R", 1)))  # fmt: skip
-    u_d, v_c, b, dt = ca.MX.sym("u_d"), ca.MX.sym("v_c", 2), ca.MX.sym("b", 3), ca.MX.sym("dt")
-    g = ca.MX.sym("gains", GAINS.size)
-    coverage = ca.MX.sym("coverage", 4)
+    sym = {name: ca.SX.sym(name, *shape) for name, shape in _input_shapes(opts).items()}
+    inputs = [sym[name] for name in INPUT_NAMES]
+    front = _front(opts, sym)
+    if opts.actuators != "allocation":
+        X_next, log = _back(opts, sym, front, _actuate(opts, front["tau"], sym["X"],
+                                                        sym["in_service"], sym["dt"]))  # fmt: skip
+        return ca.Function(opts.name, inputs, [X_next, log], list(INPUT_NAMES),
+                           ["X_next", "log"], _SX_OPTS)  # fmt: skip
+    parts = allocation.allocation_parts(opts.params.thrusters, plugin=opts.allocator)
+    X = sym["X"]
+    f_prev, alpha_prev = STATE.get(X, "f_prev"), STATE.get(X, "alpha_prev")
+    f_cf, case = parts.tier0(front["tau"], f_prev, sym["in_service"])
+    mid = ca.vertcat(*(front[k] for k in _FRONT), f_cf, case)
+    law = ca.Function(f"{opts.name}_law", inputs, [mid], list(INPUT_NAMES), ["mid"], _SX_OPTS)
+    mid_sym, out_sym = ca.SX.sym("mid", mid.numel()), ca.SX.sym("out", f_cf.numel() + 2)
+    front_sym = _unpack_front(mid_sym, front)
+    thrust, alpha, tau_prod, f_applied, unmet, tier, _ = parts.finish(
+        out_sym, alpha_prev, sym["in_service"], sym["dt"])  # fmt: skip
+    act = {"tau_produced": tau_prod, "thrust": thrust, "alpha": alpha, "f_applied": f_applied,
+           "unmet": unmet, "tier": tier}  # fmt: skip
+    plant = ca.Function(f"{opts.name}_plant", [*inputs, mid_sym, out_sym],
+                        list(_back(opts, sym, front_sym, act)), _SX_OPTS)  # fmt: skip
+    # the MX shell: law (SX), the allocation's select (MX, the QP where needed), plant (SX)
+    mx = [ca.MX.sym(name, *_input_shapes(opts)[name]) for name in INPUT_NAMES]
+    mid_mx = law(*mx)
+    n_f = f_cf.numel()
+    k_tau = _front_slice(front, "tau")
+    X_mx = mx[0]
+    out = parts.select(mid_mx[-1], mid_mx[k_tau], STATE.get(X_mx, "f_prev"), mx[3],
+                       mid_mx[mid.numel() - 1 - n_f: mid.numel() - 1])  # fmt: skip
+    X_next, log = plant(*mx, mid_mx, out)
+    return ca.Function(opts.name, mx, [X_next, log], list(INPUT_NAMES), ["X_next", "log"])
 
-    x, x_hat, xi = STATE.get(X, "x"), STATE.get(X, "x_hat"), STATE.get(X, "xi")
-    s = STATE.get(X, "s")
 
-    def reference(s_k):  # noqa: ANN001, ANN202
-        return pathgen.window_reference(C, i0, s_k, s_end, u_d)
+# Common sub-expressions are merged when an SX Function is built (CasADi's "cse" option):
+# the plant's thrust force and the azimuth rule's produced force are then one computation.
+_SX_OPTS = {"cse": True}
 
-    ref = reference(s)
+# the law's results that the rest of the step reads, in the order ``<name>_law`` packs them
+_FRONT = ("tau", "s_dot", "xi_dot", "z1", "z2", "eta_d", "v_s")
+
+
+def _front_slice(front: dict, key: str) -> slice:
+    start = 0
+    for k in _FRONT:
+        size = front[k].numel()
+        if k == key:
+            return slice(start, start + size)
+        start += size
+    raise KeyError(key)
+
+
+def _unpack_front(mid: ca.SX, front: dict) -> dict:
+    out = dict(front)
+    for k in _FRONT:
+        out[k] = mid[_front_slice(front, k)]
+    return out
+
+
+def _input_shapes(opts: LoopOptions) -> dict[str, tuple[int, int]]:
+    return {"X": (STATE.size, 1), "noise": (3, 1), "valid": (1, 1), "in_service": (6, 1),
+            "C": (pathgen.SEGMENT_SIZE, opts.segments), "i0": (1, 1), "s_end": (1, 1),
+            "q_target": (2, 1), "R": (1, 1), "u_d": (1, 1), "v_c": (2, 1), "b": (3, 1),
+            "dt": (1, 1), "gains": (GAINS.size, 1), "coverage": (4, 1)}  # fmt: skip
+
+
+def _front(opts: LoopOptions, sym: dict) -> dict:
+    """Path reference and law at the step's start (SX): everything before the actuators."""
+    X, g = sym["X"], sym["gains"]
+    ref = pathgen.window_reference(sym["C"], sym["i0"], STATE.get(X, "s"), sym["s_end"],
+                                   sym["u_d"])  # fmt: skip
     if opts.feedback == "observer":
         eta_fb, nu_fb, b_fb = (STATE.get(X, k) for k in ("eta_hat", "nu_hat", "b_hat"))
     else:
-        eta_fb, nu_fb, b_fb = STATE.get(X, "eta"), STATE.get(X, "nu"), b
-    tau, s_dot, xi_dot, z1, z2 = _law(opts, eta_fb, nu_fb, b_fb, xi, ref, g)
-    act = _actuate(opts, tau, X, in_service, dt)
+        eta_fb, nu_fb, b_fb = STATE.get(X, "eta"), STATE.get(X, "nu"), sym["b"]
+    tau, s_dot, xi_dot, z1, z2 = _law(opts, eta_fb, nu_fb, b_fb, STATE.get(X, "xi"), ref, g)
+    return {"tau": tau, "s_dot": s_dot, "xi_dot": xi_dot, "z1": z1, "z2": z2,
+            "eta_d": ref[0], "v_s": ref[3], "eta_fb": eta_fb}  # fmt: skip
+
+
+def _back(opts: LoopOptions, sym: dict, front: dict, act: dict) -> tuple:
+    """Plant, observer, s and xi updates, the event and the log (SX), from the law's results."""
+    X, g, dt, b = sym["X"], sym["gains"], sym["dt"], sym["b"]
+    x, x_hat, xi, s = (STATE.get(X, k) for k in ("x", "x_hat", "xi", "s"))
+    s_end = sym["s_end"]
     if opts.hold:
-        x_next = _plant_step(opts, x, act, v_c, b, dt)
-        s_next, xi_next = s + dt * s_dot, xi + dt * xi_dot
+        x_next = _plant_step(opts, x, act, sym["v_c"], b, dt)
+        s_next, xi_next = s + dt * front["s_dot"], xi + dt * front["xi_dot"]
     else:  # RK4 of the closed loop [x; s; xi] on the design plant, the law at every stage
 
         def closed_loop_rhs(z):  # noqa: ANN001, ANN202
-            tau_k, s_dot_k, xi_dot_k, _, _ = _law(opts, z[0:3], z[3:6], b, z[7:10],
-                                                  reference(z[6]), g)  # fmt: skip
+            ref_z = pathgen.window_reference(sym["C"], sym["i0"], z[6], s_end, sym["u_d"])
+            tau_k, s_dot_k, xi_dot_k, _, _ = _law(opts, z[0:3], z[3:6], b, z[7:10], ref_z, g)
             eta_dot, nu_dot = csad.design_model(_params(opts))(z[0:3], z[3:6], tau_k, b)
             return ca.vertcat(eta_dot, nu_dot, s_dot_k, xi_dot_k)
 
@@ -293,17 +362,18 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         x_next, s_next, xi_next = z_next[0:6], z_next[6], z_next[7:10]
     s_next = ca.fmin(s_next, s_end)
     if opts.feedback == "observer":
-        eta = STATE.get(X, "eta")
-        y = eta + noise
+        eta, coverage = STATE.get(X, "eta"), sym["coverage"]
+        y = eta + sym["noise"]
         seen = ca.logic_and(ca.logic_and(eta[0] >= coverage[0], eta[0] <= coverage[1]),
                             ca.logic_and(eta[1] >= coverage[2], eta[1] <= coverage[3]))
         x_hat_next, dropout = observer.observer_step(_params(opts))(
-            x_hat, y, valid * seen, act["tau_produced"],
+            x_hat, y, sym["valid"] * seen, act["tau_produced"],
             *(GAINS.get(g, k) for k in ("obs_K2", "obs_K3", "obs_K4", "obs_T", "obs_t_resume")), dt,
         )  # fmt: skip
     else:  # the "estimate" is the truth
         x_hat_next, dropout = ca.vertcat(x_next, b, 1.0), 0.0
-    event = ca.norm_2(eta_fb[0:2] - q_target) <= R  # eq. 6.5, on what the vessel knows
+    eta_fb = front["eta_fb"]
+    event = ca.norm_2(eta_fb[0:2] - sym["q_target"]) <= sym["R"]  # eq. 6.5, on what it knows
     X_new = STATE.pack(x=x_next, x_hat=x_hat_next, s=s_next, xi=xi_next,
                        f_prev=act["f_applied"], alpha_prev=act["alpha"])  # fmt: skip
     done = STATE.get(X, "done")
@@ -311,13 +381,12 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     X_frozen = X + ca.DM(STATE.pack(done=1.0)) * (1.0 - done)
     X_next = ca.if_else(frozen, X_frozen, X_new)
     log = LOG.pack(
-        tau_commanded=tau, tau_produced=act["tau_produced"], thrust=act["thrust"],
-        alpha=act["alpha"], eta_d=ref[0], v_s=ref[3], s_dot=s_dot, z1=z1, z2=z2,
-        unmet=act["unmet"], tier=act["tier"], dropout=dropout, event=frozen,
+        tau_commanded=front["tau"], tau_produced=act["tau_produced"], thrust=act["thrust"],
+        alpha=act["alpha"], eta_d=front["eta_d"], v_s=front["v_s"], s_dot=front["s_dot"],
+        z1=front["z1"], z2=front["z2"], unmet=act["unmet"], tier=act["tier"], dropout=dropout,
+        event=frozen,
     )  # fmt: skip
-    inputs = [X, noise, valid, in_service, C, i0, s_end, q_target, R, u_d, v_c, b, dt, g,
-              coverage]
-    return ca.Function(opts.name, inputs, [X_next, log], list(INPUT_NAMES), ["X_next", "log"])
+    return X_next, log
 
 
 def stretch(options: LoopOptions | None = None, steps: int = 250, name: str | None = None

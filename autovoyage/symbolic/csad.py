@@ -24,6 +24,7 @@ __all__ = [
     "rollout",
     "rotation",
     "thrust_force",
+    "wrap_angle",
 ]
 
 N_STATE = 6
@@ -44,6 +45,30 @@ def rotation(psi: ca.SX | ca.MX) -> ca.SX | ca.MX:
     """
     c, s = ca.cos(psi), ca.sin(psi)
     return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+def wrap_angle(a: ca.SX | ca.MX) -> ca.SX | ca.MX:
+    """Wrap an angle into (-pi, pi] by arithmetic: a - 2 pi ceil((a - pi) / 2 pi).
+
+    The same as ``atan2(sin a, cos a)`` to rounding (and exactly ``a`` for a in (-pi, pi)
+    away from the ends), without the three transcendental calls.
+
+    Parameters
+    ----------
+    a : SX or MX
+        Angle [rad], any size.
+
+    Returns
+    -------
+    SX or MX
+        The angle in (-pi, pi] [rad].
+
+    Examples
+    --------
+    >>> [float(wrap_angle(ca.DM(v))) for v in (0.5, -np.pi, 3 * np.pi / 2)]
+    [0.5, 3.141592653589793, -1.5707963267948966]
+    """
+    return a - 2 * np.pi * ca.ceil((a - np.pi) / (2 * np.pi))
 
 
 def design_model(params: CSADParameters | None = None, *, sym: type = ca.SX) -> ca.Function:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from autovoyage.symbolic.csad import rotation
+from autovoyage.symbolic.csad import rotation, wrap_angle
 from autovoyage.symbolic.layout import OBSERVER
 from autovoyage.symbolic.rk4 import rk4
 from autovoyage.vessel import CSADParameters
@@ -38,7 +38,7 @@ def _rhs(p, x_hat, y, valid, tau, k2, k3, k4, t_bias, t_resume):  # noqa: ANN001
                           ca.fabs(y[2]) < 1e300)  # fmt: skip
     ok = ca.logic_and(valid > 0.5, finite)
     y_err = y - eta_hat
-    y_err[2] = ca.atan2(ca.sin(y_err[2]), ca.cos(y_err[2]))
+    y_err[2] = wrap_angle(y_err[2])
     y_tilde = ca.if_else(ok, conf * y_err, ca.DM.zeros(3))  # never NaN, even if y is NaN
     psi = ca.if_else(ok, y[2], eta_hat[2])
     R = rotation(psi)

@@ -25,6 +25,7 @@ a joint keep v_s and v_s^s continuous there (|p^theta| = lambda on both sides).
 from __future__ import annotations
 
 from fractions import Fraction
+from math import comb
 
 import casadi as ca
 import numpy as np
@@ -214,17 +215,27 @@ def heading(*, sym: type = ca.SX) -> ca.Function:
 
 
 def _bernstein(g: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """g(theta) and g'(theta) of Bernstein coefficients g (n + 1), by de Casteljau's steps."""
+    """g(theta) and g'(theta) of Bernstein coefficients g (n + 1).
+
+    Summed over the basis C(n, k) theta^k (1 - theta)^(n - k) from the powers of theta and of
+    1 - theta, which the value and the derivative (degree n - 1, coefficients
+    n (g_k+1 - g_k)) share: about 150 operations for both at n = 11, where de Casteljau's
+    steps take 360. On [0, 1] every basis term is non-negative, so the sum is as accurate as
+    de Casteljau's to a few units of rounding.
+    """
     n = g.numel() - 1
-    d = n * (g[1:] - g[:-1])  # coefficients of g', degree n - 1
+    u = 1 - theta
+    t_pow, u_pow = [1.0], [1.0]
+    for _ in range(n):
+        t_pow.append(t_pow[-1] * theta)
+        u_pow.append(u_pow[-1] * u)
 
-    def value(b: ca.SX) -> ca.SX:
-        b = [b[k] for k in range(b.numel())]
-        while len(b) > 1:
-            b = [(1 - theta) * b[k] + theta * b[k + 1] for k in range(len(b) - 1)]
-        return b[0]
+    def value(b: list, m: int) -> ca.SX:
+        return sum(float(comb(m, k)) * b[k] * (t_pow[k] * u_pow[m - k]) for k in range(m + 1))
 
-    return value(g), value(d)
+    coeffs = [g[k] for k in range(n + 1)]
+    diffs = [n * (coeffs[k + 1] - coeffs[k]) for k in range(n)]
+    return value(coeffs, n), value(diffs, n - 1)
 
 
 def _ratio(c: ca.SX, theta: ca.SX) -> tuple[ca.SX, ca.SX]:

@@ -51,9 +51,9 @@ def _inputs(f, seed):
     return args
 
 
-# The voyage stretches (250 closed-loop steps) are compared trajectory against trajectory,
-# C backend against the CasADi backend, in tests/sim/test_voyage.py.
-POINTWISE = sorted(t for t in TARGETS if not t.startswith("voyage_stretch"))
+# The voyage's closed-loop steps are compared trajectory against trajectory, C loop against
+# the CasADi backend, in tests/sim/test_voyage.py and tests/sim/test_loop.py.
+POINTWISE = sorted(t for t in TARGETS if not t.startswith("voyage_step"))
 
 
 @pytest.mark.parametrize("name", POINTWISE)

@@ -15,7 +15,7 @@ extern "C" {
   #define _CASADI_NAMESPACE_CONCAT(NS, ID) NS ## ID
   #define CASADI_PREFIX(ID) CASADI_NAMESPACE_CONCAT(CODEGEN_PREFIX, ID)
 #else
-  #define CASADI_PREFIX(ID) voyage_stretch_backstepping_ ## ID
+  #define CASADI_PREFIX(ID) voyage_step_backstepping_ ## ID
 #endif
 
 #include <math.h>
@@ -37,7 +37,6 @@ extern "C" {
 /* Add prefix to internal symbols */
 #define casadi_c0 CASADI_PREFIX(c0)
 #define casadi_c1 CASADI_PREFIX(c1)
-#define casadi_c10 CASADI_PREFIX(c10)
 #define casadi_c2 CASADI_PREFIX(c2)
 #define casadi_c3 CASADI_PREFIX(c3)
 #define casadi_c4 CASADI_PREFIX(c4)
@@ -62,18 +61,8 @@ extern "C" {
 #define casadi_f0_incref CASADI_PREFIX(f0_incref)
 #define casadi_f1 CASADI_PREFIX(f1)
 #define casadi_f10 CASADI_PREFIX(f10)
-#define casadi_f10_alloc_mem CASADI_PREFIX(f10_alloc_mem)
-#define casadi_f10_checkout CASADI_PREFIX(f10_checkout)
 #define casadi_f10_decref CASADI_PREFIX(f10_decref)
-#define casadi_f10_free_mem CASADI_PREFIX(f10_free_mem)
 #define casadi_f10_incref CASADI_PREFIX(f10_incref)
-#define casadi_f10_init_mem CASADI_PREFIX(f10_init_mem)
-#define casadi_f10_mem CASADI_PREFIX(f10_mem)
-#define casadi_f10_mem_counter CASADI_PREFIX(f10_mem_counter)
-#define casadi_f10_ref_counter CASADI_PREFIX(f10_ref_counter)
-#define casadi_f10_release CASADI_PREFIX(f10_release)
-#define casadi_f10_unused_stack CASADI_PREFIX(f10_unused_stack)
-#define casadi_f10_unused_stack_counter CASADI_PREFIX(f10_unused_stack_counter)
 #define casadi_f11 CASADI_PREFIX(f11)
 #define casadi_f11_decref CASADI_PREFIX(f11_decref)
 #define casadi_f11_incref CASADI_PREFIX(f11_incref)
@@ -84,11 +73,19 @@ extern "C" {
 #define casadi_f13_decref CASADI_PREFIX(f13_decref)
 #define casadi_f13_incref CASADI_PREFIX(f13_incref)
 #define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f14_alloc_mem CASADI_PREFIX(f14_alloc_mem)
+#define casadi_f14_checkout CASADI_PREFIX(f14_checkout)
 #define casadi_f14_decref CASADI_PREFIX(f14_decref)
+#define casadi_f14_free_mem CASADI_PREFIX(f14_free_mem)
 #define casadi_f14_incref CASADI_PREFIX(f14_incref)
+#define casadi_f14_init_mem CASADI_PREFIX(f14_init_mem)
+#define casadi_f14_mem CASADI_PREFIX(f14_mem)
+#define casadi_f14_mem_counter CASADI_PREFIX(f14_mem_counter)
+#define casadi_f14_ref_counter CASADI_PREFIX(f14_ref_counter)
+#define casadi_f14_release CASADI_PREFIX(f14_release)
+#define casadi_f14_unused_stack CASADI_PREFIX(f14_unused_stack)
+#define casadi_f14_unused_stack_counter CASADI_PREFIX(f14_unused_stack_counter)
 #define casadi_f15 CASADI_PREFIX(f15)
-#define casadi_f15_decref CASADI_PREFIX(f15_decref)
-#define casadi_f15_incref CASADI_PREFIX(f15_incref)
 #define casadi_f16 CASADI_PREFIX(f16)
 #define casadi_f16_decref CASADI_PREFIX(f16_decref)
 #define casadi_f16_incref CASADI_PREFIX(f16_incref)
@@ -96,40 +93,29 @@ extern "C" {
 #define casadi_f17_decref CASADI_PREFIX(f17_decref)
 #define casadi_f17_incref CASADI_PREFIX(f17_incref)
 #define casadi_f18 CASADI_PREFIX(f18)
-#define casadi_f18_decref CASADI_PREFIX(f18_decref)
-#define casadi_f18_incref CASADI_PREFIX(f18_incref)
 #define casadi_f19 CASADI_PREFIX(f19)
-#define casadi_f19_alloc_mem CASADI_PREFIX(f19_alloc_mem)
-#define casadi_f19_checkout CASADI_PREFIX(f19_checkout)
-#define casadi_f19_decref CASADI_PREFIX(f19_decref)
-#define casadi_f19_free_mem CASADI_PREFIX(f19_free_mem)
-#define casadi_f19_incref CASADI_PREFIX(f19_incref)
-#define casadi_f19_init_mem CASADI_PREFIX(f19_init_mem)
-#define casadi_f19_mem CASADI_PREFIX(f19_mem)
-#define casadi_f19_mem_counter CASADI_PREFIX(f19_mem_counter)
-#define casadi_f19_ref_counter CASADI_PREFIX(f19_ref_counter)
-#define casadi_f19_release CASADI_PREFIX(f19_release)
-#define casadi_f19_unused_stack CASADI_PREFIX(f19_unused_stack)
-#define casadi_f19_unused_stack_counter CASADI_PREFIX(f19_unused_stack_counter)
-#define casadi_f1_decref CASADI_PREFIX(f1_decref)
-#define casadi_f1_incref CASADI_PREFIX(f1_incref)
 #define casadi_f2 CASADI_PREFIX(f2)
-#define casadi_f20 CASADI_PREFIX(f20)
-#define casadi_f21 CASADI_PREFIX(f21)
-#define casadi_f22 CASADI_PREFIX(f22)
-#define casadi_f23 CASADI_PREFIX(f23)
-#define casadi_f24 CASADI_PREFIX(f24)
-#define casadi_f25 CASADI_PREFIX(f25)
-#define casadi_f26 CASADI_PREFIX(f26)
-#define casadi_f26_decref CASADI_PREFIX(f26_decref)
-#define casadi_f26_incref CASADI_PREFIX(f26_incref)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f3_decref CASADI_PREFIX(f3_decref)
 #define casadi_f3_incref CASADI_PREFIX(f3_incref)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f4_decref CASADI_PREFIX(f4_decref)
+#define casadi_f4_incref CASADI_PREFIX(f4_incref)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f5_alloc_mem CASADI_PREFIX(f5_alloc_mem)
+#define casadi_f5_checkout CASADI_PREFIX(f5_checkout)
+#define casadi_f5_decref CASADI_PREFIX(f5_decref)
+#define casadi_f5_free_mem CASADI_PREFIX(f5_free_mem)
+#define casadi_f5_incref CASADI_PREFIX(f5_incref)
+#define casadi_f5_init_mem CASADI_PREFIX(f5_init_mem)
+#define casadi_f5_mem CASADI_PREFIX(f5_mem)
+#define casadi_f5_mem_counter CASADI_PREFIX(f5_mem_counter)
+#define casadi_f5_ref_counter CASADI_PREFIX(f5_ref_counter)
+#define casadi_f5_release CASADI_PREFIX(f5_release)
+#define casadi_f5_unused_stack CASADI_PREFIX(f5_unused_stack)
+#define casadi_f5_unused_stack_counter CASADI_PREFIX(f5_unused_stack_counter)
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f6_decref CASADI_PREFIX(f6_decref)
 #define casadi_f6_incref CASADI_PREFIX(f6_incref)
@@ -174,10 +160,7 @@ extern "C" {
 #define casadi_s15 CASADI_PREFIX(s15)
 #define casadi_s16 CASADI_PREFIX(s16)
 #define casadi_s17 CASADI_PREFIX(s17)
-#define casadi_s18 CASADI_PREFIX(s18)
-#define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
-#define casadi_s20 CASADI_PREFIX(s20)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
@@ -206,7 +189,34 @@ extern "C" {
   #endif
 #endif
 
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
+casadi_real casadi_fmin(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x<y ? x : y;
+#else
+  return fmin(x, y);
+#endif
+}
+
 casadi_real casadi_sq(casadi_real x) { return x*x;}
+
+casadi_real casadi_fabs(casadi_real x) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>0 ? x : -x;
+#else
+  return fabs(x);
+#endif
+}
 
 struct casadi_qp_prob {
   const casadi_int *sp_a, *sp_h;
@@ -280,15 +290,6 @@ void casadi_copy(const casadi_real* x, casadi_int n, casadi_real* y) {
       for (i=0; i<n; ++i) *y++ = 0.;
     }
   }
-}
-
-casadi_real casadi_fabs(casadi_real x) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x>0 ? x : -x;
-#else
-  return fabs(x);
-#endif
 }
 
 struct casadi_daqp_prob {
@@ -399,27 +400,18 @@ int casadi_daqp_solve(struct casadi_daqp_data* d, const double** arg, double** r
   return 0;
 }
 
-static int casadi_f10_mem_counter = 0;
-static int casadi_f10_unused_stack_counter = -1;
-static int casadi_f10_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f10_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f5_mem_counter = 0;
+static int casadi_f5_unused_stack_counter = -1;
+static int casadi_f5_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f5_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f10_ref_counter = 0;
-static int casadi_f19_mem_counter = 0;
-static int casadi_f19_unused_stack_counter = -1;
-static int casadi_f19_unused_stack[CASADI_MAX_NUM_THREADS];
-static struct casadi_daqp_data casadi_f19_mem[CASADI_MAX_NUM_THREADS];
+static int casadi_f5_ref_counter = 0;
+static int casadi_f14_mem_counter = 0;
+static int casadi_f14_unused_stack_counter = -1;
+static int casadi_f14_unused_stack[CASADI_MAX_NUM_THREADS];
+static struct casadi_daqp_data casadi_f14_mem[CASADI_MAX_NUM_THREADS];
 
-static int casadi_f19_ref_counter = 0;
-casadi_real casadi_fmax(casadi_real x, casadi_real y) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x>y ? x : y;
-#else
-  return fmax(x, y);
-#endif
-}
-
+static int casadi_f14_ref_counter = 0;
 casadi_real casadi_vfmax(const casadi_real* x, casadi_int n, casadi_real r) {
   casadi_int i;
   for (i=0; i<n; ++i) r = casadi_fmax(r, x[i]);
@@ -470,15 +462,6 @@ void casadi_kron_dense(const casadi_real* a, casadi_int mA, casadi_int nA,
         }
       }
     }
-}
-
-casadi_real casadi_fmin(casadi_real x, casadi_real y) {
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x<y ? x : y;
-#else
-  return fmin(x, y);
-#endif
 }
 
 #define casadi_to_int(x) ((casadi_int) x)
@@ -697,14 +680,14 @@ void casadi_qr_colcomb(casadi_real* v, const casadi_real* nz_r, const casadi_int
 casadi_real casadi_sign(casadi_real x) { return x<0 ? -1 : x>0 ? 1 : x;}
 
 /* Configuration this file was compiled with */
-CASADI_SYMBOL_EXPORT void voyage_stretch_backstepping_casadi_version(int* major, int* minor, int* patch) {
+CASADI_SYMBOL_EXPORT void voyage_step_backstepping_casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
   *minor = 8;
   *patch = 2;
 }
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_casadi_int_size(void) { return (int) sizeof(casadi_int); }
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_casadi_real_size(void) { return (int) sizeof(casadi_real); }
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_max_num_threads(void) { return CASADI_MAX_NUM_THREADS; }
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_casadi_int_size(void) { return (int) sizeof(casadi_int); }
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_casadi_real_size(void) { return (int) sizeof(casadi_real); }
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_max_num_threads(void) { return CASADI_MAX_NUM_THREADS; }
 
 static const casadi_int casadi_s0[302] = 
   {22, 13, 0, 22, 44, 66, 88, 110,
@@ -968,17 +951,14 @@ static const casadi_int casadi_s8[9] =
   {3, 3, 0, 1, 2, 3, 0, 1,
   2};
 static const casadi_int casadi_s9[3] = {39, 1, 1};
-static const casadi_int casadi_s10[3] = {3, 250, 1};
-static const casadi_int casadi_s11[3] = {1, 250, 1};
-static const casadi_int casadi_s12[3] = {6, 250, 1};
+static const casadi_int casadi_s10[3] = {3, 1, 1};
+static const casadi_int casadi_s11[3] = {1, 1, 1};
+static const casadi_int casadi_s12[3] = {6, 1, 1};
 static const casadi_int casadi_s13[3] = {42, 3, 1};
-static const casadi_int casadi_s14[3] = {1, 1, 1};
-static const casadi_int casadi_s15[3] = {2, 1, 1};
-static const casadi_int casadi_s16[3] = {3, 1, 1};
-static const casadi_int casadi_s17[3] = {30, 1, 1};
-static const casadi_int casadi_s18[3] = {4, 1, 1};
-static const casadi_int casadi_s19[3] = {39, 250, 1};
-static const casadi_int casadi_s20[3] = {33, 250, 1};
+static const casadi_int casadi_s14[3] = {2, 1, 1};
+static const casadi_int casadi_s15[3] = {30, 1, 1};
+static const casadi_int casadi_s16[3] = {4, 1, 1};
+static const casadi_int casadi_s17[3] = {33, 1, 1};
 
 static const casadi_real casadi_c0[13] = 
   {2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00, 2.2000000000000002e+00,
@@ -1307,1522 +1287,1337 @@ static const casadi_real casadi_c9[36] =
   -4.5864610013021126e-02, 6.1040098548939126e-01, 0., 4.9999999999999978e-01, 6.8891168459115512e-02, 5.8468347287208378e-01, -6.8891168459115512e-02, 5.8468347287208378e-01,
   0., 4.9813071523905911e-01, -5.7154058111260522e-02, 4.8549774453783484e-01, 5.7154058111260522e-02, 4.8549774453783484e-01, 0., -4.9999999999999989e-01,
   8.0937217792144203e-02, -4.8793720531504947e-01, -8.0937217792144203e-02, -4.8793720531504947e-01};
-static const casadi_real casadi_c10[39] = 
-  {0., 0., 0., 0., 0., 0., 0., 0.,
-  0., 0., 0., 0., 0., 0., 0., 0.,
-  0., 0., 0., 0., 0., 0., 0., 0.,
-  0., 0., 0., 0., 0., 0., 0., 0.,
-  0., 0., 0., 0., 0., 0., 1.};
 
-static const casadi_real casadi_zeros[12600] = 
+static const casadi_real casadi_zeros[126] = 
   {0.};
 
-/* path_reference:(c[42],theta,u_d,u_d_dot)->(eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  a00=arg[0]? arg[0][0] : 0;
-  a01=arg[1]? arg[1][0] : 0;
-  a02=arg[0]? arg[0][1] : 0;
-  a03=(a01*a02);
-  a00=(a00+a03);
-  a03=casadi_sq(a01);
-  a04=arg[0]? arg[0][2] : 0;
-  a05=(a03*a04);
-  a00=(a00+a05);
-  a05=casadi_sq(a01);
-  a05=(a01*a05);
-  a06=arg[0]? arg[0][3] : 0;
-  a07=(a05*a06);
-  a00=(a00+a07);
-  a07=casadi_sq(a01);
-  a07=casadi_sq(a07);
-  a08=arg[0]? arg[0][4] : 0;
-  a09=(a07*a08);
-  a00=(a00+a09);
-  a09=casadi_sq(a01);
-  a09=casadi_sq(a09);
-  a09=(a01*a09);
-  a10=arg[0]? arg[0][5] : 0;
-  a11=(a09*a10);
-  a00=(a00+a11);
-  a11=casadi_sq(a01);
-  a11=(a01*a11);
-  a11=casadi_sq(a11);
-  a12=arg[0]? arg[0][6] : 0;
-  a13=(a11*a12);
-  a00=(a00+a13);
-  a13=casadi_sq(a01);
-  a13=(a01*a13);
-  a13=casadi_sq(a13);
-  a13=(a01*a13);
-  a14=arg[0]? arg[0][7] : 0;
-  a15=(a13*a14);
-  a00=(a00+a15);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=arg[0]? arg[0][8] : 0;
-  a15=arg[0]? arg[0][9] : 0;
-  a16=(a01*a15);
-  a00=(a00+a16);
-  a16=arg[0]? arg[0][10] : 0;
-  a03=(a03*a16);
-  a00=(a00+a03);
-  a03=arg[0]? arg[0][11] : 0;
-  a05=(a05*a03);
-  a00=(a00+a05);
-  a05=arg[0]? arg[0][12] : 0;
-  a07=(a07*a05);
-  a00=(a00+a07);
-  a07=arg[0]? arg[0][13] : 0;
-  a09=(a09*a07);
-  a00=(a00+a09);
-  a09=arg[0]? arg[0][14] : 0;
-  a11=(a11*a09);
-  a00=(a00+a11);
-  a11=arg[0]? arg[0][15] : 0;
-  a13=(a13*a11);
-  a00=(a00+a13);
-  if (res[0]!=0) res[0][1]=a00;
-  a00=arg[0]? arg[0][16] : 0;
-  a13=(2.*a01);
-  a17=(a13*a16);
-  a17=(a15+a17);
-  a18=3.;
-  a19=casadi_sq(a01);
-  a18=(a18*a19);
-  a19=(a18*a03);
-  a17=(a17+a19);
-  a19=4.;
-  a20=casadi_sq(a01);
-  a20=(a01*a20);
-  a19=(a19*a20);
-  a20=(a19*a05);
-  a17=(a17+a20);
-  a20=5.;
-  a21=casadi_sq(a01);
-  a21=casadi_sq(a21);
-  a20=(a20*a21);
-  a21=(a20*a07);
-  a17=(a17+a21);
-  a21=6.;
-  a22=casadi_sq(a01);
-  a22=casadi_sq(a22);
-  a22=(a01*a22);
-  a22=(a21*a22);
-  a23=(a22*a09);
-  a17=(a17+a23);
-  a23=7.;
-  a24=casadi_sq(a01);
-  a24=(a01*a24);
-  a24=casadi_sq(a24);
-  a23=(a23*a24);
-  a24=(a23*a11);
-  a17=(a17+a24);
-  a24=(a02*a17);
-  a13=(a13*a04);
-  a13=(a02+a13);
-  a18=(a18*a06);
-  a13=(a13+a18);
-  a19=(a19*a08);
-  a13=(a13+a19);
-  a20=(a20*a10);
-  a13=(a13+a20);
-  a22=(a22*a12);
-  a13=(a13+a22);
-  a23=(a23*a14);
-  a13=(a13+a23);
-  a23=(a15*a13);
-  a24=(a24-a23);
-  a02=(a02*a13);
-  a15=(a15*a17);
-  a02=(a02+a15);
-  a24=atan2(a24,a02);
-  a00=(a00+a24);
-  if (res[0]!=0) res[0][2]=a00;
-  if (res[1]!=0) res[1][0]=a13;
-  if (res[1]!=0) res[1][1]=a17;
-  a16=(2.*a16);
-  a00=(a21*a01);
-  a24=(a00*a03);
-  a16=(a16+a24);
-  a24=12.;
-  a02=casadi_sq(a01);
-  a24=(a24*a02);
-  a02=(a24*a05);
-  a16=(a16+a02);
-  a02=20.;
-  a15=casadi_sq(a01);
-  a15=(a01*a15);
-  a02=(a02*a15);
-  a15=(a02*a07);
-  a16=(a16+a15);
-  a15=30.;
-  a23=casadi_sq(a01);
-  a23=casadi_sq(a23);
-  a15=(a15*a23);
-  a23=(a15*a09);
-  a16=(a16+a23);
-  a23=42.;
-  a22=casadi_sq(a01);
-  a22=casadi_sq(a22);
-  a22=(a01*a22);
-  a23=(a23*a22);
-  a22=(a23*a11);
-  a16=(a16+a22);
-  a22=(a13*a16);
-  a04=(2.*a04);
-  a00=(a00*a06);
-  a04=(a04+a00);
-  a24=(a24*a08);
-  a04=(a04+a24);
-  a02=(a02*a10);
-  a04=(a04+a02);
-  a15=(a15*a12);
-  a04=(a04+a15);
-  a23=(a23*a14);
-  a04=(a04+a23);
-  a23=(a04*a17);
-  a22=(a22-a23);
-  a23=casadi_sq(a13);
-  a15=casadi_sq(a17);
-  a23=(a23+a15);
-  a15=(a22/a23);
-  if (res[1]!=0) res[1][2]=a15;
-  if (res[2]!=0) res[2][0]=a04;
-  if (res[2]!=0) res[2][1]=a16;
-  a03=(a21*a03);
-  a15=24.;
-  a15=(a15*a01);
-  a05=(a15*a05);
-  a03=(a03+a05);
-  a05=60.;
-  a02=casadi_sq(a01);
-  a05=(a05*a02);
-  a07=(a05*a07);
-  a03=(a03+a07);
-  a07=120.;
-  a02=casadi_sq(a01);
-  a02=(a01*a02);
-  a07=(a07*a02);
-  a09=(a07*a09);
-  a03=(a03+a09);
-  a09=210.;
-  a02=casadi_sq(a01);
-  a02=casadi_sq(a02);
-  a09=(a09*a02);
-  a11=(a09*a11);
-  a03=(a03+a11);
-  a03=(a13*a03);
-  a21=(a21*a06);
-  a15=(a15*a08);
-  a21=(a21+a15);
-  a05=(a05*a10);
-  a21=(a21+a05);
-  a07=(a07*a12);
-  a21=(a21+a07);
-  a09=(a09*a14);
-  a21=(a21+a09);
-  a21=(a21*a17);
-  a03=(a03-a21);
-  a03=(a03/a23);
-  a22=(2.*a22);
-  a21=(a13*a04);
-  a09=(a17*a16);
-  a21=(a21+a09);
-  a22=(a22*a21);
-  a23=casadi_sq(a23);
-  a22=(a22/a23);
-  a03=(a03-a22);
-  if (res[2]!=0) res[2][2]=a03;
-  a03=arg[2]? arg[2][0] : 0;
-  a22=arg[0]? arg[0][17] : 0;
-  a23=(a22<=a01);
-  a21=1.;
-  a09=(a01-a22);
-  a22=(a21-a22);
-  a09=(a09/a22);
-  a14=(a21-a09);
-  a07=(a21-a09);
-  a12=(a21-a09);
-  a05=(a21-a09);
-  a10=(a21-a09);
-  a15=(a21-a09);
-  a08=(a21-a09);
-  a06=(a21-a09);
-  a11=(a21-a09);
-  a02=(a21-a09);
-  a24=(a21-a09);
-  a00=arg[0]? arg[0][30] : 0;
-  a24=(a24*a00);
-  a20=arg[0]? arg[0][31] : 0;
-  a19=(a09*a20);
-  a24=(a24+a19);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a20);
-  a19=arg[0]? arg[0][32] : 0;
-  a18=(a09*a19);
-  a24=(a24+a18);
-  a18=(a09*a24);
-  a02=(a02+a18);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a19);
-  a18=arg[0]? arg[0][33] : 0;
-  a25=(a09*a18);
-  a24=(a24+a25);
-  a25=(a09*a24);
-  a02=(a02+a25);
-  a25=(a09*a02);
-  a11=(a11+a25);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a18);
-  a25=arg[0]? arg[0][34] : 0;
-  a26=(a09*a25);
-  a24=(a24+a26);
-  a26=(a09*a24);
-  a02=(a02+a26);
-  a26=(a09*a02);
-  a11=(a11+a26);
-  a26=(a09*a11);
-  a06=(a06+a26);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a25);
-  a26=arg[0]? arg[0][35] : 0;
-  a27=(a09*a26);
-  a24=(a24+a27);
-  a27=(a09*a24);
-  a02=(a02+a27);
-  a27=(a09*a02);
-  a11=(a11+a27);
-  a27=(a09*a11);
-  a06=(a06+a27);
-  a27=(a09*a06);
-  a08=(a08+a27);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a26);
-  a27=arg[0]? arg[0][36] : 0;
-  a28=(a09*a27);
-  a24=(a24+a28);
-  a28=(a09*a24);
-  a02=(a02+a28);
-  a28=(a09*a02);
-  a11=(a11+a28);
-  a28=(a09*a11);
-  a06=(a06+a28);
-  a28=(a09*a06);
-  a08=(a08+a28);
-  a28=(a09*a08);
-  a15=(a15+a28);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a27);
-  a28=arg[0]? arg[0][37] : 0;
-  a29=(a09*a28);
-  a24=(a24+a29);
-  a29=(a09*a24);
-  a02=(a02+a29);
-  a29=(a09*a02);
-  a11=(a11+a29);
-  a29=(a09*a11);
-  a06=(a06+a29);
-  a29=(a09*a06);
-  a08=(a08+a29);
-  a29=(a09*a08);
-  a15=(a15+a29);
-  a29=(a09*a15);
-  a10=(a10+a29);
-  a05=(a05*a10);
-  a10=(a21-a09);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a28);
-  a29=arg[0]? arg[0][38] : 0;
-  a30=(a09*a29);
-  a24=(a24+a30);
-  a30=(a09*a24);
-  a02=(a02+a30);
-  a30=(a09*a02);
-  a11=(a11+a30);
-  a30=(a09*a11);
-  a06=(a06+a30);
-  a30=(a09*a06);
-  a08=(a08+a30);
-  a30=(a09*a08);
-  a15=(a15+a30);
-  a30=(a09*a15);
-  a10=(a10+a30);
-  a30=(a09*a10);
-  a05=(a05+a30);
-  a12=(a12*a05);
-  a05=(a21-a09);
-  a05=(a05*a10);
-  a10=(a21-a09);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a29);
-  a30=arg[0]? arg[0][39] : 0;
-  a31=(a09*a30);
-  a24=(a24+a31);
-  a31=(a09*a24);
-  a02=(a02+a31);
-  a31=(a09*a02);
-  a11=(a11+a31);
-  a31=(a09*a11);
-  a06=(a06+a31);
-  a31=(a09*a06);
-  a08=(a08+a31);
-  a31=(a09*a08);
-  a15=(a15+a31);
-  a31=(a09*a15);
-  a10=(a10+a31);
-  a31=(a09*a10);
-  a05=(a05+a31);
-  a31=(a09*a05);
-  a12=(a12+a31);
-  a07=(a07*a12);
-  a12=(a21-a09);
-  a12=(a12*a05);
-  a05=(a21-a09);
-  a05=(a05*a10);
-  a10=(a21-a09);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a30);
-  a31=arg[0]? arg[0][40] : 0;
-  a32=(a09*a31);
-  a24=(a24+a32);
-  a32=(a09*a24);
-  a02=(a02+a32);
-  a32=(a09*a02);
-  a11=(a11+a32);
-  a32=(a09*a11);
-  a06=(a06+a32);
-  a32=(a09*a06);
-  a08=(a08+a32);
-  a32=(a09*a08);
-  a15=(a15+a32);
-  a32=(a09*a15);
-  a10=(a10+a32);
-  a32=(a09*a10);
-  a05=(a05+a32);
-  a32=(a09*a05);
-  a12=(a12+a32);
-  a32=(a09*a12);
-  a07=(a07+a32);
-  a14=(a14*a07);
-  a07=(a21-a09);
-  a07=(a07*a12);
-  a12=(a21-a09);
-  a12=(a12*a05);
-  a05=(a21-a09);
-  a05=(a05*a10);
-  a10=(a21-a09);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a31);
-  a32=arg[0]? arg[0][41] : 0;
-  a33=(a09*a32);
-  a24=(a24+a33);
-  a24=(a09*a24);
-  a02=(a02+a24);
-  a02=(a09*a02);
-  a11=(a11+a02);
-  a11=(a09*a11);
-  a06=(a06+a11);
-  a06=(a09*a06);
-  a08=(a08+a06);
-  a08=(a09*a08);
-  a15=(a15+a08);
-  a15=(a09*a15);
-  a10=(a10+a15);
-  a10=(a09*a10);
-  a05=(a05+a10);
-  a05=(a09*a05);
-  a12=(a12+a05);
-  a12=(a09*a12);
-  a07=(a07+a12);
-  a07=(a09*a07);
-  a14=(a14+a07);
-  a14=(a23?a14:0);
-  a07=(!a23);
-  a12=(a21-a01);
-  a05=(a21-a01);
-  a10=(a21-a01);
-  a15=(a21-a01);
-  a08=(a21-a01);
-  a06=(a21-a01);
-  a11=(a21-a01);
-  a02=(a21-a01);
-  a24=(a21-a01);
-  a33=(a21-a01);
-  a34=(a21-a01);
-  a35=arg[0]? arg[0][18] : 0;
-  a34=(a34*a35);
-  a36=arg[0]? arg[0][19] : 0;
-  a37=(a01*a36);
-  a34=(a34+a37);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a36);
-  a37=arg[0]? arg[0][20] : 0;
-  a38=(a01*a37);
-  a34=(a34+a38);
-  a38=(a01*a34);
-  a33=(a33+a38);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a37);
-  a38=arg[0]? arg[0][21] : 0;
-  a39=(a01*a38);
-  a34=(a34+a39);
-  a39=(a01*a34);
-  a33=(a33+a39);
-  a39=(a01*a33);
-  a24=(a24+a39);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a38);
-  a39=arg[0]? arg[0][22] : 0;
-  a40=(a01*a39);
-  a34=(a34+a40);
-  a40=(a01*a34);
-  a33=(a33+a40);
-  a40=(a01*a33);
-  a24=(a24+a40);
-  a40=(a01*a24);
-  a02=(a02+a40);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a39);
-  a40=arg[0]? arg[0][23] : 0;
-  a41=(a01*a40);
-  a34=(a34+a41);
-  a41=(a01*a34);
-  a33=(a33+a41);
-  a41=(a01*a33);
-  a24=(a24+a41);
-  a41=(a01*a24);
-  a02=(a02+a41);
-  a41=(a01*a02);
-  a11=(a11+a41);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a40);
-  a41=arg[0]? arg[0][24] : 0;
-  a42=(a01*a41);
-  a34=(a34+a42);
-  a42=(a01*a34);
-  a33=(a33+a42);
-  a42=(a01*a33);
-  a24=(a24+a42);
-  a42=(a01*a24);
-  a02=(a02+a42);
-  a42=(a01*a02);
-  a11=(a11+a42);
-  a42=(a01*a11);
-  a06=(a06+a42);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a41);
-  a42=arg[0]? arg[0][25] : 0;
-  a43=(a01*a42);
-  a34=(a34+a43);
-  a43=(a01*a34);
-  a33=(a33+a43);
-  a43=(a01*a33);
-  a24=(a24+a43);
-  a43=(a01*a24);
-  a02=(a02+a43);
-  a43=(a01*a02);
-  a11=(a11+a43);
-  a43=(a01*a11);
-  a06=(a06+a43);
-  a43=(a01*a06);
-  a08=(a08+a43);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a42);
-  a43=arg[0]? arg[0][26] : 0;
-  a44=(a01*a43);
-  a34=(a34+a44);
-  a44=(a01*a34);
-  a33=(a33+a44);
-  a44=(a01*a33);
-  a24=(a24+a44);
-  a44=(a01*a24);
-  a02=(a02+a44);
-  a44=(a01*a02);
-  a11=(a11+a44);
-  a44=(a01*a11);
-  a06=(a06+a44);
-  a44=(a01*a06);
-  a08=(a08+a44);
-  a44=(a01*a08);
-  a15=(a15+a44);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a43);
-  a44=arg[0]? arg[0][27] : 0;
-  a45=(a01*a44);
-  a34=(a34+a45);
-  a45=(a01*a34);
-  a33=(a33+a45);
-  a45=(a01*a33);
-  a24=(a24+a45);
-  a45=(a01*a24);
-  a02=(a02+a45);
-  a45=(a01*a02);
-  a11=(a11+a45);
-  a45=(a01*a11);
-  a06=(a06+a45);
-  a45=(a01*a06);
-  a08=(a08+a45);
-  a45=(a01*a08);
-  a15=(a15+a45);
-  a45=(a01*a15);
-  a10=(a10+a45);
-  a05=(a05*a10);
-  a10=(a21-a01);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a44);
-  a45=arg[0]? arg[0][28] : 0;
-  a46=(a01*a45);
-  a34=(a34+a46);
-  a46=(a01*a34);
-  a33=(a33+a46);
-  a46=(a01*a33);
-  a24=(a24+a46);
-  a46=(a01*a24);
-  a02=(a02+a46);
-  a46=(a01*a02);
-  a11=(a11+a46);
-  a46=(a01*a11);
-  a06=(a06+a46);
-  a46=(a01*a06);
-  a08=(a08+a46);
-  a46=(a01*a08);
-  a15=(a15+a46);
-  a46=(a01*a15);
-  a10=(a10+a46);
-  a46=(a01*a10);
-  a05=(a05+a46);
-  a12=(a12*a05);
-  a05=(a21-a01);
-  a05=(a05*a10);
-  a10=(a21-a01);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a34);
-  a34=(a21-a01);
-  a34=(a34*a45);
-  a46=arg[0]? arg[0][29] : 0;
-  a47=(a01*a46);
-  a34=(a34+a47);
-  a34=(a01*a34);
-  a33=(a33+a34);
-  a33=(a01*a33);
-  a24=(a24+a33);
-  a24=(a01*a24);
-  a02=(a02+a24);
-  a02=(a01*a02);
-  a11=(a11+a02);
-  a11=(a01*a11);
-  a06=(a06+a11);
-  a06=(a01*a06);
-  a08=(a08+a06);
-  a08=(a01*a08);
-  a15=(a15+a08);
-  a15=(a01*a15);
-  a10=(a10+a15);
-  a10=(a01*a10);
-  a05=(a05+a10);
-  a05=(a01*a05);
-  a12=(a12+a05);
-  a07=(a07?a12:0);
-  a14=(a14+a07);
-  a07=(a03*a14);
-  a12=casadi_sq(a13);
-  a05=casadi_sq(a17);
-  a12=(a12+a05);
-  a05=sqrt(a12);
-  a07=(a07/a05);
-  if (res[3]!=0) res[3][0]=a07;
-  a07=arg[3]? arg[3][0] : 0;
-  a07=(a07*a14);
-  a07=(a07/a05);
-  if (res[4]!=0) res[4][0]=a07;
-  a07=(a21-a09);
-  a10=(a21-a09);
-  a15=(a21-a09);
-  a08=(a21-a09);
-  a06=(a21-a09);
-  a11=(a21-a09);
-  a02=(a21-a09);
-  a24=(a21-a09);
-  a33=(a21-a09);
-  a34=(a21-a09);
-  a47=11.;
-  a00=(a20-a00);
-  a00=(a47*a00);
-  a34=(a34*a00);
-  a20=(a19-a20);
-  a20=(a47*a20);
-  a00=(a09*a20);
-  a34=(a34+a00);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a20);
-  a19=(a18-a19);
-  a19=(a47*a19);
-  a20=(a09*a19);
-  a34=(a34+a20);
-  a20=(a09*a34);
-  a33=(a33+a20);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a19);
-  a18=(a25-a18);
-  a18=(a47*a18);
-  a19=(a09*a18);
-  a34=(a34+a19);
-  a19=(a09*a34);
-  a33=(a33+a19);
-  a19=(a09*a33);
-  a24=(a24+a19);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a18);
-  a25=(a26-a25);
-  a25=(a47*a25);
-  a18=(a09*a25);
-  a34=(a34+a18);
-  a18=(a09*a34);
-  a33=(a33+a18);
-  a18=(a09*a33);
-  a24=(a24+a18);
-  a18=(a09*a24);
-  a02=(a02+a18);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a25);
-  a26=(a27-a26);
-  a26=(a47*a26);
-  a25=(a09*a26);
-  a34=(a34+a25);
-  a25=(a09*a34);
-  a33=(a33+a25);
-  a25=(a09*a33);
-  a24=(a24+a25);
-  a25=(a09*a24);
-  a02=(a02+a25);
-  a25=(a09*a02);
-  a11=(a11+a25);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a26);
-  a27=(a28-a27);
-  a27=(a47*a27);
-  a26=(a09*a27);
-  a34=(a34+a26);
-  a26=(a09*a34);
-  a33=(a33+a26);
-  a26=(a09*a33);
-  a24=(a24+a26);
-  a26=(a09*a24);
-  a02=(a02+a26);
-  a26=(a09*a02);
-  a11=(a11+a26);
-  a26=(a09*a11);
-  a06=(a06+a26);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a27);
-  a28=(a29-a28);
-  a28=(a47*a28);
-  a27=(a09*a28);
-  a34=(a34+a27);
-  a27=(a09*a34);
-  a33=(a33+a27);
-  a27=(a09*a33);
-  a24=(a24+a27);
-  a27=(a09*a24);
-  a02=(a02+a27);
-  a27=(a09*a02);
-  a11=(a11+a27);
-  a27=(a09*a11);
-  a06=(a06+a27);
-  a27=(a09*a06);
-  a08=(a08+a27);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a28);
-  a29=(a30-a29);
-  a29=(a47*a29);
-  a28=(a09*a29);
-  a34=(a34+a28);
-  a28=(a09*a34);
-  a33=(a33+a28);
-  a28=(a09*a33);
-  a24=(a24+a28);
-  a28=(a09*a24);
-  a02=(a02+a28);
-  a28=(a09*a02);
-  a11=(a11+a28);
-  a28=(a09*a11);
-  a06=(a06+a28);
-  a28=(a09*a06);
-  a08=(a08+a28);
-  a28=(a09*a08);
-  a15=(a15+a28);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a29);
-  a30=(a31-a30);
-  a30=(a47*a30);
-  a29=(a09*a30);
-  a34=(a34+a29);
-  a29=(a09*a34);
-  a33=(a33+a29);
-  a29=(a09*a33);
-  a24=(a24+a29);
-  a29=(a09*a24);
-  a02=(a02+a29);
-  a29=(a09*a02);
-  a11=(a11+a29);
-  a29=(a09*a11);
-  a06=(a06+a29);
-  a29=(a09*a06);
-  a08=(a08+a29);
-  a29=(a09*a08);
-  a15=(a15+a29);
-  a29=(a09*a15);
-  a10=(a10+a29);
-  a07=(a07*a10);
-  a10=(a21-a09);
-  a10=(a10*a15);
-  a15=(a21-a09);
-  a15=(a15*a08);
-  a08=(a21-a09);
-  a08=(a08*a06);
-  a06=(a21-a09);
-  a06=(a06*a11);
-  a11=(a21-a09);
-  a11=(a11*a02);
-  a02=(a21-a09);
-  a02=(a02*a24);
-  a24=(a21-a09);
-  a24=(a24*a33);
-  a33=(a21-a09);
-  a33=(a33*a34);
-  a34=(a21-a09);
-  a34=(a34*a30);
-  a32=(a32-a31);
-  a32=(a47*a32);
-  a32=(a09*a32);
-  a34=(a34+a32);
-  a34=(a09*a34);
-  a33=(a33+a34);
-  a33=(a09*a33);
-  a24=(a24+a33);
-  a24=(a09*a24);
-  a02=(a02+a24);
-  a02=(a09*a02);
-  a11=(a11+a02);
-  a11=(a09*a11);
-  a06=(a06+a11);
-  a06=(a09*a06);
-  a08=(a08+a06);
-  a08=(a09*a08);
-  a15=(a15+a08);
-  a15=(a09*a15);
-  a10=(a10+a15);
-  a09=(a09*a10);
-  a07=(a07+a09);
-  a07=(a07/a22);
-  a07=(a23?a07:0);
-  a23=(!a23);
-  a22=(a21-a01);
-  a09=(a21-a01);
-  a10=(a21-a01);
-  a15=(a21-a01);
-  a08=(a21-a01);
-  a06=(a21-a01);
-  a11=(a21-a01);
-  a02=(a21-a01);
-  a24=(a21-a01);
-  a33=(a21-a01);
-  a35=(a36-a35);
-  a35=(a47*a35);
-  a33=(a33*a35);
-  a36=(a37-a36);
-  a36=(a47*a36);
-  a35=(a01*a36);
-  a33=(a33+a35);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a36);
-  a37=(a38-a37);
-  a37=(a47*a37);
-  a36=(a01*a37);
-  a33=(a33+a36);
-  a36=(a01*a33);
-  a24=(a24+a36);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a37);
-  a38=(a39-a38);
-  a38=(a47*a38);
-  a37=(a01*a38);
-  a33=(a33+a37);
-  a37=(a01*a33);
-  a24=(a24+a37);
-  a37=(a01*a24);
-  a02=(a02+a37);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a38);
-  a39=(a40-a39);
-  a39=(a47*a39);
-  a38=(a01*a39);
-  a33=(a33+a38);
-  a38=(a01*a33);
-  a24=(a24+a38);
-  a38=(a01*a24);
-  a02=(a02+a38);
-  a38=(a01*a02);
-  a11=(a11+a38);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a39);
-  a40=(a41-a40);
-  a40=(a47*a40);
-  a39=(a01*a40);
-  a33=(a33+a39);
-  a39=(a01*a33);
-  a24=(a24+a39);
-  a39=(a01*a24);
-  a02=(a02+a39);
-  a39=(a01*a02);
-  a11=(a11+a39);
-  a39=(a01*a11);
-  a06=(a06+a39);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a40);
-  a41=(a42-a41);
-  a41=(a47*a41);
-  a40=(a01*a41);
-  a33=(a33+a40);
-  a40=(a01*a33);
-  a24=(a24+a40);
-  a40=(a01*a24);
-  a02=(a02+a40);
-  a40=(a01*a02);
-  a11=(a11+a40);
-  a40=(a01*a11);
-  a06=(a06+a40);
-  a40=(a01*a06);
-  a08=(a08+a40);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a41);
-  a42=(a43-a42);
-  a42=(a47*a42);
-  a41=(a01*a42);
-  a33=(a33+a41);
-  a41=(a01*a33);
-  a24=(a24+a41);
-  a41=(a01*a24);
-  a02=(a02+a41);
-  a41=(a01*a02);
-  a11=(a11+a41);
-  a41=(a01*a11);
-  a06=(a06+a41);
-  a41=(a01*a06);
-  a08=(a08+a41);
-  a41=(a01*a08);
-  a15=(a15+a41);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a42);
-  a43=(a44-a43);
-  a43=(a47*a43);
-  a42=(a01*a43);
-  a33=(a33+a42);
-  a42=(a01*a33);
-  a24=(a24+a42);
-  a42=(a01*a24);
-  a02=(a02+a42);
-  a42=(a01*a02);
-  a11=(a11+a42);
-  a42=(a01*a11);
-  a06=(a06+a42);
-  a42=(a01*a06);
-  a08=(a08+a42);
-  a42=(a01*a08);
-  a15=(a15+a42);
-  a42=(a01*a15);
-  a10=(a10+a42);
-  a09=(a09*a10);
-  a10=(a21-a01);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a33=(a21-a01);
-  a33=(a33*a43);
-  a44=(a45-a44);
-  a44=(a47*a44);
-  a43=(a01*a44);
-  a33=(a33+a43);
-  a43=(a01*a33);
-  a24=(a24+a43);
-  a43=(a01*a24);
-  a02=(a02+a43);
-  a43=(a01*a02);
-  a11=(a11+a43);
-  a43=(a01*a11);
-  a06=(a06+a43);
-  a43=(a01*a06);
-  a08=(a08+a43);
-  a43=(a01*a08);
-  a15=(a15+a43);
-  a43=(a01*a15);
-  a10=(a10+a43);
-  a43=(a01*a10);
-  a09=(a09+a43);
-  a22=(a22*a09);
-  a09=(a21-a01);
-  a09=(a09*a10);
-  a10=(a21-a01);
-  a10=(a10*a15);
-  a15=(a21-a01);
-  a15=(a15*a08);
-  a08=(a21-a01);
-  a08=(a08*a06);
-  a06=(a21-a01);
-  a06=(a06*a11);
-  a11=(a21-a01);
-  a11=(a11*a02);
-  a02=(a21-a01);
-  a02=(a02*a24);
-  a24=(a21-a01);
-  a24=(a24*a33);
-  a21=(a21-a01);
-  a21=(a21*a44);
-  a46=(a46-a45);
-  a47=(a47*a46);
-  a47=(a01*a47);
-  a21=(a21+a47);
-  a21=(a01*a21);
-  a24=(a24+a21);
-  a24=(a01*a24);
-  a02=(a02+a24);
-  a02=(a01*a02);
-  a11=(a11+a02);
-  a11=(a01*a11);
-  a06=(a06+a11);
-  a06=(a01*a06);
-  a08=(a08+a06);
-  a08=(a01*a08);
-  a15=(a15+a08);
-  a15=(a01*a15);
-  a10=(a10+a15);
-  a10=(a01*a10);
-  a09=(a09+a10);
-  a01=(a01*a09);
-  a22=(a22+a01);
-  a23=(a23?a22:0);
-  a07=(a07+a23);
-  a07=(a07/a05);
-  a13=(a13*a04);
-  a17=(a17*a16);
-  a13=(a13+a17);
-  a14=(a14*a13);
-  a05=(a05*a12);
-  a14=(a14/a05);
-  a07=(a07-a14);
-  a03=(a03*a07);
-  if (res[5]!=0) res[5][0]=a03;
-  return 0;
-}
-
-/* backstepping_tau:(eta[3],nu[3],eta_d[3],eta_d_s[3],eta_d_ss[3],v_s,v_s_t,v_s_s,b_hat[3],K1[3],K2[3],kappa1,mu)->(tau[3],s_dot,z1[3],z2[3]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25;
-  a00=2.3300000000000001e+00;
-  a01=arg[0]? arg[0][2] : 0;
-  a02=cos(a01);
-  a03=arg[3]? arg[3][0] : 0;
-  a04=(a02*a03);
-  a05=sin(a01);
-  a06=arg[3]? arg[3][1] : 0;
-  a07=(a05*a06);
-  a04=(a04+a07);
-  a07=arg[5]? arg[5][0] : 0;
-  a04=(a04*a07);
-  a08=arg[9]? arg[9][0] : 0;
-  a09=arg[11]? arg[11][0] : 0;
-  a08=(a08+a09);
-  a10=arg[0]? arg[0][0] : 0;
-  a11=arg[2]? arg[2][0] : 0;
-  a12=(a10-a11);
-  a13=(a02*a12);
-  a14=arg[0]? arg[0][1] : 0;
-  a15=arg[2]? arg[2][1] : 0;
-  a16=(a14-a15);
-  a17=(a05*a16);
-  a13=(a13+a17);
-  a17=(a08*a13);
-  a04=(a04-a17);
-  a00=(a00*a04);
-  a17=arg[10]? arg[10][0] : 0;
-  a18=arg[1]? arg[1][0] : 0;
-  a04=(a18-a04);
-  a17=(a17*a04);
-  a00=(a00-a17);
-  a17=arg[8]? arg[8][0] : 0;
-  a19=(a02*a17);
-  a20=arg[8]? arg[8][1] : 0;
-  a21=(a05*a20);
-  a19=(a19+a21);
-  a00=(a00-a19);
-  a19=1.3120949999999999e+02;
-  a21=(a02*a03);
-  a22=(a05*a06);
-  a21=(a21+a22);
-  a22=arg[6]? arg[6][0] : 0;
-  a21=(a21*a22);
-  a23=arg[1]? arg[1][2] : 0;
-  a24=(a23*a08);
-  a16=(a02*a16);
-  a12=(a05*a12);
-  a16=(a16-a12);
-  a24=(a24*a16);
-  a18=(a08*a18);
-  a24=(a24+a18);
-  a18=(a23*a05);
-  a18=(a18*a03);
-  a12=(a23*a02);
-  a12=(a12*a06);
-  a18=(a18-a12);
-  a18=(a18*a07);
-  a24=(a24+a18);
-  a21=(a21-a24);
-  a24=(a08*a02);
-  a24=(a24*a03);
-  a08=(a08*a05);
-  a08=(a08*a06);
-  a24=(a24+a08);
-  a08=arg[4]? arg[4][0] : 0;
-  a18=(a02*a08);
-  a12=arg[4]? arg[4][1] : 0;
-  a25=(a05*a12);
-  a18=(a18+a25);
-  a18=(a18*a07);
-  a24=(a24+a18);
-  a18=(a02*a03);
-  a25=(a05*a06);
-  a18=(a18+a25);
-  a25=arg[7]? arg[7][0] : 0;
-  a18=(a18*a25);
-  a24=(a24+a18);
-  a18=arg[12]? arg[12][0] : 0;
-  a10=(a10-a11);
-  a10=(a03*a10);
-  a14=(a14-a15);
-  a14=(a06*a14);
-  a10=(a10+a14);
-  a14=arg[3]? arg[3][2] : 0;
-  a15=arg[2]? arg[2][2] : 0;
-  a11=(a01-a15);
-  a11=(a14*a11);
-  a10=(a10+a11);
-  a18=(a18*a10);
-  a10=casadi_sq(a03);
-  a11=casadi_sq(a06);
-  a10=(a10+a11);
-  a11=casadi_sq(a14);
-  a10=(a10+a11);
-  a10=sqrt(a10);
-  a18=(a18/a10);
-  a18=(a07+a18);
-  a24=(a24*a18);
-  a21=(a21+a24);
-  a19=(a19*a21);
-  a00=(a00+a19);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=4.6699999999999999e+00;
-  a19=(a02*a06);
-  a21=(a05*a03);
-  a19=(a19-a21);
-  a19=(a19*a07);
-  a21=arg[9]? arg[9][1] : 0;
-  a21=(a21+a09);
-  a24=(a21*a16);
-  a19=(a19-a24);
-  a00=(a00*a19);
-  a24=arg[10]? arg[10][1] : 0;
-  a10=arg[1]? arg[1][1] : 0;
-  a19=(a10-a19);
-  a24=(a24*a19);
-  a00=(a00-a24);
-  a20=(a02*a20);
-  a17=(a05*a17);
-  a20=(a20-a17);
-  a00=(a00-a20);
-  a20=1.5662989999999999e+02;
-  a17=(a23*a21);
-  a17=(a17*a13);
-  a10=(a21*a10);
-  a17=(a17-a10);
-  a10=(a23*a02);
-  a10=(a10*a03);
-  a24=(a23*a05);
-  a24=(a24*a06);
-  a10=(a10+a24);
-  a10=(a10*a07);
-  a17=(a17-a10);
-  a10=(a02*a06);
-  a24=(a05*a03);
-  a10=(a10-a24);
-  a10=(a10*a22);
-  a17=(a17+a10);
-  a10=(a21*a02);
-  a10=(a10*a06);
-  a21=(a21*a05);
-  a21=(a21*a03);
-  a10=(a10-a21);
-  a12=(a02*a12);
-  a08=(a05*a08);
-  a12=(a12-a08);
-  a12=(a12*a07);
-  a10=(a10+a12);
-  a02=(a02*a06);
-  a05=(a05*a03);
-  a02=(a02-a05);
-  a02=(a02*a25);
-  a10=(a10+a02);
-  a10=(a10*a18);
-  a17=(a17+a10);
-  a20=(a20*a17);
-  a10=6.3953196000000005e+00;
-  a22=(a14*a22);
-  a02=arg[9]? arg[9][2] : 0;
-  a02=(a02+a09);
-  a09=(a02*a23);
-  a22=(a22-a09);
-  a09=(a02*a14);
-  a05=arg[4]? arg[4][2] : 0;
-  a05=(a05*a07);
-  a09=(a09+a05);
-  a25=(a14*a25);
-  a09=(a09+a25);
-  a09=(a09*a18);
-  a22=(a22+a09);
-  a09=(a10*a22);
-  a20=(a20+a09);
-  a00=(a00+a20);
-  if (res[0]!=0) res[0][1]=a00;
-  a00=1.6799999999999999e-02;
-  a14=(a14*a07);
-  a01=(a01-a15);
-  a02=(a02*a01);
-  a14=(a14-a02);
-  a00=(a00*a14);
-  a02=arg[10]? arg[10][2] : 0;
-  a23=(a23-a14);
-  a02=(a02*a23);
-  a00=(a00-a02);
-  a02=arg[8]? arg[8][2] : 0;
-  a00=(a00-a02);
-  a10=(a10*a17);
-  a17=7.4616570973679998e+01;
-  a17=(a17*a22);
-  a10=(a10+a17);
-  a00=(a00+a10);
-  if (res[0]!=0) res[0][2]=a00;
-  if (res[1]!=0) res[1][0]=a18;
-  if (res[2]!=0) res[2][0]=a13;
-  if (res[2]!=0) res[2][1]=a16;
-  if (res[2]!=0) res[2][2]=a01;
-  if (res[3]!=0) res[3][0]=a04;
-  if (res[3]!=0) res[3][1]=a19;
-  if (res[3]!=0) res[3][2]=a23;
+/* voyage_step_backstepping_law:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(mid[30]) */
+static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121, a122, a123;
+  a000=2.3300000000000001e+00;
+  a001=arg[0]? arg[0][16] : 0;
+  a002=arg[6]? arg[6][0] : 0;
+  a003=(a001<a002);
+  a004=arg[0]? arg[0][8] : 0;
+  a005=cos(a004);
+  a006=floor(a001);
+  a007=arg[5]? arg[5][0] : 0;
+  a006=(a006-a007);
+  a008=0.;
+  a006=casadi_fmax(a006,a008);
+  a009=2.;
+  a002=(a002-a007);
+  a010=1.;
+  a002=(a002-a010);
+  a002=casadi_fmin(a009,a002);
+  a006=casadi_fmin(a006,a002);
+  a002=(a006==a008);
+  a011=arg[4]? arg[4][1] : 0;
+  a011=(a002?a011:0);
+  a012=(!a002);
+  a013=(a006==a010);
+  a014=arg[4]? arg[4][43] : 0;
+  a014=(a013?a014:0);
+  a015=(!a013);
+  a016=arg[4]? arg[4][85] : 0;
+  a016=(a015?a016:0);
+  a014=(a014+a016);
+  a014=(a012?a014:0);
+  a011=(a011+a014);
+  a007=(a007+a006);
+  a001=(a001-a007);
+  a001=casadi_fmax(a001,a008);
+  a001=casadi_fmin(a001,a010);
+  a007=(2.*a001);
+  a006=arg[4]? arg[4][2] : 0;
+  a006=(a002?a006:0);
+  a014=arg[4]? arg[4][44] : 0;
+  a014=(a013?a014:0);
+  a016=arg[4]? arg[4][86] : 0;
+  a016=(a015?a016:0);
+  a014=(a014+a016);
+  a014=(a012?a014:0);
+  a006=(a006+a014);
+  a014=(a007*a006);
+  a014=(a011+a014);
+  a016=3.;
+  a017=casadi_sq(a001);
+  a016=(a016*a017);
+  a018=arg[4]? arg[4][3] : 0;
+  a018=(a002?a018:0);
+  a019=arg[4]? arg[4][45] : 0;
+  a019=(a013?a019:0);
+  a020=arg[4]? arg[4][87] : 0;
+  a020=(a015?a020:0);
+  a019=(a019+a020);
+  a019=(a012?a019:0);
+  a018=(a018+a019);
+  a019=(a016*a018);
+  a014=(a014+a019);
+  a019=4.;
+  a020=(a001*a017);
+  a019=(a019*a020);
+  a021=arg[4]? arg[4][4] : 0;
+  a021=(a002?a021:0);
+  a022=arg[4]? arg[4][46] : 0;
+  a022=(a013?a022:0);
+  a023=arg[4]? arg[4][88] : 0;
+  a023=(a015?a023:0);
+  a022=(a022+a023);
+  a022=(a012?a022:0);
+  a021=(a021+a022);
+  a022=(a019*a021);
+  a014=(a014+a022);
+  a022=5.;
+  a023=casadi_sq(a017);
+  a022=(a022*a023);
+  a024=arg[4]? arg[4][5] : 0;
+  a024=(a002?a024:0);
+  a025=arg[4]? arg[4][47] : 0;
+  a025=(a013?a025:0);
+  a026=arg[4]? arg[4][89] : 0;
+  a026=(a015?a026:0);
+  a025=(a025+a026);
+  a025=(a012?a025:0);
+  a024=(a024+a025);
+  a025=(a022*a024);
+  a014=(a014+a025);
+  a025=6.;
+  a026=(a001*a023);
+  a027=(a025*a026);
+  a028=arg[4]? arg[4][6] : 0;
+  a028=(a002?a028:0);
+  a029=arg[4]? arg[4][48] : 0;
+  a029=(a013?a029:0);
+  a030=arg[4]? arg[4][90] : 0;
+  a030=(a015?a030:0);
+  a029=(a029+a030);
+  a029=(a012?a029:0);
+  a028=(a028+a029);
+  a029=(a027*a028);
+  a014=(a014+a029);
+  a029=7.;
+  a030=casadi_sq(a020);
+  a029=(a029*a030);
+  a031=arg[4]? arg[4][7] : 0;
+  a031=(a002?a031:0);
+  a032=arg[4]? arg[4][49] : 0;
+  a032=(a013?a032:0);
+  a033=arg[4]? arg[4][91] : 0;
+  a033=(a015?a033:0);
+  a032=(a032+a033);
+  a032=(a012?a032:0);
+  a031=(a031+a032);
+  a032=(a029*a031);
+  a014=(a014+a032);
+  a032=(a005*a014);
+  a033=sin(a004);
+  a034=arg[4]? arg[4][9] : 0;
+  a034=(a002?a034:0);
+  a035=arg[4]? arg[4][51] : 0;
+  a035=(a013?a035:0);
+  a036=arg[4]? arg[4][93] : 0;
+  a036=(a015?a036:0);
+  a035=(a035+a036);
+  a035=(a012?a035:0);
+  a034=(a034+a035);
+  a035=arg[4]? arg[4][10] : 0;
+  a035=(a002?a035:0);
+  a036=arg[4]? arg[4][52] : 0;
+  a036=(a013?a036:0);
+  a037=arg[4]? arg[4][94] : 0;
+  a037=(a015?a037:0);
+  a036=(a036+a037);
+  a036=(a012?a036:0);
+  a035=(a035+a036);
+  a007=(a007*a035);
+  a007=(a034+a007);
+  a036=arg[4]? arg[4][11] : 0;
+  a036=(a002?a036:0);
+  a037=arg[4]? arg[4][53] : 0;
+  a037=(a013?a037:0);
+  a038=arg[4]? arg[4][95] : 0;
+  a038=(a015?a038:0);
+  a037=(a037+a038);
+  a037=(a012?a037:0);
+  a036=(a036+a037);
+  a016=(a016*a036);
+  a007=(a007+a016);
+  a016=arg[4]? arg[4][12] : 0;
+  a016=(a002?a016:0);
+  a037=arg[4]? arg[4][54] : 0;
+  a037=(a013?a037:0);
+  a038=arg[4]? arg[4][96] : 0;
+  a038=(a015?a038:0);
+  a037=(a037+a038);
+  a037=(a012?a037:0);
+  a016=(a016+a037);
+  a019=(a019*a016);
+  a007=(a007+a019);
+  a019=arg[4]? arg[4][13] : 0;
+  a019=(a002?a019:0);
+  a037=arg[4]? arg[4][55] : 0;
+  a037=(a013?a037:0);
+  a038=arg[4]? arg[4][97] : 0;
+  a038=(a015?a038:0);
+  a037=(a037+a038);
+  a037=(a012?a037:0);
+  a019=(a019+a037);
+  a022=(a022*a019);
+  a007=(a007+a022);
+  a022=arg[4]? arg[4][14] : 0;
+  a022=(a002?a022:0);
+  a037=arg[4]? arg[4][56] : 0;
+  a037=(a013?a037:0);
+  a038=arg[4]? arg[4][98] : 0;
+  a038=(a015?a038:0);
+  a037=(a037+a038);
+  a037=(a012?a037:0);
+  a022=(a022+a037);
+  a027=(a027*a022);
+  a007=(a007+a027);
+  a027=arg[4]? arg[4][15] : 0;
+  a027=(a002?a027:0);
+  a037=arg[4]? arg[4][57] : 0;
+  a037=(a013?a037:0);
+  a038=arg[4]? arg[4][99] : 0;
+  a038=(a015?a038:0);
+  a037=(a037+a038);
+  a037=(a012?a037:0);
+  a027=(a027+a037);
+  a029=(a029*a027);
+  a007=(a007+a029);
+  a029=(a033*a007);
+  a032=(a032+a029);
+  a029=arg[9]? arg[9][0] : 0;
+  a037=arg[4]? arg[4][17] : 0;
+  a037=(a002?a037:0);
+  a038=arg[4]? arg[4][59] : 0;
+  a038=(a013?a038:0);
+  a039=arg[4]? arg[4][101] : 0;
+  a039=(a015?a039:0);
+  a038=(a038+a039);
+  a038=(a012?a038:0);
+  a037=(a037+a038);
+  a038=(a037<=a001);
+  a039=arg[4]? arg[4][30] : 0;
+  a039=(a002?a039:0);
+  a040=arg[4]? arg[4][72] : 0;
+  a040=(a013?a040:0);
+  a041=arg[4]? arg[4][114] : 0;
+  a041=(a015?a041:0);
+  a040=(a040+a041);
+  a040=(a012?a040:0);
+  a039=(a039+a040);
+  a040=(a001-a037);
+  a037=(a010-a037);
+  a040=(a040/a037);
+  a041=(a010-a040);
+  a042=casadi_sq(a041);
+  a043=(a042*a041);
+  a044=(a043*a041);
+  a045=(a044*a041);
+  a046=(a045*a041);
+  a047=(a046*a041);
+  a048=(a047*a041);
+  a049=(a048*a041);
+  a050=(a049*a041);
+  a051=(a050*a041);
+  a051=(a039*a051);
+  a052=11.;
+  a053=arg[4]? arg[4][31] : 0;
+  a053=(a002?a053:0);
+  a054=arg[4]? arg[4][73] : 0;
+  a054=(a013?a054:0);
+  a055=arg[4]? arg[4][115] : 0;
+  a055=(a015?a055:0);
+  a054=(a054+a055);
+  a054=(a012?a054:0);
+  a053=(a053+a054);
+  a054=(a052*a053);
+  a055=(a040*a050);
+  a054=(a054*a055);
+  a051=(a051+a054);
+  a054=55.;
+  a055=arg[4]? arg[4][32] : 0;
+  a055=(a002?a055:0);
+  a056=arg[4]? arg[4][74] : 0;
+  a056=(a013?a056:0);
+  a057=arg[4]? arg[4][116] : 0;
+  a057=(a015?a057:0);
+  a056=(a056+a057);
+  a056=(a012?a056:0);
+  a055=(a055+a056);
+  a056=(a054*a055);
+  a057=casadi_sq(a040);
+  a058=(a057*a049);
+  a056=(a056*a058);
+  a051=(a051+a056);
+  a056=165.;
+  a058=arg[4]? arg[4][33] : 0;
+  a058=(a002?a058:0);
+  a059=arg[4]? arg[4][75] : 0;
+  a059=(a013?a059:0);
+  a060=arg[4]? arg[4][117] : 0;
+  a060=(a015?a060:0);
+  a059=(a059+a060);
+  a059=(a012?a059:0);
+  a058=(a058+a059);
+  a059=(a056*a058);
+  a060=(a057*a040);
+  a061=(a060*a048);
+  a059=(a059*a061);
+  a051=(a051+a059);
+  a059=330.;
+  a061=arg[4]? arg[4][34] : 0;
+  a061=(a002?a061:0);
+  a062=arg[4]? arg[4][76] : 0;
+  a062=(a013?a062:0);
+  a063=arg[4]? arg[4][118] : 0;
+  a063=(a015?a063:0);
+  a062=(a062+a063);
+  a062=(a012?a062:0);
+  a061=(a061+a062);
+  a062=(a059*a061);
+  a063=(a060*a040);
+  a064=(a063*a047);
+  a062=(a062*a064);
+  a051=(a051+a062);
+  a062=462.;
+  a064=arg[4]? arg[4][35] : 0;
+  a064=(a002?a064:0);
+  a065=arg[4]? arg[4][77] : 0;
+  a065=(a013?a065:0);
+  a066=arg[4]? arg[4][119] : 0;
+  a066=(a015?a066:0);
+  a065=(a065+a066);
+  a065=(a012?a065:0);
+  a064=(a064+a065);
+  a065=(a062*a064);
+  a066=(a063*a040);
+  a067=(a066*a046);
+  a065=(a065*a067);
+  a051=(a051+a065);
+  a065=arg[4]? arg[4][36] : 0;
+  a065=(a002?a065:0);
+  a067=arg[4]? arg[4][78] : 0;
+  a067=(a013?a067:0);
+  a068=arg[4]? arg[4][120] : 0;
+  a068=(a015?a068:0);
+  a067=(a067+a068);
+  a067=(a012?a067:0);
+  a065=(a065+a067);
+  a067=(a062*a065);
+  a068=(a066*a040);
+  a069=(a068*a045);
+  a067=(a067*a069);
+  a051=(a051+a067);
+  a067=arg[4]? arg[4][37] : 0;
+  a067=(a002?a067:0);
+  a069=arg[4]? arg[4][79] : 0;
+  a069=(a013?a069:0);
+  a070=arg[4]? arg[4][121] : 0;
+  a070=(a015?a070:0);
+  a069=(a069+a070);
+  a069=(a012?a069:0);
+  a067=(a067+a069);
+  a069=(a059*a067);
+  a070=(a068*a040);
+  a071=(a070*a044);
+  a069=(a069*a071);
+  a051=(a051+a069);
+  a069=arg[4]? arg[4][38] : 0;
+  a069=(a002?a069:0);
+  a071=arg[4]? arg[4][80] : 0;
+  a071=(a013?a071:0);
+  a072=arg[4]? arg[4][122] : 0;
+  a072=(a015?a072:0);
+  a071=(a071+a072);
+  a071=(a012?a071:0);
+  a069=(a069+a071);
+  a071=(a056*a069);
+  a072=(a070*a040);
+  a073=(a072*a043);
+  a071=(a071*a073);
+  a051=(a051+a071);
+  a071=arg[4]? arg[4][39] : 0;
+  a071=(a002?a071:0);
+  a073=arg[4]? arg[4][81] : 0;
+  a073=(a013?a073:0);
+  a074=arg[4]? arg[4][123] : 0;
+  a074=(a015?a074:0);
+  a073=(a073+a074);
+  a073=(a012?a073:0);
+  a071=(a071+a073);
+  a073=(a054*a071);
+  a074=(a072*a040);
+  a075=(a074*a042);
+  a073=(a073*a075);
+  a051=(a051+a073);
+  a073=arg[4]? arg[4][40] : 0;
+  a073=(a002?a073:0);
+  a075=arg[4]? arg[4][82] : 0;
+  a075=(a013?a075:0);
+  a076=arg[4]? arg[4][124] : 0;
+  a076=(a015?a076:0);
+  a075=(a075+a076);
+  a075=(a012?a075:0);
+  a073=(a073+a075);
+  a075=(a052*a073);
+  a076=(a074*a040);
+  a077=(a076*a041);
+  a075=(a075*a077);
+  a051=(a051+a075);
+  a075=arg[4]? arg[4][41] : 0;
+  a075=(a002?a075:0);
+  a077=arg[4]? arg[4][83] : 0;
+  a077=(a013?a077:0);
+  a078=arg[4]? arg[4][125] : 0;
+  a078=(a015?a078:0);
+  a077=(a077+a078);
+  a077=(a012?a077:0);
+  a075=(a075+a077);
+  a077=(a076*a040);
+  a077=(a075*a077);
+  a051=(a051+a077);
+  a051=(a038?a051:0);
+  a077=(!a038);
+  a078=arg[4]? arg[4][18] : 0;
+  a078=(a002?a078:0);
+  a079=arg[4]? arg[4][60] : 0;
+  a079=(a013?a079:0);
+  a080=arg[4]? arg[4][102] : 0;
+  a080=(a015?a080:0);
+  a079=(a079+a080);
+  a079=(a012?a079:0);
+  a078=(a078+a079);
+  a079=(a010-a001);
+  a080=casadi_sq(a079);
+  a081=(a080*a079);
+  a082=(a081*a079);
+  a083=(a082*a079);
+  a084=(a083*a079);
+  a085=(a084*a079);
+  a086=(a085*a079);
+  a087=(a086*a079);
+  a088=(a087*a079);
+  a089=(a088*a079);
+  a089=(a078*a089);
+  a090=arg[4]? arg[4][19] : 0;
+  a090=(a002?a090:0);
+  a091=arg[4]? arg[4][61] : 0;
+  a091=(a013?a091:0);
+  a092=arg[4]? arg[4][103] : 0;
+  a092=(a015?a092:0);
+  a091=(a091+a092);
+  a091=(a012?a091:0);
+  a090=(a090+a091);
+  a091=(a052*a090);
+  a092=(a001*a088);
+  a091=(a091*a092);
+  a089=(a089+a091);
+  a091=arg[4]? arg[4][20] : 0;
+  a091=(a002?a091:0);
+  a092=arg[4]? arg[4][62] : 0;
+  a092=(a013?a092:0);
+  a093=arg[4]? arg[4][104] : 0;
+  a093=(a015?a093:0);
+  a092=(a092+a093);
+  a092=(a012?a092:0);
+  a091=(a091+a092);
+  a092=(a054*a091);
+  a093=(a017*a087);
+  a092=(a092*a093);
+  a089=(a089+a092);
+  a092=arg[4]? arg[4][21] : 0;
+  a092=(a002?a092:0);
+  a093=arg[4]? arg[4][63] : 0;
+  a093=(a013?a093:0);
+  a094=arg[4]? arg[4][105] : 0;
+  a094=(a015?a094:0);
+  a093=(a093+a094);
+  a093=(a012?a093:0);
+  a092=(a092+a093);
+  a093=(a056*a092);
+  a094=(a017*a001);
+  a095=(a094*a086);
+  a093=(a093*a095);
+  a089=(a089+a093);
+  a093=arg[4]? arg[4][22] : 0;
+  a093=(a002?a093:0);
+  a095=arg[4]? arg[4][64] : 0;
+  a095=(a013?a095:0);
+  a096=arg[4]? arg[4][106] : 0;
+  a096=(a015?a096:0);
+  a095=(a095+a096);
+  a095=(a012?a095:0);
+  a093=(a093+a095);
+  a095=(a059*a093);
+  a096=(a094*a001);
+  a097=(a096*a085);
+  a095=(a095*a097);
+  a089=(a089+a095);
+  a095=arg[4]? arg[4][23] : 0;
+  a095=(a002?a095:0);
+  a097=arg[4]? arg[4][65] : 0;
+  a097=(a013?a097:0);
+  a098=arg[4]? arg[4][107] : 0;
+  a098=(a015?a098:0);
+  a097=(a097+a098);
+  a097=(a012?a097:0);
+  a095=(a095+a097);
+  a097=(a062*a095);
+  a098=(a096*a001);
+  a099=(a098*a084);
+  a097=(a097*a099);
+  a089=(a089+a097);
+  a097=arg[4]? arg[4][24] : 0;
+  a097=(a002?a097:0);
+  a099=arg[4]? arg[4][66] : 0;
+  a099=(a013?a099:0);
+  a100=arg[4]? arg[4][108] : 0;
+  a100=(a015?a100:0);
+  a099=(a099+a100);
+  a099=(a012?a099:0);
+  a097=(a097+a099);
+  a062=(a062*a097);
+  a099=(a098*a001);
+  a100=(a099*a083);
+  a062=(a062*a100);
+  a089=(a089+a062);
+  a062=arg[4]? arg[4][25] : 0;
+  a062=(a002?a062:0);
+  a100=arg[4]? arg[4][67] : 0;
+  a100=(a013?a100:0);
+  a101=arg[4]? arg[4][109] : 0;
+  a101=(a015?a101:0);
+  a100=(a100+a101);
+  a100=(a012?a100:0);
+  a062=(a062+a100);
+  a059=(a059*a062);
+  a100=(a099*a001);
+  a101=(a100*a082);
+  a059=(a059*a101);
+  a089=(a089+a059);
+  a059=arg[4]? arg[4][26] : 0;
+  a059=(a002?a059:0);
+  a101=arg[4]? arg[4][68] : 0;
+  a101=(a013?a101:0);
+  a102=arg[4]? arg[4][110] : 0;
+  a102=(a015?a102:0);
+  a101=(a101+a102);
+  a101=(a012?a101:0);
+  a059=(a059+a101);
+  a056=(a056*a059);
+  a101=(a100*a001);
+  a102=(a101*a081);
+  a056=(a056*a102);
+  a089=(a089+a056);
+  a056=arg[4]? arg[4][27] : 0;
+  a056=(a002?a056:0);
+  a102=arg[4]? arg[4][69] : 0;
+  a102=(a013?a102:0);
+  a103=arg[4]? arg[4][111] : 0;
+  a103=(a015?a103:0);
+  a102=(a102+a103);
+  a102=(a012?a102:0);
+  a056=(a056+a102);
+  a054=(a054*a056);
+  a102=(a101*a001);
+  a103=(a102*a080);
+  a054=(a054*a103);
+  a089=(a089+a054);
+  a054=arg[4]? arg[4][28] : 0;
+  a054=(a002?a054:0);
+  a103=arg[4]? arg[4][70] : 0;
+  a103=(a013?a103:0);
+  a104=arg[4]? arg[4][112] : 0;
+  a104=(a015?a104:0);
+  a103=(a103+a104);
+  a103=(a012?a103:0);
+  a054=(a054+a103);
+  a103=(a052*a054);
+  a104=(a102*a001);
+  a105=(a104*a079);
+  a103=(a103*a105);
+  a089=(a089+a103);
+  a103=arg[4]? arg[4][29] : 0;
+  a103=(a002?a103:0);
+  a105=arg[4]? arg[4][71] : 0;
+  a105=(a013?a105:0);
+  a106=arg[4]? arg[4][113] : 0;
+  a106=(a015?a106:0);
+  a105=(a105+a106);
+  a105=(a012?a105:0);
+  a103=(a103+a105);
+  a105=(a104*a001);
+  a105=(a103*a105);
+  a089=(a089+a105);
+  a089=(a077?a089:0);
+  a051=(a051+a089);
+  a089=(a029*a051);
+  a105=casadi_sq(a014);
+  a106=casadi_sq(a007);
+  a105=(a105+a106);
+  a106=sqrt(a105);
+  a089=(a089/a106);
+  a107=(a032*a089);
+  a107=(a003?a107:0);
+  a108=arg[13]? arg[13][0] : 0;
+  a109=arg[13]? arg[13][6] : 0;
+  a108=(a108+a109);
+  a110=arg[0]? arg[0][6] : 0;
+  a111=arg[4]? arg[4][0] : 0;
+  a111=(a002?a111:0);
+  a112=arg[4]? arg[4][42] : 0;
+  a112=(a013?a112:0);
+  a113=arg[4]? arg[4][84] : 0;
+  a113=(a015?a113:0);
+  a112=(a112+a113);
+  a112=(a012?a112:0);
+  a111=(a111+a112);
+  a112=(a001*a011);
+  a111=(a111+a112);
+  a112=(a017*a006);
+  a111=(a111+a112);
+  a112=(a020*a018);
+  a111=(a111+a112);
+  a112=(a023*a021);
+  a111=(a111+a112);
+  a112=(a026*a024);
+  a111=(a111+a112);
+  a112=(a030*a028);
+  a111=(a111+a112);
+  a112=(a001*a030);
+  a113=(a112*a031);
+  a111=(a111+a113);
+  a110=(a110-a111);
+  a113=(a005*a110);
+  a114=arg[0]? arg[0][7] : 0;
+  a115=arg[4]? arg[4][8] : 0;
+  a115=(a002?a115:0);
+  a116=arg[4]? arg[4][50] : 0;
+  a116=(a013?a116:0);
+  a117=arg[4]? arg[4][92] : 0;
+  a117=(a015?a117:0);
+  a116=(a116+a117);
+  a116=(a012?a116:0);
+  a115=(a115+a116);
+  a116=(a001*a034);
+  a115=(a115+a116);
+  a116=(a017*a035);
+  a115=(a115+a116);
+  a116=(a020*a036);
+  a115=(a115+a116);
+  a116=(a023*a016);
+  a115=(a115+a116);
+  a116=(a026*a019);
+  a115=(a115+a116);
+  a030=(a030*a022);
+  a115=(a115+a030);
+  a112=(a112*a027);
+  a115=(a115+a112);
+  a114=(a114-a115);
+  a112=(a033*a114);
+  a113=(a113+a112);
+  a112=(a108*a113);
+  a107=(a107-a112);
+  a000=(a000*a107);
+  a112=arg[13]? arg[13][3] : 0;
+  a030=arg[0]? arg[0][9] : 0;
+  a107=(a030-a107);
+  a112=(a112*a107);
+  a000=(a000-a112);
+  a112=arg[0]? arg[0][12] : 0;
+  a116=(a005*a112);
+  a117=arg[0]? arg[0][13] : 0;
+  a118=(a033*a117);
+  a116=(a116+a118);
+  a000=(a000-a116);
+  a116=1.3120949999999999e+02;
+  a118=(a108*a005);
+  a118=(a118*a014);
+  a119=(a108*a033);
+  a119=(a119*a007);
+  a118=(a118+a119);
+  a006=(2.*a006);
+  a119=(a025*a001);
+  a120=(a119*a018);
+  a006=(a006+a120);
+  a120=12.;
+  a120=(a120*a017);
+  a121=(a120*a021);
+  a006=(a006+a121);
+  a121=20.;
+  a121=(a121*a020);
+  a122=(a121*a024);
+  a006=(a006+a122);
+  a122=30.;
+  a122=(a122*a023);
+  a123=(a122*a028);
+  a006=(a006+a123);
+  a123=42.;
+  a123=(a123*a026);
+  a026=(a123*a031);
+  a006=(a006+a026);
+  a026=(a005*a006);
+  a035=(2.*a035);
+  a119=(a119*a036);
+  a035=(a035+a119);
+  a120=(a120*a016);
+  a035=(a035+a120);
+  a121=(a121*a019);
+  a035=(a035+a121);
+  a122=(a122*a022);
+  a035=(a035+a122);
+  a123=(a123*a027);
+  a035=(a035+a123);
+  a123=(a033*a035);
+  a026=(a026+a123);
+  a026=(a026*a089);
+  a026=(a003?a026:0);
+  a118=(a118+a026);
+  a039=(a053-a039);
+  a039=(a052*a039);
+  a039=(a039*a050);
+  a050=110.;
+  a053=(a055-a053);
+  a053=(a050*a053);
+  a040=(a040*a049);
+  a053=(a053*a040);
+  a039=(a039+a053);
+  a053=495.;
+  a055=(a058-a055);
+  a055=(a053*a055);
+  a057=(a057*a048);
+  a055=(a055*a057);
+  a039=(a039+a055);
+  a055=1320.;
+  a058=(a061-a058);
+  a058=(a055*a058);
+  a060=(a060*a047);
+  a058=(a058*a060);
+  a039=(a039+a058);
+  a058=2310.;
+  a061=(a064-a061);
+  a061=(a058*a061);
+  a063=(a063*a046);
+  a061=(a061*a063);
+  a039=(a039+a061);
+  a061=2772.;
+  a064=(a065-a064);
+  a064=(a061*a064);
+  a066=(a066*a045);
+  a064=(a064*a066);
+  a039=(a039+a064);
+  a065=(a067-a065);
+  a065=(a058*a065);
+  a068=(a068*a044);
+  a065=(a065*a068);
+  a039=(a039+a065);
+  a067=(a069-a067);
+  a067=(a055*a067);
+  a070=(a070*a043);
+  a067=(a067*a070);
+  a039=(a039+a067);
+  a069=(a071-a069);
+  a069=(a053*a069);
+  a072=(a072*a042);
+  a069=(a069*a072);
+  a039=(a039+a069);
+  a071=(a073-a071);
+  a071=(a050*a071);
+  a074=(a074*a041);
+  a071=(a071*a074);
+  a039=(a039+a071);
+  a075=(a075-a073);
+  a075=(a052*a075);
+  a075=(a075*a076);
+  a039=(a039+a075);
+  a039=(a039/a037);
+  a038=(a038?a039:0);
+  a078=(a090-a078);
+  a078=(a052*a078);
+  a078=(a078*a088);
+  a090=(a091-a090);
+  a090=(a050*a090);
+  a087=(a001*a087);
+  a090=(a090*a087);
+  a078=(a078+a090);
+  a091=(a092-a091);
+  a091=(a053*a091);
+  a086=(a017*a086);
+  a091=(a091*a086);
+  a078=(a078+a091);
+  a092=(a093-a092);
+  a092=(a055*a092);
+  a094=(a094*a085);
+  a092=(a092*a094);
+  a078=(a078+a092);
+  a093=(a095-a093);
+  a093=(a058*a093);
+  a096=(a096*a084);
+  a093=(a093*a096);
+  a078=(a078+a093);
+  a095=(a097-a095);
+  a061=(a061*a095);
+  a098=(a098*a083);
+  a061=(a061*a098);
+  a078=(a078+a061);
+  a097=(a062-a097);
+  a058=(a058*a097);
+  a099=(a099*a082);
+  a058=(a058*a099);
+  a078=(a078+a058);
+  a062=(a059-a062);
+  a055=(a055*a062);
+  a100=(a100*a081);
+  a055=(a055*a100);
+  a078=(a078+a055);
+  a059=(a056-a059);
+  a053=(a053*a059);
+  a101=(a101*a080);
+  a053=(a053*a101);
+  a078=(a078+a053);
+  a056=(a054-a056);
+  a050=(a050*a056);
+  a102=(a102*a079);
+  a050=(a050*a102);
+  a078=(a078+a050);
+  a103=(a103-a054);
+  a052=(a052*a103);
+  a052=(a052*a104);
+  a078=(a078+a052);
+  a077=(a077?a078:0);
+  a038=(a038+a077);
+  a038=(a038/a106);
+  a077=(a014*a006);
+  a078=(a007*a035);
+  a077=(a077+a078);
+  a051=(a051*a077);
+  a106=(a106*a105);
+  a051=(a051/a106);
+  a038=(a038-a051);
+  a029=(a029*a038);
+  a032=(a032*a029);
+  a032=(a003?a032:0);
+  a118=(a118+a032);
+  a032=(a003?a089:0);
+  a038=arg[13]? arg[13][7] : 0;
+  a051=(a014*a110);
+  a106=(a007*a114);
+  a051=(a051+a106);
+  a106=(a014*a035);
+  a078=(a006*a007);
+  a106=(a106-a078);
+  a078=(a106/a105);
+  a052=arg[4]? arg[4][16] : 0;
+  a002=(a002?a052:0);
+  a052=arg[4]? arg[4][58] : 0;
+  a013=(a013?a052:0);
+  a052=arg[4]? arg[4][100] : 0;
+  a015=(a015?a052:0);
+  a013=(a013+a015);
+  a012=(a012?a013:0);
+  a002=(a002+a012);
+  a012=(a011*a007);
+  a013=(a034*a014);
+  a012=(a012-a013);
+  a011=(a011*a014);
+  a034=(a034*a007);
+  a011=(a011+a034);
+  a012=atan2(a012,a011);
+  a002=(a002+a012);
+  a004=(a004-a002);
+  a012=(a078*a004);
+  a051=(a051+a012);
+  a038=(a038*a051);
+  a038=(a003?a038:0);
+  a051=casadi_sq(a078);
+  a051=(a105+a051);
+  a051=sqrt(a051);
+  a038=(a038/a051);
+  a038=(a032+a038);
+  a118=(a118*a038);
+  a051=arg[0]? arg[0][11] : 0;
+  a012=(a051*a108);
+  a114=(a005*a114);
+  a110=(a033*a110);
+  a114=(a114-a110);
+  a012=(a012*a114);
+  a108=(a108*a030);
+  a012=(a012+a108);
+  a108=(a051*a033);
+  a030=(a108*a014);
+  a110=(a051*a005);
+  a011=(a110*a007);
+  a030=(a030-a011);
+  a030=(a030*a089);
+  a030=(a003?a030:0);
+  a012=(a012+a030);
+  a118=(a118-a012);
+  a116=(a116*a118);
+  a000=(a000+a116);
+  if (res[0]!=0) res[0][0]=a000;
+  a116=4.6699999999999999e+00;
+  a118=(a005*a007);
+  a012=(a033*a014);
+  a118=(a118-a012);
+  a012=(a118*a089);
+  a012=(a003?a012:0);
+  a030=arg[13]? arg[13][1] : 0;
+  a030=(a030+a109);
+  a011=(a030*a114);
+  a012=(a012-a011);
+  a116=(a116*a012);
+  a011=arg[13]? arg[13][4] : 0;
+  a034=arg[0]? arg[0][10] : 0;
+  a012=(a034-a012);
+  a011=(a011*a012);
+  a116=(a116-a011);
+  a117=(a005*a117);
+  a112=(a033*a112);
+  a117=(a117-a112);
+  a116=(a116-a117);
+  a117=1.5662989999999999e+02;
+  a112=(a051*a030);
+  a112=(a112*a113);
+  a034=(a030*a034);
+  a112=(a112-a034);
+  a110=(a110*a014);
+  a108=(a108*a007);
+  a110=(a110+a108);
+  a110=(a110*a089);
+  a110=(a003?a110:0);
+  a112=(a112-a110);
+  a110=(a030*a005);
+  a110=(a110*a007);
+  a030=(a030*a033);
+  a030=(a030*a014);
+  a110=(a110-a030);
+  a005=(a005*a035);
+  a033=(a033*a006);
+  a005=(a005-a033);
+  a005=(a005*a089);
+  a005=(a003?a005:0);
+  a110=(a110+a005);
+  a118=(a118*a029);
+  a118=(a003?a118:0);
+  a110=(a110+a118);
+  a110=(a110*a038);
+  a112=(a112+a110);
+  a117=(a117*a112);
+  a110=6.3953196000000005e+00;
+  a118=arg[13]? arg[13][2] : 0;
+  a118=(a118+a109);
+  a109=(a118*a078);
+  a036=(a025*a036);
+  a005=24.;
+  a005=(a005*a001);
+  a016=(a005*a016);
+  a036=(a036+a016);
+  a016=60.;
+  a016=(a016*a017);
+  a019=(a016*a019);
+  a036=(a036+a019);
+  a019=120.;
+  a019=(a019*a020);
+  a022=(a019*a022);
+  a036=(a036+a022);
+  a022=210.;
+  a022=(a022*a023);
+  a027=(a022*a027);
+  a036=(a036+a027);
+  a014=(a014*a036);
+  a025=(a025*a018);
+  a005=(a005*a021);
+  a025=(a025+a005);
+  a016=(a016*a024);
+  a025=(a025+a016);
+  a019=(a019*a028);
+  a025=(a025+a019);
+  a022=(a022*a031);
+  a025=(a025+a022);
+  a025=(a025*a007);
+  a014=(a014-a025);
+  a014=(a014/a105);
+  a106=(2.*a106);
+  a106=(a106*a077);
+  a105=casadi_sq(a105);
+  a106=(a106/a105);
+  a014=(a014-a106);
+  a014=(a014*a089);
+  a014=(a003?a014:0);
+  a109=(a109+a014);
+  a029=(a078*a029);
+  a029=(a003?a029:0);
+  a109=(a109+a029);
+  a109=(a109*a038);
+  a029=(a118*a051);
+  a109=(a109-a029);
+  a029=(a110*a109);
+  a117=(a117+a029);
+  a116=(a116+a117);
+  if (res[0]!=0) res[0][1]=a116;
+  a117=1.6799999999999999e-02;
+  a078=(a078*a089);
+  a078=(a003?a078:0);
+  a118=(a118*a004);
+  a078=(a078-a118);
+  a117=(a117*a078);
+  a118=arg[13]? arg[13][5] : 0;
+  a051=(a051-a078);
+  a118=(a118*a051);
+  a117=(a117-a118);
+  a118=arg[0]? arg[0][14] : 0;
+  a117=(a117-a118);
+  a110=(a110*a112);
+  a112=7.4616570973679998e+01;
+  a112=(a112*a109);
+  a110=(a110+a112);
+  a117=(a117+a110);
+  if (res[0]!=0) res[0][2]=a117;
+  a003=(a003?a038:0);
+  if (res[0]!=0) res[0][3]=a003;
+  if (res[0]!=0) res[0][4]=a008;
+  if (res[0]!=0) res[0][5]=a008;
+  if (res[0]!=0) res[0][6]=a008;
+  if (res[0]!=0) res[0][7]=a113;
+  if (res[0]!=0) res[0][8]=a114;
+  if (res[0]!=0) res[0][9]=a004;
+  if (res[0]!=0) res[0][10]=a107;
+  if (res[0]!=0) res[0][11]=a012;
+  if (res[0]!=0) res[0][12]=a051;
+  if (res[0]!=0) res[0][13]=a111;
+  if (res[0]!=0) res[0][14]=a115;
+  if (res[0]!=0) res[0][15]=a002;
+  if (res[0]!=0) res[0][16]=a032;
+  a032=9.0909090909090912e-02;
+  a002=arg[3]? arg[3][0] : 0;
+  a115=(a032*a002);
+  a111=arg[0]? arg[0][20] : 0;
+  a051=1.5000000000000000e+00;
+  a111=(a111/a051);
+  a111=(a115*a111);
+  a012=arg[3]? arg[3][1] : 0;
+  a107=(a002+a012);
+  a004=arg[3]? arg[3][2] : 0;
+  a107=(a107+a004);
+  a114=arg[3]? arg[3][3] : 0;
+  a107=(a107+a114);
+  a113=arg[3]? arg[3][4] : 0;
+  a107=(a107+a113);
+  a003=arg[3]? arg[3][5] : 0;
+  a107=(a107+a003);
+  a038=9.9999999999999998e-13;
+  a110=(a107+a038);
+  a112=8.4096019422413781e-01;
+  a112=(a112*a002);
+  a109=8.9244400555539734e-03;
+  a118=(a109*a012);
+  a112=(a112+a118);
+  a118=6.4396352054733574e-01;
+  a078=(a118*a012);
+  a112=(a112+a078);
+  a109=(a109*a004);
+  a112=(a112+a109);
+  a118=(a118*a004);
+  a112=(a112+a118);
+  a112=(a112+a114);
+  a118=1.9934219353708860e-02;
+  a109=(a118*a113);
+  a112=(a112+a109);
+  a109=7.2448693615387705e-01;
+  a078=(a109*a113);
+  a112=(a112+a078);
+  a118=(a118*a003);
+  a112=(a112+a118);
+  a109=(a109*a003);
+  a112=(a112+a109);
+  a038=(a112+a038);
+  a038=(a110*a038);
+  a109=9.1703881827550671e-01;
+  a118=(a109*a002);
+  a078=8.0247337684644449e-01;
+  a089=(a078*a012);
+  a118=(a118+a089);
+  a089=(a078*a004);
+  a118=(a118+a089);
+  a118=(a118-a114);
+  a089=-8.5116798351082090e-01;
+  a029=(a089*a113);
+  a118=(a118+a029);
+  a029=(a089*a003);
+  a118=(a118+a029);
+  a029=casadi_sq(a118);
+  a014=(a038-a029);
+  a106=(a110*a014);
+  a105=-9.4469254551700438e-02;
+  a077=(a105*a012);
+  a025=9.4469254551700438e-02;
+  a007=(a025*a004);
+  a077=(a077+a007);
+  a007=1.4118859498454137e-01;
+  a022=(a007*a113);
+  a077=(a077+a022);
+  a022=-1.4118859498454137e-01;
+  a031=(a022*a003);
+  a077=(a077+a031);
+  a031=(a110*a077);
+  a019=(a077*a031);
+  a106=(a106-a019);
+  a014=(a014/a106);
+  a000=(a000/a051);
+  a019=(a032*a012);
+  a028=arg[0]? arg[0][22] : 0;
+  a028=(a028/a051);
+  a028=(a019*a028);
+  a016=(a111+a028);
+  a024=(a032*a004);
+  a005=arg[0]? arg[0][24] : 0;
+  a005=(a005/a051);
+  a005=(a024*a005);
+  a016=(a016+a005);
+  a021=(a032*a114);
+  a018=arg[0]? arg[0][26] : 0;
+  a018=(a018/a051);
+  a018=(a021*a018);
+  a016=(a016+a018);
+  a036=(a032*a113);
+  a027=arg[0]? arg[0][28] : 0;
+  a027=(a027/a051);
+  a027=(a036*a027);
+  a016=(a016+a027);
+  a032=(a032*a003);
+  a023=arg[0]? arg[0][30] : 0;
+  a023=(a023/a051);
+  a023=(a032*a023);
+  a016=(a016+a023);
+  a016=(a000-a016);
+  a014=(a014*a016);
+  a020=(a077*a118);
+  a020=(a020/a106);
+  a116=(a116/a051);
+  a017=arg[0]? arg[0][21] : 0;
+  a017=(a017/a051);
+  a115=(a115*a017);
+  a017=arg[0]? arg[0][23] : 0;
+  a017=(a017/a051);
+  a019=(a019*a017);
+  a017=(a115+a019);
+  a001=arg[0]? arg[0][25] : 0;
+  a001=(a001/a051);
+  a024=(a024*a001);
+  a017=(a017+a024);
+  a001=arg[0]? arg[0][27] : 0;
+  a001=(a001/a051);
+  a021=(a021*a001);
+  a017=(a017+a021);
+  a001=arg[0]? arg[0][29] : 0;
+  a001=(a001/a051);
+  a036=(a036*a001);
+  a017=(a017+a036);
+  a001=arg[0]? arg[0][31] : 0;
+  a001=(a001/a051);
+  a032=(a032*a001);
+  a017=(a017+a032);
+  a017=(a116-a017);
+  a020=(a020*a017);
+  a014=(a014+a020);
+  a020=(a077*a110);
+  a020=(a020/a106);
+  a001=1.7466000000000002e+00;
+  a117=(a117/a001);
+  a001=(a109*a115);
+  a051=(a105*a028);
+  a001=(a001+a051);
+  a051=(a078*a019);
+  a001=(a001+a051);
+  a051=(a025*a005);
+  a001=(a001+a051);
+  a051=(a078*a024);
+  a001=(a001+a051);
+  a001=(a001-a021);
+  a051=(a007*a027);
+  a001=(a001+a051);
+  a051=(a089*a036);
+  a001=(a001+a051);
+  a051=(a022*a023);
+  a001=(a001+a051);
+  a051=(a089*a032);
+  a001=(a001+a051);
+  a001=(a117-a001);
+  a020=(a020*a001);
+  a014=(a014-a020);
+  a020=(a002*a014);
+  a111=(a111+a020);
+  if (res[0]!=0) res[0][17]=a111;
+  a020=(a118*a077);
+  a020=(a020/a106);
+  a020=(a020*a016);
+  a051=casadi_sq(a077);
+  a038=(a038-a051);
+  a038=(a038/a106);
+  a038=(a038*a017);
+  a020=(a020+a038);
+  a118=(a110*a118);
+  a118=(a118/a106);
+  a038=(a118*a001);
+  a020=(a020-a038);
+  a110=casadi_sq(a110);
+  a110=(a110/a106);
+  a110=(a110*a001);
+  a031=(a031/a106);
+  a031=(a031*a016);
+  a118=(a118*a017);
+  a031=(a031+a118);
+  a110=(a110-a031);
+  a109=(a109*a110);
+  a109=(a020+a109);
+  a002=(a002*a109);
+  a115=(a115+a002);
+  if (res[0]!=0) res[0][18]=a115;
+  a105=(a105*a110);
+  a105=(a014+a105);
+  a105=(a012*a105);
+  a028=(a028+a105);
+  if (res[0]!=0) res[0][19]=a028;
+  a078=(a078*a110);
+  a078=(a020+a078);
+  a012=(a012*a078);
+  a019=(a019+a012);
+  if (res[0]!=0) res[0][20]=a019;
+  a025=(a025*a110);
+  a025=(a014+a025);
+  a025=(a004*a025);
+  a005=(a005+a025);
+  if (res[0]!=0) res[0][21]=a005;
+  a004=(a004*a078);
+  a024=(a024+a004);
+  if (res[0]!=0) res[0][22]=a024;
+  a004=(a114*a014);
+  a018=(a018+a004);
+  if (res[0]!=0) res[0][23]=a018;
+  a004=(a020-a110);
+  a114=(a114*a004);
+  a021=(a021+a114);
+  if (res[0]!=0) res[0][24]=a021;
+  a007=(a007*a110);
+  a007=(a014+a007);
+  a007=(a113*a007);
+  a027=(a027+a007);
+  if (res[0]!=0) res[0][25]=a027;
+  a089=(a089*a110);
+  a089=(a020+a089);
+  a113=(a113*a089);
+  a036=(a036+a113);
+  if (res[0]!=0) res[0][26]=a036;
+  a022=(a022*a110);
+  a022=(a014+a022);
+  a022=(a003*a022);
+  a023=(a023+a022);
+  if (res[0]!=0) res[0][27]=a023;
+  a003=(a003*a089);
+  a032=(a032+a003);
+  if (res[0]!=0) res[0][28]=a032;
+  a003=1.0000000000000001e-09;
+  a112=(a107*a112);
+  a112=(a112-a029);
+  a112=(a107*a112);
+  a107=(a107*a077);
+  a077=(a077*a107);
+  a112=(a112-a077);
+  a003=(a003<a112);
+  a112=1000.;
+  a077=casadi_fabs(a000);
+  a107=casadi_fabs(a116);
+  a077=casadi_fmax(a077,a107);
+  a107=casadi_fabs(a117);
+  a077=casadi_fmax(a077,a107);
+  a107=1.0000000000000000e-300;
+  a029=casadi_fmax(a077,a107);
+  a000=(a000/a029);
+  a089=casadi_sq(a000);
+  a116=(a116/a029);
+  a022=casadi_sq(a116);
+  a089=(a089+a022);
+  a117=(a117/a029);
+  a029=casadi_sq(a117);
+  a089=(a089+a029);
+  a089=sqrt(a089);
+  a029=(a077*a089);
+  a022=1.0000000000000000e+20;
+  a029=casadi_fmin(a029,a022);
+  a112=(a112-a029);
+  a077=(a008<a077);
+  a029=-2.2000000000000002e+00;
+  a014=(a029*a014);
+  a089=casadi_fmax(a089,a107);
+  a000=(a000/a089);
+  a014=(a014*a000);
+  a020=(a029*a020);
+  a116=(a116/a089);
+  a020=(a020*a116);
+  a014=(a014+a020);
+  a029=(a029*a110);
+  a117=(a117/a089);
+  a029=(a029*a117);
+  a014=(a014+a029);
+  a077=(a077?a014:0);
+  a112=(a112+a077);
+  a008=(a008<=a112);
+  a003=(a003&&a008);
+  a111=casadi_sq(a111);
+  a115=casadi_sq(a115);
+  a111=(a111+a115);
+  a028=casadi_sq(a028);
+  a019=casadi_sq(a019);
+  a028=(a028+a019);
+  a111=casadi_fmax(a111,a028);
+  a005=casadi_sq(a005);
+  a024=casadi_sq(a024);
+  a005=(a005+a024);
+  a111=casadi_fmax(a111,a005);
+  a018=casadi_sq(a018);
+  a021=casadi_sq(a021);
+  a018=(a018+a021);
+  a111=casadi_fmax(a111,a018);
+  a027=casadi_sq(a027);
+  a036=casadi_sq(a036);
+  a027=(a027+a036);
+  a111=casadi_fmax(a111,a027);
+  a023=casadi_sq(a023);
+  a032=casadi_sq(a032);
+  a023=(a023+a032);
+  a111=casadi_fmax(a111,a023);
+  a023=9.9939772610379085e-01;
+  a023=(a111<=a023);
+  a009=(a023?a009:0);
+  a023=(!a023);
+  a032=1.0000000020000002e+00;
+  a032=(a032<a111);
+  a032=(!a032);
+  a032=(a032?a010:0);
+  a023=(a023?a032:0);
+  a009=(a009+a023);
+  a003=(a003?a009:0);
+  if (res[0]!=0) res[0][29]=a003;
   return 0;
 }
 
 /* allocation_qpsol_window:(h[13x13,13nz],g[13],a[22x13],lba[22],uba[22],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[22],q[],p[])->(x[13],cost,lam_a[22],lam_x[13]) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f10_mem[mem];
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f5_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2861,59 +2656,59 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f10_alloc_mem(void) {
-  return casadi_f10_mem_counter++;
+int casadi_f5_alloc_mem(void) {
+  return casadi_f5_mem_counter++;
 }
 
-int casadi_f10_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f10_mem[mem]);
+int casadi_f5_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f5_mem[mem]);
   return 0;
 }
 
-void casadi_f10_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f10_mem[mem]);
+void casadi_f5_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f5_mem[mem]);
 }
 
-int casadi_f10_checkout(void) {
+int casadi_f5_checkout(void) {
   int mid;
-  if (casadi_f10_unused_stack_counter>=0) {
-    return casadi_f10_unused_stack[casadi_f10_unused_stack_counter--];
+  if (casadi_f5_unused_stack_counter>=0) {
+    return casadi_f5_unused_stack[casadi_f5_unused_stack_counter--];
   } else {
-    if (casadi_f10_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f5_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f10_alloc_mem();
+    mid = casadi_f5_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f10_init_mem(mid)) {
+    if (casadi_f5_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f10_release(int mem) {
-  casadi_f10_unused_stack[++casadi_f10_unused_stack_counter] = mem;
+void casadi_f5_release(int mem) {
+  casadi_f5_unused_stack[++casadi_f5_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f10_incref(void) {
-  casadi_f10_ref_counter++;
+void casadi_f5_incref(void) {
+  casadi_f5_ref_counter++;
 }
 
-void casadi_f10_decref(void) {
-  casadi_f10_ref_counter--;
-  if (casadi_f10_ref_counter==0) {
-    while (casadi_f10_mem_counter>0) {
-      casadi_f10_free_mem(--casadi_f10_mem_counter);
+void casadi_f5_decref(void) {
+  casadi_f5_ref_counter--;
+  if (casadi_f5_ref_counter==0) {
+    while (casadi_f5_mem_counter>0) {
+      casadi_f5_free_mem(--casadi_f5_mem_counter);
     }
   }
 }
 
 /* allocation_qpsol:(h[13x13,13nz],g[13],a[772x13,1562nz],lba[772],uba[772],lbx[13],ubx[13],x0[13],lam_x0[13],lam_a0[772],q[],p[])->(x[13],cost,lam_a[772],lam_x[13]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  struct casadi_daqp_data* d=&casadi_f19_mem[mem];
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  struct casadi_daqp_data* d=&casadi_f14_mem[mem];
   struct casadi_daqp_prob p;
   struct casadi_qp_data d_qp;
   struct casadi_qp_prob p_qp;
@@ -2952,58 +2747,58 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-int casadi_f19_alloc_mem(void) {
-  return casadi_f19_mem_counter++;
+int casadi_f14_alloc_mem(void) {
+  return casadi_f14_mem_counter++;
 }
 
-int casadi_f19_init_mem(int mem) {
-  casadi_daqp_init_mem(&casadi_f19_mem[mem]);
+int casadi_f14_init_mem(int mem) {
+  casadi_daqp_init_mem(&casadi_f14_mem[mem]);
   return 0;
 }
 
-void casadi_f19_free_mem(int mem) {
-  casadi_daqp_free_mem(&casadi_f19_mem[mem]);
+void casadi_f14_free_mem(int mem) {
+  casadi_daqp_free_mem(&casadi_f14_mem[mem]);
 }
 
-int casadi_f19_checkout(void) {
+int casadi_f14_checkout(void) {
   int mid;
-  if (casadi_f19_unused_stack_counter>=0) {
-    return casadi_f19_unused_stack[casadi_f19_unused_stack_counter--];
+  if (casadi_f14_unused_stack_counter>=0) {
+    return casadi_f14_unused_stack[casadi_f14_unused_stack_counter--];
   } else {
-    if (casadi_f19_mem_counter==CASADI_MAX_NUM_THREADS) {
+    if (casadi_f14_mem_counter==CASADI_MAX_NUM_THREADS) {
       return -1;
     }
-    mid = casadi_f19_alloc_mem();
+    mid = casadi_f14_alloc_mem();
     if (mid<0) {
       return -1;
     }
-    if (casadi_f19_init_mem(mid)) {
+    if (casadi_f14_init_mem(mid)) {
       return -1;
     }
     return mid;
   }
 }
 
-void casadi_f19_release(int mem) {
-  casadi_f19_unused_stack[++casadi_f19_unused_stack_counter] = mem;
+void casadi_f14_release(int mem) {
+  casadi_f14_unused_stack[++casadi_f14_unused_stack_counter] = mem;
   return;
 }
 
-void casadi_f19_incref(void) {
-  casadi_f19_ref_counter++;
+void casadi_f14_incref(void) {
+  casadi_f14_ref_counter++;
 }
 
-void casadi_f19_decref(void) {
-  casadi_f19_ref_counter--;
-  if (casadi_f19_ref_counter==0) {
-    while (casadi_f19_mem_counter>0) {
-      casadi_f19_free_mem(--casadi_f19_mem_counter);
+void casadi_f14_decref(void) {
+  casadi_f14_ref_counter--;
+  if (casadi_f14_ref_counter==0) {
+    while (casadi_f14_mem_counter>0) {
+      casadi_f14_free_mem(--casadi_f14_mem_counter);
     }
   }
 }
 
 /* allocation_full_qp:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, w01, *w02=w+12560, *w03=w+12566, *w04=w+12578, *w06=w+12590, *w07=w+12603, *w08=w+14165, *w09=w+14168, w10, w11;
   casadi_real w12, *w14=w+14171, *w15=w+14299, *w16=w+15067, *w17=w+15839, *w18=w+15852, *w19=w+15865, *w20=w+15878, *w21=w+15891, *w23=w+16663;
@@ -3148,26 +2943,26 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f19_checkout();
+  mid = casadi_f14_checkout();
   if (mid<0) return 1;
-  flag = casadi_f19(arg1, res1, iw, w, mid);
-  casadi_f19_release(mid);
+  flag = casadi_f14(arg1, res1, iw, w, mid);
+  casadi_f14_release(mid);
   if (flag) return 1;
   /* #51: output[0][0] = @23 */
   casadi_copy(w23, 13, res[0]);
   return 0;
 }
 
-void casadi_f18_incref(void) {
-  casadi_f19_incref();
+void casadi_f13_incref(void) {
+  casadi_f14_incref();
 }
 
-void casadi_f18_decref(void) {
-  casadi_f19_decref();
+void casadi_f13_decref(void) {
+  casadi_f14_decref();
 }
 
 /* allocation_keep_window:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   const casadi_real *wr0;
   /* #0: @0 = input[3][0] */
   wr0 = arg[3] ? arg[3] : casadi_zeros;
@@ -3177,25 +2972,25 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* allocation_window4_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f13(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f17_incref(void) {
-  casadi_f18_incref();
+void casadi_f12_incref(void) {
+  casadi_f13_incref();
 }
 
-void casadi_f17_decref(void) {
-  casadi_f18_decref();
+void casadi_f12_decref(void) {
+  casadi_f13_decref();
 }
 
 /* allocation_window4:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+17477, *w02=w+17480, w03, *w04=w+17493, *w05=w+17499, *w06=w+17511, *w08=w+17523, *w10=w+17536, *w11=w+17539, *w12=w+17542;
   casadi_real w13, w14, w15, *w16=w+17545, *w17=w+17584, w18, w19, *w20=w+17623, w21, w22, *w23=w+17636, *w24=w+17647;
@@ -3978,10 +3773,10 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f10_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f10(arg1, res1, iw, w, mid);
-  casadi_f10_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -4083,42 +3878,42 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f12(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f16_incref(void) {
-  casadi_f10_incref();
-  casadi_f17_incref();
+void casadi_f11_incref(void) {
+  casadi_f5_incref();
+  casadi_f12_incref();
 }
 
-void casadi_f16_decref(void) {
-  casadi_f10_decref();
-  casadi_f17_decref();
+void casadi_f11_decref(void) {
+  casadi_f5_decref();
+  casadi_f12_decref();
 }
 
 /* allocation_window3_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f11(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f15_incref(void) {
-  casadi_f16_incref();
+void casadi_f10_incref(void) {
+  casadi_f11_incref();
 }
 
-void casadi_f15_decref(void) {
-  casadi_f16_decref();
+void casadi_f10_decref(void) {
+  casadi_f11_decref();
 }
 
 /* allocation_window3:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+18707, *w02=w+18710, w03, *w04=w+18723, *w05=w+18729, *w06=w+18741, *w08=w+18753, *w10=w+18766, *w11=w+18769, *w12=w+18772;
   casadi_real w13, w14, w15, *w16=w+18775, *w17=w+18814, w18, w19, *w20=w+18853, w21, w22, *w23=w+18866, *w24=w+18877;
@@ -4901,10 +4696,10 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f10_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f10(arg1, res1, iw, w, mid);
-  casadi_f10_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -5006,42 +4801,42 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f10(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f14_incref(void) {
+void casadi_f9_incref(void) {
+  casadi_f5_incref();
   casadi_f10_incref();
-  casadi_f15_incref();
 }
 
-void casadi_f14_decref(void) {
+void casadi_f9_decref(void) {
+  casadi_f5_decref();
   casadi_f10_decref();
-  casadi_f15_decref();
 }
 
 /* allocation_window2_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f14(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f9(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f13_incref(void) {
-  casadi_f14_incref();
+void casadi_f8_incref(void) {
+  casadi_f9_incref();
 }
 
-void casadi_f13_decref(void) {
-  casadi_f14_decref();
+void casadi_f8_decref(void) {
+  casadi_f9_decref();
 }
 
 /* allocation_window2:(i0[3],i1[12],i2[6],i3[13])->(o0[13]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real **res1=res+1, *rr, *w00=w+19937, *w02=w+19940, w03, *w04=w+19953, *w05=w+19959, *w06=w+19971, *w08=w+19983, *w10=w+19996, *w11=w+19999, *w12=w+20002;
   casadi_real w13, w14, w15, *w16=w+20005, *w17=w+20044, w18, w19, *w20=w+20083, w21, w22, *w23=w+20096, *w24=w+20107;
@@ -5824,10 +5619,10 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f10_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f10(arg1, res1, iw, w, mid);
-  casadi_f10_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #329: @5 = @29[:12] */
   for (rr=w05, cs=w29+0; cs!=w29+12; cs+=1) *rr++ = *cs;
@@ -5929,42 +5724,42 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[3]=w04;
   arg1[4]=w29;
   res1[0]=w02;
-  if (casadi_f13(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f8(arg1, res1, iw, w, 0)) return 1;
   /* #377: output[0][0] = @2 */
   casadi_copy(w02, 13, res[0]);
   return 0;
 }
 
-void casadi_f12_incref(void) {
-  casadi_f10_incref();
-  casadi_f13_incref();
+void casadi_f7_incref(void) {
+  casadi_f5_incref();
+  casadi_f8_incref();
 }
 
-void casadi_f12_decref(void) {
-  casadi_f10_decref();
-  casadi_f13_decref();
+void casadi_f7_decref(void) {
+  casadi_f5_decref();
+  casadi_f8_decref();
 }
 
 /* allocation_window1_or_more:(i0,i1[3],i2[12],i3[6],i4[13])->(o0[13]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f20(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f15(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f12(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f7(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f11_incref(void) {
-  casadi_f12_incref();
+void casadi_f6_incref(void) {
+  casadi_f7_incref();
 }
 
-void casadi_f11_decref(void) {
-  casadi_f12_decref();
+void casadi_f6_decref(void) {
+  casadi_f7_decref();
 }
 
-/* allocation_tier12:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_tier12:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i, j;
   casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+1, *rr, *w00=w+21167, *w02=w+21170, *w04=w+21173, w05, *w06=w+21186, *w07=w+21192;
   casadi_real *w08=w+21204, *w09=w+21216, *w10=w+21228, *w12=w+21241, *w13=w+21244, *w14=w+21247, w15, w16, w17, *w18=w+21250, *w19=w+21253, *w20=w+21256;
@@ -5973,7 +5768,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real *w46=w+21543, *w47=w+21550, *w48=w+21563, *w49=w+21576, *w50=w+21589, *w51=w+21594, *w52=w+21607, *w53=w+21620, *w54=w+21633, *w55=w+21641, *w56=w+21654, *w57=w+21667;
   casadi_real *w58=w+21680, *w59=w+21690, *w60=w+21703, *w61=w+21716, *w62=w+21729, *w63=w+21742, *w64=w+22028, *w66=w+22314, *w67=w+22332, *w68=w+22354, *w70=w+22376, *w71=w+22382;
   casadi_real w72, w73, *w74=w+22396;
-  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr07, *wr09, *wr11, *wr30, *wr31;
+  const casadi_real **arg1=arg+4, *cr, *cs, *ss, *wr01, *wr03, *wr04, *wr07, *wr09, *wr11, *wr30, *wr31;
   const casadi_real *wr33, *wr34, *wr65;
   int flag, mid;
   /* #0: @0 = zeros(3x1) */
@@ -6883,10 +6678,10 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[1]=0;
   res1[2]=0;
   res1[3]=0;
-  mid = casadi_f10_checkout();
+  mid = casadi_f5_checkout();
   if (mid<0) return 1;
-  flag = casadi_f10(arg1, res1, iw, w, mid);
-  casadi_f10_release(mid);
+  flag = casadi_f5(arg1, res1, iw, w, mid);
+  casadi_f5_release(mid);
   if (flag) return 1;
   /* #372: @7 = @43[:12] */
   for (rr=w07, cs=w43+0; cs!=w43+12; cs+=1) *rr++ = *cs;
@@ -6988,7 +6783,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[3]=w06;
   arg1[4]=w43;
   res1[0]=w04;
-  if (casadi_f11(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
   /* #420: @9 = @4[:12] */
   for (rr=w09, cs=w04+0; cs!=w04+12; cs+=1) *rr++ = *cs;
   /* #421: @0 = mac(@1,@9,@0) */
@@ -7350,2481 +7145,1856 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-void casadi_f9_incref(void) {
-  casadi_f10_incref();
-  casadi_f11_incref();
+void casadi_f4_incref(void) {
+  casadi_f5_incref();
+  casadi_f6_incref();
 }
 
-void casadi_f9_decref(void) {
-  casadi_f10_decref();
-  casadi_f11_decref();
+void casadi_f4_decref(void) {
+  casadi_f5_decref();
+  casadi_f6_decref();
 }
 
-/* allocation_closed_form:(i0[3],i1[12],i2[6])->(o0[14]) */
-static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, *rr, w00, *w01=w+21, *w02=w+27, *w03=w+39, *w04=w+51, *w06=w+63, *w07=w+66;
-  casadi_real *w08=w+75, *w09=w+84, *w10=w+93, *w12=w+129, *w13=w+141, *w14=w+144;
-  const casadi_real *cr, *cs, *ss, *wr04, *wr05, *wr07, *wr08, *wr10, *wr11;
-  /* #0: @0 = 0.0909091 */
-  w00 = 9.0909090909090912e-02;
-  /* #1: @1 = input[2][0] */
-  casadi_copy(arg[2], 6, w01);
-  /* #2: @2 = horzcat(@1, @1) */
-  rr=w02;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  /* #3: @3 = @2' */
-  for (i=0, rr=w03, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #4: @3 = vec(@3) */
-  /* #5: @2 = (@0*@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #6: @4 = input[1][0] */
-  wr04 = arg[1] ? arg[1] : casadi_zeros;
-  /* #7: @0 = 1.5 */
-  w00 = 1.5000000000000000e+00;
-  /* #8: @4 = (@4/@0) */
-  for (i=0, rr=w04, cr=wr04; i<12; ++i) (*rr++)  = ((*cr++)/w00);
-  /* #9: @2 = (@2*@4) */
-  for (i=0, rr=w02, cs=w04; i<12; ++i) (*rr++) *= (*cs++);
-  /* #10: @4 = zeros(12x1) */
-  casadi_clear(w04, 12);
-  /* #11: @5 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr05 = casadi_c6;
-  /* #12: @6 = zeros(3x1) */
-  casadi_clear(w06, 3);
-  /* #13: @7 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr07 = casadi_c7;
-  /* #14: @8 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr08 = casadi_c8;
-  /* #15: @9 = zeros(3x3) */
-  casadi_clear(w09, 9);
-  /* #16: @10 = zeros(3x12) */
-  casadi_clear(w10, 36);
-  /* #17: @11 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr11 = casadi_c4;
-  /* #18: @12 = sparsity_cast(@3) */
-  casadi_copy(w03, 12, w12);
-  /* #19: @10 = mac(@11,@12,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w12, casadi_s3, w10);
-  /* #20: @11 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr11 = casadi_c6;
-  /* #21: @9 = mac(@10,@11,@9) */
-  casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
-  /* #22: @8 = (@8+@9) */
-  for (i=0, rr=w08, cr=wr08, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #23: @7 = (@8\@7) */
-  rr = w07;
-  ss = w08;
-  casadi_copy(wr07, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
-  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #24: @13 = input[0][0] */
-  casadi_copy(arg[0], 3, w13);
-  /* #25: @14 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w14);
-  /* #26: @13 = (@13/@14) */
-  for (i=0, rr=w13, cs=w14; i<3; ++i) (*rr++) /= (*cs++);
-  /* #27: @14 = zeros(3x1) */
-  casadi_clear(w14, 3);
-  /* #28: @10 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr10 = casadi_c4;
-  /* #29: @14 = mac(@10,@2,@14) */
-  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w14, 0);
-  /* #30: @13 = (@13-@14) */
-  for (i=0, rr=w13, cs=w14; i<3; ++i) (*rr++) -= (*cs++);
-  /* #31: @6 = mac(@7,@13,@6) */
-  casadi_mtimes_dense(w07, 3, 3, w13, 1, w06, 0);
-  /* #32: @4 = mac(@5,@6,@4) */
-  casadi_mtimes_dense(wr05, 12, 3, w06, 1, w04, 0);
-  /* #33: @3 = (@3*@4) */
-  for (i=0, rr=w03, cs=w04; i<12; ++i) (*rr++) *= (*cs++);
-  /* #34: @2 = (@2+@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++) += (*cs++);
-  /* #35: output[0][0] = @2 */
-  casadi_copy(w02, 12, res[0]);
-  /* #36: @0 = 0 */
-  w00 = 0.;
-  /* #37: output[0][1] = @0 */
-  if (res[0]) res[0][12] = w00;
-  /* #38: @0 = 0 */
-  w00 = 0.;
-  /* #39: output[0][2] = @0 */
-  if (res[0]) res[0][13] = w00;
+/* allocation_closed_form:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real w1;
+  const casadi_real *wr0;
+  /* #0: @0 = input[3][0] */
+  wr0 = arg[3] ? arg[3] : casadi_zeros;
+  /* #1: output[0][0] = @0 */
+  casadi_copy(wr0, 12, res[0]);
+  /* #2: @1 = 0 */
+  w1 = 0.;
+  /* #3: output[0][1] = @1 */
+  if (res[0]) res[0][12] = w1;
+  /* #4: @1 = 0 */
+  w1 = 0.;
+  /* #5: output[0][2] = @1 */
+  if (res[0]) res[0][13] = w1;
   return 0;
 }
 
-/* allocation_select:(i0,i1[3],i2[12],i3[6])->(o0[14]) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_band_pick:(i0,i1[3],i2[12],i3[6],i4[12])->(o0[14]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   if (arg[0] ? casadi_to_int(*arg[0]) : 0) {
-    if (casadi_f21(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
   } else {
-    if (casadi_f9(arg+1, res, iw, w, 0)) return 1;
+    if (casadi_f4(arg+1, res, iw, w, 0)) return 1;
   }
   return 0;
 }
 
-void casadi_f8_incref(void) {
-  casadi_f9_incref();
+void casadi_f17_incref(void) {
+  casadi_f4_incref();
 }
 
-void casadi_f8_decref(void) {
-  casadi_f9_decref();
+void casadi_f17_decref(void) {
+  casadi_f4_decref();
 }
 
-/* allocation_qp:(tau[3],f_prev[12],in_service[6])->(f[12],sigma,tier) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real *qr_beta, *qr_r, *qr_v, *qr_w, **res1=res+3, *rr, w00, *w01=w+22586, *w02=w+22592, *w03=w+22604, w04, *w05=w+22616;
-  casadi_real *w06=w+22622, *w07=w+22628, w08, *w09=w+22630, *w10=w+22639, w12, w13, w14, w15, w16, *w17=w+22675, *w18=w+22678;
-  casadi_real *w19=w+22681, w20, *w21=w+22684, *w22=w+22687, *w23=w+22696, *w24=w+22705, *w25=w+22708, *w26=w+22720, *w27=w+22732, *w28=w+22738, *w29=w+22744, *w30=w+22750;
-  const casadi_real **arg1=arg+3, *cr, *cs, *ss, *wr10, *wr11, *wr22, *wr23, *wr25;
-  /* #0: @0 = 1.5 */
-  w00 = 1.5000000000000000e+00;
-  /* #1: @1 = input[2][0] */
-  casadi_copy(arg[2], 6, w01);
-  /* #2: @2 = horzcat(@1, @1) */
-  rr=w02;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w01; i<6; ++i) *rr++ = *cs++;
-  /* #3: @3 = @2' */
-  for (i=0, rr=w03, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #4: @3 = vec(@3) */
-  /* #5: @4 = 1 */
-  w04 = 1.;
-  /* #6: @5 = all_1e-300(6x1) */
-  casadi_fill(w05, 6, 1.0000000000000000e-300);
-  /* #7: @6 = zeros(1x6) */
-  casadi_clear(w06, 6);
-  /* #8: @7 = ones(1x2) */
-  casadi_fill(w07, 2, 1.);
-  /* #9: @8 = 1e-09 */
-  w08 = 1.0000000000000001e-09;
-  /* #10: @9 = zeros(3x3) */
-  casadi_clear(w09, 9);
-  /* #11: @10 = zeros(3x12) */
-  casadi_clear(w10, 36);
-  /* #12: @11 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr11 = casadi_c4;
-  /* #13: @2 = sparsity_cast(@3) */
-  casadi_copy(w03, 12, w02);
-  /* #14: @10 = mac(@11,@2,@10) */
-  casadi_mtimes_dense_sparse(wr11, 3, w02, casadi_s3, w10);
-  /* #15: @11 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr11 = casadi_c6;
-  /* #16: @9 = mac(@10,@11,@9) */
-  casadi_mtimes_dense(w10, 3, 12, wr11, 3, w09, 0);
-  /* #17: @12 = @9[0] */
-  for (rr=(&w12), cs=w09+0; cs!=w09+1; cs+=1) *rr++ = *cs;
-  /* #18: @13 = @9[4] */
-  for (rr=(&w13), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
-  /* #19: @14 = @9[8] */
-  for (rr=(&w14), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
-  /* #20: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #21: @14 = @9[7] */
-  for (rr=(&w14), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
-  /* #22: @15 = @9[5] */
-  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
-  /* #23: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #24: @13 = (@13-@14) */
-  w13 -= w14;
-  /* #25: @12 = (@12*@13) */
-  w12 *= w13;
-  /* #26: @13 = @9[3] */
-  for (rr=(&w13), cs=w09+3; cs!=w09+4; cs+=1) *rr++ = *cs;
-  /* #27: @14 = @9[1] */
-  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
-  /* #28: @15 = @9[8] */
-  for (rr=(&w15), cs=w09+8; cs!=w09+9; cs+=1) *rr++ = *cs;
-  /* #29: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #30: @15 = @9[7] */
-  for (rr=(&w15), cs=w09+7; cs!=w09+8; cs+=1) *rr++ = *cs;
-  /* #31: @16 = @9[2] */
-  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
-  /* #32: @15 = (@15*@16) */
-  w15 *= w16;
-  /* #33: @14 = (@14-@15) */
-  w14 -= w15;
-  /* #34: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #35: @12 = (@12-@13) */
-  w12 -= w13;
-  /* #36: @13 = @9[6] */
-  for (rr=(&w13), cs=w09+6; cs!=w09+7; cs+=1) *rr++ = *cs;
-  /* #37: @14 = @9[1] */
-  for (rr=(&w14), cs=w09+1; cs!=w09+2; cs+=1) *rr++ = *cs;
-  /* #38: @15 = @9[5] */
-  for (rr=(&w15), cs=w09+5; cs!=w09+6; cs+=1) *rr++ = *cs;
-  /* #39: @14 = (@14*@15) */
-  w14 *= w15;
-  /* #40: @15 = @9[4] */
-  for (rr=(&w15), cs=w09+4; cs!=w09+5; cs+=1) *rr++ = *cs;
-  /* #41: @16 = @9[2] */
-  for (rr=(&w16), cs=w09+2; cs!=w09+3; cs+=1) *rr++ = *cs;
-  /* #42: @15 = (@15*@16) */
-  w15 *= w16;
-  /* #43: @14 = (@14-@15) */
-  w14 -= w15;
-  /* #44: @13 = (@13*@14) */
-  w13 *= w14;
-  /* #45: @12 = (@12+@13) */
-  w12 += w13;
-  /* #46: @8 = (@8<@12) */
-  w08  = (w08<w12);
-  /* #47: @12 = 0 */
-  w12 = 0.;
-  /* #48: @13 = 1000 */
-  w13 = 1000.;
-  /* #49: @14 = 1e+20 */
-  w14 = 1.0000000000000000e+20;
-  /* #50: @17 = input[0][0] */
-  casadi_copy(arg[0], 3, w17);
-  /* #51: @18 = [1.5, 1.5, 1.7466] */
-  casadi_copy(casadi_c2, 3, w18);
-  /* #52: @18 = (@17/@18) */
-  for (i=0, rr=w18, cr=w17, cs=w18; i<3; ++i) (*rr++)  = ((*cr++)/(*cs++));
-  /* #53: @19 = fabs(@18) */
-  for (i=0, rr=w19, cs=w18; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
-  /* #54: @15 = max(@19) */
-  w15 = casadi_mmax(w19, 3, 1);
-  /* #55: @16 = 1e-300 */
-  w16 = 1.0000000000000000e-300;
-  /* #56: @16 = fmax(@16,@15) */
-  w16  = casadi_fmax(w16,w15);
-  /* #57: @19 = (@18/@16) */
-  for (i=0, rr=w19, cr=w18; i<3; ++i) (*rr++)  = ((*cr++)/w16);
-  /* #58: @16 = ||@19||_F */
-  w16 = casadi_norm_2(3, w19);
-  /* #59: @20 = (@15*@16) */
-  w20  = (w15*w16);
-  /* #60: @14 = fmin(@14,@20) */
-  w14  = casadi_fmin(w14,w20);
-  /* #61: @13 = (@13-@14) */
-  w13 -= w14;
-  /* #62: @14 = -2.2 */
-  w14 = -2.2000000000000002e+00;
-  /* #63: @21 = zeros(3x1) */
-  casadi_clear(w21, 3);
-  /* #64: @22 = 
-  [[1, 0, 0], 
-   [0, 1, 0], 
-   [0, 0, 1]] */
-  wr22 = casadi_c7;
-  /* #65: @23 = 
-  [[1e-12, 0, 0], 
-   [0, 1e-12, 0], 
-   [0, 0, 1e-12]] */
-  wr23 = casadi_c8;
-  /* #66: @23 = (@23+@9) */
-  for (i=0, rr=w23, cr=wr23, cs=w09; i<9; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #67: @22 = (@23\@22) */
-  rr = w22;
-  ss = w23;
-  casadi_copy(wr22, 9, rr);
-  qr_v = w;
-  qr_r = w+6;
-  qr_beta = w+12;
-  qr_w = w+15;
-  casadi_qr(casadi_s5, ss, qr_w, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4);
-  casadi_qr_solve(rr, 3, 0, casadi_s6, qr_v, casadi_s7, qr_r, qr_beta, casadi_s4, casadi_s4, qr_w);
-  /* #68: @24 = zeros(3x1) */
-  casadi_clear(w24, 3);
-  /* #69: @10 = 
-  [[1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0], 
-   [0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1], 
-   [-0, 0.917039, -0.0944693, 0.802473, 0.0944693, 0.802473, -0, -1, 0.141189, -0.851168, -0.141189, -0.851168]] */
-  wr10 = casadi_c4;
-  /* #70: @20 = 0.0909091 */
-  w20 = 9.0909090909090912e-02;
-  /* #71: @2 = (@20*@3) */
-  for (i=0, rr=w02, cs=w03; i<12; ++i) (*rr++)  = (w20*(*cs++));
-  /* #72: @25 = input[1][0] */
-  wr25 = arg[1] ? arg[1] : casadi_zeros;
-  /* #73: @20 = 1.5 */
-  w20 = 1.5000000000000000e+00;
-  /* #74: @26 = (@25/@20) */
-  for (i=0, rr=w26, cr=wr25; i<12; ++i) (*rr++)  = ((*cr++)/w20);
-  /* #75: @2 = (@2*@26) */
-  for (i=0, rr=w02, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
-  /* #76: @24 = mac(@10,@2,@24) */
-  casadi_mtimes_dense(wr10, 3, 12, w02, 1, w24, 0);
-  /* #77: @18 = (@18-@24) */
-  for (i=0, rr=w18, cs=w24; i<3; ++i) (*rr++) -= (*cs++);
-  /* #78: @21 = mac(@22,@18,@21) */
-  casadi_mtimes_dense(w22, 3, 3, w18, 1, w21, 0);
-  /* #79: @18 = (@14*@21) */
-  for (i=0, rr=w18, cs=w21; i<3; ++i) (*rr++)  = (w14*(*cs++));
-  /* #80: @14 = 0 */
-  w14 = 0.;
-  /* #81: @14 = (@14<@15) */
-  w14  = (w14<w15);
-  /* #82: @15 = 1e-300 */
-  w15 = 1.0000000000000000e-300;
-  /* #83: @15 = fmax(@15,@16) */
-  w15  = casadi_fmax(w15,w16);
-  /* #84: @19 = (@19/@15) */
-  for (i=0, rr=w19; i<3; ++i) (*rr++) /= w15;
-  /* #85: @19 = (@14?@19:0) */
-  for (i=0, rr=w19, cs=w19; i<3; ++i) (*rr++)  = (w14?cs[i]:0);
-  /* #86: @14 = dot(@18, @19) */
-  w14 = casadi_dot(3, w18, w19);
-  /* #87: @13 = (@13+@14) */
-  w13 += w14;
-  /* #88: @12 = (@12<=@13) */
-  w12  = (w12<=w13);
-  /* #89: @8 = (@8&&@12) */
-  w08  = (w08&&w12);
-  /* #90: @12 = 0.0490874 */
-  w12 = 4.9087385212340517e-02;
-  /* #91: @27 = all_0.5(1x6) */
-  casadi_fill(w27, 6, 5.0000000000000000e-01);
-  /* #92: @26 = zeros(12x1) */
-  casadi_clear(w26, 12);
-  /* #93: @10 = 
-  [[1, 0, -0], 
-   [0, 1, 0.917039], 
-   [1, 0, -0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, 0.0944693], 
-   [0, 1, 0.802473], 
-   [1, 0, -0], 
-   [0, 1, -1], 
-   [1, 0, 0.141189], 
-   [0, 1, -0.851168], 
-   [1, 0, -0.141189], 
-   [0, 1, -0.851168]] */
-  wr10 = casadi_c6;
-  /* #94: @26 = mac(@10,@21,@26) */
-  casadi_mtimes_dense(wr10, 12, 3, w21, 1, w26, 0);
-  /* #95: @26 = (@3*@26) */
-  for (i=0, rr=w26, cr=w03, cs=w26; i<12; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #96: @2 = (@2+@26) */
-  for (i=0, rr=w02, cs=w26; i<12; ++i) (*rr++) += (*cs++);
-  /* #97: @2 = reshape(@2) */
-  /* #98: @28 = @2[1:13:2] */
-  for (rr=w28, cs=w02+1; cs!=w02+13; cs+=2) *rr++ = *cs;
-  /* #99: @29 = @2[:12:2] */
-  for (rr=w29, cs=w02+0; cs!=w02+12; cs+=2) *rr++ = *cs;
-  /* #100: @28 = atan2(@28,@29) */
-  for (i=0, rr=w28, cr=w28, cs=w29; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
-  /* #101: @13 = 0.0490874 */
-  w13 = 4.9087385212340517e-02;
-  /* #102: @28 = (@28/@13) */
-  for (i=0, rr=w28; i<6; ++i) (*rr++) /= w13;
-  /* #103: @27 = (@27+@28) */
-  for (i=0, rr=w27, cs=w28; i<6; ++i) (*rr++) += (*cs++);
-  /* #104: @27 = floor(@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = floor( *cs++ );
-  /* #105: @27 = (@12*@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) (*rr++)  = (w12*(*cs++));
-  /* #106: @28 = cos(@27) */
-  for (i=0, rr=w28, cs=w27; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #107: @29 = @2[:12:2] */
-  for (rr=w29, cs=w02+0; cs!=w02+12; cs+=2) *rr++ = *cs;
-  /* #108: @28 = (@28*@29) */
-  for (i=0, rr=w28, cs=w29; i<6; ++i) (*rr++) *= (*cs++);
-  /* #109: @27 = sin(@27) */
-  for (i=0, rr=w27, cs=w27; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #110: @29 = @2[1:13:2] */
-  for (rr=w29, cs=w02+1; cs!=w02+13; cs+=2) *rr++ = *cs;
-  /* #111: @27 = (@27*@29) */
-  for (i=0, rr=w27, cs=w29; i<6; ++i) (*rr++) *= (*cs++);
-  /* #112: @28 = (@28+@27) */
-  for (i=0, rr=w28, cs=w27; i<6; ++i) (*rr++) += (*cs++);
-  /* #113: @12 = max(@28) */
-  w12 = casadi_mmax(w28, 6, 1);
-  /* #114: @13 = 0.999699 */
-  w13 = 9.9969881869620425e-01;
-  /* #115: @12 = (@12<=@13) */
-  w12  = (w12<=w13);
-  /* #116: @8 = (@8&&@12) */
-  w08  = (w08&&w12);
-  /* #117: @30 = allocation_select(@8, @17, @25, @1) */
-  arg1[0]=(&w08);
-  arg1[1]=w17;
-  arg1[2]=wr25;
-  arg1[3]=w01;
-  res1[0]=w30;
-  if (casadi_f8(arg1, res1, iw, w, 0)) return 1;
-  /* #118: @25 = @30[:12] */
-  for (rr=w25, cs=w30+0; cs!=w30+12; cs+=1) *rr++ = *cs;
-  /* #119: @2 = reshape(@25) */
-  casadi_copy(w25, 12, w02);
-  /* #120: @2 = sq(@2) */
-  for (i=0, rr=w02, cs=w02; i<12; ++i) *rr++ = casadi_sq( *cs++ );
-  /* #121: @6 = mac(@7,@2,@6) */
-  casadi_mtimes_dense(w07, 1, 2, w02, 6, w06, 0);
-  /* #122: @6 = sqrt(@6) */
-  for (i=0, rr=w06, cs=w06; i<6; ++i) *rr++ = sqrt( *cs++ );
-  /* #123: @6 = @6' */
-  /* #124: @5 = fmax(@5,@6) */
-  for (i=0, rr=w05, cr=w05, cs=w06; i<6; ++i) (*rr++)  = casadi_fmax((*cr++),(*cs++));
-  /* #125: @5 = (1./@5) */
-  for (i=0, rr=w05, cs=w05; i<6; ++i) *rr++ = (1./ *cs++ );
-  /* #126: @5 = fmin(@4,@5) */
-  for (i=0, rr=w05, cs=w05; i<6; ++i) (*rr++)  = casadi_fmin(w04,(*cs++));
-  /* #127: @2 = horzcat(@5, @5) */
-  rr=w02;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w05; i<6; ++i) *rr++ = *cs++;
-  /* #128: @26 = @2' */
-  for (i=0, rr=w26, cs=w02; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #129: @26 = vec(@26) */
-  /* #130: @3 = (@3*@26) */
-  for (i=0, rr=w03, cs=w26; i<12; ++i) (*rr++) *= (*cs++);
-  /* #131: @3 = (@3*@25) */
-  for (i=0, rr=w03, cs=w25; i<12; ++i) (*rr++) *= (*cs++);
-  /* #132: @3 = (@0*@3) */
-  for (i=0, rr=w03, cs=w03; i<12; ++i) (*rr++)  = (w00*(*cs++));
-  /* #133: output[0][0] = @3 */
-  casadi_copy(w03, 12, res[0]);
-  /* #134: @0 = @30[12] */
-  for (rr=(&w00), cs=w30+12; cs!=w30+13; cs+=1) *rr++ = *cs;
-  /* #135: output[1][0] = @0 */
-  if (res[1]) res[1][0] = w00;
-  /* #136: @0 = @30[13] */
-  for (rr=(&w00), cs=w30+13; cs!=w30+14; cs+=1) *rr++ = *cs;
-  /* #137: output[2][0] = @0 */
-  if (res[2]) res[2][0] = w00;
-  return 0;
-}
-
-void casadi_f7_incref(void) {
-  casadi_f8_incref();
-}
-
-void casadi_f7_decref(void) {
-  casadi_f8_decref();
-}
-
-/* allocation_azimuths:(f[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau[3],rate_limited) */
-static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25;
-  a00=0.;
-  a01=arg[3]? arg[3][0] : 0;
-  a02=(a00<a01);
-  a01=(2.*a01);
-  a03=arg[0]? arg[0][0] : 0;
-  a04=casadi_sq(a03);
-  a05=arg[0]? arg[0][1] : 0;
-  a06=casadi_sq(a05);
-  a04=(a04+a06);
-  a04=sqrt(a04);
-  a06=1.5000000000000002e-09;
-  a07=(a04<a06);
-  a08=arg[1]? arg[1][0] : 0;
-  a09=(a07?a08:0);
-  a07=(!a07);
-  a10=atan2(a05,a03);
-  a07=(a07?a10:0);
-  a09=(a09+a07);
-  a07=(a09-a08);
-  a07=sin(a07);
-  a10=(a09-a08);
-  a10=cos(a10);
-  a07=atan2(a07,a10);
-  a10=casadi_fabs(a07);
-  a10=(a01<a10);
-  a10=(a02&&a10);
-  a07=casadi_sign(a07);
-  a07=(a07*a01);
-  a08=(a08+a07);
-  a08=(a10?a08:0);
-  a07=(!a10);
-  a07=(a07?a09:0);
-  a08=(a08+a07);
-  a07=cos(a08);
-  a03=(a03*a07);
-  a07=sin(a08);
-  a05=(a05*a07);
-  a03=(a03+a05);
-  a03=casadi_fmax(a03,a00);
-  a05=1.5000000000000000e+00;
-  a03=casadi_fmin(a03,a05);
-  a03=(a10?a03:0);
-  a07=(!a10);
-  a04=casadi_fmin(a04,a05);
-  a07=(a07?a04:0);
-  a03=(a03+a07);
-  a07=arg[2]? arg[2][0] : 0;
-  a03=(a03*a07);
-  if (res[0]!=0) res[0][0]=a03;
-  a07=arg[0]? arg[0][2] : 0;
-  a04=casadi_sq(a07);
-  a09=arg[0]? arg[0][3] : 0;
-  a11=casadi_sq(a09);
-  a04=(a04+a11);
-  a04=sqrt(a04);
-  a11=(a04<a06);
-  a12=arg[1]? arg[1][1] : 0;
-  a13=(a11?a12:0);
-  a11=(!a11);
-  a14=atan2(a09,a07);
-  a11=(a11?a14:0);
-  a13=(a13+a11);
-  a11=(a13-a12);
-  a11=sin(a11);
-  a14=(a13-a12);
-  a14=cos(a14);
-  a11=atan2(a11,a14);
-  a14=casadi_fabs(a11);
-  a14=(a01<a14);
-  a14=(a02&&a14);
-  a11=casadi_sign(a11);
-  a11=(a11*a01);
-  a12=(a12+a11);
-  a12=(a14?a12:0);
-  a11=(!a14);
-  a11=(a11?a13:0);
-  a12=(a12+a11);
-  a11=cos(a12);
-  a07=(a07*a11);
-  a11=sin(a12);
-  a09=(a09*a11);
-  a07=(a07+a09);
-  a07=casadi_fmax(a07,a00);
-  a07=casadi_fmin(a07,a05);
-  a07=(a14?a07:0);
-  a09=(!a14);
-  a04=casadi_fmin(a04,a05);
-  a09=(a09?a04:0);
-  a07=(a07+a09);
-  a09=arg[2]? arg[2][1] : 0;
-  a07=(a07*a09);
-  if (res[0]!=0) res[0][1]=a07;
-  a09=arg[0]? arg[0][4] : 0;
-  a04=casadi_sq(a09);
-  a11=arg[0]? arg[0][5] : 0;
-  a13=casadi_sq(a11);
-  a04=(a04+a13);
-  a04=sqrt(a04);
-  a13=(a04<a06);
-  a15=arg[1]? arg[1][2] : 0;
-  a16=(a13?a15:0);
-  a13=(!a13);
-  a17=atan2(a11,a09);
-  a13=(a13?a17:0);
-  a16=(a16+a13);
-  a13=(a16-a15);
-  a13=sin(a13);
-  a17=(a16-a15);
-  a17=cos(a17);
-  a13=atan2(a13,a17);
-  a17=casadi_fabs(a13);
-  a17=(a01<a17);
-  a17=(a02&&a17);
-  a13=casadi_sign(a13);
-  a13=(a13*a01);
-  a15=(a15+a13);
-  a15=(a17?a15:0);
-  a13=(!a17);
-  a13=(a13?a16:0);
-  a15=(a15+a13);
-  a13=cos(a15);
-  a09=(a09*a13);
-  a13=sin(a15);
-  a11=(a11*a13);
-  a09=(a09+a11);
-  a09=casadi_fmax(a09,a00);
-  a09=casadi_fmin(a09,a05);
-  a09=(a17?a09:0);
-  a11=(!a17);
-  a04=casadi_fmin(a04,a05);
-  a11=(a11?a04:0);
-  a09=(a09+a11);
-  a11=arg[2]? arg[2][2] : 0;
-  a09=(a09*a11);
-  if (res[0]!=0) res[0][2]=a09;
-  a11=arg[0]? arg[0][6] : 0;
-  a04=casadi_sq(a11);
-  a13=arg[0]? arg[0][7] : 0;
-  a16=casadi_sq(a13);
-  a04=(a04+a16);
-  a04=sqrt(a04);
-  a16=(a04<a06);
-  a18=arg[1]? arg[1][3] : 0;
-  a19=(a16?a18:0);
-  a16=(!a16);
-  a20=atan2(a13,a11);
-  a16=(a16?a20:0);
-  a19=(a19+a16);
-  a16=(a19-a18);
-  a16=sin(a16);
-  a20=(a19-a18);
-  a20=cos(a20);
-  a16=atan2(a16,a20);
-  a20=casadi_fabs(a16);
-  a20=(a01<a20);
-  a20=(a02&&a20);
-  a16=casadi_sign(a16);
-  a16=(a16*a01);
-  a18=(a18+a16);
-  a18=(a20?a18:0);
-  a16=(!a20);
-  a16=(a16?a19:0);
-  a18=(a18+a16);
-  a16=cos(a18);
-  a11=(a11*a16);
-  a16=sin(a18);
-  a13=(a13*a16);
-  a11=(a11+a13);
-  a11=casadi_fmax(a11,a00);
-  a11=casadi_fmin(a11,a05);
-  a11=(a20?a11:0);
-  a13=(!a20);
-  a04=casadi_fmin(a04,a05);
-  a13=(a13?a04:0);
-  a11=(a11+a13);
-  a13=arg[2]? arg[2][3] : 0;
-  a11=(a11*a13);
-  if (res[0]!=0) res[0][3]=a11;
-  a13=arg[0]? arg[0][8] : 0;
-  a04=casadi_sq(a13);
-  a16=arg[0]? arg[0][9] : 0;
-  a19=casadi_sq(a16);
-  a04=(a04+a19);
-  a04=sqrt(a04);
-  a19=(a04<a06);
-  a21=arg[1]? arg[1][4] : 0;
-  a22=(a19?a21:0);
-  a19=(!a19);
-  a23=atan2(a16,a13);
-  a19=(a19?a23:0);
-  a22=(a22+a19);
-  a19=(a22-a21);
-  a19=sin(a19);
-  a23=(a22-a21);
-  a23=cos(a23);
-  a19=atan2(a19,a23);
-  a23=casadi_fabs(a19);
-  a23=(a01<a23);
-  a23=(a02&&a23);
-  a19=casadi_sign(a19);
-  a19=(a19*a01);
-  a21=(a21+a19);
-  a21=(a23?a21:0);
-  a19=(!a23);
-  a19=(a19?a22:0);
-  a21=(a21+a19);
-  a19=cos(a21);
-  a13=(a13*a19);
-  a19=sin(a21);
-  a16=(a16*a19);
-  a13=(a13+a16);
-  a13=casadi_fmax(a13,a00);
-  a13=casadi_fmin(a13,a05);
-  a13=(a23?a13:0);
-  a16=(!a23);
-  a04=casadi_fmin(a04,a05);
-  a16=(a16?a04:0);
-  a13=(a13+a16);
-  a16=arg[2]? arg[2][4] : 0;
-  a13=(a13*a16);
-  if (res[0]!=0) res[0][4]=a13;
-  a16=arg[0]? arg[0][10] : 0;
-  a04=casadi_sq(a16);
-  a19=arg[0]? arg[0][11] : 0;
-  a22=casadi_sq(a19);
-  a04=(a04+a22);
-  a04=sqrt(a04);
-  a06=(a04<a06);
-  a22=arg[1]? arg[1][5] : 0;
-  a24=(a06?a22:0);
-  a06=(!a06);
-  a25=atan2(a19,a16);
-  a06=(a06?a25:0);
-  a24=(a24+a06);
-  a06=(a24-a22);
-  a06=sin(a06);
-  a25=(a24-a22);
-  a25=cos(a25);
-  a06=atan2(a06,a25);
-  a25=casadi_fabs(a06);
-  a25=(a01<a25);
-  a02=(a02&&a25);
-  a06=casadi_sign(a06);
-  a06=(a06*a01);
-  a22=(a22+a06);
-  a22=(a02?a22:0);
-  a06=(!a02);
-  a06=(a06?a24:0);
-  a22=(a22+a06);
-  a06=cos(a22);
-  a16=(a16*a06);
-  a06=sin(a22);
-  a19=(a19*a06);
-  a16=(a16+a19);
-  a16=casadi_fmax(a16,a00);
-  a16=casadi_fmin(a16,a05);
-  a16=(a02?a16:0);
-  a00=(!a02);
-  a04=casadi_fmin(a04,a05);
-  a00=(a00?a04:0);
-  a16=(a16+a00);
-  a00=arg[2]? arg[2][5] : 0;
-  a16=(a16*a00);
-  if (res[0]!=0) res[0][5]=a16;
-  a00=sin(a08);
-  a08=cos(a08);
-  a00=atan2(a00,a08);
-  if (res[1]!=0) res[1][0]=a00;
-  a08=sin(a12);
-  a12=cos(a12);
-  a08=atan2(a08,a12);
-  if (res[1]!=0) res[1][1]=a08;
-  a12=sin(a15);
-  a15=cos(a15);
-  a12=atan2(a12,a15);
-  if (res[1]!=0) res[1][2]=a12;
-  a15=sin(a18);
-  a18=cos(a18);
-  a15=atan2(a15,a18);
-  if (res[1]!=0) res[1][3]=a15;
-  a18=sin(a21);
-  a21=cos(a21);
-  a18=atan2(a18,a21);
-  if (res[1]!=0) res[1][4]=a18;
-  a21=sin(a22);
-  a22=cos(a22);
-  a21=atan2(a21,a22);
-  if (res[1]!=0) res[1][5]=a21;
-  a22=cos(a00);
-  a22=(a03*a22);
-  a04=cos(a08);
-  a04=(a07*a04);
-  a22=(a22+a04);
-  a05=cos(a12);
-  a05=(a09*a05);
-  a22=(a22+a05);
-  a19=cos(a15);
-  a19=(a11*a19);
-  a22=(a22+a19);
-  a19=cos(a18);
-  a19=(a13*a19);
-  a22=(a22+a19);
-  a06=cos(a21);
-  a06=(a16*a06);
-  a22=(a22+a06);
-  if (res[2]!=0) res[2][0]=a22;
-  a00=sin(a00);
-  a03=(a03*a00);
-  a08=sin(a08);
-  a07=(a07*a08);
-  a08=(a03+a07);
-  a12=sin(a12);
-  a09=(a09*a12);
-  a08=(a08+a09);
-  a15=sin(a15);
-  a11=(a11*a15);
-  a08=(a08+a11);
-  a18=sin(a18);
-  a13=(a13*a18);
-  a08=(a08+a13);
-  a21=sin(a21);
-  a16=(a16*a21);
-  a08=(a08+a16);
-  if (res[2]!=0) res[2][1]=a08;
-  a08=1.0678000000000001e+00;
-  a08=(a08*a03);
-  a03=9.3440000000000001e-01;
-  a07=(a03*a07);
-  a21=1.1000000000000000e-01;
-  a21=(a21*a04);
-  a07=(a07-a21);
-  a08=(a08+a07);
-  a03=(a03*a09);
-  a09=-1.1000000000000000e-01;
-  a09=(a09*a05);
-  a03=(a03-a09);
-  a08=(a08+a03);
-  a03=-1.1644000000000001e+00;
-  a03=(a03*a11);
-  a08=(a08+a03);
-  a03=-9.9109999999999998e-01;
-  a13=(a03*a13);
-  a11=-1.6439999999999999e-01;
-  a11=(a11*a19);
-  a13=(a13-a11);
-  a08=(a08+a13);
-  a03=(a03*a16);
-  a16=1.6439999999999999e-01;
-  a16=(a16*a06);
-  a03=(a03-a16);
-  a08=(a08+a03);
-  if (res[2]!=0) res[2][2]=a08;
-  a10=casadi_fmax(a10,a14);
-  a10=casadi_fmax(a10,a17);
-  a10=casadi_fmax(a10,a20);
-  a10=casadi_fmax(a10,a23);
-  a10=casadi_fmax(a10,a02);
-  if (res[3]!=0) res[3][0]=a10;
-  return 0;
-}
-
-/* allocation_step:(tau[3],f_prev[12],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i, j;
-  casadi_real **res1=res+7, *rr, *w00=w+22809, *w01=w+22812, *w02=w+22824, *w03=w+22830, w04, w05, *w06=w+22842, w07, *w08=w+22848, *w09=w+22854;
-  casadi_real w10;
-  const casadi_real **arg1=arg+5, *cr, *cs, *wr01;
-  /* #0: @0 = input[0][0] */
-  casadi_copy(arg[0], 3, w00);
-  /* #1: @1 = input[1][0] */
-  wr01 = arg[1] ? arg[1] : casadi_zeros;
-  /* #2: @2 = input[3][0] */
-  casadi_copy(arg[3], 6, w02);
-  /* #3: {@3, @4, @5} = allocation_qp(@0, @1, @2) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=w02;
-  res1[0]=w03;
-  res1[1]=(&w04);
-  res1[2]=(&w05);
-  if (casadi_f7(arg1, res1, iw, w, 0)) return 1;
-  /* #4: @6 = input[2][0] */
-  casadi_copy(arg[2], 6, w06);
-  /* #5: @7 = input[4][0] */
-  w07 = arg[4] ? arg[4][0] : 0;
-  /* #6: {@8, @9, @0, @10} = allocation_azimuths(@3, @6, @2, @7) */
-  arg1[0]=w03;
-  arg1[1]=w06;
-  arg1[2]=w02;
-  arg1[3]=(&w07);
-  res1[0]=w08;
-  res1[1]=w09;
-  res1[2]=w00;
-  res1[3]=(&w10);
-  if (casadi_f22(arg1, res1, iw, w, 0)) return 1;
-  /* #7: output[0][0] = @8 */
-  casadi_copy(w08, 6, res[0]);
-  /* #8: output[1][0] = @9 */
-  casadi_copy(w09, 6, res[1]);
-  /* #9: output[2][0] = @0 */
-  casadi_copy(w00, 3, res[2]);
-  /* #10: @6 = cos(@9) */
-  for (i=0, rr=w06, cs=w09; i<6; ++i) *rr++ = cos( *cs++ );
-  /* #11: @6 = (@8*@6) */
-  for (i=0, rr=w06, cr=w08, cs=w06; i<6; ++i) (*rr++)  = ((*cr++)*(*cs++));
-  /* #12: @9 = sin(@9) */
-  for (i=0, rr=w09, cs=w09; i<6; ++i) *rr++ = sin( *cs++ );
-  /* #13: @8 = (@8*@9) */
-  for (i=0, rr=w08, cs=w09; i<6; ++i) (*rr++) *= (*cs++);
-  /* #14: @3 = horzcat(@6, @8) */
-  rr=w03;
-  for (i=0, cs=w06; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w08; i<6; ++i) *rr++ = *cs++;
-  /* #15: @1 = @3' */
-  for (i=0, rr=w01, cs=w03; i<2; ++i) for (j=0; j<6; ++j) rr[i+j*2] = *cs++;
-  /* #16: output[3][0] = @1 */
-  casadi_copy(w01, 12, res[3]);
-  /* #17: output[4][0] = @4 */
-  if (res[4]) res[4][0] = w04;
-  /* #18: output[5][0] = @5 */
-  if (res[5]) res[5][0] = w05;
-  /* #19: output[6][0] = @10 */
-  if (res[6]) res[6][0] = w10;
-  return 0;
-}
-
-void casadi_f6_incref(void) {
-  casadi_f7_incref();
-}
-
-void casadi_f6_decref(void) {
-  casadi_f7_decref();
-}
-
-/* csad_thrust_force:(thrust[6],alpha[6])->(tau[3]) */
-static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16;
-  a00=arg[0]? arg[0][0] : 0;
-  a01=arg[1]? arg[1][0] : 0;
-  a02=cos(a01);
-  a02=(a00*a02);
-  a03=arg[0]? arg[0][1] : 0;
-  a04=arg[1]? arg[1][1] : 0;
-  a05=cos(a04);
-  a05=(a03*a05);
-  a02=(a02+a05);
-  a06=arg[0]? arg[0][2] : 0;
-  a07=arg[1]? arg[1][2] : 0;
-  a08=cos(a07);
-  a08=(a06*a08);
-  a02=(a02+a08);
-  a09=arg[0]? arg[0][3] : 0;
-  a10=arg[1]? arg[1][3] : 0;
-  a11=cos(a10);
-  a11=(a09*a11);
-  a02=(a02+a11);
-  a11=arg[0]? arg[0][4] : 0;
-  a12=arg[1]? arg[1][4] : 0;
-  a13=cos(a12);
-  a13=(a11*a13);
-  a02=(a02+a13);
-  a14=arg[0]? arg[0][5] : 0;
-  a15=arg[1]? arg[1][5] : 0;
-  a16=cos(a15);
-  a16=(a14*a16);
-  a02=(a02+a16);
-  if (res[0]!=0) res[0][0]=a02;
-  a01=sin(a01);
-  a00=(a00*a01);
-  a04=sin(a04);
-  a03=(a03*a04);
-  a04=(a00+a03);
-  a07=sin(a07);
-  a06=(a06*a07);
-  a04=(a04+a06);
-  a10=sin(a10);
-  a09=(a09*a10);
-  a04=(a04+a09);
-  a12=sin(a12);
-  a11=(a11*a12);
-  a04=(a04+a11);
-  a15=sin(a15);
-  a14=(a14*a15);
-  a04=(a04+a14);
-  if (res[0]!=0) res[0][1]=a04;
-  a04=1.0678000000000001e+00;
-  a04=(a04*a00);
-  a00=9.3440000000000001e-01;
-  a03=(a00*a03);
-  a15=1.1000000000000000e-01;
-  a15=(a15*a05);
-  a03=(a03-a15);
-  a04=(a04+a03);
-  a00=(a00*a06);
-  a06=-1.1000000000000000e-01;
-  a06=(a06*a08);
-  a00=(a00-a06);
-  a04=(a04+a00);
-  a00=-1.1644000000000001e+00;
-  a00=(a00*a09);
-  a04=(a04+a00);
-  a00=-9.9109999999999998e-01;
-  a11=(a00*a11);
-  a09=-1.6439999999999999e-01;
-  a09=(a09*a13);
-  a11=(a11-a09);
-  a04=(a04+a11);
-  a00=(a00*a14);
-  a14=1.6439999999999999e-01;
-  a14=(a14*a16);
-  a00=(a00-a14);
-  a04=(a04+a00);
-  if (res[0]!=0) res[0][2]=a04;
-  return 0;
-}
-
-/* csad_rk4_tau:(x[6],tau[3],v_c[2],b[3],dt)->(x_next[6]) */
-static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
-  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68;
-  a00=arg[0]? arg[0][0] : 0;
-  a01=arg[4]? arg[4][0] : 0;
-  a02=6.;
-  a02=(a01/a02);
-  a03=arg[0]? arg[0][2] : 0;
-  a04=cos(a03);
-  a05=arg[0]? arg[0][3] : 0;
-  a06=(a04*a05);
-  a07=sin(a03);
-  a08=arg[0]? arg[0][4] : 0;
-  a09=(a07*a08);
-  a06=(a06-a09);
-  a09=2.;
-  a10=(a01/a09);
-  a11=arg[0]? arg[0][5] : 0;
-  a12=(a10*a11);
-  a12=(a03+a12);
-  a13=cos(a12);
-  a14=7.6213993651374334e-03;
-  a15=arg[1]? arg[1][0] : 0;
-  a16=arg[3]? arg[3][0] : 0;
-  a17=(a04*a16);
-  a18=arg[3]? arg[3][1] : 0;
-  a19=(a07*a18);
-  a17=(a17+a19);
-  a17=(a15+a17);
-  a19=-1.2751200000000000e+02;
-  a20=4.3299999999999998e-02;
-  a21=(a20*a11);
-  a21=(a21+a08);
-  a21=(a19*a21);
-  a21=(a21*a11);
-  a22=2.9117899999999999e+01;
-  a23=arg[2]? arg[2][1] : 0;
-  a24=(a04*a23);
-  a25=arg[2]? arg[2][0] : 0;
-  a26=(a07*a25);
-  a24=(a24-a26);
-  a26=(a08-a24);
-  a27=(a22*a26);
-  a28=8.7404999999999999e-01;
-  a29=(a28*a11);
-  a27=(a27+a29);
-  a29=(a27*a11);
-  a21=(a21-a29);
-  a17=(a17-a21);
-  a21=2.3300000000000001e+00;
-  a29=-8.5600000000000005e+00;
-  a30=(a04*a25);
-  a31=(a07*a23);
-  a30=(a30+a31);
-  a31=(a05-a30);
-  a32=casadi_sq(a31);
-  a32=(a29*a32);
-  a32=(a21-a32);
-  a32=(a32*a31);
-  a17=(a17-a32);
-  a32=3.6974999999999998e+00;
-  a24=(a11*a24);
-  a24=(a32*a24);
-  a17=(a17+a24);
-  a17=(a14*a17);
-  a24=(a10*a17);
-  a24=(a05+a24);
-  a33=(a13*a24);
-  a12=sin(a12);
-  a34=6.4068984203429508e-03;
-  a35=arg[1]? arg[1][1] : 0;
-  a36=(a04*a18);
-  a37=(a07*a16);
-  a36=(a36-a37);
-  a36=(a35+a36);
-  a37=1.2751200000000000e+02;
-  a38=(a37*a05);
-  a38=(a38*a11);
-  a39=(a32*a31);
-  a39=(a39*a11);
-  a38=(a38+a39);
-  a36=(a36-a38);
-  a38=4.6699999999999999e+00;
-  a39=3.9800000000000002e-01;
-  a40=casadi_fabs(a26);
-  a41=(a39*a40);
-  a41=(a38-a41);
-  a42=-313.;
-  a43=casadi_sq(a26);
-  a43=(a42*a43);
-  a41=(a41-a43);
-  a41=(a41*a26);
-  a36=(a36-a41);
-  a30=(a11*a30);
-  a41=(a22*a30);
-  a36=(a36-a41);
-  a41=(a34*a36);
-  a43=-5.4912953661836604e-04;
-  a44=arg[1]? arg[1][2] : 0;
-  a45=arg[3]? arg[3][2] : 0;
-  a46=(a44+a45);
-  a47=(a20*a11);
-  a47=(a47+a08);
-  a47=(a37*a47);
-  a47=(a47*a05);
-  a48=(a37*a05);
-  a48=(a48*a08);
-  a47=(a47-a48);
-  a27=(a27*a31);
-  a31=(a32*a31);
-  a31=(a31*a26);
-  a27=(a27-a31);
-  a47=(a47+a27);
-  a46=(a46-a47);
-  a47=1.6799999999999999e-02;
-  a27=-1.1500000000000000e-02;
-  a31=casadi_fabs(a11);
-  a48=(a27*a31);
-  a48=(a47-a48);
-  a49=-3.5799999999999997e-04;
-  a50=casadi_sq(a11);
-  a50=(a49*a50);
-  a48=(a48-a50);
-  a48=(a48*a11);
-  a50=-2.0899999999999999e-01;
-  a40=(a50*a40);
-  a51=8.0000000000000002e-02;
-  a31=(a51*a31);
-  a40=(a40+a31);
-  a40=(a40*a26);
-  a48=(a48-a40);
-  a46=(a46-a48);
-  a30=(a28*a30);
-  a46=(a46-a30);
-  a30=(a43*a46);
-  a41=(a41+a30);
-  a30=(a10*a41);
-  a30=(a08+a30);
-  a48=(a12*a30);
-  a33=(a33-a48);
-  a33=(2.*a33);
-  a06=(a06+a33);
-  a09=(a01/a09);
-  a36=(a43*a36);
-  a33=1.3448914172730477e-02;
-  a46=(a33*a46);
-  a36=(a36+a46);
-  a10=(a10*a36);
-  a10=(a11+a10);
-  a46=(a09*a10);
-  a46=(a03+a46);
-  a48=cos(a46);
-  a40=(a13*a16);
-  a26=(a12*a18);
-  a40=(a40+a26);
-  a40=(a15+a40);
-  a26=(a20*a10);
-  a26=(a26+a30);
-  a26=(a19*a26);
-  a26=(a26*a10);
-  a31=(a13*a23);
-  a52=(a12*a25);
-  a31=(a31-a52);
-  a52=(a30-a31);
-  a53=(a22*a52);
-  a54=(a28*a10);
-  a53=(a53+a54);
-  a54=(a53*a10);
-  a26=(a26-a54);
-  a40=(a40-a26);
-  a26=(a13*a25);
-  a54=(a12*a23);
-  a26=(a26+a54);
-  a54=(a24-a26);
-  a55=casadi_sq(a54);
-  a55=(a29*a55);
-  a55=(a21-a55);
-  a55=(a55*a54);
-  a40=(a40-a55);
-  a31=(a10*a31);
-  a31=(a32*a31);
-  a40=(a40+a31);
-  a31=(a14*a40);
-  a31=(a09*a31);
-  a31=(a05+a31);
-  a55=(a48*a31);
-  a46=sin(a46);
-  a56=(a13*a18);
-  a57=(a12*a16);
-  a56=(a56-a57);
-  a56=(a35+a56);
-  a57=(a37*a24);
-  a57=(a57*a10);
-  a58=(a32*a54);
-  a58=(a58*a10);
-  a57=(a57+a58);
-  a56=(a56-a57);
-  a57=casadi_fabs(a52);
-  a58=(a39*a57);
-  a58=(a38-a58);
-  a59=casadi_sq(a52);
-  a59=(a42*a59);
-  a58=(a58-a59);
-  a58=(a58*a52);
-  a56=(a56-a58);
-  a26=(a10*a26);
-  a58=(a22*a26);
-  a56=(a56-a58);
-  a58=(a34*a56);
-  a59=(a44+a45);
-  a60=(a20*a10);
-  a60=(a60+a30);
-  a60=(a37*a60);
-  a60=(a60*a24);
-  a61=(a37*a24);
-  a61=(a61*a30);
-  a60=(a60-a61);
-  a53=(a53*a54);
-  a54=(a32*a54);
-  a54=(a54*a52);
-  a53=(a53-a54);
-  a60=(a60+a53);
-  a59=(a59-a60);
-  a60=casadi_fabs(a10);
-  a53=(a27*a60);
-  a53=(a47-a53);
-  a54=casadi_sq(a10);
-  a54=(a49*a54);
-  a53=(a53-a54);
-  a53=(a53*a10);
-  a57=(a50*a57);
-  a60=(a51*a60);
-  a57=(a57+a60);
-  a57=(a57*a52);
-  a53=(a53-a57);
-  a59=(a59-a53);
-  a26=(a28*a26);
-  a59=(a59-a26);
-  a26=(a43*a59);
-  a58=(a58+a26);
-  a26=(a09*a58);
-  a26=(a08+a26);
-  a53=(a46*a26);
-  a55=(a55-a53);
-  a55=(2.*a55);
-  a06=(a06+a55);
-  a56=(a43*a56);
-  a59=(a33*a59);
-  a56=(a56+a59);
-  a09=(a09*a56);
-  a09=(a11+a09);
-  a59=(a01*a09);
-  a59=(a03+a59);
-  a55=cos(a59);
-  a53=(a48*a16);
-  a57=(a46*a18);
-  a53=(a53+a57);
-  a53=(a15+a53);
-  a57=(a20*a09);
-  a57=(a57+a26);
-  a57=(a19*a57);
-  a57=(a57*a09);
-  a52=(a48*a23);
-  a60=(a46*a25);
-  a52=(a52-a60);
-  a60=(a26-a52);
-  a54=(a22*a60);
-  a61=(a28*a09);
-  a54=(a54+a61);
-  a61=(a54*a09);
-  a57=(a57-a61);
-  a53=(a53-a57);
-  a57=(a48*a25);
-  a61=(a46*a23);
-  a57=(a57+a61);
-  a61=(a31-a57);
-  a62=casadi_sq(a61);
-  a62=(a29*a62);
-  a62=(a21-a62);
-  a62=(a62*a61);
-  a53=(a53-a62);
-  a52=(a09*a52);
-  a52=(a32*a52);
-  a53=(a53+a52);
-  a52=(a14*a53);
-  a52=(a01*a52);
-  a52=(a05+a52);
-  a62=(a55*a52);
-  a59=sin(a59);
-  a63=(a48*a18);
-  a64=(a46*a16);
-  a63=(a63-a64);
-  a63=(a35+a63);
-  a64=(a37*a31);
-  a64=(a64*a09);
-  a65=(a32*a61);
-  a65=(a65*a09);
-  a64=(a64+a65);
-  a63=(a63-a64);
-  a64=casadi_fabs(a60);
-  a65=(a39*a64);
-  a65=(a38-a65);
-  a66=casadi_sq(a60);
-  a66=(a42*a66);
-  a65=(a65-a66);
-  a65=(a65*a60);
-  a63=(a63-a65);
-  a57=(a09*a57);
-  a65=(a22*a57);
-  a63=(a63-a65);
-  a65=(a34*a63);
-  a66=(a44+a45);
-  a67=(a20*a09);
-  a67=(a67+a26);
-  a67=(a37*a67);
-  a67=(a67*a31);
-  a68=(a37*a31);
-  a68=(a68*a26);
-  a67=(a67-a68);
-  a54=(a54*a61);
-  a61=(a32*a61);
-  a61=(a61*a60);
-  a54=(a54-a61);
-  a67=(a67+a54);
-  a66=(a66-a67);
-  a67=casadi_fabs(a09);
-  a54=(a27*a67);
-  a54=(a47-a54);
-  a61=casadi_sq(a09);
-  a61=(a49*a61);
-  a54=(a54-a61);
-  a54=(a54*a09);
-  a64=(a50*a64);
-  a67=(a51*a67);
-  a64=(a64+a67);
-  a64=(a64*a60);
-  a54=(a54-a64);
-  a66=(a66-a54);
-  a57=(a28*a57);
-  a66=(a66-a57);
-  a57=(a43*a66);
-  a65=(a65+a57);
-  a57=(a01*a65);
-  a57=(a08+a57);
-  a54=(a59*a57);
-  a62=(a62-a54);
-  a06=(a06+a62);
-  a06=(a02*a06);
-  a00=(a00+a06);
-  if (res[0]!=0) res[0][0]=a00;
-  a00=arg[0]? arg[0][1] : 0;
-  a07=(a07*a05);
-  a04=(a04*a08);
-  a07=(a07+a04);
-  a12=(a12*a24);
-  a13=(a13*a30);
-  a12=(a12+a13);
-  a12=(2.*a12);
-  a07=(a07+a12);
-  a46=(a46*a31);
-  a48=(a48*a26);
-  a46=(a46+a48);
-  a46=(2.*a46);
-  a07=(a07+a46);
-  a46=(a59*a52);
-  a48=(a55*a57);
-  a46=(a46+a48);
-  a07=(a07+a46);
-  a07=(a02*a07);
-  a00=(a00+a07);
-  if (res[0]!=0) res[0][1]=a00;
-  a10=(2.*a10);
-  a10=(a11+a10);
-  a09=(2.*a09);
-  a10=(a10+a09);
-  a63=(a43*a63);
-  a66=(a33*a66);
-  a63=(a63+a66);
-  a01=(a01*a63);
-  a01=(a11+a01);
-  a10=(a10+a01);
-  a10=(a02*a10);
-  a03=(a03+a10);
-  if (res[0]!=0) res[0][2]=a03;
-  a03=1.5242798730274867e-02;
-  a40=(a03*a40);
-  a17=(a17+a40);
-  a03=(a03*a53);
-  a17=(a17+a03);
-  a03=(a55*a16);
-  a53=(a59*a18);
-  a03=(a03+a53);
-  a15=(a15+a03);
-  a03=(a20*a01);
-  a03=(a03+a57);
-  a19=(a19*a03);
-  a19=(a19*a01);
-  a03=(a55*a23);
-  a53=(a59*a25);
-  a03=(a03-a53);
-  a53=(a57-a03);
-  a40=(a22*a53);
-  a10=(a28*a01);
-  a40=(a40+a10);
-  a10=(a40*a01);
-  a19=(a19-a10);
-  a15=(a15-a19);
-  a25=(a55*a25);
-  a23=(a59*a23);
-  a25=(a25+a23);
-  a23=(a52-a25);
-  a19=casadi_sq(a23);
-  a29=(a29*a19);
-  a21=(a21-a29);
-  a21=(a21*a23);
-  a15=(a15-a21);
-  a03=(a01*a03);
-  a03=(a32*a03);
-  a15=(a15+a03);
-  a14=(a14*a15);
-  a17=(a17+a14);
-  a17=(a02*a17);
-  a05=(a05+a17);
-  if (res[0]!=0) res[0][3]=a05;
-  a58=(2.*a58);
-  a41=(a41+a58);
-  a65=(2.*a65);
-  a41=(a41+a65);
-  a55=(a55*a18);
-  a59=(a59*a16);
-  a55=(a55-a59);
-  a35=(a35+a55);
-  a55=(a37*a52);
-  a55=(a55*a01);
-  a59=(a32*a23);
-  a59=(a59*a01);
-  a55=(a55+a59);
-  a35=(a35-a55);
-  a55=casadi_fabs(a53);
-  a39=(a39*a55);
-  a38=(a38-a39);
-  a39=casadi_sq(a53);
-  a42=(a42*a39);
-  a38=(a38-a42);
-  a38=(a38*a53);
-  a35=(a35-a38);
-  a25=(a01*a25);
-  a22=(a22*a25);
-  a35=(a35-a22);
-  a34=(a34*a35);
-  a44=(a44+a45);
-  a20=(a20*a01);
-  a20=(a20+a57);
-  a20=(a37*a20);
-  a20=(a20*a52);
-  a37=(a37*a52);
-  a37=(a37*a57);
-  a20=(a20-a37);
-  a40=(a40*a23);
-  a32=(a32*a23);
-  a32=(a32*a53);
-  a40=(a40-a32);
-  a20=(a20+a40);
-  a44=(a44-a20);
-  a20=casadi_fabs(a01);
-  a27=(a27*a20);
-  a47=(a47-a27);
-  a27=casadi_sq(a01);
-  a49=(a49*a27);
-  a47=(a47-a49);
-  a47=(a47*a01);
-  a50=(a50*a55);
-  a51=(a51*a20);
-  a50=(a50+a51);
-  a50=(a50*a53);
-  a47=(a47-a50);
-  a44=(a44-a47);
-  a28=(a28*a25);
-  a44=(a44-a28);
-  a28=(a43*a44);
-  a34=(a34+a28);
-  a41=(a41+a34);
-  a41=(a02*a41);
-  a08=(a08+a41);
-  if (res[0]!=0) res[0][4]=a08;
-  a56=(2.*a56);
-  a36=(a36+a56);
-  a63=(2.*a63);
-  a36=(a36+a63);
-  a43=(a43*a35);
-  a33=(a33*a44);
-  a43=(a43+a33);
-  a36=(a36+a43);
-  a02=(a02*a36);
-  a11=(a11+a02);
-  if (res[0]!=0) res[0][5]=a11;
-  return 0;
-}
-
-/* observer_step:(x_hat[10],y[3],valid,tau[3],K2[3],K3[3],K4[3],T[3],t_resume,dt)->(x_hat_next[10],dropout) */
-static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
-  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
-  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
-  casadi_real a72, a73, a74, a75, a76, a77, a78, a79, a80, a81, a82, a83;
-  casadi_real a84, a85, a86, a87, a88, a89, a90;
-  a00=arg[0]? arg[0][0] : 0;
-  a01=arg[9]? arg[9][0] : 0;
-  a02=6.;
-  a02=(a01/a02);
-  a03=5.0000000000000000e-01;
-  a04=arg[2]? arg[2][0] : 0;
-  a05=(a03<a04);
-  a06=arg[1]? arg[1][0] : 0;
-  a07=casadi_fabs(a06);
-  a08=1.0000000000000001e+300;
-  a07=(a07<a08);
-  a09=arg[1]? arg[1][1] : 0;
-  a10=casadi_fabs(a09);
-  a10=(a10<a08);
-  a07=(a07&&a10);
-  a10=arg[1]? arg[1][2] : 0;
-  a11=casadi_fabs(a10);
-  a11=(a11<a08);
-  a07=(a07&&a11);
-  a05=(a05&&a07);
-  a07=(a05?a10:0);
-  a11=(!a05);
-  a12=arg[0]? arg[0][2] : 0;
-  a11=(a11?a12:0);
-  a07=(a07+a11);
-  a11=cos(a07);
-  a13=arg[0]? arg[0][3] : 0;
-  a14=(a11*a13);
-  a07=sin(a07);
-  a15=arg[0]? arg[0][4] : 0;
-  a16=(a07*a15);
-  a14=(a14-a16);
-  a16=arg[4]? arg[4][0] : 0;
-  a17=arg[0]? arg[0][9] : 0;
-  a18=(a06-a00);
-  a18=(a17*a18);
-  a19=(a16*a18);
-  a19=(a05?a19:0);
-  a14=(a14+a19);
-  a19=(a03<a04);
-  a20=casadi_fabs(a06);
-  a20=(a20<a08);
-  a21=casadi_fabs(a09);
-  a21=(a21<a08);
-  a20=(a20&&a21);
-  a21=casadi_fabs(a10);
-  a21=(a21<a08);
-  a20=(a20&&a21);
-  a19=(a19&&a20);
-  a20=(a19?a10:0);
-  a21=(!a19);
-  a22=2.;
-  a23=(a01/a22);
-  a24=arg[0]? arg[0][5] : 0;
-  a25=arg[4]? arg[4][2] : 0;
-  a26=(a10-a12);
-  a27=sin(a26);
-  a26=cos(a26);
-  a27=atan2(a27,a26);
-  a27=(a17*a27);
-  a26=(a25*a27);
-  a26=(a05?a26:0);
-  a26=(a24+a26);
-  a28=(a23*a26);
-  a28=(a12+a28);
-  a21=(a21?a28:0);
-  a20=(a20+a21);
-  a21=cos(a20);
-  a29=7.6213993651374334e-03;
-  a30=-2.3300000000000001e+00;
-  a31=(a30*a13);
-  a32=arg[0]? arg[0][6] : 0;
-  a33=(a11*a32);
-  a34=arg[0]? arg[0][7] : 0;
-  a35=(a07*a34);
-  a33=(a33+a35);
-  a31=(a31+a33);
-  a33=arg[3]? arg[3][0] : 0;
-  a31=(a31+a33);
-  a35=arg[6]? arg[6][0] : 0;
-  a36=(a35*a18);
-  a37=(a11*a36);
-  a38=arg[6]? arg[6][1] : 0;
-  a39=arg[0]? arg[0][1] : 0;
-  a40=(a09-a39);
-  a40=(a17*a40);
-  a41=(a38*a40);
-  a42=(a07*a41);
-  a37=(a37+a42);
-  a37=(a05?a37:0);
-  a31=(a31+a37);
-  a31=(a29*a31);
-  a37=(a23*a31);
-  a37=(a13+a37);
-  a42=(a21*a37);
-  a20=sin(a20);
-  a43=6.4068984203429517e-03;
-  a44=-4.6699999999999999e+00;
-  a45=(a44*a15);
-  a46=(a11*a34);
-  a47=(a07*a32);
-  a46=(a46-a47);
-  a45=(a45+a46);
-  a46=arg[3]? arg[3][1] : 0;
-  a45=(a45+a46);
-  a41=(a11*a41);
-  a36=(a07*a36);
-  a41=(a41-a36);
-  a41=(a05?a41:0);
-  a45=(a45+a41);
-  a41=(a43*a45);
-  a36=-5.4912953661836604e-04;
-  a47=-1.6799999999999999e-02;
-  a48=(a47*a24);
-  a49=arg[0]? arg[0][8] : 0;
-  a48=(a48+a49);
-  a50=arg[3]? arg[3][2] : 0;
-  a48=(a48+a50);
-  a51=arg[6]? arg[6][2] : 0;
-  a52=(a51*a27);
-  a52=(a05?a52:0);
-  a48=(a48+a52);
-  a52=(a36*a48);
-  a41=(a41+a52);
-  a52=(a23*a41);
-  a52=(a15+a52);
-  a53=(a20*a52);
-  a42=(a42-a53);
-  a53=1.;
-  a54=(a53-a17);
-  a55=arg[8]? arg[8][0] : 0;
-  a54=(a54/a55);
-  a56=(a23*a54);
-  a56=(a05?a56:0);
-  a56=(a17+a56);
-  a57=(a23*a14);
-  a57=(a00+a57);
-  a57=(a06-a57);
-  a57=(a56*a57);
-  a58=(a16*a57);
-  a58=(a19?a58:0);
-  a42=(a42+a58);
-  a58=(2.*a42);
-  a14=(a14+a58);
-  a58=(a03<a04);
-  a59=casadi_fabs(a06);
-  a59=(a59<a08);
-  a60=casadi_fabs(a09);
-  a60=(a60<a08);
-  a59=(a59&&a60);
-  a60=casadi_fabs(a10);
-  a60=(a60<a08);
-  a59=(a59&&a60);
-  a58=(a58&&a59);
-  a59=(a58?a10:0);
-  a60=(!a58);
-  a22=(a01/a22);
-  a45=(a36*a45);
-  a61=1.3448914172730475e-02;
-  a48=(a61*a48);
-  a45=(a45+a48);
-  a48=(a23*a45);
-  a48=(a24+a48);
-  a28=(a10-a28);
-  a62=sin(a28);
-  a28=cos(a28);
-  a62=atan2(a62,a28);
-  a62=(a56*a62);
-  a28=(a25*a62);
-  a28=(a19?a28:0);
-  a28=(a48+a28);
-  a63=(a22*a28);
-  a63=(a12+a63);
-  a60=(a60?a63:0);
-  a59=(a59+a60);
-  a60=cos(a59);
-  a64=(a30*a37);
-  a65=arg[5]? arg[5][0] : 0;
-  a18=(a65*a18);
-  a18=(a05?a18:0);
-  a66=arg[7]? arg[7][0] : 0;
-  a67=(a32/a66);
-  a18=(a18-a67);
-  a67=(a23*a18);
-  a67=(a32+a67);
-  a68=(a21*a67);
-  a69=arg[5]? arg[5][1] : 0;
-  a70=(a69*a40);
-  a70=(a05?a70:0);
-  a71=arg[7]? arg[7][1] : 0;
-  a72=(a34/a71);
-  a70=(a70-a72);
-  a72=(a23*a70);
-  a72=(a34+a72);
-  a73=(a20*a72);
-  a68=(a68+a73);
-  a64=(a64+a68);
-  a64=(a64+a33);
-  a68=(a35*a57);
-  a73=(a21*a68);
-  a07=(a07*a13);
-  a11=(a11*a15);
-  a07=(a07+a11);
-  a11=arg[4]? arg[4][1] : 0;
-  a40=(a11*a40);
-  a40=(a05?a40:0);
-  a07=(a07+a40);
-  a40=(a23*a07);
-  a40=(a39+a40);
-  a40=(a09-a40);
-  a40=(a56*a40);
-  a74=(a38*a40);
-  a75=(a20*a74);
-  a73=(a73+a75);
-  a73=(a19?a73:0);
-  a64=(a64+a73);
-  a73=(a29*a64);
-  a73=(a22*a73);
-  a73=(a13+a73);
-  a75=(a60*a73);
-  a59=sin(a59);
-  a76=(a44*a52);
-  a77=(a21*a72);
-  a78=(a20*a67);
-  a77=(a77-a78);
-  a76=(a76+a77);
-  a76=(a76+a46);
-  a74=(a21*a74);
-  a68=(a20*a68);
-  a74=(a74-a68);
-  a74=(a19?a74:0);
-  a76=(a76+a74);
-  a74=(a43*a76);
-  a48=(a47*a48);
-  a68=arg[5]? arg[5][2] : 0;
-  a27=(a68*a27);
-  a27=(a05?a27:0);
-  a77=arg[7]? arg[7][2] : 0;
-  a78=(a49/a77);
-  a27=(a27-a78);
-  a23=(a23*a27);
-  a23=(a49+a23);
-  a48=(a48+a23);
-  a48=(a48+a50);
-  a78=(a51*a62);
-  a78=(a19?a78:0);
-  a48=(a48+a78);
-  a78=(a36*a48);
-  a74=(a74+a78);
-  a78=(a22*a74);
-  a78=(a15+a78);
-  a79=(a59*a78);
-  a75=(a75-a79);
-  a56=(a53-a56);
-  a56=(a56/a55);
-  a79=(a22*a56);
-  a79=(a19?a79:0);
-  a79=(a17+a79);
-  a42=(a22*a42);
-  a42=(a00+a42);
-  a42=(a06-a42);
-  a42=(a79*a42);
-  a80=(a16*a42);
-  a80=(a58?a80:0);
-  a75=(a75+a80);
-  a80=(2.*a75);
-  a14=(a14+a80);
-  a80=(a03<a04);
-  a81=casadi_fabs(a06);
-  a81=(a81<a08);
-  a82=casadi_fabs(a09);
-  a82=(a82<a08);
-  a81=(a81&&a82);
-  a82=casadi_fabs(a10);
-  a82=(a82<a08);
-  a81=(a81&&a82);
-  a80=(a80&&a81);
-  a81=(a80?a10:0);
-  a82=(!a80);
-  a76=(a36*a76);
-  a48=(a61*a48);
-  a76=(a76+a48);
-  a48=(a22*a76);
-  a48=(a24+a48);
-  a63=(a10-a63);
-  a83=sin(a63);
-  a63=cos(a63);
-  a83=atan2(a83,a63);
-  a83=(a79*a83);
-  a63=(a25*a83);
-  a63=(a58?a63:0);
-  a63=(a48+a63);
-  a84=(a01*a63);
-  a84=(a12+a84);
-  a82=(a82?a84:0);
-  a81=(a81+a82);
-  a82=cos(a81);
-  a85=(a30*a73);
-  a57=(a65*a57);
-  a57=(a19?a57:0);
-  a67=(a67/a66);
-  a57=(a57-a67);
-  a67=(a22*a57);
-  a67=(a32+a67);
-  a86=(a60*a67);
-  a87=(a69*a40);
-  a87=(a19?a87:0);
-  a72=(a72/a71);
-  a87=(a87-a72);
-  a72=(a22*a87);
-  a72=(a34+a72);
-  a88=(a59*a72);
-  a86=(a86+a88);
-  a85=(a85+a86);
-  a85=(a85+a33);
-  a86=(a35*a42);
-  a88=(a60*a86);
-  a20=(a20*a37);
-  a21=(a21*a52);
-  a20=(a20+a21);
-  a40=(a11*a40);
-  a40=(a19?a40:0);
-  a20=(a20+a40);
-  a40=(a22*a20);
-  a40=(a39+a40);
-  a40=(a09-a40);
-  a40=(a79*a40);
-  a21=(a38*a40);
-  a52=(a59*a21);
-  a88=(a88+a52);
-  a88=(a58?a88:0);
-  a85=(a85+a88);
-  a88=(a29*a85);
-  a88=(a01*a88);
-  a88=(a13+a88);
-  a52=(a82*a88);
-  a81=sin(a81);
-  a37=(a44*a78);
-  a89=(a60*a72);
-  a90=(a59*a67);
-  a89=(a89-a90);
-  a37=(a37+a89);
-  a37=(a37+a46);
-  a21=(a60*a21);
-  a86=(a59*a86);
-  a21=(a21-a86);
-  a21=(a58?a21:0);
-  a37=(a37+a21);
-  a21=(a43*a37);
-  a48=(a47*a48);
-  a62=(a68*a62);
-  a62=(a19?a62:0);
-  a23=(a23/a77);
-  a62=(a62-a23);
-  a22=(a22*a62);
-  a22=(a49+a22);
-  a48=(a48+a22);
-  a48=(a48+a50);
-  a23=(a51*a83);
-  a23=(a58?a23:0);
-  a48=(a48+a23);
-  a23=(a36*a48);
-  a21=(a21+a23);
-  a23=(a01*a21);
-  a23=(a15+a23);
-  a86=(a81*a23);
-  a52=(a52-a86);
-  a79=(a53-a79);
-  a79=(a79/a55);
-  a86=(a01*a79);
-  a86=(a58?a86:0);
-  a86=(a17+a86);
-  a75=(a01*a75);
-  a75=(a00+a75);
-  a75=(a06-a75);
-  a75=(a86*a75);
-  a16=(a16*a75);
-  a16=(a80?a16:0);
-  a52=(a52+a16);
-  a14=(a14+a52);
-  a14=(a02*a14);
-  a00=(a00+a14);
-  if (res[0]!=0) res[0][0]=a00;
-  a20=(2.*a20);
-  a07=(a07+a20);
-  a59=(a59*a73);
-  a60=(a60*a78);
-  a59=(a59+a60);
-  a60=(a11*a40);
-  a60=(a58?a60:0);
-  a59=(a59+a60);
-  a60=(2.*a59);
-  a07=(a07+a60);
-  a60=(a81*a88);
-  a78=(a82*a23);
-  a60=(a60+a78);
-  a59=(a01*a59);
-  a59=(a39+a59);
-  a59=(a09-a59);
-  a59=(a86*a59);
-  a11=(a11*a59);
-  a11=(a80?a11:0);
-  a60=(a60+a11);
-  a07=(a07+a60);
-  a07=(a02*a07);
-  a39=(a39+a07);
-  if (res[0]!=0) res[0][1]=a39;
-  a28=(2.*a28);
-  a26=(a26+a28);
-  a63=(2.*a63);
-  a26=(a26+a63);
-  a37=(a36*a37);
-  a48=(a61*a48);
-  a37=(a37+a48);
-  a48=(a01*a37);
-  a48=(a24+a48);
-  a84=(a10-a84);
-  a63=sin(a84);
-  a84=cos(a84);
-  a63=atan2(a63,a84);
-  a63=(a86*a63);
-  a25=(a25*a63);
-  a25=(a80?a25:0);
-  a25=(a48+a25);
-  a26=(a26+a25);
-  a26=(a02*a26);
-  a12=(a12+a26);
-  if (res[0]!=0) res[0][2]=a12;
-  a12=1.5242798730274867e-02;
-  a64=(a12*a64);
-  a31=(a31+a64);
-  a12=(a12*a85);
-  a31=(a31+a12);
-  a30=(a30*a88);
-  a42=(a65*a42);
-  a42=(a58?a42:0);
-  a67=(a67/a66);
-  a42=(a42-a67);
-  a67=(a01*a42);
-  a67=(a32+a67);
-  a88=(a82*a67);
-  a40=(a69*a40);
-  a40=(a58?a40:0);
-  a72=(a72/a71);
-  a40=(a40-a72);
-  a72=(a01*a40);
-  a72=(a34+a72);
-  a12=(a81*a72);
-  a88=(a88+a12);
-  a30=(a30+a88);
-  a30=(a30+a33);
-  a35=(a35*a75);
-  a33=(a82*a35);
-  a38=(a38*a59);
-  a88=(a81*a38);
-  a33=(a33+a88);
-  a33=(a80?a33:0);
-  a30=(a30+a33);
-  a29=(a29*a30);
-  a31=(a31+a29);
-  a31=(a02*a31);
-  a13=(a13+a31);
-  if (res[0]!=0) res[0][3]=a13;
-  a74=(2.*a74);
-  a41=(a41+a74);
-  a21=(2.*a21);
-  a41=(a41+a21);
-  a44=(a44*a23);
-  a23=(a82*a72);
-  a21=(a81*a67);
-  a23=(a23-a21);
-  a44=(a44+a23);
-  a44=(a44+a46);
-  a82=(a82*a38);
-  a81=(a81*a35);
-  a82=(a82-a81);
-  a82=(a80?a82:0);
-  a44=(a44+a82);
-  a43=(a43*a44);
-  a47=(a47*a48);
-  a83=(a68*a83);
-  a83=(a58?a83:0);
-  a22=(a22/a77);
-  a83=(a83-a22);
-  a01=(a01*a83);
-  a01=(a49+a01);
-  a47=(a47+a01);
-  a47=(a47+a50);
-  a51=(a51*a63);
-  a51=(a80?a51:0);
-  a47=(a47+a51);
-  a51=(a36*a47);
-  a43=(a43+a51);
-  a41=(a41+a43);
-  a41=(a02*a41);
-  a15=(a15+a41);
-  if (res[0]!=0) res[0][4]=a15;
-  a76=(2.*a76);
-  a45=(a45+a76);
-  a37=(2.*a37);
-  a45=(a45+a37);
-  a36=(a36*a44);
-  a61=(a61*a47);
-  a36=(a36+a61);
-  a45=(a45+a36);
-  a45=(a02*a45);
-  a24=(a24+a45);
-  if (res[0]!=0) res[0][5]=a24;
-  a57=(2.*a57);
-  a18=(a18+a57);
-  a42=(2.*a42);
-  a18=(a18+a42);
-  a65=(a65*a75);
-  a65=(a80?a65:0);
-  a67=(a67/a66);
-  a65=(a65-a67);
-  a18=(a18+a65);
-  a18=(a02*a18);
-  a32=(a32+a18);
-  if (res[0]!=0) res[0][6]=a32;
-  a87=(2.*a87);
-  a70=(a70+a87);
-  a40=(2.*a40);
-  a70=(a70+a40);
-  a69=(a69*a59);
-  a69=(a80?a69:0);
-  a72=(a72/a71);
-  a69=(a69-a72);
-  a70=(a70+a69);
-  a70=(a02*a70);
-  a34=(a34+a70);
-  if (res[0]!=0) res[0][7]=a34;
-  a62=(2.*a62);
-  a27=(a27+a62);
-  a83=(2.*a83);
-  a27=(a27+a83);
-  a68=(a68*a63);
-  a68=(a80?a68:0);
-  a01=(a01/a77);
-  a68=(a68-a01);
-  a27=(a27+a68);
-  a27=(a02*a27);
-  a49=(a49+a27);
-  if (res[0]!=0) res[0][8]=a49;
-  a03=(a03<a04);
-  a06=casadi_fabs(a06);
-  a06=(a06<a08);
-  a09=casadi_fabs(a09);
-  a09=(a09<a08);
-  a06=(a06&&a09);
-  a10=casadi_fabs(a10);
-  a10=(a10<a08);
-  a06=(a06&&a10);
-  a03=(a03&&a06);
-  a05=(a05?a54:0);
-  a56=(2.*a56);
-  a19=(a19?a56:0);
-  a05=(a05+a19);
-  a79=(2.*a79);
-  a58=(a58?a79:0);
-  a05=(a05+a58);
-  a86=(a53-a86);
-  a86=(a86/a55);
-  a80=(a80?a86:0);
-  a05=(a05+a80);
-  a02=(a02*a05);
-  a17=(a17+a02);
-  a02=0.;
-  a17=casadi_fmax(a17,a02);
-  a17=casadi_fmin(a17,a53);
-  a17=(a03?a17:0);
-  if (res[0]!=0) res[0][9]=a17;
-  a53=(a53-a03);
-  if (res[1]!=0) res[1][0]=a53;
-  return 0;
-}
-
-/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* allocation_band:(i0[3],i1[12],i2[6],i3[12])->(o0[14]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_int i;
-  casadi_real **res1=res+2, *rr, w00, *w01=w+22864, w02, *w03=w+22903, *w04=w+22905, w05, w06, *w07=w+22907, *w09=w+22946, *w10=w+22949;
-  casadi_real w11, w12, w13, w14, w15, w16, *w18=w+22952, *w19=w+22994, *w20=w+23036, *w21=w+23078, *w22=w+23081, *w23=w+23084;
-  casadi_real *w28=w+23087, w29, *w30=w+23090, *w31=w+23093, *w33=w+23096, *w34=w+23102, *w35=w+23108, *w36=w+23114, *w37=w+23120, *w39=w+23132, w40, w41;
-  casadi_real w42, w43, *w44=w+23136;
-  const casadi_real **arg1=arg+15, *cr, *cs, *wr01, *wr03, *wr07, *wr08, *wr09, *wr10, *wr17, *wr18, *wr19;
-  const casadi_real *wr20, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr32, *wr33, *wr38;
-  /* #0: @0 = 0.5 */
-  w00 = 5.0000000000000000e-01;
-  /* #1: @1 = input[0][0] */
-  wr01 = arg[0] ? arg[0] : casadi_zeros;
-  /* #2: @2 = @1[38] */
-  w02 = wr01[38];
-  /* #3: @0 = (@0<@2) */
-  w00  = (w00<w02);
-  /* #4: @3 = @1[6:8] */
-  wr03 = wr01+6;
-  /* #5: @4 = input[7][0] */
-  casadi_copy(arg[7], 2, w04);
-  /* #6: @3 = (@3-@4) */
-  for (i=0, rr=w03, cr=wr03, cs=w04; i<2; ++i) (*rr++)  = ((*cr++)-(*cs++));
-  /* #7: @5 = ||@3||_F */
-  w05 = casadi_norm_2(2, w03);
-  /* #8: @6 = input[8][0] */
-  w06 = arg[8] ? arg[8][0] : 0;
-  /* #9: @5 = (@5<=@6) */
-  w05  = (w05<=w06);
-  /* #10: @0 = (@0||@5) */
-  w00  = (w00||w05);
-  /* #11: @7 = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1] */
-  wr07 = casadi_c10;
-  /* #12: @5 = 1 */
-  w05 = 1.;
-  /* #13: @5 = (@5-@2) */
-  w05 -= w02;
-  /* #14: @7 = (@7*@5) */
-  for (i=0, rr=w07, cr=wr07; i<39; ++i) (*rr++)  = ((*cr++)*w05);
-  /* #15: @7 = (@1+@7) */
-  for (i=0, rr=w07, cr=wr01, cs=w07; i<39; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #16: @7 = (@0?@7:0) */
-  for (i=0, rr=w07, cs=w07; i<39; ++i) (*rr++)  = (w00?cs[i]:0);
-  /* #17: @5 = (!@0) */
-  w05 = (! w00 );
-  /* #18: @8 = @1[:6] */
-  wr08 = wr01+0;
-  /* #19: @9 = @1[6:9] */
-  wr09 = wr01+6;
-  /* #20: @10 = @1[9:12] */
-  wr10 = wr01+9;
-  /* #21: @2 = 0 */
-  w02 = 0.;
-  /* #22: @6 = 0 */
-  w06 = 0.;
-  /* #23: @11 = @1[16] */
-  w11 = wr01[16];
-  /* #24: @12 = floor(@11) */
-  w12 = floor( w11 );
-  /* #25: @13 = input[5][0] */
-  w13 = arg[5] ? arg[5][0] : 0;
-  /* #26: @12 = (@12-@13) */
-  w12 -= w13;
-  /* #27: @6 = fmax(@6,@12) */
-  w06  = casadi_fmax(w06,w12);
-  /* #28: @12 = 2 */
-  w12 = 2.;
-  /* #29: @14 = input[6][0] */
-  w14 = arg[6] ? arg[6][0] : 0;
-  /* #30: @15 = (@14-@13) */
-  w15  = (w14-w13);
-  /* #31: @16 = 1 */
-  w16 = 1.;
-  /* #32: @15 = (@15-@16) */
-  w15 -= w16;
-  /* #33: @12 = fmin(@12,@15) */
-  w12  = casadi_fmin(w12,w15);
-  /* #34: @6 = fmin(@6,@12) */
-  w06  = casadi_fmin(w06,w12);
-  /* #35: @2 = (@2==@6) */
-  w02  = (w02==w06);
-  /* #36: @17 = input[4][0] */
-  wr17 = arg[4] ? arg[4] : casadi_zeros;
-  /* #37: @18 = @17[:42] */
-  wr18 = wr17+0;
-  /* #38: @18 = (@2?@18:0) */
-  for (i=0, rr=w18, cs=wr18; i<42; ++i) (*rr++)  = (w02?cs[i]:0);
-  /* #39: @2 = (!@2) */
-  w02 = (! w02 );
-  /* #40: @12 = 1 */
-  w12 = 1.;
-  /* #41: @12 = (@12==@6) */
-  w12  = (w12==w06);
-  /* #42: @19 = @17[42:84] */
-  wr19 = wr17+42;
-  /* #43: @19 = (@12?@19:0) */
-  for (i=0, rr=w19, cs=wr19; i<42; ++i) (*rr++)  = (w12?cs[i]:0);
-  /* #44: @12 = (!@12) */
-  w12 = (! w12 );
-  /* #45: @20 = @17[84:126] */
-  wr20 = wr17+84;
-  /* #46: @20 = (@12?@20:0) */
-  for (i=0, rr=w20, cs=wr20; i<42; ++i) (*rr++)  = (w12?cs[i]:0);
-  /* #47: @19 = (@19+@20) */
-  for (i=0, rr=w19, cs=w20; i<42; ++i) (*rr++) += (*cs++);
-  /* #48: @19 = (@2?@19:0) */
-  for (i=0, rr=w19, cs=w19; i<42; ++i) (*rr++)  = (w02?cs[i]:0);
-  /* #49: @18 = (@18+@19) */
-  for (i=0, rr=w18, cs=w19; i<42; ++i) (*rr++) += (*cs++);
-  /* #50: @2 = 1 */
-  w02 = 1.;
-  /* #51: @12 = 0 */
-  w12 = 0.;
-  /* #52: @13 = (@13+@6) */
-  w13 += w06;
-  /* #53: @13 = (@11-@13) */
-  w13  = (w11-w13);
-  /* #54: @12 = fmax(@12,@13) */
-  w12  = casadi_fmax(w12,w13);
-  /* #55: @2 = fmin(@2,@12) */
-  w02  = casadi_fmin(w02,w12);
-  /* #56: @12 = input[9][0] */
-  w12 = arg[9] ? arg[9][0] : 0;
-  /* #57: @13 = 0 */
-  w13 = 0.;
-  /* #58: {@21, @22, @23, @6, @15, @16} = path_reference(@18, @2, @12, @13) */
-  arg1[0]=w18;
-  arg1[1]=(&w02);
-  arg1[2]=(&w12);
-  arg1[3]=(&w13);
-  res1[0]=w21;
-  res1[1]=w22;
-  res1[2]=w23;
-  res1[3]=(&w06);
-  res1[4]=(&w15);
-  res1[5]=(&w16);
-  if (casadi_f4(arg1, res1, iw, w, 0)) return 1;
-  /* #59: @2 = (@11<@14) */
-  w02  = (w11<w14);
-  /* #60: @6 = (@2?@6:0) */
-  w06  = (w02?w06:0);
-  /* #61: @15 = (@2?@15:0) */
-  w15  = (w02?w15:0);
-  /* #62: @16 = (@2?@16:0) */
-  w16  = (w02?w16:0);
-  /* #63: @24 = @1[12:15] */
-  wr24 = wr01+12;
-  /* #64: @25 = input[13][0] */
-  wr25 = arg[13] ? arg[13] : casadi_zeros;
-  /* #65: @26 = @25[:3] */
-  wr26 = wr25+0;
-  /* #66: @27 = @25[3:6] */
-  wr27 = wr25+3;
-  /* #67: @12 = @25[6] */
-  w12 = wr25[6];
-  /* #68: @13 = @25[7] */
-  w13 = wr25[7];
-  /* #69: @13 = (@2?@13:0) */
-  w13  = (w02?w13:0);
-  /* #70: {@28, @29, @30, @31} = backstepping_tau(@9, @10, @21, @22, @23, @6, @15, @16, @24, @26, @27, @12, @13) */
-  arg1[0]=wr09;
-  arg1[1]=wr10;
-  arg1[2]=w21;
-  arg1[3]=w22;
-  arg1[4]=w23;
-  arg1[5]=(&w06);
-  arg1[6]=(&w15);
-  arg1[7]=(&w16);
-  arg1[8]=wr24;
-  arg1[9]=wr26;
-  arg1[10]=wr27;
-  arg1[11]=(&w12);
-  arg1[12]=(&w13);
-  res1[0]=w28;
-  res1[1]=(&w29);
-  res1[2]=w30;
-  res1[3]=w31;
-  if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
-  /* #71: @32 = @1[20:32] */
-  wr32 = wr01+20;
-  /* #72: @33 = @1[32:38] */
-  wr33 = wr01+32;
-  /* #73: @34 = input[3][0] */
-  casadi_copy(arg[3], 6, w34);
-  /* #74: @15 = input[12][0] */
-  w15 = arg[12] ? arg[12][0] : 0;
-  /* #75: {@35, @36, @9, @37, @16, @12, NULL} = allocation_step(@28, @32, @33, @34, @15) */
-  arg1[0]=w28;
-  arg1[1]=wr32;
-  arg1[2]=wr33;
-  arg1[3]=w34;
-  arg1[4]=(&w15);
-  res1[0]=w35;
-  res1[1]=w36;
-  res1[2]=w09;
-  res1[3]=w37;
-  res1[4]=(&w16);
-  res1[5]=(&w12);
-  res1[6]=0;
-  if (casadi_f6(arg1, res1, iw, w, 0)) return 1;
-  /* #76: @10 = csad_thrust_force(@35, @36) */
-  arg1[0]=w35;
-  arg1[1]=w36;
-  res1[0]=w10;
-  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
-  /* #77: @3 = input[10][0] */
-  casadi_copy(arg[10], 2, w03);
-  /* #78: @22 = input[11][0] */
-  casadi_copy(arg[11], 3, w22);
-  /* #79: @33 = csad_rk4_tau(@8, @10, @3, @22, @15) */
-  arg1[0]=wr08;
-  arg1[1]=w10;
-  arg1[2]=w03;
-  arg1[3]=w22;
-  arg1[4]=(&w15);
-  res1[0]=w33;
-  if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
-  /* #80: @38 = @1[6:16] */
-  wr38 = wr01+6;
-  /* #81: @10 = @1[:3] */
-  wr10 = wr01+0;
-  /* #82: @22 = input[1][0] */
-  casadi_copy(arg[1], 3, w22);
-  /* #83: @10 = (@10+@22) */
-  for (i=0, rr=w10, cr=wr10, cs=w22; i<3; ++i) (*rr++)  = ((*cr++)+(*cs++));
-  /* #84: @13 = input[2][0] */
-  w13 = arg[2] ? arg[2][0] : 0;
-  /* #85: @39 = input[14][0] */
-  casadi_copy(arg[14], 4, w39);
-  /* #86: @40 = @39[0] */
-  for (rr=(&w40), cs=w39+0; cs!=w39+1; cs+=1) *rr++ = *cs;
-  /* #87: @41 = @1[0] */
-  w41 = wr01[0];
-  /* #88: @40 = (@40<=@41) */
-  w40  = (w40<=w41);
-  /* #89: @41 = @1[0] */
-  w41 = wr01[0];
-  /* #90: @42 = @39[1] */
-  for (rr=(&w42), cs=w39+1; cs!=w39+2; cs+=1) *rr++ = *cs;
-  /* #91: @41 = (@41<=@42) */
-  w41  = (w41<=w42);
-  /* #92: @40 = (@40&&@41) */
-  w40  = (w40&&w41);
-  /* #93: @41 = @39[2] */
-  for (rr=(&w41), cs=w39+2; cs!=w39+3; cs+=1) *rr++ = *cs;
-  /* #94: @42 = @1[1] */
-  w42 = wr01[1];
-  /* #95: @41 = (@41<=@42) */
-  w41  = (w41<=w42);
-  /* #96: @42 = @1[1] */
-  w42 = wr01[1];
-  /* #97: @43 = @39[3] */
-  for (rr=(&w43), cs=w39+3; cs!=w39+4; cs+=1) *rr++ = *cs;
-  /* #98: @42 = (@42<=@43) */
-  w42  = (w42<=w43);
-  /* #99: @41 = (@41&&@42) */
-  w41  = (w41&&w42);
-  /* #100: @40 = (@40&&@41) */
-  w40  = (w40&&w41);
-  /* #101: @13 = (@13*@40) */
-  w13 *= w40;
-  /* #102: @22 = @25[17:20] */
-  wr22 = wr25+17;
-  /* #103: @23 = @25[20:23] */
-  wr23 = wr25+20;
-  /* #104: @24 = @25[23:26] */
-  wr24 = wr25+23;
-  /* #105: @26 = @25[26:29] */
-  wr26 = wr25+26;
-  /* #106: @40 = @25[29] */
-  w40 = wr25[29];
-  /* #107: {@44, @41} = observer_step(@38, @10, @13, @9, @22, @23, @24, @26, @40, @15) */
-  arg1[0]=wr38;
-  arg1[1]=w10;
-  arg1[2]=(&w13);
-  arg1[3]=w09;
-  arg1[4]=wr22;
-  arg1[5]=wr23;
-  arg1[6]=wr24;
-  arg1[7]=wr26;
-  arg1[8]=(&w40);
-  arg1[9]=(&w15);
-  res1[0]=w44;
-  res1[1]=(&w41);
-  if (casadi_f25(arg1, res1, iw, w, 0)) return 1;
-  /* #108: @15 = (@15*@29) */
-  w15 *= w29;
-  /* #109: @15 = (@2?@15:0) */
-  w15  = (w02?w15:0);
-  /* #110: @11 = (@11+@15) */
-  w11 += w15;
-  /* #111: @11 = fmin(@11,@14) */
-  w11  = casadi_fmin(w11,w14);
-  /* #112: @10 = @1[17:20] */
-  wr10 = wr01+17;
-  /* #113: @14 = 0 */
-  w14 = 0.;
-  /* #114: @1 = vertcat(@33, @44, @11, @10, @37, @36, @14) */
-  rr=w01;
-  for (i=0, cs=w33; i<6; ++i) *rr++ = *cs++;
-  for (i=0, cs=w44; i<10; ++i) *rr++ = *cs++;
-  *rr++ = w11;
-  for (i=0, cs=wr10; i<3; ++i) *rr++ = *cs++;
-  for (i=0, cs=w37; i<12; ++i) *rr++ = *cs++;
-  for (i=0, cs=w36; i<6; ++i) *rr++ = *cs++;
-  *rr++ = w14;
-  /* #115: @1 = (@5?@1:0) */
-  for (i=0, rr=w01, cs=w01; i<39; ++i) (*rr++)  = (w05?cs[i]:0);
-  /* #116: @7 = (@7+@1) */
-  for (i=0, rr=w07, cs=w01; i<39; ++i) (*rr++) += (*cs++);
-  /* #117: output[0][0] = @7 */
-  casadi_copy(w07, 39, res[0]);
-  /* #118: output[1][0] = @28 */
-  casadi_copy(w28, 3, res[1]);
-  /* #119: output[1][1] = @9 */
-  if (res[1]) casadi_copy(w09, 3, res[1]+3);
-  /* #120: output[1][2] = @35 */
-  if (res[1]) casadi_copy(w35, 6, res[1]+6);
-  /* #121: output[1][3] = @36 */
-  if (res[1]) casadi_copy(w36, 6, res[1]+12);
-  /* #122: output[1][4] = @21 */
-  if (res[1]) casadi_copy(w21, 3, res[1]+18);
-  /* #123: output[1][5] = @6 */
-  if (res[1]) res[1][21] = w06;
-  /* #124: @2 = (@2?@29:0) */
-  w02  = (w02?w29:0);
-  /* #125: output[1][6] = @2 */
-  if (res[1]) res[1][22] = w02;
-  /* #126: output[1][7] = @30 */
-  if (res[1]) casadi_copy(w30, 3, res[1]+23);
-  /* #127: output[1][8] = @31 */
-  if (res[1]) casadi_copy(w31, 3, res[1]+26);
-  /* #128: output[1][9] = @16 */
-  if (res[1]) res[1][29] = w16;
-  /* #129: output[1][10] = @12 */
-  if (res[1]) res[1][30] = w12;
-  /* #130: output[1][11] = @41 */
-  if (res[1]) res[1][31] = w41;
-  /* #131: output[1][12] = @0 */
-  if (res[1]) res[1][32] = w00;
+  casadi_real **res1=res+1, *rr, w0, *w1=w+22586, *w4=w+22592, *w5=w+22598, w6, *w7=w+22604, *w8=w+22607;
+  const casadi_real **arg1=arg+4, *cr, *cs, *wr2, *wr3;
+  /* #0: @0 = 0.0490874 */
+  w0 = 4.9087385212340517e-02;
+  /* #1: @1 = all_0.5(1x6) */
+  casadi_fill(w1, 6, 5.0000000000000000e-01);
+  /* #2: @2 = input[3][0] */
+  wr2 = arg[3] ? arg[3] : casadi_zeros;
+  /* #3: @3 = reshape(@2) */
+  wr3 = wr2;
+  /* #4: @4 = @3[1:13:2] */
+  for (rr=w4, cs=wr3+1; cs!=wr3+13; cs+=2) *rr++ = *cs;
+  /* #5: @5 = @3[:12:2] */
+  for (rr=w5, cs=wr3+0; cs!=wr3+12; cs+=2) *rr++ = *cs;
+  /* #6: @4 = atan2(@4,@5) */
+  for (i=0, rr=w4, cr=w4, cs=w5; i<6; ++i) (*rr++)  = atan2((*cr++),(*cs++));
+  /* #7: @6 = 0.0490874 */
+  w6 = 4.9087385212340517e-02;
+  /* #8: @4 = (@4/@6) */
+  for (i=0, rr=w4; i<6; ++i) (*rr++) /= w6;
+  /* #9: @1 = (@1+@4) */
+  for (i=0, rr=w1, cs=w4; i<6; ++i) (*rr++) += (*cs++);
+  /* #10: @1 = floor(@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) *rr++ = floor( *cs++ );
+  /* #11: @1 = (@0*@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) (*rr++)  = (w0*(*cs++));
+  /* #12: @4 = cos(@1) */
+  for (i=0, rr=w4, cs=w1; i<6; ++i) *rr++ = cos( *cs++ );
+  /* #13: @5 = @3[:12:2] */
+  for (rr=w5, cs=wr3+0; cs!=wr3+12; cs+=2) *rr++ = *cs;
+  /* #14: @4 = (@4*@5) */
+  for (i=0, rr=w4, cs=w5; i<6; ++i) (*rr++) *= (*cs++);
+  /* #15: @1 = sin(@1) */
+  for (i=0, rr=w1, cs=w1; i<6; ++i) *rr++ = sin( *cs++ );
+  /* #16: @5 = @3[1:13:2] */
+  for (rr=w5, cs=wr3+1; cs!=wr3+13; cs+=2) *rr++ = *cs;
+  /* #17: @1 = (@1*@5) */
+  for (i=0, rr=w1, cs=w5; i<6; ++i) (*rr++) *= (*cs++);
+  /* #18: @4 = (@4+@1) */
+  for (i=0, rr=w4, cs=w1; i<6; ++i) (*rr++) += (*cs++);
+  /* #19: @0 = max(@4) */
+  w0 = casadi_mmax(w4, 6, 1);
+  /* #20: @6 = 0.999699 */
+  w6 = 9.9969881869620425e-01;
+  /* #21: @0 = (@0<=@6) */
+  w0  = (w0<=w6);
+  /* #22: @7 = input[0][0] */
+  casadi_copy(arg[0], 3, w7);
+  /* #23: @3 = input[1][0] */
+  wr3 = arg[1] ? arg[1] : casadi_zeros;
+  /* #24: @4 = input[2][0] */
+  casadi_copy(arg[2], 6, w4);
+  /* #25: @8 = allocation_band_pick(@0, @7, @3, @4, @2) */
+  arg1[0]=(&w0);
+  arg1[1]=w7;
+  arg1[2]=wr3;
+  arg1[3]=w4;
+  arg1[4]=wr2;
+  res1[0]=w8;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
+  /* #26: output[0][0] = @8 */
+  casadi_copy(w8, 14, res[0]);
+  return 0;
+}
+
+void casadi_f16_incref(void) {
+  casadi_f17_incref();
+}
+
+void casadi_f16_decref(void) {
+  casadi_f17_decref();
+}
+
+/* allocation_select_case:(i0,i1[3],i2[12],i3[6],i4[12])->(o0[14]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  switch (arg[0] ? casadi_to_int(*arg[0]) : 0) {
+    case 0:
+    if (casadi_f4(arg+1, res, iw, w, 0)) return 1;
+    break;
+    case 1:
+    if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
+    break;
+    default:
+    if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+    break;
+  }
   return 0;
 }
 
 void casadi_f3_incref(void) {
-  casadi_f6_incref();
+  casadi_f4_incref();
+  casadi_f16_incref();
 }
 
 void casadi_f3_decref(void) {
-  casadi_f6_decref();
+  casadi_f4_decref();
+  casadi_f16_decref();
 }
 
-/* voyage_step_backstepping_acc10:(X[39],noise[3x10],valid[1x10],in_service[6x10],C[42x30],i0[1x10],s_end[1x10],q_target[2x10],R[1x10],u_d[1x10],v_c[2x10],b[3x10],dt[1x10],gains[30x10],coverage[4x10])->(X_next[39x10],log[33x10]) */
+/* allocation_select:(case,tau[3],f_prev[12],in_service[6],f_cf[12])->(out[14]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23354, *w01=w+23393, w02, *w03=w+23396, w05, w06, *w07=w+23402, w08, w09, *w10=w+23404, *w11=w+23406;
-  casadi_real w12, *w14=w+23409, *w15=w+23413, *w16=w+23452, *w17=w+23485, *w18=w+23518, *w19=w+23551, *w20=w+23584, *w21=w+23617, *w22=w+23650, *w23=w+23683, *w24=w+23716;
-  casadi_real *w25=w+23749;
-  const casadi_real **arg1=arg+15, *wr00, *wr04, *wr13;
+  casadi_real **res1=res+1, w0, *w1=w+22647, *w3=w+22650, *w5=w+22656;
+  const casadi_real **arg1=arg+5, *wr2, *wr4;
+  /* #0: @0 = input[0][0] */
+  w0 = arg[0] ? arg[0][0] : 0;
+  /* #1: @1 = input[1][0] */
+  casadi_copy(arg[1], 3, w1);
+  /* #2: @2 = input[2][0] */
+  wr2 = arg[2] ? arg[2] : casadi_zeros;
+  /* #3: @3 = input[3][0] */
+  casadi_copy(arg[3], 6, w3);
+  /* #4: @4 = input[4][0] */
+  wr4 = arg[4] ? arg[4] : casadi_zeros;
+  /* #5: @5 = allocation_select_case(@0, @1, @2, @3, @4) */
+  arg1[0]=(&w0);
+  arg1[1]=w1;
+  arg1[2]=wr2;
+  arg1[3]=w3;
+  arg1[4]=wr4;
+  res1[0]=w5;
+  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
+  /* #6: output[0][0] = @5 */
+  casadi_copy(w5, 14, res[0]);
+  return 0;
+}
+
+void casadi_f2_incref(void) {
+  casadi_f3_incref();
+}
+
+void casadi_f2_decref(void) {
+  casadi_f3_decref();
+}
+
+/* voyage_step_backstepping_plant:(i0[39],i1[3],i2,i3[6],i4[42x3],i5,i6,i7[2],i8,i9,i10[2],i11[3],i12,i13[30],i14[4],i15[30],i16[14])->(o0[39],o1[33]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
+  casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
+  casadi_real a024, a025, a026, a027, a028, a029, a030, a031, a032, a033, a034, a035;
+  casadi_real a036, a037, a038, a039, a040, a041, a042, a043, a044, a045, a046, a047;
+  casadi_real a048, a049, a050, a051, a052, a053, a054, a055, a056, a057, a058, a059;
+  casadi_real a060, a061, a062, a063, a064, a065, a066, a067, a068, a069, a070, a071;
+  casadi_real a072, a073, a074, a075, a076, a077, a078, a079, a080, a081, a082, a083;
+  casadi_real a084, a085, a086, a087, a088, a089, a090, a091, a092, a093, a094, a095;
+  casadi_real a096, a097, a098, a099, a100, a101, a102, a103, a104, a105, a106, a107;
+  casadi_real a108, a109, a110, a111, a112, a113, a114, a115, a116, a117, a118, a119;
+  casadi_real a120, a121;
+  a000=5.0000000000000000e-01;
+  a001=arg[0]? arg[0][38] : 0;
+  a001=(a000<a001);
+  a002=arg[0]? arg[0][6] : 0;
+  a003=arg[7]? arg[7][0] : 0;
+  a003=(a002-a003);
+  a003=casadi_sq(a003);
+  a004=arg[0]? arg[0][7] : 0;
+  a005=arg[7]? arg[7][1] : 0;
+  a005=(a004-a005);
+  a005=casadi_sq(a005);
+  a003=(a003+a005);
+  a003=sqrt(a003);
+  a005=arg[8]? arg[8][0] : 0;
+  a003=(a003<=a005);
+  a001=(a001||a003);
+  a003=arg[0]? arg[0][0] : 0;
+  a005=(a001?a003:0);
+  a006=(!a001);
+  a007=arg[12]? arg[12][0] : 0;
+  a008=6.;
+  a008=(a007/a008);
+  a009=arg[0]? arg[0][2] : 0;
+  a010=cos(a009);
+  a011=arg[0]? arg[0][3] : 0;
+  a012=(a010*a011);
+  a013=sin(a009);
+  a014=arg[0]? arg[0][4] : 0;
+  a015=(a013*a014);
+  a012=(a012-a015);
+  a015=2.;
+  a015=(a007/a015);
+  a016=arg[0]? arg[0][5] : 0;
+  a017=(a015*a016);
+  a017=(a009+a017);
+  a018=cos(a017);
+  a019=7.6213993651374334e-03;
+  a020=0.;
+  a021=(a020<a007);
+  a022=(2.*a007);
+  a023=1.5000000000000000e+00;
+  a024=arg[3]? arg[3][0] : 0;
+  a025=1.;
+  a026=arg[16]? arg[16][0] : 0;
+  a027=casadi_sq(a026);
+  a028=arg[16]? arg[16][1] : 0;
+  a029=casadi_sq(a028);
+  a027=(a027+a029);
+  a027=sqrt(a027);
+  a029=1.0000000000000000e-300;
+  a027=casadi_fmax(a027,a029);
+  a027=(1./a027);
+  a027=casadi_fmin(a025,a027);
+  a027=(a024*a027);
+  a026=(a027*a026);
+  a026=(a023*a026);
+  a030=casadi_sq(a026);
+  a027=(a027*a028);
+  a027=(a023*a027);
+  a028=casadi_sq(a027);
+  a030=(a030+a028);
+  a030=sqrt(a030);
+  a028=1.5000000000000002e-09;
+  a031=(a030<a028);
+  a032=arg[0]? arg[0][32] : 0;
+  a033=(a031?a032:0);
+  a031=(!a031);
+  a034=atan2(a027,a026);
+  a031=(a031?a034:0);
+  a033=(a033+a031);
+  a031=(a033-a032);
+  a034=6.2831853071795862e+00;
+  a035=3.1415926535897931e+00;
+  a036=(a031-a035);
+  a036=(a036/a034);
+  a036=ceil(a036);
+  a036=(a034*a036);
+  a031=(a031-a036);
+  a036=casadi_fabs(a031);
+  a036=(a022<a036);
+  a036=(a021&&a036);
+  a031=casadi_sign(a031);
+  a031=(a031*a022);
+  a031=(a032+a031);
+  a031=(a036?a031:0);
+  a037=(!a036);
+  a033=(a037?a033:0);
+  a031=(a031+a033);
+  a033=(a031-a035);
+  a033=(a033/a034);
+  a033=ceil(a033);
+  a033=(a034*a033);
+  a031=(a031-a033);
+  a033=cos(a031);
+  a026=(a026*a033);
+  a038=sin(a031);
+  a027=(a027*a038);
+  a026=(a026+a027);
+  a026=casadi_fmax(a026,a020);
+  a026=casadi_fmin(a026,a023);
+  a036=(a036?a026:0);
+  a030=casadi_fmin(a030,a023);
+  a037=(a037?a030:0);
+  a036=(a036+a037);
+  a036=(a036*a024);
+  a033=(a036*a033);
+  a024=arg[3]? arg[3][1] : 0;
+  a037=arg[16]? arg[16][2] : 0;
+  a030=casadi_sq(a037);
+  a026=arg[16]? arg[16][3] : 0;
+  a027=casadi_sq(a026);
+  a030=(a030+a027);
+  a030=sqrt(a030);
+  a030=casadi_fmax(a030,a029);
+  a030=(1./a030);
+  a030=casadi_fmin(a025,a030);
+  a030=(a024*a030);
+  a037=(a030*a037);
+  a037=(a023*a037);
+  a027=casadi_sq(a037);
+  a030=(a030*a026);
+  a030=(a023*a030);
+  a026=casadi_sq(a030);
+  a027=(a027+a026);
+  a027=sqrt(a027);
+  a026=(a027<a028);
+  a039=arg[0]? arg[0][33] : 0;
+  a040=(a026?a039:0);
+  a026=(!a026);
+  a041=atan2(a030,a037);
+  a026=(a026?a041:0);
+  a040=(a040+a026);
+  a026=(a040-a039);
+  a041=(a026-a035);
+  a041=(a041/a034);
+  a041=ceil(a041);
+  a041=(a034*a041);
+  a026=(a026-a041);
+  a041=casadi_fabs(a026);
+  a041=(a022<a041);
+  a041=(a021&&a041);
+  a026=casadi_sign(a026);
+  a026=(a026*a022);
+  a026=(a039+a026);
+  a026=(a041?a026:0);
+  a042=(!a041);
+  a040=(a042?a040:0);
+  a026=(a026+a040);
+  a040=(a026-a035);
+  a040=(a040/a034);
+  a040=ceil(a040);
+  a040=(a034*a040);
+  a026=(a026-a040);
+  a040=cos(a026);
+  a037=(a037*a040);
+  a043=sin(a026);
+  a030=(a030*a043);
+  a037=(a037+a030);
+  a037=casadi_fmax(a037,a020);
+  a037=casadi_fmin(a037,a023);
+  a041=(a041?a037:0);
+  a027=casadi_fmin(a027,a023);
+  a042=(a042?a027:0);
+  a041=(a041+a042);
+  a041=(a041*a024);
+  a040=(a041*a040);
+  a024=(a033+a040);
+  a042=arg[3]? arg[3][2] : 0;
+  a027=arg[16]? arg[16][4] : 0;
+  a037=casadi_sq(a027);
+  a030=arg[16]? arg[16][5] : 0;
+  a044=casadi_sq(a030);
+  a037=(a037+a044);
+  a037=sqrt(a037);
+  a037=casadi_fmax(a037,a029);
+  a037=(1./a037);
+  a037=casadi_fmin(a025,a037);
+  a037=(a042*a037);
+  a027=(a037*a027);
+  a027=(a023*a027);
+  a044=casadi_sq(a027);
+  a037=(a037*a030);
+  a037=(a023*a037);
+  a030=casadi_sq(a037);
+  a044=(a044+a030);
+  a044=sqrt(a044);
+  a030=(a044<a028);
+  a045=arg[0]? arg[0][34] : 0;
+  a046=(a030?a045:0);
+  a030=(!a030);
+  a047=atan2(a037,a027);
+  a030=(a030?a047:0);
+  a046=(a046+a030);
+  a030=(a046-a045);
+  a047=(a030-a035);
+  a047=(a047/a034);
+  a047=ceil(a047);
+  a047=(a034*a047);
+  a030=(a030-a047);
+  a047=casadi_fabs(a030);
+  a047=(a022<a047);
+  a047=(a021&&a047);
+  a030=casadi_sign(a030);
+  a030=(a030*a022);
+  a030=(a045+a030);
+  a030=(a047?a030:0);
+  a048=(!a047);
+  a046=(a048?a046:0);
+  a030=(a030+a046);
+  a046=(a030-a035);
+  a046=(a046/a034);
+  a046=ceil(a046);
+  a046=(a034*a046);
+  a030=(a030-a046);
+  a046=cos(a030);
+  a027=(a027*a046);
+  a049=sin(a030);
+  a037=(a037*a049);
+  a027=(a027+a037);
+  a027=casadi_fmax(a027,a020);
+  a027=casadi_fmin(a027,a023);
+  a047=(a047?a027:0);
+  a044=casadi_fmin(a044,a023);
+  a048=(a048?a044:0);
+  a047=(a047+a048);
+  a047=(a047*a042);
+  a046=(a047*a046);
+  a024=(a024+a046);
+  a042=arg[3]? arg[3][3] : 0;
+  a048=arg[16]? arg[16][6] : 0;
+  a044=casadi_sq(a048);
+  a027=arg[16]? arg[16][7] : 0;
+  a037=casadi_sq(a027);
+  a044=(a044+a037);
+  a044=sqrt(a044);
+  a044=casadi_fmax(a044,a029);
+  a044=(1./a044);
+  a044=casadi_fmin(a025,a044);
+  a044=(a042*a044);
+  a048=(a044*a048);
+  a048=(a023*a048);
+  a037=casadi_sq(a048);
+  a044=(a044*a027);
+  a044=(a023*a044);
+  a027=casadi_sq(a044);
+  a037=(a037+a027);
+  a037=sqrt(a037);
+  a027=(a037<a028);
+  a050=arg[0]? arg[0][35] : 0;
+  a051=(a027?a050:0);
+  a027=(!a027);
+  a052=atan2(a044,a048);
+  a027=(a027?a052:0);
+  a051=(a051+a027);
+  a027=(a051-a050);
+  a052=(a027-a035);
+  a052=(a052/a034);
+  a052=ceil(a052);
+  a052=(a034*a052);
+  a027=(a027-a052);
+  a052=casadi_fabs(a027);
+  a052=(a022<a052);
+  a052=(a021&&a052);
+  a027=casadi_sign(a027);
+  a027=(a027*a022);
+  a027=(a050+a027);
+  a027=(a052?a027:0);
+  a053=(!a052);
+  a051=(a053?a051:0);
+  a027=(a027+a051);
+  a051=(a027-a035);
+  a051=(a051/a034);
+  a051=ceil(a051);
+  a051=(a034*a051);
+  a027=(a027-a051);
+  a051=cos(a027);
+  a048=(a048*a051);
+  a054=sin(a027);
+  a044=(a044*a054);
+  a048=(a048+a044);
+  a048=casadi_fmax(a048,a020);
+  a048=casadi_fmin(a048,a023);
+  a052=(a052?a048:0);
+  a037=casadi_fmin(a037,a023);
+  a053=(a053?a037:0);
+  a052=(a052+a053);
+  a052=(a052*a042);
+  a051=(a052*a051);
+  a024=(a024+a051);
+  a042=arg[3]? arg[3][4] : 0;
+  a053=arg[16]? arg[16][8] : 0;
+  a037=casadi_sq(a053);
+  a048=arg[16]? arg[16][9] : 0;
+  a044=casadi_sq(a048);
+  a037=(a037+a044);
+  a037=sqrt(a037);
+  a037=casadi_fmax(a037,a029);
+  a037=(1./a037);
+  a037=casadi_fmin(a025,a037);
+  a037=(a042*a037);
+  a053=(a037*a053);
+  a053=(a023*a053);
+  a044=casadi_sq(a053);
+  a037=(a037*a048);
+  a037=(a023*a037);
+  a048=casadi_sq(a037);
+  a044=(a044+a048);
+  a044=sqrt(a044);
+  a048=(a044<a028);
+  a055=arg[0]? arg[0][36] : 0;
+  a056=(a048?a055:0);
+  a048=(!a048);
+  a057=atan2(a037,a053);
+  a048=(a048?a057:0);
+  a056=(a056+a048);
+  a048=(a056-a055);
+  a057=(a048-a035);
+  a057=(a057/a034);
+  a057=ceil(a057);
+  a057=(a034*a057);
+  a048=(a048-a057);
+  a057=casadi_fabs(a048);
+  a057=(a022<a057);
+  a057=(a021&&a057);
+  a048=casadi_sign(a048);
+  a048=(a048*a022);
+  a048=(a055+a048);
+  a048=(a057?a048:0);
+  a058=(!a057);
+  a056=(a058?a056:0);
+  a048=(a048+a056);
+  a056=(a048-a035);
+  a056=(a056/a034);
+  a056=ceil(a056);
+  a056=(a034*a056);
+  a048=(a048-a056);
+  a056=cos(a048);
+  a053=(a053*a056);
+  a059=sin(a048);
+  a037=(a037*a059);
+  a053=(a053+a037);
+  a053=casadi_fmax(a053,a020);
+  a053=casadi_fmin(a053,a023);
+  a057=(a057?a053:0);
+  a044=casadi_fmin(a044,a023);
+  a058=(a058?a044:0);
+  a057=(a057+a058);
+  a057=(a057*a042);
+  a056=(a057*a056);
+  a024=(a024+a056);
+  a042=arg[3]? arg[3][5] : 0;
+  a058=arg[16]? arg[16][10] : 0;
+  a044=casadi_sq(a058);
+  a053=arg[16]? arg[16][11] : 0;
+  a037=casadi_sq(a053);
+  a044=(a044+a037);
+  a044=sqrt(a044);
+  a044=casadi_fmax(a044,a029);
+  a044=(1./a044);
+  a044=casadi_fmin(a025,a044);
+  a044=(a042*a044);
+  a058=(a044*a058);
+  a058=(a023*a058);
+  a029=casadi_sq(a058);
+  a044=(a044*a053);
+  a044=(a023*a044);
+  a053=casadi_sq(a044);
+  a029=(a029+a053);
+  a029=sqrt(a029);
+  a028=(a029<a028);
+  a053=arg[0]? arg[0][37] : 0;
+  a037=(a028?a053:0);
+  a028=(!a028);
+  a060=atan2(a044,a058);
+  a028=(a028?a060:0);
+  a037=(a037+a028);
+  a028=(a037-a053);
+  a060=(a028-a035);
+  a060=(a060/a034);
+  a060=ceil(a060);
+  a060=(a034*a060);
+  a028=(a028-a060);
+  a060=casadi_fabs(a028);
+  a060=(a022<a060);
+  a021=(a021&&a060);
+  a028=casadi_sign(a028);
+  a028=(a028*a022);
+  a028=(a053+a028);
+  a028=(a021?a028:0);
+  a022=(!a021);
+  a037=(a022?a037:0);
+  a028=(a028+a037);
+  a037=(a028-a035);
+  a037=(a037/a034);
+  a037=ceil(a037);
+  a037=(a034*a037);
+  a028=(a028-a037);
+  a037=cos(a028);
+  a058=(a058*a037);
+  a060=sin(a028);
+  a044=(a044*a060);
+  a058=(a058+a044);
+  a058=casadi_fmax(a058,a020);
+  a058=casadi_fmin(a058,a023);
+  a021=(a021?a058:0);
+  a029=casadi_fmin(a029,a023);
+  a022=(a022?a029:0);
+  a021=(a021+a022);
+  a021=(a021*a042);
+  a037=(a021*a037);
+  a024=(a024+a037);
+  a042=arg[11]? arg[11][0] : 0;
+  a022=(a010*a042);
+  a029=arg[11]? arg[11][1] : 0;
+  a023=(a013*a029);
+  a022=(a022+a023);
+  a022=(a024+a022);
+  a023=-1.2751200000000000e+02;
+  a058=4.3299999999999998e-02;
+  a044=(a058*a016);
+  a044=(a044+a014);
+  a061=(a023*a044);
+  a061=(a061*a016);
+  a062=2.9117899999999999e+01;
+  a063=arg[10]? arg[10][1] : 0;
+  a064=(a010*a063);
+  a065=arg[10]? arg[10][0] : 0;
+  a066=(a013*a065);
+  a064=(a064-a066);
+  a066=(a014-a064);
+  a067=(a062*a066);
+  a068=8.7404999999999999e-01;
+  a069=(a068*a016);
+  a067=(a067+a069);
+  a069=(a067*a016);
+  a061=(a061-a069);
+  a022=(a022-a061);
+  a061=2.3300000000000001e+00;
+  a069=-8.5600000000000005e+00;
+  a070=(a010*a065);
+  a071=(a013*a063);
+  a070=(a070+a071);
+  a071=(a011-a070);
+  a072=casadi_sq(a071);
+  a072=(a069*a072);
+  a072=(a061-a072);
+  a072=(a072*a071);
+  a022=(a022-a072);
+  a072=3.6974999999999998e+00;
+  a064=(a016*a064);
+  a064=(a072*a064);
+  a022=(a022+a064);
+  a022=(a019*a022);
+  a064=(a015*a022);
+  a064=(a011+a064);
+  a073=(a018*a064);
+  a017=sin(a017);
+  a074=6.4068984203429508e-03;
+  a038=(a036*a038);
+  a043=(a041*a043);
+  a075=(a038+a043);
+  a049=(a047*a049);
+  a075=(a075+a049);
+  a054=(a052*a054);
+  a075=(a075+a054);
+  a059=(a057*a059);
+  a075=(a075+a059);
+  a060=(a021*a060);
+  a075=(a075+a060);
+  a076=(a010*a029);
+  a077=(a013*a042);
+  a076=(a076-a077);
+  a076=(a075+a076);
+  a077=1.2751200000000000e+02;
+  a078=(a077*a011);
+  a079=(a078*a016);
+  a080=(a072*a071);
+  a081=(a080*a016);
+  a079=(a079+a081);
+  a076=(a076-a079);
+  a079=4.6699999999999999e+00;
+  a081=3.9800000000000002e-01;
+  a082=casadi_fabs(a066);
+  a083=(a081*a082);
+  a083=(a079-a083);
+  a084=-313.;
+  a085=casadi_sq(a066);
+  a085=(a084*a085);
+  a083=(a083-a085);
+  a083=(a083*a066);
+  a076=(a076-a083);
+  a070=(a016*a070);
+  a083=(a062*a070);
+  a076=(a076-a083);
+  a083=(a074*a076);
+  a085=-5.4912953661836604e-04;
+  a086=1.0678000000000001e+00;
+  a086=(a086*a038);
+  a087=9.3440000000000001e-01;
+  a088=(a087*a043);
+  a089=1.1000000000000000e-01;
+  a089=(a089*a040);
+  a088=(a088-a089);
+  a086=(a086+a088);
+  a087=(a087*a049);
+  a088=-1.1000000000000000e-01;
+  a088=(a088*a046);
+  a087=(a087-a088);
+  a086=(a086+a087);
+  a087=-1.1644000000000001e+00;
+  a087=(a087*a054);
+  a086=(a086+a087);
+  a087=-9.9109999999999998e-01;
+  a088=(a087*a059);
+  a089=-1.6439999999999999e-01;
+  a089=(a089*a056);
+  a088=(a088-a089);
+  a086=(a086+a088);
+  a087=(a087*a060);
+  a088=1.6439999999999999e-01;
+  a088=(a088*a037);
+  a087=(a087-a088);
+  a086=(a086+a087);
+  a087=arg[11]? arg[11][2] : 0;
+  a087=(a086+a087);
+  a044=(a077*a044);
+  a044=(a044*a011);
+  a078=(a078*a014);
+  a044=(a044-a078);
+  a067=(a067*a071);
+  a080=(a080*a066);
+  a067=(a067-a080);
+  a044=(a044+a067);
+  a044=(a087-a044);
+  a067=1.6799999999999999e-02;
+  a080=-1.1500000000000000e-02;
+  a071=casadi_fabs(a016);
+  a078=(a080*a071);
+  a078=(a067-a078);
+  a088=-3.5799999999999997e-04;
+  a089=casadi_sq(a016);
+  a089=(a088*a089);
+  a078=(a078-a089);
+  a078=(a078*a016);
+  a089=-2.0899999999999999e-01;
+  a082=(a089*a082);
+  a090=8.0000000000000002e-02;
+  a071=(a090*a071);
+  a082=(a082+a071);
+  a082=(a082*a066);
+  a078=(a078-a082);
+  a044=(a044-a078);
+  a070=(a068*a070);
+  a044=(a044-a070);
+  a070=(a085*a044);
+  a083=(a083+a070);
+  a070=(a015*a083);
+  a070=(a014+a070);
+  a078=(a017*a070);
+  a073=(a073-a078);
+  a073=(2.*a073);
+  a012=(a012+a073);
+  a076=(a085*a076);
+  a073=1.3448914172730477e-02;
+  a044=(a073*a044);
+  a076=(a076+a044);
+  a044=(a015*a076);
+  a044=(a016+a044);
+  a078=(a015*a044);
+  a078=(a009+a078);
+  a082=cos(a078);
+  a066=(a018*a042);
+  a071=(a017*a029);
+  a066=(a066+a071);
+  a066=(a024+a066);
+  a071=(a058*a044);
+  a071=(a071+a070);
+  a091=(a023*a071);
+  a091=(a091*a044);
+  a092=(a018*a063);
+  a093=(a017*a065);
+  a092=(a092-a093);
+  a093=(a070-a092);
+  a094=(a062*a093);
+  a095=(a068*a044);
+  a094=(a094+a095);
+  a095=(a094*a044);
+  a091=(a091-a095);
+  a066=(a066-a091);
+  a091=(a018*a065);
+  a095=(a017*a063);
+  a091=(a091+a095);
+  a095=(a064-a091);
+  a096=casadi_sq(a095);
+  a096=(a069*a096);
+  a096=(a061-a096);
+  a096=(a096*a095);
+  a066=(a066-a096);
+  a092=(a044*a092);
+  a092=(a072*a092);
+  a066=(a066+a092);
+  a092=(a019*a066);
+  a092=(a015*a092);
+  a092=(a011+a092);
+  a096=(a082*a092);
+  a078=sin(a078);
+  a097=(a018*a029);
+  a098=(a017*a042);
+  a097=(a097-a098);
+  a097=(a075+a097);
+  a098=(a077*a064);
+  a099=(a098*a044);
+  a100=(a072*a095);
+  a101=(a100*a044);
+  a099=(a099+a101);
+  a097=(a097-a099);
+  a099=casadi_fabs(a093);
+  a101=(a081*a099);
+  a101=(a079-a101);
+  a102=casadi_sq(a093);
+  a102=(a084*a102);
+  a101=(a101-a102);
+  a101=(a101*a093);
+  a097=(a097-a101);
+  a091=(a044*a091);
+  a101=(a062*a091);
+  a097=(a097-a101);
+  a101=(a074*a097);
+  a071=(a077*a071);
+  a071=(a071*a064);
+  a098=(a098*a070);
+  a071=(a071-a098);
+  a094=(a094*a095);
+  a100=(a100*a093);
+  a094=(a094-a100);
+  a071=(a071+a094);
+  a071=(a087-a071);
+  a094=casadi_fabs(a044);
+  a100=(a080*a094);
+  a100=(a067-a100);
+  a095=casadi_sq(a044);
+  a095=(a088*a095);
+  a100=(a100-a095);
+  a100=(a100*a044);
+  a099=(a089*a099);
+  a094=(a090*a094);
+  a099=(a099+a094);
+  a099=(a099*a093);
+  a100=(a100-a099);
+  a071=(a071-a100);
+  a091=(a068*a091);
+  a071=(a071-a091);
+  a091=(a085*a071);
+  a101=(a101+a091);
+  a091=(a015*a101);
+  a091=(a014+a091);
+  a100=(a078*a091);
+  a096=(a096-a100);
+  a096=(2.*a096);
+  a012=(a012+a096);
+  a097=(a085*a097);
+  a071=(a073*a071);
+  a097=(a097+a071);
+  a071=(a015*a097);
+  a071=(a016+a071);
+  a096=(a007*a071);
+  a096=(a009+a096);
+  a100=cos(a096);
+  a099=(a082*a042);
+  a093=(a078*a029);
+  a099=(a099+a093);
+  a099=(a024+a099);
+  a093=(a058*a071);
+  a093=(a093+a091);
+  a094=(a023*a093);
+  a094=(a094*a071);
+  a095=(a082*a063);
+  a098=(a078*a065);
+  a095=(a095-a098);
+  a098=(a091-a095);
+  a102=(a062*a098);
+  a103=(a068*a071);
+  a102=(a102+a103);
+  a103=(a102*a071);
+  a094=(a094-a103);
+  a099=(a099-a094);
+  a094=(a082*a065);
+  a103=(a078*a063);
+  a094=(a094+a103);
+  a103=(a092-a094);
+  a104=casadi_sq(a103);
+  a104=(a069*a104);
+  a104=(a061-a104);
+  a104=(a104*a103);
+  a099=(a099-a104);
+  a095=(a071*a095);
+  a095=(a072*a095);
+  a099=(a099+a095);
+  a095=(a019*a099);
+  a095=(a007*a095);
+  a095=(a011+a095);
+  a104=(a100*a095);
+  a096=sin(a096);
+  a105=(a082*a029);
+  a106=(a078*a042);
+  a105=(a105-a106);
+  a105=(a075+a105);
+  a106=(a077*a092);
+  a107=(a106*a071);
+  a108=(a072*a103);
+  a109=(a108*a071);
+  a107=(a107+a109);
+  a105=(a105-a107);
+  a107=casadi_fabs(a098);
+  a109=(a081*a107);
+  a109=(a079-a109);
+  a110=casadi_sq(a098);
+  a110=(a084*a110);
+  a109=(a109-a110);
+  a109=(a109*a098);
+  a105=(a105-a109);
+  a094=(a071*a094);
+  a109=(a062*a094);
+  a105=(a105-a109);
+  a109=(a074*a105);
+  a093=(a077*a093);
+  a093=(a093*a092);
+  a106=(a106*a091);
+  a093=(a093-a106);
+  a102=(a102*a103);
+  a108=(a108*a098);
+  a102=(a102-a108);
+  a093=(a093+a102);
+  a093=(a087-a093);
+  a102=casadi_fabs(a071);
+  a108=(a080*a102);
+  a108=(a067-a108);
+  a103=casadi_sq(a071);
+  a103=(a088*a103);
+  a108=(a108-a103);
+  a108=(a108*a071);
+  a107=(a089*a107);
+  a102=(a090*a102);
+  a107=(a107+a102);
+  a107=(a107*a098);
+  a108=(a108-a107);
+  a093=(a093-a108);
+  a094=(a068*a094);
+  a093=(a093-a094);
+  a094=(a085*a093);
+  a109=(a109+a094);
+  a094=(a007*a109);
+  a094=(a014+a094);
+  a108=(a096*a094);
+  a104=(a104-a108);
+  a012=(a012+a104);
+  a012=(a008*a012);
+  a012=(a003+a012);
+  a012=(a006?a012:0);
+  a005=(a005+a012);
+  if (res[0]!=0) res[0][0]=a005;
+  a005=arg[0]? arg[0][1] : 0;
+  a012=(a001?a005:0);
+  a013=(a013*a011);
+  a010=(a010*a014);
+  a013=(a013+a010);
+  a017=(a017*a064);
+  a018=(a018*a070);
+  a017=(a017+a018);
+  a017=(2.*a017);
+  a013=(a013+a017);
+  a078=(a078*a092);
+  a082=(a082*a091);
+  a078=(a078+a082);
+  a078=(2.*a078);
+  a013=(a013+a078);
+  a078=(a096*a095);
+  a082=(a100*a094);
+  a078=(a078+a082);
+  a013=(a013+a078);
+  a013=(a008*a013);
+  a013=(a005+a013);
+  a013=(a006?a013:0);
+  a012=(a012+a013);
+  if (res[0]!=0) res[0][1]=a012;
+  a012=(a001?a009:0);
+  a044=(2.*a044);
+  a044=(a016+a044);
+  a071=(2.*a071);
+  a044=(a044+a071);
+  a105=(a085*a105);
+  a093=(a073*a093);
+  a105=(a105+a093);
+  a093=(a007*a105);
+  a093=(a016+a093);
+  a044=(a044+a093);
+  a044=(a008*a044);
+  a044=(a009+a044);
+  a044=(a006?a044:0);
+  a012=(a012+a044);
+  if (res[0]!=0) res[0][2]=a012;
+  a012=(a001?a011:0);
+  a044=1.5242798730274867e-02;
+  a066=(a044*a066);
+  a022=(a022+a066);
+  a099=(a044*a099);
+  a022=(a022+a099);
+  a099=(a100*a042);
+  a066=(a096*a029);
+  a099=(a099+a066);
+  a099=(a024+a099);
+  a058=(a058*a093);
+  a058=(a058+a094);
+  a023=(a023*a058);
+  a023=(a023*a093);
+  a066=(a100*a063);
+  a071=(a096*a065);
+  a066=(a066-a071);
+  a071=(a094-a066);
+  a013=(a062*a071);
+  a078=(a068*a093);
+  a013=(a013+a078);
+  a078=(a013*a093);
+  a023=(a023-a078);
+  a099=(a099-a023);
+  a065=(a100*a065);
+  a063=(a096*a063);
+  a065=(a065+a063);
+  a063=(a095-a065);
+  a023=casadi_sq(a063);
+  a069=(a069*a023);
+  a061=(a061-a069);
+  a061=(a061*a063);
+  a099=(a099-a061);
+  a066=(a093*a066);
+  a066=(a072*a066);
+  a099=(a099+a066);
+  a099=(a019*a099);
+  a022=(a022+a099);
+  a022=(a008*a022);
+  a011=(a011+a022);
+  a011=(a006?a011:0);
+  a012=(a012+a011);
+  if (res[0]!=0) res[0][3]=a012;
+  a012=(a001?a014:0);
+  a101=(2.*a101);
+  a083=(a083+a101);
+  a109=(2.*a109);
+  a083=(a083+a109);
+  a100=(a100*a029);
+  a096=(a096*a042);
+  a100=(a100-a096);
+  a100=(a075+a100);
+  a096=(a077*a095);
+  a042=(a096*a093);
+  a072=(a072*a063);
+  a029=(a072*a093);
+  a042=(a042+a029);
+  a100=(a100-a042);
+  a042=casadi_fabs(a071);
+  a081=(a081*a042);
+  a079=(a079-a081);
+  a081=casadi_sq(a071);
+  a084=(a084*a081);
+  a079=(a079-a084);
+  a079=(a079*a071);
+  a100=(a100-a079);
+  a065=(a093*a065);
+  a062=(a062*a065);
+  a100=(a100-a062);
+  a074=(a074*a100);
+  a077=(a077*a058);
+  a077=(a077*a095);
+  a096=(a096*a094);
+  a077=(a077-a096);
+  a013=(a013*a063);
+  a072=(a072*a071);
+  a013=(a013-a072);
+  a077=(a077+a013);
+  a087=(a087-a077);
+  a077=casadi_fabs(a093);
+  a080=(a080*a077);
+  a067=(a067-a080);
+  a080=casadi_sq(a093);
+  a088=(a088*a080);
+  a067=(a067-a088);
+  a067=(a067*a093);
+  a089=(a089*a042);
+  a090=(a090*a077);
+  a089=(a089+a090);
+  a089=(a089*a071);
+  a067=(a067-a089);
+  a087=(a087-a067);
+  a068=(a068*a065);
+  a087=(a087-a068);
+  a068=(a085*a087);
+  a074=(a074+a068);
+  a083=(a083+a074);
+  a083=(a008*a083);
+  a014=(a014+a083);
+  a014=(a006?a014:0);
+  a012=(a012+a014);
+  if (res[0]!=0) res[0][4]=a012;
+  a012=(a001?a016:0);
+  a097=(2.*a097);
+  a076=(a076+a097);
+  a105=(2.*a105);
+  a076=(a076+a105);
+  a100=(a085*a100);
+  a073=(a073*a087);
+  a100=(a100+a073);
+  a076=(a076+a100);
+  a076=(a008*a076);
+  a016=(a016+a076);
+  a016=(a006?a016:0);
+  a012=(a012+a016);
+  if (res[0]!=0) res[0][5]=a012;
+  a012=(a001?a002:0);
+  a016=arg[2]? arg[2][0] : 0;
+  a076=arg[14]? arg[14][0] : 0;
+  a076=(a076<=a003);
+  a100=arg[14]? arg[14][1] : 0;
+  a100=(a003<=a100);
+  a076=(a076&&a100);
+  a100=arg[14]? arg[14][2] : 0;
+  a100=(a100<=a005);
+  a073=arg[14]? arg[14][3] : 0;
+  a073=(a005<=a073);
+  a100=(a100&&a073);
+  a076=(a076&&a100);
+  a016=(a016*a076);
+  a000=(a000<a016);
+  a016=arg[1]? arg[1][0] : 0;
+  a003=(a003+a016);
+  a016=casadi_fabs(a003);
+  a076=1.0000000000000001e+300;
+  a016=(a016<a076);
+  a100=arg[1]? arg[1][1] : 0;
+  a005=(a005+a100);
+  a100=casadi_fabs(a005);
+  a100=(a100<a076);
+  a016=(a016&&a100);
+  a100=arg[1]? arg[1][2] : 0;
+  a009=(a009+a100);
+  a100=casadi_fabs(a009);
+  a100=(a100<a076);
+  a016=(a016&&a100);
+  a000=(a000&&a016);
+  a016=(a000?a009:0);
+  a100=(!a000);
+  a076=arg[0]? arg[0][8] : 0;
+  a073=(a100?a076:0);
+  a073=(a016+a073);
+  a087=cos(a073);
+  a105=arg[0]? arg[0][9] : 0;
+  a097=(a087*a105);
+  a073=sin(a073);
+  a014=arg[0]? arg[0][10] : 0;
+  a083=(a073*a014);
+  a097=(a097-a083);
+  a083=arg[13]? arg[13][17] : 0;
+  a074=arg[0]? arg[0][15] : 0;
+  a068=(a003-a002);
+  a068=(a074*a068);
+  a065=(a083*a068);
+  a065=(a000?a065:0);
+  a097=(a097+a065);
+  a065=arg[0]? arg[0][11] : 0;
+  a067=arg[13]? arg[13][19] : 0;
+  a089=(a009-a076);
+  a071=(a089-a035);
+  a071=(a071/a034);
+  a071=ceil(a071);
+  a071=(a034*a071);
+  a089=(a089-a071);
+  a089=(a074*a089);
+  a071=(a067*a089);
+  a071=(a000?a071:0);
+  a071=(a065+a071);
+  a090=(a015*a071);
+  a090=(a076+a090);
+  a077=(a100?a090:0);
+  a077=(a016+a077);
+  a042=cos(a077);
+  a093=-2.3300000000000001e+00;
+  a088=(a093*a105);
+  a080=arg[0]? arg[0][12] : 0;
+  a013=(a087*a080);
+  a072=arg[0]? arg[0][13] : 0;
+  a063=(a073*a072);
+  a013=(a013+a063);
+  a088=(a088+a013);
+  a088=(a088+a024);
+  a013=arg[13]? arg[13][23] : 0;
+  a063=(a013*a068);
+  a096=(a087*a063);
+  a094=arg[13]? arg[13][24] : 0;
+  a095=(a005-a004);
+  a095=(a074*a095);
+  a058=(a094*a095);
+  a062=(a073*a058);
+  a096=(a096+a062);
+  a096=(a000?a096:0);
+  a088=(a088+a096);
+  a088=(a019*a088);
+  a096=(a015*a088);
+  a096=(a105+a096);
+  a062=(a042*a096);
+  a077=sin(a077);
+  a079=6.4068984203429517e-03;
+  a084=-4.6699999999999999e+00;
+  a081=(a084*a014);
+  a029=(a087*a072);
+  a109=(a073*a080);
+  a029=(a029-a109);
+  a081=(a081+a029);
+  a081=(a081+a075);
+  a058=(a087*a058);
+  a063=(a073*a063);
+  a058=(a058-a063);
+  a058=(a000?a058:0);
+  a081=(a081+a058);
+  a058=(a079*a081);
+  a063=-1.6799999999999999e-02;
+  a029=(a063*a065);
+  a109=arg[0]? arg[0][14] : 0;
+  a029=(a029+a109);
+  a029=(a029+a086);
+  a101=arg[13]? arg[13][25] : 0;
+  a011=(a101*a089);
+  a011=(a000?a011:0);
+  a029=(a029+a011);
+  a011=(a085*a029);
+  a058=(a058+a011);
+  a011=(a015*a058);
+  a011=(a014+a011);
+  a022=(a077*a011);
+  a062=(a062-a022);
+  a022=(a025-a074);
+  a099=arg[13]? arg[13][29] : 0;
+  a022=(a022/a099);
+  a066=(a015*a022);
+  a066=(a000?a066:0);
+  a066=(a074+a066);
+  a061=(a015*a097);
+  a061=(a002+a061);
+  a061=(a003-a061);
+  a061=(a066*a061);
+  a069=(a083*a061);
+  a069=(a000?a069:0);
+  a062=(a062+a069);
+  a069=(2.*a062);
+  a097=(a097+a069);
+  a081=(a085*a081);
+  a069=1.3448914172730475e-02;
+  a029=(a069*a029);
+  a081=(a081+a029);
+  a029=(a015*a081);
+  a029=(a065+a029);
+  a090=(a009-a090);
+  a023=(a090-a035);
+  a023=(a023/a034);
+  a023=ceil(a023);
+  a023=(a034*a023);
+  a090=(a090-a023);
+  a090=(a066*a090);
+  a023=(a067*a090);
+  a023=(a000?a023:0);
+  a023=(a029+a023);
+  a078=(a015*a023);
+  a078=(a076+a078);
+  a082=(a100?a078:0);
+  a082=(a016+a082);
+  a091=cos(a082);
+  a092=(a093*a096);
+  a017=arg[13]? arg[13][20] : 0;
+  a068=(a017*a068);
+  a068=(a000?a068:0);
+  a018=arg[13]? arg[13][26] : 0;
+  a070=(a080/a018);
+  a068=(a068-a070);
+  a070=(a015*a068);
+  a070=(a080+a070);
+  a064=(a042*a070);
+  a010=arg[13]? arg[13][21] : 0;
+  a104=(a010*a095);
+  a104=(a000?a104:0);
+  a108=arg[13]? arg[13][27] : 0;
+  a107=(a072/a108);
+  a104=(a104-a107);
+  a107=(a015*a104);
+  a107=(a072+a107);
+  a098=(a077*a107);
+  a064=(a064+a098);
+  a092=(a092+a064);
+  a092=(a092+a024);
+  a064=(a013*a061);
+  a098=(a042*a064);
+  a073=(a073*a105);
+  a087=(a087*a014);
+  a073=(a073+a087);
+  a087=arg[13]? arg[13][18] : 0;
+  a095=(a087*a095);
+  a095=(a000?a095:0);
+  a073=(a073+a095);
+  a095=(a015*a073);
+  a095=(a004+a095);
+  a095=(a005-a095);
+  a095=(a066*a095);
+  a102=(a094*a095);
+  a103=(a077*a102);
+  a098=(a098+a103);
+  a098=(a000?a098:0);
+  a092=(a092+a098);
+  a098=(a019*a092);
+  a098=(a015*a098);
+  a098=(a105+a098);
+  a103=(a091*a098);
+  a082=sin(a082);
+  a106=(a084*a011);
+  a110=(a042*a107);
+  a111=(a077*a070);
+  a110=(a110-a111);
+  a106=(a106+a110);
+  a106=(a106+a075);
+  a102=(a042*a102);
+  a064=(a077*a064);
+  a102=(a102-a064);
+  a102=(a000?a102:0);
+  a106=(a106+a102);
+  a102=(a079*a106);
+  a029=(a063*a029);
+  a064=arg[13]? arg[13][22] : 0;
+  a089=(a064*a089);
+  a089=(a000?a089:0);
+  a110=arg[13]? arg[13][28] : 0;
+  a111=(a109/a110);
+  a089=(a089-a111);
+  a111=(a015*a089);
+  a111=(a109+a111);
+  a029=(a029+a111);
+  a029=(a029+a086);
+  a112=(a101*a090);
+  a112=(a000?a112:0);
+  a029=(a029+a112);
+  a112=(a085*a029);
+  a102=(a102+a112);
+  a112=(a015*a102);
+  a112=(a014+a112);
+  a113=(a082*a112);
+  a103=(a103-a113);
+  a066=(a025-a066);
+  a066=(a066/a099);
+  a113=(a015*a066);
+  a113=(a000?a113:0);
+  a113=(a074+a113);
+  a062=(a015*a062);
+  a062=(a002+a062);
+  a062=(a003-a062);
+  a062=(a113*a062);
+  a114=(a083*a062);
+  a114=(a000?a114:0);
+  a103=(a103+a114);
+  a114=(2.*a103);
+  a097=(a097+a114);
+  a106=(a085*a106);
+  a029=(a069*a029);
+  a106=(a106+a029);
+  a029=(a015*a106);
+  a029=(a065+a029);
+  a078=(a009-a078);
+  a114=(a078-a035);
+  a114=(a114/a034);
+  a114=ceil(a114);
+  a114=(a034*a114);
+  a078=(a078-a114);
+  a078=(a113*a078);
+  a114=(a067*a078);
+  a114=(a000?a114:0);
+  a114=(a029+a114);
+  a115=(a007*a114);
+  a115=(a076+a115);
+  a100=(a100?a115:0);
+  a016=(a016+a100);
+  a100=cos(a016);
+  a116=(a093*a098);
+  a061=(a017*a061);
+  a061=(a000?a061:0);
+  a070=(a070/a018);
+  a061=(a061-a070);
+  a070=(a015*a061);
+  a070=(a080+a070);
+  a117=(a091*a070);
+  a118=(a010*a095);
+  a118=(a000?a118:0);
+  a107=(a107/a108);
+  a118=(a118-a107);
+  a107=(a015*a118);
+  a107=(a072+a107);
+  a119=(a082*a107);
+  a117=(a117+a119);
+  a116=(a116+a117);
+  a116=(a116+a024);
+  a117=(a013*a062);
+  a119=(a091*a117);
+  a077=(a077*a096);
+  a042=(a042*a011);
+  a077=(a077+a042);
+  a095=(a087*a095);
+  a095=(a000?a095:0);
+  a077=(a077+a095);
+  a095=(a015*a077);
+  a095=(a004+a095);
+  a095=(a005-a095);
+  a095=(a113*a095);
+  a042=(a094*a095);
+  a011=(a082*a042);
+  a119=(a119+a011);
+  a119=(a000?a119:0);
+  a116=(a116+a119);
+  a119=(a019*a116);
+  a119=(a007*a119);
+  a119=(a105+a119);
+  a011=(a100*a119);
+  a016=sin(a016);
+  a096=(a084*a112);
+  a120=(a091*a107);
+  a121=(a082*a070);
+  a120=(a120-a121);
+  a096=(a096+a120);
+  a096=(a096+a075);
+  a042=(a091*a042);
+  a117=(a082*a117);
+  a042=(a042-a117);
+  a042=(a000?a042:0);
+  a096=(a096+a042);
+  a042=(a079*a096);
+  a029=(a063*a029);
+  a090=(a064*a090);
+  a090=(a000?a090:0);
+  a111=(a111/a110);
+  a090=(a090-a111);
+  a015=(a015*a090);
+  a015=(a109+a015);
+  a029=(a029+a015);
+  a029=(a029+a086);
+  a111=(a101*a078);
+  a111=(a000?a111:0);
+  a029=(a029+a111);
+  a111=(a085*a029);
+  a042=(a042+a111);
+  a111=(a007*a042);
+  a111=(a014+a111);
+  a117=(a016*a111);
+  a011=(a011-a117);
+  a113=(a025-a113);
+  a113=(a113/a099);
+  a117=(a007*a113);
+  a117=(a000?a117:0);
+  a117=(a074+a117);
+  a103=(a007*a103);
+  a103=(a002+a103);
+  a003=(a003-a103);
+  a003=(a117*a003);
+  a083=(a083*a003);
+  a083=(a000?a083:0);
+  a011=(a011+a083);
+  a097=(a097+a011);
+  a097=(a008*a097);
+  a002=(a002+a097);
+  a002=(a006?a002:0);
+  a012=(a012+a002);
+  if (res[0]!=0) res[0][6]=a012;
+  a012=(a001?a004:0);
+  a077=(2.*a077);
+  a073=(a073+a077);
+  a082=(a082*a098);
+  a091=(a091*a112);
+  a082=(a082+a091);
+  a091=(a087*a095);
+  a091=(a000?a091:0);
+  a082=(a082+a091);
+  a091=(2.*a082);
+  a073=(a073+a091);
+  a091=(a016*a119);
+  a112=(a100*a111);
+  a091=(a091+a112);
+  a082=(a007*a082);
+  a082=(a004+a082);
+  a005=(a005-a082);
+  a005=(a117*a005);
+  a087=(a087*a005);
+  a087=(a000?a087:0);
+  a091=(a091+a087);
+  a073=(a073+a091);
+  a073=(a008*a073);
+  a004=(a004+a073);
+  a004=(a006?a004:0);
+  a012=(a012+a004);
+  if (res[0]!=0) res[0][7]=a012;
+  a012=(a001?a076:0);
+  a023=(2.*a023);
+  a071=(a071+a023);
+  a114=(2.*a114);
+  a071=(a071+a114);
+  a096=(a085*a096);
+  a029=(a069*a029);
+  a096=(a096+a029);
+  a029=(a007*a096);
+  a029=(a065+a029);
+  a009=(a009-a115);
+  a035=(a009-a035);
+  a035=(a035/a034);
+  a035=ceil(a035);
+  a034=(a034*a035);
+  a009=(a009-a034);
+  a009=(a117*a009);
+  a067=(a067*a009);
+  a067=(a000?a067:0);
+  a067=(a029+a067);
+  a071=(a071+a067);
+  a071=(a008*a071);
+  a076=(a076+a071);
+  a076=(a006?a076:0);
+  a012=(a012+a076);
+  if (res[0]!=0) res[0][8]=a012;
+  a012=(a001?a105:0);
+  a092=(a044*a092);
+  a088=(a088+a092);
+  a044=(a044*a116);
+  a088=(a088+a044);
+  a093=(a093*a119);
+  a062=(a017*a062);
+  a062=(a000?a062:0);
+  a070=(a070/a018);
+  a062=(a062-a070);
+  a070=(a007*a062);
+  a070=(a080+a070);
+  a119=(a100*a070);
+  a095=(a010*a095);
+  a095=(a000?a095:0);
+  a107=(a107/a108);
+  a095=(a095-a107);
+  a107=(a007*a095);
+  a107=(a072+a107);
+  a044=(a016*a107);
+  a119=(a119+a044);
+  a093=(a093+a119);
+  a093=(a093+a024);
+  a013=(a013*a003);
+  a119=(a100*a013);
+  a094=(a094*a005);
+  a044=(a016*a094);
+  a119=(a119+a044);
+  a119=(a000?a119:0);
+  a093=(a093+a119);
+  a019=(a019*a093);
+  a088=(a088+a019);
+  a088=(a008*a088);
+  a105=(a105+a088);
+  a105=(a006?a105:0);
+  a012=(a012+a105);
+  if (res[0]!=0) res[0][9]=a012;
+  a012=(a001?a014:0);
+  a102=(2.*a102);
+  a058=(a058+a102);
+  a042=(2.*a042);
+  a058=(a058+a042);
+  a084=(a084*a111);
+  a111=(a100*a107);
+  a042=(a016*a070);
+  a111=(a111-a042);
+  a084=(a084+a111);
+  a084=(a084+a075);
+  a100=(a100*a094);
+  a016=(a016*a013);
+  a100=(a100-a016);
+  a100=(a000?a100:0);
+  a084=(a084+a100);
+  a079=(a079*a084);
+  a063=(a063*a029);
+  a078=(a064*a078);
+  a078=(a000?a078:0);
+  a015=(a015/a110);
+  a078=(a078-a015);
+  a015=(a007*a078);
+  a015=(a109+a015);
+  a063=(a063+a015);
+  a063=(a063+a086);
+  a101=(a101*a009);
+  a101=(a000?a101:0);
+  a063=(a063+a101);
+  a101=(a085*a063);
+  a079=(a079+a101);
+  a058=(a058+a079);
+  a058=(a008*a058);
+  a014=(a014+a058);
+  a014=(a006?a014:0);
+  a012=(a012+a014);
+  if (res[0]!=0) res[0][10]=a012;
+  a012=(a001?a065:0);
+  a106=(2.*a106);
+  a081=(a081+a106);
+  a096=(2.*a096);
+  a081=(a081+a096);
+  a085=(a085*a084);
+  a069=(a069*a063);
+  a085=(a085+a069);
+  a081=(a081+a085);
+  a081=(a008*a081);
+  a065=(a065+a081);
+  a065=(a006?a065:0);
+  a012=(a012+a065);
+  if (res[0]!=0) res[0][11]=a012;
+  a012=(a001?a080:0);
+  a061=(2.*a061);
+  a068=(a068+a061);
+  a062=(2.*a062);
+  a068=(a068+a062);
+  a017=(a017*a003);
+  a017=(a000?a017:0);
+  a070=(a070/a018);
+  a017=(a017-a070);
+  a068=(a068+a017);
+  a068=(a008*a068);
+  a080=(a080+a068);
+  a080=(a006?a080:0);
+  a012=(a012+a080);
+  if (res[0]!=0) res[0][12]=a012;
+  a012=(a001?a072:0);
+  a118=(2.*a118);
+  a104=(a104+a118);
+  a095=(2.*a095);
+  a104=(a104+a095);
+  a010=(a010*a005);
+  a010=(a000?a010:0);
+  a107=(a107/a108);
+  a010=(a010-a107);
+  a104=(a104+a010);
+  a104=(a008*a104);
+  a072=(a072+a104);
+  a072=(a006?a072:0);
+  a012=(a012+a072);
+  if (res[0]!=0) res[0][13]=a012;
+  a012=(a001?a109:0);
+  a090=(2.*a090);
+  a089=(a089+a090);
+  a078=(2.*a078);
+  a089=(a089+a078);
+  a064=(a064*a009);
+  a064=(a000?a064:0);
+  a015=(a015/a110);
+  a064=(a064-a015);
+  a089=(a089+a064);
+  a089=(a008*a089);
+  a109=(a109+a089);
+  a109=(a006?a109:0);
+  a012=(a012+a109);
+  if (res[0]!=0) res[0][14]=a012;
+  a012=(a001?a074:0);
+  a066=(2.*a066);
+  a022=(a022+a066);
+  a113=(2.*a113);
+  a022=(a022+a113);
+  a117=(a025-a117);
+  a117=(a117/a099);
+  a022=(a022+a117);
+  a008=(a008*a022);
+  a008=(a000?a008:0);
+  a074=(a074+a008);
+  a074=casadi_fmax(a074,a020);
+  a074=casadi_fmin(a074,a025);
+  a074=(a000?a074:0);
+  a074=(a006?a074:0);
+  a012=(a012+a074);
+  if (res[0]!=0) res[0][15]=a012;
+  a012=arg[0]? arg[0][16] : 0;
+  a074=(a001?a012:0);
+  a020=arg[15]? arg[15][3] : 0;
+  a008=(a007*a020);
+  a012=(a012+a008);
+  a008=arg[6]? arg[6][0] : 0;
+  a012=casadi_fmin(a012,a008);
+  a012=(a006?a012:0);
+  a074=(a074+a012);
+  if (res[0]!=0) res[0][16]=a074;
+  a074=arg[0]? arg[0][17] : 0;
+  a012=(a001?a074:0);
+  a008=arg[15]? arg[15][4] : 0;
+  a008=(a007*a008);
+  a074=(a074+a008);
+  a074=(a006?a074:0);
+  a012=(a012+a074);
+  if (res[0]!=0) res[0][17]=a012;
+  a012=arg[0]? arg[0][18] : 0;
+  a074=(a001?a012:0);
+  a008=arg[15]? arg[15][5] : 0;
+  a008=(a007*a008);
+  a012=(a012+a008);
+  a012=(a006?a012:0);
+  a074=(a074+a012);
+  if (res[0]!=0) res[0][18]=a074;
+  a074=arg[0]? arg[0][19] : 0;
+  a012=(a001?a074:0);
+  a008=arg[15]? arg[15][6] : 0;
+  a007=(a007*a008);
+  a074=(a074+a007);
+  a074=(a006?a074:0);
+  a012=(a012+a074);
+  if (res[0]!=0) res[0][19]=a012;
+  a012=arg[0]? arg[0][20] : 0;
+  a012=(a001?a012:0);
+  a033=(a006?a033:0);
+  a012=(a012+a033);
+  if (res[0]!=0) res[0][20]=a012;
+  a012=arg[0]? arg[0][21] : 0;
+  a012=(a001?a012:0);
+  a038=(a006?a038:0);
+  a012=(a012+a038);
+  if (res[0]!=0) res[0][21]=a012;
+  a012=arg[0]? arg[0][22] : 0;
+  a012=(a001?a012:0);
+  a040=(a006?a040:0);
+  a012=(a012+a040);
+  if (res[0]!=0) res[0][22]=a012;
+  a012=arg[0]? arg[0][23] : 0;
+  a012=(a001?a012:0);
+  a043=(a006?a043:0);
+  a012=(a012+a043);
+  if (res[0]!=0) res[0][23]=a012;
+  a012=arg[0]? arg[0][24] : 0;
+  a012=(a001?a012:0);
+  a046=(a006?a046:0);
+  a012=(a012+a046);
+  if (res[0]!=0) res[0][24]=a012;
+  a012=arg[0]? arg[0][25] : 0;
+  a012=(a001?a012:0);
+  a049=(a006?a049:0);
+  a012=(a012+a049);
+  if (res[0]!=0) res[0][25]=a012;
+  a012=arg[0]? arg[0][26] : 0;
+  a012=(a001?a012:0);
+  a051=(a006?a051:0);
+  a012=(a012+a051);
+  if (res[0]!=0) res[0][26]=a012;
+  a012=arg[0]? arg[0][27] : 0;
+  a012=(a001?a012:0);
+  a054=(a006?a054:0);
+  a012=(a012+a054);
+  if (res[0]!=0) res[0][27]=a012;
+  a012=arg[0]? arg[0][28] : 0;
+  a012=(a001?a012:0);
+  a056=(a006?a056:0);
+  a012=(a012+a056);
+  if (res[0]!=0) res[0][28]=a012;
+  a012=arg[0]? arg[0][29] : 0;
+  a012=(a001?a012:0);
+  a059=(a006?a059:0);
+  a012=(a012+a059);
+  if (res[0]!=0) res[0][29]=a012;
+  a012=arg[0]? arg[0][30] : 0;
+  a012=(a001?a012:0);
+  a037=(a006?a037:0);
+  a012=(a012+a037);
+  if (res[0]!=0) res[0][30]=a012;
+  a012=arg[0]? arg[0][31] : 0;
+  a012=(a001?a012:0);
+  a060=(a006?a060:0);
+  a012=(a012+a060);
+  if (res[0]!=0) res[0][31]=a012;
+  a032=(a001?a032:0);
+  a012=(a006?a031:0);
+  a032=(a032+a012);
+  if (res[0]!=0) res[0][32]=a032;
+  a039=(a001?a039:0);
+  a032=(a006?a026:0);
+  a039=(a039+a032);
+  if (res[0]!=0) res[0][33]=a039;
+  a045=(a001?a045:0);
+  a039=(a006?a030:0);
+  a045=(a045+a039);
+  if (res[0]!=0) res[0][34]=a045;
+  a050=(a001?a050:0);
+  a045=(a006?a027:0);
+  a050=(a050+a045);
+  if (res[0]!=0) res[0][35]=a050;
+  a055=(a001?a055:0);
+  a050=(a006?a048:0);
+  a055=(a055+a050);
+  if (res[0]!=0) res[0][36]=a055;
+  a053=(a001?a053:0);
+  a006=(a006?a028:0);
+  a053=(a053+a006);
+  if (res[0]!=0) res[0][37]=a053;
+  a053=(a001?a025:0);
+  if (res[0]!=0) res[0][38]=a053;
+  a053=arg[15]? arg[15][0] : 0;
+  if (res[1]!=0) res[1][0]=a053;
+  a053=arg[15]? arg[15][1] : 0;
+  if (res[1]!=0) res[1][1]=a053;
+  a053=arg[15]? arg[15][2] : 0;
+  if (res[1]!=0) res[1][2]=a053;
+  if (res[1]!=0) res[1][3]=a024;
+  if (res[1]!=0) res[1][4]=a075;
+  if (res[1]!=0) res[1][5]=a086;
+  if (res[1]!=0) res[1][6]=a036;
+  if (res[1]!=0) res[1][7]=a041;
+  if (res[1]!=0) res[1][8]=a047;
+  if (res[1]!=0) res[1][9]=a052;
+  if (res[1]!=0) res[1][10]=a057;
+  if (res[1]!=0) res[1][11]=a021;
+  if (res[1]!=0) res[1][12]=a031;
+  if (res[1]!=0) res[1][13]=a026;
+  if (res[1]!=0) res[1][14]=a030;
+  if (res[1]!=0) res[1][15]=a027;
+  if (res[1]!=0) res[1][16]=a048;
+  if (res[1]!=0) res[1][17]=a028;
+  a028=arg[15]? arg[15][13] : 0;
+  if (res[1]!=0) res[1][18]=a028;
+  a028=arg[15]? arg[15][14] : 0;
+  if (res[1]!=0) res[1][19]=a028;
+  a028=arg[15]? arg[15][15] : 0;
+  if (res[1]!=0) res[1][20]=a028;
+  a028=arg[15]? arg[15][16] : 0;
+  if (res[1]!=0) res[1][21]=a028;
+  if (res[1]!=0) res[1][22]=a020;
+  a020=arg[15]? arg[15][7] : 0;
+  if (res[1]!=0) res[1][23]=a020;
+  a020=arg[15]? arg[15][8] : 0;
+  if (res[1]!=0) res[1][24]=a020;
+  a020=arg[15]? arg[15][9] : 0;
+  if (res[1]!=0) res[1][25]=a020;
+  a020=arg[15]? arg[15][10] : 0;
+  if (res[1]!=0) res[1][26]=a020;
+  a020=arg[15]? arg[15][11] : 0;
+  if (res[1]!=0) res[1][27]=a020;
+  a020=arg[15]? arg[15][12] : 0;
+  if (res[1]!=0) res[1][28]=a020;
+  a020=arg[16]? arg[16][12] : 0;
+  if (res[1]!=0) res[1][29]=a020;
+  a020=arg[16]? arg[16][13] : 0;
+  if (res[1]!=0) res[1][30]=a020;
+  a025=(a025-a000);
+  if (res[1]!=0) res[1][31]=a025;
+  if (res[1]!=0) res[1][32]=a001;
+  return 0;
+}
+
+/* voyage_step_backstepping:(X[39],noise[3],valid,in_service[6],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X_next[39],log[33]) */
+static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real **res1=res+2, *rr, *w01=w+22695, w02, *w03=w+22698, w05, w06, *w07=w+22704, w08, w09, *w10=w+22706, *w11=w+22708;
+  casadi_real w12, *w14=w+22711, *w15=w+22715, w16, *w17=w+22745, *w19=w+22748, *w20=w+22760, *w21=w+22774, *w22=w+22813;
+  const casadi_real **arg1=arg+15, *cs, *wr00, *wr04, *wr13, *wr18;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -9855,7 +9025,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr13 = arg[13] ? arg[13] : casadi_zeros;
   /* #14: @14 = input[14][0] */
   casadi_copy(arg[14], 4, w14);
-  /* #15: {@15, @16} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  /* #15: @15 = voyage_step_backstepping_law(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
   arg1[0]=wr00;
   arg1[1]=w01;
   arg1[2]=(&w02);
@@ -9872,1565 +9042,91 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[13]=wr13;
   arg1[14]=w14;
   res1[0]=w15;
-  res1[1]=w16;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #16: output[0][0] = @15 */
-  casadi_copy(w15, 39, res[0]);
-  /* #17: @1 = input[1][1] */
-  casadi_copy(arg[1] ? arg[1]+3 : 0, 3, w01);
-  /* #18: @2 = input[2][1] */
-  w02 = arg[2] ? arg[2][1] : 0;
-  /* #19: @3 = input[3][1] */
-  casadi_copy(arg[3] ? arg[3]+6 : 0, 6, w03);
-  /* #20: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+126 : casadi_zeros;
-  /* #21: @5 = input[5][1] */
-  w05 = arg[5] ? arg[5][1] : 0;
-  /* #22: @6 = input[6][1] */
-  w06 = arg[6] ? arg[6][1] : 0;
-  /* #23: @7 = input[7][1] */
-  casadi_copy(arg[7] ? arg[7]+2 : 0, 2, w07);
-  /* #24: @8 = input[8][1] */
-  w08 = arg[8] ? arg[8][1] : 0;
-  /* #25: @9 = input[9][1] */
-  w09 = arg[9] ? arg[9][1] : 0;
-  /* #26: @10 = input[10][1] */
-  casadi_copy(arg[10] ? arg[10]+2 : 0, 2, w10);
-  /* #27: @11 = input[11][1] */
-  casadi_copy(arg[11] ? arg[11]+3 : 0, 3, w11);
-  /* #28: @12 = input[12][1] */
-  w12 = arg[12] ? arg[12][1] : 0;
-  /* #29: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+30 : casadi_zeros;
-  /* #30: @14 = input[14][1] */
-  casadi_copy(arg[14] ? arg[14]+4 : 0, 4, w14);
-  /* #31: {@0, @17} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w15;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
+  if (casadi_f1(arg1, res1, iw, w, 0)) return 1;
+  /* #16: @16 = @15[29] */
+  for (rr=(&w16), cs=w15+29; cs!=w15+30; cs+=1) *rr++ = *cs;
+  /* #17: @17 = @15[:3] */
+  for (rr=w17, cs=w15+0; cs!=w15+3; cs+=1) *rr++ = *cs;
+  /* #18: @18 = @0[20:32] */
+  wr18 = wr00+20;
+  /* #19: @19 = @15[17:29] */
+  for (rr=w19, cs=w15+17; cs!=w15+29; cs+=1) *rr++ = *cs;
+  /* #20: @20 = allocation_select(@16, @17, @18, @3, @19) */
+  arg1[0]=(&w16);
+  arg1[1]=w17;
+  arg1[2]=wr18;
   arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w00;
-  res1[1]=w17;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #32: output[0][1] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+39);
-  /* #33: @1 = input[1][2] */
-  casadi_copy(arg[1] ? arg[1]+6 : 0, 3, w01);
-  /* #34: @2 = input[2][2] */
-  w02 = arg[2] ? arg[2][2] : 0;
-  /* #35: @3 = input[3][2] */
-  casadi_copy(arg[3] ? arg[3]+12 : 0, 6, w03);
-  /* #36: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+252 : casadi_zeros;
-  /* #37: @5 = input[5][2] */
-  w05 = arg[5] ? arg[5][2] : 0;
-  /* #38: @6 = input[6][2] */
-  w06 = arg[6] ? arg[6][2] : 0;
-  /* #39: @7 = input[7][2] */
-  casadi_copy(arg[7] ? arg[7]+4 : 0, 2, w07);
-  /* #40: @8 = input[8][2] */
-  w08 = arg[8] ? arg[8][2] : 0;
-  /* #41: @9 = input[9][2] */
-  w09 = arg[9] ? arg[9][2] : 0;
-  /* #42: @10 = input[10][2] */
-  casadi_copy(arg[10] ? arg[10]+4 : 0, 2, w10);
-  /* #43: @11 = input[11][2] */
-  casadi_copy(arg[11] ? arg[11]+6 : 0, 3, w11);
-  /* #44: @12 = input[12][2] */
-  w12 = arg[12] ? arg[12][2] : 0;
-  /* #45: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+60 : casadi_zeros;
-  /* #46: @14 = input[14][2] */
-  casadi_copy(arg[14] ? arg[14]+8 : 0, 4, w14);
-  /* #47: {@15, @18} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w15;
-  res1[1]=w18;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #48: output[0][2] = @15 */
-  if (res[0]) casadi_copy(w15, 39, res[0]+78);
-  /* #49: @1 = input[1][3] */
-  casadi_copy(arg[1] ? arg[1]+9 : 0, 3, w01);
-  /* #50: @2 = input[2][3] */
-  w02 = arg[2] ? arg[2][3] : 0;
-  /* #51: @3 = input[3][3] */
-  casadi_copy(arg[3] ? arg[3]+18 : 0, 6, w03);
-  /* #52: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+378 : casadi_zeros;
-  /* #53: @5 = input[5][3] */
-  w05 = arg[5] ? arg[5][3] : 0;
-  /* #54: @6 = input[6][3] */
-  w06 = arg[6] ? arg[6][3] : 0;
-  /* #55: @7 = input[7][3] */
-  casadi_copy(arg[7] ? arg[7]+6 : 0, 2, w07);
-  /* #56: @8 = input[8][3] */
-  w08 = arg[8] ? arg[8][3] : 0;
-  /* #57: @9 = input[9][3] */
-  w09 = arg[9] ? arg[9][3] : 0;
-  /* #58: @10 = input[10][3] */
-  casadi_copy(arg[10] ? arg[10]+6 : 0, 2, w10);
-  /* #59: @11 = input[11][3] */
-  casadi_copy(arg[11] ? arg[11]+9 : 0, 3, w11);
-  /* #60: @12 = input[12][3] */
-  w12 = arg[12] ? arg[12][3] : 0;
-  /* #61: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+90 : casadi_zeros;
-  /* #62: @14 = input[14][3] */
-  casadi_copy(arg[14] ? arg[14]+12 : 0, 4, w14);
-  /* #63: {@0, @19} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w15;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w00;
-  res1[1]=w19;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #64: output[0][3] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+117);
-  /* #65: @1 = input[1][4] */
-  casadi_copy(arg[1] ? arg[1]+12 : 0, 3, w01);
-  /* #66: @2 = input[2][4] */
-  w02 = arg[2] ? arg[2][4] : 0;
-  /* #67: @3 = input[3][4] */
-  casadi_copy(arg[3] ? arg[3]+24 : 0, 6, w03);
-  /* #68: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+504 : casadi_zeros;
-  /* #69: @5 = input[5][4] */
-  w05 = arg[5] ? arg[5][4] : 0;
-  /* #70: @6 = input[6][4] */
-  w06 = arg[6] ? arg[6][4] : 0;
-  /* #71: @7 = input[7][4] */
-  casadi_copy(arg[7] ? arg[7]+8 : 0, 2, w07);
-  /* #72: @8 = input[8][4] */
-  w08 = arg[8] ? arg[8][4] : 0;
-  /* #73: @9 = input[9][4] */
-  w09 = arg[9] ? arg[9][4] : 0;
-  /* #74: @10 = input[10][4] */
-  casadi_copy(arg[10] ? arg[10]+8 : 0, 2, w10);
-  /* #75: @11 = input[11][4] */
-  casadi_copy(arg[11] ? arg[11]+12 : 0, 3, w11);
-  /* #76: @12 = input[12][4] */
-  w12 = arg[12] ? arg[12][4] : 0;
-  /* #77: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+120 : casadi_zeros;
-  /* #78: @14 = input[14][4] */
-  casadi_copy(arg[14] ? arg[14]+16 : 0, 4, w14);
-  /* #79: {@15, @20} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w15;
-  res1[1]=w20;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #80: output[0][4] = @15 */
-  if (res[0]) casadi_copy(w15, 39, res[0]+156);
-  /* #81: @1 = input[1][5] */
-  casadi_copy(arg[1] ? arg[1]+15 : 0, 3, w01);
-  /* #82: @2 = input[2][5] */
-  w02 = arg[2] ? arg[2][5] : 0;
-  /* #83: @3 = input[3][5] */
-  casadi_copy(arg[3] ? arg[3]+30 : 0, 6, w03);
-  /* #84: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+630 : casadi_zeros;
-  /* #85: @5 = input[5][5] */
-  w05 = arg[5] ? arg[5][5] : 0;
-  /* #86: @6 = input[6][5] */
-  w06 = arg[6] ? arg[6][5] : 0;
-  /* #87: @7 = input[7][5] */
-  casadi_copy(arg[7] ? arg[7]+10 : 0, 2, w07);
-  /* #88: @8 = input[8][5] */
-  w08 = arg[8] ? arg[8][5] : 0;
-  /* #89: @9 = input[9][5] */
-  w09 = arg[9] ? arg[9][5] : 0;
-  /* #90: @10 = input[10][5] */
-  casadi_copy(arg[10] ? arg[10]+10 : 0, 2, w10);
-  /* #91: @11 = input[11][5] */
-  casadi_copy(arg[11] ? arg[11]+15 : 0, 3, w11);
-  /* #92: @12 = input[12][5] */
-  w12 = arg[12] ? arg[12][5] : 0;
-  /* #93: @13 = input[13][5] */
-  wr13 = arg[13] ? arg[13]+150 : casadi_zeros;
-  /* #94: @14 = input[14][5] */
-  casadi_copy(arg[14] ? arg[14]+20 : 0, 4, w14);
-  /* #95: {@0, @21} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w15;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w00;
-  res1[1]=w21;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #96: output[0][5] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+195);
-  /* #97: @1 = input[1][6] */
-  casadi_copy(arg[1] ? arg[1]+18 : 0, 3, w01);
-  /* #98: @2 = input[2][6] */
-  w02 = arg[2] ? arg[2][6] : 0;
-  /* #99: @3 = input[3][6] */
-  casadi_copy(arg[3] ? arg[3]+36 : 0, 6, w03);
-  /* #100: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+756 : casadi_zeros;
-  /* #101: @5 = input[5][6] */
-  w05 = arg[5] ? arg[5][6] : 0;
-  /* #102: @6 = input[6][6] */
-  w06 = arg[6] ? arg[6][6] : 0;
-  /* #103: @7 = input[7][6] */
-  casadi_copy(arg[7] ? arg[7]+12 : 0, 2, w07);
-  /* #104: @8 = input[8][6] */
-  w08 = arg[8] ? arg[8][6] : 0;
-  /* #105: @9 = input[9][6] */
-  w09 = arg[9] ? arg[9][6] : 0;
-  /* #106: @10 = input[10][6] */
-  casadi_copy(arg[10] ? arg[10]+12 : 0, 2, w10);
-  /* #107: @11 = input[11][6] */
-  casadi_copy(arg[11] ? arg[11]+18 : 0, 3, w11);
-  /* #108: @12 = input[12][6] */
-  w12 = arg[12] ? arg[12][6] : 0;
-  /* #109: @13 = input[13][6] */
-  wr13 = arg[13] ? arg[13]+180 : casadi_zeros;
-  /* #110: @14 = input[14][6] */
-  casadi_copy(arg[14] ? arg[14]+24 : 0, 4, w14);
-  /* #111: {@15, @22} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w15;
-  res1[1]=w22;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #112: output[0][6] = @15 */
-  if (res[0]) casadi_copy(w15, 39, res[0]+234);
-  /* #113: @1 = input[1][7] */
-  casadi_copy(arg[1] ? arg[1]+21 : 0, 3, w01);
-  /* #114: @2 = input[2][7] */
-  w02 = arg[2] ? arg[2][7] : 0;
-  /* #115: @3 = input[3][7] */
-  casadi_copy(arg[3] ? arg[3]+42 : 0, 6, w03);
-  /* #116: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+882 : casadi_zeros;
-  /* #117: @5 = input[5][7] */
-  w05 = arg[5] ? arg[5][7] : 0;
-  /* #118: @6 = input[6][7] */
-  w06 = arg[6] ? arg[6][7] : 0;
-  /* #119: @7 = input[7][7] */
-  casadi_copy(arg[7] ? arg[7]+14 : 0, 2, w07);
-  /* #120: @8 = input[8][7] */
-  w08 = arg[8] ? arg[8][7] : 0;
-  /* #121: @9 = input[9][7] */
-  w09 = arg[9] ? arg[9][7] : 0;
-  /* #122: @10 = input[10][7] */
-  casadi_copy(arg[10] ? arg[10]+14 : 0, 2, w10);
-  /* #123: @11 = input[11][7] */
-  casadi_copy(arg[11] ? arg[11]+21 : 0, 3, w11);
-  /* #124: @12 = input[12][7] */
-  w12 = arg[12] ? arg[12][7] : 0;
-  /* #125: @13 = input[13][7] */
-  wr13 = arg[13] ? arg[13]+210 : casadi_zeros;
-  /* #126: @14 = input[14][7] */
-  casadi_copy(arg[14] ? arg[14]+28 : 0, 4, w14);
-  /* #127: {@0, @23} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w15;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w00;
-  res1[1]=w23;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #128: output[0][7] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+273);
-  /* #129: @1 = input[1][8] */
-  casadi_copy(arg[1] ? arg[1]+24 : 0, 3, w01);
-  /* #130: @2 = input[2][8] */
-  w02 = arg[2] ? arg[2][8] : 0;
-  /* #131: @3 = input[3][8] */
-  casadi_copy(arg[3] ? arg[3]+48 : 0, 6, w03);
-  /* #132: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+1008 : casadi_zeros;
-  /* #133: @5 = input[5][8] */
-  w05 = arg[5] ? arg[5][8] : 0;
-  /* #134: @6 = input[6][8] */
-  w06 = arg[6] ? arg[6][8] : 0;
-  /* #135: @7 = input[7][8] */
-  casadi_copy(arg[7] ? arg[7]+16 : 0, 2, w07);
-  /* #136: @8 = input[8][8] */
-  w08 = arg[8] ? arg[8][8] : 0;
-  /* #137: @9 = input[9][8] */
-  w09 = arg[9] ? arg[9][8] : 0;
-  /* #138: @10 = input[10][8] */
-  casadi_copy(arg[10] ? arg[10]+16 : 0, 2, w10);
-  /* #139: @11 = input[11][8] */
-  casadi_copy(arg[11] ? arg[11]+24 : 0, 3, w11);
-  /* #140: @12 = input[12][8] */
-  w12 = arg[12] ? arg[12][8] : 0;
-  /* #141: @13 = input[13][8] */
-  wr13 = arg[13] ? arg[13]+240 : casadi_zeros;
-  /* #142: @14 = input[14][8] */
-  casadi_copy(arg[14] ? arg[14]+32 : 0, 4, w14);
-  /* #143: {@15, @24} = voyage_step_backstepping(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w15;
-  res1[1]=w24;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #144: output[0][8] = @15 */
-  if (res[0]) casadi_copy(w15, 39, res[0]+312);
-  /* #145: @1 = input[1][9] */
-  casadi_copy(arg[1] ? arg[1]+27 : 0, 3, w01);
-  /* #146: @2 = input[2][9] */
-  w02 = arg[2] ? arg[2][9] : 0;
-  /* #147: @3 = input[3][9] */
-  casadi_copy(arg[3] ? arg[3]+54 : 0, 6, w03);
-  /* #148: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+1134 : casadi_zeros;
-  /* #149: @5 = input[5][9] */
-  w05 = arg[5] ? arg[5][9] : 0;
-  /* #150: @6 = input[6][9] */
-  w06 = arg[6] ? arg[6][9] : 0;
-  /* #151: @7 = input[7][9] */
-  casadi_copy(arg[7] ? arg[7]+18 : 0, 2, w07);
-  /* #152: @8 = input[8][9] */
-  w08 = arg[8] ? arg[8][9] : 0;
-  /* #153: @9 = input[9][9] */
-  w09 = arg[9] ? arg[9][9] : 0;
-  /* #154: @10 = input[10][9] */
-  casadi_copy(arg[10] ? arg[10]+18 : 0, 2, w10);
-  /* #155: @11 = input[11][9] */
-  casadi_copy(arg[11] ? arg[11]+27 : 0, 3, w11);
-  /* #156: @12 = input[12][9] */
-  w12 = arg[12] ? arg[12][9] : 0;
-  /* #157: @13 = input[13][9] */
-  wr13 = arg[13] ? arg[13]+270 : casadi_zeros;
-  /* #158: @14 = input[14][9] */
-  casadi_copy(arg[14] ? arg[14]+36 : 0, 4, w14);
-  /* #159: {@0, @25} = voyage_step_backstepping(@15, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w15;
-  arg1[1]=w01;
-  arg1[2]=(&w02);
-  arg1[3]=w03;
-  arg1[4]=wr04;
-  arg1[5]=(&w05);
-  arg1[6]=(&w06);
-  arg1[7]=w07;
-  arg1[8]=(&w08);
-  arg1[9]=(&w09);
-  arg1[10]=w10;
-  arg1[11]=w11;
-  arg1[12]=(&w12);
-  arg1[13]=wr13;
-  arg1[14]=w14;
-  res1[0]=w00;
-  res1[1]=w25;
-  if (casadi_f3(arg1, res1, iw, w, 0)) return 1;
-  /* #160: output[0][9] = @0 */
-  if (res[0]) casadi_copy(w00, 39, res[0]+351);
-  /* #161: output[1][0] = @16 */
-  casadi_copy(w16, 33, res[1]);
-  /* #162: output[1][1] = @17 */
-  if (res[1]) casadi_copy(w17, 33, res[1]+33);
-  /* #163: output[1][2] = @18 */
-  if (res[1]) casadi_copy(w18, 33, res[1]+66);
-  /* #164: output[1][3] = @19 */
-  if (res[1]) casadi_copy(w19, 33, res[1]+99);
-  /* #165: output[1][4] = @20 */
-  if (res[1]) casadi_copy(w20, 33, res[1]+132);
-  /* #166: output[1][5] = @21 */
-  if (res[1]) casadi_copy(w21, 33, res[1]+165);
-  /* #167: output[1][6] = @22 */
-  if (res[1]) casadi_copy(w22, 33, res[1]+198);
-  /* #168: output[1][7] = @23 */
-  if (res[1]) casadi_copy(w23, 33, res[1]+231);
-  /* #169: output[1][8] = @24 */
-  if (res[1]) casadi_copy(w24, 33, res[1]+264);
-  /* #170: output[1][9] = @25 */
-  if (res[1]) casadi_copy(w25, 33, res[1]+297);
-  return 0;
-}
-
-void casadi_f2_incref(void) {
-  casadi_f3_incref();
-}
-
-void casadi_f2_decref(void) {
-  casadi_f3_decref();
-}
-
-/* voyage_step_backstepping_acc10_acc10:(X[39],noise[3x100],valid[1x100],in_service[6x100],C[42x300],i0[1x100],s_end[1x100],q_target[2x100],R[1x100],u_d[1x100],v_c[2x100],b[3x100],dt[1x100],gains[30x100],coverage[4x100])->(X_next[39x100],log[33x100]) */
-static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+23944, *w15=w+23983, *w16=w+24373, *w17=w+24703, *w18=w+25033, *w19=w+25363, *w20=w+25693, *w21=w+26023, *w22=w+26353, *w23=w+26683, *w24=w+27013;
-  casadi_real *w25=w+27343;
-  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
-  const casadi_real *wr11, *wr12, *wr13, *wr14;
-  /* #0: @0 = input[0][0] */
-  wr00 = arg[0] ? arg[0] : casadi_zeros;
-  /* #1: @1 = input[1][0] */
-  wr01 = arg[1] ? arg[1] : casadi_zeros;
-  /* #2: @2 = input[2][0] */
-  wr02 = arg[2] ? arg[2] : casadi_zeros;
-  /* #3: @3 = input[3][0] */
-  wr03 = arg[3] ? arg[3] : casadi_zeros;
-  /* #4: @4 = input[4][0] */
-  wr04 = arg[4] ? arg[4] : casadi_zeros;
-  /* #5: @5 = input[5][0] */
-  wr05 = arg[5] ? arg[5] : casadi_zeros;
-  /* #6: @6 = input[6][0] */
-  wr06 = arg[6] ? arg[6] : casadi_zeros;
-  /* #7: @7 = input[7][0] */
-  wr07 = arg[7] ? arg[7] : casadi_zeros;
-  /* #8: @8 = input[8][0] */
-  wr08 = arg[8] ? arg[8] : casadi_zeros;
-  /* #9: @9 = input[9][0] */
-  wr09 = arg[9] ? arg[9] : casadi_zeros;
-  /* #10: @10 = input[10][0] */
-  wr10 = arg[10] ? arg[10] : casadi_zeros;
-  /* #11: @11 = input[11][0] */
-  wr11 = arg[11] ? arg[11] : casadi_zeros;
-  /* #12: @12 = input[12][0] */
-  wr12 = arg[12] ? arg[12] : casadi_zeros;
-  /* #13: @13 = input[13][0] */
-  wr13 = arg[13] ? arg[13] : casadi_zeros;
-  /* #14: @14 = input[14][0] */
-  wr14 = arg[14] ? arg[14] : casadi_zeros;
-  /* #15: {@15, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
+  arg1[4]=w19;
+  res1[0]=w20;
+  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
+  /* #21: {@21, @22} = voyage_step_backstepping_plant(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14, @15, @20) */
   arg1[0]=wr00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
+  arg1[1]=w01;
+  arg1[2]=(&w02);
+  arg1[3]=w03;
   arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
+  arg1[5]=(&w05);
+  arg1[6]=(&w06);
+  arg1[7]=w07;
+  arg1[8]=(&w08);
+  arg1[9]=(&w09);
+  arg1[10]=w10;
+  arg1[11]=w11;
+  arg1[12]=(&w12);
   arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w16;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #16: output[0][0] = @15 */
-  casadi_copy(w15, 390, res[0]);
-  /* #17: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #18: @1 = input[1][1] */
-  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
-  /* #19: @2 = input[2][1] */
-  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
-  /* #20: @3 = input[3][1] */
-  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
-  /* #21: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+1260 : casadi_zeros;
-  /* #22: @5 = input[5][1] */
-  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
-  /* #23: @6 = input[6][1] */
-  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
-  /* #24: @7 = input[7][1] */
-  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
-  /* #25: @8 = input[8][1] */
-  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
-  /* #26: @9 = input[9][1] */
-  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
-  /* #27: @10 = input[10][1] */
-  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
-  /* #28: @11 = input[11][1] */
-  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
-  /* #29: @12 = input[12][1] */
-  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
-  /* #30: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
-  /* #31: @14 = input[14][1] */
-  wr14 = arg[14] ? arg[14]+40 : casadi_zeros;
-  /* #32: {@15, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w17;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #33: output[0][1] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+390);
-  /* #34: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #35: @1 = input[1][2] */
-  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
-  /* #36: @2 = input[2][2] */
-  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
-  /* #37: @3 = input[3][2] */
-  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
-  /* #38: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+2520 : casadi_zeros;
-  /* #39: @5 = input[5][2] */
-  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
-  /* #40: @6 = input[6][2] */
-  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
-  /* #41: @7 = input[7][2] */
-  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
-  /* #42: @8 = input[8][2] */
-  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
-  /* #43: @9 = input[9][2] */
-  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
-  /* #44: @10 = input[10][2] */
-  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
-  /* #45: @11 = input[11][2] */
-  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
-  /* #46: @12 = input[12][2] */
-  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
-  /* #47: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
-  /* #48: @14 = input[14][2] */
-  wr14 = arg[14] ? arg[14]+80 : casadi_zeros;
-  /* #49: {@15, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w18;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #50: output[0][2] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+780);
-  /* #51: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #52: @1 = input[1][3] */
-  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
-  /* #53: @2 = input[2][3] */
-  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
-  /* #54: @3 = input[3][3] */
-  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
-  /* #55: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+3780 : casadi_zeros;
-  /* #56: @5 = input[5][3] */
-  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
-  /* #57: @6 = input[6][3] */
-  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
-  /* #58: @7 = input[7][3] */
-  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
-  /* #59: @8 = input[8][3] */
-  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
-  /* #60: @9 = input[9][3] */
-  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
-  /* #61: @10 = input[10][3] */
-  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
-  /* #62: @11 = input[11][3] */
-  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
-  /* #63: @12 = input[12][3] */
-  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
-  /* #64: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
-  /* #65: @14 = input[14][3] */
-  wr14 = arg[14] ? arg[14]+120 : casadi_zeros;
-  /* #66: {@15, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w19;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #67: output[0][3] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+1170);
-  /* #68: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #69: @1 = input[1][4] */
-  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
-  /* #70: @2 = input[2][4] */
-  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
-  /* #71: @3 = input[3][4] */
-  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
-  /* #72: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+5040 : casadi_zeros;
-  /* #73: @5 = input[5][4] */
-  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
-  /* #74: @6 = input[6][4] */
-  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
-  /* #75: @7 = input[7][4] */
-  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
-  /* #76: @8 = input[8][4] */
-  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
-  /* #77: @9 = input[9][4] */
-  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
-  /* #78: @10 = input[10][4] */
-  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
-  /* #79: @11 = input[11][4] */
-  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
-  /* #80: @12 = input[12][4] */
-  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
-  /* #81: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
-  /* #82: @14 = input[14][4] */
-  wr14 = arg[14] ? arg[14]+160 : casadi_zeros;
-  /* #83: {@15, @20} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w20;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #84: output[0][4] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+1560);
-  /* #85: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #86: @1 = input[1][5] */
-  wr01 = arg[1] ? arg[1]+150 : casadi_zeros;
-  /* #87: @2 = input[2][5] */
-  wr02 = arg[2] ? arg[2]+50 : casadi_zeros;
-  /* #88: @3 = input[3][5] */
-  wr03 = arg[3] ? arg[3]+300 : casadi_zeros;
-  /* #89: @4 = input[4][5] */
-  wr04 = arg[4] ? arg[4]+6300 : casadi_zeros;
-  /* #90: @5 = input[5][5] */
-  wr05 = arg[5] ? arg[5]+50 : casadi_zeros;
-  /* #91: @6 = input[6][5] */
-  wr06 = arg[6] ? arg[6]+50 : casadi_zeros;
-  /* #92: @7 = input[7][5] */
-  wr07 = arg[7] ? arg[7]+100 : casadi_zeros;
-  /* #93: @8 = input[8][5] */
-  wr08 = arg[8] ? arg[8]+50 : casadi_zeros;
-  /* #94: @9 = input[9][5] */
-  wr09 = arg[9] ? arg[9]+50 : casadi_zeros;
-  /* #95: @10 = input[10][5] */
-  wr10 = arg[10] ? arg[10]+100 : casadi_zeros;
-  /* #96: @11 = input[11][5] */
-  wr11 = arg[11] ? arg[11]+150 : casadi_zeros;
-  /* #97: @12 = input[12][5] */
-  wr12 = arg[12] ? arg[12]+50 : casadi_zeros;
-  /* #98: @13 = input[13][5] */
-  wr13 = arg[13] ? arg[13]+1500 : casadi_zeros;
-  /* #99: @14 = input[14][5] */
-  wr14 = arg[14] ? arg[14]+200 : casadi_zeros;
-  /* #100: {@15, @21} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w21;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #101: output[0][5] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+1950);
-  /* #102: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #103: @1 = input[1][6] */
-  wr01 = arg[1] ? arg[1]+180 : casadi_zeros;
-  /* #104: @2 = input[2][6] */
-  wr02 = arg[2] ? arg[2]+60 : casadi_zeros;
-  /* #105: @3 = input[3][6] */
-  wr03 = arg[3] ? arg[3]+360 : casadi_zeros;
-  /* #106: @4 = input[4][6] */
-  wr04 = arg[4] ? arg[4]+7560 : casadi_zeros;
-  /* #107: @5 = input[5][6] */
-  wr05 = arg[5] ? arg[5]+60 : casadi_zeros;
-  /* #108: @6 = input[6][6] */
-  wr06 = arg[6] ? arg[6]+60 : casadi_zeros;
-  /* #109: @7 = input[7][6] */
-  wr07 = arg[7] ? arg[7]+120 : casadi_zeros;
-  /* #110: @8 = input[8][6] */
-  wr08 = arg[8] ? arg[8]+60 : casadi_zeros;
-  /* #111: @9 = input[9][6] */
-  wr09 = arg[9] ? arg[9]+60 : casadi_zeros;
-  /* #112: @10 = input[10][6] */
-  wr10 = arg[10] ? arg[10]+120 : casadi_zeros;
-  /* #113: @11 = input[11][6] */
-  wr11 = arg[11] ? arg[11]+180 : casadi_zeros;
-  /* #114: @12 = input[12][6] */
-  wr12 = arg[12] ? arg[12]+60 : casadi_zeros;
-  /* #115: @13 = input[13][6] */
-  wr13 = arg[13] ? arg[13]+1800 : casadi_zeros;
-  /* #116: @14 = input[14][6] */
-  wr14 = arg[14] ? arg[14]+240 : casadi_zeros;
-  /* #117: {@15, @22} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w22;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #118: output[0][6] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+2340);
-  /* #119: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #120: @1 = input[1][7] */
-  wr01 = arg[1] ? arg[1]+210 : casadi_zeros;
-  /* #121: @2 = input[2][7] */
-  wr02 = arg[2] ? arg[2]+70 : casadi_zeros;
-  /* #122: @3 = input[3][7] */
-  wr03 = arg[3] ? arg[3]+420 : casadi_zeros;
-  /* #123: @4 = input[4][7] */
-  wr04 = arg[4] ? arg[4]+8820 : casadi_zeros;
-  /* #124: @5 = input[5][7] */
-  wr05 = arg[5] ? arg[5]+70 : casadi_zeros;
-  /* #125: @6 = input[6][7] */
-  wr06 = arg[6] ? arg[6]+70 : casadi_zeros;
-  /* #126: @7 = input[7][7] */
-  wr07 = arg[7] ? arg[7]+140 : casadi_zeros;
-  /* #127: @8 = input[8][7] */
-  wr08 = arg[8] ? arg[8]+70 : casadi_zeros;
-  /* #128: @9 = input[9][7] */
-  wr09 = arg[9] ? arg[9]+70 : casadi_zeros;
-  /* #129: @10 = input[10][7] */
-  wr10 = arg[10] ? arg[10]+140 : casadi_zeros;
-  /* #130: @11 = input[11][7] */
-  wr11 = arg[11] ? arg[11]+210 : casadi_zeros;
-  /* #131: @12 = input[12][7] */
-  wr12 = arg[12] ? arg[12]+70 : casadi_zeros;
-  /* #132: @13 = input[13][7] */
-  wr13 = arg[13] ? arg[13]+2100 : casadi_zeros;
-  /* #133: @14 = input[14][7] */
-  wr14 = arg[14] ? arg[14]+280 : casadi_zeros;
-  /* #134: {@15, @23} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w23;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #135: output[0][7] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+2730);
-  /* #136: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #137: @1 = input[1][8] */
-  wr01 = arg[1] ? arg[1]+240 : casadi_zeros;
-  /* #138: @2 = input[2][8] */
-  wr02 = arg[2] ? arg[2]+80 : casadi_zeros;
-  /* #139: @3 = input[3][8] */
-  wr03 = arg[3] ? arg[3]+480 : casadi_zeros;
-  /* #140: @4 = input[4][8] */
-  wr04 = arg[4] ? arg[4]+10080 : casadi_zeros;
-  /* #141: @5 = input[5][8] */
-  wr05 = arg[5] ? arg[5]+80 : casadi_zeros;
-  /* #142: @6 = input[6][8] */
-  wr06 = arg[6] ? arg[6]+80 : casadi_zeros;
-  /* #143: @7 = input[7][8] */
-  wr07 = arg[7] ? arg[7]+160 : casadi_zeros;
-  /* #144: @8 = input[8][8] */
-  wr08 = arg[8] ? arg[8]+80 : casadi_zeros;
-  /* #145: @9 = input[9][8] */
-  wr09 = arg[9] ? arg[9]+80 : casadi_zeros;
-  /* #146: @10 = input[10][8] */
-  wr10 = arg[10] ? arg[10]+160 : casadi_zeros;
-  /* #147: @11 = input[11][8] */
-  wr11 = arg[11] ? arg[11]+240 : casadi_zeros;
-  /* #148: @12 = input[12][8] */
-  wr12 = arg[12] ? arg[12]+80 : casadi_zeros;
-  /* #149: @13 = input[13][8] */
-  wr13 = arg[13] ? arg[13]+2400 : casadi_zeros;
-  /* #150: @14 = input[14][8] */
-  wr14 = arg[14] ? arg[14]+320 : casadi_zeros;
-  /* #151: {@15, @24} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w24;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #152: output[0][8] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+3120);
-  /* #153: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #154: @1 = input[1][9] */
-  wr01 = arg[1] ? arg[1]+270 : casadi_zeros;
-  /* #155: @2 = input[2][9] */
-  wr02 = arg[2] ? arg[2]+90 : casadi_zeros;
-  /* #156: @3 = input[3][9] */
-  wr03 = arg[3] ? arg[3]+540 : casadi_zeros;
-  /* #157: @4 = input[4][9] */
-  wr04 = arg[4] ? arg[4]+11340 : casadi_zeros;
-  /* #158: @5 = input[5][9] */
-  wr05 = arg[5] ? arg[5]+90 : casadi_zeros;
-  /* #159: @6 = input[6][9] */
-  wr06 = arg[6] ? arg[6]+90 : casadi_zeros;
-  /* #160: @7 = input[7][9] */
-  wr07 = arg[7] ? arg[7]+180 : casadi_zeros;
-  /* #161: @8 = input[8][9] */
-  wr08 = arg[8] ? arg[8]+90 : casadi_zeros;
-  /* #162: @9 = input[9][9] */
-  wr09 = arg[9] ? arg[9]+90 : casadi_zeros;
-  /* #163: @10 = input[10][9] */
-  wr10 = arg[10] ? arg[10]+180 : casadi_zeros;
-  /* #164: @11 = input[11][9] */
-  wr11 = arg[11] ? arg[11]+270 : casadi_zeros;
-  /* #165: @12 = input[12][9] */
-  wr12 = arg[12] ? arg[12]+90 : casadi_zeros;
-  /* #166: @13 = input[13][9] */
-  wr13 = arg[13] ? arg[13]+2700 : casadi_zeros;
-  /* #167: @14 = input[14][9] */
-  wr14 = arg[14] ? arg[14]+360 : casadi_zeros;
-  /* #168: {@15, @25} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w25;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #169: output[0][9] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+3510);
-  /* #170: output[1][0] = @16 */
-  casadi_copy(w16, 330, res[1]);
-  /* #171: output[1][1] = @17 */
-  if (res[1]) casadi_copy(w17, 330, res[1]+330);
-  /* #172: output[1][2] = @18 */
-  if (res[1]) casadi_copy(w18, 330, res[1]+660);
-  /* #173: output[1][3] = @19 */
-  if (res[1]) casadi_copy(w19, 330, res[1]+990);
-  /* #174: output[1][4] = @20 */
-  if (res[1]) casadi_copy(w20, 330, res[1]+1320);
-  /* #175: output[1][5] = @21 */
-  if (res[1]) casadi_copy(w21, 330, res[1]+1650);
-  /* #176: output[1][6] = @22 */
-  if (res[1]) casadi_copy(w22, 330, res[1]+1980);
-  /* #177: output[1][7] = @23 */
-  if (res[1]) casadi_copy(w23, 330, res[1]+2310);
-  /* #178: output[1][8] = @24 */
-  if (res[1]) casadi_copy(w24, 330, res[1]+2640);
-  /* #179: output[1][9] = @25 */
-  if (res[1]) casadi_copy(w25, 330, res[1]+2970);
-  return 0;
-}
-
-void casadi_f26_incref(void) {
-  casadi_f2_incref();
-}
-
-void casadi_f26_decref(void) {
-  casadi_f2_decref();
-}
-
-/* voyage_stretch_backstepping_acc:(X[39],noise[3x250],valid[1x250],in_service[6x250],C[42x750],i0[1x250],s_end[1x250],q_target[2x250],R[1x250],u_d[1x250],v_c[2x250],b[3x250],dt[1x250],gains[30x250],coverage[4x250])->(X_next[39x250],log[33x250]) */
-static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_real **res1=res+2, *w00=w+29493, *w15=w+29532, *w16=w+29922, *w17=w+30252, *w18=w+30582, *w19=w+30912, *w20=w+31242, *w34=w+31572, *w35=w+35472, *w36=w+38772;
-  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
-  const casadi_real *wr11, *wr12, *wr13, *wr14, *wr21, *wr22, *wr23, *wr24, *wr25, *wr26, *wr27, *wr28;
-  const casadi_real *wr29, *wr30, *wr31, *wr32, *wr33;
-  /* #0: @0 = input[0][0] */
-  wr00 = arg[0] ? arg[0] : casadi_zeros;
-  /* #1: @1 = input[1][0] */
-  wr01 = arg[1] ? arg[1] : casadi_zeros;
-  /* #2: @2 = input[2][0] */
-  wr02 = arg[2] ? arg[2] : casadi_zeros;
-  /* #3: @3 = input[3][0] */
-  wr03 = arg[3] ? arg[3] : casadi_zeros;
-  /* #4: @4 = input[4][0] */
-  wr04 = arg[4] ? arg[4] : casadi_zeros;
-  /* #5: @5 = input[5][0] */
-  wr05 = arg[5] ? arg[5] : casadi_zeros;
-  /* #6: @6 = input[6][0] */
-  wr06 = arg[6] ? arg[6] : casadi_zeros;
-  /* #7: @7 = input[7][0] */
-  wr07 = arg[7] ? arg[7] : casadi_zeros;
-  /* #8: @8 = input[8][0] */
-  wr08 = arg[8] ? arg[8] : casadi_zeros;
-  /* #9: @9 = input[9][0] */
-  wr09 = arg[9] ? arg[9] : casadi_zeros;
-  /* #10: @10 = input[10][0] */
-  wr10 = arg[10] ? arg[10] : casadi_zeros;
-  /* #11: @11 = input[11][0] */
-  wr11 = arg[11] ? arg[11] : casadi_zeros;
-  /* #12: @12 = input[12][0] */
-  wr12 = arg[12] ? arg[12] : casadi_zeros;
-  /* #13: @13 = input[13][0] */
-  wr13 = arg[13] ? arg[13] : casadi_zeros;
-  /* #14: @14 = input[14][0] */
-  wr14 = arg[14] ? arg[14] : casadi_zeros;
-  /* #15: {@15, @16} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=wr00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w16;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #16: output[0][0] = @15 */
-  casadi_copy(w15, 390, res[0]);
-  /* #17: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #18: @1 = input[1][1] */
-  wr01 = arg[1] ? arg[1]+30 : casadi_zeros;
-  /* #19: @2 = input[2][1] */
-  wr02 = arg[2] ? arg[2]+10 : casadi_zeros;
-  /* #20: @3 = input[3][1] */
-  wr03 = arg[3] ? arg[3]+60 : casadi_zeros;
-  /* #21: @4 = input[4][1] */
-  wr04 = arg[4] ? arg[4]+1260 : casadi_zeros;
-  /* #22: @5 = input[5][1] */
-  wr05 = arg[5] ? arg[5]+10 : casadi_zeros;
-  /* #23: @6 = input[6][1] */
-  wr06 = arg[6] ? arg[6]+10 : casadi_zeros;
-  /* #24: @7 = input[7][1] */
-  wr07 = arg[7] ? arg[7]+20 : casadi_zeros;
-  /* #25: @8 = input[8][1] */
-  wr08 = arg[8] ? arg[8]+10 : casadi_zeros;
-  /* #26: @9 = input[9][1] */
-  wr09 = arg[9] ? arg[9]+10 : casadi_zeros;
-  /* #27: @10 = input[10][1] */
-  wr10 = arg[10] ? arg[10]+20 : casadi_zeros;
-  /* #28: @11 = input[11][1] */
-  wr11 = arg[11] ? arg[11]+30 : casadi_zeros;
-  /* #29: @12 = input[12][1] */
-  wr12 = arg[12] ? arg[12]+10 : casadi_zeros;
-  /* #30: @13 = input[13][1] */
-  wr13 = arg[13] ? arg[13]+300 : casadi_zeros;
-  /* #31: @14 = input[14][1] */
-  wr14 = arg[14] ? arg[14]+40 : casadi_zeros;
-  /* #32: {@15, @17} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w17;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #33: output[0][1] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+390);
-  /* #34: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #35: @1 = input[1][2] */
-  wr01 = arg[1] ? arg[1]+60 : casadi_zeros;
-  /* #36: @2 = input[2][2] */
-  wr02 = arg[2] ? arg[2]+20 : casadi_zeros;
-  /* #37: @3 = input[3][2] */
-  wr03 = arg[3] ? arg[3]+120 : casadi_zeros;
-  /* #38: @4 = input[4][2] */
-  wr04 = arg[4] ? arg[4]+2520 : casadi_zeros;
-  /* #39: @5 = input[5][2] */
-  wr05 = arg[5] ? arg[5]+20 : casadi_zeros;
-  /* #40: @6 = input[6][2] */
-  wr06 = arg[6] ? arg[6]+20 : casadi_zeros;
-  /* #41: @7 = input[7][2] */
-  wr07 = arg[7] ? arg[7]+40 : casadi_zeros;
-  /* #42: @8 = input[8][2] */
-  wr08 = arg[8] ? arg[8]+20 : casadi_zeros;
-  /* #43: @9 = input[9][2] */
-  wr09 = arg[9] ? arg[9]+20 : casadi_zeros;
-  /* #44: @10 = input[10][2] */
-  wr10 = arg[10] ? arg[10]+40 : casadi_zeros;
-  /* #45: @11 = input[11][2] */
-  wr11 = arg[11] ? arg[11]+60 : casadi_zeros;
-  /* #46: @12 = input[12][2] */
-  wr12 = arg[12] ? arg[12]+20 : casadi_zeros;
-  /* #47: @13 = input[13][2] */
-  wr13 = arg[13] ? arg[13]+600 : casadi_zeros;
-  /* #48: @14 = input[14][2] */
-  wr14 = arg[14] ? arg[14]+80 : casadi_zeros;
-  /* #49: {@15, @18} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w18;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #50: output[0][2] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+780);
-  /* #51: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #52: @1 = input[1][3] */
-  wr01 = arg[1] ? arg[1]+90 : casadi_zeros;
-  /* #53: @2 = input[2][3] */
-  wr02 = arg[2] ? arg[2]+30 : casadi_zeros;
-  /* #54: @3 = input[3][3] */
-  wr03 = arg[3] ? arg[3]+180 : casadi_zeros;
-  /* #55: @4 = input[4][3] */
-  wr04 = arg[4] ? arg[4]+3780 : casadi_zeros;
-  /* #56: @5 = input[5][3] */
-  wr05 = arg[5] ? arg[5]+30 : casadi_zeros;
-  /* #57: @6 = input[6][3] */
-  wr06 = arg[6] ? arg[6]+30 : casadi_zeros;
-  /* #58: @7 = input[7][3] */
-  wr07 = arg[7] ? arg[7]+60 : casadi_zeros;
-  /* #59: @8 = input[8][3] */
-  wr08 = arg[8] ? arg[8]+30 : casadi_zeros;
-  /* #60: @9 = input[9][3] */
-  wr09 = arg[9] ? arg[9]+30 : casadi_zeros;
-  /* #61: @10 = input[10][3] */
-  wr10 = arg[10] ? arg[10]+60 : casadi_zeros;
-  /* #62: @11 = input[11][3] */
-  wr11 = arg[11] ? arg[11]+90 : casadi_zeros;
-  /* #63: @12 = input[12][3] */
-  wr12 = arg[12] ? arg[12]+30 : casadi_zeros;
-  /* #64: @13 = input[13][3] */
-  wr13 = arg[13] ? arg[13]+900 : casadi_zeros;
-  /* #65: @14 = input[14][3] */
-  wr14 = arg[14] ? arg[14]+120 : casadi_zeros;
-  /* #66: {@15, @19} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w19;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #67: output[0][3] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+1170);
-  /* #68: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #69: @1 = input[1][4] */
-  wr01 = arg[1] ? arg[1]+120 : casadi_zeros;
-  /* #70: @2 = input[2][4] */
-  wr02 = arg[2] ? arg[2]+40 : casadi_zeros;
-  /* #71: @3 = input[3][4] */
-  wr03 = arg[3] ? arg[3]+240 : casadi_zeros;
-  /* #72: @4 = input[4][4] */
-  wr04 = arg[4] ? arg[4]+5040 : casadi_zeros;
-  /* #73: @5 = input[5][4] */
-  wr05 = arg[5] ? arg[5]+40 : casadi_zeros;
-  /* #74: @6 = input[6][4] */
-  wr06 = arg[6] ? arg[6]+40 : casadi_zeros;
-  /* #75: @7 = input[7][4] */
-  wr07 = arg[7] ? arg[7]+80 : casadi_zeros;
-  /* #76: @8 = input[8][4] */
-  wr08 = arg[8] ? arg[8]+40 : casadi_zeros;
-  /* #77: @9 = input[9][4] */
-  wr09 = arg[9] ? arg[9]+40 : casadi_zeros;
-  /* #78: @10 = input[10][4] */
-  wr10 = arg[10] ? arg[10]+80 : casadi_zeros;
-  /* #79: @11 = input[11][4] */
-  wr11 = arg[11] ? arg[11]+120 : casadi_zeros;
-  /* #80: @12 = input[12][4] */
-  wr12 = arg[12] ? arg[12]+40 : casadi_zeros;
-  /* #81: @13 = input[13][4] */
-  wr13 = arg[13] ? arg[13]+1200 : casadi_zeros;
-  /* #82: @14 = input[14][4] */
-  wr14 = arg[14] ? arg[14]+160 : casadi_zeros;
-  /* #83: {@15, @20} = voyage_step_backstepping_acc10(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10, @11, @12, @13, @14) */
-  arg1[0]=w00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=wr04;
-  arg1[5]=wr05;
-  arg1[6]=wr06;
-  arg1[7]=wr07;
-  arg1[8]=wr08;
-  arg1[9]=wr09;
-  arg1[10]=wr10;
-  arg1[11]=wr11;
-  arg1[12]=wr12;
-  arg1[13]=wr13;
-  arg1[14]=wr14;
-  res1[0]=w15;
-  res1[1]=w20;
-  if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #84: output[0][4] = @15 */
-  if (res[0]) casadi_copy(w15, 390, res[0]+1560);
-  /* #85: {NULL, @0} = horzsplit(@15) */
-  casadi_copy(w15+351, 39, w00);
-  /* #86: @13 = input[1][5] */
-  wr13 = arg[1] ? arg[1]+150 : casadi_zeros;
-  /* #87: @21 = input[2][5] */
-  wr21 = arg[2] ? arg[2]+50 : casadi_zeros;
-  /* #88: @22 = input[3][5] */
-  wr22 = arg[3] ? arg[3]+300 : casadi_zeros;
-  /* #89: @23 = input[4][5] */
-  wr23 = arg[4] ? arg[4]+6300 : casadi_zeros;
-  /* #90: @24 = input[5][5] */
-  wr24 = arg[5] ? arg[5]+50 : casadi_zeros;
-  /* #91: @25 = input[6][5] */
-  wr25 = arg[6] ? arg[6]+50 : casadi_zeros;
-  /* #92: @26 = input[7][5] */
-  wr26 = arg[7] ? arg[7]+100 : casadi_zeros;
-  /* #93: @27 = input[8][5] */
-  wr27 = arg[8] ? arg[8]+50 : casadi_zeros;
-  /* #94: @28 = input[9][5] */
-  wr28 = arg[9] ? arg[9]+50 : casadi_zeros;
-  /* #95: @29 = input[10][5] */
-  wr29 = arg[10] ? arg[10]+100 : casadi_zeros;
-  /* #96: @30 = input[11][5] */
-  wr30 = arg[11] ? arg[11]+150 : casadi_zeros;
-  /* #97: @31 = input[12][5] */
-  wr31 = arg[12] ? arg[12]+50 : casadi_zeros;
-  /* #98: @32 = input[13][5] */
-  wr32 = arg[13] ? arg[13]+1500 : casadi_zeros;
-  /* #99: @33 = input[14][5] */
-  wr33 = arg[14] ? arg[14]+200 : casadi_zeros;
-  /* #100: {@34, @35} = voyage_step_backstepping_acc10_acc10(@0, @13, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31, @32, @33) */
-  arg1[0]=w00;
-  arg1[1]=wr13;
-  arg1[2]=wr21;
-  arg1[3]=wr22;
-  arg1[4]=wr23;
-  arg1[5]=wr24;
-  arg1[6]=wr25;
-  arg1[7]=wr26;
-  arg1[8]=wr27;
-  arg1[9]=wr28;
-  arg1[10]=wr29;
-  arg1[11]=wr30;
-  arg1[12]=wr31;
-  arg1[13]=wr32;
-  arg1[14]=wr33;
-  res1[0]=w34;
-  res1[1]=w35;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
-  /* #101: output[0][5] = @34 */
-  if (res[0]) casadi_copy(w34, 3900, res[0]+1950);
-  /* #102: {NULL, @0} = horzsplit(@34) */
-  casadi_copy(w34+3861, 39, w00);
-  /* #103: @13 = input[1][6] */
-  wr13 = arg[1] ? arg[1]+450 : casadi_zeros;
-  /* #104: @21 = input[2][6] */
-  wr21 = arg[2] ? arg[2]+150 : casadi_zeros;
-  /* #105: @22 = input[3][6] */
-  wr22 = arg[3] ? arg[3]+900 : casadi_zeros;
-  /* #106: @23 = input[4][6] */
-  wr23 = arg[4] ? arg[4]+18900 : casadi_zeros;
-  /* #107: @24 = input[5][6] */
-  wr24 = arg[5] ? arg[5]+150 : casadi_zeros;
-  /* #108: @25 = input[6][6] */
-  wr25 = arg[6] ? arg[6]+150 : casadi_zeros;
-  /* #109: @26 = input[7][6] */
-  wr26 = arg[7] ? arg[7]+300 : casadi_zeros;
-  /* #110: @27 = input[8][6] */
-  wr27 = arg[8] ? arg[8]+150 : casadi_zeros;
-  /* #111: @28 = input[9][6] */
-  wr28 = arg[9] ? arg[9]+150 : casadi_zeros;
-  /* #112: @29 = input[10][6] */
-  wr29 = arg[10] ? arg[10]+300 : casadi_zeros;
-  /* #113: @30 = input[11][6] */
-  wr30 = arg[11] ? arg[11]+450 : casadi_zeros;
-  /* #114: @31 = input[12][6] */
-  wr31 = arg[12] ? arg[12]+150 : casadi_zeros;
-  /* #115: @32 = input[13][6] */
-  wr32 = arg[13] ? arg[13]+4500 : casadi_zeros;
-  /* #116: @33 = input[14][6] */
-  wr33 = arg[14] ? arg[14]+600 : casadi_zeros;
-  /* #117: {@34, @36} = voyage_step_backstepping_acc10_acc10(@0, @13, @21, @22, @23, @24, @25, @26, @27, @28, @29, @30, @31, @32, @33) */
-  arg1[0]=w00;
-  arg1[1]=wr13;
-  arg1[2]=wr21;
-  arg1[3]=wr22;
-  arg1[4]=wr23;
-  arg1[5]=wr24;
-  arg1[6]=wr25;
-  arg1[7]=wr26;
-  arg1[8]=wr27;
-  arg1[9]=wr28;
-  arg1[10]=wr29;
-  arg1[11]=wr30;
-  arg1[12]=wr31;
-  arg1[13]=wr32;
-  arg1[14]=wr33;
-  res1[0]=w34;
-  res1[1]=w36;
-  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
-  /* #118: output[0][6] = @34 */
-  if (res[0]) casadi_copy(w34, 3900, res[0]+5850);
-  /* #119: output[1][0] = @16 */
-  casadi_copy(w16, 330, res[1]);
-  /* #120: output[1][1] = @17 */
-  if (res[1]) casadi_copy(w17, 330, res[1]+330);
-  /* #121: output[1][2] = @18 */
-  if (res[1]) casadi_copy(w18, 330, res[1]+660);
-  /* #122: output[1][3] = @19 */
-  if (res[1]) casadi_copy(w19, 330, res[1]+990);
-  /* #123: output[1][4] = @20 */
-  if (res[1]) casadi_copy(w20, 330, res[1]+1320);
-  /* #124: output[1][5] = @35 */
-  if (res[1]) casadi_copy(w35, 3300, res[1]+1650);
-  /* #125: output[1][6] = @36 */
-  if (res[1]) casadi_copy(w36, 3300, res[1]+4950);
-  return 0;
-}
-
-void casadi_f1_incref(void) {
-  casadi_f2_incref();
-  casadi_f26_incref();
-}
-
-void casadi_f1_decref(void) {
-  casadi_f2_decref();
-  casadi_f26_decref();
-}
-
-/* voyage_stretch_backstepping:(X0[39],noise[3x250],valid[1x250],in_service[6x250],C[42x3],i0,s_end,q_target[2],R,u_d,v_c[2],b[3],dt,gains[30],coverage[4])->(X[39x250],log[33x250]) */
-static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
-  casadi_int i;
-  casadi_real **res1=res+2, *w05=w+61792, w06, *w07=w+93292, *w08=w+93542, *w09=w+93792, *w10=w+93794, *w11=w+94294, *w12=w+94544, *w13=w+94794, *w14=w+95294, *w15=w+95297;
-  casadi_real *w16=w+96047, *w18=w+96297, *w19=w+103797, *w20=w+103801, *w21=w+104801, *w22=w+114551;
-  const casadi_real **arg1=arg+15, *wr00, *wr01, *wr02, *wr03, *wr04, *wr17;
-  /* #0: @0 = input[0][0] */
-  wr00 = arg[0] ? arg[0] : casadi_zeros;
-  /* #1: @1 = input[1][0] */
-  wr01 = arg[1] ? arg[1] : casadi_zeros;
-  /* #2: @2 = input[2][0] */
-  wr02 = arg[2] ? arg[2] : casadi_zeros;
-  /* #3: @3 = input[3][0] */
-  wr03 = arg[3] ? arg[3] : casadi_zeros;
-  /* #4: @4 = input[4][0] */
-  wr04 = arg[4] ? arg[4] : casadi_zeros;
-  /* #5: @5 = repmat(@4, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(wr04, 126, w05+ i*126);
-  }
-  /* #6: @6 = input[5][0] */
-  w06 = arg[5] ? arg[5][0] : 0;
-  /* #7: @7 = repmat(@6, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy((&w06), 1, w07+ i*1);
-  }
-  /* #8: @6 = input[6][0] */
-  w06 = arg[6] ? arg[6][0] : 0;
-  /* #9: @8 = repmat(@6, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy((&w06), 1, w08+ i*1);
-  }
-  /* #10: @9 = input[7][0] */
-  casadi_copy(arg[7], 2, w09);
-  /* #11: @10 = repmat(@9, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(w09, 2, w10+ i*2);
-  }
-  /* #12: @6 = input[8][0] */
-  w06 = arg[8] ? arg[8][0] : 0;
-  /* #13: @11 = repmat(@6, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy((&w06), 1, w11+ i*1);
-  }
-  /* #14: @6 = input[9][0] */
-  w06 = arg[9] ? arg[9][0] : 0;
-  /* #15: @12 = repmat(@6, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy((&w06), 1, w12+ i*1);
-  }
-  /* #16: @9 = input[10][0] */
-  casadi_copy(arg[10], 2, w09);
-  /* #17: @13 = repmat(@9, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(w09, 2, w13+ i*2);
-  }
-  /* #18: @14 = input[11][0] */
-  casadi_copy(arg[11], 3, w14);
-  /* #19: @15 = repmat(@14, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(w14, 3, w15+ i*3);
-  }
-  /* #20: @6 = input[12][0] */
-  w06 = arg[12] ? arg[12][0] : 0;
-  /* #21: @16 = repmat(@6, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy((&w06), 1, w16+ i*1);
-  }
-  /* #22: @17 = input[13][0] */
-  wr17 = arg[13] ? arg[13] : casadi_zeros;
-  /* #23: @18 = repmat(@17, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(wr17, 30, w18+ i*30);
-  }
-  /* #24: @19 = input[14][0] */
-  casadi_copy(arg[14], 4, w19);
-  /* #25: @20 = repmat(@19, 250) */
-  for (i=0;i<250;++i) {
-    casadi_copy(w19, 4, w20+ i*4);
-  }
-  /* #26: {@21, @22} = voyage_stretch_backstepping_acc(@0, @1, @2, @3, @5, @7, @8, @10, @11, @12, @13, @15, @16, @18, @20) */
-  arg1[0]=wr00;
-  arg1[1]=wr01;
-  arg1[2]=wr02;
-  arg1[3]=wr03;
-  arg1[4]=w05;
-  arg1[5]=w07;
-  arg1[6]=w08;
-  arg1[7]=w10;
-  arg1[8]=w11;
-  arg1[9]=w12;
-  arg1[10]=w13;
-  arg1[11]=w15;
-  arg1[12]=w16;
-  arg1[13]=w18;
-  arg1[14]=w20;
+  arg1[14]=w14;
+  arg1[15]=w15;
+  arg1[16]=w20;
   res1[0]=w21;
   res1[1]=w22;
-  if (casadi_f1(arg1, res1, iw, w, 0)) return 1;
-  /* #27: output[0][0] = @21 */
-  casadi_copy(w21, 9750, res[0]);
-  /* #28: output[1][0] = @22 */
-  casadi_copy(w22, 8250, res[1]);
+  if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
+  /* #22: output[0][0] = @21 */
+  casadi_copy(w21, 39, res[0]);
+  /* #23: output[1][0] = @22 */
+  casadi_copy(w22, 33, res[1]);
   return 0;
 }
 
 void casadi_f0_incref(void) {
-  casadi_f1_incref();
+  casadi_f2_incref();
 }
 
 void casadi_f0_decref(void) {
-  casadi_f1_decref();
+  casadi_f2_decref();
 }
 
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   return casadi_f0(arg, res, iw, w, mem);
 }
 
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_checkout(void) {
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_checkout(void) {
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT void voyage_stretch_backstepping_release(int mem) {
+CASADI_SYMBOL_EXPORT void voyage_step_backstepping_release(int mem) {
 }
 
-CASADI_SYMBOL_EXPORT void voyage_stretch_backstepping_incref(void) {
+CASADI_SYMBOL_EXPORT void voyage_step_backstepping_incref(void) {
   casadi_f0_incref();
 }
 
-CASADI_SYMBOL_EXPORT void voyage_stretch_backstepping_decref(void) {
+CASADI_SYMBOL_EXPORT void voyage_step_backstepping_decref(void) {
   casadi_f0_decref();
 }
 
-CASADI_SYMBOL_EXPORT casadi_int voyage_stretch_backstepping_n_in(void) { return 15;}
+CASADI_SYMBOL_EXPORT casadi_int voyage_step_backstepping_n_in(void) { return 15;}
 
-CASADI_SYMBOL_EXPORT casadi_int voyage_stretch_backstepping_n_out(void) { return 2;}
+CASADI_SYMBOL_EXPORT casadi_int voyage_step_backstepping_n_out(void) { return 2;}
 
-CASADI_SYMBOL_EXPORT casadi_real voyage_stretch_backstepping_default_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT casadi_real voyage_step_backstepping_default_in(casadi_int i) {
   switch (i) {
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* voyage_stretch_backstepping_name_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* voyage_step_backstepping_name_in(casadi_int i) {
   switch (i) {
-    case 0: return "X0";
+    case 0: return "X";
     case 1: return "noise";
     case 2: return "valid";
     case 3: return "in_service";
@@ -11449,56 +9145,56 @@ CASADI_SYMBOL_EXPORT const char* voyage_stretch_backstepping_name_in(casadi_int 
   }
 }
 
-CASADI_SYMBOL_EXPORT const char* voyage_stretch_backstepping_name_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const char* voyage_step_backstepping_name_out(casadi_int i) {
   switch (i) {
-    case 0: return "X";
+    case 0: return "X_next";
     case 1: return "log";
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_in(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* voyage_step_backstepping_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s9;
     case 1: return casadi_s10;
     case 2: return casadi_s11;
     case 3: return casadi_s12;
     case 4: return casadi_s13;
-    case 5: return casadi_s14;
-    case 6: return casadi_s14;
-    case 7: return casadi_s15;
-    case 8: return casadi_s14;
-    case 9: return casadi_s14;
-    case 10: return casadi_s15;
-    case 11: return casadi_s16;
-    case 12: return casadi_s14;
-    case 13: return casadi_s17;
-    case 14: return casadi_s18;
+    case 5: return casadi_s11;
+    case 6: return casadi_s11;
+    case 7: return casadi_s14;
+    case 8: return casadi_s11;
+    case 9: return casadi_s11;
+    case 10: return casadi_s14;
+    case 11: return casadi_s10;
+    case 12: return casadi_s11;
+    case 13: return casadi_s15;
+    case 14: return casadi_s16;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT const casadi_int* voyage_stretch_backstepping_sparsity_out(casadi_int i) {
+CASADI_SYMBOL_EXPORT const casadi_int* voyage_step_backstepping_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s19;
-    case 1: return casadi_s20;
+    case 0: return casadi_s9;
+    case 1: return casadi_s17;
     default: return 0;
   }
 }
 
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 138;
-  if (sz_res) *sz_res = 34;
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 86;
+  if (sz_res) *sz_res = 19;
   if (sz_iw) *sz_iw = 785;
-  if (sz_w) *sz_w = 122801;
+  if (sz_w) *sz_w = 22846;
   return 0;
 }
 
-CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
-  if (sz_arg) *sz_arg = 138*sizeof(const casadi_real*);
-  if (sz_res) *sz_res = 34*sizeof(casadi_real*);
+CASADI_SYMBOL_EXPORT int voyage_step_backstepping_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 86*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 19*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 785*sizeof(casadi_int);
-  if (sz_w) *sz_w = 122801*sizeof(casadi_real);
+  if (sz_w) *sz_w = 22846*sizeof(casadi_real);
   return 0;
 }
 
@@ -11506,3 +9202,42 @@ CASADI_SYMBOL_EXPORT int voyage_stretch_backstepping_work_bytes(casadi_int *sz_a
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
+
+/* autovoyage.codegen.driver: the closed loop run until its event, in C. */
+CASADI_SYMBOL_EXPORT casadi_int voyage_step_backstepping_run(casadi_int n, const casadi_real* X0,
+    const casadi_real** inputs, const casadi_int* strides, casadi_real* X, casadi_real* log,
+    casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[86];
+  casadi_real* res[19];
+  casadi_real x[2][39], lg[33], ps[3][6];
+  const casadi_real* state = X0;
+  casadi_int i, k, done = n;
+  const casadi_int x_r = strides[6];
+  const casadi_int x_c = strides[7];
+  const casadi_int l_r = strides[8], l_c = strides[9];
+  for (i = 4; i < 15; ++i) arg[i] = inputs[i];
+  for (i = 1; i < 4; ++i) arg[i] = ps[i - 1];
+  voyage_step_backstepping_incref();
+  for (k = 0; k < n; ++k) {
+    casadi_real* next = x[k & 1];
+    for (i = 0; i < 3; ++i) ps[0][i] = inputs[1][i * strides[0] + k * strides[1]];
+    for (i = 0; i < 1; ++i) ps[1][i] = inputs[2][i * strides[2] + k * strides[3]];
+    for (i = 0; i < 6; ++i) ps[2][i] = inputs[3][i * strides[4] + k * strides[5]];
+    arg[0] = state;
+    res[0] = next;
+    res[1] = lg;
+    if (voyage_step_backstepping(arg, res, iw, w, 0)) {
+      done = -1 - k;
+      break;
+    }
+    for (i = 0; i < 39; ++i) X[i * x_r + k * x_c] = next[i];
+    for (i = 0; i < 33; ++i) log[i * l_r + k * l_c] = lg[i];
+    state = next;
+    if (lg[32] > 0.5) {  /* the event: the planner takes over after this step */
+      done = k + 1;
+      break;
+    }
+  }
+  voyage_step_backstepping_decref();
+  return done;
+}
