@@ -102,6 +102,6 @@ def test_sigterm_from_outside_leaves_results_whole_or_absent(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 143, err
     assert "Traceback" not in err and err.strip().count("\n") == 0
-    if out.exists():
-        assert _whole(out)["interrupted"] is True
+    if out.exists():  # interrupted mid-voyage (interrupted: true) or while writing (held)
+        _whole(out)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]

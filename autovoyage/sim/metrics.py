@@ -26,7 +26,6 @@ from functools import lru_cache
 import numpy as np
 import shapely
 
-from autovoyage.allocation import ThrustAllocator
 from autovoyage.planning.binn import MovingObstacle
 from autovoyage.sim.obstacles import static_obstacles
 from autovoyage.sim.voyage import VoyageResult
@@ -109,6 +108,8 @@ def wrap_angle(a: FloatArray) -> FloatArray:
 
 @lru_cache(maxsize=1)
 def _capacity() -> tuple[float, float, float]:
+    from autovoyage.allocation import ThrustAllocator  # scipy's LP: imported when needed
+
     c = ThrustAllocator().capacity()  # one LP per axis and sign; the same every call
     return float(c.X_max), float(c.Y_max), float(c.N_max)
 

@@ -12,17 +12,16 @@ import json
 import math
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
-from autovoyage.sim.plots import hull_outline
 from autovoyage.errors import InputError
 from autovoyage.sim.voyage import VoyageResult
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
+from autovoyage.vessel.outline import hull_outline
 
 __all__ = ["OUTPUT_FILES", "PLOT_POINTS", "TRAJECTORY_FORMATS", "json_safe", "summarize",
            "write_outputs"]  # fmt: skip
@@ -179,8 +178,16 @@ def _decimate(t: FloatArray, y: FloatArray, points: int = PLOT_POINTS) -> tuple:
     return tt, (yy if y.ndim > 1 else yy[0])
 
 
+def _figure(**kw: object) -> object:
+    """A matplotlib Figure drawn off-screen (Agg), without pyplot's machinery."""
+    from matplotlib.figure import Figure
+
+    return Figure(**kw)
+
+
 def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
-    fig, ax = plt.subplots(figsize=(8, 8))
+    fig = _figure(figsize=(8, 8))
+    ax = fig.subplots()
     if r.world is not None:
         bx, by = r.world.boundary.exterior.xy
         ax.plot(by, bx, "k-", lw=1)
@@ -216,13 +223,13 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _plot_series(r: VoyageResult, path: Path) -> None:
     n = r.log.shape[1]
     t = r.t[:n]
-    fig, axes = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    fig = _figure(figsize=(10, 11))
+    axes = fig.subplots(4, 1, sharex=True)
     series = [  # (axes, label, values): each line decimated on its own, extremes kept
         *((0, lab, e) for lab, e in zip(("x - x_d", "y - y_d"), r.eta[:2, :n] - r.eta_d[:2],
                                         strict=True)),
@@ -243,7 +250,6 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
         ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def write_outputs(

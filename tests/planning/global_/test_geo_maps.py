@@ -171,7 +171,7 @@ def test_cli_plan_on_a_chart_takes_lonlat_and_writes_waypoints_lonlat(tmp_path, 
 
 def test_cli_plan_refuses_metres_on_a_chart(tmp_path, capsys):
     code = main(["plan", str(_chart(tmp_path)), "--start", "500,20", "--goal", "10.68,59.18",
-                 "--out", str(tmp_path)])  # fmt: skip
+                 "--out", str(tmp_path / "out")])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 1 and "`--start` = 500,20 is not LON,LAT" in err and err.count("\n") == 1
 
