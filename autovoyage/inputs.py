@@ -26,6 +26,7 @@ from typing import Any
 from autovoyage.errors import InputError
 
 __all__ = [
+    "MAX_COORDINATE",
     "check_keys",
     "choice",
     "flag",
@@ -40,6 +41,12 @@ __all__ = [
 ]
 
 _SHOW = 60  # characters of a bad value echoed in a message
+
+# Largest coordinate of a point in a local NED frame. A geographic map is refused beyond
+# about 470 km from its centre (geo.MAX_SCALE_ERROR); 1000 km covers that with room, and
+# keeps GEOS's tolerances meaningful (a coordinate of 2**62 m fails inside its Voronoi
+# diagram with "Tolerance is too small compared to geometry length").
+MAX_COORDINATE = 1e6  # [m]
 
 
 def show(value: object) -> str:

@@ -21,6 +21,7 @@ from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
 
 __all__ = [
+    "GAIN_MAX",
     "BacksteppingGains",
     "ObserverGains",
     "PIDGains",
@@ -29,6 +30,13 @@ __all__ = [
     "unpack_gains",
     "write_gains",
 ]
+
+
+# Largest gain in any unit. The thesis' largest is K2 = 99.6 N s/m and the bias time
+# constants T are 1000 s; `autovoyage tune` searches within a factor 20 of its start. A gain
+# of 1e6 (T = 1e6 s: 11 days, a constant bias over any voyage) is far beyond what a 50 Hz
+# loop can use; larger ones are typos or overflow, and the loop would diverge at once.
+GAIN_MAX = 1e6
 
 
 def _vector3(value: object, name: str, *, positive: bool = True) -> tuple[float, float, float]:
@@ -41,6 +49,8 @@ def _vector3(value: object, name: str, *, positive: bool = True) -> tuple[float,
     arr = np.array([float(v) for v in items])
     if positive and not np.all(arr > 0):
         raise InputError(f"gain `{name}` must be positive definite (all > 0), got {arr.tolist()}")
+    if np.any(np.abs(arr) > GAIN_MAX):
+        raise InputError(f"gain `{name}` must be at most {GAIN_MAX:g}, got {arr.tolist()}")
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
@@ -49,9 +59,9 @@ def _scalar(value: object, name: str, *, positive: bool = False) -> float:
     ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
     if ok:
         x = float(value)
-        ok = bool(np.isfinite(x)) and (x > 0 if positive else x >= 0)
+        ok = bool(np.isfinite(x)) and (x > 0 if positive else x >= 0) and x <= GAIN_MAX
     if not ok:
-        bound = "positive" if positive else ">= 0"
+        bound = ("positive" if positive else ">= 0") + f" and <= {GAIN_MAX:g}"
         raise InputError(f"gain `{name}` must be {bound} (a finite number), got {show(value)}")
     return x
 

@@ -14,7 +14,17 @@ from typing import Any
 
 from autovoyage.colregs.situation import ColregSettings
 from autovoyage.errors import InputError
-from autovoyage.inputs import check_keys, choice, flag, integer, load_toml, real, show, vector
+from autovoyage.inputs import (
+    MAX_COORDINATE,
+    check_keys,
+    choice,
+    flag,
+    integer,
+    load_toml,
+    real,
+    show,
+    vector,
+)
 
 __all__ = [
     "BINN_BYTES_PER_CELL",
@@ -82,11 +92,11 @@ class MovingObstacleSpec:
 def _check_moving(spec: object, where: str) -> dict[str, Any]:
     """The fields of a MovingObstacleSpec, checked (``where`` names it in messages)."""
     return {
-        "start": vector(spec.start, f"{where}.start", 2),
+        "start": _point(spec.start, f"{where}.start"),
         "heading": real(spec.heading, f"{where}.heading"),
         "speed": real(spec.speed, f"{where}.speed", lo=0, hi=U_MAX, unit="m/s"),
-        "size": vector(spec.size, f"{where}.size", 2, lo=0, lo_open=True, unit="m"),
-        "inflate": real(spec.inflate, f"{where}.inflate", lo=1),
+        "size": _lengths(spec.size, f"{where}.size"),
+        "inflate": real(spec.inflate, f"{where}.inflate", lo=1, hi=100),
     }  # fmt: skip
 
 
@@ -288,11 +298,17 @@ def _toml_name(name: str) -> str:
 
 
 def _positive(value: object, key: str) -> float:
-    return real(value, key, lo=0, lo_open=True)
+    """A length > 0 [m] within the local frame."""
+    return real(value, key, lo=0, lo_open=True, hi=MAX_COORDINATE, unit="m")
 
 
 def _nonnegative(value: object, key: str) -> float:
-    return real(value, key, lo=0)
+    """A length >= 0 [m] within the local frame."""
+    return real(value, key, lo=0, hi=MAX_COORDINATE, unit="m")
+
+
+def _lengths(value: object, key: str) -> tuple[float, float]:
+    return vector(value, key, 2, lo=0, lo_open=True, hi=MAX_COORDINATE, unit="m")  # type: ignore[return-value]
 
 
 def _ring(value: object, key: str) -> tuple[tuple[float, float], ...]:
@@ -301,7 +317,12 @@ def _ring(value: object, key: str) -> tuple[tuple[float, float], ...]:
     if not isinstance(value, list | tuple) or len(value) < 3:
         raise InputError(f"`{key}` must be a polygon of at least 3 points [[x, y], ...], got "
                          f"{show(value)}")  # fmt: skip
-    return tuple(vector(p, f"{key}[{j}]", 2) for j, p in enumerate(value))
+    return tuple(_point(p, f"{key}[{j}]") for j, p in enumerate(value))
+
+
+def _point(value: object, key: str) -> tuple[float, float]:
+    """A point (x, y) [m] within the local frame (|x|, |y| <= MAX_COORDINATE)."""
+    return vector(value, key, 2, lo=-MAX_COORDINATE, hi=MAX_COORDINATE, unit="m")  # type: ignore[return-value]
 
 
 def _polygons(value: object, key: str) -> tuple:
@@ -401,23 +422,22 @@ def _name(value: object, key: str) -> str:
 
 
 _CHECKS: dict[str, Callable[[object, str], object]] = {
-    "start": lambda v, k: vector(v, k, 2), "goal": lambda v, k: vector(v, k, 2),
+    "start": _point, "goal": _point,
     "heading": real, "speed": lambda v, k: real(v, k, lo=0, lo_open=True, hi=U_MAX, unit="m/s"),
     "boundary": lambda v, k: None if v is None else _valid(_ring(v, k), k),
     "obstacles": _polygons, "map_file": _map_file, "local_obstacles": _polygons,
-    "use_global": flag, "clearance": _nonnegative, "cell": lambda v, k: vector(
-        v, k, 2, lo=0, lo_open=True, unit="m"),
+    "use_global": flag, "clearance": _nonnegative, "cell": _lengths,
     "acceptance_radius": _positive, "decision_distance": _positive,
-    "local_area": lambda v, k: vector(v, k, 2, lo=0, lo_open=True, unit="m"),
-    "lam": _positive, "lam_rule": lambda v, k: choice(v, k, ("chord", "fixed")),
-    "lam_cap_factor": _positive, "hull_clearance": _nonnegative, "chain_length": _positive,
+    "local_area": _lengths, "lam": _positive, "lam_rule": lambda v, k: choice(v, k, ("chord", "fixed")),
+    "lam_cap_factor": lambda v, k: real(v, k, lo=0, lo_open=True, hi=MAX_COORDINATE), "hull_clearance": _nonnegative, "chain_length": _positive,
     "window": lambda v, k: integer(v, k, lo=2),
     "speed_profile": lambda v, k: choice(v, k, ("curvature", "constant")),
     "speed_margin": lambda v, k: real(v, k, lo=0, lo_open=True, hi=1),
     "moving_obstacles": _moving, "colregs": _instance(ColregSettings), "current": _current,
     "law": lambda v, k: choice(v, k, ("backstepping", "pid")),
     "damping": lambda v, k: choice(v, k, ("brorby", "clarke")),
-    "position_noise": _nonnegative, "heading_noise": _nonnegative, "dropouts": _windows,
+    "position_noise": _nonnegative,
+    "heading_noise": lambda v, k: real(v, k, lo=0, hi=math.pi, unit="rad"), "dropouts": _windows,
     "coverage": _coverage, "failures": _failures,
     "allocator": lambda v, k: choice(v, k, ("daqp", "osqp")),
     "dt": lambda v, k: real(v, k, lo=DT_MIN, hi=DT_MAX, unit="s"),
@@ -440,6 +460,9 @@ def _check_fields(values: dict[str, Any], name: Callable[[str], str]) -> dict[st
 def _check_sizes(v: dict[str, Any], name: Callable[[str], str]) -> None:
     """The relations between fields: the step against the time limit, speed and circle of
     acceptance, and the memory of the BINN grid (before any work)."""
+    if "start" in v and "goal" in v and math.dist(v["start"], v["goal"]) <= 1e-9:
+        raise InputError(f"`{name('goal')}` = {show(list(v['goal']))} is the start "
+                         f"`{name('start')}`: a voyage needs somewhere to go")  # fmt: skip
     if "dt" in v and "duration" in v and not v["duration"] > v["dt"]:
         raise InputError(f"`{name('duration')}` = {v['duration']:g} s must be longer than the "
                          f"step `{name('dt')}` = {v['dt']:g} s")  # fmt: skip

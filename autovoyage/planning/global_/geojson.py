@@ -28,7 +28,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, mapping, shape
 
 from autovoyage.errors import InputError
-from autovoyage.inputs import load_json, real, show
+from autovoyage.inputs import MAX_COORDINATE, load_json, real, show
 from autovoyage.planning.global_.geo import MAX_SCALE_ERROR, LocalProjection
 from autovoyage.planning.global_.maps import DEFAULT_MARGIN, Map, _bounding_box, _valid_polygon
 from autovoyage.types import FloatArray
@@ -66,6 +66,9 @@ def _coordinates(value: object, depth: int, key: str) -> None:
                 raise InputError(f"`{key}[{k}]` must be a number, got {show(c)}")
             if not math.isfinite(c):
                 raise InputError(f"`{key}[{k}]` must be a finite number, got {show(c)}")
+            if abs(c) > MAX_COORDINATE:
+                raise InputError(f"`{key}[{k}]` = {c:g} lies beyond {MAX_COORDINATE:g} (m of a "
+                                 "local frame; degrees are within 180)")  # fmt: skip
         return
     for k, item in enumerate(value):
         _coordinates(item, depth - 1, f"{key}[{k}]")
@@ -100,8 +103,8 @@ def _geometries(data: dict, path: Path) -> list[tuple[str | None, list[Polygon],
             raise InputError(f"map file {path}: `{key}.geometry` must be a geometry object, "
                              f"got {show(geometry)}")  # fmt: skip
         kind = geometry.get("type")
-        if kind not in _DEPTH:
-            what = "is not a GeoJSON geometry type" if kind not in _OTHER else "is not an area"
+        if not isinstance(kind, str) or kind not in _DEPTH:
+            what = "is not an area" if kind in _OTHER else "is not a GeoJSON geometry type"
             raise InputError(f"map file {path}: `{key}.geometry.type` = {show(kind)} {what}; a "
                              "map takes Polygon and MultiPolygon")  # fmt: skip
         _coordinates(geometry.get("coordinates"), _DEPTH[kind], f"{key}.geometry.coordinates")

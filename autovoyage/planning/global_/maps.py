@@ -14,7 +14,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from autovoyage.errors import InputError
-from autovoyage.inputs import real, show, vector
+from autovoyage.inputs import MAX_COORDINATE, real, show, vector
 from autovoyage.planning.global_.geo import LocalProjection
 
 __all__ = ["DEFAULT_MARGIN", "Map"]
@@ -29,6 +29,10 @@ def _valid_polygon(geom: object, what: str) -> Polygon:
         raise InputError(f"{what} is not a valid polygon: {shapely.is_valid_reason(geom)}")
     if geom.area <= 0:
         raise InputError(f"{what} has zero area")
+    far = max(abs(c) for c in geom.bounds)
+    if far > MAX_COORDINATE:
+        raise InputError(f"{what} reaches {far:.3g} m from the origin, beyond the local frame's "
+                         f"{MAX_COORDINATE:g} m; use coordinates in metres near the origin")
     return geom
 
 
