@@ -53,6 +53,7 @@ __all__ = ["encounter_zones", "own_extent"]
 TURN_ALLOWANCE = np.deg2rad(30.0)  # [rad] own heading change the extents allow for
 FAR = 60.0  # [m] "to the edge of the local area" for the long zones
 SIDE = 12.0  # [m] width of the side closures
+LANE_SWEEPS = 2.0  # the escape lane opens this many sweeps before the vessel would arrive
 
 
 def own_extent(course: float, params: CSADParameters | None = None) -> tuple[float, float]:
@@ -231,7 +232,7 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
 
     The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
     it then holds (a speed change) where the other vessel's outline will pass within the
-    safety distance in the next ``2 sweep`` seconds, holding is no longer a safe action.
+    safety distance in the next ``LANE_SWEEPS sweep`` seconds, holding is no longer a safe action.
     The lane is a band across the other's track at the own ship (``gap / 2 + 1`` m either
     way along it, never nearer its bow than the hull zone's front), from 0.5 m short of the
     own ship out to the near side of the track and past every zone of that vessel. It is
@@ -244,7 +245,7 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2
     ds = settings.safety_distance
-    front = half_l + other.speed * 2 * sweep + e_along + ds
+    front = half_l + other.speed * LANE_SWEEPS * sweep + e_along + ds
     bow = half_l + e_along + ds + settings.margin
     if not (abs(b_own) < width and bow < a_own < front):
         return None

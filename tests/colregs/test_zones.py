@@ -5,6 +5,7 @@ from hypothesis import strategies as st
 
 from autovoyage.colregs import ColregSettings, EncounterMemory, assess, encounter_zones
 from autovoyage.colregs.generator import collision_course
+from autovoyage.colregs.zones import _escape_lane
 from autovoyage.planning.binn import MovingObstacle
 
 S = ColregSettings()
@@ -68,3 +69,29 @@ def test_disabled_settings_give_the_thesis_footprint_only():
     s = ColregSettings(enabled=False)
     _, z, _ = _zones(other, settings=s)
     assert z.equals(other.footprint())
+
+
+@given(st.floats(-np.pi, np.pi), st.floats(0.05, 0.2), st.floats(0.0, 1.0),
+       st.floats(0.1, 1.2), st.sampled_from([-1.0, 1.0]), st.floats(-0.5, 0.5))
+def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s, b, side,
+                                                                          dpsi):  # fmt: skip
+    """Standing inside a vessel's track within two sweeps of its bow, the own ship finds the
+    water beside it towards the near side open (a hold would be run down), the far side
+    and the vessel's own footprint still closed."""
+    other = MovingObstacle([0.0, 0.0], h, v)
+    f = np.array([np.cos(h), np.sin(h)])
+    n = np.array([-f[1], f[0]])  # its starboard
+    a = 4.5 + s * (v * 50.0 - 1.0)  # ahead of its bow, inside its swept hull zone
+    own = a * f + side * b * n
+    psi = h + np.pi + dpsi  # about head-on to it
+    enc, z, _ = _zones(other, own=tuple(own), psi=psi)
+    beside = own + side * 3.5 * n  # towards the near side, past the track's closure
+    assert not z.contains(shapely.Point(beside))
+    assert z.contains(shapely.Point(own - side * (b + 1.0) * n))  # the far side: closed
+    assert z.contains(shapely.Point(other.position))
+    # farther ahead than two sweeps, or beside its track: no danger in holding, no lane
+    for spot in ((a + 2 * v * 50.0 + 6.0) * f + side * b * n, a * f + side * 4.0 * n):
+        enc, _ = assess(spot, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
+                        EncounterMemory(), S)  # fmt: skip
+        assert _escape_lane(enc[0], other, spot, S, sweep=50.0, gap=6.0, width=2.74,
+                            e_along=1.29) is None  # fmt: skip
