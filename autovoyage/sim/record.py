@@ -1,8 +1,9 @@
-"""The voyage's record: state and per-step log columns, grown as the voyage goes.
+"""The voyage's record: state and per-step log columns, kept as the stretches come.
 
-Memory follows the steps actually simulated, not ``duration / dt``: the buffers start small
-and double when full (amortised O(1) per step, at most twice the columns in use), so a 1e6 s
-time limit on a voyage that ends after 500 s costs what 500 s costs.
+Memory follows the steps actually simulated, not ``duration / dt``: each stretch's block of
+columns is kept as a block (no buffer sized by the time limit, no copying as it grows), and the
+blocks are joined once, when the voyage ends. A 1e6 s time limit on a voyage that ends after
+500 s costs what 500 s costs.
 """
 
 from __future__ import annotations
@@ -12,8 +13,6 @@ import numpy as np
 from autovoyage.types import FloatArray
 
 __all__ = ["Record"]
-
-_FIRST_COLUMNS = 4096  # steps of room before the first growth (80 s at dt = 0.02 s)
 
 
 class Record:
@@ -26,56 +25,49 @@ class Record:
     n_log : int
         Rows of the per-step log.
     limit : int
-        The most steps the voyage may take (its time limit over dt); the buffers never grow
-        past it.
+        The most steps the voyage may take (its time limit over dt).
     """
 
     def __init__(self, x0: FloatArray, n_log: int, limit: int) -> None:
         self.limit = int(limit)
-        cols = min(self.limit, _FIRST_COLUMNS)
-        self._X = np.empty((np.size(x0), cols + 1))
-        self._log = np.empty((n_log, cols))
-        self._X[:, 0] = x0
+        self._X = [np.array(x0, dtype=float).reshape(-1, 1)]  # blocks of columns
+        self._log = [np.empty((n_log, 0))]
         self.k = 0  # steps recorded
-
-    def _room(self, m: int) -> None:
-        need = self.k + m
-        if need <= self._log.shape[1]:
-            return
-        cols = min(max(need, 2 * self._log.shape[1]), self.limit)
-        X, log = np.empty((self._X.shape[0], cols + 1)), np.empty((self._log.shape[0], cols))
-        X[:, : self.k + 1], log[:, : self.k] = self._X[:, : self.k + 1], self._log[:, : self.k]
-        self._X, self._log = X, log  # one assignment each: an interrupt leaves either whole
 
     def append(self, X: FloatArray, log: FloatArray) -> None:
         """Record ``m`` more steps: states after each (n_x, m) and their logs (n_log, m).
 
+        The blocks are copied (a runner may hand out views of buffers it reuses).
+
         Raises
         ------
         ValueError
-            More steps than the limit leaves.
+            More steps than the limit leaves, or blocks of different widths.
         """
         m = X.shape[1]
+        if log.shape[1] != m:
+            raise ValueError(f"{m} states but {log.shape[1]} log columns")
         if self.k + m > self.limit:
             raise ValueError(f"{m} steps past the record's limit of {self.limit}")
-        self._room(m)
-        self._X[:, self.k + 1 : self.k + 1 + m] = X
-        self._log[:, self.k : self.k + m] = log
-        self.k += m  # last: an interrupt before it leaves the record as it was
+        if m == 0:
+            return
+        self._log.append(np.array(log, dtype=float))
+        self._X.append(np.array(X, dtype=float))
+        self.k += m  # last: an interrupt before it leaves the count as it was
 
     def hold(self, m: int) -> None:
         """Record ``m`` steps at rest: the last state repeated, a zero log."""
-        self._room(m)
-        self._X[:, self.k + 1 : self.k + 1 + m] = self._X[:, self.k : self.k + 1]
-        self._log[:, self.k : self.k + m] = 0.0
-        self.k += m
+        self.append(np.repeat(self.state[:, None], m, axis=1),
+                    np.zeros((self._log[0].shape[0], m)))  # fmt: skip
 
     @property
     def state(self) -> FloatArray:
         """The last recorded state (n_x,), a view: the caller may set flags in it."""
-        return self._X[:, self.k]
+        return self._X[-1][:, -1]
 
-    def arrays(self, k: int | None = None) -> tuple[FloatArray, FloatArray]:
-        """Return copies of ``X[:, :k + 1]`` and ``log[:, :k]`` (default: all recorded)."""
-        k = self.k if k is None else k
-        return self._X[:, : k + 1].copy(), self._log[:, :k].copy()
+    def arrays(self) -> tuple[FloatArray, FloatArray]:
+        """Return ``X`` (n_x, k + 1) and ``log`` (n_log, k), every recorded step, joined."""
+        blocks = len(self._log)  # an interrupt may land between the two appends above
+        X = np.concatenate(self._X[:blocks], axis=1)
+        log = np.concatenate(self._log[:blocks], axis=1)
+        return X[:, : self.k + 1], log[:, : self.k]

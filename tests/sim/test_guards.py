@@ -63,8 +63,10 @@ def test_the_record_grows_with_the_steps_simulated_not_with_the_time_limit():
     long_limit = simulate_voyage(_scenario(simulation={"duration": 1e7}))
     assert short.reached and long_limit.reached
     np.testing.assert_array_equal(short.X, long_limit.X)
-    rec = Record(np.zeros(STATE.size), LOG.size, limit=10**9)
-    assert rec._X.nbytes < 2e6  # not 39 x 1e9 doubles
+    rec = Record(np.zeros(STATE.size), LOG.size, limit=10**9)  # allocates nothing for it
+    rec.append(np.ones((STATE.size, 3)), np.ones((LOG.size, 3)))
+    X, log = rec.arrays()
+    assert X.shape == (STATE.size, 4) and log.shape == (LOG.size, 3)
 
 
 @given(st.lists(st.integers(1, 3000), min_size=1, max_size=12))
@@ -80,6 +82,9 @@ def test_record_keeps_every_appended_column_in_order(blocks):
     np.testing.assert_array_equal(log[0], np.arange(k))
     with pytest.raises(ValueError, match="limit"):
         rec.append(np.zeros((2, 1)), np.zeros((1, 1)))
+    rec2 = Record(np.zeros(2), 1, limit=10)
+    rec2.hold(3)
+    np.testing.assert_array_equal(rec2.arrays()[0], np.zeros((2, 4)))
 
 
 def test_stall_watch_counts_from_the_last_real_progress():
