@@ -181,6 +181,10 @@ class StepwisePath:
         self._heading0 = heading
         self._waypoints = [_finite_point(p0, "p0")]
         self._segments: list[PathSegment] = []
+        # what _build made for each (q, replan_from) since the last extend: a planner previews
+        # candidates, then extends by the one it chose; that one is not planned again (its
+        # speed-profile LP is most of a decision's cost)
+        self._built: dict[tuple, tuple[PathSegment, PathSegment | None]] = {}
 
     @property
     def waypoints(self) -> FloatArray:
@@ -248,6 +252,7 @@ class StepwisePath:
             self._segments[-1] = replanned
         self._segments.append(segment)
         self._waypoints.append(segment.qt)
+        self._built.clear()  # the path changed: every build so far is of the old end
         return segment
 
     def preview(self, q: FloatArray, *, replan_from: float | None = None) -> PathSegment:
@@ -284,6 +289,14 @@ class StepwisePath:
         qt = _finite_point(q, "q")
         if replan_from is not None:
             replan_from = real(replan_from, "replan_from")
+        key = (float(qt[0]), float(qt[1]), replan_from)
+        if key not in self._built:
+            self._built[key] = self._make(qt, replan_from)
+        return self._built[key]
+
+    def _make(self, qt: FloatArray, replan_from: float | None
+              ) -> tuple[PathSegment, PathSegment | None]:  # fmt: skip
+        """Build the segment to ``qt`` (checked) from the path's end (see :meth:`_build`)."""
         q0 = self._waypoints[-1]
         k = len(self._waypoints) + 1  # 1-based number of the new waypoint
         chord = qt - q0

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from autovoyage import InputError
 from autovoyage.allocation import ThrustAllocator
-from autovoyage.pathgen import generate_path
+from autovoyage.pathgen import StepwisePath, generate_path
 from autovoyage.pathgen.speed_profile import SpeedLimits, curvature, plan_profile
 from autovoyage.symbolic import pathgen as sym
 from autovoyage.vessel import CSADParameters
@@ -155,3 +155,40 @@ def test_planning_one_decision_ahead_slows_down_before_a_hard_turn():
     assert late.segments[1].slack > 0.1
     assert early.segments[1].slack == 0.0 and early.segments[0].slack == 0.0
     assert float(RATIO(early.segments[0].c, 1.0)[0]) < 0.95
+
+
+@given(st.lists(st.tuples(st.floats(1.0, 4.0), st.floats(-2.0, 2.0)), min_size=2, max_size=5),
+       st.floats(0.0, 0.9))  # fmt: skip
+def test_extend_after_preview_is_the_previewed_segment_planned_once(steps, replan):
+    from autovoyage.pathgen import speed_profile, stepwise
+
+    walk = np.cumsum([[0.0, 0.0], *steps], axis=0)
+    fresh, reused = (StepwisePath(walk[0], limits=LIMITS, lam_cap=4.0) for _ in range(2))
+    calls = {"n": 0}
+
+    def counted(f):
+        def planned(*a, **k):
+            calls["n"] += 1
+            return f(*a, **k)
+        return planned
+
+    for i, q in enumerate(walk[1:]):
+        r = None if i == 0 else replan
+        try:
+            expected = fresh.extend(q, replan_from=r)
+        except InputError:
+            return  # a turn the path cannot make: both refuse it alike (checked below)
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(stepwise, "plan_profiles", counted(speed_profile.plan_profiles))
+            mp.setattr(stepwise, "plan_profile", counted(speed_profile.plan_profile))
+            before = calls["n"]
+            seen = reused.preview(q, replan_from=r)
+            after_preview = calls["n"]
+            got = reused.extend(q, replan_from=r)
+            assert calls["n"] == after_preview  # extend did not plan again
+            assert after_preview - before == 1  # the preview planned its profile
+        assert got is seen
+        np.testing.assert_array_equal(got.c, expected.c)
+        np.testing.assert_array_equal(reused.segments[-1].c, fresh.segments[-1].c)
+        if len(fresh.segments) > 1:  # the replanned previous segment is the same too
+            np.testing.assert_array_equal(reused.segments[-2].c, fresh.segments[-2].c)
