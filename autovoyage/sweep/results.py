@@ -27,6 +27,9 @@ FIGURES = (
     "rms_heading_error_rad", "targets.rms_heading_error_rad", "targets.max_position_error_m",
     "targets.max_tau_ratio", "targets.saturated_fraction", "targets.time_ratio",
     "allocation.saturated_steps", "encounter.min_distance_m", "encounter.delay",
+    "tracking.final_position_error_m", "tracking.max_position_error_m",
+    "tracking.rms_position_error_m", "tracking.final_heading_error_rad", "tracking.z1_ratio",
+    "tracking.s_dot_error", "tracking.bias_error",
 )  # fmt: skip
 _FIRST = ("run", "grid_point", "sample")
 _AFTER = ("status", "error", "reached", "reason")

@@ -132,6 +132,9 @@ def tune_over_sweep(spec: SweepSpec, *, law: str | None = None, method: str = "g
 
     if law not in (None, "backstepping", "pid"):
         raise InputError(f"`law` must be 'backstepping' or 'pid', got {law!r}")
+    if spec.tracking:
+        raise InputError(f"sweep {spec.name} is a tracking sweep: robust tuning needs voyages "
+                         "(a sweep with `scenario` or `encounters`)")  # fmt: skip
     if any(key == "gains" for key, _ in spec.grid):
         raise InputError("a sweep that varies `gains` cannot be tuned: the gains are what is "
                          "tuned; leave `sweep.grid.gains` out")  # fmt: skip

@@ -186,6 +186,8 @@ def _lost(chunk: list[VoyageTask], exc: BaseException) -> list[dict[str, Any]]:
 
 
 def _variants(spec: SweepSpec) -> tuple[tuple[str, str, str], ...]:
+    if spec.tracking:  # path-following variants are generated at run time, per process
+        return ()
     found = set()
     for run in spec.runs:
         scn = spec.scenario(run)

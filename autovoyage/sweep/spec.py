@@ -56,7 +56,7 @@ __all__ = ["SweepRun", "SweepSpec", "load_sweep", "sweep_from_dict"]
 
 #: The most runs one sweep file may expand to (each is validated when the file is loaded).
 MAX_RUNS = 100_000
-_SWEEP_KEYS = {"scenario", "encounters", "samples", "seed", "gains", "uniform", "grid",
+_SWEEP_KEYS = {"scenario", "encounters", "tracking", "samples", "seed", "gains", "uniform", "grid",
                "derived", "name"}
 _RESERVED = {"run", "sample", "pi", "gains"}  # names a variable may not take (gains: grid only)
 
@@ -124,6 +124,9 @@ class SweepSpec:
         For an encounter sweep (``[sweep] encounters``), which generated cases it runs; then
         ``scenario_path`` is the sweep file itself and ``base`` the first case's document
         (:mod:`autovoyage.sweep.encounters`).
+    tracking : bool
+        A tracking sweep (``[sweep] tracking``: :mod:`autovoyage.sweep.tracking`): each
+        run's document is ``{"tracking": {...}}``, not a scenario.
     """
 
     name: str
@@ -137,6 +140,7 @@ class SweepSpec:
     gains: Path | None
     runs: tuple[SweepRun, ...]
     encounters: EncounterSet | None = None
+    tracking: bool = False
 
     @property
     def varied(self) -> tuple[str, ...]:
@@ -155,7 +159,15 @@ class SweepSpec:
         Returns
         -------
         Scenario
+
+        Raises
+        ------
+        InputError
+            A tracking sweep, whose runs are not voyages.
         """
+        if self.tracking:
+            raise InputError(f"sweep {self.name} is a tracking sweep: its runs are "
+                             "path-following runs, not scenarios")  # fmt: skip
         return build_scenario(run.document, str(self.scenario_path.parent),
                               f"{self.name}-{run.index:05d}")  # fmt: skip
 
@@ -262,7 +274,18 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     if unknown:
         raise InputError(f"unknown key `sweep.{unknown[0]}`; [sweep] takes {sorted(_SWEEP_KEYS)}")
     encounters = cases = None
-    if "encounters" in sw:
+    tracking = "tracking" in sw
+    given = [k for k in ("scenario", "encounters", "tracking") if k in sw]
+    if len(given) > 1:
+        raise InputError(f"`sweep.{given[0]}` and `sweep.{given[1]}` exclude each other: a "
+                         "sweep runs a scenario, the encounter generator's cases or a "
+                         "tracking validation")  # fmt: skip
+    if tracking:
+        if not isinstance(sw["tracking"], dict):
+            raise InputError(f"`sweep.tracking` must be a table, got {sw['tracking']!r}")
+        scenario_path = folder / f"{name}.toml"
+        base = {"tracking": sw["tracking"]}
+    elif "encounters" in sw:
         if "scenario" in sw:
             raise InputError("`sweep.scenario` and `sweep.encounters` exclude each other: an "
                              "encounter sweep's own voyage is the generator's")  # fmt: skip
@@ -344,7 +367,7 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
     runs = _expand(base, scenario_path, int(samples), int(seed), uniform, tuple(grid),
                    tuple(derived), gains, name, cases, encounters)  # fmt: skip
     return SweepSpec(name, scenario_path, base, int(samples), int(seed), uniform, tuple(grid),
-                     tuple(derived), gains, runs, encounters)  # fmt: skip
+                     tuple(derived), gains, runs, encounters, tracking)  # fmt: skip
 
 
 def _plain(value: Any) -> Any:
@@ -401,7 +424,13 @@ def _run(index: int, g: int, s: int, rng: np.random.Generator, base: dict[str, A
             table = _table_of(key, uniform, grid)
             doc = set_key(doc, key, value, table)
     try:
-        build_scenario(doc, str(scenario_path.parent), f"{name}-{index:05d}")
+        if "tracking" in doc:
+            from autovoyage.sweep.tracking import tracking_setup
+            from autovoyage.sweep.worker import gains_of
+
+            tracking_setup(doc, gains_of(run_gains))
+        else:
+            build_scenario(doc, str(scenario_path.parent), f"{name}-{index:05d}")
     except InputError as exc:
         varied = ", ".join(f"{k} = {v!r}" for k, v in values.items())
         raise InputError(f"run {index} ({varied}): {exc}") from None

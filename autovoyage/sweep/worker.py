@@ -149,6 +149,15 @@ def _run_one(task: VoyageTask) -> dict[str, Any]:
                            **_values_columns(task.values)}  # fmt: skip
     t0, c0 = time.perf_counter(), time.process_time()
     try:
+        if "tracking" in task.document:  # a tracking sweep's run (autovoyage.sweep.tracking)
+            from autovoyage.sweep.tracking import run_tracking
+
+            row.update(status="ok", error=None)
+            row.update(run_tracking(task.document, task.gains))
+            row["task_wall_s"] = time.perf_counter() - t0
+            row["task_cpu_s"] = time.process_time() - c0
+            row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+            return row
         scn = build_scenario(task.document, task.base_dir, task.name)
         result = simulate_voyage(scn, progress=False, **(task.gains or {}))
         summary = summarize(result)
