@@ -21,8 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """
     p = sub.add_parser(
         "sweep", help="run a batch of voyages (a sweep file) on Dask and write one table",
-        description="Run every voyage of a sweep file (a base scenario, [sweep.uniform], "
-        "[sweep.grid], [sweep.derived]) on a Dask LocalCluster of --workers processes, or on "
+        description="Run every voyage of a sweep file (a base scenario, or `encounters = "
+        "{...}` for the COLREG encounter generator's cases, or `tracking = {...}` for the "
+        "path-following validation; [sweep.uniform], [sweep.grid], [sweep.derived] on top) "
+        "on a Dask LocalCluster of --workers processes, or on "
         "the existing cluster at --scheduler; write results.parquet, results.csv (a row per "
         "voyage), summary.json, parameters.png and errors.png into --out. A second call with "
         "the same --out runs only the voyages it has no row for.",

@@ -18,6 +18,11 @@
     "sensors.seed" = "run"
     "voyage.heading" = "current_direction / 2"
 
+Instead of ``scenario``, ``encounters = { seeds = 2, every = 5 }`` runs the COLREG encounter
+generator's cases (:mod:`autovoyage.sweep.encounters`) and ``tracking = { waypoints = ...,
+... }`` the path-following validation of the laws (:mod:`autovoyage.sweep.tracking`); the
+uniform, grid and derived keys apply on top of either.
+
 Runs are the grid's combinations (in the order of the keys) times ``samples``; run ``i`` is
 grid point ``i // samples``, sample ``i % samples``. A sample's draws depend only on (seed,
 grid point, sample), so raising ``samples`` keeps the earlier runs. Every run's scenario is
