@@ -7,6 +7,7 @@ the percentiles are those of single calls.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import subprocess
 import tempfile
@@ -20,9 +21,10 @@ HARNESS = Path(__file__).with_name("c") / "time_generated.c"
 
 
 def harness() -> Path:
-    """Compile the harness once (into the cache folder) and return its path."""
-    exe = cache_dir() / "time_generated"
-    if not exe.is_file() or exe.stat().st_mtime < HARNESS.stat().st_mtime:
+    """Compile the harness once per version of its source (into the cache folder)."""
+    digest = hashlib.sha256(HARNESS.read_bytes()).hexdigest()[:12]
+    exe = cache_dir() / f"time_generated-{digest}"
+    if not exe.is_file():
         exe.parent.mkdir(parents=True, exist_ok=True)
         subprocess.run(
             ["gcc", "-O2", "-std=c99", str(HARNESS), "-o", str(exe), "-ldl"], check=True

@@ -75,7 +75,7 @@ def _solver_flags(source: bytes) -> list[str]:
 # CasADi's generated C exports its API with CASADI_SYMBOL_EXPORT, which marks it visible when
 # GCC_HASCLASSVISIBILITY is defined; everything else (casadi_sq, casadi_fmax, casadi_copy, ...)
 # then becomes local to the library and is inlined instead of called through the PLT. About
-# 1.2x on the voyage's step (benchmarks/bench_step.py). Other C (the BINN kernel) keeps the
+# 1.2x on the voyage's step (benchmarks/bench_voyage.py). Other C (the BINN kernel) keeps the
 # default visibility.
 CASADI_FLAGS = ("-fvisibility=hidden", "-DGCC_HASCLASSVISIBILITY")
 

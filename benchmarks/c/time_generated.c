@@ -8,7 +8,8 @@
  *   TIMES    written: N doubles, the wall time of each call [ns] (CLOCK_MONOTONIC)
  *
  * Each call gets its own timing, so percentiles (p50, p99) are those of single calls. The
- * function's memory is checked out once, as a simulator would hold it.
+ * function's memory is checked out once, as a simulator would hold it, and each call writes
+ * into one small output buffer (copied out after its time is taken).
  *
  * FEEDBACK=OUT_OFFSET:IN_OFFSET:LENGTH in the environment copies that part of each call's
  * outputs into the next row's inputs before the next call (a previous force fed back, as in
@@ -18,6 +19,7 @@
 #include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 typedef long long int casadi_int;
@@ -74,6 +76,10 @@ int main(int argc, char **argv) {
   long rows = bytes / (long)(sizeof(double) * len_in);
   double *in = malloc(sizeof(double) * len_in * rows), *out = malloc(sizeof(double) * len_out * rows);
   double *times = malloc(sizeof(double) * rows);
+  /* Each call writes into one small buffer, copied to its row after the call's time is
+   * taken: writing straight into a large array put a page's first touch (about 1.5 us on this
+   * machine, even after a memset) into every seventh call's time of the voyage's step. */
+  double *scratch = malloc(sizeof(double) * (len_out + 1));
   if (fread(in, sizeof(double), len_in * rows, fin) != (size_t)(len_in * rows)) return 1;
   fclose(fin);
 
@@ -95,13 +101,14 @@ int main(int argc, char **argv) {
     casadi_int off = 0;
     for (casadi_int i = 0; i < ni; ++i) { arg[i] = in + k * len_in + off; off += numel(sp_in(i)); }
     off = 0;
-    for (casadi_int i = 0; i < no; ++i) { res[i] = out + k * len_out + off; off += numel(sp_out(i)); }
+    for (casadi_int i = 0; i < no; ++i) { res[i] = scratch + off; off += numel(sp_out(i)); }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int flag = eval(arg, res, iw, w, mem);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (flag) { fprintf(stderr, "time_generated: call %ld returned %d\n", k, flag); return 1; }
     times[k] = (t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec);
+    memcpy(out + k * len_out, scratch, sizeof(double) * len_out);
   }
   FILE *fo = fopen(argv[4], "wb"), *ft = fopen(argv[5], "wb");
   if (!fo || !ft) { perror("output"); return 1; }

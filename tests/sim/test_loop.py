@@ -53,3 +53,81 @@ def test_measurement_valid_marks_dropout_windows_half_open():
     valid = measurement_valid(t, [(1.0, 2.0), (4.0, 9.0)])
     assert valid.shape == (1, 10)
     np.testing.assert_array_equal(valid[0], [1, 1, 0, 0, 1, 1, 1, 1, 0, 0])
+
+
+def _voyage_stretch(n: int, target: tuple[float, float], radius: float) -> tuple:
+    """Inputs of a stretch of the voyage's step along a random path, towards ``target``."""
+    from autovoyage.control.gains import pack_gains
+    from autovoyage.symbolic.closed_loop import EVERYWHERE
+    from autovoyage.symbolic.layout import STATE
+
+    path = _random_path(3)
+    X0 = STATE.pack(eta=[0.05, -0.05, 0.02], eta_hat=[0.05, -0.05, 0.02], conf=1.0)
+    noise = np.random.default_rng(4).normal(0.0, 1e-3, (3, n))
+    in_service = np.ones((6, n))
+    in_service[2, n // 3 :] = 0.0  # a thruster fails on the way
+    consts = [path.window(0, 3), 0.0, path.s_max, np.array(target, float), radius, 0.3,
+              np.array([0.01, 0.0]), np.zeros(3), 0.05, pack_gains(), np.array(EVERYWHERE)]
+    return X0, noise, np.ones((1, n)), in_service, consts
+
+
+def test_stretch_stops_at_its_event_in_both_backends():
+    from autovoyage.sim.loop import LoopRunner
+    from autovoyage.symbolic.closed_loop import LoopOptions
+    from autovoyage.symbolic.layout import LOG
+
+    opts = LoopOptions()
+    n = 400
+    free = LoopRunner(opts, "c").run(*_voyage_stretch(n, (1e12, 1e12), 0.0))
+    assert free[0].shape == (39, n) and not np.any(LOG.get(free[1], "event") > 0.5)
+    # a circle around the point the free run reaches at step 150: the event ends the stretch
+    k_hit = 150
+    target = tuple(free[0][6:8, k_hit - 1])
+    runs = [LoopRunner(opts, b).run(*_voyage_stretch(n, target, 0.05)) for b in ("c", "casadi")]
+    (Xc, logc), (Xr, logr) = runs
+    m = Xc.shape[1]
+    assert m < k_hit + 1 and Xr.shape[1] == m  # fewer than n columns, the same in both
+    event = LOG.get(logc, "event")
+    assert event[-1] > 0.5 and not np.any(event[:-1] > 0.5)  # the last column is the event's
+    np.testing.assert_allclose(Xc, Xr, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(logc, logr, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(Xc[:, : m - 1], free[0][:, : m - 1])  # same steps until then
+
+
+def test_stretch_reads_views_and_writes_in_place():
+    from autovoyage.sim.loop import LoopRunner
+    from autovoyage.symbolic.closed_loop import LoopOptions
+
+    runner = LoopRunner(LoopOptions(), "c")
+    n = 120
+    X0, noise, valid, in_service, consts = _voyage_stretch(n, (1e12, 1e12), 0.0)
+    X, log = runner.run(X0, noise, valid, in_service, consts)
+    # per-step inputs as strided views of larger arrays (C and Fortran order), results
+    # written into views of preallocated arrays: the same numbers, no copies needed
+    big_noise = np.zeros((3, 3 * n))
+    big_noise[:, ::3] = noise
+    big_service = np.asfortranarray(np.ones((6, n + 7)))
+    big_service[:, 5 : 5 + n] = in_service
+    X_all, log_all = np.full((39, n + 10), np.nan), np.full((33, n + 10), np.nan)
+    Xv, logv = runner.run(X0, big_noise[:, ::3], valid, big_service[:, 5 : 5 + n], consts,
+                          out=(X_all[:, 4:], log_all[:, 4:]))  # fmt: skip
+    np.testing.assert_array_equal(Xv, X)
+    np.testing.assert_array_equal(logv, log)
+    np.testing.assert_array_equal(X_all[:, 4 : 4 + n], X)
+    assert np.all(np.isnan(X_all[:, :4])) and np.all(np.isnan(X_all[:, 4 + n :]))
+    assert np.shares_memory(Xv, X_all)
+
+
+def test_stretch_refuses_inputs_of_the_wrong_shape():
+    from autovoyage.sim.loop import LoopRunner
+    from autovoyage.symbolic.closed_loop import LoopOptions
+
+    runner = LoopRunner(LoopOptions(), "c")
+    X0, noise, valid, in_service, consts = _voyage_stretch(10, (1e12, 1e12), 0.0)
+    with pytest.raises(ValueError, match="`valid` must have shape"):
+        runner.run(X0, noise, valid[:, :5], in_service, consts)
+    with pytest.raises(ValueError, match="`out` must hold"):
+        runner.run(X0, noise, valid, in_service, consts,
+                   out=(np.zeros((39, 5)), np.zeros((33, 5))))  # fmt: skip
+    with pytest.raises(ValueError, match="consts"):
+        runner.run(X0, noise, valid, in_service, consts[:-1])
