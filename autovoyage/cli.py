@@ -20,7 +20,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from autovoyage.errors import AutoVoyageError, InputError
+from autovoyage.errors import AutoVoyageError, InputError, NoPathError
 from autovoyage.resources import data_dir
 
 __all__ = ["main"]
@@ -222,6 +222,9 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
                                      record_landscapes=args.animate is not None, **kw)
         except Interrupted as exc:  # what was simulated is written, marked interrupted
             result, stopped = exc.partial, exc
+        if result.t.size == 1 and result.reason.startswith("cannot proceed: "):
+            # no way out of the start: no path exists (bad input), not a voyage to report
+            raise NoPathError(f"{scn.name}: {result.reason.removeprefix('cannot proceed: ')}")
         with deferred():  # a signal now waits until the results are whole and in place
             summary = write_outputs(result, folder.path, trajectory_format=args.trajectory_format,
                                     plots=args.plots, animation=args.animate)  # fmt: skip

@@ -147,3 +147,16 @@ def test_help_does_not_import_the_heavy_libraries():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout  # fmt: skip
     assert out.strip() == "[]"
+
+
+def test_a_goal_walled_in_without_the_global_planner_is_no_path_in_one_line(tmp_path, capsys):
+    walls = [[[7, -3], [13, -3], [13, -2], [7, -2]], [[7, 2], [13, 2], [13, 3], [7, 3]],
+             [[7, -2], [8, -2], [8, 2], [7, 2]], [[12, -2], [13, -2], [13, 2], [12, 2]]]
+    scn = tmp_path / "walled.toml"
+    scn.write_text("[voyage]\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[map]\n"
+                   f"obstacles = {walls}\n[planner]\nglobal = false\ncell = [1.0, 1.0]\n")
+    out = tmp_path / "out"
+    assert main(["simulate", str(scn), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("autovoyage: error: walled: no path") and err.count("\n") == 1
+    assert not out.exists()  # nothing simulated: no results

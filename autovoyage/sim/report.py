@@ -100,7 +100,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
         "backend": r.backend,
         "sim_time_s": sim_time,
         "wall_time_s": r.wall_time_s,
-        "real_time_factor": sim_time / r.wall_time_s if r.wall_time_s > 0 else None,
+        "real_time_factor": sim_time / r.wall_time_s if r.wall_time_s > 0 and steps else None,
         "steps": int(steps),
         "path_length_m": float(np.sum(np.linalg.norm(np.diff(eta[:2], axis=1), axis=0))),
         "route_waypoints": len(r.route),
