@@ -48,7 +48,7 @@ from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
 
-__all__ = ["encounter_zones", "own_extent"]
+__all__ = ["LANE_SWEEPS", "encounter_zones", "in_the_way", "own_extent"]
 
 TURN_ALLOWANCE = np.deg2rad(30.0)  # [rad] own heading change the extents allow for
 FAR = 60.0  # [m] "to the edge of the local area" for the long zones
@@ -225,6 +225,58 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     return [z for z in result if z.is_valid and not z.is_empty]
 
 
+def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
+               own_position: FloatArray, settings: ColregSettings, *, sweep: float,
+               gap: float) -> bool:  # fmt: skip
+    """Return whether an own ship holding here would be run down: holding is no safe action.
+
+    True when some vessel (other than one overtaking the own ship, which the own ship
+    answers by stepping aside anyway) would bring its outline within the safety distance of
+    an own ship that stays where it is within ``LANE_SWEEPS sweep`` seconds: the case in
+    which :func:`encounter_zones` cuts the escape lane. A voyage should then take the best
+    climbing neighbour instead of holding
+    (:meth:`~autovoyage.planning.binn.LocalPlanner.set_moving_obstacles` ``hold=False``).
+
+    Parameters
+    ----------
+    encounters : list of Encounter
+        :func:`~autovoyage.colregs.situation.assess` of ``others``, in the same order.
+    others : list of MovingObstacle
+        The other vessels now.
+    own_position : array_like, shape (2,)
+        Own ship (north, east) [m], NED.
+    settings : ColregSettings
+        Safety distance and margin.
+    sweep, gap : float
+        As for :func:`encounter_zones` [s], [m].
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from autovoyage.colregs.situation import EncounterMemory, assess
+    >>> other = MovingObstacle([8, 0], np.pi, 0.1)  # 8 m dead ahead, coming at the own ship
+    >>> enc, _ = assess([0, 0], 0.0, [0.1, 0], [other], EncounterMemory(), ColregSettings())
+    >>> in_the_way(enc, [other], [0, 0], ColregSettings(), sweep=50.0, gap=6.0)
+    True
+    >>> in_the_way(enc, [other], [0, 5], ColregSettings(), sweep=50.0, gap=6.0)  # 5 m aside
+    False
+    """
+    if not settings.enabled:
+        return False
+    for enc, other in zip(encounters, others, strict=True):
+        if enc.situation == "overtaken":
+            continue
+        e_along, e_across = own_extent(enc.course)
+        width = other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
+        if _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
+                        width=width, e_along=e_along) is not None:  # fmt: skip
+            return True
+    return False
+
+
 def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray,
                  settings: ColregSettings, *, sweep: float, gap: float, width: float,
                  e_along: float) -> Polygon | None:  # fmt: skip
@@ -232,7 +284,8 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
 
     The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
     it then holds (a speed change) where the other vessel's outline will pass within the
-    safety distance in the next ``LANE_SWEEPS sweep`` seconds, holding is no longer a safe action.
+    safety distance in the next ``LANE_SWEEPS sweep`` seconds, holding is no longer a safe
+    action.
     The lane is a band across the other's track at the own ship (``gap / 2 + 1`` m either
     way along it, never nearer its bow than the hull zone's front), from 0.5 m short of the
     own ship out to the near side of the track and past every zone of that vessel. It is

@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 
 from autovoyage.colregs import ColregSettings, EncounterMemory, assess, encounter_zones
 from autovoyage.colregs.generator import collision_course
-from autovoyage.colregs.zones import _escape_lane
+from autovoyage.colregs.zones import _escape_lane, in_the_way
 from autovoyage.planning.binn import MovingObstacle
 
 S = ColregSettings()
@@ -85,6 +85,8 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
     own = a * f + side * b * n
     psi = h + np.pi + dpsi  # about head-on to it
     enc, z, _ = _zones(other, own=tuple(own), psi=psi)
+    if enc.situation != "overtaken":  # (a vessel from astern is answered by stepping aside)
+        assert in_the_way([enc], [other], own, S, sweep=50.0, gap=6.0)  # holding: run down
     beside = own + side * 3.5 * n  # towards the near side, past the track's closure
     assert not z.contains(shapely.Point(beside))
     assert z.contains(shapely.Point(own - side * (b + 1.0) * n))  # the far side: closed
@@ -95,3 +97,4 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
                         EncounterMemory(), S)  # fmt: skip
         assert _escape_lane(enc[0], other, spot, S, sweep=50.0, gap=6.0, width=2.74,
                             e_along=1.29) is None  # fmt: skip
+        assert not in_the_way(enc, [other], spot, S, sweep=50.0, gap=6.0)
