@@ -27,11 +27,23 @@ FUNCTIONS: dict[str, Callable[..., Any]] = {
     "round": round, "int": int, "float": float,
 }  # fmt: skip
 
+def _pow(a: Any, b: Any) -> Any:
+    """``a ** b``, in floats past small integers (``10 ** 10 ** 10`` is an overflow, not hours)."""
+    if isinstance(a, int) and isinstance(b, int) and (abs(b) > 64 or abs(a) > 2**63):
+        return float(a) ** float(b)
+    return operator.pow(a, b)
+
+
 _BINARY: dict[type, Callable[[Any, Any], Any]] = {
     ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
     ast.Div: operator.truediv, ast.FloorDiv: operator.floordiv, ast.Mod: operator.mod,
-    ast.Pow: operator.pow,
+    ast.Pow: _pow,
 }  # fmt: skip
+_SHOW = 60  # characters of an expression echoed in a message
+
+
+def _show(text: str) -> str:
+    return repr(text) if len(text) <= _SHOW else repr(text[: _SHOW - 3] + "...")
 _UNARY: dict[type, Callable[[Any], Any]] = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 
 
@@ -41,7 +53,10 @@ def _parse(text: str, key: str) -> ast.expr:
     try:
         return ast.parse(text, mode="eval").body
     except SyntaxError as exc:
-        raise InputError(f"`sweep.derived.{key}`: {text!r} is not an expression ({exc.msg})")
+        raise InputError(f"`sweep.derived.{key}`: {_show(text)} is not an expression "
+                         f"({exc.msg})") from None  # fmt: skip
+    except (RecursionError, MemoryError):
+        raise InputError(f"`sweep.derived.{key}`: {_show(text)} is nested too deeply") from None
 
 
 def names_in(text: str, key: str) -> set[str]:
@@ -116,7 +131,11 @@ def evaluate(text: str, variables: Mapping[str, Any], key: str) -> Any:
         if isinstance(node, ast.List | ast.Tuple):
             return [ev(e) for e in node.elts]
         if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-            return _BINARY[type(node.op)](ev(node.left), ev(node.right))
+            left, right = ev(node.left), ev(node.right)
+            if isinstance(left, list) or isinstance(right, list):
+                raise InputError(f"`sweep.derived.{key}`: {_show(ast.unparse(node))}: arithmetic "
+                                 "is on numbers, not lists (write [a * x, b * x])")  # fmt: skip
+            return _BINARY[type(node.op)](left, right)
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
             return _UNARY[type(node.op)](ev(node.operand))
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
@@ -124,7 +143,7 @@ def evaluate(text: str, variables: Mapping[str, Any], key: str) -> Any:
                 raise InputError(f"`sweep.derived.{key}`: unknown function `{node.func.id}`; "
                                  f"known: {sorted(FUNCTIONS)}")  # fmt: skip
             return FUNCTIONS[node.func.id](*(ev(a) for a in node.args))
-        raise InputError(f"`sweep.derived.{key}`: {ast.unparse(node)!r} is not allowed "
+        raise InputError(f"`sweep.derived.{key}`: {_show(ast.unparse(node))} is not allowed "
                          "(numbers, names, + - * / // % **, lists and function calls only)")
 
     tree = _parse(text, key)
@@ -134,3 +153,5 @@ def evaluate(text: str, variables: Mapping[str, Any], key: str) -> Any:
         raise
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise InputError(f"`sweep.derived.{key}`: {exc}") from None
+    except (RecursionError, MemoryError):
+        raise InputError(f"`sweep.derived.{key}`: {_show(text)} is nested too deeply") from None

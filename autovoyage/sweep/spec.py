@@ -314,8 +314,11 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
             raise InputError(f"`sweep.scenario`: {scenario_path} is not valid TOML: "
                              f"{exc}") from exc  # fmt: skip
         except UnicodeDecodeError as exc:
-            raise InputError(f"`sweep.scenario`: {scenario_path} is not UTF-8 text (byte "
-                             f"{exc.start})") from None  # fmt: skip
+            raise InputError(f"`sweep.scenario`: {scenario_path} is not UTF-8 text (a bad "
+                             f"byte at offset {exc.start})") from None  # fmt: skip
+        except RecursionError:
+            raise InputError(f"`sweep.scenario`: {scenario_path} is nested too deeply to "
+                             "read") from None  # fmt: skip
     samples = _number(sw.get("samples", 1), "sweep.samples")
     if samples != int(samples) or samples < 1:
         raise InputError(f"`sweep.samples` must be a whole number >= 1, got {sw['samples']!r}")
@@ -475,4 +478,9 @@ def load_sweep(path: Path | str) -> SweepSpec:
         raise InputError(f"cannot read sweep {path}: {exc.strerror}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"sweep {path} is not valid TOML: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise InputError(f"sweep {path} is not UTF-8 text: a bad byte at offset {exc.start}; "
+                         "save it as UTF-8") from None  # fmt: skip
+    except RecursionError:
+        raise InputError(f"sweep {path} is nested too deeply to read") from None
     return sweep_from_dict(data, path.resolve().parent, name=path.stem)

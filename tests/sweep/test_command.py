@@ -38,7 +38,8 @@ def test_bad_usage_exits_2(write_sweep):
         ('bogus = 1\n', [], "unknown key `sweep.bogus`"),
         ('[sweep.uniform]\n"environment.current" = [1.0]\n', [],
          'sweep.uniform."environment.current"'),
-        ('[sweep.grid]\n"sensors.position_noise" = []\n', [], 'sweep.grid."sensors.position_noise"'),
+        ('[sweep.grid]\n"sensors.position_noise" = []\n', [],
+         'sweep.grid."sensors.position_noise"'),
         ('[sweep.derived]\n"sensors.seed" = "nope + 1"\n', [], "unknown name `nope`"),
         ("", ["--tune", "--horizon", "nan"], "`--horizon` must be a positive, finite number"),
         ("", ["--tune", "--horizon", "-1"], "`--horizon` must be a positive, finite number"),
@@ -118,3 +119,36 @@ def test_tune_over_a_sweep_on_two_workers_gives_the_serial_gains(write_sweep, tm
     assert info["2"]["history"] == pytest.approx(info["0"]["history"], rel=1e-9)
     assert info["2"]["gains_after"] == info["0"]["gains_after"]
     assert info["0"]["cost_after"] < info["0"]["cost_before"]
+
+
+@pytest.mark.parametrize(
+    ("content", "names"),
+    [
+        (b'[sweep]\nscenario = "base.toml"\n# \xff\xfe\n',
+         "is not UTF-8 text: a bad byte at offset"),
+        (b'[sweep]\nscenario = "base.toml"\n[sweep.derived]\n"sensors.seed" = "10**10**10"\n',
+         "`sweep.derived.sensors.seed`: (34, 'Numerical result out of range')"),
+        (b'[sweep]\nscenario = "base.toml"\n[sweep.derived]\n"sensors.seed" = "[1] * 1000000000"\n',
+         "arithmetic is on numbers, not lists"),
+        (b'[sweep]\nscenario = "base.toml"\n[sweep.derived]\n"sensors.seed" = "'
+         + b"+".join([b"1"] * 100_000) + b'"\n', "is nested too deeply"),
+        (b"[sweep]\nx = " + b"[" * 50_000 + b"]" * 50_000 + b"\n", "is nested too deeply to read"),
+        (b'[sweep]\nscenario = "latin1.toml"\n', "latin1.toml is not UTF-8 text"),
+    ],
+    ids=["not-utf8", "huge-power", "list-repeat", "deep-expression", "deep-toml",
+         "base-not-utf8"],
+)  # fmt: skip
+def test_hostile_sweep_files_are_one_line_errors_in_seconds(base, tmp_path, capsys, content,
+                                                            names):
+    """Each is refused quickly (a 10**10**10 would take hours, a [1] * 1e9 gigabytes)."""
+    import time
+
+    (tmp_path / "latin1.toml").write_bytes(b"[voyage]\n# caf\xe9\n")
+    sweep = tmp_path / "hostile.toml"
+    sweep.write_bytes(content)
+    t0 = time.perf_counter()
+    code = main(["sweep", str(sweep), "--out", str(tmp_path / "out"), "--workers", "0"])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and err.startswith("autovoyage: error: ")
+    assert names in err and len(err) < 400
+    assert time.perf_counter() - t0 < 10.0

@@ -1,4 +1,4 @@
-"""Encounter sweeps: the generator's cases as sweep runs, measured as `autovoyage encounters` does."""
+"""Encounter sweeps: the generator's cases as sweep runs, measured as `autovoyage encounters`."""
 
 from dataclasses import replace
 
