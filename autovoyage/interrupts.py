@@ -38,14 +38,36 @@ class Interrupted(KeyboardInterrupt):
 
 
 def signal_of(exc: BaseException) -> int:
-    """Return the signal behind an interrupt: SIGTERM for :class:`Terminated`, else SIGINT."""
+    """Return the signal behind an interrupt: SIGTERM for :class:`Terminated`, else SIGINT.
+
+    Parameters
+    ----------
+    exc : BaseException
+        A ``KeyboardInterrupt`` (plain, :class:`Terminated` or :class:`Interrupted`).
+
+    Returns
+    -------
+    int
+        ``signal.SIGINT`` or ``signal.SIGTERM``.
+    """
     if isinstance(exc, Interrupted):
         return exc.signum
     return int(signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
 
 
 def exit_status(exc: BaseException) -> int:
-    """Return the shell's exit status of a run ended by ``exc``: 130 (SIGINT), 143 (SIGTERM)."""
+    """Return the shell's exit status of a run ended by ``exc``: 130 (SIGINT), 143 (SIGTERM).
+
+    Parameters
+    ----------
+    exc : BaseException
+        The interrupt (as :func:`signal_of`).
+
+    Returns
+    -------
+    int
+        128 plus the signal's number.
+    """
     return 128 + signal_of(exc)
 
 

@@ -103,7 +103,20 @@ class StallWatch:
         self.t_best = 0.0
 
     def stalled(self, t: float, to_go: float) -> bool:
-        """Record the distance ``to_go`` [m] at time ``t`` [s]; True once progress stopped."""
+        """Record the distance still to go at a time; say whether progress has stopped.
+
+        Parameters
+        ----------
+        t : float
+            Simulated time [s].
+        to_go : float
+            Distance still to go along the route [m].
+
+        Returns
+        -------
+        bool
+            True once the distance has not shrunk by ``progress`` for ``stall_time``.
+        """
         if to_go < self.best - self.limits.progress:
             self.best, self.t_best = to_go, t
         return t - self.t_best > self.limits.stall_time

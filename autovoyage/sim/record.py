@@ -35,9 +35,16 @@ class Record:
         self.k = 0  # steps recorded
 
     def append(self, X: FloatArray, log: FloatArray) -> None:
-        """Record ``m`` more steps: states after each (n_x, m) and their logs (n_log, m).
+        """Record ``m`` more steps.
 
         The blocks are copied (a runner may hand out views of buffers it reuses).
+
+        Parameters
+        ----------
+        X : (n_x, m)
+            The state after each step.
+        log : (n_log, m)
+            Each step's log.
 
         Raises
         ------
@@ -56,7 +63,13 @@ class Record:
         self.k += m  # last: an interrupt before it leaves the count as it was
 
     def hold(self, m: int) -> None:
-        """Record ``m`` steps at rest: the last state repeated, a zero log."""
+        """Record steps at rest: the last state repeated, a zero log.
+
+        Parameters
+        ----------
+        m : int
+            Steps.
+        """
         self.append(np.repeat(self.state[:, None], m, axis=1),
                     np.zeros((self._log[0].shape[0], m)))  # fmt: skip
 
@@ -66,7 +79,15 @@ class Record:
         return self._X[-1][:, -1]
 
     def arrays(self) -> tuple[FloatArray, FloatArray]:
-        """Return ``X`` (n_x, k + 1) and ``log`` (n_log, k), every recorded step, joined."""
+        """Return every recorded step, joined.
+
+        Returns
+        -------
+        X : (n_x, k + 1)
+            The states, the start first.
+        log : (n_log, k)
+            The logs.
+        """
         blocks = len(self._log)  # an interrupt may land between the two appends above
         X = np.concatenate(self._X[:blocks], axis=1)
         log = np.concatenate(self._log[:blocks], axis=1)
