@@ -29,6 +29,14 @@ def base(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.fixture(scope="module")
+def base_folder(tmp_path_factory) -> Path:
+    """A folder with the base scenario, shared by a module (hypothesis tests reuse it)."""
+    path = tmp_path_factory.mktemp("sweep")
+    (path / "base.toml").write_text(BASE)
+    return path
+
+
 @pytest.fixture
 def write_sweep(tmp_path: Path, base: Path):
     """Write a sweep file over the base (its [sweep] header added) and return its path."""
