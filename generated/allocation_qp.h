@@ -31,10 +31,10 @@ const casadi_int* allocation_qp_sparsity_in(casadi_int i);
 const casadi_int* allocation_qp_sparsity_out(casadi_int i);
 int allocation_qp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int allocation_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define allocation_qp_SZ_ARG 74
+#define allocation_qp_SZ_ARG 79
 #define allocation_qp_SZ_RES 20
 #define allocation_qp_SZ_IW 785
-#define allocation_qp_SZ_W 22742
+#define allocation_qp_SZ_W 22778
 void allocation_qp_casadi_version(int* major, int* minor, int* patch);
 int allocation_qp_casadi_int_size(void);
 int allocation_qp_casadi_real_size(void);

@@ -31,10 +31,10 @@ const casadi_int* allocation_step_sparsity_in(casadi_int i);
 const casadi_int* allocation_step_sparsity_out(casadi_int i);
 int allocation_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int allocation_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define allocation_step_SZ_ARG 76
+#define allocation_step_SZ_ARG 81
 #define allocation_step_SZ_RES 24
 #define allocation_step_SZ_IW 785
-#define allocation_step_SZ_W 22760
+#define allocation_step_SZ_W 22796
 void allocation_step_casadi_version(int* major, int* minor, int* patch);
 int allocation_step_casadi_int_size(void);
 int allocation_step_casadi_real_size(void);

@@ -31,10 +31,10 @@ const casadi_int* voyage_step_pid_sparsity_in(casadi_int i);
 const casadi_int* voyage_step_pid_sparsity_out(casadi_int i);
 int voyage_step_pid_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int voyage_step_pid_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define voyage_step_pid_SZ_ARG 86
+#define voyage_step_pid_SZ_ARG 91
 #define voyage_step_pid_SZ_RES 19
 #define voyage_step_pid_SZ_IW 785
-#define voyage_step_pid_SZ_W 22846
+#define voyage_step_pid_SZ_W 22894
 void voyage_step_pid_casadi_version(int* major, int* minor, int* patch);
 int voyage_step_pid_casadi_int_size(void);
 int voyage_step_pid_casadi_real_size(void);

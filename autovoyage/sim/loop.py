@@ -101,7 +101,7 @@ class LoopRunner:
 
         Parameters
         ----------
-        X0 : (39,)
+        X0 : (51,)
             Closed-loop state (layout ``STATE``).
         noise : (3, n)
             Measurement noise per step [m, m, rad].
@@ -112,12 +112,12 @@ class LoopRunner:
         consts : list
             The step's remaining inputs, in order (``C`` ... ``coverage``).
         out : (X, log), optional
-            float64 arrays (or views) of shapes (39, >= n) and (33, >= n) that receive the
+            float64 arrays (or views) of shapes (51, >= n) and (33, >= n) that receive the
             results in place (the C backend writes them directly; no copy is made).
 
         Returns
         -------
-        X : (39, m)
+        X : (51, m)
             The state after each step; m <= n, and where m < n step m - 1 is the event's.
         log : (33, m)
             The per-step outputs (layout ``LOG``).

@@ -161,12 +161,15 @@ class AllocationParts:
         shorter than the polygons' inradius), ``CASE_BAND`` where a force lies in the thin
         band between in- and circumradius (the facet test decides), else ``CASE_QP``.
     select : casadi.Function ``allocation_select`` (MX)
-        ``case``, ``tau``, ``f_prev``, ``in_service``, ``f_cf`` -> ``out`` (2n + 2):
-        scaled forces, sigma and tier; the closed form passed through where it is optimal,
-        else tiers 1-2. Only the case's branch runs.
+        ``case``, ``tau``, ``f_prev``, ``in_service``, ``centre`` (2n: DAQP's first window
+        lies around these directions, the last answer or ``f_prev``), ``f_cf`` -> ``out``
+        (2n + 2): scaled forces, sigma and tier; the closed form passed through where it is
+        optimal, else tiers 1-2. Only the case's branch runs.
     finish : casadi.Function ``allocation_finish`` (SX)
         ``out`` (2n + 2), ``alpha_prev`` (n), ``in_service`` (n), ``dt`` -> the outputs of
-        :func:`allocation_step` (the radial clip, then the azimuth rule).
+        :func:`allocation_step` (the radial clip, then the azimuth rule), then ``f`` (2n)
+        the clipped forces [N] before the azimuth rule (the answer a caller may keep as the
+        next ``centre``).
     clip : casadi.Function ``allocation_clip`` (SX)
         ``out`` (2n + 2), ``in_service`` (n) -> ``f`` (2n) [N], ``sigma``, ``tier``: the
         outputs of :func:`allocation_qp`.
@@ -212,7 +215,8 @@ def allocation_parts(
                         ["f_cf", "case"], {"cse": True})  # fmt: skip
 
     # Tiers 1-2 in MX, behind a conditional: they run only where tier 0 is not optimal.
-    args = [ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n), ca.MX.sym("in_service", n)]
+    args = [ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n), ca.MX.sym("in_service", n),
+            ca.MX.sym("centre", 2 * n)]  # fmt: skip
     x_cf, case = ca.MX.sym("f_cf", 2 * n), ca.MX.sym("case")
     solve12 = ca.Function("allocation_tier12", [*args, x_cf], [_tiers12(thr, w, qp, plugin,
                                                                           *args)])  # fmt: skip
@@ -223,7 +227,8 @@ def allocation_parts(
         _inside(x_cf, qp.n_poly, n, w.polygon_radius, 0.0), *args, x_cf)])  # fmt: skip
     cond = ca.Function.conditional("allocation_select_case", [solve12, band], closed)
     select = ca.Function("allocation_select", [case, *args, x_cf], [cond(case, *args, x_cf)],
-                         ["case", "tau", "f_prev", "in_service", "f_cf"], ["out"])  # fmt: skip
+                         ["case", "tau", "f_prev", "in_service", "centre", "f_cf"],
+                         ["out"])  # fmt: skip
 
     # Radial clip of solver tolerance, exact zero for thrusters out of service; then the
     # azimuth-rate rule. SX.
@@ -240,9 +245,9 @@ def allocation_parts(
                            2 * n, 1)  # fmt: skip
     finish = ca.Function(
         "allocation_finish", [out, alpha_prev, in_sx, dt],
-        [thrust, alpha, tau_prod, f_applied, out[2 * n], out[2 * n + 1], held],
+        [thrust, alpha, tau_prod, f_applied, out[2 * n], out[2 * n + 1], held, f_clip],
         ["out", "alpha_prev", "in_service", "dt"],
-        ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited"],
+        ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited", "f"],
     )  # fmt: skip
     return AllocationParts(tier0, select, finish, clip)
 
@@ -275,7 +280,8 @@ def allocation_qp(
     tau, f_prev, in_service = ca.MX.sym("tau", 3), ca.MX.sym("f_prev", 2 * n), ca.MX.sym(
         "in_service", n)  # fmt: skip
     f_cf, case = parts.tier0(tau, f_prev, in_service)
-    f, sigma, tier = parts.clip(parts.select(case, tau, f_prev, in_service, f_cf), in_service)
+    out = parts.select(case, tau, f_prev, in_service, f_prev, f_cf)  # window 1 around f_prev
+    f, sigma, tier = parts.clip(out, in_service)
     return ca.Function(
         "allocation_qp", [tau, f_prev, in_service], [f, sigma, tier],
         ["tau", "f_prev", "in_service"], ["f", "sigma", "tier"],
@@ -283,8 +289,9 @@ def allocation_qp(
 
 
 def _tiers12(thr: Azimuths, w: AllocationWeights, qp: ScaledQP, plugin: str, tau: ca.MX,
-             f_prev: ca.MX, in_service: ca.MX) -> ca.MX:  # fmt: skip
-    """Tiers 1 and 2 in scaled units: [f (2n); sigma; tier] (MX)."""
+             f_prev: ca.MX, in_service: ca.MX, centre: ca.MX) -> ca.MX:  # fmt: skip
+    """Tiers 1 and 2 in scaled units: [f (2n); sigma; tier] (MX); DAQP's first window is
+    centred on the directions of ``centre`` (2n; any unit)."""
     n, m, r = thr.count, qp.n_poly, w.polygon_radius
     f_max = thr.thrust_max
     B = ca.DM(qp.B)
@@ -334,7 +341,8 @@ def _tiers12(thr: Azimuths, w: AllocationWeights, qp: ScaledQP, plugin: str, tau
         uba=ca.vertcat(ca.DM.zeros(3), ca.kron(in_service, ca.DM.ones(m, 1)) * r, size), **free,
     )["x"]  # fmt: skip
     if plugin == "daqp":
-        x_qp = _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf)
+        x_qp = _windowed(w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf,
+                         centre)  # fmt: skip
     else:
         x_qp = x_full
 
@@ -355,7 +363,7 @@ WINDOW_STAGES = 4  # windowed QPs, each centred on the last one's answer, before
 
 
 def _windowed(  # noqa: ANN202
-    w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf,  # noqa: ANN001
+    w, qp, check, args, x_full, h, g, free, d, size, in_service, f_cf, centre,  # noqa: ANN001
 ):
     """DAQP on windows of facets: around the previous forces' directions, then the answer's.
 
@@ -398,12 +406,13 @@ def _windowed(  # noqa: ANN202
         pick = ca.Function.conditional(f"allocation_window{k}_or_more", [later], keep)
         later = ca.Function(f"allocation_window{k}", [*args, x_in],
                             [pick(check(x_k), *args, x_k)])  # fmt: skip
-    # Window 1 around each thruster's previous force (a step's answer is nearly always the
-    # last one's, moved a little), or the closed form's where the thruster was idle.
-    f_prev = args[1]
-    prev = ca.reshape(f_prev, 2, n)
+    # Window 1 around the directions of ``centre``: the last answer of the QP where the caller
+    # keeps it (a step's answer is nearly always the last one's, moved a little; the applied
+    # force lags it while the azimuths turn), else the previous force; or the closed form's
+    # where the thruster was idle.
+    prev = ca.reshape(centre, 2, n)
     idle = ca.repmat(ca.sum1(prev * prev) <= 1e-12, 2, 1)
-    x_first = window_qp(ca.if_else(ca.reshape(idle, 2 * n, 1), f_cf, f_prev))
+    x_first = window_qp(ca.if_else(ca.reshape(idle, 2 * n, 1), f_cf, centre))
     pick = ca.Function.conditional("allocation_window1_or_more", [later], keep)
     return pick(check(x_first), *args, x_first)
 
@@ -548,10 +557,10 @@ def allocation_step(
     alpha_prev, in_service = ca.MX.sym("alpha_prev", n), ca.MX.sym("in_service", n)
     dt = ca.MX.sym("dt")
     f_cf, case = parts.tier0(tau, f_prev, in_service)
-    out = parts.select(case, tau, f_prev, in_service, f_cf)
+    out = parts.select(case, tau, f_prev, in_service, f_prev, f_cf)  # window 1 around f_prev
     return ca.Function(
         "allocation_step", [tau, f_prev, alpha_prev, in_service, dt],
-        parts.finish(out, alpha_prev, in_service, dt),
+        parts.finish(out, alpha_prev, in_service, dt)[:7],
         ["tau", "f_prev", "alpha_prev", "in_service", "dt"],
         ["thrust", "alpha", "tau_produced", "f_applied", "sigma", "tier", "rate_limited"],
     )  # fmt: skip

@@ -242,7 +242,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     Returns
     -------
     casadi.Function ``options.name``
-        Inputs ``X`` (39, :data:`STATE`), ``noise`` (3) measurement noise [m, m, rad],
+        Inputs ``X`` (51, :data:`STATE`), ``noise`` (3) measurement noise [m, m, rad],
         ``valid`` (1: a pose measurement, 0: dropout), ``in_service`` (6) thrusters (1/0),
         ``C`` (42, segments) segment window, ``i0`` index of its first segment, ``s_end``
         end of the known path, ``q_target`` (2) [m] and ``R`` [m] the event's circle of
@@ -250,7 +250,7 @@ def step(options: LoopOptions | None = None) -> ca.Function:
         design-model bias [N, N, N m], ``dt`` [s], ``gains`` (30, :data:`GAINS`),
         ``coverage`` (4) [x_min, x_max, y_min, y_max] where the pose is measured [m]
         (:data:`EVERYWHERE` for a reference that never drops).
-        Outputs ``X_next`` (39) and ``log`` (33, :data:`LOG`) at the step's start.
+        Outputs ``X_next`` (51) and ``log`` (33, :data:`LOG`) at the step's start.
 
     Notes
     -----
@@ -278,10 +278,10 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     law = ca.Function(f"{opts.name}_law", inputs, [mid], list(INPUT_NAMES), ["mid"], _SX_OPTS)
     mid_sym, out_sym = ca.SX.sym("mid", mid.numel()), ca.SX.sym("out", f_cf.numel() + 2)
     front_sym = _unpack_front(mid_sym, front)
-    thrust, alpha, tau_prod, f_applied, unmet, tier, _ = parts.finish(
+    thrust, alpha, tau_prod, f_applied, unmet, tier, _, f_qp = parts.finish(
         out_sym, alpha_prev, sym["in_service"], sym["dt"])  # fmt: skip
     act = {"tau_produced": tau_prod, "thrust": thrust, "alpha": alpha, "f_applied": f_applied,
-           "unmet": unmet, "tier": tier}  # fmt: skip
+           "unmet": unmet, "tier": tier, "f_qp": f_qp}  # fmt: skip
     plant = ca.Function(f"{opts.name}_plant", [*inputs, mid_sym, out_sym],
                         list(_back(opts, sym, front_sym, act)), _SX_OPTS)  # fmt: skip
     # the MX shell: law (SX), the allocation's select (MX, the QP where needed), plant (SX)
@@ -290,8 +290,9 @@ def step(options: LoopOptions | None = None) -> ca.Function:
     n_f = f_cf.numel()
     k_tau = _front_slice(front, "tau")
     X_mx = mx[0]
+    # DAQP's first window around the last step's answer (a warm start across steps)
     out = parts.select(mid_mx[-1], mid_mx[k_tau], STATE.get(X_mx, "f_prev"), mx[3],
-                       mid_mx[mid.numel() - 1 - n_f: mid.numel() - 1])  # fmt: skip
+                       STATE.get(X_mx, "f_qp"), mid_mx[mid.numel() - 1 - n_f: mid.numel() - 1])
     X_next, log = plant(*mx, mid_mx, out)
     return ca.Function(opts.name, mx, [X_next, log], list(INPUT_NAMES), ["X_next", "log"])
 
@@ -375,7 +376,8 @@ def _back(opts: LoopOptions, sym: dict, front: dict, act: dict) -> tuple:
     eta_fb = front["eta_fb"]
     event = ca.norm_2(eta_fb[0:2] - sym["q_target"]) <= sym["R"]  # eq. 6.5, on what it knows
     X_new = STATE.pack(x=x_next, x_hat=x_hat_next, s=s_next, xi=xi_next,
-                       f_prev=act["f_applied"], alpha_prev=act["alpha"])  # fmt: skip
+                       f_prev=act["f_applied"], alpha_prev=act["alpha"],
+                       f_qp=act.get("f_qp", STATE.get(X, "f_qp")))  # fmt: skip
     done = STATE.get(X, "done")
     frozen = ca.logic_or(done > 0.5, event)
     X_frozen = X + ca.DM(STATE.pack(done=1.0)) * (1.0 - done)
@@ -407,7 +409,7 @@ def stretch(options: LoopOptions | None = None, steps: int = 250, name: str | No
     -------
     casadi.Function
         Inputs as :func:`step`, with ``X0`` the initial state and ``noise`` (3, N), ``valid``
-        (1, N), ``in_service`` (6, N) per step. Outputs ``X`` (39, N) the state after each
+        (1, N), ``in_service`` (6, N) per step. Outputs ``X`` (51, N) the state after each
         step and ``log`` (33, N).
     """
     opts = options or LoopOptions()

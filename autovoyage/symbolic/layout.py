@@ -2,14 +2,14 @@
 
 The generated C takes and returns flat vectors (CasADi functions have dense inputs); the
 meaning of each element is defined here once, and every reader, symbolic or numeric, goes
-through the names: ``STATE.get(X, "eta_hat")`` is ``X[6:9]`` on a (39,) vector, rows 6-8 of a
-(39, N) trajectory and a CasADi slice of an MX symbol alike.
+through the names: ``STATE.get(X, "eta_hat")`` is ``X[6:9]`` on a (51,) vector, rows 6-8 of a
+(51, N) trajectory and a CasADi slice of an MX symbol alike.
 
 =========  =======================================================================
 layout     fields (size)
 =========  =======================================================================
 ``STATE``  eta (3), nu (3) | eta_hat (3), nu_hat (3), b_hat (3), conf (1) | s, xi (3),
-           f_prev (12), alpha_prev (6), done
+           f_prev (12), alpha_prev (6), f_qp (12), done
 ``GAINS``  K1 (3), K2 (3), kappa1, mu | Kp, Ki, Kd (3 each) | obs_K2, obs_K3, obs_K4,
            obs_T (3 each), obs_t_resume
 ``LOG``    tau_commanded (3), tau_produced (3), thrust (6), alpha (6), eta_d (3), v_s,
@@ -241,13 +241,14 @@ STATE = Layout(
         ("eta_hat", 3, ("x_hat", "y_hat", "psi_hat")), ("nu_hat", 3, ("u_hat", "v_hat", "r_hat")),
         ("b_hat", 3, ("b_hat_X", "b_hat_Y", "b_hat_N")), ("conf", 1),
         ("s", 1), ("xi", 3, ("xi_x", "xi_y", "xi_psi")), ("f_prev", 12), ("alpha_prev", 6),
-        ("done", 1),
+        ("f_qp", 12), ("done", 1),
     ),
     {"x": ("eta", "nu"), "x_hat": ("eta_hat", "conf")},
 )  # fmt: skip
 """Closed-loop state: plant [eta; nu], observer x_hat, path parameter s, PID integral xi, the
-applied Cartesian forces (f_x, f_y per thruster) and azimuth angles of the last step, and the
-event flag ``done`` (the step is frozen once the event has happened)."""
+applied Cartesian forces (f_x, f_y per thruster) and azimuth angles of the last step, the
+allocation's answer of the last step before the azimuth rule (``f_qp``: the next QP's warm
+window), and the event flag ``done`` (the step is frozen once the event has happened)."""
 
 GAINS = Layout(
     "GAINS",

@@ -118,7 +118,7 @@ def rollout_cost(law: str, steps: int, n_segments: int) -> ca.Function:
     Returns
     -------
     casadi.Function ``tuning_rollout_<law>``
-        Inputs ``theta`` (log-gains), ``X0`` (39) the closed-loop state (layout ``STATE``),
+        Inputs ``theta`` (log-gains), ``X0`` (51) the closed-loop state (layout ``STATE``),
         ``C`` (30, n_segments), ``u_d`` [m/s], ``v_c`` (2) [m/s], ``dt`` [s], ``gains`` (30)
         the gains that theta does not replace, ``w`` (3) cost weights. Outputs ``J`` and
         ``dJ`` (gradient w.r.t. theta).

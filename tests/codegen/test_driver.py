@@ -42,7 +42,7 @@ def test_driver_steps_equal_the_generated_step_called_in_turn(name):
               np.array([0.0, 0.01]), np.zeros(3), 0.05, pack_gains(), np.array([-1e12, 1e12,
               -1e12, 1e12])]  # fmt: skip
     loop = GeneratedLoop(name)
-    X, log = np.empty((39, n), order="F"), np.empty((33, n), order="F")
+    X, log = np.empty((STATE.size, n), order="F"), np.empty((33, n), order="F")
     inputs = [None, noise, valid, in_service,
               *(np.asfortranarray(np.asarray(c, float)) for c in consts)]  # fmt: skip
     strides = np.array([s // 8 for a in (noise, valid, in_service, X, log) for s in a.strides])

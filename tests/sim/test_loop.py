@@ -12,6 +12,7 @@ from autovoyage.control import ObserverGains
 from autovoyage.pathgen import StepwisePath
 from autovoyage.sim.loop import measurement_valid
 from autovoyage.sim.tracking import TrackingConfig, simulate_tracking
+from autovoyage.symbolic.layout import STATE
 
 
 def _random_path(seed: int) -> StepwisePath:
@@ -79,7 +80,7 @@ def test_stretch_stops_at_its_event_in_both_backends():
     opts = LoopOptions()
     n = 400
     free = LoopRunner(opts, "c").run(*_voyage_stretch(n, (1e12, 1e12), 0.0))
-    assert free[0].shape == (39, n) and not np.any(LOG.get(free[1], "event") > 0.5)
+    assert free[0].shape == (STATE.size, n) and not np.any(LOG.get(free[1], "event") > 0.5)
     # a circle around the point the free run reaches at step 150: the event ends the stretch
     k_hit = 150
     target = tuple(free[0][6:8, k_hit - 1])
@@ -108,7 +109,7 @@ def test_stretch_reads_views_and_writes_in_place():
     big_noise[:, ::3] = noise
     big_service = np.asfortranarray(np.ones((6, n + 7)))
     big_service[:, 5 : 5 + n] = in_service
-    X_all, log_all = np.full((39, n + 10), np.nan), np.full((33, n + 10), np.nan)
+    X_all, log_all = np.full((STATE.size, n + 10), np.nan), np.full((33, n + 10), np.nan)
     Xv, logv = runner.run(X0, big_noise[:, ::3], valid, big_service[:, 5 : 5 + n], consts,
                           out=(X_all[:, 4:], log_all[:, 4:]))  # fmt: skip
     np.testing.assert_array_equal(Xv, X)
@@ -128,6 +129,6 @@ def test_stretch_refuses_inputs_of_the_wrong_shape():
         runner.run(X0, noise, valid[:, :5], in_service, consts)
     with pytest.raises(ValueError, match="`out` must hold"):
         runner.run(X0, noise, valid, in_service, consts,
-                   out=(np.zeros((39, 5)), np.zeros((33, 5))))  # fmt: skip
+                   out=(np.zeros((STATE.size, 5)), np.zeros((33, 5))))  # fmt: skip
     with pytest.raises(ValueError, match="consts"):
         runner.run(X0, noise, valid, in_service, consts[:-1])
