@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -84,3 +85,22 @@ def test_a_folder_of_an_earlier_run_without_the_marker_is_still_a_results_folder
     (out / "summary.json").write_text("{}")
     (out / "map.png").write_bytes(b"")
     assert check_out(out, owned=("summary.json", "map.png")) == out
+
+
+def test_a_cache_path_that_is_a_file_is_one_line_naming_autovoyage_cache(tmp_path):
+    # a fresh process: this one may hold the generated libraries loaded already
+    import os
+    import subprocess
+    import sys
+
+    blocker = tmp_path / "cache"
+    blocker.write_text("not a folder")
+    scenario = Path(__file__).parents[1] / "scenarios" / "complete_fig9_7.toml"
+    proc = subprocess.run(
+        [sys.executable, "-m", "autovoyage.cli", "simulate", str(scenario), "--out",
+         str(tmp_path / "out"), "--no-plots"],
+        capture_output=True, text=True, env={**os.environ, "AUTOVOYAGE_CACHE": str(blocker)},
+    )  # fmt: skip
+    assert proc.returncode == 1 and proc.stderr.startswith("autovoyage: error: ")
+    assert proc.stderr.count("\n") == 1 and "AUTOVOYAGE_CACHE" in proc.stderr
+    assert not (tmp_path / "out").exists()

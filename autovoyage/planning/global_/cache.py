@@ -61,8 +61,14 @@ def _disk_dir() -> Path:
 
 
 def _save(path: Path, roadmap: Roadmap, free: FreeSpace) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    # a cache that cannot be written (read-only, full, a file in the way) only costs the next
+    # query a rebuild: the roadmap is an optimisation (the generated libraries, which need
+    # the cache, say so in one line)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    except OSError:
+        return
     os.close(fd)
     try:
         with open(tmp, "wb") as fh:
@@ -73,7 +79,7 @@ def _save(path: Path, roadmap: Roadmap, free: FreeSpace) -> None:
                 grid_cell=np.array(free.grid_cell),
             )  # fmt: skip
         os.replace(tmp, path)
-    except OSError:  # a read-only or full cache only costs the next query a rebuild
+    except OSError:
         Path(tmp).unlink(missing_ok=True)
 
 
