@@ -25,7 +25,7 @@ class GuardLimits:
     yaw_rate : float
         Largest |r|, true or estimated [rad/s].
     distance : float
-        Largest distance of the vessel or its estimate from the origin [m].
+        Largest |x| or |y| of the vessel or its estimate [m].
     stall_time : float
         Simulated time without progress after which the voyage stops [s].
     progress : float
@@ -48,8 +48,29 @@ class GuardLimits:
                                  f"got {v!r}")  # fmt: skip
 
 
+def _bounded(limits: GuardLimits) -> tuple[np.ndarray, np.ndarray, list[tuple[str, str]]]:
+    """Rows of ``STATE`` with a physical bound, the bounds, and (label, unit) per row."""
+    rows, bounds, names = [], [], []
+    for name in ("nu", "nu_hat", "eta", "eta_hat"):
+        start = STATE.slice(name).start
+        labels = STATE.labels_of(name)
+        if name.startswith("nu"):
+            spec = ((0, limits.speed, "m/s"), (1, limits.speed, "m/s"), (2, limits.yaw_rate, "rad/s"))
+        else:  # positions; the heading psi is not bounded (it is unwrapped)
+            spec = ((0, limits.distance, "m"), (1, limits.distance, "m"))
+        for i, bound, unit in spec:
+            rows.append(start + i)
+            bounds.append(bound)
+            names.append((labels[i], unit))
+    return np.array(rows), np.array(bounds), names
+
+
 def first_divergence(X: FloatArray, limits: GuardLimits) -> tuple[int, str] | None:
     """Return the first column of ``X`` outside any physical range, and why; or None.
+
+    A column is outside when any entry is not finite, or a speed |u|, |v|, yaw rate |r|, or
+    coordinate |x|, |y| (true or estimated) is past its bound in ``limits``. One vectorised
+    test per stretch; the first bad column is looked for only when there is one.
 
     Parameters
     ----------
@@ -62,31 +83,21 @@ def first_divergence(X: FloatArray, limits: GuardLimits) -> tuple[int, str] | No
     (int, str) or None
         The column and a phrase naming the quantity, e.g. ``"u = 7.2 m/s, past 5 m/s"``.
     """
-    # (bad columns, (label, values, bound, unit)); None: the finiteness test
-    tests: list[tuple[np.ndarray, tuple | None]] = [(~np.isfinite(X).all(axis=0), None)]
-    with np.errstate(invalid="ignore"):  # NaN compares False: the finiteness test has it
-        for name in ("nu", "nu_hat"):
-            v, labels = STATE.get(X, name), STATE.labels_of(name)
-            bounds = (limits.speed, limits.speed, limits.yaw_rate)
-            for i, unit in enumerate(("m/s", "m/s", "rad/s")):
-                tests.append((np.abs(v[i]) > bounds[i], (labels[i], v[i], bounds[i], unit)))
-        for name in ("eta", "eta_hat"):
-            d = np.hypot(*STATE.get(X, name)[:2])
-            tests.append((d > limits.distance, (f"|{name}_xy|", d, limits.distance, "m")))
-    first: tuple[int, tuple | None] | None = None
-    for bad, what in tests:
-        hits = np.flatnonzero(bad)
-        if hits.size and (first is None or hits[0] < first[0]):
-            first = (int(hits[0]), what)
-    if first is None:
+    rows, bounds, names = _bounded(limits)
+    with np.errstate(invalid="ignore"):  # NaN compares False: counted as outside
+        inside = np.abs(X[rows]) <= bounds[:, None]
+    finite = np.isfinite(X).all(axis=0)
+    good = inside.all(axis=0) & finite
+    if good.all():
         return None
-    j, what = first
-    if what is None:
+    j = int(np.argmin(good))  # the first False
+    if not finite[j]:
         bad = [lab for lab, v in zip(STATE.labels, X[:, j], strict=True) if not np.isfinite(v)]
         more = ", ..." if len(bad) > 4 else ""
         return j, f"non-finite state ({', '.join(bad[:4])}{more})"
-    label, values, bound, unit = what
-    return j, f"{label} = {values[j]:.3g} {unit}, past {bound:g} {unit}"
+    i = int(np.argmin(inside[:, j]))
+    (label, unit), bound = names[i], bounds[i]
+    return j, f"{label} = {X[rows[i], j]:.3g} {unit}, past {bound:g} {unit}"
 
 
 class StallWatch:

@@ -34,6 +34,9 @@ def test_first_divergence_finds_the_first_bad_column(j, what):
     X[row, j:] = {"nan": np.nan, "u": 6.0, "r_hat": 11.0, "x": 2e6}[what]
     found = first_divergence(X, GuardLimits())
     assert found is not None and found[0] == j
+    label = {"nan": "non-finite state (b_hat_X)", "u": "u = 6 m/s", "r_hat": "r_hat = 11 rad/s",
+             "x": "x = 2e+06 m"}[what]  # fmt: skip
+    assert found[1].startswith(label)
     assert first_divergence(X[:, :j], GuardLimits()) is None
 
 
