@@ -30,6 +30,7 @@ no speed above g_min u_d can fly, has a large slack.
 
 from __future__ import annotations
 
+import pickle
 import numbers
 from dataclasses import dataclass
 
@@ -132,10 +133,17 @@ class SpeedLimits:
         if not (_is_real(u_d) and np.isfinite(u_d) and u_d > 0):
             raise InputError(f"`u_d` must be positive, got {u_d!r}")
         p = params if params is not None else CSADParameters()
-        cap = ThrustAllocator(p.thrusters).capacity()
+        key = pickle.dumps(p.thrusters)  # the thrusters' data, arrays included
+        if key not in _CAPACITY:  # six LPs: once per thruster set and process
+            _CAPACITY[key] = ThrustAllocator(p.thrusters).capacity()
+        cap = _CAPACITY[key]
         m11, m33 = float(p.M()[0, 0]), float(p.M()[2, 2])
         return cls(u_d=float(u_d), r_max=margin * cap.Y_max / (m11 * u_d),
                    r_dot_max=margin * cap.N_max / m33, a_max=margin * cap.X_max / m11)
+
+
+_CAPACITY: dict[bytes, object] = {}
+"""Thrust capacity of each thruster set seen (``SpeedLimits.for_vessel``), by its pickle."""
 
 
 @dataclass(frozen=True)
