@@ -30,8 +30,8 @@ no speed above g_min u_d can fly, has a large slack.
 
 from __future__ import annotations
 
-import pickle
 import numbers
+import pickle
 from dataclasses import dataclass
 
 import numpy as np
