@@ -98,12 +98,19 @@ class GeneratedLoop:
     ----------
     sizes_in : list of int
         Elements of each of the step's inputs.
+    library_dir : Path or None
+        The folder of its C (None: the default).
+
+    Notes
+    -----
+    Each instance has its own buffers (constants, work arrays): one instance per thread.
     """
 
     def __init__(self, name: str, generated_dir: Path | str | None = None) -> None:
         from autovoyage.codegen.driver import RUN_SUFFIX
 
         self.name = name
+        self.library_dir = Path(generated_dir) if generated_dir is not None else None
         self.library = build_library(name, generated_dir)
         self._lib = ctypes.CDLL(str(self.library))  # kept: the function pointers live in it
         try:
@@ -131,20 +138,62 @@ class GeneratedLoop:
         for i in range(int(n_in())):
             sp = sparsity_in(i)
             self.sizes_in.append(int(sp[0]) * int(sp[1]))
+        # The stretch's constants (inputs 4 on) live in one buffer whose pointers are set once;
+        # a run copies them in (small) and points at the per-step inputs where they lie.
+        offsets = np.cumsum([0, *self.sizes_in[4:]])
+        self._consts = np.zeros(max(int(offsets[-1]), 1))
+        self._const_views = [self._consts[a:b] for a, b in zip(offsets[:-1], offsets[1:],
+                                                               strict=True)]  # fmt: skip
+        self._x0 = np.zeros(self.sizes_in[0])
+        self._ptrs = (ctypes.c_void_p * len(self.sizes_in))()
+        base = self._consts.ctypes.data
+        for i, a in enumerate(offsets[:-1]):
+            self._ptrs[4 + i] = base + 8 * int(a)
+        self._strides = np.zeros(10, dtype=np.int64)
+        self._fixed = (ctypes.addressof(self._ptrs), self._strides.ctypes.data,
+                       self._iw.ctypes.data, self._w.ctypes.data, self._x0.ctypes.data)  # fmt: skip
 
-    def run(self, n: int, X0: FloatArray, inputs: list, strides: FloatArray, X: FloatArray,
+    def run(self, n: int, X0: FloatArray, per_step: tuple, consts: list, X: FloatArray,
             log: FloatArray) -> int:  # fmt: skip
         """Call ``<name>_run`` (see :mod:`autovoyage.codegen.driver`); return its count.
 
-        ``inputs`` are float64 arrays (their data pointers are passed, nothing is copied),
-        ``strides`` an int64 array of 10 element strides, ``X`` and ``log`` float64 arrays the
-        strides describe. The caller checks the shapes.
+        Parameters
+        ----------
+        n : int
+            Steps at most.
+        X0 : array_like
+            The initial state (copied).
+        per_step : (noise, valid, in_service)
+            2-D float64 arrays, read in place through their strides (whole elements).
+        consts : list
+            The remaining inputs, copied (column-major) into the loop's own buffer.
+        X, log : ndarray
+            2-D float64 arrays with at least ``n`` columns, written in place.
+
+        Returns
+        -------
+        int
+            Steps done, or -1 - k where the generated step k returned an error.
+
+        Raises
+        ------
+        ValueError
+            An input with the wrong number of elements.
         """
-        ptrs = (ctypes.c_void_p * len(inputs))(*(a.ctypes.data if a is not None else None
-                                                   for a in inputs))  # fmt: skip
-        return int(self._run(n, X0.ctypes.data, ctypes.addressof(ptrs), strides.ctypes.data,
-                             X.ctypes.data,
-                             log.ctypes.data, self._iw.ctypes.data, self._w.ctypes.data))
+        for i, (view, c) in enumerate(zip(self._const_views, consts, strict=True)):
+            a = np.asarray(c, dtype=float)
+            if a.size != view.size:
+                raise ValueError(f"input `{i + 4}` of `{self.name}` needs {view.size} elements, "
+                                 f"got {a.size}")  # fmt: skip
+            view[...] = a.reshape(-1, order="F")
+        self._x0[...] = np.asarray(X0, dtype=float).reshape(-1)
+        strides = self._strides
+        for j, arr in enumerate((*per_step, X, log)):
+            strides[2 * j], strides[2 * j + 1] = arr.strides[0] // 8, arr.strides[1] // 8
+            if j < 3:
+                self._ptrs[1 + j] = arr.ctypes.data
+        ptrs, strides_p, iw, w, x0 = self._fixed
+        return int(self._run(n, x0, ptrs, strides_p, X.ctypes.data, log.ctypes.data, iw, w))
 
 
 def load_loop(f: ca.Function, generated_dir: Path | str | None = None) -> GeneratedLoop:

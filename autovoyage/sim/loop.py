@@ -11,6 +11,7 @@ integrators and its laws are never re-implemented here.
 from __future__ import annotations
 
 from functools import cache
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -32,12 +33,21 @@ def _step(options: LoopOptions) -> ca.Function:
 
 
 @cache
+def _loop_source(options: LoopOptions) -> tuple[str, Path]:
+    # the voyage's steps are committed in generated/; other variants are generated at run
+    # time, once per process
+    loop = load_loop(_step(options))
+    return loop.name, loop.library_dir
+
+
 def _loop(options: LoopOptions) -> GeneratedLoop:
-    # the voyage's steps are committed in generated/; other variants are generated at run time
-    return load_loop(_step(options))
+    # one per runner: its buffers (the stretch's constants, work arrays) are the runner's own,
+    # so runners in different threads do not share them
+    return GeneratedLoop(*_loop_source(options))
 
 
 _MAX_STEPS = 2**62  # a stretch's length has no limit of its own
+_NX, _NLOG = STATE.size, LOG.size
 
 
 def measurement_valid(t: FloatArray, dropouts: object) -> FloatArray:
@@ -143,13 +153,12 @@ class LoopRunner:
             if np.shape(arr) != (rows, n):
                 raise ValueError(f"`{label}` must have shape ({rows}, {n}), got {np.shape(arr)}")
         if out is None:
-            X = np.empty((STATE.size, n), order="F")
-            log = np.empty((LOG.size, n), order="F")
+            X = np.empty((_NX, n), order="F")
+            log = np.empty((_NLOG, n), order="F")
         else:
             X, log = out
-            if X.shape[0] != STATE.size or log.shape[0] != LOG.size or min(
-                    X.shape[1], log.shape[1]) < n:  # fmt: skip
-                raise ValueError(f"`out` must hold ({STATE.size}, {n}) and ({LOG.size}, {n})")
+            if X.shape[0] != _NX or log.shape[0] != _NLOG or min(X.shape[1], log.shape[1]) < n:
+                raise ValueError(f"`out` must hold ({_NX}, {n}) and ({_NLOG}, {n})")
         if self.backend == "c":
             m = self._run_c(n, X0, per_step, consts, X, log)
         else:
@@ -159,18 +168,16 @@ class LoopRunner:
     def _run_c(self, n: int, X0: FloatArray, per_step: tuple, consts: list, X: FloatArray,
                log: FloatArray) -> int:  # fmt: skip
         loop = self._f
-        sizes = loop.sizes_in
-        if len(consts) != len(sizes) - 4:
-            raise ValueError(f"`consts` must hold {len(sizes) - 4} inputs, got {len(consts)}")
+        if len(consts) != len(loop.sizes_in) - 4:
+            raise ValueError(f"`consts` must hold {len(loop.sizes_in) - 4} inputs, "
+                             f"got {len(consts)}")  # fmt: skip
+        if np.size(X0) != loop.sizes_in[0]:
+            raise ValueError(f"`X0` needs {loop.sizes_in[0]} elements, got {np.size(X0)}")
         if not (_strided_f64(X) and _strided_f64(log)):
             raise ValueError("`out` arrays must be float64 with element strides")
-        # per-step inputs as they are where possible (strides, no copy); the constants of the
-        # stretch as small contiguous column-major copies
-        steps = [a if _strided_f64(a) else np.array(a, dtype=float) for a in per_step]
-        inputs = [None, *steps, *(_f64(c, sizes[4 + i], f"consts[{i}]")
-                                  for i, c in enumerate(consts))]  # fmt: skip
-        strides = np.array([s // 8 for a in (*steps, X, log) for s in a.strides], dtype=np.int64)
-        k = loop.run(n, _f64(X0, sizes[0], "X0"), inputs, strides, X, log)
+        # per-step inputs as they are where possible (strides, no copy)
+        steps = tuple(a if _strided_f64(a) else np.array(a, dtype=float) for a in per_step)
+        k = loop.run(n, X0, steps, consts, X, log)
         if k < 0:
             raise CodegenError(f"generated `{loop.name}` failed at step {-1 - k}")
         return k
@@ -192,12 +199,4 @@ class LoopRunner:
 def _strided_f64(a: object) -> bool:
     """True for a 2-D float64 ndarray whose strides are whole elements (any order, views)."""
     return (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 2
-            and all(s % 8 == 0 for s in a.strides))  # fmt: skip
-
-
-def _f64(value: object, size: int, label: str) -> FloatArray:
-    """A contiguous column-major float64 copy (or the array itself) holding ``size`` elements."""
-    a = np.asarray(value, dtype=float)
-    if a.size != size:
-        raise ValueError(f"`{label}` needs {size} elements, got {a.size}")
-    return np.asfortranarray(a) if a.ndim > 1 else np.ascontiguousarray(a)
+            and a.strides[0] % 8 == 0 and a.strides[1] % 8 == 0)  # fmt: skip

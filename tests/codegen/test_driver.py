@@ -43,10 +43,7 @@ def test_driver_steps_equal_the_generated_step_called_in_turn(name):
               -1e12, 1e12])]  # fmt: skip
     loop = GeneratedLoop(name)
     X, log = np.empty((STATE.size, n), order="F"), np.empty((33, n), order="F")
-    inputs = [None, noise, valid, in_service,
-              *(np.asfortranarray(np.asarray(c, float)) for c in consts)]  # fmt: skip
-    strides = np.array([s // 8 for a in (noise, valid, in_service, X, log) for s in a.strides])
-    assert loop.run(n, X0, inputs, strides, X, log) == n  # no event: all n steps
+    assert loop.run(n, X0, (noise, valid, in_service), consts, X, log) == n  # no event
     step = load_generated(name)
     x = X0
     for k in range(n):
