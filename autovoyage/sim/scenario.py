@@ -380,6 +380,10 @@ def _failures(value: object, key: str) -> tuple[tuple[int, float], ...]:
                 isinstance(idx, float) and idx in (1, 2, 3, 4, 5, 6)):  # fmt: skip
             raise InputError(f"`{key}[{i}]`: thruster index must be 1-6, got {show(idx)}")
         out.append((int(idx), real(f[1], f"{key}[{i}][1]", lo=0, unit="s")))
+    if len({idx for idx, _ in out}) == 6:
+        last = max(min(t for idx, t in out if idx == k) for k in range(1, 7))
+        raise InputError(f"`{key}` takes out all six thrusters (the last at t = {last:g} s): "
+                         "the vessel has no thrust left to be controlled with; keep one")
     return tuple(out)
 
 

@@ -210,3 +210,15 @@ def test_stepwise_path_extend_replan_and_reference_check_their_numbers():
         path.reference(0.5, u_d=None)
     with pytest.raises(InputError, match=r"`p0` must be a finite point"):
         StepwisePath({"x": 0})
+
+
+def test_a_position_past_the_whole_window_starts_a_fresh_window_instead_of_failing():
+    # 20 m along a leg of 1 m cells in a window of 4 columns: the window cannot shift (it
+    # would have to move 19 of its 4 columns); the BINN kernel refused that with "`columns`
+    # must be in (0, 4)" (found by the fuzz: cells of 0.01 m, or window = 2)
+    lp = LocalPlanner([0.0, 0.0], [40.0, 0.0], cell=(1.0, 1.0), width=6.0, extension=1.0,
+                      window=4)  # fmt: skip
+    assert lp.decide((0.0, 0.0), 0.0).status == "move"
+    decision = lp.decide((20.0, 0.0), 0.0)
+    assert decision.status == "move" and lp.grid.j0 > 0
+    assert decision.waypoint[0] > 20.0  # onwards, towards p_k+1

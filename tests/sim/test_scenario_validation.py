@@ -51,6 +51,8 @@ def test_scenario_pair_of_bad_shape_or_type_is_input_error(key, value):
     ({"dropouts": ((5.0, 2.0),)}, r"`dropouts\[0\]` = \(5\.0, 2\.0\) must be \[t_start, t_end\]"),
     ({"failures": ((7, 1.0),)}, r"thruster index must be 1-6, got 7"),
     ({"failures": 5}, r"`failures` must be a list"),
+    ({"failures": tuple((k, 10.0 * k) for k in range(1, 7))},
+     r"`failures` takes out all six thrusters \(the last at t = 60 s\)"),
     ({"moving_obstacles": (1, 2)}, r"`moving_obstacles` must be a tuple of MovingObstacleSpec"),
     ({"colregs": {}}, r"`colregs` must be a ColregSettings"),
     ({"obstacles": 5}, r"`obstacles` must be a list of polygons"),

@@ -221,6 +221,18 @@ class LocalPlanner:
             return
         columns = min(j - n_along // 4, room)
         self.grid = replace(self.grid, columns=(self.grid.j0 + columns, n_along))
+        if columns >= n_along:
+            # The vessel is past the whole window (cells shorter than its run between two
+            # decisions, or a window of 2 columns): nothing of the landscape carries over,
+            # so a fresh network is primed on the new window.
+            self._static = self._rasterize()
+            self._moving = np.zeros(self.grid.shape, dtype=bool)
+            self.target_cell = self._target()
+            self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, self.net.params,
+                                       backend=self.net.backend)  # fmt: skip
+            self._update_inputs()
+            self._prime()
+            return
         self._static = self._rasterize()
         moving = np.zeros(self.grid.shape, dtype=bool)
         moving[:, :-columns] = self._moving[:, columns:]
