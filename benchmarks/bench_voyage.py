@@ -9,7 +9,8 @@ Figures (issue 19's targets):
   step [us] (C and the Python around each stretch);
 * ``voyage``: the whole default voyage with planning, best of ``--repeat``, as a real-time
   factor (target >= 10,000x);
-* ``ratio``: wall time per simulated second, casadi backend over C (target >= 100x).
+* ``ratio``: wall time per simulated second, casadi backend over C (target >= 100x), for
+  the whole voyage and for the time inside ``LoopRunner.run`` only (the planners aside).
 
 ``--before DIR`` runs the same measurements on another checkout (for example
 ``git worktree add /tmp/base <commit>``) in a subprocess of this run and prints both side by
@@ -36,8 +37,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 
 
-def _record_voyage(scn: object) -> tuple[object, list, float]:
-    """Run the C voyage once, recording each stretch's inputs and outputs and its time."""
+def _record_voyage(scn: object, backend: str = "c", keep: bool = True
+                   ) -> tuple[object, list, float]:  # fmt: skip
+    """Run the voyage once, recording each stretch's inputs and outputs (``keep``) and the
+    wall time spent inside ``LoopRunner.run``."""
     from autovoyage.sim import loop
     from autovoyage.sim.voyage import simulate_voyage
 
@@ -48,6 +51,8 @@ def _record_voyage(scn: object) -> tuple[object, list, float]:
         t0 = time.perf_counter()
         Xs, logs = original(self, X0, noise, valid, in_service, consts, **kw)
         spent[0] += time.perf_counter() - t0
+        if not keep:
+            return Xs, logs
         calls.append((np.array(X0, dtype=float), np.array(noise, dtype=float),
                       np.array(valid, dtype=float), np.array(in_service, dtype=float),
                       [np.array(c, dtype=float) for c in consts], np.array(Xs),
@@ -56,7 +61,7 @@ def _record_voyage(scn: object) -> tuple[object, list, float]:
 
     loop.LoopRunner.run = run
     try:
-        result = simulate_voyage(scn, backend="c")
+        result = simulate_voyage(scn, backend=backend)
     finally:
         loop.LoopRunner.run = original
     return result, calls, spent[0]
@@ -111,7 +116,7 @@ def measure(scenario: str, repeat: int, casadi_seconds: float | None) -> dict:
     times = _time_step(rows)
     ref_scn = scn if casadi_seconds is None else dataclasses.replace(scn, duration=casadi_seconds)
     t0 = time.perf_counter()
-    ref = simulate_voyage(ref_scn, backend="casadi")
+    ref, _, loop_ref = _record_voyage(ref_scn, "casadi", keep=False)
     wall_ref = time.perf_counter() - t0
     n = ref.X.shape[1]
     sim_c, sim_ref = float(c.t[-1]), float(ref.t[-1])
@@ -124,6 +129,7 @@ def measure(scenario: str, repeat: int, casadi_seconds: float | None) -> dict:
         "voyage_wall_s": wall_c, "rtf": sim_c / wall_c,
         "casadi_wall_s": wall_ref, "casadi_sim_s": sim_ref,
         "ratio": (wall_ref / sim_ref) / (wall_c / sim_c),
+        "loop_ratio": (loop_ref / sim_ref) / (loop_wall / sim_c),
         "max_state_diff": float(np.max(np.abs(c.X[:, :n] - ref.X))),
     }  # fmt: skip
 
@@ -136,6 +142,7 @@ ROWS = (  # key, label, format, target, better
     ("voyage_wall_s", "voyage wall, planning incl. [s]", "{:.3f}", None, "low"),
     ("rtf", "voyage x real time", "{:,.0f}", 10_000, "high"),
     ("ratio", "C vs casadi per sim. second", "{:,.0f}x", 100, "high"),
+    ("loop_ratio", "  the same, closed loop only", "{:,.0f}x", None, "high"),
     ("max_state_diff", "max |X_c - X_casadi|", "{:.1e}", 1e-9, "low"),
 )
 
