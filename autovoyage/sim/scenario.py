@@ -123,6 +123,13 @@ class Scenario:
         Static obstacles known to the global planner [m].
     map_file : Path, optional
         A GeoJSON map instead of inline polygons.
+    scale : float
+        Froude scale L_ship / L_model (``[map] scale``; 1: none). With a ``map_file`` the
+        chart is full scale: it is divided by the scale at construction and held as
+        ``boundary`` and ``obstacles`` (``map_file`` then None), and on a geographic chart
+        ``start`` and ``goal`` are given as [lon, lat]. Every other length is at model
+        scale; without a file the scale only states the full-scale figures
+        (:mod:`autovoyage.sim.froude`).
     local_obstacles : tuple of polygons
         Obstacles only the local planner (BINN) sees [m].
     use_global : bool
@@ -209,6 +216,7 @@ class Scenario:
     boundary: tuple | None = None
     obstacles: tuple = ()
     map_file: Path | None = None
+    scale: float = 1.0
     local_obstacles: tuple = ()
     use_global: bool = True
     clearance: float = 1.0
@@ -252,7 +260,7 @@ class Scenario:
 
 
 _TABLES = {
-    "map": {"boundary", "obstacles", "file", "local_obstacles"},
+    "map": {"boundary", "obstacles", "file", "local_obstacles", "scale"},
     "voyage": {"start", "goal", "heading", "speed"},
     "planner": {"global", "clearance", "cell", "acceptance_radius", "local_area", "lambda",
                 "lambda_rule", "lambda_cap", "hull_clearance", "decision_distance",
@@ -273,7 +281,7 @@ _MOVING_KEYS = {f.name for f in fields(MovingObstacleSpec)}
 _TOML_KEY = {
     "start": "voyage.start", "goal": "voyage.goal", "heading": "voyage.heading",
     "speed": "voyage.speed", "boundary": "map.boundary", "obstacles": "map.obstacles",
-    "map_file": "map.file", "local_obstacles": "map.local_obstacles",
+    "map_file": "map.file", "local_obstacles": "map.local_obstacles", "scale": "map.scale",
     "use_global": "planner.global", "clearance": "planner.clearance", "cell": "planner.cell",
     "acceptance_radius": "planner.acceptance_radius", "local_area": "planner.local_area",
     "lam": "planner.lambda", "lam_rule": "planner.lambda_rule",
@@ -430,6 +438,7 @@ _CHECKS: dict[str, Callable[[object, str], object]] = {
     "heading": real, "speed": lambda v, k: real(v, k, lo=0, lo_open=True, hi=U_MAX, unit="m/s"),
     "boundary": lambda v, k: None if v is None else _valid(_ring(v, k), k),
     "obstacles": _polygons, "map_file": _map_file, "local_obstacles": _polygons,
+    "scale": lambda v, k: _froude().check_scale(v, k),
     "use_global": flag, "clearance": _nonnegative, "cell": _lengths,
     "acceptance_radius": _positive, "decision_distance": _positive,
     "local_area": _lengths, "lam": _positive, "lam_rule": lambda v, k: choice(v, k, ("chord", "fixed")),
@@ -457,6 +466,7 @@ def _check_fields(values: dict[str, Any], name: Callable[[str], str]) -> dict[st
     key path for a file.
     """
     out = {key: _CHECKS[key](value, name(key)) for key, value in values.items()}
+    out = _froude_scaled(out, name)
     _check_sizes(out, name)
     return out
 
@@ -509,6 +519,48 @@ def _check_sizes(v: dict[str, Any], name: Callable[[str], str]) -> None:
             f"(the largest: {MAX_CELLS * BINN_BYTES_PER_CELL / 1e6:.0f} MB); use larger cells or "
             "a narrower local area"
         )
+
+
+# --- Froude scaling (``[map] scale``, issue 15 item 2) ------------------------------------
+# A full-scale chart sailed by the 1:scale model: the chart read from `map.file` is divided
+# by the scale and handed on as the inline boundary and obstacles (model-scale metres, so the
+# voyage needs nothing else), and on a geographic chart `voyage.start` and `voyage.goal` are
+# [lon, lat]. Every other length of the scenario is at model scale (autovoyage.sim.froude).
+_FROUDE_FIELDS = ("boundary", "obstacles", "map_file", "start", "goal")  # fields it sets
+
+
+def _froude():  # noqa: ANN202 - late import: the chart reader pulls in shapely and pyproj
+    from autovoyage.sim import froude
+
+    return froude
+
+
+def _froude_scaled(v: dict[str, Any], name: Callable[[str], str]) -> dict[str, Any]:
+    """``v`` with a full-scale ``map_file`` divided by ``scale``; unchanged without a scale."""
+    # without a file (inline polygons, or a Scenario made from a scaled one) the map is at
+    # model scale already and the scale only states the full-scale figures
+    if v.get("scale", 1.0) == 1.0 or v.get("map_file") is None:
+        return v
+    from shapely.geometry import Polygon
+
+    from autovoyage.planning import load_geojson
+
+    froude = _froude()
+    full = load_geojson(v["map_file"])
+    world = froude.model_scale_map(full, v["scale"])
+    out = dict(v)
+    for key in ("start", "goal"):
+        if key in v:
+            out[key] = _point(froude.model_scale_point(v[key], name(key), full, v["scale"]),
+                              name(key))  # fmt: skip
+    rings = [tuple(map(tuple, o.exterior.coords[:-1])) for o in world.obstacles]
+    # the boundary's holes are land: obstacles of the inline map, which has no holes
+    rings += [tuple(map(tuple, Polygon(h).exterior.coords[:-1]))
+              for h in world.boundary.interiors]  # fmt: skip
+    out["boundary"] = tuple(map(tuple, world.boundary.exterior.coords[:-1]))
+    out["obstacles"] = tuple(rings)
+    out["map_file"] = None
+    return out
 
 
 _SIZE_KEYS = ("speed", "dt", "duration", "acceptance_radius", "cell", "local_area", "window")
@@ -619,7 +671,7 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
     # duration), then only the keys given are passed on
     defaults = {f.name: f.default for f in fields(Scenario) if f.name in _SIZE_KEYS}
     checked = _check_fields({**defaults, **values}, _toml_name)
-    checked = {k: checked[k] for k in values}
+    checked = {k: checked[k] for k in checked if k in values or k in _FROUDE_FIELDS}
     if t["colregs"]:
         checked["colregs"] = _colregs(t["colregs"])
     checked["moving_obstacles"] = _moving_specs(data.get("moving_obstacles", []))
