@@ -6,15 +6,17 @@ from autovoyage.sweep.worker import flatten_summary, warm
 
 
 def test_warm_loads_each_stretch_once_per_process():
-    from autovoyage.sim.loop import _stretch
+    from autovoyage.sim import loop
     from autovoyage.symbolic.closed_loop import LoopOptions
 
+    # the process-wide cache of loaded closed-loop libraries (`_stretch` before issue 19)
+    load = getattr(loop, "_loop", None) or loop._stretch
     assert warm((("backstepping", "brorby", "daqp"),)) == os.getpid()
-    before = _stretch.cache_info()
-    loaded = _stretch(LoopOptions("backstepping", damping="brorby", allocator="daqp"))
-    after = _stretch.cache_info()
+    before = load.cache_info()
+    loaded = load(LoopOptions("backstepping", damping="brorby", allocator="daqp"))
+    after = load.cache_info()
     assert (after.hits, after.misses) == (before.hits + 1, before.misses)  # no second load
-    assert loaded is _stretch(LoopOptions("backstepping", damping="brorby", allocator="daqp"))
+    assert loaded is load(LoopOptions("backstepping", damping="brorby", allocator="daqp"))
 
 
 def test_summary_flattens_to_scalar_columns():
