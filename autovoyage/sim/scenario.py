@@ -30,6 +30,7 @@ __all__ = [
     "BINN_BYTES_PER_CELL",
     "DT_MAX",
     "DT_MIN",
+    "POSITION_NOISE_MAX",
     "U_MAX",
     "MovingObstacleSpec",
     "Scenario",
@@ -54,6 +55,11 @@ DT_MIN = 1e-3  # [s] smallest step
 # can be sailed, and no current above it can be stemmed even head-on (a 10 m/s current
 # turns the state to NaN).
 U_MAX = 0.9  # [m/s] largest `voyage.speed` and current speed
+# Above 1 m the pose measurement's noise is as wide as the thesis' BINN cell across the leg
+# and three times the circle of acceptance: it no longer tells which cell the vessel is in.
+# On complete_fig9_7 the observer's speed estimate reaches 0.32 m/s at 1 m (three times
+# u_d), 2.6 m/s at 10 m, and leaves the physical range within one step at 1e5 m.
+POSITION_NOISE_MAX = 1.0  # [m] largest `sensors.position_noise` (standard deviation)
 # Memory of one BINN cell, from the arrays of ShuntingNetwork (log activity, obstacle
 # activity, padded field, 8 neighbour buffers, top, target, kind and open bits: 18 doubles
 # and 6 bytes), its C kernel's work arrays (3 doubles) and the planner's masks (2 bytes):
@@ -449,7 +455,7 @@ _CHECKS: dict[str, Callable[[object, str], object]] = {
     "moving_obstacles": _moving, "colregs": _instance(ColregSettings), "current": _current,
     "law": lambda v, k: choice(v, k, ("backstepping", "pid")),
     "damping": lambda v, k: choice(v, k, ("brorby", "clarke")),
-    "position_noise": _nonnegative,
+    "position_noise": lambda v, k: real(v, k, lo=0, hi=POSITION_NOISE_MAX, unit="m"),
     "heading_noise": lambda v, k: real(v, k, lo=0, hi=math.pi, unit="rad"), "dropouts": _windows,
     "coverage": _coverage, "failures": _failures,
     "allocator": lambda v, k: choice(v, k, ("daqp", "osqp")),

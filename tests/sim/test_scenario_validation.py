@@ -68,6 +68,7 @@ def test_scenario_pair_of_bad_shape_or_type_is_input_error(key, value):
     ({"local_area": (1e6, 1e6)}, r"local grid of 1000000 x 256 cells .* 51\.2 GB"),
     ({"goal": (0.0, 0.0)}, r"`goal` = \[0\.0, 0\.0\] is the start `start`"),
     ({"start": (1e300, 0.0)}, r"`start\[0\]` must be <= 1e\+06 m"),
+    ({"position_noise": 1e5}, r"`position_noise` must be <= 1 m, got 100000\.0"),
 ])  # fmt: skip
 def test_scenario_bad_value_is_input_error_naming_field_and_value(kw, match):
     with pytest.raises(InputError, match=match):
