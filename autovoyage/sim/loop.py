@@ -33,17 +33,15 @@ def _step(options: LoopOptions) -> ca.Function:
 
 
 @cache
-def _loop_source(options: LoopOptions) -> tuple[str, Path]:
-    # the voyage's steps are committed in generated/; other variants are generated at run
-    # time, once per process
+def _loop(options: LoopOptions) -> tuple[str, Path]:
+    """The C loop's library, built and loaded once per process: its name and folder.
+
+    The voyage's steps are committed in generated/; other variants are generated at run time.
+    Each runner then opens its own :class:`GeneratedLoop` on it, whose buffers (the stretch's
+    constants, work arrays) are the runner's own, so runners in other threads share none.
+    """
     loop = load_loop(_step(options))
     return loop.name, loop.library_dir
-
-
-def _loop(options: LoopOptions) -> GeneratedLoop:
-    # one per runner: its buffers (the stretch's constants, work arrays) are the runner's own,
-    # so runners in different threads do not share them
-    return GeneratedLoop(*_loop_source(options))
 
 
 _MAX_STEPS = 2**62  # a stretch's length has no limit of its own
@@ -102,7 +100,8 @@ class LoopRunner:
             raise InputError(f"`backend` must be 'c' or 'casadi', got {backend!r}")
         self.options, self.backend = options, backend
         # the generated loop (its .name is the step's C symbol) or the CasADi step
-        self._f: GeneratedLoop | ca.Function = _loop(options) if backend == "c" else _step(options)
+        self._f: GeneratedLoop | ca.Function = (GeneratedLoop(*_loop(options)) if backend == "c"
+                                                else _step(options))  # fmt: skip
 
     def run(self, X0: FloatArray, noise: FloatArray, valid: FloatArray, in_service: FloatArray,
             consts: list, *, out: tuple[FloatArray, FloatArray] | None = None
