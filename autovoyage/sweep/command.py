@@ -89,7 +89,13 @@ def _tune(args: argparse.Namespace, spec) -> int:  # noqa: ANN001 - a SweepSpec
             client.close()
         if cluster is not None:
             cluster.close()
-    write_tuning(r.result, args.out, argv=args.argv, sources=r.sources)
+    from autovoyage.interrupts import deferred
+    from autovoyage.outputs import results_folder
+    from autovoyage.tuning.command import TUNE_FILES
+
+    with results_folder(args.out, "sweep --tune", owned=TUNE_FILES) as folder, deferred():
+        write_tuning(r.result, folder.path, argv=args.argv, sources=r.sources)
+        folder.commit()  # before a signal held back is raised
     where = "in this process" if client is None else f"on {r.workers} worker(s)"
     print(f"{r.result.law} gains by {r.result.method} over {r.runs} voyages of {spec.name} "
           f"{where}: mean cost {r.mean_before:.4g} -> {r.mean_after:.4g} in "
@@ -126,7 +132,7 @@ def _run(args: argparse.Namespace) -> int:
 
     import os
 
-    from autovoyage.tuning.command import check_out_folder, check_tuning_options
+    from autovoyage.tuning.command import TUNE_FILES, check_out_folder, check_tuning_options
 
     if args.workers is not None and args.workers < 0:
         raise InputError(f"`--workers` must be >= 0, got {args.workers}")
@@ -143,7 +149,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.tune:
         check_tuning_options(args.horizon, args.maxiter, args.weights)
     spec = load_sweep(args.sweep)  # validated before any cluster starts
-    check_out_folder(args.out)
+    if args.tune:  # results swapped in whole, as `autovoyage tune`'s (checked here first)
+        from autovoyage.outputs import check_out
+
+        check_out(args.out, owned=TUNE_FILES)
+    else:  # the sweep's folder grows row by row (resumable): checked and created here
+        check_out_folder(args.out)
     if args.tune:
         return _tune(args, spec)
     t0 = time.perf_counter()

@@ -6,13 +6,15 @@ column per element, ``environment.current[0]``), ``status`` and ``error``, then 
 summary.json figures flattened (:func:`~autovoyage.sweep.worker.flatten_summary`).
 ``summary.json`` has the success rates and the percentiles of the distance and error
 figures; ``parameters.png`` plots success and the least distances against each varied key,
-``errors.png`` the distributions of the tracking errors.
+``errors.png`` the distributions of the tracking errors. Each file is written whole (through
+a temporary file renamed over it), so a reader never sees half of a table.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -231,11 +233,28 @@ def write_results(rows: list[dict[str, Any]], varied: list[str], out: Path,
 
     out.mkdir(parents=True, exist_ok=True)
     table = results_table(rows, varied)
-    pq.write_table(table, out / "results.parquet")
-    pcsv.write_csv(table, out / "results.csv")
+    _atomic(out / "results.parquet", lambda p: pq.write_table(table, p))
+    _atomic(out / "results.csv", lambda p: pcsv.write_csv(table, p))
     summary = summarize_sweep(rows, varied)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    from autovoyage.sweep.encounters import _finite
+
+    text = json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"  # strict JSON
+    _atomic(out / "summary.json", lambda p: p.write_text(text))
     if plots:
-        _plot_parameters(rows, varied, out / "parameters.png")
-        _plot_errors(rows, out / "errors.png")
+        _atomic(out / "parameters.png", lambda p: _plot_parameters(rows, varied, p))
+        _atomic(out / "errors.png", lambda p: _plot_errors(rows, p))
     return summary
+
+
+def _atomic(path: Path, write: Any) -> None:
+    """Write ``path`` through a temporary file beside it, renamed over it when whole.
+
+    A reader sees the previous file or the new one, never half of one; a write that fails
+    leaves the previous file and no temporary.
+    """
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -6,11 +6,16 @@ import argparse
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from autovoyage.errors import InputError
 
-__all__ = ["add_parser", "check_out_folder", "check_tuning_options"]
+__all__ = ["TUNE_FILES", "add_parser", "check_out_folder", "check_tuning_options"]
+
+#: The files a tuning run writes into its results folder.
+TUNE_FILES = ("gains.toml", "tuning.json", "convergence.png")
 
 
 def check_out_folder(path: Path, option: str = "--out") -> None:
@@ -37,6 +42,8 @@ def check_out_folder(path: Path, option: str = "--out") -> None:
         above = above.parent
     if above.exists() and not above.is_dir():
         raise InputError(f"`{option}` {path} lies under {above}, which is a file, not a folder")
+    if above.exists() and not os.access(above, os.W_OK | os.X_OK):
+        raise InputError(f"`{option}` {path}: the folder {above} cannot be written")
     try:
         path.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=path, prefix=".autovoyage-probe-")
@@ -142,19 +149,14 @@ def _run(args: argparse.Namespace) -> int:
         if args.horizon < 2 * dt:
             raise InputError(f"`--horizon` {args.horizon:g} s is shorter than two steps of the "
                              f"scenarios (dt = {dt:g} s): there is nothing to tune over")
-    check_out_folder(args.out)
-    if args.random:
-        from autovoyage.sim.random_voyages import random_voyage
+    from autovoyage.interrupts import deferred
+    from autovoyage.outputs import results_folder
 
-        law = args.law or (laws.pop() if len(laws) == 1 else None)
-        kw = {"law": law} if law else {}
-        for seed in range(args.random_seed, args.random_seed + args.random):
-            scns.append(random_voyage(seed, **kw))
-            sources.append({"random_voyage": {"seed": seed, **kw}})
-    weights = {} if args.weights is None else {"weights": tuple(args.weights)}
-    result = tune(scns, law=args.law, method=args.method, horizon=args.horizon,
-                  maxiter=args.maxiter, **weights)  # fmt: skip
-    write_tuning(result, args.out, argv=args.argv, sources=sources)
+    with results_folder(args.out, "tune", owned=TUNE_FILES) as folder:  # checked before work
+        result = _tune(args, scns, sources, laws, tune)
+        with deferred():  # a signal now waits until the results are whole and in place
+            write_tuning(result, folder.path, argv=args.argv, sources=sources)
+            folder.commit()
     for s in result.scenarios:
         print(f"  {s.name}: {s.cost_before:.4g} -> {s.cost_after:.4g}")
     print(
@@ -164,3 +166,19 @@ def _run(args: argparse.Namespace) -> int:
         "convergence.png"
     )
     return 0
+
+
+def _tune(args: argparse.Namespace, scns: list, sources: list[dict], laws: set,
+          tune: Callable[..., Any]) -> Any:  # fmt: skip
+    """The random voyages added, the tuning run (a TuningResult)."""
+    if args.random:
+        from autovoyage.sim.random_voyages import random_voyage
+
+        law = args.law or (laws.pop() if len(laws) == 1 else None)
+        kw = {"law": law} if law else {}
+        for seed in range(args.random_seed, args.random_seed + args.random):
+            scns.append(random_voyage(seed, **kw))
+            sources.append({"random_voyage": {"seed": seed, **kw}})
+    weights = {} if args.weights is None else {"weights": tuple(args.weights)}
+    return tune(scns, law=args.law, method=args.method, horizon=args.horizon,
+                maxiter=args.maxiter, **weights)  # fmt: skip

@@ -126,3 +126,27 @@ def test_tasks_group_voyages(pending, workers, size):
     from autovoyage.sweep.runner import task_size
 
     assert task_size(pending, workers) == size
+
+
+def test_results_files_are_replaced_whole_or_not_at_all(write_sweep, tmp_path, monkeypatch):
+    """A write that fails half-way leaves the previous file and no temporary beside it."""
+    from autovoyage.sweep import results
+
+    spec = load_sweep(write_sweep('[sweep.grid]\n"voyage.goal" = [[3.0, 0.0], [3.0, 1.0]]\n'))
+    out = tmp_path / "out"
+    outcome = run_sweep(spec, out, progress=False)
+    varied = varied_columns(spec.varied, outcome.rows)
+    write_results(outcome.rows, varied, out)
+    before = (out / "parameters.png").read_bytes()
+
+    def broken(rows, varied, path):
+        path.write_bytes(b"half a png")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(results, "_plot_parameters", broken)
+    with pytest.raises(OSError, match="disk full"):
+        write_results(outcome.rows[:1], varied, out)
+    assert (out / "parameters.png").read_bytes() == before
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
+    assert len(pq.read_table(out / "results.parquet")) == 1  # written before the failure
+    json.loads((out / "summary.json").read_text())  # strict JSON, whole

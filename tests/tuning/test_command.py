@@ -86,18 +86,36 @@ def test_read_only_out_folder_is_refused_before_tuning(files, capsys):
 
 
 def test_an_unwritable_out_folder_is_refused_naming_it(files, capsys, monkeypatch):
-    """Where the probe file cannot be created (as in a read-only folder), one line names it."""
-    import tempfile
-
-    def refuse(*args, **kwargs):
-        raise PermissionError(13, "Permission denied")
-
-    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    """Where the folder cannot be written (as a read-only one), one line names it, before
+    any tuning (access() is faked: root may write into a read-only folder)."""
+    real = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode, **kw: False if str(p) == str(files)
+                        else real(p, mode, **kw))  # fmt: skip
     code = main(["tune", str(files / "a.toml"), "--out", str(files / "ro")])
     err = capsys.readouterr().err
     assert code == 1 and err.count("\n") == 1
-    assert f"`--out` {files / 'ro'}: cannot write into the folder {files / 'ro'}: Permission " \
-        "denied" in err
+    assert f"`--out` {files / 'ro'}: the folder {files} cannot be written" in err
+
+
+def test_results_are_written_whole_and_an_earlier_folder_of_other_files_is_refused(files,
+                                                                                   capsys):
+    """The tuning's files are swapped in as one folder; a folder of other files is left
+    alone (it would be replaced), in one line, before any tuning."""
+    other = files / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    code = main(["tune", str(files / "a.toml"), "--out", str(other), "--maxiter", "0"])
+    assert code == 1  # argument checks come first
+    code = main(["tune", str(files / "a.toml"), "--out", str(other), "--horizon", "1",
+                 "--maxiter", "1", "--method", "nelder-mead"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 1 and "holds files of something else (notes.txt)" in err
+    assert (other / "notes.txt").read_text() == "mine"
+    out = files / "tuned"
+    assert main(["tune", str(files / "a.toml"), "--out", str(out), "--horizon", "1",
+                 "--maxiter", "1", "--method", "nelder-mead"]) == 0  # fmt: skip
+    assert {p.name for p in out.iterdir()} >= {"gains.toml", "tuning.json", "convergence.png"}
+    assert not [p for p in files.iterdir() if p.name.startswith(".tuned.")]  # no temporaries
 
 
 def test_tune_is_the_function_after_its_submodule_is_imported():
