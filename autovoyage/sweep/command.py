@@ -125,6 +125,29 @@ def _client(args: argparse.Namespace):  # noqa: ANN202 - distributed is imported
     return Client(cluster), cluster
 
 
+def _interrupted(args: argparse.Namespace, spec, exc: KeyboardInterrupt) -> int:  # noqa: ANN001
+    """Write the table of the voyages that have rows, marked interrupted; one line; 130/143."""
+    import sys
+
+    from autovoyage.interrupts import deferred, exit_status, signal_of
+    from autovoyage.sweep.results import varied_columns, write_results
+    from autovoyage.sweep.runner import finished_rows
+
+    rows = finished_rows(spec, args.out)
+    name = "SIGTERM" if signal_of(exc) == 15 else "SIGINT"
+    wrote = "nothing to tabulate"
+    if rows:
+        with deferred():  # a second signal waits until the files are whole
+            write_results(rows, varied_columns(spec.varied, rows), args.out,
+                          plots=not args.no_plots, interrupted=True)  # fmt: skip
+        wrote = (f"wrote {args.out}/results.parquet, results.csv, summary.json for them "
+                 '("interrupted": true)')  # fmt: skip
+    print(f"\nautovoyage: error: {spec.name} interrupted by {name} after {len(rows)} of "
+          f"{len(spec.runs)} voyages; {wrote}; the same command runs the rest",
+          file=sys.stderr)  # fmt: skip
+    return exit_status(exc)
+
+
 def _run(args: argparse.Namespace) -> int:
     from autovoyage.sweep.results import varied_columns, write_results
     from autovoyage.sweep.runner import pending_runs, run_sweep
@@ -162,14 +185,17 @@ def _run(args: argparse.Namespace) -> int:
     if args.workers != 0 and pending_runs(spec, args.out, args.retry_failed):
         client, cluster = _client(args)  # no cluster to start when every row is there
     try:
-        outcome = run_sweep(spec, args.out, client=client, size=args.task_size,
-                            keep_trajectories=args.keep_trajectories,
-                            retry_failed=args.retry_failed)  # fmt: skip
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        try:
+            outcome = run_sweep(spec, args.out, client=client, size=args.task_size,
+                                keep_trajectories=args.keep_trajectories,
+                                retry_failed=args.retry_failed)  # fmt: skip
+        finally:
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the finished rows are kept
+        return _interrupted(args, spec, exc)
     varied = varied_columns(spec.varied, outcome.rows)
     summary = write_results(outcome.rows, varied, args.out, plots=not args.no_plots)
     where = "in this process" if client is None else f"on {outcome.workers} worker(s)"

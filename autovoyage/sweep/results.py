@@ -209,7 +209,7 @@ def _plot_errors(rows: list[dict[str, Any]], path: Path) -> None:
 
 
 def write_results(rows: list[dict[str, Any]], varied: list[str], out: Path,
-                  plots: bool = True) -> dict[str, Any]:  # fmt: skip
+                  plots: bool = True, interrupted: bool = False) -> dict[str, Any]:  # fmt: skip
     """Write results.parquet, results.csv, summary.json and the plots into ``out``.
 
     Parameters
@@ -222,11 +222,14 @@ def write_results(rows: list[dict[str, Any]], varied: list[str], out: Path,
         Folder; created if missing.
     plots : bool, optional
         Also write parameters.png and errors.png.
+    interrupted : bool, optional
+        The sweep was interrupted: ``rows`` are the runs that finished, and summary.json
+        says ``"interrupted": true``.
 
     Returns
     -------
     dict
-        The summary (as :func:`summarize_sweep`).
+        The summary (as :func:`summarize_sweep`, with ``interrupted``).
     """
     import pyarrow.csv as pcsv
     import pyarrow.parquet as pq
@@ -235,7 +238,7 @@ def write_results(rows: list[dict[str, Any]], varied: list[str], out: Path,
     table = results_table(rows, varied)
     _atomic(out / "results.parquet", lambda p: pq.write_table(table, p))
     _atomic(out / "results.csv", lambda p: pcsv.write_csv(table, p))
-    summary = summarize_sweep(rows, varied)
+    summary = {**summarize_sweep(rows, varied), "interrupted": interrupted}
     from autovoyage.sweep.encounters import _finite
 
     text = json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"  # strict JSON

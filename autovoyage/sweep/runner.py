@@ -23,7 +23,8 @@ from typing import Any
 from autovoyage.sweep.spec import SweepRun, SweepSpec
 from autovoyage.sweep.worker import VoyageTask, gains_of, run_tasks
 
-__all__ = ["SweepOutcome", "pending_runs", "read_rows", "run_sweep", "task_size"]
+__all__ = ["SweepOutcome", "finished_rows", "pending_runs", "read_rows", "run_sweep",
+           "task_size"]
 
 ROWS = "rows.jsonl"
 
@@ -113,6 +114,32 @@ def pending_runs(spec: SweepSpec, out: Path | str, retry_failed: bool = False) -
     """
     done = _finished(Path(out), retry_failed)
     return [run for run in spec.runs if run.fingerprint not in done]
+
+
+def finished_rows(spec: SweepSpec, out: Path | str) -> list[dict[str, Any]]:
+    """Return the rows ``out`` has for runs of ``spec``, in run order (an interrupted sweep's).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    out : path-like
+        Its results folder.
+
+    Returns
+    -------
+    list of dict
+        One row per run that has one (``lost`` rows included, as in :func:`run_sweep`),
+        with ``run``, ``grid_point`` and ``sample``.
+    """
+    done = read_rows(Path(out))
+    rows = []
+    for run in spec.runs:
+        if run.fingerprint in done:
+            row = dict(done[run.fingerprint])
+            row.update(run=run.index, grid_point=run.grid_point, sample=run.sample)
+            rows.append(row)
+    return rows
 
 
 def task_size(pending: int, workers: int, per_worker: int = 4, cap: int = 16) -> int:

@@ -152,3 +152,35 @@ def test_hostile_sweep_files_are_one_line_errors_in_seconds(base, tmp_path, caps
     assert code == 1 and err.count("\n") == 1 and err.startswith("autovoyage: error: ")
     assert names in err and len(err) < 400
     assert time.perf_counter() - t0 < 10.0
+
+
+def test_interrupted_sweep_writes_the_finished_rows_and_resumes(write_sweep, tmp_path, capsys,
+                                                                monkeypatch):
+    """Ctrl-C after two voyages: exit 130, one stderr line, a table of the two marked
+    interrupted; the same command then runs the other two only."""
+    from autovoyage.sweep import worker
+
+    sweep = write_sweep('[sweep.grid]\n"voyage.goal" = [[3.0, 0.0], [3.0, 1.0], [2.0, 0.0], '
+                        "[2.0, 1.0]]\n")
+    out = tmp_path / "out"
+    real, calls = worker._run_one, []
+
+    def interrupt_third(task):
+        calls.append(task.index)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(worker, "_run_one", interrupt_third)
+    argv = ["sweep", str(sweep), "--out", str(out), "--workers", "0", "--task-size", "1",
+            "--no-plots"]  # fmt: skip
+    assert main(argv) == 130
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "interrupted by SIGINT after 2 of 4 voyages" in err
+    assert [r["run"] for r in pq.read_table(out / "results.parquet").to_pylist()] == [0, 1]
+    assert json.loads((out / "summary.json").read_text())["interrupted"] is True
+    monkeypatch.setattr(worker, "_run_one", real)
+    assert main(argv) == 0
+    assert "2 run now" in capsys.readouterr().out
+    assert len(pq.read_table(out / "results.parquet")) == 4
+    assert json.loads((out / "summary.json").read_text())["interrupted"] is False
