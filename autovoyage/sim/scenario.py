@@ -16,13 +16,13 @@ from autovoyage.colregs.situation import ColregSettings
 from autovoyage.errors import InputError
 from autovoyage.inputs import (
     MAX_COORDINATE,
-    check_keys,
     choice,
     flag,
     integer,
     load_toml,
     real,
     show,
+    suggest,
     vector,
 )
 
@@ -592,7 +592,10 @@ def _moving_specs(moving: object) -> tuple[MovingObstacleSpec, ...]:
     specs = []
     for i, m in enumerate(moving):
         where = f"moving_obstacles[{i}]"
-        check_keys(m, _MOVING_KEYS, where)
+        unknown = sorted(set(m) - _MOVING_KEYS, key=str)
+        if unknown:
+            raise InputError(f"unknown key `{where}.{unknown[0]}`{suggest(unknown[0], _MOVING_KEYS)}"
+                             f"; [[moving_obstacles]] takes {sorted(_MOVING_KEYS)}")  # fmt: skip
         if "start" not in m:
             raise InputError(f"`{where}` needs `start`")
         spec = MovingObstacleSpec.__new__(MovingObstacleSpec)
@@ -634,8 +637,6 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
         raise InputError(f"a scenario must be a table of tables, got {show(data)}")
     unknown = sorted(set(data) - set(_TABLES) - {"moving_obstacles"}, key=str)
     if unknown:
-        from autovoyage.inputs import suggest
-
         hint = suggest(unknown[0], [*_TABLES, "moving_obstacles"])
         hint = hint.replace("mean ", "mean [").replace("?", "]?") if hint else ""
         raise InputError(f"unknown table or key `{unknown[0]}`{hint}; expected "
@@ -647,8 +648,6 @@ def scenario_from_dict(data: dict[str, Any], *, base: Path | None = None,
             raise InputError(f"[{table}] must be a table, got `{table}` = {show(value)}")
         unknown = sorted(set(value) - allowed, key=str)
         if unknown:
-            from autovoyage.inputs import suggest
-
             raise InputError(f"unknown key `{table}.{unknown[0]}`"
                              f"{suggest(unknown[0], allowed)}; [{table}] takes "
                              f"{sorted(allowed)}")  # fmt: skip

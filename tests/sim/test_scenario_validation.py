@@ -130,3 +130,11 @@ def test_moving_obstacle_spec_bad_value_is_input_error(kw, match):
 def test_random_voyage_bad_argument_is_input_error(kw, match):
     with pytest.raises(InputError, match=match):
         random_voyage(**kw)
+
+
+def test_unknown_key_of_a_moving_obstacle_names_its_path_with_a_hint():
+    doc = {"voyage": {"start": [0, 0], "goal": [5, 5]},
+           "moving_obstacles": [{"start": [1, 1], "sped": 0.1}]}  # fmt: skip
+    with pytest.raises(InputError, match=r"unknown key `moving_obstacles\[0\]\.sped`; did you "
+                                         r"mean speed\?"):  # fmt: skip
+        scenario_from_dict(doc)
