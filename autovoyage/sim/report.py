@@ -24,7 +24,7 @@ from autovoyage.vessel import Azimuths
 from autovoyage.vessel.outline import hull_outline
 
 __all__ = ["OUTPUT_FILES", "PLOT_POINTS", "TRAJECTORY_FORMATS", "json_safe", "summarize",
-           "write_outputs"]  # fmt: skip
+           "write_outputs", "write_trajectory"]  # fmt: skip
 
 TRAJECTORY_FORMATS = ("csv", "parquet", "npz")
 """Formats of the trajectory file: ``trajectory.csv``, ``.parquet`` (pyarrow) or ``.npz``."""
@@ -135,8 +135,18 @@ _CSV = ((STATE, "eta"), (STATE, "nu"), (LOG, "eta_d"), (STATE, "s"), (LOG, "tau_
         (LOG, "thrust"), (LOG, "alpha"), (STATE, "eta_hat"), (LOG, "unmet"))  # fmt: skip
 
 
-def _trajectory(r: VoyageResult, path: Path, fmt: str) -> None:
-    """Write every step's columns (named by the layouts' labels) as ``fmt``."""
+def write_trajectory(r: VoyageResult, path: Path, trajectory_format: str = "csv") -> None:
+    """Write the trajectory file of a voyage: every step's columns, named by the layouts' labels.
+
+    Parameters
+    ----------
+    r : VoyageResult
+    path : Path
+        The file to write (``trajectory.csv`` in a results folder).
+    trajectory_format : {"csv", "parquet", "npz"}
+        CSV (``%.9g``), Parquet (pyarrow) or NPZ (one array per column, exact).
+    """
+    fmt = trajectory_format
     n = r.log.shape[1]
     cols = {"t": r.t[:n]}
     for layout, name in _CSV:
@@ -300,7 +310,7 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     summary = json_safe(summarize(r))
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-    _trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
+    write_trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
     if plots:
         _plot_map(r, out / "map.png")
         _plot_series(r, out / "timeseries.png")

@@ -140,21 +140,8 @@ def _values_columns(values: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _trajectory_writer() -> Any:
-    """``write(result, path)`` of a voyage's trajectory.csv, as ``autovoyage simulate`` writes it.
-
-    sim.report has no public single-file writer: its private one is ``_trajectory(r, path,
-    fmt)`` (``_trajectory_csv(r, path)`` before the trajectory formats).
-    """
-    from autovoyage.sim import report
-
-    if hasattr(report, "_trajectory"):
-        return lambda result, path: report._trajectory(result, path, "csv")
-    return report._trajectory_csv
-
-
 def _run_one(task: VoyageTask) -> dict[str, Any]:
-    from autovoyage.sim.report import summarize
+    from autovoyage.sim.report import summarize, write_trajectory
     from autovoyage.sim.voyage import simulate_voyage
     from autovoyage.sweep.spec import build_scenario
 
@@ -183,7 +170,7 @@ def _run_one(task: VoyageTask) -> dict[str, Any]:
         if task.keep_trajectory:
             with tempfile.TemporaryDirectory() as tmp:
                 path = Path(tmp) / "trajectory.csv"
-                _trajectory_writer()(result, path)
+                write_trajectory(result, path)  # as `autovoyage simulate` writes it
                 row["_trajectory"] = path.read_text()
     except Exception as exc:  # noqa: BLE001 - one voyage's failure is its row's, not the batch's
         text = str(exc).splitlines()[0] if str(exc) else ""
