@@ -8,9 +8,11 @@ per run, through the same machinery (tasks on Dask, resumable rows, one results 
 .. code-block:: toml
 
     [sweep]
-    tracking = { waypoints = [[0, 0], [6, 1], [10, 5]], x0 = [0.3, -0.3, 0.4, 0, 0, 0],
-                 duration = 120 }
     samples = 20
+    [sweep.tracking]                     # a table (an inline one must be on one line)
+    waypoints = [[0, 0], [6, 1], [10, 5]]
+    x0 = [0.3, -0.3, 0.4, 0, 0, 0]
+    duration = 120
     [sweep.uniform]
     "tracking.bias" = [[-0.3, -0.3, 0.0], [0.3, 0.3, 0.0]]   # N, N, N m (NED)
     [sweep.grid]
