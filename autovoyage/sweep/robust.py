@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
-from autovoyage.errors import InputError
+from autovoyage.errors import AutoVoyageError, InputError
 from autovoyage.sweep.spec import SweepSpec
 
 __all__ = ["RobustTuning", "client_map", "tune_over_sweep"]
@@ -71,8 +71,12 @@ def client_map(client: Any, size: int | None = None) -> Callable[[Callable, Iter
     callable
         ``map_fn(func, items)``: the items grouped into tasks, ``client.map`` over the
         groups, ``client.gather``; ``[func(item) for item in items]`` in their order. An
-        exception in ``func`` is raised here, as in the builtin ``map``.
+        exception in ``func`` is raised here, as in the builtin ``map``; workers lost on the
+        way (``KilledWorker``, a closed connection) are an
+        :class:`~autovoyage.errors.AutoVoyageError` of one line.
     """
+    from distributed import KilledWorker
+
     from autovoyage.sweep.runner import task_size
 
     def map_fn(func: Callable, items: Iterable) -> list:
@@ -85,6 +89,12 @@ def client_map(client: Any, size: int | None = None) -> Callable[[Callable, Iter
         futures = client.map(_apply, [func] * len(groups), groups, pure=False)
         try:
             parts = client.gather(futures)
+        except (KilledWorker, OSError) as exc:  # the cluster, not the voyages: one line
+            text = str(exc).splitlines()[0] if str(exc) else ""
+            text = text if len(text) <= 160 else text[:157] + "..."
+            raise AutoVoyageError(f"robust tuning lost its workers ({type(exc).__name__}: "
+                                  f"{text}); the tuning needs them for every iteration: run "
+                                  "it again") from None  # fmt: skip
         finally:
             client.cancel(futures)
         return [y for part in parts for y in part]

@@ -65,3 +65,32 @@ def test_an_unknown_law_is_refused_before_any_worker_is_asked(write_sweep):
     spec = load_sweep(write_sweep(""))
     with pytest.raises(InputError, match=r"`law` must be .* got 'lqr'"):
         tune_over_sweep(spec, law="lqr", client=object())  # never touched
+
+
+def test_lost_workers_are_one_autovoyage_error_line():
+    """A cluster that loses its workers mid-tuning is one line, not a distributed traceback."""
+    import types
+
+    from distributed import KilledWorker
+
+    from autovoyage.errors import AutoVoyageError
+
+    class LostCluster:  # the few Client methods client_map uses
+        def scheduler_info(self):
+            return {"workers": {"a": {}, "b": {}}}
+
+        def map(self, func, *args, pure=True):
+            return ["f1", "f2"]
+
+        def gather(self, futures):
+            raise KilledWorker("run-abc", types.SimpleNamespace(address="tcp://10.0.0.5:4242"), 3)
+
+        def cancel(self, futures):
+            self.cancelled = futures
+
+    cluster = LostCluster()
+    with pytest.raises(AutoVoyageError) as info:
+        client_map(cluster)(abs, [1, 2, 3])
+    assert str(info.value).startswith("robust tuning lost its workers (KilledWorker: ")
+    assert "\n" not in str(info.value) and len(str(info.value)) < 300
+    assert cluster.cancelled == ["f1", "f2"]
