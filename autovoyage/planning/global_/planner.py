@@ -17,6 +17,7 @@ from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.planning.global_.geo import LocalProjection
 from autovoyage.planning.global_.maps import Map
 from autovoyage.planning.global_.visibility import (
+    FINE_QUAD_SEGS,
     FreeSpace,
     build_free_space,
     shortest_visible_path,
@@ -172,6 +173,7 @@ class GlobalPlanner:
                 world, self.clearance, prune, build, disk=cache == "disk"
             )
         self._adjacency = self.roadmap.adjacency()
+        self._fine_free_space: FreeSpace | None = None  # the last resort's F, on first use
         self.build_time_s = time.perf_counter() - t0
 
     def check_endpoints(self, p0: FloatArray, pt: FloatArray) -> None:
@@ -286,37 +288,48 @@ class GlobalPlanner:
                 break
             banned.add((ids[bad], ids[bad + 1]))  # drop the violating edge, search again
         reduced = reduce_waypoints(remove_collinear(path, self.checker), self.checker)
-        best = self._taut(nodes, adjacency, start, goal, banned, reduced)
         if self.refine:
             # The roadmap fixed a route of length L; the visibility search among the inflated
             # land corners inside the ellipse of L finds the shortest, in any homotopy class.
             # It replaces the roadmap's route only when REFINE_GAIN shorter: its octagon
             # corners come in close pairs, which a vessel sails worse than the roadmap's
             # fewer, spread-out turns; close pairs are merged for half the gain at most.
+            # Only where it finds nothing shorter is the roadmap's route pulled taut (the
+            # any-angle search and the corner pulling cost 4-5 times the refinement on a
+            # coastline: thousands of legs checked one by one).
             refined = shortest_visible_path(
-                self.free_space, p0, pt, bound=path_length(best) * (1 - REFINE_GAIN),
-                exact=self.checker.legs_ok, near=best,
+                self.free_space, p0, pt, bound=path_length(reduced) * (1 - REFINE_GAIN),
+                exact=self.checker.legs_ok, near=reduced,
             )
             if refined is not None:
-                gain = path_length(best) - path_length(refined)
+                gain = path_length(reduced) - path_length(refined)
                 refined = merge_close_turns(
                     reduce_waypoints(refined, self.checker), self.checker,
                     distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=0.5 * gain,
                 )  # fmt: skip
                 if self.checker.first_violation(refined) is None:
-                    best = refined
+                    return self._route(path, reduced, refined, t0)
+        best = self._taut(nodes, adjacency, start, goal, banned, reduced)
         return self._route(path, reduced, best, t0)
 
     def _without_roadmap(self, p0: FloatArray, pt: FloatArray, t0: float, message: str) -> Route:
         """Where the roadmap finds no route, search the visibility graph alone; else raise.
 
-        The roadmap misses passages whose Voronoi ridges are pruned or where p0 or pt sees
-        none of its nodes; the visibility search has no such gaps (it misses only passages
-        narrower than F's octagons leave, less than 2 r wide).
+        The roadmap misses passages whose Voronoi ridges are pruned (generators a clearance
+        apart along an outline put ridge vertices up to c / 8 nearer the outline than to
+        the generators) or where p0 or pt sees none of its nodes; the visibility search has
+        no such gaps, but F's octagons close passages narrower than 2 r = 2.16 c. So last,
+        F is built again with corners of :data:`FINE_QUAD_SEGS` segments per quarter turn
+        (2 r = 2.0006 c), once per planner: a passage between 2c and 2r wide is found there
+        (issue 15: a route 8.008 m wide at c = 4 m between a corner and the boundary).
         """
-        if self.refine:
-            found = shortest_visible_path(self.free_space, p0, pt, bound=np.inf,
-                                          exact=self.checker.legs_ok)  # fmt: skip
+        # the fine F also without the refinement: it answers whether a route exists at all
+        for fine in (False, True) if self.refine else (True,):
+            if fine and self._fine_free_space is None:
+                self._fine_free_space = build_free_space(self.world, self.clearance,
+                                                         quad_segs=FINE_QUAD_SEGS)  # fmt: skip
+            free = self._fine_free_space if fine else self.free_space
+            found = shortest_visible_path(free, p0, pt, bound=np.inf, exact=self.checker.legs_ok)
             if found is not None:
                 found = reduce_waypoints(found, self.checker)
                 if self.checker.first_violation(found) is None:

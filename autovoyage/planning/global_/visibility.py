@@ -33,10 +33,13 @@ from shapely.geometry import Polygon
 from autovoyage.planning.global_.maps import Map
 from autovoyage.types import FloatArray
 
-__all__ = ["FreeSpace", "build_free_space", "shortest_visible_path"]
+__all__ = ["FINE_QUAD_SEGS", "FreeSpace", "build_free_space", "shortest_visible_path"]
 
 QUAD_SEGS = 2  # octagon corners: 8 vertices per full turn
 GROWTH = 1.0 / np.cos(np.pi / (4 * QUAD_SEGS)) * (1 + 1e-9)  # r / c: chords reach c exactly
+# The search's last resort where F closes a passage between 2c and 2r wide: corners of 128
+# vertices per turn, r = 1.0003 c (built only when the roadmap and F both find nothing)
+FINE_QUAD_SEGS = 32
 MAX_CANDIDATES = 4000  # vertices one query may search; the nearest to the route are kept
 TURN_MIN = 1e-6  # rad: vertices that turn less are straight, not corners
 GRID_CELLS = 1000  # cells of the land grid along the map's longer side, at most
@@ -114,7 +117,7 @@ def _reflex(ring: shapely.LinearRing, region_left: bool) -> tuple[FloatArray, ..
     return xy[mask], prev[mask], nxt[mask]
 
 
-def build_free_space(world: Map, clearance: float) -> FreeSpace:
+def build_free_space(world: Map, clearance: float, *, quad_segs: int = QUAD_SEGS) -> FreeSpace:
     """Build F for ``world`` and clearance c (see the module docstring).
 
     Parameters
@@ -123,6 +126,10 @@ def build_free_space(world: Map, clearance: float) -> FreeSpace:
         Boundary (holes included) and obstacles.
     clearance : float
         c [m], >= 0.
+    quad_segs : int, optional
+        Segments per quarter turn of F's corners: r = c / cos(pi / (4 quad_segs)), so F
+        closes passages narrower than 2 r (2.16 c at the default 2, 2.0006 c at
+        :data:`FINE_QUAD_SEGS`), for 4 quad_segs reflex vertices per turn.
 
     Returns
     -------
@@ -132,12 +139,12 @@ def build_free_space(world: Map, clearance: float) -> FreeSpace:
     land = np.array(world.land(), dtype=object)
     outer = Polygon(world.boundary.exterior)
     water, grown = outer, land
-    r = clearance * GROWTH
+    r = clearance / np.cos(np.pi / (4 * quad_segs)) * (1 + 1e-9)  # chords reach c exactly
     for _ in range(3):
         if r <= 0:
             break
-        water = shapely.buffer(outer, -r, quad_segs=QUAD_SEGS)
-        grown = shapely.buffer(land, r, quad_segs=QUAD_SEGS)
+        water = shapely.buffer(outer, -r, quad_segs=quad_segs)
+        grown = shapely.buffer(land, r, quad_segs=quad_segs)
         # GEOS may take fillet steps wider than pi / (2 quad_segs) (up to ~56 deg measured):
         # measure how close each offset ring comes and grow r until it is at least c
         near = [shapely.distance(land, shapely.get_exterior_ring(grown))] if len(land) else []

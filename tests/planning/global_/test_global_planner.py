@@ -42,8 +42,15 @@ def maps_and_queries(draw):
 
 
 def _free_space(world, c):
-    grown = shapely.union_all([o.buffer(c) for o in world.obstacles])
-    return world.boundary.buffer(-c).difference(grown)
+    # corners of 256 segments per turn: the polygon's edges lie within 7.5e-5 c of the circle
+    grown = shapely.union_all([o.buffer(c, quad_segs=64) for o in world.obstacles])
+    return world.boundary.buffer(-c, quad_segs=64).difference(grown)
+
+
+def _connected(world, c, p0, pt):
+    free = _free_space(world, c)
+    parts = list(getattr(free, "geoms", [free]))
+    return any(part.covers(Point(p0)) and part.covers(Point(pt)) for part in parts)
 
 
 def _keeps_clearance(world, c, waypoints):
@@ -55,22 +62,64 @@ def _keeps_clearance(world, c, waypoints):
 
 @given(case=maps_and_queries())
 def test_route_keeps_clearance_and_exists_whenever_the_optimum_exists(case):
+    # A route exists where p0 and pt share a part of the free space at a clearance 1e-3
+    # larger (the reference's polygons and the planner's last resort, 2r = 2.0006 c, both fit
+    # in that slack); none exists where they share none at a clearance 1e-3 smaller. In
+    # between (a passage within 0.1 % of 2c wide) either answer is right.
     world, c, p0, pt = case
-    free = _free_space(world, c)
     margin = 1e-6
+    free = _free_space(world, c * (1 + 1e-3))
     assume(free.buffer(-margin).covers(Point(p0)) and free.buffer(-margin).covers(Point(pt)))
-    parts = list(getattr(free, "geoms", [free]))
-    same = any(part.covers(Point(p0)) and part.covers(Point(pt)) for part in parts)
-    if not same:  # no clearance-respecting path exists at all
+    if not _connected(world, c * (1 - 1e-3), p0, pt):  # no clearance-respecting path at all
         with pytest.raises(NoPathError, match="no path"):
             plan_route(world, p0, pt, clearance=c)
         return
-    route = plan_route(world, p0, pt, clearance=c)
+    if not _connected(world, c * (1 + 1e-3), p0, pt):
+        try:
+            route = plan_route(world, p0, pt, clearance=c)
+        except NoPathError:
+            return
+    else:
+        route = plan_route(world, p0, pt, clearance=c)
     np.testing.assert_allclose(route.waypoints[0], p0)
     np.testing.assert_allclose(route.waypoints[-1], pt)
     assert _keeps_clearance(world, c, route.waypoints)
     assert route.clearance >= c * (1 - 1e-9)
     assert route.length <= shapely.LineString(route.astar_path).length + 1e-9
+
+
+# The random profile's counterexample (issue 15): the only way to the goal passes between
+# obstacle 0's corner (68.47, 91.99) and the boundary y = 100, 8.008 m at c = 4 m, between 2c
+# and 2r = 8.66 m: the roadmap's ridge there is pruned (its vertices lie nearer the boundary
+# than the generators 4 m apart on it) and F's octagons close it.
+PASSAGE_CASE = (
+    [[[82.581466, 69.934288], [66.309456, 82.957598], [68.465936, 91.992118],
+      [74.423096, 91.476818]],
+     [[8.860068, 51.250365], [0.759245, 60.817297], [7.471054, 65.057227],
+      [15.648455, 70.148424], [23.136902, 70.58872], [19.330147, 64.19332]],
+     [[89.002414, 65.904862], [85.812792, 77.479603], [98.149923, 79.720079],
+      [98.970716, 79.071845], [100.285445, 70.450799]],
+     [[62.541617, 53.885723], [51.244809, 55.1089], [47.926989, 64.61699],
+      [66.320115, 71.0728]],
+     [[35.254934, 68.525527], [29.592871, 77.067765], [30.725954, 83.472794],
+      [40.055264, 81.495984], [46.49436, 76.661893]],
+     [[18.891229, 11.411564], [13.913485, 14.922048], [3.550945, 27.029472],
+      [12.137117, 32.623615], [14.551083, 31.086475]],
+     [[34.619063, 51.519803], [23.935379, 56.7709], [28.878181, 67.466385],
+      [33.406408, 66.900721], [41.888797, 51.806398]]],
+    (90.70077723577246, 16.06664183129141), (92.98153812492778, 95.36487284477315), 4.0,
+)  # fmt: skip
+
+
+def test_route_found_through_a_passage_between_2c_and_2r_wide():
+    rings, p0, pt, c = PASSAGE_CASE
+    world = Map(box(0, 0, SIZE, SIZE), tuple(shapely.Polygon(r) for r in rings))
+    gap = (SIZE - c) - (world.obstacles[0].bounds[3] + c)  # of the clearance-c free space
+    assert 0 < gap < 0.01  # the passage: 8.008 m wide, 2c = 8 m
+    assert _connected(world, c, p0, pt)
+    route = plan_route(world, p0, pt, clearance=c)
+    assert _keeps_clearance(world, c, route.waypoints)
+    assert route.waypoints[:, 1].max() > SIZE - c - gap  # it went through that passage
 
 
 def test_research_without_violating_edges_when_the_roadmap_is_not_pruned():
