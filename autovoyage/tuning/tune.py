@@ -284,7 +284,8 @@ def tune(
     ------
     InputError
         No scenarios, scenarios of different laws and no ``law``, an unknown law or method,
-        a ``horizon`` that is not positive or a ``maxiter`` below 1.
+        a ``horizon`` that is not positive or a ``maxiter`` below 1, a ``map_fn`` that is not
+        callable.
 
     Examples
     --------
@@ -322,6 +323,9 @@ def tune(
     def gains_of(theta: FloatArray) -> tuple:
         return unpack_gains(sym.theta_to_gains(np.asarray(theta, dtype=float), gains0, law))
 
+    if map_fn is not None and not callable(map_fn):
+        raise InputError(f"`map_fn` must be callable as map_fn(func, items), got "
+                         f"{type(map_fn).__name__}")  # fmt: skip
     mapper = map if map_fn is None else map_fn
 
     def run_all(theta: FloatArray, twin: bool = False) -> tuple[list[float], list]:

@@ -163,7 +163,8 @@ def test_scenarios_of_different_laws_need_a_law():
     [({"horizon": -1.0}, r"`horizon` must be a positive .* got -1.0"),
      ({"maxiter": 0}, r"`maxiter` must be an integer >= 1, got 0"),
      ({"horizon": 0.01}, r"`horizon` 0.01 s is shorter than two steps \(dt = 0.02 s\)"),
-     ({"method": "bfgs"}, r"`method` must be .* got 'bfgs'")],
+     ({"method": "bfgs"}, r"`method` must be .* got 'bfgs'"),
+     ({"map_fn": 3}, r"`map_fn` must be callable as map_fn\(func, items\), got int")],
 )  # fmt: skip
 def test_bad_options_name_the_argument(kw, match):
     with pytest.raises(InputError, match=match):
@@ -219,3 +220,25 @@ def test_cli_random_voyages_are_recorded_by_seed(tmp_path, monkeypatch):
     assert [s["name"] for s in info["scenarios"]] == ["east", "random_7", "random_8"]
     assert [s.get("random_voyage") for s in info["scenarios"]] == [
         None, {"seed": 7, "law": "backstepping"}, {"seed": 8, "law": "backstepping"}]  # fmt: skip
+
+
+def test_a_map_fn_sees_every_batch_and_does_not_change_the_result():
+    """tune(map_fn=...) runs every voyage and twin through the hook (here a recording map in
+    this process) and returns exactly what the builtin map gives."""
+    seen = []
+
+    def recording_map(func, items):
+        items = list(items)
+        seen.append((func.__name__, len(items)))
+        return [func(item) for item in items]
+
+    for method in ("nelder-mead", "gradient"):
+        seen.clear()
+        plain = tune(list(PAIR), method=method, horizon=HORIZON, maxiter=2)
+        hooked = tune(list(PAIR), method=method, horizon=HORIZON, maxiter=2, map_fn=recording_map)
+        assert hooked.cost_after == plain.cost_after and hooked.history == plain.history
+        assert hooked.backstepping == plain.backstepping
+        assert {name for name, _ in seen} == (
+            {"_voyage_job"} if method == "nelder-mead" else {"_voyage_job", "_twin_job"})
+        assert all(n == len(PAIR) for _, n in seen)  # one item per scenario per batch
+        assert len(seen) >= 1 + plain.evaluations
