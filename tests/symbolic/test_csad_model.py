@@ -142,3 +142,14 @@ def test_kinetic_energy_never_grows_without_thrust_or_current():
     energy = 0.5 * np.einsum("in,ij,jn->n", X[3:], M, X[3:])
     assert np.all(np.diff(energy) <= 1e-12 * energy[0])
     assert energy[-1] < 0.9 * energy[0]  # slowly: yaw carries most of it, weakly damped
+
+
+@given(a=st.floats(-1e3, 1e3, allow_nan=False))
+def test_wrap_angle_equals_atan2_of_sine_and_cosine(a):
+    w = float(csad.wrap_angle(ca.DM(a)))
+    assert -np.pi < w <= np.pi
+    ref = np.arctan2(np.sin(a), np.cos(a))
+    # the same angle (mod 2 pi) to rounding of a; at the ends of the range the two may pick
+    # -pi and pi, which are the same angle
+    diff = abs(np.angle(np.exp(1j * (w - ref))))
+    assert diff <= 4e-16 * (1 + abs(a)) * 8
