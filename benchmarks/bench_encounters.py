@@ -13,8 +13,9 @@ the path's joints) with each target met or missed; the table, summary and polar 
 ``--out``.
 
 Run: ``.venv/bin/python benchmarks/bench_encounters.py [--out out/bench_encounters]
-[--every N] [--seeds N] [--workers N]`` (the same as ``autovoyage encounters``; about
-15 min on 2 cores for all 529).
+[--every N] [--seeds N] [--workers N]`` (the same as ``autovoyage encounters``; all 529
+took 565 s on 2 otherwise idle cores at 2d99a30, and 2022 s at 786aca8 on the same 2 cores
+shared with other jobs, load 6-13).
 """
 
 from __future__ import annotations

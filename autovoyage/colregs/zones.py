@@ -25,7 +25,13 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
 - **crossing, stand-on**, once it must act (rule 17(b), 17(c)): its track ahead to ``far``
   (no crossing ahead of it) and the own ship's port side ahead of it (no turn to port for a
   vessel on the port side): what is left is to hold back, a speed change (rule 8(b)), or a
-  turn to starboard.
+  turn to starboard;
+- **in its way already** (rules 2(b), 17(b)), any situation but overtaken: when a vessel
+  would bring its outline within the safety distance of an own ship that stays where it is
+  within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), its rule zones are left out and an
+  escape lane, a band across its track from the own ship out to the side of the track the
+  own ship is on, is cut out of its zones: holding there would let it run the own ship
+  down, so the landscape's way leads sideways out of its path.
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
