@@ -123,9 +123,12 @@ def large(before: str | None) -> None:
         rows.insert(0, ("before (parent commit)", before, ""))
     print(f"\n10,000 polygons ({LARGE}), clearance 10 m: GlobalPlanner construction")
     for label, tree, kw in rows:
-        env = dict(os.environ, PYTHONPATH=tree)
-        argv = [sys.executable, "-c", code.format(bench=bench, kw=kw)]
-        run = subprocess.run(argv, env=env, cwd=tree, capture_output=True, text=True, check=True)
+        # each in an empty cache: a checkout that caches by default builds all the same
+        with tempfile.TemporaryDirectory() as empty:
+            env = dict(os.environ, PYTHONPATH=tree, AUTOVOYAGE_CACHE=empty)
+            argv = [sys.executable, "-c", code.format(bench=bench, kw=kw)]
+            run = subprocess.run(argv, env=env, cwd=tree, capture_output=True, text=True,
+                                 check=True)  # fmt: skip
         out = run.stdout.split()
         print(f"  {label:<24} {float(out[0]):7.1f} s, {out[1]} roadmap nodes (target <= 10 s)")
 

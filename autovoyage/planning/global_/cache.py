@@ -24,7 +24,7 @@ from autovoyage.planning.global_.voronoi import Roadmap
 
 __all__ = ["FORMAT", "cached_roadmap", "roadmap_key"]
 
-FORMAT = "roadmap-v4"  # bump when the roadmap or the free space is built differently
+FORMAT = "roadmap-v5"  # bump when the roadmap or the free space is built differently
 MEMORY_ENTRIES = 8  # maps kept in memory, least recently used dropped first
 _MEMORY: OrderedDict[str, tuple[Roadmap, FreeSpace]] = OrderedDict()
 

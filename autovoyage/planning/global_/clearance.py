@@ -142,6 +142,28 @@ class ClearanceChecker:
         d = shapely.distance(pt, self._obstacles[near])
         return not np.any(d < self.clearance * (1 - 1e-12))
 
+    def points_in_water(self, points: FloatArray) -> np.ndarray:
+        """Return which points lie inside the boundary and outside every land polygon.
+
+        Parameters
+        ----------
+        points : array_like, shape (K, 2)
+            Points [m, NED].
+
+        Returns
+        -------
+        ndarray of bool, shape (K,)
+            True where covered by the boundary (holes excluded) and touching no obstacle;
+            no clearance is asked.
+        """
+        pts = shapely.points(np.atleast_2d(np.asarray(points, dtype=float)))
+        ok = shapely.covers(self.world.boundary, pts)
+        if self._tree is not None and np.any(ok):
+            idx = np.flatnonzero(ok)
+            hits = self._tree.query(pts[idx], predicate="intersects")
+            ok[idx[hits[0]]] = False
+        return ok
+
     def min_distance(self, waypoints: FloatArray) -> float:
         """Return the smallest distance from any leg of the route to any obstacle.
 

@@ -163,7 +163,7 @@ class GlobalPlanner:
         self.checker = ClearanceChecker(world, self.clearance)
 
         def build() -> tuple[Roadmap, FreeSpace]:
-            return (build_roadmap(world, self.clearance, prune=prune),
+            return (build_roadmap(world, self.clearance, prune=prune, checker=self.checker),
                     build_free_space(world, self.clearance))  # fmt: skip
 
         if cache is None:

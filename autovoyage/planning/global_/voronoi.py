@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.spatial import Voronoi
+from scipy.spatial import Delaunay
 
 from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.planning.global_.maps import Map
@@ -66,9 +66,54 @@ def _generators(world: Map, spacing: float) -> FloatArray:
     return np.unique(np.round(pts, 9), axis=0)
 
 
+def _voronoi(gens: FloatArray) -> tuple[FloatArray, np.ndarray, np.ndarray]:
+    """The finite Voronoi diagram of ``gens`` as the dual of their Delaunay triangulation.
+
+    Voronoi vertices are the triangles' circumcentres, and a finite ridge joins the centres
+    of two triangles that share an edge: the diagram of scipy's ``Voronoi`` (both are qhull)
+    without its ridge tables, 2.5-4 times faster on 10^5 generators. Co-circular generators
+    (a densified square's) give two triangles with one centre: a ridge of zero length.
+
+    Returns
+    -------
+    vertices : ndarray, shape (T, 2)
+        One per triangle [m]; inf for a flat one.
+    ridges : ndarray of int, shape (E, 2)
+        Vertex index pairs, each finite ridge once.
+    sites : ndarray of int, shape (E,)
+        One of the two generators each ridge is equidistant from (the shared edge's).
+    """
+    tri = Delaunay(gens)
+    a, b, c = (gens[tri.simplices[:, k]] for k in range(3))
+    # circumcentre relative to a, u = b - a, v = c - a, d = 2 (u x v)
+    u, v = b - a, c - a
+    d = 2.0 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    uu, vv = np.sum(u * u, axis=1), np.sum(v * v, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cx = (v[:, 1] * uu - u[:, 1] * vv) / d
+        cy = (u[:, 0] * vv - v[:, 0] * uu) / d
+    centres = a + np.stack([cx, cy], axis=1)
+    centres[~np.isfinite(centres).all(axis=1)] = np.inf
+    t = np.repeat(np.arange(len(tri.simplices)), 3)
+    nb = tri.neighbors.ravel()
+    keep = nb > t  # each shared edge once; -1: a hull edge, whose ridge is unbounded
+    j = np.tile(np.arange(3), len(tri.simplices))  # neighbour j lies opposite vertex j
+    sites = tri.simplices[t[keep], (j[keep] + 1) % 3]
+    return centres, np.stack([t[keep], nb[keep]], axis=1), sites
+
+
+def _point_segment_distance(p: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """Distances [m] from points ``p[k]`` to segments ``a[k] -> b[k]``, shape (K,)."""
+    ab, ap = b - a, p - a
+    den = np.maximum(np.sum(ab * ab, axis=1), 1e-300)
+    t = np.clip(np.sum(ap * ab, axis=1) / den, 0.0, 1.0)
+    return np.linalg.norm(ap - t[:, None] * ab, axis=1)
+
+
 def build_roadmap(
-    world: Map, clearance: float, *, spacing: float | None = None, prune: bool = True
-) -> Roadmap:
+    world: Map, clearance: float, *, spacing: float | None = None, prune: bool = True,
+    checker: ClearanceChecker | None = None,
+) -> Roadmap:  # fmt: skip
     """Build the Voronoi roadmap of ``world`` for a vessel that needs ``clearance``.
 
     Parameters
@@ -84,6 +129,9 @@ def build_roadmap(
         Remove ridges that violate the clearance (True), or only those that leave the
         boundary or cross an obstacle (False, the thesis' roadmap, which then relies on the
         clearance check and re-search).
+    checker : ClearanceChecker, optional
+        The map's checker at the pruning clearance (``clearance``, or 0 without pruning),
+        when the caller has one; else one is built.
 
     Returns
     -------
@@ -95,12 +143,28 @@ def build_roadmap(
     if spacing is None:
         spacing = min(max(clearance, 1e-3 * size), 0.02 * size)
     gens = _generators(world, spacing)
-    vor = Voronoi(gens)
-    ridges = np.array([r for r in vor.ridge_vertices if -1 not in r], dtype=int).reshape(-1, 2)
-    verts = vor.vertices
+    verts, ridges, sites = _voronoi(gens)
     segments = verts[ridges]
-    checker = ClearanceChecker(world, clearance if prune else 0.0)
-    ok = checker.legs_ok(segments[:, 0], segments[:, 1])
+    c_prune = clearance if prune else 0.0
+    if checker is None or checker.world is not world or checker.clearance != c_prune:
+        checker = ClearanceChecker(world, c_prune)
+    ok = np.isfinite(segments).all(axis=(1, 2))  # a flat triangle's centre is at infinity
+    exact = ok.copy()
+    if c_prune > 0:
+        # Most ridges are decided by their distance m to their own generators, without the
+        # outlines: every point of a ridge has those two as its nearest generators, and the
+        # generators lie on the outlines at most `spacing` s apart, so a ridge's distance
+        # to the outlines lies in [sqrt(m^2 - s^2 / 4), m]. Below c it violates the
+        # clearance; above it, it keeps it where its start lies in the water.
+        m = np.full(len(ridges), np.inf)
+        m[ok] = _point_segment_distance(gens[sites[ok]], segments[ok, 0], segments[ok, 1])
+        low = np.sqrt(np.maximum(m**2 - 0.25 * spacing**2, 0.0))
+        ok &= ~(m < c_prune * (1 - 1e-6))  # margin for the generators' rounding to 1e-9 m
+        far = ok & (low > c_prune * (1 + 1e-6))
+        exact = ok & ~far
+        if np.any(far):
+            ok[far] = checker.points_in_water(segments[far, 0])
+    ok[exact] = checker.legs_ok(segments[exact, 0], segments[exact, 1])
     kept = ridges[ok]
     used, inverse = np.unique(kept.ravel(), return_inverse=True)
     return Roadmap(verts[used], inverse.reshape(-1, 2), segments)
