@@ -70,7 +70,7 @@ def test_encounter_sweep_on_a_cluster_measures_what_the_encounters_command_does(
     out = tmp_path / "out"
     outcome = run_sweep(spec, out, client=client, size=1, progress=False)
     rows = outcome.rows
-    assert [r["status"] for r in rows] == ["ok"] * 3
+    assert [r["status"] for r in rows] == ["ok"] * 3, [r.get("error") for r in rows]
     cases = sweep_encounters()[::125]
     expected, reference = run_encounters(cases, workers=1)
     for row, o in zip(rows, expected, strict=True):

@@ -54,7 +54,7 @@ def test_tracking_sweep_on_a_cluster_reports_what_simulate_tracking_gives(tmp_pa
     out = tmp_path / "out"
     outcome = run_sweep(spec, out, client=client, size=1, progress=False)
     rows = outcome.rows
-    assert [r["status"] for r in rows] == ["ok"] * 4
+    assert [r["status"] for r in rows] == ["ok"] * 4, [r.get("error") for r in rows]
     assert [r["tracking.law"] for r in rows] == ["backstepping"] * 2 + ["pid"] * 2
     path = generate_path(np.array([[0.0, 0.0], [6.0, 1.0], [10.0, 5.0]]), heading=0.2)
     for row, run in zip(rows, spec.runs, strict=True):
