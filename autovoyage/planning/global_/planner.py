@@ -6,6 +6,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from shapely.geometry import Point, Polygon
 
 from autovoyage.errors import InputError, NoPathError
@@ -20,6 +21,7 @@ from autovoyage.planning.global_.visibility import (
     FINE_QUAD_SEGS,
     FreeSpace,
     build_free_space,
+    free_parts,
     shortest_visible_path,
 )
 from autovoyage.planning.global_.voronoi import Roadmap, build_roadmap
@@ -174,6 +176,7 @@ class GlobalPlanner:
             )
         self._adjacency = self.roadmap.adjacency()
         self._fine_free_space: FreeSpace | None = None  # the last resort's F, on first use
+        self._fine_parts: list | None = None  # and its connected parts
         self.build_time_s = time.perf_counter() - t0
 
     def check_endpoints(self, p0: FloatArray, pt: FloatArray) -> None:
@@ -325,6 +328,8 @@ class GlobalPlanner:
         """
         # the fine F also without the refinement: it answers whether a route exists at all
         for fine in (False, True) if self.refine else (True,):
+            if fine and not self._share_fine_part(p0, pt):
+                break  # no part of the fine F holds both: searching one would find nothing
             if fine and self._fine_free_space is None:
                 self._fine_free_space = build_free_space(self.world, self.clearance,
                                                          quad_segs=FINE_QUAD_SEGS)  # fmt: skip
@@ -335,6 +340,21 @@ class GlobalPlanner:
                 if self.checker.first_violation(found) is None:
                     return self._route(found, found, found, t0)
         raise NoPathError(message)
+
+    def _share_fine_part(self, p0: FloatArray, pt: FloatArray) -> bool:
+        """Whether p0 and pt lie in (or within r - c of) one connected part of the fine F."""
+        if self.clearance <= 0:
+            return True  # F is the water itself: the searches above decided
+        if self._fine_parts is None:
+            self._fine_parts = free_parts(self.world, self.clearance, quad_segs=FINE_QUAD_SEGS)
+        if not self._fine_parts:
+            return False
+        # p0 and pt keep the clearance but may lie between F's arcs and the clearance circles
+        slack = self.clearance * (1 / np.cos(np.pi / (4 * FINE_QUAD_SEGS)) - 1) * 1.01 + 1e-9
+        parts = np.array(self._fine_parts, dtype=object)
+        near0 = shapely.dwithin(parts, Point(p0), slack)
+        neart = shapely.dwithin(parts, Point(pt), slack)
+        return bool(np.any(near0 & neart))
 
     def _taut(self, nodes, adjacency, start, goal, banned, reduced) -> FloatArray:  # noqa: ANN001
         """The roadmap's route pulled taut (the planner before the visibility refinement)."""

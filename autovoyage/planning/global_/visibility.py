@@ -33,7 +33,7 @@ from shapely.geometry import Polygon
 from autovoyage.planning.global_.maps import Map
 from autovoyage.types import FloatArray
 
-__all__ = ["FINE_QUAD_SEGS", "FreeSpace", "build_free_space", "shortest_visible_path"]
+__all__ = ["FINE_QUAD_SEGS", "FreeSpace", "build_free_space", "free_parts", "shortest_visible_path"]
 
 QUAD_SEGS = 2  # octagon corners: 8 vertices per full turn
 GROWTH = 1.0 / np.cos(np.pi / (4 * QUAD_SEGS)) * (1 + 1e-9)  # r / c: chords reach c exactly
@@ -187,6 +187,35 @@ def build_free_space(world: Map, clearance: float, *, quad_segs: int = QUAD_SEGS
         keep[inside] = False
     grid, origin, cell = _land_grid(world, clearance)
     return FreeSpace(V[keep], B[keep], A[keep], grid, origin, cell)
+
+
+def free_parts(world: Map, clearance: float, *, quad_segs: int = FINE_QUAD_SEGS) -> list:
+    """Return the connected parts of F (grown as :func:`build_free_space` grows it) as polygons.
+
+    F's union costs seconds on 10^4 polygons, so it is built only to answer whether two
+    points share a part before a search that would otherwise visit a whole part of F.
+
+    Parameters
+    ----------
+    world : Map
+        Boundary (holes included) and obstacles.
+    clearance : float
+        c [m], > 0.
+    quad_segs : int, optional
+        Segments per quarter turn of the corners.
+
+    Returns
+    -------
+    list of shapely.Polygon
+        The parts [m, NED]; empty where F is.
+    """
+    r = clearance / np.cos(np.pi / (4 * quad_segs)) * (1 + 1e-9)
+    water = shapely.buffer(Polygon(world.boundary.exterior), -r, quad_segs=quad_segs)
+    land = world.land()
+    if land:
+        grown = shapely.buffer(np.array(land, dtype=object), r, quad_segs=quad_segs)
+        water = water.difference(shapely.union_all(grown))
+    return [g for g in getattr(water, "geoms", [water]) if not g.is_empty]
 
 
 def _land_grid(world: Map, clearance: float) -> tuple[np.ndarray, FloatArray, float]:
