@@ -111,6 +111,10 @@ def test_froude_scaled_oslofjord_transit_reaches_its_goal_with_the_hull_clear_of
     scn = load_scenario(SCENARIOS / "oslofjord_transit.toml")
     result = simulate_voyage(scn, progress=False)
     assert result.reached, result.reason
+    import shapely
+
+    route = shapely.LineString(result.route)
+    assert all(route.intersects(shapely.Polygon(o)) for o in scn.local_obstacles)  # in the way
     d_static, _ = outline_distances(result, every=10)
     assert d_static > 0.0  # the hull outline never touches land or the unknown obstacles
     assert np.sum(np.linalg.norm(np.diff(result.eta[:2], axis=1), axis=0)) * 90 >= 20e3
