@@ -95,6 +95,7 @@ extern "C" {
 #define casadi_f18 CASADI_PREFIX(f18)
 #define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
 #define casadi_f2_decref CASADI_PREFIX(f2_decref)
 #define casadi_f2_incref CASADI_PREFIX(f2_incref)
 #define casadi_f3 CASADI_PREFIX(f3)
@@ -1518,14 +1519,19 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10*a17);
   a00=(a00+a10);
   if (res[0]!=0) res[0][11]=a00;
-  a10=1.0000000000000001e-09;
+  a10=5.0000000000000000e-01;
+  a10=(a06<a10);
+  a17=3.;
+  a17=(a10?a17:0);
+  a10=(!a10);
+  a25=1.0000000000000001e-09;
   a13=(a06*a13);
   a13=(a13-a18);
   a13=(a06*a13);
   a06=(a06*a22);
   a22=(a22*a06);
   a13=(a13-a22);
-  a10=(a10<a13);
+  a25=(a25<a13);
   a13=0.;
   a22=1000.;
   a06=casadi_fabs(a27);
@@ -1534,38 +1540,38 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a18=casadi_fabs(a41);
   a06=casadi_fmax(a06,a18);
   a18=1.0000000000000000e-300;
-  a17=casadi_fmax(a06,a18);
-  a27=(a27/a17);
-  a25=casadi_sq(a27);
-  a39=(a39/a17);
-  a09=casadi_sq(a39);
-  a25=(a25+a09);
-  a41=(a41/a17);
-  a17=casadi_sq(a41);
-  a25=(a25+a17);
-  a25=sqrt(a25);
-  a17=(a06*a25);
-  a09=1.0000000000000000e+20;
-  a17=casadi_fmin(a17,a09);
-  a22=(a22-a17);
+  a09=casadi_fmax(a06,a18);
+  a27=(a27/a09);
+  a24=casadi_sq(a27);
+  a39=(a39/a09);
+  a08=casadi_sq(a39);
+  a24=(a24+a08);
+  a41=(a41/a09);
+  a09=casadi_sq(a41);
+  a24=(a24+a09);
+  a24=sqrt(a24);
+  a09=(a06*a24);
+  a08=1.0000000000000000e+20;
+  a09=casadi_fmin(a09,a08);
+  a22=(a22-a09);
   a06=(a13<a06);
-  a17=-2.2000000000000002e+00;
-  a19=(a17*a19);
-  a25=casadi_fmax(a25,a18);
-  a27=(a27/a25);
+  a09=-2.2000000000000002e+00;
+  a19=(a09*a19);
+  a24=casadi_fmax(a24,a18);
+  a27=(a27/a24);
   a19=(a19*a27);
-  a38=(a17*a38);
-  a39=(a39/a25);
+  a38=(a09*a38);
+  a39=(a39/a24);
   a38=(a38*a39);
   a19=(a19+a38);
-  a17=(a17*a12);
-  a41=(a41/a25);
-  a17=(a17*a41);
-  a19=(a19+a17);
+  a09=(a09*a12);
+  a41=(a41/a24);
+  a09=(a09*a41);
+  a19=(a19+a09);
   a06=(a06?a19:0);
   a22=(a22+a06);
   a13=(a13<=a22);
-  a10=(a10&&a13);
+  a25=(a25&&a13);
   a03=casadi_sq(a03);
   a02=casadi_sq(a02);
   a03=(a03+a02);
@@ -1601,8 +1607,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a36=(a36?a03:0);
   a37=(a37?a36:0);
   a00=(a00+a37);
-  a10=(a10?a00:0);
-  if (res[1]!=0) res[1][0]=a10;
+  a25=(a25?a00:0);
+  a10=(a10?a25:0);
+  a17=(a17+a10);
+  if (res[1]!=0) res[1][0]=a17;
   return 0;
 }
 
@@ -6264,6 +6272,56 @@ void casadi_f16_decref(void) {
   casadi_f17_decref();
 }
 
+/* allocation_none_in_service:(i0[3],i1[12],i2[6],i3[12],i4[12])->(o0[14]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_int i;
+  casadi_real *rr, *w0=w+0, w1, w2, *w3=w+12, *w4=w+15, w5, w6;
+  const casadi_real *cs;
+  /* #0: @0 = zeros(12x1) */
+  casadi_clear(w0, 12);
+  /* #1: output[0][0] = @0 */
+  casadi_copy(w0, 12, res[0]);
+  /* #2: @1 = 0 */
+  w1 = 0.;
+  /* #3: @2 = 1e+20 */
+  w2 = 1.0000000000000000e+20;
+  /* #4: @3 = input[0][0] */
+  casadi_copy(arg[0], 3, w3);
+  /* #5: @4 = [1.5, 1.5, 1.7466] */
+  casadi_copy(casadi_c2, 3, w4);
+  /* #6: @3 = (@3/@4) */
+  for (i=0, rr=w3, cs=w4; i<3; ++i) (*rr++) /= (*cs++);
+  /* #7: @4 = fabs(@3) */
+  for (i=0, rr=w4, cs=w3; i<3; ++i) *rr++ = casadi_fabs( *cs++ );
+  /* #8: @5 = max(@4) */
+  w5 = casadi_mmax(w4, 3, 1);
+  /* #9: @6 = 1e-300 */
+  w6 = 1.0000000000000000e-300;
+  /* #10: @6 = fmax(@6,@5) */
+  w6  = casadi_fmax(w6,w5);
+  /* #11: @3 = (@3/@6) */
+  for (i=0, rr=w3; i<3; ++i) (*rr++) /= w6;
+  /* #12: @6 = ||@3||_F */
+  w6 = casadi_norm_2(3, w3);
+  /* #13: @5 = (@5*@6) */
+  w5 *= w6;
+  /* #14: @2 = fmin(@2,@5) */
+  w2  = casadi_fmin(w2,w5);
+  /* #15: @1 = (@1<@2) */
+  w1  = (w1<w2);
+  /* #16: @2 = 1 */
+  w2 = 1.;
+  /* #17: @1 = (@1?@2:0) */
+  w1  = (w1?w2:0);
+  /* #18: output[0][1] = @1 */
+  if (res[0]) res[0][12] = w1;
+  /* #19: @1 = 1 */
+  w1 = 1.;
+  /* #20: output[0][2] = @1 */
+  if (res[0]) res[0][13] = w1;
+  return 0;
+}
+
 /* allocation_select_case:(i0,i1[3],i2[12],i3[6],i4[12],i5[12])->(o0[14]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   switch (arg[0] ? casadi_to_int(*arg[0]) : 0) {
@@ -6273,8 +6331,11 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
     case 1:
     if (casadi_f16(arg+1, res, iw, w, 0)) return 1;
     break;
-    default:
+    case 2:
     if (casadi_f18(arg+1, res, iw, w, 0)) return 1;
+    break;
+    default:
+    if (casadi_f19(arg+1, res, iw, w, 0)) return 1;
     break;
   }
   return 0;
@@ -6329,7 +6390,7 @@ void casadi_f2_decref(void) {
 }
 
 /* allocation_finish:(out[14],alpha_prev[6],in_service[6],dt)->(thrust[6],alpha[6],tau_produced[3],f_applied[12],sigma,tier,rate_limited,f[12]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
@@ -6880,7 +6941,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   res1[5]=(&w10);
   res1[6]=(&w11);
   res1[7]=0;
-  if (casadi_f19(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f20(arg1, res1, iw, w, 0)) return 1;
   /* #8: output[0][0] = @7 */
   casadi_copy(w07, 6, res[0]);
   /* #9: output[1][0] = @8 */

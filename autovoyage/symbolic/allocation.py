@@ -96,19 +96,23 @@ def _closed_form_kkt(qp, w, tau_s, d, size, f_prev_s, W):  # noqa: ANN001, ANN20
 # facet, one longer than (1 + _BAND) r / cos(pi / m) (the circumradius) misses one; only the
 # thin band between needs the facet test (atan2, sin, cos per thruster), and it runs lazily.
 _BAND = 1e-9
-CASE_QP, CASE_BAND, CASE_CLOSED = 0, 1, 2  # tier 0's verdict: the QP, the facet test, closed form
+# tier 0's verdict: the QP, the facet test, the closed form; or no thruster in service (then
+# the QP's answer is known, f = 0, and DAQP is not called: with every force fixed at zero its
+# set-up fails in the generated code)
+CASE_QP, CASE_BAND, CASE_CLOSED, CASE_NONE = 0, 1, 2, 3
 
 
-def _tier0_case(qp, w, f_cf, kkt):  # noqa: ANN001, ANN202
+def _tier0_case(qp, w, f_cf, kkt, in_service):  # noqa: ANN001, ANN202
     """CASE_CLOSED where the closed form is optimal by the cheap test, CASE_BAND where the
-    facet test must decide, else CASE_QP."""
+    facet test must decide, CASE_NONE without a thruster in service, else CASE_QP."""
     n, m, r = qp.n_thrusters, qp.n_poly, w.polygon_radius
     F = ca.reshape(f_cf, 2, n)
     sq = ca.mmax(ca.sum1(F * F))
     inner = (r * (1 - _BAND)) ** 2
     outer = (r * (1 + _BAND) / np.cos(np.pi / m)) ** 2
-    return ca.if_else(kkt, ca.if_else(sq <= inner, CASE_CLOSED,
+    case = ca.if_else(kkt, ca.if_else(sq <= inner, CASE_CLOSED,
                                       ca.if_else(sq > outer, CASE_QP, CASE_BAND)), CASE_QP)
+    return ca.if_else(ca.sum1(in_service) < 0.5, CASE_NONE, case)
 
 
 def closed_form(
@@ -159,7 +163,8 @@ class AllocationParts:
         ``tau`` (3), ``f_prev`` (2n), ``in_service`` (n) -> ``f_cf`` (2n) the closed form in
         scaled units and ``case``: ``CASE_CLOSED`` where it is optimal (KKT, and every force
         shorter than the polygons' inradius), ``CASE_BAND`` where a force lies in the thin
-        band between in- and circumradius (the facet test decides), else ``CASE_QP``.
+        band between in- and circumradius (the facet test decides), ``CASE_NONE`` without a
+        thruster in service (f = 0, tier 1), else ``CASE_QP``.
     select : casadi.Function ``allocation_select`` (MX)
         ``case``, ``tau``, ``f_prev``, ``in_service``, ``centre`` (2n: DAQP's first window
         lies around these directions, the last answer or ``f_prev``), ``f_cf`` -> ``out``
@@ -211,7 +216,8 @@ def allocation_parts(
     W = ca.reshape(ca.repmat(in_service.T, 2, 1), 2 * n, 1)  # [s_1, s_1, s_2, s_2, ...]
     f_cf, kkt, _, _ = _closed_form_kkt(qp, w, tau_s, d, size, f_prev / f_max, W)
     tier0 = ca.Function("allocation_tier0", [tau, f_prev, in_service],
-                        [f_cf, _tier0_case(qp, w, f_cf, kkt)], ["tau", "f_prev", "in_service"],
+                        [f_cf, _tier0_case(qp, w, f_cf, kkt, in_service)],
+                        ["tau", "f_prev", "in_service"],
                         ["f_cf", "case"], {"cse": True})  # fmt: skip
 
     # Tiers 1-2 in MX, behind a conditional: they run only where tier 0 is not optimal.
@@ -225,7 +231,10 @@ def allocation_parts(
     band_pick = ca.Function.conditional("allocation_band_pick", [solve12], closed)
     band = ca.Function("allocation_band", [*args, x_cf], [band_pick(
         _inside(x_cf, qp.n_poly, n, w.polygon_radius, 0.0), *args, x_cf)])  # fmt: skip
-    cond = ca.Function.conditional("allocation_select_case", [solve12, band], closed)
+    _, size_mx = _direction(args[0] / ca.DM(qp.scale))
+    none = ca.Function("allocation_none_in_service", [*args, x_cf],
+                       [ca.vertcat(ca.DM.zeros(2 * n), _unmet(0.0, size_mx), 1.0)])  # fmt: skip
+    cond = ca.Function.conditional("allocation_select_case", [solve12, band, closed], none)
     select = ca.Function("allocation_select", [case, *args, x_cf], [cond(case, *args, x_cf)],
                          ["case", "tau", "f_prev", "in_service", "centre", "f_cf"],
                          ["out"])  # fmt: skip
