@@ -48,3 +48,16 @@ def test_band_case_is_reached_and_decided_by_the_facets():
     _, optimal = EXACT(direction * lo, f_prev, in_service)
     out = np.array(PARTS.select(case, direction * lo, f_prev, in_service, f_prev, f_cf)).ravel()
     assert (out[-1] == 0.0) == (float(optimal) == 1.0)
+
+
+@given(seed=st.integers(0, 2**32 - 1))
+def test_no_thruster_in_service_gives_no_force_in_the_generated_c(seed):
+    # DAQP is not called (its set-up fails in the generated code with every force fixed)
+    from autovoyage.codegen import load_generated
+
+    rng = np.random.default_rng(seed)
+    tau = rng.normal(size=3) * rng.choice([0.1, 1.0, 30.0])
+    f, sigma, tier = load_generated("allocation_qp")(tau, rng.normal(size=12), np.zeros(6))
+    assert np.all(f == 0.0) and float(sigma) == 1.0 and float(tier) == 1.0
+    f, sigma, _ = load_generated("allocation_qp")(np.zeros(3), np.zeros(12), np.zeros(6))
+    assert np.all(f == 0.0) and float(sigma) == 0.0  # nothing asked, nothing unmet
