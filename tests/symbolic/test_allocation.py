@@ -58,6 +58,6 @@ def test_no_thruster_in_service_gives_no_force_in_the_generated_c(seed):
     rng = np.random.default_rng(seed)
     tau = rng.normal(size=3) * rng.choice([0.1, 1.0, 30.0])
     f, sigma, tier = load_generated("allocation_qp")(tau, rng.normal(size=12), np.zeros(6))
-    assert np.all(f == 0.0) and float(sigma) == 1.0 and float(tier) == 1.0
+    assert np.all(f == 0.0) and sigma.item() == 1.0 and tier.item() == 1.0
     f, sigma, _ = load_generated("allocation_qp")(np.zeros(3), np.zeros(12), np.zeros(6))
-    assert np.all(f == 0.0) and float(sigma) == 0.0  # nothing asked, nothing unmet
+    assert np.all(f == 0.0) and sigma.item() == 0.0  # nothing asked, nothing unmet
