@@ -174,7 +174,7 @@ class GlobalPlanner:
             self.roadmap, self.free_space, self.cache_source = cached_roadmap(
                 world, self.clearance, prune, build, disk=cache == "disk"
             )
-        self._adjacency = self.roadmap.adjacency()
+        self._adjacency = self.roadmap.neighbours  # read only: queries add links aside
         self._fine_free_space: FreeSpace | None = None  # the last resort's F, on first use
         self._fine_parts: list | None = None  # and its connected parts
         self.build_time_s = time.perf_counter() - t0

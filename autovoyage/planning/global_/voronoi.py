@@ -9,6 +9,7 @@ passage wide enough for the vessel.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -38,6 +39,12 @@ class Roadmap:
     nodes: FloatArray
     edges: np.ndarray
     all_edges: FloatArray
+
+    @cached_property
+    def neighbours(self) -> list[list[tuple[int, float]]]:
+        """:meth:`adjacency`, built once per roadmap (shared by every planner of a cached
+        roadmap: 0.05-0.15 s on a coastline); read it, do not modify it."""
+        return self.adjacency()
 
     def adjacency(self) -> list[list[tuple[int, float]]]:
         """Return the neighbour lists with Euclidean edge lengths.
