@@ -146,10 +146,10 @@ def _scenario_doc(path: Path) -> dict:
     return doc
 
 
-# 100 examples per file kind: about 20 s on the CI profile (derandomised) on the shared 2-core
-# machine; most mutations are refused at load, about one in five runs a short voyage.
+# 80 examples per file kind: about 30 s on the CI profile (derandomised) on the shared, loaded
+# 2-core machine; most mutations are refused at load, about one in five runs a short voyage.
 FUZZ = settings(suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
-                deadline=None, max_examples=100)  # fmt: skip
+                deadline=None, max_examples=80)  # fmt: skip
 
 
 @FUZZ
