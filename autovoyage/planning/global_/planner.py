@@ -305,10 +305,14 @@ class GlobalPlanner:
                 exact=self.checker.legs_ok, near=reduced,
             )
             if refined is not None:
+                # merges may add half the gain, at most half of REFINE_GAIN of the route: the
+                # route stays within REFINE_GAIN / 2 of the shortest in F, which the taut
+                # roadmap route (not computed here) undercuts only by F's octagon excess
                 gain = path_length(reduced) - path_length(refined)
+                budget = min(0.5 * gain, 0.5 * REFINE_GAIN * path_length(refined))
                 refined = merge_close_turns(
                     reduce_waypoints(refined, self.checker), self.checker,
-                    distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=0.5 * gain,
+                    distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=budget,
                 )  # fmt: skip
                 if self.checker.first_violation(refined) is None:
                     return self._route(path, reduced, refined, t0)
