@@ -9112,7 +9112,6 @@ CASADI_SYMBOL_EXPORT casadi_int voyage_step_pid_run(casadi_int n, const casadi_r
   const casadi_int l_r = strides[8], l_c = strides[9];
   for (i = 4; i < 15; ++i) arg[i] = inputs[i];
   for (i = 1; i < 4; ++i) arg[i] = ps[i - 1];
-  voyage_step_pid_incref();
   for (k = 0; k < n; ++k) {
     casadi_real* next = x[k & 1];
     for (i = 0; i < 3; ++i) ps[0][i] = inputs[1][i * strides[0] + k * strides[1]];
@@ -9133,6 +9132,5 @@ CASADI_SYMBOL_EXPORT casadi_int voyage_step_pid_run(casadi_int n, const casadi_r
       break;
     }
   }
-  voyage_step_pid_decref();
   return done;
 }

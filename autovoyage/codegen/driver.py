@@ -110,7 +110,6 @@ CASADI_SYMBOL_EXPORT casadi_int {name}{RUN_SUFFIX}(casadi_int n, const casadi_re
   const casadi_int l_r = strides[{2 * PER_STEP_INPUTS}], l_c = strides[{2 * PER_STEP_INPUTS + 1}];
   for (i = {PER_STEP_INPUTS}; i < {f.n_in()}; ++i) arg[i] = inputs[i];
   for (i = 1; i < {PER_STEP_INPUTS}; ++i) arg[i] = ps[i - 1];
-  {name}_incref();
   for (k = 0; k < n; ++k) {{
     casadi_real* next = x[k & 1];
 {gather}
@@ -129,7 +128,6 @@ CASADI_SYMBOL_EXPORT casadi_int {name}{RUN_SUFFIX}(casadi_int n, const casadi_re
       break;
     }}
   }}
-  {name}_decref();
   return done;
 }}
 """

@@ -118,9 +118,14 @@ class GeneratedLoop:
             work = getattr(self._lib, name + "_work")
             n_in = getattr(self._lib, name + "_n_in")
             sparsity_in = getattr(self._lib, name + "_sparsity_in")
+            incref = getattr(self._lib, name + "_incref")
         except AttributeError as exc:
             raise CodegenError(f"`{name}` has no closed-loop driver; regenerate it") from exc
         c_int, c_ptr = ctypes.c_longlong, ctypes.c_void_p
+        # One reference for the life of the process: CasADi frees the memory of solvers with
+        # state (OSQP) when the count drops to 0 but keeps their ids for the next checkout,
+        # so an incref/decref around each run handed the next runner freed memory (SIGSEGV).
+        incref()
         run.restype = c_int
         run.argtypes = [c_int, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr, c_ptr]
         self._run = run

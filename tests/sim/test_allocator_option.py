@@ -56,3 +56,20 @@ def test_unknown_solver_is_refused_naming_the_key():
         scenario_from_dict(
             {"voyage": {"start": [0, 0], "goal": [10, 0]}, "thrusters": {"solver": "gurobi"}}
         )
+
+
+def test_voyages_one_after_another_with_osqp_share_the_library_safely():
+    # a crash, not an exception, so in a child process: the second runner of a step whose
+    # allocation holds OSQP's memory used to get memory freed at the end of the first run
+    import subprocess
+    import sys
+
+    code = ("from autovoyage.sim.scenario import scenario_from_dict\n"
+            "from autovoyage.sim.voyage import simulate_voyage\n"
+            "d = {'voyage': {'start': [0, 0], 'goal': [10, 0]}, 'planner': {'global': False},\n"
+            "     'thrusters': {'solver': 'osqp'}, 'simulation': {'duration': 1.0}}\n"
+            "print([float(simulate_voyage(scenario_from_dict(d)).t[-1]) for _ in range(3)])\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "[1.0, 1.0, 1.0]"
