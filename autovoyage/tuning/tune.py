@@ -181,14 +181,19 @@ _TWINS: dict[tuple[str, int, int], GeneratedFunction] = {}
 _TWIN_LOCK = threading.Lock()  # a twin's buffers are shared: one call at a time per process
 
 
+def _twin(law: str, steps: int, n_segments: int) -> GeneratedFunction:
+    """The twin of that shape, built (or taken from the cache) once per process."""
+    key = (law, steps, n_segments)
+    if key not in _TWINS:
+        _TWINS[key] = _surrogate(law, steps, n_segments)
+    return _TWINS[key]
+
+
 def _twin_call(law: str, steps: int, n_segments: int, theta: FloatArray,
                consts: tuple) -> tuple[float, FloatArray]:  # fmt: skip
-    """J and dJ/dtheta of the twin of that shape, built (or taken from the cache) once."""
+    """J and dJ/dtheta of the twin of that shape."""
     with _TWIN_LOCK:
-        key = (law, steps, n_segments)
-        if key not in _TWINS:
-            _TWINS[key] = _surrogate(law, steps, n_segments)
-        J, dJ = _TWINS[key](theta, *consts)
+        J, dJ = _twin(law, steps, n_segments)(theta, *consts)
     return float(J[0, 0]), dJ.ravel()
 
 
@@ -367,7 +372,8 @@ def tune(
             consts = (X0, C, s.speed, np.asarray(s.current, float), s.dt, gains0, weights)
             twins.append((steps, n_seg, consts))
             if map_fn is not None:  # build each shape here first: workers sharing the
-                _twin_call(law, steps, n_seg, theta0, consts)  # cache find it compiled
+                with _TWIN_LOCK:  # cache then find it compiled
+                    _twin(law, steps, n_seg)
         count = [0]
 
         def twin_costs(theta: FloatArray) -> tuple[list[float | None], FloatArray]:
