@@ -201,7 +201,7 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
     import dataclasses
 
     from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
-    from autovoyage.interrupts import Interrupted, deferred, exit_status
+    from autovoyage.interrupts import Interrupted, deferred, exit_status, signal_name, signal_of
     from autovoyage.outputs import results_folder
     from autovoyage.sim.report import OUTPUT_FILES, write_outputs
     from autovoyage.sim.scenario import load_scenario
@@ -225,16 +225,24 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
         if result.t.size == 1 and result.reason.startswith("cannot proceed: "):
             # no way out of the start: no path exists (bad input), not a voyage to report
             raise NoPathError(f"{scn.name}: {result.reason.removeprefix('cannot proceed: ')}")
-        with deferred():  # a signal now waits until the results are whole and in place
-            summary = write_outputs(result, folder.path, trajectory_format=args.trajectory_format,
-                                    plots=args.plots, animation=args.animate)  # fmt: skip
-            folder.commit()
+        try:
+            with deferred():  # a signal now waits until the results are whole and in place
+                summary = write_outputs(result, folder.path, plots=args.plots,
+                                        trajectory_format=args.trajectory_format,
+                                        animation=args.animate)  # fmt: skip
+                folder.commit()
+        except KeyboardInterrupt as exc:
+            if not folder.committed:  # a second signal: the writing was abandoned
+                raise
+            stopped = stopped or exc  # held back until the results were in place
     files = ", ".join(["summary.json", f"trajectory.{args.trajectory_format}"]
                       + (["map.png", "timeseries.png"] if args.plots else [])
                       + ([f"animation.{args.animate}"] if args.animate else []))  # fmt: skip
     if stopped is not None:
-        print(f"autovoyage: error: {result.reason}; wrote what was simulated to {out}",
-              file=sys.stderr)  # fmt: skip
+        what = (result.reason + "; wrote what was simulated" if result.interrupted else
+                f"interrupted by {signal_name(signal_of(stopped))} while writing; the results "
+                "are complete")  # fmt: skip
+        print(f"autovoyage: error: {what} in {out}", file=sys.stderr)
         return exit_status(stopped)
     if result.diverged:
         print(f"autovoyage: error: {scn.name}: the voyage {result.reason}; wrote the record "
@@ -316,7 +324,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # The command line only writes files: a non-interactive backend unless the user set one
     # (chosen here, when the command runs, never when the package is imported).
     os.environ.setdefault("MPLBACKEND", "Agg")
-    from autovoyage.interrupts import exit_status, signal_of, terminate_as_interrupt
+    from autovoyage.interrupts import exit_status, signal_name, signal_of, terminate_as_interrupt
 
     parser = _parser()
     args = parser.parse_args(argv)
@@ -333,9 +341,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:  # before anything could be kept (see _run_voyage)
         if args.debug:
             raise
-        name = "SIGTERM" if signal_of(exc) == 15 else "SIGINT"
-        print(f"\nautovoyage: error: interrupted by {name}; no results written",
-              file=sys.stderr)  # fmt: skip
+        print(f"\nautovoyage: error: interrupted by {signal_name(signal_of(exc))}; no results "
+              "written", file=sys.stderr)  # fmt: skip
         return exit_status(exc)
 
 

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import threading
 from collections.abc import Iterator
 
-__all__ = ["Interrupted", "Terminated", "deferred", "exit_status", "signal_of",
+__all__ = ["Interrupted", "Terminated", "deferred", "exit_status", "signal_name", "signal_of",
            "terminate_as_interrupt"]  # fmt: skip
 
 
@@ -33,7 +34,7 @@ class Interrupted(KeyboardInterrupt):
     """
 
     def __init__(self, signum: int, partial: object = None) -> None:
-        super().__init__(signal.Signals(signum).name)
+        super().__init__(signal_name(signum))
         self.signum, self.partial = int(signum), partial
 
 
@@ -72,17 +73,34 @@ def exit_status(exc: BaseException) -> int:
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
-    raise Terminated(signal.Signals(signum).name)
+    raise Terminated(signal_name(signum))
+
+
+def _main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+def signal_name(signum: int) -> str:
+    """Return ``"SIGINT"``, ``"SIGTERM"``, ... for a signal number.
+
+    Parameters
+    ----------
+    signum : int
+
+    Returns
+    -------
+    str
+    """
+    return signal.Signals(signum).name
 
 
 @contextlib.contextmanager
 def terminate_as_interrupt() -> Iterator[None]:
     """Within the block, SIGTERM raises :class:`Terminated` (main thread only)."""
-    try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    except ValueError:  # not the main thread: leave the process's handling as it is
+    if not _main_thread():  # handlers belong to the main thread: leave them as they are
         yield
         return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         yield
     finally:
@@ -94,7 +112,11 @@ def deferred() -> Iterator[None]:
     """Hold SIGINT and SIGTERM back until the block ends, then raise the first one.
 
     A second signal while one is held raises at once: a user who insists is not ignored.
+    A signal held while the block raises is dropped (the block's exception goes on).
     """
+    if not _main_thread():
+        yield
+        return
     held: list[int] = []
 
     def hold(signum: int, frame: object) -> None:
@@ -102,12 +124,11 @@ def deferred() -> Iterator[None]:
             raise (Terminated if signum == signal.SIGTERM else KeyboardInterrupt)()
         held.append(signum)
 
+    previous: dict[int, object] = {}
     try:
-        previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
+        for s in (signal.SIGINT, signal.SIGTERM):  # one at a time: each is restored below
+            previous[s] = signal.getsignal(s)
+            signal.signal(s, hold)
         yield
     finally:
         for s, handler in previous.items():

@@ -29,6 +29,8 @@ _TMP, _OLD = ".tmp-", ".old-"
 
 
 def _pid_alive(pid: int) -> bool:
+    if os.name == "nt":  # os.kill(pid, 0) would signal a console there: never assume dead
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -58,8 +60,8 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
     option : str
         The argument's name in messages.
     owned : tuple of str
-        File names an earlier autovoyage run of this command writes there (a folder of only
-        these, without the marker, is still a results folder: runs before the marker).
+        File names a run of this command writes there: a folder holding only these (and the
+        marker) is a results folder, whether or not the marker is there (runs before it).
 
     Returns
     -------
@@ -68,10 +70,15 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
     Raises
     ------
     InputError
-        ``out`` is a file, lies under a file, cannot be written, or is a folder of other
-        files (it would be replaced as a whole).
+        ``out`` is a file, lies under a file, cannot be written, is the current folder or
+        one above it, or is a folder holding files other than a run's (it is replaced as a
+        whole).
     """
     out = Path(out)
+    resolved, here = out.resolve(), Path.cwd().resolve()
+    if resolved == here or resolved in here.parents or not resolved.name:
+        raise InputError(f"`{option}` {out} is the current folder or one above it; results "
+                         "folders are replaced as a whole: give a folder of their own")  # fmt: skip
     if out.exists() and not out.is_dir():
         raise InputError(f"`{option}` {out} is a file, not a folder")
     parent = out.parent
@@ -85,8 +92,8 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
         raise InputError(f"`{option}` {out}: the folder {writable} cannot be written")
     if out.is_dir():
         entries = {p.name for p in out.iterdir()}
-        if entries and MARKER not in entries and not entries <= set(owned):
-            others = ", ".join(sorted(entries - set(owned))[:3])
+        if not entries <= {MARKER, *owned}:
+            others = ", ".join(sorted(entries - {MARKER, *owned})[:3])
             raise InputError(f"`{option}` {out} holds files of something else ({others}); "
                              "results folders are replaced as a whole: give a new or empty "
                              "folder")  # fmt: skip
@@ -112,7 +119,7 @@ class ResultsFolder:
     """
 
     def __init__(self, out: Path, command: str, owned: tuple[str, ...] = ()) -> None:
-        self.out, self.command = check_out(out, owned=owned), command
+        self.out, self.command, self.owned = check_out(out, owned=owned), command, owned
         self.out.parent.mkdir(parents=True, exist_ok=True)
         for p, pid in _siblings(self.out):  # left by a run that was killed outright
             if not _pid_alive(pid):
@@ -126,7 +133,9 @@ class ResultsFolder:
         """Swap the written folder in as ``out`` (the previous results go)."""
         marker = {"written_by": f"autovoyage {self.command}"}
         (self.path / MARKER).write_text(json.dumps(marker) + "\n")
-        _remove(self.out)
+        for p in _foreign(self.out, self.owned):  # put there by someone during the run: kept
+            os.replace(p, self.path / p.name)
+        _remove(self.out, self.owned)
         os.rename(self.path, self.out)
         self.committed = True
 
@@ -134,7 +143,7 @@ class ResultsFolder:
         """Remove what was written, and the previous results (they would look current)."""
         if not self.committed:
             shutil.rmtree(self.path, ignore_errors=True)
-            _remove(self.out)
+            _remove(self.out, self.owned)
 
 
 @contextlib.contextmanager
@@ -159,7 +168,8 @@ def results_folder(out: Path, command: str, owned: tuple[str, ...] = ()) -> Iter
     Notes
     -----
     An exception (or interrupt) before the commit removes the temporary folder and the
-    previous results in ``out``, then goes on; one after the commit leaves the results.
+    previous results in ``out``, then goes on; one after the commit leaves the results. Files
+    that a run does not write are never removed. One run at a time per results folder.
     """
     folder = ResultsFolder(out, command, owned)
     try:
@@ -171,9 +181,28 @@ def results_folder(out: Path, command: str, owned: tuple[str, ...] = ()) -> Iter
         raise
 
 
-def _remove(out: Path) -> None:
-    """Remove the results folder ``out`` (renamed first, so that it vanishes at once)."""
+def _foreign(out: Path, owned: tuple[str, ...]) -> list[Path]:
+    """Entries of ``out`` that no run of the command writes (a user's files)."""
     if not out.is_dir():
+        return []
+    return [p for p in out.iterdir() if p.name not in {MARKER, *owned}]
+
+
+def _remove(out: Path, owned: tuple[str, ...]) -> None:
+    """Remove the results in ``out``, never a file a run did not write.
+
+    A folder of results only is renamed first, so that it vanishes at once; one that also
+    holds other files (put there during the run) loses the results' files and keeps the rest.
+    """
+    if not out.is_dir():
+        return
+    if _foreign(out, owned):
+        for name in (MARKER, *owned):
+            p = out / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                p.unlink(missing_ok=True)
         return
     old = out.parent / f".{out.name}{_OLD}{os.getpid()}"
     shutil.rmtree(old, ignore_errors=True)

@@ -141,7 +141,9 @@ def test_animate_writes_a_gif_of_the_voyage_with_the_closest_approach_on_the_map
 def test_help_does_not_import_the_heavy_libraries():
     # `autovoyage --help` builds every subcommand's parser: none may import casadi,
     # scipy or matplotlib (they cost a second; issue 19)
-    code = ("import sys\nfrom autovoyage.cli import _parser\n_parser().format_help()\n"
+    code = ("import sys, contextlib, io\nfrom autovoyage.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+            "    main(['--help'])\n"
             "print(sorted(m for m in ('casadi', 'scipy', 'matplotlib', 'shapely', 'dask') "
             "if m in sys.modules))")  # fmt: skip
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

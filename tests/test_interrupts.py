@@ -16,7 +16,7 @@ from autovoyage.cli import main
 from autovoyage.interrupts import deferred
 from autovoyage.sim import loop, report
 
-SCENARIO = Path(__file__).parents[1] / "scenarios" / "complete_fig9_8.toml"
+SCENARIO = Path(__file__).parents[1] / "scenarios" / "complete_fig9_7.toml"
 
 
 def _long_scenario(tmp_path: Path) -> Path:
@@ -50,7 +50,7 @@ def test_a_signal_during_the_voyage_writes_what_was_simulated(signum, status, tm
 
     def run_then_signal(self, *args):
         calls["n"] += 1
-        if calls["n"] == 20:
+        if calls["n"] == 5:
             os.kill(os.getpid(), signum)
         return run(self, *args)
 
@@ -66,7 +66,7 @@ def test_a_signal_during_the_voyage_writes_what_was_simulated(signum, status, tm
 
 
 def test_a_signal_while_the_results_are_written_waits_until_they_are_whole(tmp_path,
-                                                                          monkeypatch):  # fmt: skip
+                                                                          monkeypatch, capsys):  # fmt: skip
     draw = report._plot_map
 
     def draw_then_signal(r, path, *a, **k):
@@ -81,6 +81,16 @@ def test_a_signal_while_the_results_are_written_waits_until_they_are_whole(tmp_p
         (tmp_path / f.name).write_bytes(f.read_bytes())
     assert main(["simulate", str(scn), "--out", str(out)]) == 143
     assert _whole(out)["interrupted"] is False  # the voyage had ended; its results are whole
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"autovoyage: error: interrupted by SIGTERM while writing; the results are "
+                   f"complete in {out}"]  # fmt: skip
+
+
+def test_deferred_restores_the_handlers_it_replaced():
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    with deferred():
+        assert signal.getsignal(signal.SIGINT) is not before[signal.SIGINT]
+    assert {s: signal.getsignal(s) for s in before} == before
 
 
 def test_a_second_signal_while_held_is_not_ignored():

@@ -34,12 +34,12 @@ def test_a_folder_that_cannot_be_written_is_refused_before_work(tmp_path, monkey
 
 
 def test_success_replaces_the_folder_as_a_whole(tmp_path):
-    out = tmp_path / "out"
-    with results_folder(out, "test") as f:
+    out, owned = tmp_path / "out", ("a.txt", "stale.txt")
+    with results_folder(out, "test", owned) as f:
         (f.path / "a.txt").write_text("1")
         (f.path / "stale.txt").write_text("old")
         assert not out.exists()  # nothing is visible before the end
-    with results_folder(out, "test") as f:
+    with results_folder(out, "test", owned) as f:
         (f.path / "a.txt").write_text("2")
         assert (out / "a.txt").read_text() == "1"  # the previous run stays until the swap
     assert sorted(p.name for p in out.iterdir()) == [MARKER, "a.txt"]  # no stale file
@@ -51,9 +51,9 @@ def test_success_replaces_the_folder_as_a_whole(tmp_path):
 @pytest.mark.parametrize("error", [InputError("bad"), KeyboardInterrupt()])
 def test_a_failed_run_leaves_no_results_not_even_the_previous_ones(tmp_path, error):
     out = tmp_path / "out"
-    with results_folder(out, "test") as f:
+    with results_folder(out, "test", ("summary.json",)) as f:
         (f.path / "summary.json").write_text("{}")
-    with pytest.raises(type(error)), results_folder(out, "test") as f:
+    with pytest.raises(type(error)), results_folder(out, "test", ("summary.json",)) as f:
         (f.path / "summary.json").write_text('{"half": ')
         raise error
     assert list(tmp_path.iterdir()) == []
@@ -104,3 +104,40 @@ def test_a_cache_path_that_is_a_file_is_one_line_naming_autovoyage_cache(tmp_pat
     assert proc.returncode == 1 and proc.stderr.startswith("autovoyage: error: ")
     assert proc.stderr.count("\n") == 1 and "AUTOVOYAGE_CACHE" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_files_a_user_put_into_a_results_folder_survive_every_run(tmp_path):
+    out, owned = tmp_path / "out", ("summary.json",)
+    with results_folder(out, "test", owned) as f:
+        (f.path / "summary.json").write_text("{}")
+    with results_folder(out, "test", owned) as f:
+        (out / "during.txt").write_text("added while the run ran")
+        (f.path / "summary.json").write_text('{"run": 2}')
+    assert (out / "during.txt").read_text() == "added while the run ran"  # moved across
+    assert (out / "summary.json").read_text() == '{"run": 2}'
+    with pytest.raises(InputError, match="during.txt"):  # now a folder of other files too
+        check_out(out, owned=owned)
+    (out / "during.txt").unlink()
+    with pytest.raises(KeyboardInterrupt), results_folder(out, "test", owned):
+        (out / "late.txt").write_text("mine too")
+        raise KeyboardInterrupt
+    assert sorted(p.name for p in out.iterdir()) == ["late.txt"]  # the results gone, not it
+
+
+@pytest.mark.parametrize("where", [".", "..", "sub/.."])
+def test_the_current_folder_and_those_above_it_are_refused(where, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    with pytest.raises(InputError, match="current folder or one above it"):
+        check_out(Path(where))
+
+
+def test_the_temporary_folder_of_a_live_run_is_kept(tmp_path):
+    import os
+
+    out = tmp_path / "out"
+    live = tmp_path / f".out.tmp-{os.getppid()}"  # the parent process: alive
+    live.mkdir()
+    with results_folder(out, "test") as f:
+        (f.path / "a.txt").write_text("1")
+    assert live.is_dir()

@@ -31,7 +31,6 @@ no speed above g_min u_d can fly, has a large slack.
 from __future__ import annotations
 
 import numbers
-import pickle
 from dataclasses import dataclass
 
 import numpy as np
@@ -125,7 +124,7 @@ class SpeedLimits:
         -------
         SpeedLimits
         """
-        from autovoyage.allocation import ThrustAllocator  # late: allocation builds C
+        from autovoyage.allocation.capacity import thrust_capacity  # late: builds C
         from autovoyage.vessel import CSADParameters
 
         if not (_is_real(margin) and np.isfinite(margin) and 0 < margin <= 1):
@@ -133,17 +132,10 @@ class SpeedLimits:
         if not (_is_real(u_d) and np.isfinite(u_d) and u_d > 0):
             raise InputError(f"`u_d` must be positive, got {u_d!r}")
         p = params if params is not None else CSADParameters()
-        key = pickle.dumps(p.thrusters)  # the thrusters' data, arrays included
-        if key not in _CAPACITY:  # six LPs: once per thruster set and process
-            _CAPACITY[key] = ThrustAllocator(p.thrusters).capacity()
-        cap = _CAPACITY[key]
+        cap = thrust_capacity(p.thrusters)  # six LPs, once per thruster set and process
         m11, m33 = float(p.M()[0, 0]), float(p.M()[2, 2])
         return cls(u_d=float(u_d), r_max=margin * cap.Y_max / (m11 * u_d),
                    r_dot_max=margin * cap.N_max / m33, a_max=margin * cap.X_max / m11)
-
-
-_CAPACITY: dict[bytes, object] = {}
-"""Thrust capacity of each thruster set seen (``SpeedLimits.for_vessel``), by its pickle."""
 
 
 @dataclass(frozen=True)

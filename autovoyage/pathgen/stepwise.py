@@ -289,7 +289,9 @@ class StepwisePath:
         qt = _finite_point(q, "q")
         if replan_from is not None:
             replan_from = real(replan_from, "replan_from")
-        key = (float(qt[0]), float(qt[1]), replan_from)
+        # everything the build reads besides the path itself (public, so it may be changed)
+        key = (float(qt[0]), float(qt[1]), replan_from, self.lam, self.lam_rule, self.lam_cap,
+               self.limits, self.backend)  # fmt: skip
         if key not in self._built:
             self._built[key] = self._make(qt, replan_from)
         return self._built[key]

@@ -74,7 +74,7 @@ def first_divergence(X: FloatArray, limits: GuardLimits) -> tuple[int, str] | No
 
     Parameters
     ----------
-    X : (39, m)
+    X : (STATE.size, m)
         Closed-loop states (layout ``STATE``).
     limits : GuardLimits
 
@@ -112,6 +112,10 @@ class StallWatch:
         self.limits = limits
         self.best = np.inf
         self.t_best = 0.0
+
+    def waited(self, duration: float) -> None:
+        """Leave ``duration`` [s] out of the count: a wait for a moving vessel to pass."""
+        self.t_best += duration
 
     def stalled(self, t: float, to_go: float) -> bool:
         """Record the distance still to go at a time; say whether progress has stopped.

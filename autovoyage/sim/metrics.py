@@ -21,7 +21,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 import shapely
@@ -106,14 +105,6 @@ def wrap_angle(a: FloatArray) -> FloatArray:
     return np.angle(np.exp(1j * np.asarray(a, dtype=float)))
 
 
-@lru_cache(maxsize=1)
-def _capacity() -> tuple[float, float, float]:
-    from autovoyage.allocation import ThrustAllocator  # scipy's LP: imported when needed
-
-    c = ThrustAllocator().capacity()  # one LP per axis and sign; the same every call
-    return float(c.X_max), float(c.Y_max), float(c.N_max)
-
-
 def tau_capacity() -> tuple[float, float, float]:
     """Return the intact thrusters' capacity on each axis (computed once).
 
@@ -123,7 +114,10 @@ def tau_capacity() -> tuple[float, float, float]:
         Largest pure surge force [N], sway force [N] and yaw moment [N m] of
         ``ThrustAllocator().capacity()``: about 8.8 N, 8.7 N and 9.1 N m for CSAD.
     """
-    return _capacity()
+    from autovoyage.allocation.capacity import thrust_capacity  # scipy's LP: when needed
+
+    c = thrust_capacity()
+    return float(c.X_max), float(c.Y_max), float(c.N_max)
 
 
 def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]:

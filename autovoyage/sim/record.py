@@ -62,16 +62,19 @@ class Record:
         self._X.append(np.array(X, dtype=float))
         self.k += m  # last: an interrupt before it leaves the count as it was
 
-    def hold(self, m: int) -> None:
-        """Record steps at rest: the last state repeated, a zero log.
+    def hold(self, m: int, log: FloatArray | None = None) -> None:
+        """Record steps at rest: the last state repeated, and one log column repeated.
 
         Parameters
         ----------
         m : int
             Steps.
+        log : (n_log,), optional
+            The log of each held step (default zeros).
         """
+        column = np.zeros(self._log[0].shape[0]) if log is None else np.asarray(log, float)
         self.append(np.repeat(self.state[:, None], m, axis=1),
-                    np.zeros((self._log[0].shape[0], m)))  # fmt: skip
+                    np.repeat(column[:, None], m, axis=1))  # fmt: skip
 
     @property
     def state(self) -> FloatArray:
@@ -88,7 +91,7 @@ class Record:
         log : (n_log, k)
             The logs.
         """
-        blocks = len(self._log)  # an interrupt may land between the two appends above
-        X = np.concatenate(self._X[:blocks], axis=1)
-        log = np.concatenate(self._log[:blocks], axis=1)
+        X = np.concatenate(self._X, axis=1)
+        log = np.concatenate(self._log, axis=1)  # may hold a block more than X (an interrupt
+        # between the two appends): the count k cuts both to the steps recorded
         return X[:, : self.k + 1], log[:, : self.k]

@@ -147,6 +147,9 @@ def write_trajectory(r: VoyageResult, path: Path, trajectory_format: str = "csv"
         CSV (``%.9g``), Parquet (pyarrow) or NPZ (one array per column, exact).
     """
     fmt = trajectory_format
+    if fmt not in TRAJECTORY_FORMATS:
+        raise InputError(f"`trajectory_format` must be one of {', '.join(TRAJECTORY_FORMATS)}, "
+                         f"got {fmt!r}")  # fmt: skip
     n = r.log.shape[1]
     cols = {"t": r.t[:n]}
     for layout, name in _CSV:
@@ -167,8 +170,9 @@ def write_trajectory(r: VoyageResult, path: Path, trajectory_format: str = "csv"
 def _decimate(t: FloatArray, y: FloatArray, points: int = PLOT_POINTS) -> tuple:
     """Return ``t``, ``y`` (y: (n,) or (m, n)) with at most ``points`` columns.
 
-    Each of ``points // 2`` bins keeps its smallest and largest value (in time order), so
-    spikes stay visible; a series already short enough is returned as it is.
+    Each of ``points // 2`` bins keeps its smallest and largest value, drawn at the bin's
+    first and last instants (so a spike stays visible, within one bin of where it was); a
+    series already short enough is returned as it is.
     """
     y = np.asarray(y)
     n = t.size
@@ -302,6 +306,8 @@ def write_outputs(
     if trajectory_format not in TRAJECTORY_FORMATS:
         raise InputError(f"`trajectory_format` must be one of {', '.join(TRAJECTORY_FORMATS)}, "
                          f"got {trajectory_format!r}")  # fmt: skip
+    if animation is not None and animation not in ("gif", "mp4"):  # checked before any file
+        raise InputError(f"`animation` must be 'gif' or 'mp4', got {animation!r}")
     if trajectory_format == "parquet":
         try:
             import pyarrow.parquet  # noqa: F401
@@ -315,10 +321,8 @@ def write_outputs(
         _plot_map(r, out / "map.png")
         _plot_series(r, out / "timeseries.png")
     if animation is not None:
-        from autovoyage.sim.animate import ANIMATION_SUFFIXES, write_animation
+        from autovoyage.sim.animate import write_animation
 
-        if f".{animation}" not in ANIMATION_SUFFIXES:
-            raise InputError(f"`animation` must be 'gif' or 'mp4', got {animation!r}")
 
         write_animation(r, out / f"animation.{animation}")
     return summary

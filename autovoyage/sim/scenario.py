@@ -207,6 +207,9 @@ class Scenario:
         (:class:`~autovoyage.symbolic.closed_loop.LoopOptions`).
     dt, duration : float
         Step and upper bound of the voyage [s].
+    stall_time : float
+        Simulated time without progress along the route after which the voyage stops [s]
+        (waits for moving vessels do not count; :class:`~autovoyage.sim.guards.GuardLimits`).
     seed : int
         Seed of the measurement noise.
     name : str
@@ -251,6 +254,7 @@ class Scenario:
     allocator: str = "daqp"
     dt: float = 0.02
     duration: float = 3000.0
+    stall_time: float = 600.0
     seed: int = 0
     name: str = "scenario"
     extra: dict = field(default_factory=dict)
@@ -277,7 +281,7 @@ _TABLES = {
     "vessel": {"damping"},
     "sensors": {"position_noise", "heading_noise", "dropouts", "seed", "coverage"},
     "thrusters": {"failures", "solver"},
-    "simulation": {"dt", "duration"},
+    "simulation": {"dt", "duration", "stall_time"},
     "colregs": {"safety_distance", "risk_margin", "tcpa_horizon", "stand_on_tcpa", "margin",
                 "enabled"},
 }
@@ -299,7 +303,7 @@ _TOML_KEY = {
     "position_noise": "sensors.position_noise", "heading_noise": "sensors.heading_noise",
     "dropouts": "sensors.dropouts", "coverage": "sensors.coverage", "seed": "sensors.seed",
     "failures": "thrusters.failures", "allocator": "thrusters.solver", "dt": "simulation.dt",
-    "duration": "simulation.duration",
+    "duration": "simulation.duration", "stall_time": "simulation.stall_time",
 }  # fmt: skip
 
 
@@ -461,6 +465,7 @@ _CHECKS: dict[str, Callable[[object, str], object]] = {
     "allocator": lambda v, k: choice(v, k, ("daqp", "osqp")),
     "dt": lambda v, k: real(v, k, lo=DT_MIN, hi=DT_MAX, unit="s"),
     "duration": lambda v, k: real(v, k, lo=0, lo_open=True, unit="s"),
+    "stall_time": lambda v, k: real(v, k, lo=0, lo_open=True, unit="s"),
     "seed": lambda v, k: integer(v, k, lo=0), "name": _name, "extra": _instance(dict),
 }  # fmt: skip
 

@@ -23,7 +23,7 @@ from autovoyage.colregs import EncounterMemory, assess, encounter_zones
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
-from autovoyage.interrupts import Interrupted, signal_of
+from autovoyage.interrupts import Interrupted, signal_name, signal_of
 from autovoyage.pathgen import StepwisePath
 from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
@@ -76,8 +76,8 @@ def _log(doc: str) -> _View:
 class VoyageResult:
     """A voyage's trajectory and events (time series component-major).
 
-    The packed arrays ``X`` (39, N + 1) and ``log`` (33, N) follow the layouts ``STATE`` and
-    ``LOG`` of :mod:`autovoyage.symbolic.layout`; read them through the named views
+    The packed arrays ``X`` (STATE.size, N + 1) and ``log`` (LOG.size, N) follow the layouts
+    ``STATE`` and ``LOG`` of :mod:`autovoyage.symbolic.layout`; read them through the named views
     (``result.eta``, ``result.eta_hat``, ``result.tau_commanded``, ...), not by row.
 
     Parameters
@@ -86,9 +86,9 @@ class VoyageResult:
     backend : {"c", "casadi"}
     t : (N + 1,)
         Time of each state [s].
-    X : (39, N + 1)
+    X : (STATE.size, N + 1)
         Closed-loop state after each step (column 0: the start).
-    log : (33, N)
+    log : (LOG.size, N)
         Per-step outputs, at the start of each step.
     waypoints : (n, 2)
         The local waypoints [m].
@@ -283,12 +283,12 @@ def simulate_voyage(
     # the plant's and the designs' vessel, and the allocation's QP solver
     options = LoopOptions(scn.law, damping=scn.damping, allocator=scn.allocator)
     runner = LoopRunner(options, backend)
-    rng = np.random.default_rng(scn.seed)
+    noise_at = _MeasurementNoise(scn)
     dt, n_total = scn.dt, int(round(scn.duration / scn.dt))
     eta0 = np.array([*start, scn.heading], dtype=float)
     # grows with the steps simulated, not with duration / dt
     rec = Record(STATE.pack(eta=eta0, eta_hat=eta0, conf=1.0), LOG.size, n_total)
-    guard = guard or GuardLimits()
+    guard = guard or GuardLimits(stall_time=scn.stall_time)
     stall = StallWatch(guard)
     others = [MovingObstacle(m.start, m.heading, m.speed, m.size, m.inflate)
               for m in scn.moving_obstacles]  # fmt: skip
@@ -358,6 +358,8 @@ def simulate_voyage(
         astern = any(e.act and e.situation == "overtaken" for e in encs)
         local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones, hold=not astern)
 
+    vessels_move = any(o.speed > 1e-3 for o in others)  # [m/s]: waits for them end
+
     def to_go(eta: FloatArray) -> float:
         """Distance still to go along the route from ``eta`` [m] (the stall guard's)."""
         rest = np.linalg.norm(np.diff(route[leg + 1 :], axis=0), axis=1).sum()
@@ -396,10 +398,14 @@ def simulate_voyage(
                     # it is, at rest as it starts, for one stretch's time, then looks again.
                     events.append((k * dt, "wait", "blocked at the start; holding"))
                     m = min(runner.steps, n_total - k)
-                    rec.hold(m)
+                    eta_k = STATE.get(rec.state, "eta")
+                    rec.hold(m, LOG.pack(eta_d=eta_k))  # the reference: where it holds
                     k += m
-                    if stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
+                    if vessels_move:  # they pass: waiting for them is not a stall
+                        stall.waited(m * dt)
+                    if stall.stalled(k * dt, to_go(eta_k)):
                         reason = _stalled(guard)
+                        events.append((k * dt, "stalled", reason))
                         break
                     continue
                 if dec.status == "wait":
@@ -427,13 +433,12 @@ def simulate_voyage(
                 target = (target_pt, dec.status, radius)
             i0 = max(len(path.segments) - K_SEGMENTS, 0)
             C = path.window(i0, K_SEGMENTS)
-            n = min(runner.steps, n_total - k)
+            # A stretch runs to its event (the generated loop stops there), at most
+            # STRETCH_MAX steps so that the guards look in between; a hold runs one hold
+            # interval (runner.steps) and looks again.
+            n = min(runner.steps if target[1] == "wait" else STRETCH_MAX, n_total - k)
             t_steps = (k + np.arange(n)) * dt
-            noise = np.zeros((3, n))
-            if scn.position_noise > 0 or scn.heading_noise > 0:
-                sigma = np.array([[scn.position_noise], [scn.position_noise],
-                                  [scn.heading_noise]])  # fmt: skip
-                noise = rng.normal(size=(3, n)) * sigma
+            noise = noise_at(k, n)
             valid = measurement_valid(t_steps, scn.dropouts)
             in_service = np.ones((6, n))
             for idx, when in scn.failures:
@@ -448,13 +453,17 @@ def simulate_voyage(
             bad = first_divergence(Xs[:, :m], guard)
             bad_log = np.flatnonzero(~np.isfinite(logs[:, :m]).all(axis=0))
             if bad is not None or bad_log.size:
+                # state column j is the state at (k + j + 1) dt, log column j the outputs at
+                # (k + j) dt; the record keeps the j steps before either went bad
                 j, why = bad if bad is not None else (m, "")
+                t_bad = (k + j + 1) * dt
                 if bad_log.size and bad_log[0] <= j:
                     j, why = int(bad_log[0]), "non-finite control output"
+                    t_bad = (k + j) * dt
                 rec.append(Xs[:, :j], logs[:, :j])  # up to the last state inside the ranges
                 k += j
-                diverged, reason = True, f"diverged at t = {k * dt + dt:.2f} s: {why}"
-                events.append((k * dt + dt, "diverged", why))
+                diverged, reason = True, f"diverged at t = {t_bad:.2f} s: {why}"
+                events.append((t_bad, "diverged", why))
                 break
             rec.append(Xs[:, :m], logs[:, :m])
             k += m
@@ -473,13 +482,15 @@ def simulate_voyage(
                 target = None
             elif target[1] == "wait":
                 target = None
+                if vessels_move:  # holding on the path while a vessel passes
+                    stall.waited(m * dt)
             if stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
                 reason = _stalled(guard)
                 events.append((k * dt, "stalled", reason))
                 break
     except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM as Terminated
         signum = signal_of(exc)
-        reason = f"interrupted by {_SIGNAL_NAMES[signum]} at t = {rec.k * dt:.1f} s"
+        reason = f"interrupted by {signal_name(signum)} at t = {rec.k * dt:.1f} s"
         events.append((rec.k * dt, "interrupted", reason))
     finally:
         bar.close()  # the progress bar's line is ended before anything else is printed
@@ -496,11 +507,46 @@ def simulate_voyage(
     return result
 
 
-_SIGNAL_NAMES = {2: "SIGINT", 15: "SIGTERM"}
+STRETCH_MAX = 4096
+"""Most steps of one call of the generated loop: 82 s at dt = 0.02 s (decisions come sooner)."""
+
+
+class _MeasurementNoise:
+    """The pose measurement's noise of each step, the same however the voyage is cut.
+
+    Step k's noise is column ``k % BLOCK`` of block ``k // BLOCK``, drawn from
+    ``default_rng([seed, block])``: a stretch ending at an event does not shift the stream.
+    """
+
+    BLOCK = 4096
+
+    def __init__(self, scn: Scenario) -> None:
+        self.seed = scn.seed
+        self.sigma = np.array([[scn.position_noise], [scn.position_noise], [scn.heading_noise]])
+        self.noisy = bool(np.any(self.sigma > 0))
+        self._block: tuple[int, FloatArray] | None = None
+
+    def _draw(self, b: int) -> FloatArray:
+        if self._block is None or self._block[0] != b:
+            self._block = (b, np.random.default_rng([self.seed, b]).normal(size=(3, self.BLOCK)))
+        return self._block[1]
+
+    def __call__(self, k: int, n: int) -> FloatArray:
+        """Noise of steps k .. k + n - 1 (3, n) [m, m, rad]."""
+        if not self.noisy:
+            return np.zeros((3, n))
+        out = np.empty((3, n))
+        done = 0
+        while done < n:
+            b, j = divmod(k + done, self.BLOCK)
+            m = min(self.BLOCK - j, n - done)
+            out[:, done : done + m] = self._draw(b)[:, j : j + m]
+            done += m
+        return out * self.sigma
 
 
 def _stalled(limits: GuardLimits) -> str:
-    return (f"no progress for {limits.stall_time:g} s (the distance to go along the route "
+    return (f"no progress for {limits.stall_time:g} s (the distance still to go along the route "
             f"shrank by less than {limits.progress:g} m)")  # fmt: skip
 
 

@@ -176,8 +176,10 @@ def test_extend_after_preview_is_the_previewed_segment_planned_once(steps, repla
         r = None if i == 0 else replan
         try:
             expected = fresh.extend(q, replan_from=r)
-        except InputError:
-            return  # a turn the path cannot make: both refuse it alike (checked below)
+        except InputError:  # a turn the path cannot make: the preview refuses it alike
+            with pytest.raises(InputError):
+                reused.preview(q, replan_from=r)
+            return
         with pytest.MonkeyPatch.context() as mp:
             mp.setattr(stepwise, "plan_profiles", counted(speed_profile.plan_profiles))
             mp.setattr(stepwise, "plan_profile", counted(speed_profile.plan_profile))
@@ -186,9 +188,21 @@ def test_extend_after_preview_is_the_previewed_segment_planned_once(steps, repla
             after_preview = calls["n"]
             got = reused.extend(q, replan_from=r)
             assert calls["n"] == after_preview  # extend did not plan again
-            assert after_preview - before == 1  # the preview planned its profile
+            assert after_preview > before  # the preview planned (a replan may fall back)
         assert got is seen
         np.testing.assert_array_equal(got.c, expected.c)
         np.testing.assert_array_equal(reused.segments[-1].c, fresh.segments[-1].c)
         if len(fresh.segments) > 1:  # the replanned previous segment is the same too
             np.testing.assert_array_equal(reused.segments[-2].c, fresh.segments[-2].c)
+
+
+def test_a_preview_made_before_an_extend_is_built_again_from_the_new_end():
+    path = StepwisePath([0.0, 0.0], limits=LIMITS, lam_cap=4.0)
+    path.extend([3.0, 0.0])
+    early = path.preview([6.0, 1.0], replan_from=0.5)
+    path.extend([5.0, -1.0], replan_from=0.5)
+    later = path.preview([6.0, 1.0], replan_from=0.5)
+    assert later is not early
+    np.testing.assert_array_equal(later.q0, [5.0, -1.0])  # from the path's new end
+    path.lam_cap = 2.0  # a public setting the build reads: no stale segment either
+    assert path.preview([6.0, 1.0], replan_from=0.5) is not later

@@ -21,7 +21,10 @@ def _scenario(**sections):
     base = {"voyage": {"start": [0.0, 0.0], "goal": [8.0, 0.0]},
             "planner": {"global": False, "cell": [1.0, 1.0]}}  # fmt: skip
     for key, table in sections.items():
-        base.setdefault(key, {}).update(table)
+        if isinstance(table, dict):
+            base.setdefault(key, {}).update(table)
+        else:
+            base[key] = table
     return scenario_from_dict(base)
 
 
@@ -98,12 +101,36 @@ def test_stall_watch_counts_from_the_last_real_progress():
     assert not w.stalled(11.0, 99.0)  # 1 m: progress again
 
 
+WALLS = [[[7, -3], [13, -3], [13, -2], [7, -2]], [[7, 2], [13, 2], [13, 3], [7, 3]],
+         [[7, -2], [8, -2], [8, 2], [7, 2]], [[12, -2], [13, -2], [13, 2], [12, 2]]]
+
+
 def test_a_voyage_of_no_steps_has_null_figures_not_zeros():
-    r = simulate_voyage(_scenario(voyage={"goal": [0.05, 0.0]}))
+    # the goal walled in, no global planner: the first decision finds no way, 0 steps
+    r = simulate_voyage(_scenario(voyage={"goal": [10.0, 0.0]}, map={"obstacles": WALLS}))
+    assert r.log.shape[1] == 0 and r.reason.startswith("cannot proceed")
     s = json_safe(summarize(r))
     json.dumps(s, allow_nan=False)
-    if r.log.shape[1] == 0:
-        assert s["max_cross_track_error_m"] is None and s["rms_heading_error_rad"] is None
+    assert s["max_cross_track_error_m"] is None and s["rms_heading_error_rad"] is None
+    assert s["max_position_error_m"] is None and s["real_time_factor"] is None
+
+
+def test_waiting_for_a_slow_crosser_is_not_a_stall_but_a_vessel_at_rest_is():
+    # a long, slow vessel crossing the own track ahead: the own ship holds for longer than
+    # the stall time, then goes on (the wait is not counted); at rest, it never clears
+    def crosser(speed):
+        return _scenario(voyage={"goal": [40.0, 0.0]}, planner={"cell": [4.0, 1.0],
+                         "local_area": [20.0, 4.0]},
+                         moving_obstacles=[{"start": [20.0, 12.0], "heading": -np.pi / 2,
+                                            "speed": speed, "size": [20.0, 1.0]}],
+                         simulation={"duration": 4000.0, "stall_time": 150.0})  # fmt: skip
+
+    moving = simulate_voyage(crosser(0.015))
+    assert moving.reached, moving.reason
+    waits = [t for t, kind, _ in moving.events if kind == "wait"]
+    assert waits and max(waits) - min(waits) > 150.0  # it did wait longer than stall_time
+    at_rest = simulate_voyage(crosser(0.0))
+    assert not at_rest.reached and at_rest.reason.startswith("no progress for 150 s")
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -125,3 +152,20 @@ def test_guard_limits_must_be_positive_finite_numbers(value):
 
     with pytest.raises(InputError, match="`stall_time` must be a positive finite number"):
         GuardLimits(stall_time=value)
+
+
+@given(st.lists(st.integers(1, 9000), min_size=1, max_size=6), st.integers(0, 3))
+def test_measurement_noise_does_not_depend_on_where_the_stretches_end(cuts, seed):
+    from autovoyage.sim.voyage import _MeasurementNoise
+
+    noise = _MeasurementNoise(_scenario(sensors={"position_noise": 0.01, "heading_noise": 0.002,
+                                                 "seed": seed}))  # fmt: skip
+    whole = noise(0, sum(cuts))
+    parts, k = [], 0
+    for n in cuts:
+        parts.append(noise(k, n))
+        k += n
+    np.testing.assert_array_equal(np.hstack(parts), whole)
+    assert np.allclose(whole[:2].std(axis=1), 0.01, rtol=0.5) or whole.shape[1] < 200
+    other = _MeasurementNoise(_scenario(sensors={"position_noise": 0.01, "seed": seed + 1}))
+    assert not np.array_equal(other(0, 10)[:2], whole[:2, :10])
