@@ -114,7 +114,13 @@ class StallWatch:
         self.t_best = 0.0
 
     def waited(self, duration: float) -> None:
-        """Leave ``duration`` [s] out of the count: a wait for a moving vessel to pass."""
+        """Leave a wait for a moving vessel to pass out of the count.
+
+        Parameters
+        ----------
+        duration : float
+            The time waited [s].
+        """
         self.t_best += duration
 
     def stalled(self, t: float, to_go: float) -> bool:

@@ -157,7 +157,7 @@ class AllocationParts:
     with the rest of the step). ``select`` is the one MX piece: a ``conditional`` that runs
     the QP tiers only where tier 0 is not optimal.
 
-    Attributes
+    Parameters
     ----------
     tier0 : casadi.Function ``allocation_tier0`` (SX)
         ``tau`` (3), ``f_prev`` (2n), ``in_service`` (n) -> ``f_cf`` (2n) the closed form in
