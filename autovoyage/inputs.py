@@ -18,6 +18,7 @@ import difflib
 import json
 import math
 import numbers
+import stat
 import tomllib
 from collections.abc import Iterable
 from pathlib import Path
@@ -46,6 +47,9 @@ _SHOW = 60  # characters of a bad value echoed in a message
 # about 470 km from its centre (geo.MAX_SCALE_ERROR); 1000 km covers that with room, and
 # keeps GEOS's tolerances meaningful (a coordinate of 2**62 m fails inside its Voronoi
 # diagram with "Tolerance is too small compared to geometry length").
+MAX_INPUT_BYTES = 512 * 2**20
+"""Largest scenario, gains, sweep or map file read [bytes]: they are read whole."""
+
 MAX_COORDINATE = 1e6  # [m]
 
 
@@ -86,9 +90,20 @@ def read_text(path: Path | str, what: str) -> str:
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        # a regular file of a sane size: a FIFO would block, /dev/zero never ends
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode):
+            kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+            raise InputError(f"cannot read {what} {path}: {kind}")
+        if info.st_size > MAX_INPUT_BYTES:
+            raise InputError(f"{what} {path} is {info.st_size / 1e6:.0f} MB; input files are "
+                             f"read whole, at most {MAX_INPUT_BYTES / 1e6:.0f} MB")  # fmt: skip
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_INPUT_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read {what} {path}: {exc.strerror or exc}") from exc
+    if len(raw) > MAX_INPUT_BYTES:  # grew while read
+        raise InputError(f"{what} {path} is over {MAX_INPUT_BYTES / 1e6:.0f} MB")
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

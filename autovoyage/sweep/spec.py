@@ -37,7 +37,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import load_toml, read_text
 from autovoyage.sim.scenario import Scenario, scenario_from_dict
 from autovoyage.sweep.encounters import (
     ENCOUNTER_VARIABLES,
@@ -232,7 +232,7 @@ def _check_key(key: str, table: str) -> None:
 
 def _fingerprint(document: dict[str, Any], gains: Path | None) -> str:
     text = json.dumps({"scenario": document,
-                       "gains": gains.read_text() if gains is not None else None},
+                       "gains": read_text(gains, "gains file") if gains is not None else None},
                       sort_keys=True)  # fmt: skip
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
@@ -305,20 +305,7 @@ def sweep_from_dict(data: dict[str, Any], folder: Path, name: str = "sweep") -> 
             raise InputError("`sweep.scenario` must name the base scenario file (or give "
                              "`sweep.encounters` for the encounter generator's cases)")
         scenario_path = (folder / sw["scenario"]).resolve()
-        try:
-            base = tomllib.loads(scenario_path.read_text())
-        except OSError as exc:
-            raise InputError(f"`sweep.scenario`: cannot read {scenario_path}: "
-                             f"{exc.strerror}") from exc  # fmt: skip
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"`sweep.scenario`: {scenario_path} is not valid TOML: "
-                             f"{exc}") from exc  # fmt: skip
-        except UnicodeDecodeError as exc:
-            raise InputError(f"`sweep.scenario`: {scenario_path} is not UTF-8 text (a bad "
-                             f"byte at offset {exc.start})") from None  # fmt: skip
-        except RecursionError:
-            raise InputError(f"`sweep.scenario`: {scenario_path} is nested too deeply to "
-                             "read") from None  # fmt: skip
+        base = load_toml(scenario_path, "`sweep.scenario`")  # one-line errors
     samples = _number(sw.get("samples", 1), "sweep.samples")
     if samples != int(samples) or samples < 1:
         raise InputError(f"`sweep.samples` must be a whole number >= 1, got {sw['samples']!r}")
@@ -472,15 +459,5 @@ def load_sweep(path: Path | str) -> SweepSpec:
         The file cannot be read, is not TOML, or a key or a run's scenario is invalid.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise InputError(f"cannot read sweep {path}: {exc.strerror}") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"sweep {path} is not valid TOML: {exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise InputError(f"sweep {path} is not UTF-8 text: a bad byte at offset {exc.start}; "
-                         "save it as UTF-8") from None  # fmt: skip
-    except RecursionError:
-        raise InputError(f"sweep {path} is nested too deeply to read") from None
+    data = load_toml(path, "sweep")  # UTF-8, TOML, size and file kind checked
     return sweep_from_dict(data, path.resolve().parent, name=path.stem)
