@@ -250,11 +250,12 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
         return 1
     rtf = summary["real_time_factor"]
     cross = summary["max_cross_track_error_m"]
+    contact = "; CONTACT: the hull touched an obstacle or vessel" if summary["contact"] else ""
     print(
         f"{scn.name}: {summary['reason']} after {summary['sim_time_s']:.1f} s simulated in "
         f"{summary['wall_time_s']:.2f} s ({'n/a' if rtf is None else f'{rtf:,.0f}x'} real "
         f"time, {args.backend}); max cross-track "
-        f"{'n/a' if cross is None else f'{cross:.3f} m'}; wrote {out}/: {files}"
+        f"{'n/a' if cross is None else f'{cross:.3f} m'}{contact}; wrote {out}/: {files}"
     )
     return 0
 

@@ -188,7 +188,10 @@ class LoopRunner:
         dms = [ca.DM(np.asarray(c, dtype=float)) for c in consts]
         event = LOG.index("event")
         for k in range(n):
-            x, lg = self._f(x, noise[:, k], valid[0, k], in_service[:, k], *dms)
+            out = self._f(x, noise[:, k], valid[0, k], in_service[:, k], *dms)
+            if out is None:  # CasADi caught a SIGINT during the call and returned nothing
+                raise KeyboardInterrupt
+            x, lg = out
             X[:, k], log[:, k] = x.full().ravel(), lg.full().ravel()
             if log[event, k] > 0.5:  # the planner takes over after the event's step
                 return k + 1

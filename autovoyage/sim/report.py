@@ -108,6 +108,8 @@ def summarize(r: VoyageResult) -> dict[str, object]:
         # None where there is no such obstacle (JSON has no infinity)
         "min_obstacle_distance_m": float(d_static) if np.isfinite(d_static) else None,
         "min_moving_obstacle_distance_m": float(d_moving) if np.isfinite(d_moving) else None,
+        # the hull touched an obstacle or a vessel (a figure of 0 is not a safe pass)
+        "contact": bool(min(d_static, d_moving) <= 0.0),
         # None: no step was logged, so there is no such figure
         "max_cross_track_error_m": float(np.max(cross)) if cross.size else None,
         "max_position_error_m": float(np.max(np.linalg.norm(err, axis=0))) if n else None,

@@ -45,6 +45,7 @@ from autovoyage.symbolic.closed_loop import K_SEGMENTS, LoopOptions
 from autovoyage.symbolic.layout import LOG, STATE, Layout
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
+from autovoyage.vessel.outline import hull_outline
 
 __all__ = ["STRETCH_STEPS", "VoyageResult", "simulate_voyage"]
 
@@ -264,6 +265,11 @@ def simulate_voyage(
     for i, poly in enumerate(local_obs):
         if poly.covers(shapely.Point(start)) or poly.covers(shapely.Point(goal)):
             raise InputError(f"the start or goal lies inside `map.local_obstacles[{i}]`")
+    own = shapely.Polygon(hull_outline(np.array([*start, scn.heading])).T)
+    for i, m in enumerate(scn.moving_obstacles):
+        if MovingObstacle(m.start, m.heading, m.speed, m.size, 1.0).footprint().intersects(own):
+            raise InputError(f"`moving_obstacles[{i}]` starts on the own ship: its hull "
+                             f"overlaps the own hull at the start {tuple(start)}")  # fmt: skip
     if world is not None and scn.use_global:
         route = GlobalPlanner(world, scn.clearance).plan(start, goal).waypoints
     else:
@@ -473,8 +479,17 @@ def simulate_voyage(
                 status = target[1]
                 if status == "reached":
                     if leg + 2 >= len(route):
-                        reached, reason = True, "goal reached"
-                        events.append((k * dt, "goal", "inside the circle of acceptance of pt"))
+                        # the circle is judged on the estimate, as on board; the simulator
+                        # knows where the vessel is (a long dropout may leave them apart)
+                        off = float(np.linalg.norm(STATE.get(rec.state, "eta")[:2] - goal))
+                        if off <= ESTIMATE_SLACK * scn.acceptance_radius:
+                            reached, reason = True, "goal reached"
+                            events.append((k * dt, "goal", "inside the circle of acceptance "
+                                           "of pt"))  # fmt: skip
+                        else:
+                            reason = (f"the estimate reached pt, the vessel did not: it is "
+                                      f"{off:.2f} m from pt")  # fmt: skip
+                            events.append((k * dt, "goal", reason))
                         break
                     leg += 1
                     local = new_local(leg, start=target[0])
@@ -506,6 +521,10 @@ def simulate_voyage(
         raise Interrupted(signum, result)
     return result
 
+
+ESTIMATE_SLACK = 2.0
+"""The goal counts as reached when the true position lies within this many acceptance radii
+of pt (the circle itself is judged on the observer's estimate, as on board)."""
 
 STRETCH_MAX = 4096
 """Most steps of one call of the generated loop: 82 s at dt = 0.02 s (decisions come sooner)."""

@@ -169,3 +169,29 @@ def test_measurement_noise_does_not_depend_on_where_the_stretches_end(cuts, seed
     assert np.allclose(whole[:2].std(axis=1), 0.01, rtol=0.5) or whole.shape[1] < 200
     other = _MeasurementNoise(_scenario(sensors={"position_noise": 0.01, "seed": seed + 1}))
     assert not np.array_equal(other(0, 10)[:2], whole[:2, :10])
+
+
+def test_the_goal_reached_by_the_estimate_only_is_not_reached():
+    # pose measurements lost for the whole voyage: the observer dead-reckons, and the estimate
+    # reaching pt is not the vessel reaching it
+    import dataclasses
+    from pathlib import Path
+
+    from autovoyage.sim.scenario import load_scenario
+    from autovoyage.sim.voyage import ESTIMATE_SLACK
+
+    path = Path(__file__).parents[2] / "scenarios" / "head_on_fig9_6.toml"
+    scn = dataclasses.replace(load_scenario(path), dropouts=((0.0, 1e9),), duration=600.0)
+    r = simulate_voyage(scn)
+    off = float(np.linalg.norm(r.eta[:2, -1] - np.array(scn.goal)))
+    assert r.reached == (off <= ESTIMATE_SLACK * scn.acceptance_radius)
+    if not r.reached and r.reason.startswith("the estimate reached pt"):
+        assert f"{off:.2f} m from pt" in r.reason
+
+
+def test_a_vessel_starting_on_the_own_ship_is_refused():
+    from autovoyage.errors import InputError
+
+    with pytest.raises(InputError, match=r"`moving_obstacles\[0\]` starts on the own ship"):
+        simulate_voyage(_scenario(moving_obstacles=[{"start": [0.5, 0.0], "heading": 0.0,
+                                                     "speed": 0.1}]))  # fmt: skip
