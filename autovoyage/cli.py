@@ -130,6 +130,23 @@ def _point_arg(text: str) -> tuple[float, float]:
     return x, y
 
 
+CLEARANCE_MIN, CLEARANCE_MAX = 1e-6, 1e6  # [m] the clearance `plan` accepts
+
+
+def _check_backend(plots: bool) -> None:
+    """Refuse, before any work, a MPLBACKEND that matplotlib does not know (plots need it)."""
+    name = os.environ.get("MPLBACKEND")
+    if not plots or not name:
+        return
+    try:  # matplotlib checks MPLBACKEND when it is imported
+        from matplotlib import rcsetup
+
+        rcsetup.validate_backend(name)
+    except ValueError:
+        raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend (the plots are "
+                         "written with 'Agg'; unset it or set MPLBACKEND=Agg)") from None
+
+
 def _plan_point(world, point: tuple[float, float], option: str):  # noqa: ANN001, ANN202
     """Return ``point`` in the map's frame: projected from lon/lat on a geographic map."""
     if world.projection is None:
@@ -149,6 +166,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     from autovoyage.outputs import results_folder
 
+    if not (math.isfinite(args.clearance) and CLEARANCE_MIN <= args.clearance <= CLEARANCE_MAX):
+        raise InputError(f"`--clearance` must be from {CLEARANCE_MIN:g} to {CLEARANCE_MAX:g} m, "
+                         f"got {args.clearance:g}")  # fmt: skip
+    if args.start == args.goal:
+        raise InputError(f"`--start` and `--goal` are the same point {args.start}")
+    _check_backend(True)
     with results_folder(args.out, "plan", owned=("route.json", "route.png")) as folder:
         world = load_geojson(args.map)
         p0 = _plan_point(world, args.start, "--start")
@@ -178,6 +201,8 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     from autovoyage.codegen.generate import default_generated_dir
 
     out = args.out or default_generated_dir()
+    if out.exists() and not out.is_dir():
+        raise InputError(f"`--out` {out} is a file, not a folder")
     if args.check:
         stale = check_generated(out)
         if stale:
@@ -208,6 +233,7 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
     from autovoyage.sim.voyage import simulate_voyage
 
     out, stopped = args.out, None
+    _check_backend(args.plots or args.animate is not None)
     with results_folder(out, command, owned=OUTPUT_FILES) as folder:  # checked before work
         scn = load_scenario(scenario_path)
         if getattr(args, "allocator", None) is not None:

@@ -12,6 +12,7 @@ killed with SIGKILL is removed by the next run into the same place.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
 import shutil
@@ -44,7 +45,7 @@ def _siblings(out: Path) -> Iterator[tuple[Path, int]]:
     """Temporary and old folders of runs into ``out``: (path, pid)."""
     if not out.parent.is_dir():
         return
-    for p in out.parent.glob(f".{out.name}.*-*"):
+    for p in out.parent.glob(f".{glob.escape(out.name)}.*-*"):
         tag, _, pid = p.name[len(out.name) + 1 :].rpartition("-")  # ".tmp", "-", "123"
         if f"{tag}-" in (_TMP, _OLD) and pid.isdigit():
             yield p, int(pid)
@@ -74,7 +75,13 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
         one above it, or is a folder holding files other than a run's (it is replaced as a
         whole).
     """
-    out = Path(out)
+    try:
+        return _check_out(Path(out), option, owned)
+    except OSError as exc:  # a name too long, a folder that cannot be read, ...
+        raise InputError(f"`{option}` {out}: {exc.strerror or exc}") from None
+
+
+def _check_out(out: Path, option: str, owned: tuple[str, ...]) -> Path:
     resolved, here = out.resolve(), Path.cwd().resolve()
     if resolved == here or resolved in here.parents or not resolved.name:
         raise InputError(f"`{option}` {out} is the current folder or one above it; results "
@@ -120,13 +127,21 @@ class ResultsFolder:
 
     def __init__(self, out: Path, command: str, owned: tuple[str, ...] = ()) -> None:
         self.out, self.command, self.owned = check_out(out, owned=owned), command, owned
-        self.out.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.out.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # os.access said yes (root), the file system says no
+            raise InputError(f"`--out` {out}: cannot create {self.out.parent}: "
+                             f"{exc.strerror or exc}") from None  # fmt: skip
         for p, pid in _siblings(self.out):  # left by a run that was killed outright
             if not _pid_alive(pid):
                 shutil.rmtree(p, ignore_errors=True)
         self.path = self.out.parent / f".{self.out.name}{_TMP}{os.getpid()}"
         shutil.rmtree(self.path, ignore_errors=True)
-        self.path.mkdir()
+        try:
+            self.path.mkdir()
+        except OSError as exc:
+            raise InputError(f"`--out` {out}: cannot write beside it ({self.path.name}): "
+                             f"{exc.strerror or exc}") from None  # fmt: skip
         self.committed = False
 
     def commit(self) -> None:

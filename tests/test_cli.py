@@ -162,3 +162,41 @@ def test_a_goal_walled_in_without_the_global_planner_is_no_path_in_one_line(tmp_
     err = capsys.readouterr().err
     assert err.startswith("autovoyage: error: walled: no path") and err.count("\n") == 1
     assert not out.exists()  # nothing simulated: no results
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["plan", "scenarios/global_scenario1.geojson", "--start", "0,0", "--goal", "30,30",
+      "--clearance", "1e308"], "`--clearance` must be from 1e-06 to 1e+06 m"),
+    (["plan", "scenarios/global_scenario1.geojson", "--start", "0,0", "--goal", "0,0"],
+     "`--start` and `--goal` are the same point"),
+    (["encounters", "--safety-distance", "1e308"], "`--safety-distance` must be in (0, 20] m"),
+    (["tune", "scenarios/head_on_fig9_6.toml", "--random", "1000000000"],
+     "`--random` must be a count from 0 to 10000"),
+    (["simulate", "scenarios/head_on_fig9_6.toml", "--out", "x" * 300], "File name too long"),
+])  # fmt: skip
+def test_found_by_the_cli_fuzz_campaign_one_line_before_any_work(argv, message, tmp_path,
+                                                                 capsys, monkeypatch):  # fmt: skip
+    if "--out" not in argv:
+        argv = [*argv, "--out", str(tmp_path / "out")]
+    else:
+        monkeypatch.chdir(tmp_path)
+        argv = [str(Path(__file__).parents[1] / a) if a.startswith("scenarios/") else a
+                for a in argv]  # fmt: skip
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("autovoyage: error: ") and message in err and err.count("\n") == 1
+
+
+def test_an_unknown_mplbackend_is_refused_before_the_voyage(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "nonsense")
+    argv = ["simulate", "scenarios/head_on_fig9_6.toml", "--out", str(tmp_path / "o")]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "MPLBACKEND='nonsense' is not a matplotlib backend" in err and err.count("\n") == 1
+
+
+def test_codegen_out_naming_a_file_is_one_line(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("")
+    assert main(["codegen", "--out", str(f)]) == 1
+    assert capsys.readouterr().err == f"autovoyage: error: `--out` {f} is a file, not a folder\n"

@@ -141,3 +141,12 @@ def test_the_temporary_folder_of_a_live_run_is_kept(tmp_path):
     with results_folder(out, "test") as f:
         (f.path / "a.txt").write_text("1")
     assert live.is_dir()
+
+
+@pytest.mark.parametrize("name", ["a**b", "[x]", "*"])
+def test_folder_names_with_glob_characters_are_folders_like_any_other(name, tmp_path):
+    other = tmp_path / ".other.tmp-1"  # another folder's leftovers: a '*' must not match it
+    other.mkdir()
+    with results_folder(tmp_path / name, "test") as f:
+        (f.path / "a.txt").write_text("1")
+    assert (tmp_path / name / "a.txt").read_text() == "1" and other.is_dir()

@@ -170,8 +170,12 @@ class ThrustAllocator:
         solver: str | None = None, dt: float | None = None,
         initial_angle: FloatArray | None = None,
     ) -> None:  # fmt: skip
-        self.thrusters = thrusters or Azimuths()
-        self.weights = weights or AllocationWeights()
+        self.thrusters = Azimuths() if thrusters is None else thrusters
+        self.weights = AllocationWeights() if weights is None else weights
+        for name, value, cls in (("thrusters", self.thrusters, Azimuths),
+                                 ("weights", self.weights, AllocationWeights)):  # fmt: skip
+            if not isinstance(value, cls):
+                raise InputError(f"`{name}` must be {cls.__name__}, got {type(value).__name__}")
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise InputError(f"`dt` must be positive or None, got {dt!r}")
         self.dt = dt
@@ -312,7 +316,10 @@ class ThrustAllocator:
         -------
         Allocation
         """
-        demand = np.asarray(tau, dtype=float).reshape(-1)
+        try:
+            demand = np.asarray(tau, dtype=float).reshape(-1)
+        except (TypeError, ValueError):  # strings, complex numbers, dicts, ragged lists
+            demand = np.full(1, np.nan)
         if demand.shape != (3,) or not np.all(np.isfinite(demand)):
             raise InputError(f"`tau` must be 3 finite numbers [X, Y, N], got {tau!r}")
         if isinstance(self.solver, GeneratedSolver):

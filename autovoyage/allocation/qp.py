@@ -42,6 +42,10 @@ __all__ = ["AllocationWeights", "ScaledQP", "build_qp", "demand_direction"]
 T_BOUND_MAX = 1e20  # scaled: the bound |tau~| is capped here (no thruster set comes near it)
 
 
+POLYGON_SIDES_MAX = 4096
+"""Most sides of a thruster's polygon (the QP has one row per side and thruster; 1e7 hung)."""
+
+
 @dataclass(frozen=True)
 class AllocationWeights:
     """Weights and shape of the allocation QP.
@@ -74,9 +78,11 @@ class AllocationWeights:
             raise InputError(f"`smoothing` must be >= 0, got {self.smoothing!r}")
         if not (np.isfinite(self.shortfall) and self.shortfall > 0):
             raise InputError(f"`shortfall` must be positive, got {self.shortfall!r}")
-        if not (isinstance(self.polygon_sides, int | np.integer) and self.polygon_sides >= 3):
+        if not (isinstance(self.polygon_sides, int | np.integer) and not isinstance(
+                self.polygon_sides, bool) and 3 <= self.polygon_sides <= POLYGON_SIDES_MAX):
             raise InputError(
-                f"`polygon_sides` must be an integer of at least 3, got {self.polygon_sides!r}"
+                f"`polygon_sides` must be an integer from 3 to {POLYGON_SIDES_MAX}, got "
+                f"{self.polygon_sides!r}"
             )
 
     @property

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -10,6 +11,8 @@ from pathlib import Path
 from autovoyage.errors import InputError
 
 __all__ = ["add_parser"]
+
+SAFETY_DISTANCE_MAX = 20.0  # [m] the generator's local area is 20 m wide
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -50,6 +53,10 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(f"`--workers` must be >= 1, got {args.workers}")
     if args.seeds < 0:
         raise InputError(f"`--seeds` must be >= 0, got {args.seeds}")
+    d = args.safety_distance
+    if d is not None and not (math.isfinite(d) and 0 < d <= SAFETY_DISTANCE_MAX):
+        raise InputError(f"`--safety-distance` must be in (0, {SAFETY_DISTANCE_MAX:g}] m, "
+                         f"got {d:g}")  # fmt: skip
     from autovoyage.outputs import results_folder
 
     owned = ("encounters.csv", "summary.json", "polar.png")

@@ -56,10 +56,17 @@ def _sx_step() -> ca.Function:
     return csad.rk4_step()
 
 
+def _floats(name: str, value: object) -> FloatArray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):  # strings, complex numbers, ragged lists
+        raise InputError(f"`{name}` must be an array of real numbers, got {value!r:.60}") from None
+
+
 def _validate(x0: object, U: object, v_c: object, dt: float) -> tuple[FloatArray, ...]:
-    x0a = np.asarray(x0, dtype=float).reshape(-1)
-    Ua = np.asarray(U, dtype=float)
-    vca = np.asarray(v_c, dtype=float).reshape(-1)
+    x0a = _floats("x0", x0).reshape(-1)
+    Ua = _floats("U", U)
+    vca = _floats("v_c", v_c).reshape(-1)
     if x0a.shape != (csad.N_STATE,):
         raise InputError(f"`x0` must have shape (6,), got {x0a.shape}")
     if Ua.ndim != 2 or Ua.shape[0] != csad.N_INPUT or Ua.shape[1] < 1:
@@ -69,7 +76,7 @@ def _validate(x0: object, U: object, v_c: object, dt: float) -> tuple[FloatArray
     for name, arr in (("x0", x0a), ("U", Ua), ("v_c", vca)):
         if not np.all(np.isfinite(arr)):
             raise InputError(f"`{name}` contains NaN or infinite values")
-    if not (np.isfinite(dt) and dt > 0):
+    if isinstance(dt, bool) or not isinstance(dt, int | float) or not (np.isfinite(dt) and dt > 0):
         raise InputError(f"`dt` must be positive, got {dt!r}")
     return x0a, Ua, vca
 

@@ -304,7 +304,14 @@ def write_outputs(
     """
     if not isinstance(r, VoyageResult):
         raise InputError(f"`r` must be a VoyageResult (simulate_voyage), got {type(r).__name__}")
+    if not isinstance(out, str | Path):
+        raise InputError(f"`out` must be a folder's path, got {type(out).__name__}")
     out = Path(out)
+    for above in (out, *out.parents):  # a file in the way: one line, not an OSError
+        if above.exists():
+            if not above.is_dir():
+                raise InputError(f"`out` {out}: {above} is a file, not a folder")
+            break
     if trajectory_format not in TRAJECTORY_FORMATS:
         raise InputError(f"`trajectory_format` must be one of {', '.join(TRAJECTORY_FORMATS)}, "
                          f"got {trajectory_format!r}")  # fmt: skip

@@ -54,6 +54,8 @@ DT_MIN = 1e-3  # [s] smallest step
 # balances the surge damping 2.33 u + 8.56 u^3 at u = 0.93 m/s. No desired speed above it
 # can be sailed, and no current above it can be stemmed even head-on (a 10 m/s current
 # turns the state to NaN).
+HEADING_MAX = 1e3  # [rad] largest |voyage.heading| (an unwrapped angle; 1e308 froze psi)
+DURATION_MAX = 1e12  # [s] longest time limit (the step count must fit an integer)
 U_MAX = 0.9  # [m/s] largest `voyage.speed` and current speed
 # Above 1 m the pose measurement's noise is as wide as the thesis' BINN cell across the leg
 # and three times the circle of acceptance: it no longer tells which cell the vessel is in.
@@ -445,7 +447,7 @@ def _name(value: object, key: str) -> str:
 
 _CHECKS: dict[str, Callable[[object, str], object]] = {
     "start": _point, "goal": _point,
-    "heading": real, "speed": lambda v, k: real(v, k, lo=0, lo_open=True, hi=U_MAX, unit="m/s"),
+    "heading": lambda v, k: real(v, k, lo=-HEADING_MAX, hi=HEADING_MAX, unit="rad"), "speed": lambda v, k: real(v, k, lo=0, lo_open=True, hi=U_MAX, unit="m/s"),
     "boundary": lambda v, k: None if v is None else _valid(_ring(v, k), k),
     "obstacles": _polygons, "map_file": _map_file, "local_obstacles": _polygons,
     "scale": lambda v, k: _froude().check_scale(v, k),
@@ -464,7 +466,7 @@ _CHECKS: dict[str, Callable[[object, str], object]] = {
     "coverage": _coverage, "failures": _failures,
     "allocator": lambda v, k: choice(v, k, ("daqp", "osqp")),
     "dt": lambda v, k: real(v, k, lo=DT_MIN, hi=DT_MAX, unit="s"),
-    "duration": lambda v, k: real(v, k, lo=0, lo_open=True, unit="s"),
+    "duration": lambda v, k: real(v, k, lo=0, lo_open=True, hi=DURATION_MAX, unit="s"),
     "stall_time": lambda v, k: real(v, k, lo=0, lo_open=True, unit="s"),
     "seed": lambda v, k: integer(v, k, lo=0), "name": _name, "extra": _instance(dict),
 }  # fmt: skip

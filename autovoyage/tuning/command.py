@@ -17,6 +17,9 @@ __all__ = ["TUNE_FILES", "add_parser", "check_out_folder", "check_tuning_options
 #: The files a tuning run writes into its results folder.
 TUNE_FILES = ("gains.toml", "tuning.json", "convergence.png")
 
+#: Most random voyages tuned on (each is simulated at every iteration).
+RANDOM_MAX = 10_000
+
 
 def check_out_folder(path: Path, option: str = "--out") -> None:
     """Refuse a results folder that cannot be written, before any work; create it.
@@ -132,8 +135,8 @@ def _run(args: argparse.Namespace) -> int:
     from autovoyage.tuning.report import write_tuning
     from autovoyage.tuning.tune import tune
 
-    if args.random < 0:
-        raise InputError(f"`--random` must be a count >= 0, got {args.random}")
+    if not 0 <= args.random <= RANDOM_MAX:
+        raise InputError(f"`--random` must be a count from 0 to {RANDOM_MAX}, got {args.random}")
     if args.random_seed < 0:
         raise InputError(f"`--random-seed` must be a seed >= 0, got {args.random_seed}")
     check_tuning_options(args.horizon, args.maxiter, args.weights)
