@@ -54,7 +54,7 @@ def test_open_water_bad_duration_is_one_line_error_before_any_work(duration, tmp
 @pytest.mark.parametrize(
     ("args", "message"),
     [(["missing.toml"], "cannot read scenario missing.toml: No such file or directory"),
-     (["{ok}", "--random", "-1"], "`--random` must be a count >= 0, got -1"),
+     (["{ok}", "--random", "-1"], "`--random` must be a count from 0 to 10000, got -1"),
      (["{ok}", "--horizon", "0"], "`--horizon` must be a positive, finite number of seconds, got 0")],
 )  # fmt: skip
 def test_tune_bad_input_is_one_line_error_with_exit_one(args, message, tmp_path, capsys):

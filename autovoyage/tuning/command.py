@@ -12,7 +12,7 @@ from typing import Any
 
 from autovoyage.errors import InputError
 
-__all__ = ["TUNE_FILES", "add_parser", "check_out_folder", "check_tuning_options"]
+__all__ = ["TUNE_FILES", "add_parser", "check_out_folder", "check_tuning_options", "check_weights"]
 
 #: The files a tuning run writes into its results folder.
 TUNE_FILES = ("gains.toml", "tuning.json", "convergence.png")
@@ -82,11 +82,41 @@ def check_tuning_options(horizon: float | None, maxiter: int,
     if maxiter < 1:
         raise InputError(f"`--maxiter` must be an iteration count >= 1, got {maxiter}")
     if weights is not None:
-        text = " ".join(f"{w:g}" for w in weights)
-        if not all(math.isfinite(w) and w >= 0 for w in weights):
-            raise InputError(f"`--weights` must be three finite numbers >= 0, got {text}")
-        if not any(w > 0 for w in weights):
-            raise InputError(f"`--weights` {text} make every cost 0: give one > 0")
+        check_weights(weights, "--weights")
+
+
+def check_weights(weights: object, name: str = "weights") -> tuple[float, float, float]:
+    """Return the cost weights as three floats, or refuse them in one line.
+
+    Parameters
+    ----------
+    weights : sequence of 3 numbers
+        [w_pos, w_psi, w_tau]: finite, >= 0, not all 0.
+    name : str
+        The argument's name in the message.
+
+    Returns
+    -------
+    tuple of 3 float
+
+    Raises
+    ------
+    InputError
+        Not three real numbers, one not finite or negative, or all 0.
+    """
+    try:
+        ws = tuple(float(w) for w in weights)  # type: ignore[union-attr]
+        if any(isinstance(w, bool | str) for w in weights):  # type: ignore[union-attr]
+            raise TypeError
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be three numbers [w_pos, w_psi, w_tau], got "
+                         f"{weights!r:.60}") from None  # fmt: skip
+    text = " ".join(f"{w:g}" for w in ws)
+    if len(ws) != 3 or not all(math.isfinite(w) and w >= 0 for w in ws):
+        raise InputError(f"`{name}` must be three finite numbers >= 0, got {text}")
+    if not any(w > 0 for w in ws):
+        raise InputError(f"`{name}` {text} make every cost 0: give one > 0")
+    return ws
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -45,6 +45,7 @@ from autovoyage.errors import InputError
 from autovoyage.sim.scenario import Scenario
 from autovoyage.sim.voyage import VoyageResult, simulate_voyage
 from autovoyage.symbolic import tuning as sym
+from autovoyage.tuning.command import check_weights
 from autovoyage.types import FloatArray
 
 __all__ = ["ScenarioCost", "TuningResult", "tune", "voyage_cost"]
@@ -227,7 +228,13 @@ def _twin_job(job: tuple) -> tuple[float, FloatArray]:
 
 
 def _scenario_list(scenarios: Scenario | Sequence[Scenario]) -> list[Scenario]:
-    scns = [scenarios] if isinstance(scenarios, Scenario) else list(scenarios)
+    if isinstance(scenarios, Scenario):
+        scns = [scenarios]
+    elif isinstance(scenarios, list | tuple):
+        scns = list(scenarios)
+    else:
+        raise InputError(f"`scenarios` must be a Scenario or a list of them, got "
+                         f"{type(scenarios).__name__}")  # fmt: skip
     if not scns:
         raise InputError("`scenarios` is empty; give at least one Scenario")
     for i, s in enumerate(scns):
@@ -309,6 +316,7 @@ def tune(
     autovoyage.errors.InputError: `scenarios` is empty; give at least one Scenario
     """
     scns = _scenario_list(scenarios)
+    weights = check_weights(weights)
     law = _law_of(scns, law)
     if method not in ("gradient", "nelder-mead"):
         raise InputError(f"`method` must be 'gradient' or 'nelder-mead', got {method!r}")

@@ -44,7 +44,7 @@ CASES = [  # (extra arguments, text the message must hold)
     (["--method", "gradient", "--horizon", "0.01"],
      "`--horizon` 0.01 s is shorter than two steps of the scenarios (dt = 0.02 s)"),
     (["--random-seed", "-1", "--random", "1"], "`--random-seed` must be a seed >= 0, got -1"),
-    (["--random", "-2"], "`--random` must be a count >= 0, got -2"),
+    (["--random", "-2"], "`--random` must be a count from 0 to 10000, got -2"),
     (["--weights", "nan", "1", "1"], "`--weights` must be three finite numbers >= 0, got nan 1 1"),
     (["--weights", "1", "-1", "1"], "`--weights` must be three finite numbers >= 0, got 1 -1 1"),
     (["--weights", "1", "1", "inf"], "`--weights` must be three finite numbers >= 0, got 1 1 inf"),

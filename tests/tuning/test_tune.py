@@ -242,3 +242,22 @@ def test_a_map_fn_sees_every_batch_and_does_not_change_the_result():
             {"_voyage_job"} if method == "nelder-mead" else {"_voyage_job", "_twin_job"})
         assert all(n == len(PAIR) for _, n in seen)  # one item per scenario per batch
         assert len(seen) >= 1 + plain.evaluations
+
+
+@pytest.mark.parametrize(("args", "kwargs", "match"), [
+    ((None,), {}, "`scenarios` must be a Scenario or a list of them, got NoneType"),
+    (("scenario.toml",), {}, "`scenarios` must be a Scenario or a list of them, got str"),
+    ((), {"weights": (1.0, 1.0)}, "`weights` must be three finite numbers >= 0, got 1 1"),
+    ((), {"weights": (float("nan"), 1, 1)}, "`weights` must be three finite numbers >= 0"),
+    ((), {"weights": "abc"}, "`weights` must be three numbers"),
+])  # fmt: skip
+def test_the_python_api_refuses_what_the_command_line_refuses(args, kwargs, match):
+    from pathlib import Path
+
+    from autovoyage.errors import InputError
+    from autovoyage.sim.scenario import load_scenario
+    from autovoyage.tuning import tune
+
+    scn = load_scenario(Path(__file__).parents[2] / "scenarios" / "head_on_fig9_6.toml")
+    with pytest.raises(InputError, match=match.replace("(", r"\(").replace("[", r"\[")):
+        tune(*(args or (scn,)), method="nelder-mead", maxiter=1, horizon=1.0, **kwargs)
