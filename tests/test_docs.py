@@ -26,8 +26,9 @@ def test_docs_build_without_warnings(tmp_path):
     pathgen = (out / "api" / "pathgen.html").read_text(encoding="utf-8")
     assert 'id="autovoyage.pathgen.StepwisePath"' in pathgen
     assert 'id="autovoyage.pathgen.StepwisePath.extend"' in pathgen
-    for stage in ("vessel", "symbolic", "codegen", "planning_global", "planning_binn", "pathgen",
-                  "control", "allocation", "sim", "tuning", "cli"):  # fmt: skip
+    for stage in ("vessel", "symbolic", "codegen", "planning_global", "planning_binn", "colregs",
+                  "pathgen", "control", "allocation", "sim", "tuning", "sweep", "cli", "outputs",
+                  "errors"):  # fmt: skip
         assert (out / "api" / f"{stage}.html").is_file(), stage
     rendered = sorted(p.stem for p in (out / "notebooks").glob("*.html"))
     assert rendered == sorted(p.stem for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.py"))
