@@ -171,11 +171,16 @@ def generate_function(f: ca.Function, out_dir: Path | str) -> Path:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    cg = ca.CodeGenerator(f"{f.name()}.c", CODEGEN_OPTIONS)
-    cg.add(f)
-    cg.generate(str(out) + os.sep)
-    _osqp_status_is_data(out / f"{f.name()}.c")
-    _add_driver(f, out)
+    # written beside, then renamed: processes sharing the cache (sweep workers) never read
+    # a half-written file
+    with tempfile.TemporaryDirectory(dir=out, prefix=".generating-") as tmp:
+        cg = ca.CodeGenerator(f"{f.name()}.c", CODEGEN_OPTIONS)
+        cg.add(f)
+        cg.generate(tmp + os.sep)
+        _osqp_status_is_data(Path(tmp) / f"{f.name()}.c")
+        _add_driver(f, Path(tmp))
+        for suffix in (".c", ".h"):
+            os.replace(Path(tmp) / f"{f.name()}{suffix}", out / f"{f.name()}{suffix}")
     return out / f"{f.name()}.c"
 
 
