@@ -291,32 +291,28 @@ class GlobalPlanner:
                 break
             banned.add((ids[bad], ids[bad + 1]))  # drop the violating edge, search again
         reduced = reduce_waypoints(remove_collinear(path, self.checker), self.checker)
+        best = self._taut(nodes, adjacency, start, goal, banned, reduced)
         if self.refine:
             # The roadmap fixed a route of length L; the visibility search among the inflated
             # land corners inside the ellipse of L finds the shortest, in any homotopy class.
-            # It replaces the roadmap's route only when REFINE_GAIN shorter: its octagon
+            # It replaces the taut roadmap route only when REFINE_GAIN shorter: its octagon
             # corners come in close pairs, which a vessel sails worse than the roadmap's
             # fewer, spread-out turns; close pairs are merged for half the gain at most.
-            # Only where it finds nothing shorter is the roadmap's route pulled taut (the
-            # any-angle search and the corner pulling cost 4-5 times the refinement on a
-            # coastline: thousands of legs checked one by one).
+            # (Refining first and pulling taut only where that finds nothing was 4-7x faster
+            # on a coastline, but its routes beat the reduced route, not the taut one: up to
+            # 1 % longer, with turns close together that the BINN could not follow.)
             refined = shortest_visible_path(
-                self.free_space, p0, pt, bound=path_length(reduced) * (1 - REFINE_GAIN),
-                exact=self.checker.legs_ok, near=reduced,
+                self.free_space, p0, pt, bound=path_length(best) * (1 - REFINE_GAIN),
+                exact=self.checker.legs_ok, near=best,
             )
             if refined is not None:
-                # merges may add half the gain, at most half of REFINE_GAIN of the route: the
-                # route stays within REFINE_GAIN / 2 of the shortest in F, which the taut
-                # roadmap route (not computed here) undercuts only by F's octagon excess
-                gain = path_length(reduced) - path_length(refined)
-                budget = min(0.5 * gain, 0.5 * REFINE_GAIN * path_length(refined))
+                gain = path_length(best) - path_length(refined)
                 refined = merge_close_turns(
                     reduce_waypoints(refined, self.checker), self.checker,
-                    distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=budget,
+                    distance=MERGE_TURNS * max(self.clearance, 1e-3), budget=0.5 * gain,
                 )  # fmt: skip
                 if self.checker.first_violation(refined) is None:
-                    return self._route(path, reduced, refined, t0)
-        best = self._taut(nodes, adjacency, start, goal, banned, reduced)
+                    best = refined
         return self._route(path, reduced, best, t0)
 
     def _without_roadmap(self, p0: FloatArray, pt: FloatArray, t0: float, message: str) -> Route:
