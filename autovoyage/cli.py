@@ -277,6 +277,10 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
     rtf = summary["real_time_factor"]
     cross = summary["max_cross_track_error_m"]
     contact = "; CONTACT: the hull touched an obstacle or vessel" if summary["contact"] else ""
+    if "full_scale" in summary:  # a Froude-scaled voyage
+        fs = summary["full_scale"]
+        contact += (f"; full scale 1:{fs['scale']:g}: {fs['path_length_m'] / 1e3:.1f} km in "
+                    f"{fs['sim_time_s'] / 3600:.2f} h")  # fmt: skip
     print(
         f"{scn.name}: {summary['reason']} after {summary['sim_time_s']:.1f} s simulated in "
         f"{summary['wall_time_s']:.2f} s ({'n/a' if rtf is None else f'{rtf:,.0f}x'} real "

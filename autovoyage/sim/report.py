@@ -91,7 +91,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
     steps = r.X.shape[1] - 1
     sim_time = float(r.t[-1])
-    return {
+    summary: dict[str, object] = {
         "scenario": r.scenario.name,
         "reached": bool(r.reached),
         "reason": r.reason,
@@ -129,6 +129,11 @@ def summarize(r: VoyageResult) -> dict[str, object]:
         "events": [{"t": t, "kind": kind, "text": text} for t, kind, text in r.events],
         "targets": {**targets, "missed": check_targets(targets) if targets else []},
     }
+    if r.scenario.scale != 1:  # a Froude-scaled voyage: the figures at full scale too
+        from autovoyage.sim.froude import full_scale_figures
+
+        summary["full_scale"] = full_scale_figures(summary, r.scenario.scale)
+    return summary
 
 
 # trajectory.csv: (layout, field) per group of columns; the column names are the layouts'
@@ -233,7 +238,9 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
         from autovoyage.colregs.plots import draw_closest_approaches
 
         draw_closest_approaches(ax, r)
-    ax.set(xlabel="East y (m)", ylabel="North x (m)",
+    scale = r.scenario.scale
+    full = "" if scale == 1 else f" (1:{scale:g} model; full scale x {scale:g})"
+    ax.set(xlabel=f"East y (m){full}", ylabel="North x (m)",
            title=f"{r.scenario.name}: {'reached' if r.reached else r.reason}")  # fmt: skip
     ax.set_aspect("equal")
     ax.legend(fontsize=8, loc="best")

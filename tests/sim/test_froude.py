@@ -118,3 +118,22 @@ def test_froude_scaled_oslofjord_transit_reaches_its_goal_with_the_hull_clear_of
     d_static, _ = outline_distances(result, every=10)
     assert d_static > 0.0  # the hull outline never touches land or the unknown obstacles
     assert np.sum(np.linalg.norm(np.diff(result.eta[:2], axis=1), axis=0)) * 90 >= 20e3
+
+
+def test_a_scaled_voyage_summary_gives_the_full_scale_figures_by_froude_similarity():
+    from autovoyage.sim.report import summarize
+    from autovoyage.sim.scenario import scenario_from_dict
+    from autovoyage.sim.voyage import simulate_voyage
+
+    scn = scenario_from_dict({"voyage": {"start": [0.0, 0.0], "goal": [6.0, 0.0]},
+                              "planner": {"global": False, "cell": [1.0, 1.0]},
+                              "map": {"scale": 90.0}})  # fmt: skip
+    s = summarize(simulate_voyage(scn))
+    full = s["full_scale"]
+    assert full["scale"] == 90.0
+    assert full["path_length_m"] == pytest.approx(90.0 * s["path_length_m"], rel=1e-12)
+    assert full["sim_time_s"] == pytest.approx(90.0**0.5 * s["sim_time_s"], rel=1e-12)
+    assert "wall_time_s" not in full
+    assert "full_scale" not in summarize(simulate_voyage(scenario_from_dict(
+        {"voyage": {"start": [0.0, 0.0], "goal": [6.0, 0.0]},
+         "planner": {"global": False, "cell": [1.0, 1.0]}})))  # fmt: skip
