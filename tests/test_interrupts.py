@@ -20,8 +20,10 @@ SCENARIO = Path(__file__).parents[1] / "scenarios" / "complete_fig9_7.toml"
 
 
 def _long_scenario(tmp_path: Path) -> Path:
+    """Fig. 9.7's voyage at a fifth of its speed: about 5x as long, for a signal to land in."""
     text = SCENARIO.read_text()
-    lines = [("duration = 100000.0" if line.startswith("duration =") else line)
+    swap = {"duration =": "duration = 100000.0", "speed =": "speed = 0.02"}
+    lines = [next((new for key, new in swap.items() if line.startswith(key)), line)
              for line in text.splitlines()]  # fmt: skip
     out = tmp_path / "long.toml"
     out.write_text("\n".join(lines) + "\n")

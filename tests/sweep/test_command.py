@@ -125,7 +125,7 @@ def test_tune_over_a_sweep_on_two_workers_gives_the_serial_gains(write_sweep, tm
     ("content", "names"),
     [
         (b'[sweep]\nscenario = "base.toml"\n# \xff\xfe\n',
-         "is not UTF-8 text: a bad byte at offset"),
+         "is not UTF-8 text: byte 0xff at offset"),
         (b'[sweep]\nscenario = "base.toml"\n[sweep.derived]\n"sensors.seed" = "10**10**10"\n',
          "`sweep.derived.sensors.seed`: (34, 'Numerical result out of range')"),
         (b'[sweep]\nscenario = "base.toml"\n[sweep.derived]\n"sensors.seed" = "[1] * 1000000000"\n',
