@@ -10,7 +10,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from autovoyage.errors import InputError, NoPathError
-from autovoyage.inputs import real, show
+from autovoyage.inputs import MAX_COORDINATE, real, show
 from autovoyage.pathgen.stepwise import _finite_point as _point  # one check of a point (x, y)
 from autovoyage.planning.global_.astar import astar, lazy_theta_star
 from autovoyage.planning.global_.cache import cached_roadmap
@@ -152,7 +152,7 @@ class GlobalPlanner:
     ) -> None:  # fmt: skip
         if not isinstance(world, Map):
             raise InputError(f"`world` must be a Map, got {show(world)}")
-        clearance = real(clearance, "clearance", lo=0, unit="m")
+        clearance = real(clearance, "clearance", lo=0, hi=MAX_COORDINATE, unit="m")  # 1e308: GEOS
         for name, value in (("prune", prune), ("refine", refine)):
             if not isinstance(value, bool | np.bool_):
                 raise InputError(f"`{name}` must be True or False, got {show(value)}")
