@@ -254,12 +254,15 @@ class GlobalPlanner:
         Raises
         ------
         InputError
-            p0 or pt outside the boundary, inside an obstacle or closer than the clearance.
+            p0 or pt outside the boundary, inside an obstacle or closer than the clearance;
+            p0 equal to pt (a route of no length is no route).
         NoPathError
             No route keeps the clearance.
         """
         t0 = time.perf_counter()
         p0, pt = _point(p0, "p0"), _point(pt, "pt")
+        if np.array_equal(p0, pt):
+            raise InputError(f"`p0` and `pt` are the same point ({show(p0[0])}, {show(p0[1])})")
         self.check_endpoints(p0, pt)
         if self.checker.leg_ok(p0, pt):
             direct = np.array([p0, pt])
