@@ -21,7 +21,7 @@ from pathlib import Path
 
 from autovoyage.errors import InputError
 
-__all__ = ["MARKER", "ResultsFolder", "check_out", "results_folder"]
+__all__ = ["MARKER", "ResultsFolder", "check_folder", "check_out", "results_folder"]
 
 MARKER = ".autovoyage.json"
 """The file in every results folder that says which command wrote it."""
@@ -81,22 +81,53 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
         raise InputError(f"`{option}` {out}: {exc.strerror or exc}") from None
 
 
+def check_folder(out: Path, option: str = "--out", *, writable_at: Path | None = None) -> Path:
+    """Check that ``out`` is, or can become, a folder that can be written; return it.
+
+    Parameters
+    ----------
+    out : Path
+        The folder.
+    option : str
+        The argument's name in messages.
+    writable_at : Path, optional
+        Where writing must be allowed (default ``out``); the nearest existing folder above
+        it is checked.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    InputError
+        ``out`` is a file, lies under a file, or the folder it would be written in cannot be
+        written; a name the file system refuses (too long).
+    """
+    try:
+        out = Path(out)
+        if out.exists() and not out.is_dir():
+            raise InputError(f"`{option}` {out} is a file, not a folder")
+        for above in (out, *out.parents):
+            if above.exists():
+                if not above.is_dir():
+                    raise InputError(f"`{option}` {out} lies under {above}, which is a file")
+                break
+        at = Path(writable_at) if writable_at is not None else out
+        writable = next(p for p in (at, *at.parents) if p.exists())
+        if not os.access(writable, os.W_OK | os.X_OK):
+            raise InputError(f"`{option}` {out}: the folder {writable} cannot be written")
+    except OSError as exc:  # a name too long, a folder that cannot be read, ...
+        raise InputError(f"`{option}` {out}: {exc.strerror or exc}") from None
+    return out
+
+
 def _check_out(out: Path, option: str, owned: tuple[str, ...]) -> Path:
     resolved, here = out.resolve(), Path.cwd().resolve()
     if resolved == here or resolved in here.parents or not resolved.name:
         raise InputError(f"`{option}` {out} is the current folder or one above it; results "
                          "folders are replaced as a whole: give a folder of their own")  # fmt: skip
-    if out.exists() and not out.is_dir():
-        raise InputError(f"`{option}` {out} is a file, not a folder")
-    parent = out.parent
-    for above in (out, *out.parents):
-        if above.exists():
-            if not above.is_dir():
-                raise InputError(f"`{option}` {out} lies under {above}, which is a file")
-            break
-    writable = parent if parent.exists() else next(p for p in out.parents if p.exists())
-    if not os.access(writable, os.W_OK | os.X_OK):
-        raise InputError(f"`{option}` {out}: the folder {writable} cannot be written")
+    check_folder(out, option, writable_at=out.parent)
     if out.is_dir():
         entries = {p.name for p in out.iterdir()}
         if not entries <= {MARKER, *owned}:

@@ -37,16 +37,10 @@ def check_out_folder(path: Path, option: str = "--out") -> None:
         ``path`` is a file, lies under a file, or its folder cannot be written (the probe
         file cannot be created): one line naming the folder.
     """
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"`{option}` {path} is a file, not a folder")
-    above = path
-    while not above.exists() and above != above.parent:
-        above = above.parent
-    if above.exists() and not above.is_dir():
-        raise InputError(f"`{option}` {path} lies under {above}, which is a file, not a folder")
-    if above.exists() and not os.access(above, os.W_OK | os.X_OK):
-        raise InputError(f"`{option}` {path}: the folder {above} cannot be written")
+    from autovoyage.outputs import check_folder  # light: the standard library only
+
+    path = check_folder(Path(path), option)
+    above = next(p for p in (path, *path.parents) if p.exists())
     try:
         path.mkdir(parents=True, exist_ok=True)
         fd, probe = tempfile.mkstemp(dir=path, prefix=".autovoyage-probe-")
