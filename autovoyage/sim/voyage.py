@@ -371,6 +371,18 @@ def simulate_voyage(
         rest = np.linalg.norm(np.diff(route[leg + 1 :], axis=0), axis=1).sum()
         return float(np.linalg.norm(eta[:2] - route[leg + 1]) + rest)
 
+    def stall_reason(waited: float) -> str | None:
+        """After a stretch: the stall guard's reason to stop, or None.
+
+        ``waited`` [s] of holding for moving vessels is left out of the count (they pass).
+        """
+        if vessels_move and waited > 0:
+            stall.waited(waited)
+        if not stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
+            return None
+        events.append((k * dt, "stalled", _stalled(guard)))
+        return _stalled(guard)
+
     try:
         while k < n_total:
             if target is None:  # decide the next local waypoint (eq. 6.5-6.6)
@@ -407,11 +419,8 @@ def simulate_voyage(
                     eta_k = STATE.get(rec.state, "eta")
                     rec.hold(m, LOG.pack(eta_d=eta_k))  # the reference: where it holds
                     k += m
-                    if vessels_move:  # they pass: waiting for them is not a stall
-                        stall.waited(m * dt)
-                    if stall.stalled(k * dt, to_go(eta_k)):
-                        reason = _stalled(guard)
-                        events.append((k * dt, "stalled", reason))
+                    if (why := stall_reason(m * dt)) is not None:
+                        reason = why
                         break
                     continue
                 if dec.status == "wait":
@@ -475,6 +484,7 @@ def simulate_voyage(
             k += m
             rec.state[STATE.index("done")] = 0.0  # the event is consumed
             bar.update(k * dt)
+            waited = 0.0
             if hit.size:
                 status = target[1]
                 if status == "reached":
@@ -495,13 +505,10 @@ def simulate_voyage(
                     local = new_local(leg, start=target[0])
                     events.append((k * dt, "leg", f"global leg {leg + 1} of {len(route) - 1}"))
                 target = None
-            elif target[1] == "wait":
-                target = None
-                if vessels_move:  # holding on the path while a vessel passes
-                    stall.waited(m * dt)
-            if stall.stalled(k * dt, to_go(STATE.get(rec.state, "eta"))):
-                reason = _stalled(guard)
-                events.append((k * dt, "stalled", reason))
+            elif target[1] == "wait":  # held on the path while a vessel passes
+                target, waited = None, m * dt
+            if (why := stall_reason(waited)) is not None:
+                reason = why
                 break
     except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM as Terminated
         signum = signal_of(exc)
