@@ -47,7 +47,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.inputs import real, show
@@ -404,6 +403,8 @@ class LocalPlanner:
 
     def _connected(self, here: tuple[int, int]) -> bool:
         """Whether free cells (8-connected) join ``here`` to the target neuron."""
+        from scipy import ndimage  # here: rarely needed, and 0.1 s to import
+
         free = ~self.obstacle
         free[here] = True
         labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
