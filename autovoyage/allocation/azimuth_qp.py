@@ -19,11 +19,11 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import linprog
 
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp, demand_direction
 from autovoyage.allocation.solvers import PROJECTED, GeneratedSolver, StepData, make_solver
 from autovoyage.errors import InfeasibleAllocationError, InputError
+from autovoyage.lp import solve_lp
 # A module, not names: autovoyage.symbolic.allocation imports this package's qp and solvers,
 # so whichever side is imported first, the other may still be initialising here.
 from autovoyage.symbolic import allocation as symbolic_allocation
@@ -281,6 +281,9 @@ class ThrustAllocator:
         Capacity
             The extremes [N, N, N m] and their fractions of the full set's.
         """
+        intact = getattr(self, "_intact", None)
+        if intact is not None and self.in_service.all():  # measured when it was built
+            return intact
         qp = self.qp
         n, m = self.thrusters.count, qp.n_poly
         _, u = qp.bounds(self.in_service)
@@ -290,13 +293,10 @@ class ThrustAllocator:
             others = [k for k in range(3) if k != j]
             best = np.inf
             for sign in (1.0, -1.0):
-                res = linprog(
-                    -sign * qp.B[j], A_ub=A_ub, b_ub=u[3 : 3 + n * m], A_eq=qp.B[others],
-                    b_eq=np.zeros(2), bounds=(None, None), method="highs",
-                )  # fmt: skip
-                best = min(best, -res.fun if res.status == 0 else 0.0)
+                res = solve_lp(-sign * qp.B[j], A_ub, u[3 : 3 + n * m], qp.B[others],
+                               np.zeros(2), lower=-np.inf, upper=np.inf)  # fmt: skip
+                best = min(best, -res.fun if res.optimal else 0.0)
             extremes.append(best * qp.scale[j])
-        intact = getattr(self, "_intact", None)
         ref = np.array(extremes) if intact is None else np.array(
             [intact.X_max, intact.Y_max, intact.N_max]
         )  # fmt: skip

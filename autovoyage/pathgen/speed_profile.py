@@ -17,7 +17,7 @@ program to be as fast as it may be while, at every sampled theta,
   from where the path point is, together with the next one.
 
 The last three are linear in the Bernstein coefficients once u <= u_d is used to bound the
-products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS through scipy). The curvature
+products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS, :mod:`autovoyage.lp`). The curvature
 vanishes at every joint (p'' = p''' = 0 there, eq. 7.6-7.7), so u_d at the joints is always
 allowed by the first two limits; a segment whose turn starts too close to its start to slow
 down within a_max gets the profile that breaks the limits least, and its ``slack`` (the
@@ -30,15 +30,16 @@ no speed above g_min u_d can fly, has a large slack.
 
 from __future__ import annotations
 
+import functools
+import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
-from scipy.optimize import linprog
-from scipy.special import comb
-
+from scipy import sparse
 from autovoyage.errors import InputError
+from autovoyage.lp import solve_lp
 from autovoyage.symbolic.pathgen import GEOMETRY_SIZE, ORDER, PROFILE_DEGREE
 from autovoyage.types import FloatArray
 
@@ -190,7 +191,8 @@ def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray,
 
 def _bernstein_rows(theta: FloatArray, n: int) -> FloatArray:
     k = np.arange(n + 1)
-    return comb(n, k) * theta[:, None] ** k * (1 - theta[:, None]) ** (n - k)
+    binomial = np.array([math.comb(n, j) for j in k], dtype=float)
+    return binomial * theta[:, None] ** k * (1 - theta[:, None]) ** (n - k)
 
 
 def plan_profile(c: FloatArray, limits: SpeedLimits, *, start: tuple[float, float] = (1.0, 0.0),
@@ -223,6 +225,16 @@ def _rows(theta: FloatArray) -> tuple[FloatArray, FloatArray]:
     diff = np.zeros((n, n + 1))
     diff[np.arange(n), np.arange(n)], diff[np.arange(n), np.arange(n) + 1] = -n, n
     return _bernstein_rows(theta, n), _bernstein_rows(theta, n - 1) @ diff
+
+
+@functools.lru_cache(maxsize=8)
+def _limit_rows(m: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The nonzero entries (rows, columns, values) of the rows g, g' and -g' at ``m`` grid
+    points over a piece's n + 1 coefficients: the part of the LP that never changes."""
+    B, dB = _rows(np.linspace(0.0, 1.0, m))
+    dense = np.vstack([B, dB, -dB])
+    rows, cols = np.nonzero(dense)
+    return rows, cols, dense[rows, cols]
 
 
 def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *,
@@ -287,12 +299,14 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
         dg_max = span * np.minimum(limits.a_max * speed / u_d**2,
                                    (1 - limits.beta) * limits.r_dot_max * speed
                                    / (np.abs(kappa) * u_d**2 + tiny))  # fmt: skip
-        block = np.zeros((3 * m, k * width))
+        # rows g <= g_max (1 + slack), dg <= dg_max, -dg <= dg_max over (coefficients,
+        # slacks); the slack is relative, so a near-cusp counts for what it is
+        rows, cols, values = _limit_rows(m)
+        A_ub.append(sparse.coo_array(
+            (np.r_[values, -np.maximum(g_max, _G_FLOOR)],
+             (np.r_[rows, np.arange(m)], np.r_[cols, n + 1 + np.arange(m)])),
+            shape=(3 * m, width)))  # fmt: skip
         cols = slice(p * width, p * width + n + 1)
-        block[:m, cols], block[m : 2 * m, cols], block[2 * m :, cols] = B, dB, -dB
-        # g <= g_max (1 + slack): the slack is relative, so a near-cusp counts for what it is
-        block[np.arange(m), p * width + n + 1 + np.arange(m)] = -np.maximum(g_max, _G_FLOOR)
-        A_ub.append(block)
         b_ub += [g_max, dg_max, dg_max]
         grids.append(g_max)
         weight = speed * span  # arc length per grid step, the time's proxy
@@ -310,11 +324,12 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
         eq_rhs += [0.0, 0.0]
     eq_rows.append(row(k - 1, dB1[0]))  # the last piece ends level: g' = 0, so the next
     eq_rhs.append(0.0)  # segment can start anywhere in [g_min, 1] (its b_1 = b_0)
-    bounds = ([(limits.g_min, 1.0)] * (n + 1) + [(0.0, None)] * m) * k
-    res = linprog(c_vec, A_ub=np.vstack(A_ub), b_ub=np.concatenate(b_ub), A_eq=np.array(eq_rows),
-                  b_eq=np.array(eq_rhs), bounds=bounds, method="highs")  # fmt: skip
-    if res.status != 0:  # infeasible only from a start outside the limits
-        raise RuntimeError(f"speed profile LP failed: {res.message}")
+    lower = np.tile(np.r_[np.full(n + 1, limits.g_min), np.zeros(m)], k)
+    upper = np.tile(np.r_[np.ones(n + 1), np.full(m, np.inf)], k)
+    res = solve_lp(c_vec, sparse.block_diag(A_ub), np.concatenate(b_ub), np.array(eq_rows),
+                   np.array(eq_rhs), lower=lower, upper=upper)  # fmt: skip
+    if not res.optimal:  # infeasible only from a start outside the limits
+        raise RuntimeError(f"speed profile LP failed: {res.status}")
     plans = []
     for p, g_max in enumerate(grids):
         g = np.clip(res.x[p * width : p * width + n + 1], limits.g_min, 1.0)
