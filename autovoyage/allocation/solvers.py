@@ -20,8 +20,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import osqp
-import qpsolvers
 
 from autovoyage.allocation.qp import ScaledQP
 from autovoyage.errors import InputError
@@ -124,6 +122,8 @@ class OSQPSolver:
     name = "osqp"
 
     def __init__(self, qp: ScaledQP, closed_form: object | None = None) -> None:
+        import osqp  # here: with the generated allocation (the default) it is never needed
+
         self._solver = osqp.OSQP()
         self._solver.setup(
             P=qp.P, q=np.zeros(qp.P.shape[0]), A=qp.A, l=qp.l, u=qp.u, **OSQP_SETTINGS
@@ -153,6 +153,8 @@ class QpsolversSolver:
     """A dense solver through ``qpsolvers`` (daqp, quadprog, ...), built anew each step."""
 
     def __init__(self, qp: ScaledQP, name: str) -> None:
+        import qpsolvers  # here: importing it costs 0.2 s (scipy.sparse.linalg), rarely needed
+
         if name not in qpsolvers.available_solvers:
             raise InputError(
                 f"QP solver `{name}` is not installed; available: {qpsolvers.available_solvers}"
@@ -171,6 +173,8 @@ class QpsolversSolver:
         has_lower = np.isfinite(lower)
         G = np.vstack([A[3:], -A[3:][has_lower]])
         h = np.r_[upper, -lower[has_lower]]
+        import qpsolvers
+
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # solvers warn on converting dense matrices
             z = qpsolvers.solve_qp(self._P, step.q, G, h, A[:3], step.u[:3], solver=self.name,

@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pyproj
 
 from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
@@ -57,8 +56,8 @@ class LocalProjection:
 
     lon0: float
     lat0: float
-    _forward: pyproj.Transformer = field(init=False, repr=False, compare=False)
-    _inverse: pyproj.Transformer = field(init=False, repr=False, compare=False)
+    _forward: object = field(init=False, repr=False, compare=False)  # pyproj.Transformer
+    _inverse: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.lon0) and -180.0 <= self.lon0 <= 180.0):
@@ -72,6 +71,8 @@ class LocalProjection:
                 # PROJ's aeqd loses up to 5e-6 of its scale for 1e-12 < |lat_0| < 1e-7 deg
                 # and drops a |lon_0| of 1e-9 deg (measured, PROJ 9); at 0 it is exact
                 object.__setattr__(self, name, 0.0)
+        import pyproj  # here: PROJ (0.1 s to import) is only needed for lon/lat maps
+
         crs = pyproj.CRS.from_proj4(self.proj4)
         wgs84 = pyproj.CRS.from_epsg(4326)
         object.__setattr__(
@@ -185,6 +186,8 @@ class LocalProjection:
         float
             max over the points of |meridional scale - 1| and |parallel scale - 1| [-].
         """
+        import pyproj
+
         ll = np.asarray(lonlat, dtype=float).reshape(-1, 2)
         f = pyproj.Proj(self.proj4).get_factors(ll[:, 0], ll[:, 1], errcheck=True)
         k = np.concatenate([np.atleast_1d(f.meridional_scale), np.atleast_1d(f.parallel_scale)])

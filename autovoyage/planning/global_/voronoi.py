@@ -13,7 +13,6 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from scipy.spatial import Delaunay
 
 from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.planning.global_.maps import Map
@@ -90,6 +89,8 @@ def _voronoi(gens: FloatArray) -> tuple[FloatArray, np.ndarray, np.ndarray]:
     sites : ndarray of int, shape (E,)
         One of the two generators each ridge is equidistant from (the shared edge's).
     """
+    from scipy.spatial import Delaunay  # here: a cached roadmap never needs it (0.1 s import)
+
     tri = Delaunay(gens)
     a, b, c = (gens[tri.simplices[:, k]] for k in range(3))
     # circumcentre relative to a, u = b - a, v = c - a, d = 2 (u x v)
