@@ -16,6 +16,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from autovoyage.codegen.generate import default_generated_dir
 from autovoyage.codegen.load import GeneratedLoop, load_loop
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.errors import CodegenError, InputError
@@ -40,6 +41,9 @@ def _loop(options: LoopOptions) -> tuple[str, Path]:
     Each runner then opens its own :class:`GeneratedLoop` on it, whose buffers (the stretch's
     constants, work arrays) are the runner's own, so runners in other threads share none.
     """
+    committed = default_generated_dir()
+    if (committed / f"{options.name}.c").is_file():  # its C is committed: no need to build
+        return options.name, committed  # the step (0.1 s) just for its name
     loop = load_loop(_step(options))
     return loop.name, loop.library_dir
 
