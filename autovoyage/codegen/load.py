@@ -7,7 +7,7 @@ the buffer's trigger costs about 0.1 us, so simulations can afford it once per s
 from __future__ import annotations
 
 import ctypes
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import casadi as ca
@@ -18,8 +18,8 @@ from autovoyage.codegen.generate import default_generated_dir, generate_function
 from autovoyage.errors import CodegenError
 from autovoyage.types import FloatArray
 
-__all__ = ["GeneratedFunction", "GeneratedLoop", "call", "load_generated", "load_loop",
-           "runtime_generated", "target_function"]
+__all__ = ["GeneratedFunction", "GeneratedLoop", "call", "call_many", "load_generated",
+           "load_loop", "runtime_generated", "target_function"]
 
 
 class GeneratedFunction:
@@ -323,3 +323,37 @@ def call(name: str, backend: str, *args: object) -> list[FloatArray]:
     if isinstance(out, ca.DM):
         out = (out,)
     return [np.array(o, dtype=float).reshape(-1) for o in out]
+
+
+@lru_cache(maxsize=256)  # one per (target, point count): a sweep's counts vary
+def _mapped(name: str, backend: str, n: int, shared: tuple[int, ...]) -> ca.Function:
+    f = target_function(name, backend)
+    f = f.function if isinstance(f, GeneratedFunction) else f
+    return f.map(f"{name}_map{n}", "serial", n, list(shared), [])
+
+
+def call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
+    """Evaluate target ``name`` at many points in one call (CasADi's ``Function.map``).
+
+    Parameters
+    ----------
+    name : str
+        The target, as for :func:`target_function`; its inputs and outputs are column vectors.
+    backend : {"c", "casadi"}
+        Which implementation evaluates it.
+    *args : array_like
+        The target's inputs: a (size, n) array holds one column per point, a (size,) array
+        is the same for every point (passed once).
+
+    Returns
+    -------
+    list of ndarray
+        One (size, n) float array per output, column k for point k.
+    """
+    args = [np.asarray(a, dtype=float) for a in args]
+    n = max((a.shape[1] for a in args if a.ndim == 2), default=1)
+    shared = tuple(i for i, a in enumerate(args) if a.ndim < 2)
+    out = _mapped(name, backend, n, shared)(*args)
+    if isinstance(out, ca.DM):
+        out = (out,)
+    return [np.array(o, dtype=float).reshape(-1, n) for o in out]

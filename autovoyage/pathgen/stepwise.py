@@ -430,17 +430,26 @@ class StepwisePath:
         dict
             ``s`` (N,), ``p`` (2, N) m, ``psi`` (N,) rad, ``curvature`` (N,) 1/m.
         """
-        s_all, p_all, psi_all, kappa_all = [], [], [], []
-        for seg in self._segments:
-            for theta in np.linspace(0.0, 1.0, per_segment, endpoint=seg is self._segments[-1]):
-                p, p1, _, _ = _call("path_point", self.backend, seg.c, theta)
-                psi, psi_t, _ = _call("path_heading", self.backend, seg.c, theta)
-                s_all.append(seg.index - 1 + theta)
-                p_all.append(p)
-                psi_all.append(psi[0])
-                kappa_all.append(psi_t[0] / np.linalg.norm(p1))
-        return {"s": np.array(s_all), "p": np.array(p_all).T, "psi": np.array(psi_all),
-                "curvature": np.array(kappa_all)}  # fmt: skip
+        from autovoyage.codegen.load import call_many  # late, as _call
+
+        if not self._segments:
+            return {"s": np.zeros(0), "p": np.zeros((2, 0)), "psi": np.zeros(0),
+                    "curvature": np.zeros(0)}  # fmt: skip
+        last = self._segments[-1]
+        thetas = [np.linspace(0.0, 1.0, per_segment, endpoint=seg is last)
+                  for seg in self._segments]  # fmt: skip
+        p, p1, psi, psi_t = [], [], [], []
+        for seg, theta in zip(self._segments, thetas, strict=True):  # a call per segment
+            point = call_many("path_point", self.backend, seg.c, theta[None, :])
+            heading = call_many("path_heading", self.backend, seg.c, theta[None, :])
+            p.append(point[0])
+            p1.append(point[1])
+            psi.append(heading[0][0])
+            psi_t.append(heading[1][0])
+        p, p1, psi, psi_t = (np.concatenate(v, axis=-1) for v in (p, p1, psi, psi_t))
+        s = np.concatenate([seg.index - 1 + t for seg, t in zip(self._segments, thetas,
+                                                                strict=True)])  # fmt: skip
+        return {"s": s, "p": p, "psi": psi, "curvature": psi_t / np.linalg.norm(p1, axis=0)}
 
     def joint_jumps(self) -> FloatArray:
         """Return the largest jump of p, p', p'', p''' and psi_d over all joints.

@@ -60,10 +60,10 @@ SWEEP_STEP = 0.2
 _PROBES = 17  # uniform theta probes of the hull's speed bound
 
 
-def _call(name: str, backend: str, *args: object) -> list[FloatArray]:
-    from autovoyage.codegen.load import call  # late: codegen's targets import symbolic
+def _call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
+    from autovoyage.codegen.load import call_many  # late: codegen's targets import symbolic
 
-    return call(name, backend, *args)
+    return call_many(name, backend, *args)
 
 
 def _check_segment(segment: object) -> FloatArray:
@@ -74,13 +74,10 @@ def _check_segment(segment: object) -> FloatArray:
 
 def _poses(c: FloatArray, thetas: FloatArray, backend: str) -> tuple[FloatArray, FloatArray]:
     """Poses (3, N) [m, m, rad] and the hull-speed terms |p^theta|, |psi^theta| (2, N)."""
-    eta, rates = np.empty((3, len(thetas))), np.empty((2, len(thetas)))
-    for k, theta in enumerate(thetas):
-        p, p_t, _, _ = _call("path_point", backend, c, theta)
-        psi, psi_t, _ = _call("path_heading", backend, c, theta)
-        eta[:2, k], eta[2, k] = p, psi[0]
-        rates[:, k] = np.hypot(p_t[0], p_t[1]), abs(psi_t[0])
-    return eta, rates
+    theta = np.asarray(thetas, dtype=float)[None, :]
+    p, p_t, _, _ = _call_many("path_point", backend, c, theta)  # one call for all thetas
+    psi, psi_t, _ = _call_many("path_heading", backend, c, theta)
+    return np.vstack([p, psi]), np.vstack([np.hypot(p_t[0], p_t[1]), np.abs(psi_t[0])])
 
 
 def _adaptive_poses(c: FloatArray, params: CSADParameters | None, backend: str) -> FloatArray:

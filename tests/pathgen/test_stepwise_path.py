@@ -213,3 +213,25 @@ def test_guidance_moves_s_at_v_s_on_the_path_and_faster_when_ahead():
     ahead = eta_d + 0.1 * eta_d_s / np.linalg.norm(eta_d_s)
     assert float(g(ahead, eta_d, eta_d_s, 0.05, 0.2)) == pytest.approx(0.05 + 0.2 * 0.1)
     assert float(g(ahead, eta_d, eta_d_s, 0.05, 0.0)) == pytest.approx(0.05)  # mu = 0
+
+
+@given(waypoint_walks(max_points=6), st.integers(2, 40), st.sampled_from(["c", "casadi"]))
+def test_sample_is_the_path_point_and_heading_at_each_theta(walk, per_segment, backend):
+    """The batched sample (one mapped call per segment) equals the symbolic path point and
+    heading evaluated point by point, to 1e-12; the curvature is psi_t / |p_t|."""
+    path = _path_or_refusal(walk, backend=backend)
+    assume(path is not None)
+    got = path.sample(per_segment)
+    segs = path.segments
+    k = 0
+    for seg in segs:
+        for theta in np.linspace(0, 1, per_segment, endpoint=seg is segs[-1]):
+            p, p1, _, _ = _point(seg.c, theta)
+            psi, psi_t, _ = (float(o) for o in HEADING(seg.c, theta))
+            assert got["s"][k] == seg.index - 1 + theta
+            np.testing.assert_allclose(got["p"][:, k], p, rtol=1e-12, atol=1e-9)
+            assert got["psi"][k] == pytest.approx(psi, abs=1e-12)
+            assert got["curvature"][k] == pytest.approx(psi_t / np.linalg.norm(p1), rel=1e-9,
+                                                        abs=1e-12)  # fmt: skip
+            k += 1
+    assert k == got["s"].size == got["p"].shape[1]
