@@ -20,9 +20,10 @@ SCENARIO = Path(__file__).parents[1] / "scenarios" / "complete_fig9_7.toml"
 
 
 def _long_scenario(tmp_path: Path) -> Path:
-    """Fig. 9.7's voyage at a fifth of its speed: about 5x as long, for a signal to land in."""
+    """Fig. 9.7's voyage at a twentieth of its speed: about 20x as long (some 10 s of wall
+    time), for a signal to land in (at a fifth, the whole run ended within 4 s)."""
     text = SCENARIO.read_text()
-    swap = {"duration =": "duration = 100000.0", "speed =": "speed = 0.02"}
+    swap = {"duration =": "duration = 100000.0", "speed =": "speed = 0.005"}
     lines = [next((new for key, new in swap.items() if line.startswith(key)), line)
              for line in text.splitlines()]  # fmt: skip
     out = tmp_path / "long.toml"
@@ -69,10 +70,14 @@ def test_a_signal_during_the_voyage_writes_what_was_simulated(signum, status, tm
 
 def test_a_signal_while_the_results_are_written_waits_until_they_are_whole(tmp_path,
                                                                           monkeypatch, capsys):  # fmt: skip
-    draw = report._plot_map
+    draw, caller = report._plot_map, os.getpid()
 
     def draw_then_signal(r, path, *a, **k):
-        os.kill(os.getpid(), signal.SIGTERM)  # held back: the writing goes on
+        # the plots are drawn in a child (autovoyage.beside): SIGTERM to the whole group, as
+        # a service manager sends it; the child ignores it, the caller holds it back
+        os.kill(caller, signal.SIGTERM)
+        if os.getpid() != caller:
+            os.kill(os.getpid(), signal.SIGTERM)
         return draw(r, path, *a, **k)
 
     monkeypatch.setattr(report, "_plot_map", draw_then_signal)

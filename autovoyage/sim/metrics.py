@@ -146,8 +146,8 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
     if static:
         land = shapely.union_all(static)
         shapely.prepare(land)
-        d_centre = shapely.distance(shapely.points(centre.T), land)
-        d_static = _least_outline_distance(outline, d_centre, radius, lambda h, i: land)
+        lower, least = _centre_distance_bounds(centre, land)
+        d_static = _least_outline_distance(outline, lower, radius, lambda h, i: land, least)
     d_moving = np.inf
     for j, spec in enumerate(r.scenario.moving_obstacles):
         ring = np.asarray(MovingObstacle((0.0, 0.0), spec.heading, spec.speed, spec.size, 1.0)
@@ -161,16 +161,40 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
     return d_static, d_moving
 
 
+def _centre_distance_bounds(centre: FloatArray, land: object, stride: int = 16
+                            ) -> tuple[FloatArray, float]:  # fmt: skip
+    """Lower bounds of every centre's distance to ``land`` and the least of those measured.
+
+    The distance to a set moves by at most as much as the point does (it is 1-Lipschitz), so
+    measuring every ``stride``-th centre and subtracting how far each centre lies from its two
+    measured neighbours bounds all of them from below; the least measured distance bounds the
+    least of all from above. :func:`_least_outline_distance` needs no more (a 16th of
+    the point-to-polygon distances).
+    """
+    n = centre.shape[1]
+    k = np.unique(np.r_[np.arange(0, n, stride), n - 1])
+    measured = shapely.distance(shapely.points(centre[:, k].T), land)
+    before = np.searchsorted(k, np.arange(n), side="right") - 1  # the measured one at or before
+    after = np.minimum(before + 1, k.size - 1)
+    lower = np.maximum.reduce([
+        measured[s] - np.linalg.norm(centre - centre[:, k[s]], axis=0) for s in (before, after)
+    ])  # fmt: skip
+    return lower, float(np.min(measured))
+
+
 def _least_outline_distance(outline: FloatArray, d_centre: FloatArray, reach: float,
-                            other: Callable) -> float:  # fmt: skip
+                            other: Callable, least: float | None = None) -> float:  # fmt: skip
     """The least outline distance over the steps, measured exactly only where it can be least.
 
     Both outlines contain their centres, so a step's outline distance is at most the centres'
     distance ``d_centre`` and at least ``d_centre - reach`` (``reach``: the outlines' radii
     about their centres). The least over all steps is therefore at most ``min(d_centre)``, and
-    only the steps with ``d_centre - reach`` below that can hold it.
+    only the steps with ``d_centre - reach`` below that can hold it. ``d_centre`` may be lower
+    bounds of the centres' distances and ``least`` an upper bound of their least (default
+    ``min(d_centre)``): the steps kept are then more, and the answer the same.
     """
-    i = np.flatnonzero(d_centre - reach <= np.min(d_centre))
+    least = np.min(d_centre) if least is None else least
+    i = np.flatnonzero(d_centre - reach <= least)
     hulls = shapely.polygons(outline[:, :, i].transpose(2, 1, 0))
     return float(np.min(shapely.distance(hulls, other(hulls, i))))
 
@@ -195,7 +219,8 @@ def path_length(r: VoyageResult) -> float:
     return float(np.sum(np.linalg.norm(np.diff(p, axis=1), axis=0)))
 
 
-def guidance_metrics(result: VoyageResult, *, settle: float = 30.0) -> dict[str, object]:
+def guidance_metrics(result: VoyageResult, *, settle: float = 30.0,
+                     d_static: float | None = None) -> dict[str, object]:  # fmt: skip
     """Measure the six guidance figures of a voyage (see the module docstring).
 
     Parameters
@@ -204,6 +229,9 @@ def guidance_metrics(result: VoyageResult, *, settle: float = 30.0) -> dict[str,
         The voyage.
     settle : float, optional
         Settling time [s]: heading and position errors count from this time on.
+    d_static : float, optional
+        The hull's least distance to static obstacles [m] where already measured
+        (``outline_distances(result)[0]``); measured here otherwise.
 
     Returns
     -------
@@ -230,7 +258,8 @@ def guidance_metrics(result: VoyageResult, *, settle: float = 30.0) -> dict[str,
     heading_err = wrap_angle(r.eta[2, :n] - r.eta_d[2])[after]
     pos_err = np.linalg.norm(r.eta[:2, :n] - r.eta_d[:2], axis=0)[after]
     ratio = np.max(np.abs(r.tau_commanded), axis=1, initial=0.0) / np.array(tau_capacity())
-    d_static, _ = outline_distances(r)
+    if d_static is None:
+        d_static, _ = outline_distances(r)
     length = path_length(r)
     nominal = length / r.scenario.speed
     t_goal = float(r.t[-1]) if r.reached else None

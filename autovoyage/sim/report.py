@@ -8,12 +8,14 @@ plots as fast as a short one.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from autovoyage.beside import beside
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.errors import InputError
@@ -86,7 +88,7 @@ def summarize(r: VoyageResult) -> dict[str, object]:
     cross = np.abs(err[0] * tangent[1] - err[1] * tangent[0])[ok] / norm[ok]
     heading_err = _wrap(eta[2, :n] - r.eta_d[2])
     d_static, d_moving = outline_distances(r) if n else (np.inf, np.inf)
-    targets = guidance_metrics(r) if n else {}
+    targets = guidance_metrics(r, d_static=d_static) if n else {}
     thrust = r.thrust
     jumps = r.path.joint_jumps() if len(r.path.segments) > 1 else np.zeros(5)
     steps = r.X.shape[1] - 1
@@ -244,7 +246,7 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
            title=f"{r.scenario.name}: {'reached' if r.reached else r.reason}")  # fmt: skip
     ax.set_aspect("equal")
     ax.legend(fontsize=8, loc="best")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.95)  # tight_layout: +0.15 s
     fig.savefig(path, dpi=110)
 
 
@@ -271,7 +273,7 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
     for ax in axes:
         ax.grid(True)
         ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.05, top=0.98, hspace=0.08)
     fig.savefig(path, dpi=110)
 
 
@@ -330,12 +332,13 @@ def write_outputs(
         except ImportError:
             raise InputError("the parquet format needs pyarrow (pip install pyarrow)") from None
     out.mkdir(parents=True, exist_ok=True)
-    summary = json_safe(summarize(r))
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-    write_trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
-    if plots:
-        _plot_map(r, out / "map.png")
-        _plot_series(r, out / "timeseries.png")
+    # the plots (matplotlib's import and two figures) are drawn in a child process where
+    # one can fork, while this one writes the summary and the trajectory
+    with beside(lambda: _plot_map(r, out / "map.png") or _plot_series(r, out / "timeseries.png")
+                ) if plots else contextlib.nullcontext():  # fmt: skip
+        summary = json_safe(summarize(r))
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+        write_trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
     if animation is not None:
         from autovoyage.sim.animate import write_animation
 

@@ -5,6 +5,9 @@ import json
 
 import numpy as np
 import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
 from autovoyage.pathgen import StepwisePath
@@ -12,6 +15,8 @@ from autovoyage.planning import Map
 from autovoyage.planning.binn import MovingObstacle
 from autovoyage.sim.metrics import (
     GuidanceTargets,
+    _centre_distance_bounds,
+    _least_outline_distance,
     check_targets,
     guidance_metrics,
     outline_distances,
@@ -153,3 +158,26 @@ def test_real_voyage_figures_agree_with_the_summary_and_a_plain_loop(short_voyag
     assert s["targets"]["min_obstacle_distance_m"] == pytest.approx(d_static, abs=1e-12)
     assert s["targets"]["missed"] == check_targets(guidance_metrics(r))
     assert json.loads(json.dumps(s["targets"])) == s["targets"]  # JSON as it stands
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31), st.integers(1, 40))
+def test_sampled_centre_bounds_hold_and_keep_the_least_outline_distance(seed, stride):
+    """Lower bounds from every ``stride``-th centre never exceed a centre's distance, their
+    least measured is at least the least distance, and the least hull distance found from
+    them equals one shapely call per pose."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 300))
+    centre = np.cumsum(rng.normal(scale=0.05, size=(2, n)), axis=1) + rng.uniform(-2, 2, (2, 1))
+    land = shapely.union_all([box(*(c := rng.uniform(-4, 4, 2)), *(c + rng.uniform(0.2, 2, 2)))
+                              for _ in range(3)])  # fmt: skip
+    shapely.prepare(land)
+    exact = shapely.distance(shapely.points(centre.T), land)
+    lower, least = _centre_distance_bounds(centre, land, stride)
+    assert np.all(lower <= exact + 1e-12) and least >= exact.min() - 1e-12
+    eta = np.vstack([centre, rng.uniform(-np.pi, np.pi, n)])
+    outline = hull_outline(eta)
+    reach = float(np.max(np.linalg.norm(outline - centre[:, None, :], axis=0)))
+    brute = min(Polygon(outline[:, :, k].T).distance(land) for k in range(n))
+    got = _least_outline_distance(outline, lower, reach, lambda h, i: land, least)
+    assert got == pytest.approx(brute, abs=1e-12)
