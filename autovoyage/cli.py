@@ -11,6 +11,7 @@ run ends (:mod:`autovoyage.outputs`): complete, or absent.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -225,10 +226,11 @@ DEFAULT_SCENARIO = data_dir("scenarios") / "complete_fig9_7.toml"
 def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> int:
     import dataclasses
 
+    from autovoyage.beside import Helper
     from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
     from autovoyage.interrupts import Interrupted, deferred, exit_status, signal_name, signal_of
     from autovoyage.outputs import results_folder
-    from autovoyage.sim.report import OUTPUT_FILES, write_outputs
+    from autovoyage.sim.report import OUTPUT_FILES, PLOT_MODULES, write_outputs
     from autovoyage.sim.scenario import load_scenario
     from autovoyage.sim.voyage import simulate_voyage
 
@@ -243,24 +245,27 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
             kw = {"backstepping": BacksteppingGains.from_toml(args.gains),
                   "pid": PIDGains.from_toml(args.gains),
                   "observer": ObserverGains.from_toml(args.gains)}  # fmt: skip
-        try:
-            result = simulate_voyage(scn, backend=args.backend,
-                                     record_landscapes=args.animate is not None, **kw)
-        except Interrupted as exc:  # what was simulated is written, marked interrupted
-            result, stopped = exc.partial, exc
-        if result.t.size == 1 and result.reason.startswith("cannot proceed: "):
-            # no way out of the start: no path exists (bad input), not a voyage to report
-            raise NoPathError(f"{scn.name}: {result.reason.removeprefix('cannot proceed: ')}")
-        try:
-            with deferred():  # a signal now waits until the results are whole and in place
-                summary = write_outputs(result, folder.path, plots=args.plots,
-                                        trajectory_format=args.trajectory_format,
-                                        animation=args.animate)  # fmt: skip
-                folder.commit()
-        except KeyboardInterrupt as exc:
-            if not folder.committed:  # a second signal: the writing was abandoned
-                raise
-            stopped = stopped or exc  # held back until the results were in place
+        # the plots' child, forked now: it imports matplotlib while the voyage runs
+        plotter = Helper(PLOT_MODULES) if args.plots else contextlib.nullcontext()
+        with plotter as helper:
+            try:
+                result = simulate_voyage(scn, backend=args.backend,
+                                         record_landscapes=args.animate is not None, **kw)
+            except Interrupted as exc:  # what was simulated is written, marked interrupted
+                result, stopped = exc.partial, exc
+            if result.t.size == 1 and result.reason.startswith("cannot proceed: "):
+                # no way out of the start: no path exists (bad input), not a voyage to report
+                raise NoPathError(f"{scn.name}: {result.reason.removeprefix('cannot proceed: ')}")
+            try:
+                with deferred():  # a signal now waits until the results are whole and in place
+                    summary = write_outputs(result, folder.path, plots=args.plots,
+                                            trajectory_format=args.trajectory_format,
+                                            animation=args.animate, helper=helper)  # fmt: skip
+                    folder.commit()
+            except KeyboardInterrupt as exc:
+                if not folder.committed:  # a second signal: the writing was abandoned
+                    raise
+                stopped = stopped or exc  # held back until the results were in place
     files = ", ".join(["summary.json", f"trajectory.{args.trajectory_format}"]
                       + (["map.png", "timeseries.png"] if args.plots else [])
                       + ([f"animation.{args.animate}"] if args.animate else []))  # fmt: skip

@@ -10,15 +10,44 @@ from pathlib import Path
 
 import pytest
 
-from autovoyage.beside import ChildFailed, beside, can_fork
+from autovoyage.beside import ChildFailed, Helper, beside, can_fork
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+
+def _write_pid(path: Path) -> None:
+    path.write_text(str(os.getpid()))
+
+
+def _fail(text: str) -> None:
+    raise ValueError(text)
+
+
+def _kill_self() -> None:
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _sleep_then_write(path: Path) -> None:
+    time.sleep(30)
+    path.write_text("too late")
+
+
+def _signal_self_then_write(path: Path) -> None:
+    os.kill(os.getpid(), signal.SIGINT)
+    os.kill(os.getpid(), signal.SIGTERM)
+    path.write_text("done")
+
+
+def _modules_then_write(path: Path, names: list[str]) -> None:
+    import sys
+
+    path.write_text(",".join(n for n in names if n in sys.modules))
 
 
 def test_work_runs_in_a_child_while_the_block_runs(tmp_path: Path) -> None:
     """The child writes its pid while the block, in the caller, writes its own."""
     mark = tmp_path / "child"
-    with beside(lambda: mark.write_text(str(os.getpid())), fork=True) as forked:
+    with beside(_write_pid, mark, fork=True) as forked:
         (tmp_path / "caller").write_text(str(os.getpid()))
     assert forked
     assert int(mark.read_text()) != os.getpid() == int((tmp_path / "caller").read_text())
@@ -26,12 +55,9 @@ def test_work_runs_in_a_child_while_the_block_runs(tmp_path: Path) -> None:
 
 def test_a_failure_in_the_child_is_raised_with_its_traceback() -> None:
     """An exception in the child becomes ChildFailed naming it, after the block has run."""
-    def work() -> None:
-        raise ValueError("no such figure")
-
     ran = []
     with pytest.raises(ChildFailed, match=r"(?s)Traceback.*ValueError: no such figure"):
-        with beside(work, fork=True):
+        with beside(_fail, "no such figure", fork=True):
             ran.append(True)
     assert ran == [True]
 
@@ -40,13 +66,7 @@ def test_the_child_ignores_sigint_and_sigterm(tmp_path: Path) -> None:
     """Signals to the whole group (Ctrl-C) do not cut the child's work short: the caller
     decides."""
     mark = tmp_path / "done"
-
-    def work() -> None:
-        os.kill(os.getpid(), signal.SIGINT)
-        os.kill(os.getpid(), signal.SIGTERM)
-        mark.write_text("done")
-
-    with beside(work, fork=True):
+    with beside(_signal_self_then_write, mark, fork=True):
         pass
     assert mark.read_text() == "done"
 
@@ -54,20 +74,15 @@ def test_the_child_ignores_sigint_and_sigterm(tmp_path: Path) -> None:
 def test_a_child_killed_by_a_signal_is_a_failure() -> None:
     """A child that dies of SIGKILL is reported as such, not taken for success."""
     with pytest.raises(ChildFailed, match="died of signal 9"):
-        with beside(lambda: os.kill(os.getpid(), 9), fork=True):
+        with beside(_kill_self, fork=True):
             pass
 
 
 def test_the_child_is_killed_when_the_block_fails(tmp_path: Path) -> None:
     """A block that raises does not wait for the child: it is killed and reaped at once."""
     mark = tmp_path / "late"
-
-    def slow() -> None:
-        time.sleep(30)
-        mark.write_text("too late")
-
     t0 = time.monotonic()
-    with pytest.raises(KeyError), beside(slow, fork=True):
+    with pytest.raises(KeyError), beside(_sleep_then_write, mark, fork=True):
         raise KeyError("the caller's own error")
     assert time.monotonic() - t0 < 10 and not mark.exists()
 
@@ -75,7 +90,7 @@ def test_the_child_is_killed_when_the_block_fails(tmp_path: Path) -> None:
 def test_without_fork_the_work_runs_in_the_caller_after_the_block() -> None:
     """fork=False: the same work, in this process, after the block."""
     order = []
-    with beside(lambda: order.append(("work", os.getpid())), fork=False) as forked:
+    with beside(order.append, ("work", os.getpid()), fork=False) as forked:
         order.append(("block", os.getpid()))
     assert not forked and order == [("block", os.getpid()), ("work", os.getpid())]
 
@@ -90,3 +105,39 @@ def test_no_fork_beside_other_threads() -> None:
     finally:
         stop.set()
         thread.join()
+
+
+def test_a_helper_imports_first_and_runs_the_work_sent_later(tmp_path: Path) -> None:
+    """A Helper forked before its work is known imports its modules, then runs the pickled
+    work with the arguments it was sent (here: which of the modules it had loaded)."""
+    import sys
+
+    mark = tmp_path / "modules"
+    names = ["colorsys", "wave"]  # modules this process has not loaded
+    assert not any(n in sys.modules for n in names)
+    with Helper(names) as helper:
+        time.sleep(0.05)
+        with helper.beside(_modules_then_write, mark, names) as forked:
+            pass
+    assert forked and mark.read_text() == "colorsys,wave"
+    assert not any(n in sys.modules for n in names)  # imported there, not here
+
+
+def test_a_helper_without_work_is_ended_and_reaped() -> None:
+    """Closing a Helper that never got work kills its child at once and reaps it."""
+    helper = Helper(fork=True)
+    pid = helper._pid
+    t0 = time.monotonic()
+    helper.close()
+    assert time.monotonic() - t0 < 5
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)  # reaped already: no such child
+
+
+def test_a_helper_runs_one_piece_of_work() -> None:
+    """A second piece of work is refused (the child is gone after the first)."""
+    with Helper(fork=True) as helper:
+        with helper.beside(os.getpid):
+            pass
+        with pytest.raises(RuntimeError, match="one piece of work"), helper.beside(os.getpid):
+            pass

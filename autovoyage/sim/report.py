@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from autovoyage.beside import beside
+from autovoyage.beside import Helper
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.errors import InputError
@@ -201,11 +201,23 @@ def _decimate(t: FloatArray, y: FloatArray, points: int = PLOT_POINTS) -> tuple:
     return tt, (yy if y.ndim > 1 else yy[0])
 
 
+#: What drawing the plots imports: a :class:`~autovoyage.beside.Helper` forked early imports
+#: these while the voyage runs.
+PLOT_MODULES = ("matplotlib.figure", "matplotlib.backends.backend_agg")
+_PNG = {"compress_level": 1}  # PNG compression: 60 ms less a plot for 25 % larger files
+
+
 def _figure(**kw: object) -> object:
     """A matplotlib Figure drawn off-screen (Agg), without pyplot's machinery."""
     from matplotlib.figure import Figure
 
     return Figure(**kw)
+
+
+def _plot_all(r: VoyageResult, out: Path) -> None:
+    """map.png and timeseries.png into ``out`` (the work of the plots' child process)."""
+    _plot_map(r, out / "map.png")
+    _plot_series(r, out / "timeseries.png")
 
 
 def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
@@ -247,7 +259,7 @@ def _plot_map(r: VoyageResult, path: Path, every_s: float = 20.0) -> None:
     ax.set_aspect("equal")
     ax.legend(fontsize=8, loc="best")
     fig.subplots_adjust(left=0.1, right=0.97, bottom=0.07, top=0.95)  # tight_layout: +0.15 s
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, pil_kwargs=_PNG)
 
 
 def _plot_series(r: VoyageResult, path: Path) -> None:
@@ -274,12 +286,12 @@ def _plot_series(r: VoyageResult, path: Path) -> None:
         ax.grid(True)
         ax.legend(fontsize=8, loc="upper right")
     fig.subplots_adjust(left=0.09, right=0.98, bottom=0.05, top=0.98, hspace=0.08)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, pil_kwargs=_PNG)
 
 
 def write_outputs(
     r: VoyageResult, out: Path, *, trajectory_format: str = "csv", plots: bool = True,
-    animation: str | None = None,
+    animation: str | None = None, helper: Helper | None = None,
 ) -> dict[str, object]:
     """Write summary.json, the trajectory, map.png and timeseries.png into ``out``.
 
@@ -300,6 +312,10 @@ def write_outputs(
     animation : {"gif", "mp4"}, optional
         Also write animation.gif or animation.mp4
         (:func:`~autovoyage.sim.animate.write_animation`).
+    helper : Helper, optional
+        The child process to draw the plots in while the summary and trajectory are written
+        (:class:`autovoyage.beside.Helper`; the command line forks one before the voyage,
+        which imports matplotlib meanwhile). Default: one forked here where one can fork.
 
     Returns
     -------
@@ -334,8 +350,11 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     # the plots (matplotlib's import and two figures) are drawn in a child process where
     # one can fork, while this one writes the summary and the trajectory
-    with beside(lambda: _plot_map(r, out / "map.png") or _plot_series(r, out / "timeseries.png")
-                ) if plots else contextlib.nullcontext():  # fmt: skip
+    if helper is not None and not isinstance(helper, Helper):
+        raise InputError(f"`helper` must be an autovoyage.beside.Helper, got "
+                         f"{type(helper).__name__}")  # fmt: skip
+    helper = helper if helper is not None else Helper() if plots else None
+    with helper.beside(_plot_all, r, out) if plots else contextlib.nullcontext():
         summary = json_safe(summarize(r))
         (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
         write_trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)
