@@ -149,6 +149,13 @@ def swept_hull(
     ...
     autovoyage.errors.InputError: `samples` must be an integer >= 2, got 1
     """
+    return shapely.union_all(_swept_pieces(segment, params, samples, backend))
+
+
+def _swept_pieces(segment: PathSegment, params: CSADParameters | None, samples: int | None,
+                  backend: str) -> np.ndarray:  # fmt: skip
+    """The convex hulls of the outlines at consecutive sampled poses, (N - 1,) polygons:
+    their union is :func:`swept_hull`."""
     c = _check_segment(segment)
     if samples is not None and not (isinstance(samples, int | np.integer) and samples >= 2):
         raise InputError(f"`samples` must be an integer >= 2, got {samples!r}")
@@ -160,8 +167,7 @@ def swept_hull(
         eta, _ = _poses(c, np.linspace(0.0, 1.0, int(samples)), backend)
     corners = hull_outline(eta, params)  # (2, 6, N)
     pairs = np.concatenate([corners[:, :, :-1], corners[:, :, 1:]], axis=1)  # (2, 12, N - 1)
-    hulls = shapely.convex_hull(shapely.multipoints(pairs.transpose(2, 1, 0)))  # (N - 1,)
-    return shapely.union_all(hulls)
+    return shapely.convex_hull(shapely.multipoints(pairs.transpose(2, 1, 0)))  # (N - 1,)
 
 
 def hull_clearance(
@@ -186,7 +192,8 @@ def hull_clearance(
     Returns
     -------
     float
-        Distance [m] from :func:`swept_hull` to the union of ``obstacles``: 0 where they touch
+        Distance [m] from :func:`swept_hull` (measured piece by piece: the distance to a
+        union is the least distance to its pieces) to ``obstacles``: 0 where they touch
         or overlap, ``inf`` without obstacles. The continuous sweep's clearance is at least
         this less SWEEP_STEP / 2 (module notes), and equal to it on a straight segment.
 
@@ -213,7 +220,8 @@ def hull_clearance(
         if g is not None and not isinstance(g, BaseGeometry):
             raise InputError(f"obstacle {k} must be a shapely geometry, got {g!r}")
     geoms = np.array([g for g in items if g is not None and not g.is_empty], dtype=object)
-    area = swept_hull(segment, params=params, samples=samples, backend=backend)
+    # the distance to a union is the least distance to its pieces: no union is built
+    pieces = _swept_pieces(segment, params, samples, backend)
     if geoms.size == 0:
         return math.inf
-    return float(np.min(shapely.distance(area, geoms)))
+    return float(np.min(shapely.distance(pieces[:, None], geoms[None, :])))

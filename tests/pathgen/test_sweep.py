@@ -133,3 +133,14 @@ def test_bad_arguments_raise_clear_errors(call_, match):
     segment = StepwisePath([0.0, 0.0]).preview([10.0, 0.0])
     with pytest.raises(InputError, match=match):
         call_(segment)
+
+
+@given(second_segments(), st.lists(st.tuples(st.floats(-15, 15), st.floats(-15, 15),
+                                             st.floats(0.1, 4.0)), min_size=1, max_size=4))
+def test_clearance_is_the_distance_from_the_swept_area(segment, discs):
+    """hull_clearance, measured piece by piece, equals the distance from the whole swept
+    area (the union) to the obstacles, to 1e-9."""
+    obstacles = [Point(x, y).buffer(r, 8) for x, y, r in discs]
+    area = swept_hull(segment)
+    expected = min(area.distance(o) for o in obstacles)
+    assert hull_clearance(segment, obstacles) == pytest.approx(expected, abs=1e-9)
