@@ -165,7 +165,9 @@ class Helper:
             return
         try:
             jobs, self._jobs = self._jobs, None
-            with os.fdopen(jobs, "wb") as pipe:  # the child drains it as it is written
+            # the child drains the pipe as it is written; a broken pipe means it ended before
+            # its work came (an import failed), and its report says why
+            with contextlib.suppress(BrokenPipeError), os.fdopen(jobs, "wb") as pipe:
                 pickle.dump((work, args), pipe, protocol=pickle.HIGHEST_PROTOCOL)
             yield True
             status, message = self._wait()

@@ -141,3 +141,14 @@ def test_a_helper_runs_one_piece_of_work() -> None:
             pass
         with pytest.raises(RuntimeError, match="one piece of work"), helper.beside(os.getpid):
             pass
+
+
+def test_a_failed_import_in_the_helper_is_reported_after_the_block(tmp_path: Path) -> None:
+    """A module the child cannot import: the block still runs, then ChildFailed names it."""
+    ran = []
+    with Helper(["autovoyage_no_such_module"], fork=True) as helper:
+        time.sleep(0.1)  # the child has failed and exited before the work is sent
+        with pytest.raises(ChildFailed, match="autovoyage_no_such_module"):
+            with helper.beside(_write_pid, tmp_path / "never"):
+                ran.append(True)
+    assert ran == [True] and not (tmp_path / "never").exists()
