@@ -113,13 +113,13 @@ def test_a_helper_imports_first_and_runs_the_work_sent_later(tmp_path: Path) -> 
     import sys
 
     mark = tmp_path / "modules"
-    names = ["colorsys", "wave"]  # modules this process has not loaded
+    names = ["tabnanny", "mailbox"]  # modules this process has not loaded
     assert not any(n in sys.modules for n in names)
-    with Helper(names) as helper:
+    with Helper(names, fork=True) as helper:
         time.sleep(0.05)
         with helper.beside(_modules_then_write, mark, names) as forked:
             pass
-    assert forked and mark.read_text() == "colorsys,wave"
+    assert forked and mark.read_text() == "tabnanny,mailbox"
     assert not any(n in sys.modules for n in names)  # imported there, not here
 
 
