@@ -320,6 +320,8 @@ def call(name: str, backend: str, *args: object) -> list[FloatArray]:
         One 1-D float array per output, a matrix flattened row by row.
     """
     out = target_function(name, backend)(*args)
+    if out is None:  # CasADi caught a SIGINT during the call and returned nothing
+        raise KeyboardInterrupt
     if isinstance(out, ca.DM):
         out = (out,)
     return [np.array(o, dtype=float).reshape(-1) for o in out]
@@ -354,6 +356,8 @@ def call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
     n = max((a.shape[1] for a in args if a.ndim == 2), default=1)
     shared = tuple(i for i, a in enumerate(args) if a.ndim < 2)
     out = _mapped(name, backend, n, shared)(*args)
+    if out is None:  # CasADi caught a SIGINT during the call and returned nothing
+        raise KeyboardInterrupt
     if isinstance(out, ca.DM):
         out = (out,)
     return [np.array(o, dtype=float).reshape(-1, n) for o in out]
