@@ -60,6 +60,7 @@ TURN_ALLOWANCE = np.deg2rad(30.0)  # [rad] own heading change the extents allow 
 FAR = 60.0  # [m] "to the edge of the local area" for the long zones
 SIDE = 12.0  # [m] width of the side closures
 LANE_SWEEPS = 2.0  # the escape lane opens this many sweeps before the vessel would arrive
+TIE = 0.05  # [m] an own ship this near a head-on vessel's track line escapes to starboard
 
 
 def own_extent(course: float, params: CSADParameters | None = None) -> tuple[float, float]:
@@ -298,7 +299,8 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     cut out of this vessel's zones, and the vessel's rule zones are left out meanwhile
     (rules 2(b) and 17(b): the own ship is in its way already), so the landscape's way
     leads sideways out of its path. The side is the one the own ship is on: the lane never
-    crosses the track ahead of the vessel. None when a stationary own ship is in no such
+    crosses the track ahead of the vessel (an own ship within ``TIE`` of a head-on vessel's
+    track line, on neither side, escapes to starboard, rule 14). None when a stationary own ship is in no such
     danger.
     """
     a_own, b_own = _along(other, own_position)
@@ -309,6 +311,8 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     if not (abs(b_own) < width and bow < a_own < front):
         return None
     side = 1.0 if b_own > 0 else -1.0
+    if enc.situation == "head-on" and abs(b_own) < TIE:
+        side = -1.0  # on its track: out to the own starboard, port to port (rule 14)
     half = gap / 2 + 1.0
     lo, hi = max(a_own - half, bow), a_own + half
     inner, outer = b_own - side * 0.5, side * (width + SIDE + 2.0)

@@ -20,6 +20,7 @@ from shapely.geometry import Polygon
 
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.colregs import EncounterMemory, assess, encounter_zones
+from autovoyage.colregs.zones import in_the_way
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
@@ -362,7 +363,17 @@ def simulate_voyage(
         zones = encounter_zones(encs, now, eta_hat[:2], eta_hat[2], scn.colregs, sweep=sweep,
                                 gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
         astern = any(e.act and e.situation == "overtaken" for e in encs)
-        local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones, hold=not astern)
+        # holding is no safe action where a vessel that keeps its course would run the own
+        # ship down (colregs.zones.in_the_way): then the best climbing neighbour, the escape
+        # lane's way; cut off from the target elsewhere, the own ship first closes in on it
+        # through the cells where holding is safe, then holds (rule 8: a speed change)
+        in_way = in_the_way(encs, now, eta_hat[:2], scn.colregs, sweep=sweep, gap=gap)
+
+        def safe_wait(point: FloatArray) -> bool:
+            return not in_the_way(encs, now, point, scn.colregs, sweep=sweep, gap=gap)
+
+        local.set_moving_obstacles(now, eta_hat[:2], eta_hat[2], zones=zones,
+                                   hold=not (astern or in_way), safe_wait=safe_wait)
 
     vessels_move = any(o.speed > 1e-3 for o in others)  # [m/s]: waits for them end
 

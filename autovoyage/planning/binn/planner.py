@@ -279,6 +279,7 @@ class LocalPlanner:
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float, *,
         zones: list | None = None, hold: bool = True,
+        safe_wait: Callable[[FloatArray], bool] | None = None,
     ) -> None:  # fmt: skip
         """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
 
@@ -298,6 +299,14 @@ class LocalPlanner:
             Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
             target; False while a vessel closes from astern (holding would let it run the
             own ship down), so the best climbing neighbour is taken even then.
+        safe_wait : callable, optional
+            ``safe_wait(point) -> bool``: whether the own ship may hold at ``point`` (a cell
+            centre [m, NED]) without a vessel that keeps its course coming within the safety
+            distance (:func:`autovoyage.colregs.zones.in_the_way` there). Given, a vessel
+            cut off from the target does not hold where it is but first closes in on the
+            target through the free cells it can still reach, one cell per decision, to the
+            cells where holding is safe (:meth:`decide`): waiting for a crosser to pass at
+            the edge of its track costs less time than waiting far from it (rule 8).
         """
         if not isinstance(others, list | tuple) or not all(
                 isinstance(o, MovingObstacle) for o in others):  # fmt: skip
@@ -307,7 +316,10 @@ class LocalPlanner:
         if zones is not None and (not isinstance(zones, list | tuple) or not all(
                 isinstance(z, shapely.Geometry) for z in zones)):  # fmt: skip
             raise InputError(f"`zones` must be a list of shapely Polygons, got {show(zones)}")
+        if safe_wait is not None and not callable(safe_wait):
+            raise InputError(f"`safe_wait` must be callable or None, got {show(safe_wait)}")
         self._may_hold = bool(hold)
+        self._safe_wait = safe_wait
         shapes = list(zones) if zones is not None else []
         for other in others if zones is None else []:
             shapes.append(other.footprint())
@@ -385,7 +397,11 @@ class LocalPlanner:
             # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
             # activity around it is only the decaying remainder of an older landscape, and
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
-            # look again at the next decision.
+            # look again at the next decision; first close in on the target where the cells
+            # still reachable allow it and holding there is safe.
+            cell = self._approach(here, heading, accept)
+            if cell is not None:
+                return Decision("move", self.grid.centre(*cell), cell, steps)
             return Decision("wait", np.asarray(position, float).copy(), here, steps)
         rejected = 0
         for cell in self._ranked(here, heading):
@@ -400,6 +416,39 @@ class LocalPlanner:
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
         return self._blocked(position, here, steps, rejected)
+
+    def _approach(self, here: tuple[int, int], heading: float,
+                  accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+        """A free neighbour nearer the target where holding is safe, or None (hold here).
+
+        Only with ``safe_wait`` (:meth:`set_moving_obstacles`). The candidates are the free
+        neighbours, no reversal (above 135 degrees from ``heading``), at least half a cell
+        nearer p_k+1 than ``here``, that ``safe_wait`` and ``accept`` pass; the nearest to
+        p_k+1 wins, the smaller turn among equals.
+        """
+        safe = getattr(self, "_safe_wait", None)
+        if safe is None:
+            return None
+        goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
+        c_here = self.grid.centre(*here)
+        d_here = float(np.linalg.norm(c_here - goal))
+        free = ~self.obstacle
+        best = []
+        for i, j in self.net.neighbours(here):
+            if not free[i, j] or (i, j) == self.target_cell:
+                continue
+            c = self.grid.centre(i, j)
+            d = c - c_here
+            diff = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - heading))))
+            dist = float(np.linalg.norm(c - goal))
+            if diff > 0.75 * np.pi or dist > d_here - 0.5 * min(self.grid.cell):
+                continue
+            best.append((dist, diff, (i, j)))
+        for _, _, cell in sorted(best):
+            waypoint = self.grid.centre(*cell)
+            if safe(waypoint) and _accepts(accept, waypoint):
+                return cell
+        return None
 
     def _connected(self, here: tuple[int, int]) -> bool:
         """Whether free cells (8-connected) join ``here`` to the target neuron."""
@@ -431,9 +480,13 @@ class LocalPlanner:
         logx = self.net.z  # log x of free cells; -inf at obstacles (log_activity, uncopied)
         ahead, reverse = [], []  # (score, cell); turns above 135 degrees are a last resort
         # the network's own neighbours: free, inside the area, no corner cut past an obstacle
+        moving = self._moving.any()
+        j_t = self.target_cell[1]
         for i, j in self.net.neighbours(here):
             if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
                 continue  # climb only: the path's activity rises strictly, so it cannot cycle
+            if moving and self._may_hold and abs(j - j_t) > abs(here[1] - j_t):
+                continue  # with another vessel about, no step back along the leg either
             d = self.grid.centre(i, j) - self.grid.centre(*here)
             theta_j = np.arctan2(d[1], d[0])
             diff = abs(np.angle(np.exp(1j * (theta_j - heading))))
@@ -443,7 +496,7 @@ class LocalPlanner:
             # A reversal makes the C^3 path double back through a cusp; take it only when
             # nothing else is open.
             (reverse if diff > 0.75 * np.pi else ahead).append((score, (i, j)))
-        if self._moving.any():
+        if moving:
             # With another vessel about, turning back is no manoeuvre: hold instead (a speed
             # change, COLREG rule 8) and decide again once the way ahead opens.
             reverse = []

@@ -1,0 +1,87 @@
+"""Waiting for other vessels (rule 8): where the own ship holds, and that it never backs off.
+
+The local planner holds when the moving zones cut it off from its target; given a
+``safe_wait`` test it first closes in on the target through the free cells it can still
+reach, and with another vessel about it takes no step back along the leg while it may hold.
+"""
+
+import numpy as np
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import box
+
+from autovoyage.colregs.situation import ColregSettings, EncounterMemory, assess
+from autovoyage.colregs.zones import encounter_zones, in_the_way
+from autovoyage.planning.binn import LocalPlanner, MovingObstacle
+
+FAR_AWAY = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]  # the zones below stand for it
+
+
+def _planner():
+    return LocalPlanner([0, 0], [40, 0], cell=(4.0, 1.0), width=20.0, extension=5.0,
+                        decision_steps=60)  # fmt: skip
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(14.0, 30.0), st.floats(2.0, 6.0), st.floats(-0.4, 0.4))
+def test_cut_off_the_own_ship_closes_in_on_the_band_then_holds(x0, depth, y0):
+    """A band of moving zones across the whole area cuts the own ship off: with a safe_wait
+    test it moves to a free cell nearer the target (never into the band) until the next cell
+    is the band's, and holds there; without one, or where holding is unsafe, it holds at once."""
+    band = box(x0, -30.0, x0 + depth, 30.0)
+    lp = _planner()
+    pos = np.array([0.0, y0])
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[band])
+    assert lp.decide(pos, 0.0).status == "wait"  # the thesis' hold
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[band], safe_wait=lambda p: False)
+    assert lp.decide(pos, 0.0).status == "wait"  # unsafe anywhere: no approach either
+    for _ in range(12):
+        lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[band], safe_wait=lambda p: True)
+        dec = lp.decide(pos, 0.0)
+        if dec.status == "wait":
+            break
+        assert dec.status == "move"
+        assert np.linalg.norm(dec.waypoint - [40, 0]) < np.linalg.norm(pos - [40, 0])
+        assert not lp.obstacle[dec.cell]
+        assert not shapely.box(*lp.grid.cell_boxes()[dec.cell].bounds).intersects(band)
+        pos = dec.waypoint
+    else:
+        raise AssertionError("the approach did not stop at the band")
+    # it holds in the last free column before the band
+    assert pos[0] < x0 and pos[0] + 4.0 > x0 - 4.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.floats(4.0, 36.0), st.floats(-8.0, 8.0), st.floats(1.0, 6.0),
+                          st.floats(1.0, 6.0)), min_size=1, max_size=4),
+       st.floats(2.0, 30.0), st.floats(-6.0, 6.0), st.floats(-np.pi / 2, np.pi / 2))
+def test_with_vessels_about_no_step_takes_the_own_ship_back_along_the_leg(rects, x, y, hdg):
+    """Random moving zones, a random own position and heading: while it may hold, every
+    move keeps the own ship's column or brings it nearer the target's (a side step and back
+    is a turn back too); when it may not hold (a vessel would run it down) any way is open."""
+    zones = [box(cx - a / 2, cy - b / 2, cx + a / 2, cy + b / 2) for cx, cy, a, b in rects]
+    lp = _planner()
+    pos = np.array([x, y])
+    lp.set_moving_obstacles(FAR_AWAY, pos, hdg, zones=zones)
+    dec = lp.decide(pos, hdg)
+    here = lp.grid.cell_of(pos)
+    if dec.status == "move":
+        j_t = lp.target_cell[1]
+        assert abs(dec.cell[1] - j_t) <= abs(here[1] - j_t)
+
+
+def test_on_a_head_on_vessel_s_track_the_escape_lane_leads_to_starboard():
+    """An own ship exactly on the track of a head-on vessel, within its two sweeps: the lane
+    out of its way opens to the own starboard (rule 14), whichever way rounding tips it."""
+    s = ColregSettings()
+    for h in np.linspace(-np.pi, np.pi, 13):
+        f = np.array([np.cos(h), np.sin(h)])
+        other = MovingObstacle(8.0 * f, h + np.pi, 0.1)  # 8 m ahead, coming at the own ship
+        enc, _ = assess([0, 0], h, 0.1 * f, [other], EncounterMemory(), s)
+        assert enc[0].situation == "head-on"
+        assert in_the_way(enc, [other], [0, 0], s, sweep=50.0, gap=6.0)
+        z = shapely.union_all(encounter_zones(enc, [other], [0, 0], h, s, sweep=50.0, gap=6.0))
+        stbd = np.array([-f[1], f[0]])
+        assert not z.contains(shapely.Point(3.5 * stbd))  # open: to starboard, port to port
+        assert z.contains(shapely.Point(-1.5 * stbd))  # its track's far side stays closed
