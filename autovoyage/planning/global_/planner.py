@@ -24,7 +24,12 @@ from autovoyage.planning.global_.visibility import (
     free_parts,
     shortest_visible_path,
 )
-from autovoyage.planning.global_.voronoi import Roadmap, build_roadmap
+from autovoyage.planning.global_.voronoi import (
+    Roadmap,
+    build_roadmap,
+    check_size,
+    default_spacing,
+)
 from autovoyage.planning.global_.waypoints import (
     path_length,
     merge_close_turns,
@@ -144,6 +149,12 @@ class GlobalPlanner:
     cache : {"disk", "memory", None}, optional
         Where built roadmaps are kept: memory and ``$AUTOVOYAGE_CACHE/roadmaps`` (default),
         memory only, or nowhere.
+
+    Raises
+    ------
+    InputError
+        A bad argument, or a map too detailed for a roadmap
+        (:data:`~autovoyage.planning.global_.voronoi.MAX_GENERATORS`), before any work.
     """
 
     def __init__(
@@ -158,6 +169,7 @@ class GlobalPlanner:
                 raise InputError(f"`{name}` must be True or False, got {show(value)}")
         if not (cache is None or isinstance(cache, str)) or cache not in ("disk", "memory", None):
             raise InputError(f"`cache` must be 'disk', 'memory' or None, got {cache!r}")
+        check_size(world, default_spacing(world, float(clearance)))  # before any work
         t0 = time.perf_counter()
         self.world = world
         self.clearance = float(clearance)

@@ -14,11 +14,18 @@ from functools import cached_property
 import numpy as np
 import shapely
 
+from autovoyage.errors import InputError
 from autovoyage.planning.global_.clearance import ClearanceChecker
 from autovoyage.planning.global_.maps import Map
 from autovoyage.types import FloatArray
 
-__all__ = ["Roadmap", "build_roadmap"]
+__all__ = ["MAX_GENERATORS", "Roadmap", "build_roadmap", "check_size", "default_spacing",
+           "generator_bound"]
+
+#: The most Voronoi generators a roadmap is built from. The 10,000-polygon chart of
+#: ``benchmarks/bench_chart.py`` has 110,000 (its roadmap: seconds); a million takes minutes
+#: and gigabytes, so a map beyond is refused before the work starts.
+MAX_GENERATORS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -63,11 +70,70 @@ class Roadmap:
         return adj
 
 
-def _generators(world: Map, spacing: float) -> FloatArray:
+def _rings(world: Map) -> np.ndarray:
     rings = [world.boundary.exterior, *world.boundary.interiors]  # holes: islands
     rings += [p.exterior for p in world.obstacles]
     rings += [hole for p in world.obstacles for hole in p.interiors]
-    dense = shapely.segmentize(np.array(rings, dtype=object), spacing)
+    return np.array(rings, dtype=object)
+
+
+def generator_bound(world: Map, spacing: float) -> int:
+    """An upper bound of the generators :func:`build_roadmap` makes at ``spacing``, cheap to
+    get: every outline vertex, and a point per ``spacing`` of outline length.
+
+    Parameters
+    ----------
+    world : Map
+        The map.
+    spacing : float
+        Largest distance between generators along the outlines [m].
+
+    Returns
+    -------
+    int
+        At least the number of generators.
+    """
+    rings = _rings(world)
+    return int(np.sum(shapely.get_num_coordinates(rings))
+               + np.sum(np.ceil(shapely.length(rings) / spacing)))  # fmt: skip
+
+
+def default_spacing(world: Map, clearance: float) -> float:
+    """The generators' spacing along the outlines [m]: the clearance, within 0.1 % and 2 %
+    of the map's size."""
+    minx, miny, maxx, maxy = world.boundary.bounds
+    size = max(maxx - minx, maxy - miny)
+    return min(max(clearance, 1e-3 * size), 0.02 * size)
+
+
+def check_size(world: Map, spacing: float) -> None:
+    """Refuse a map whose roadmap would have more than :data:`MAX_GENERATORS` generators.
+
+    Parameters
+    ----------
+    world : Map
+        The map.
+    spacing : float
+        Largest distance between generators along the outlines [m].
+
+    Raises
+    ------
+    InputError
+        Naming the map's vertices and generators, before any work.
+    """
+    bound = generator_bound(world, spacing)
+    if bound > MAX_GENERATORS:
+        vertices = int(np.sum(shapely.get_num_coordinates(_rings(world))))
+        raise InputError(
+            f"the map is too detailed for a roadmap: its outlines ({vertices:,} vertices) make "
+            f"up to {bound:,} Voronoi generators at a spacing of {spacing:g} m, more than "
+            f"{MAX_GENERATORS:,} (minutes of work): simplify the outlines, or plan with a "
+            f"larger clearance (the spacing follows it)"
+        )  # fmt: skip
+
+
+def _generators(world: Map, spacing: float) -> FloatArray:
+    dense = shapely.segmentize(_rings(world), spacing)
     pts = np.vstack([shapely.get_coordinates(r)[:-1] for r in dense])
     return np.unique(np.round(pts, 9), axis=0)
 
@@ -132,7 +198,7 @@ def build_roadmap(
         Distance [m] the vessel needs from obstacles and the boundary.
     spacing : float, optional
         Largest distance between generators along the outlines [m]; default: the clearance,
-        at most 2 % of the map's size.
+        within 0.1 % and 2 % of the map's size (:func:`default_spacing`).
     prune : bool, optional
         Remove ridges that violate the clearance (True), or only those that leave the
         boundary or cross an obstacle (False, the thesis' roadmap, which then relies on the
@@ -145,11 +211,14 @@ def build_roadmap(
     -------
     Roadmap
         The vertices and ridges kept, re-indexed, with every finite ridge for plots.
+
+    Raises
+    ------
+    InputError
+        A map too detailed to build a roadmap of (:func:`check_size`).
     """
-    minx, miny, maxx, maxy = world.boundary.bounds
-    size = max(maxx - minx, maxy - miny)
-    if spacing is None:
-        spacing = min(max(clearance, 1e-3 * size), 0.02 * size)
+    spacing = default_spacing(world, clearance) if spacing is None else spacing
+    check_size(world, spacing)
     gens = _generators(world, spacing)
     verts, ridges, sites = _voronoi(gens)
     segments = verts[ridges]

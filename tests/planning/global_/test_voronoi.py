@@ -1,15 +1,23 @@
 """Roadmap: the Delaunay dual is scipy's Voronoi diagram; the fast pruning is the exact one."""
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial import Voronoi
 from shapely.geometry import MultiPoint, box
 
-from autovoyage.planning import Map
+from autovoyage import InputError
+from autovoyage.planning import GlobalPlanner, Map
+from autovoyage.planning.global_ import voronoi
 from autovoyage.planning.global_.clearance import ClearanceChecker
-from autovoyage.planning.global_.voronoi import _generators, _voronoi, build_roadmap
+from autovoyage.planning.global_.voronoi import (
+    _generators,
+    _voronoi,
+    build_roadmap,
+    generator_bound,
+)
 
 
 def _ridge_set(segments):
@@ -67,3 +75,28 @@ def test_pruned_roadmap_keeps_exactly_the_ridges_the_exact_clearance_test_keeps(
     lines = shapely.linestrings(roadmap.nodes[roadmap.edges])
     land = shapely.union_all(world.land())
     assert np.all(shapely.distance(lines, land) >= c * (1 - 1e-9))
+
+
+@given(seed=st.integers(0, 2**32 - 1), spacing=st.floats(0.05, 5.0))
+def test_generator_bound_is_an_upper_bound(seed, spacing):
+    """The cheap count never falls below the generators the roadmap is built from."""
+    rng = np.random.default_rng(seed)
+    obstacles = tuple(shapely.Point(rng.uniform(10, 90, 2)).buffer(rng.uniform(0.5, 4),
+                                                                   int(rng.integers(1, 16)))
+                      for _ in range(int(rng.integers(0, 8))))  # fmt: skip
+    world = Map(box(0, 0, 100, 100), tuple(o for o in obstacles if o.is_valid))
+    assert generator_bound(world, spacing) >= len(_generators(world, spacing))
+
+
+def test_a_map_too_detailed_is_refused_before_any_work(monkeypatch):
+    """Beyond MAX_GENERATORS the planner and build_roadmap refuse at once, naming the counts;
+    at the limit the same map is planned on."""
+    world = Map(box(0, 0, 100, 100), (shapely.Point(50, 50).buffer(10, 256),))
+    count = generator_bound(world, 1.0)
+    monkeypatch.setattr(voronoi, "MAX_GENERATORS", count - 1)
+    with pytest.raises(InputError, match=r"too detailed.*1,0\d\d vertices.*more than"):
+        build_roadmap(world, 1.0)
+    with pytest.raises(InputError, match="too detailed"):
+        GlobalPlanner(world, 1.0, cache=None)
+    monkeypatch.setattr(voronoi, "MAX_GENERATORS", count)
+    assert len(GlobalPlanner(world, 1.0, cache=None).roadmap.edges) > 0
