@@ -21,9 +21,11 @@ __all__ = ["CASADI_FLAGS", "CFLAGS", "build_library", "cache_dir"]
 # Strict warnings as errors. CasADi's fixed function signature passes work arrays (iw, w,
 # mem) that simple functions never touch, so unused parameters are the one warning allowed.
 # Speed without changing a result: -fno-math-errno lets sqrt be one instruction (errno is never
-# read). No -march: the flags are the same on every machine.
+# read). No -march: the flags are the same on every machine. -O2, not -O3: -O3's loop
+# vectorizer made the voyage's closed-loop step 1.5x slower (median 1.30 -> 0.84 us on the
+# default voyage's 34,488 steps, the outputs bitwise the same; the plant rollout is unchanged).
 CFLAGS = (
-    "-O3",
+    "-O2",
     "-fno-math-errno",
     "-fPIC",
     "-shared",

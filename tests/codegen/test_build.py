@@ -26,7 +26,7 @@ def test_a_target_compiles_into_the_cache_under_a_content_hashed_name(tmp_path, 
     lib = build_library(SMALLEST)
     assert lib.parent == tmp_path and lib.is_file()
     assert re.fullmatch(rf"autovoyage_{SMALLEST}-[0-9a-f]{{16}}\.so", lib.name), lib.name
-    assert {"-Wall", "-Wextra", "-pedantic", "-Werror", "-O3", "-fPIC", "-shared"} <= set(CFLAGS)
+    assert {"-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", "-fPIC", "-shared"} <= set(CFLAGS)
 
 
 @pytest.mark.parametrize(
