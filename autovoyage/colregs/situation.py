@@ -263,9 +263,14 @@ def assess(own_position: FloatArray, own_heading: float, own_velocity: FloatArra
         danger = d_out < settings.safety_distance + settings.risk_margin
         if i in latched and not closing and d_out >= settings.safety_distance:
             del latched[i]  # passed and clear: the encounter is over
+        now_is = classify(bearing, course, aspect, closing)
+        if i in latched and latched[i][0].startswith("crossing") and now_is == "overtaking":
+            # the crossing is over, the other vessel has crossed ahead; the own ship, come
+            # up from more than 22.5 deg abaft its beam, is overtaking it (rule 13)
+            latched[i] = ("overtaking", False)
         if i not in latched and danger:
-            latched[i] = (classify(bearing, course, aspect, closing), False)
-        situation, acting = latched.get(i, (classify(bearing, course, aspect, closing), False))
+            latched[i] = (now_is, False)
+        situation, acting = latched.get(i, (now_is, False))
         risk = i in latched
         # rule 17(a)(ii), 17(b): the stand-on vessel in a crossing acts once the give-way
         # vessel has not made the CPA safe by stand_on_tcpa before it (the other vessels

@@ -85,3 +85,44 @@ def test_on_a_head_on_vessel_s_track_the_escape_lane_leads_to_starboard():
         stbd = np.array([-f[1], f[0]])
         assert not z.contains(shapely.Point(3.5 * stbd))  # open: to starboard, port to port
         assert z.contains(shapely.Point(-1.5 * stbd))  # its track's far side stays closed
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.floats(1.5, 4.5), st.floats(6.0, 18.0), st.floats(-0.5, 0.5))
+def test_a_boxed_in_target_is_gone_round_to_wait_beside_it(half, length, y0):
+    """Moving zones cover p_k+1 (a vessel's track through the goal): the own ship does not
+    hold where it is but goes round, through free cells only, to wait beside the zones
+    nearer the target, then holds there."""
+    zone = box(40.0 - length, -half, 46.0, half)  # over the goal and beyond it
+    lp = _planner()
+    pos, hdg = np.array([4.0, y0]), 0.0
+    start = np.linalg.norm(pos - [40, 0])
+    for _ in range(30):
+        lp.set_moving_obstacles(FAR_AWAY, pos, hdg, zones=[zone], safe_wait=lambda p: True)
+        dec = lp.decide(pos, hdg)
+        if dec.status == "wait":
+            break
+        assert dec.status == "move" and not lp.obstacle[dec.cell]
+        assert not shapely.box(*lp.grid.cell_boxes()[dec.cell].bounds).intersects(zone)
+        d = dec.waypoint - pos
+        hdg, pos = float(np.arctan2(d[1], d[0])), dec.waypoint
+    else:
+        raise AssertionError("the own ship did not settle beside the zones")
+    assert np.linalg.norm(pos - [40, 0]) < min(start, half + length + 4.0)
+    assert shapely.Point(pos).distance(zone) <= 4.0  # beside the zones, one cell off
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(6.0, 30.0), st.floats(-2.0, 2.0), st.floats(-0.3, 0.3), st.floats(0.2, 0.8))
+def test_a_crosser_that_has_crossed_ahead_and_is_caught_up_is_overtaken(ahead, off, dh, k):
+    """A vessel latched as crossing that now lies ahead on about the own course, slower, so
+    that the own ship comes up from more than 22.5 deg abaft its beam: the crossing is over,
+    it is an overtaking (rule 13); one still crossing keeps its latched situation."""
+    s = ColregSettings()
+    mem = EncounterMemory({0: ("crossing-stand-on", True)})
+    other = MovingObstacle([ahead, off], dh, 0.1 * k)
+    enc, mem2 = assess([0, 0], 0.0, [0.1, 0], [other], mem, s)
+    assert enc[0].situation == "overtaking" and mem2.latched[0][0] == "overtaking"
+    crossing = MovingObstacle([ahead, -ahead], np.pi / 2, 0.1)  # from port, across the bow
+    enc, _ = assess([0, 0], 0.0, [0.1, 0], [crossing], mem, s)
+    assert enc[0].situation == "crossing-stand-on"

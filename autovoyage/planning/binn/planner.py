@@ -419,6 +419,75 @@ class LocalPlanner:
 
     def _approach(self, here: tuple[int, int], heading: float,
                   accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+        """Where to close in while cut off: round to the target when it is boxed in, else on.
+
+        The target boxed in by moving zones (its free cells, 8-connected, lie all within one
+        cell of it: a vessel's zones cover p_k+1, as when its track runs through the goal):
+        :meth:`_approach_round`, the way round to the free cell nearest it where holding is
+        safe. Otherwise (a zone across the way): :meth:`_approach_near`, straight on while
+        each move brings the own ship nearer.
+        """
+        free = ~self.obstacle
+        free[here] = False
+        labels, _ = ndimage_label(free)
+        mine = np.argwhere(labels == labels[self.target_cell])
+        if np.all(np.abs(mine - np.array(self.target_cell)).max(axis=1) <= 1):
+            return self._approach_round(here, heading, accept)
+        return self._approach_near(here, heading, accept)
+
+    def _approach_round(self, here: tuple[int, int], heading: float,
+                        accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+        """The next cell towards where the own ship may wait nearest p_k+1, or None (hold).
+
+        Of the free cells the own ship can reach from ``here`` (its moves,
+        :meth:`ShuntingNetwork.neighbours`), the one nearest p_k+1 where holding is safe is
+        where it waits; the move is the neighbour that is the fewest moves from it, no
+        reversal (above 135 degrees from ``heading``), that ``safe_wait`` and ``accept``
+        pass. None when ``here`` is that cell already, or no such move exists.
+        """
+        safe = getattr(self, "_safe_wait", None)
+        if safe is None:
+            return None
+        goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
+        dist = {here: 0}
+        queue = [here]
+        for cell in queue:
+            for nb in self.net.neighbours(cell):
+                if nb not in dist and nb != self.target_cell:
+                    dist[nb] = dist[cell] + 1
+                    queue.append(nb)
+
+        def gap(cell: tuple[int, int]) -> float:
+            return float(np.linalg.norm(self.grid.centre(*cell) - goal))
+
+        spots = sorted(dist, key=lambda c: (gap(c), dist[c]))
+        spot = next((c for c in spots if c == here or safe(self.grid.centre(*c))), here)
+        if spot == here or gap(spot) > gap(here) - 0.5 * min(self.grid.cell):
+            return None
+        back = {spot: 0}
+        queue = [spot]
+        for cell in queue:
+            for nb in self.net.neighbours(cell):
+                if nb in dist and nb not in back:
+                    back[nb] = back[cell] + 1
+                    queue.append(nb)
+        c_here = self.grid.centre(*here)
+        moves = []
+        for nb in self.net.neighbours(here):
+            if nb not in back or back[nb] >= back.get(here, np.inf):
+                continue
+            d = self.grid.centre(*nb) - c_here
+            diff = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - heading))))
+            if diff <= 0.75 * np.pi:
+                moves.append((back[nb], diff, nb))
+        for _, _, cell in sorted(moves):
+            waypoint = self.grid.centre(*cell)
+            if safe(waypoint) and _accepts(accept, waypoint):
+                return cell
+        return None
+
+    def _approach_near(self, here: tuple[int, int], heading: float,
+                  accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
         """A free neighbour nearer the target where holding is safe, or None (hold here).
 
         Only with ``safe_wait`` (:meth:`set_moving_obstacles`). The candidates are the free
@@ -569,6 +638,13 @@ class LocalPlanner:
                 raise NoPathError(f"the BINN path revisits cell {cell}: no progress")
             visited.add(cell)
         raise NoPathError(f"no arrival after {max_waypoints} waypoints")
+
+
+def ndimage_label(free: np.ndarray) -> tuple[np.ndarray, int]:
+    """8-connected labels of ``free`` (scipy imported here: rarely needed)."""
+    from scipy import ndimage
+
+    return ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
 
 
 def _whole(value: object) -> bool:
