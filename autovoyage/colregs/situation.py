@@ -29,7 +29,10 @@ horizon. Once a vessel is a risk, its situation is kept (latched in
 :class:`EncounterMemory`) until the vessels open (``t_cpa <= 0``) with the outlines farther
 apart than the safety distance: the own ship's manoeuvre changes the angles, and a situation
 that flipped mid-manoeuvre would undo it (a give-way turn that reclassified the crosser as
-"overtaken" would turn back).
+"overtaken" would turn back). One change is kept: a vessel latched as crossing that the own
+ship now comes up on from more than 22.5 deg abaft its beam has crossed ahead, and the own
+ship is overtaking it (rule 13): it is relatched as "overtaking" (the stand-on closures of
+the own port side would otherwise wall off a goal behind it for good).
 """
 
 from __future__ import annotations
@@ -131,8 +134,9 @@ class Encounter:
         Action needed (or still latched) under the module's rule.
     act : bool
         Whether the own ship acts on it now: always as give-way and when being overtaken;
-        as stand-on in a crossing once the CPA is within ``stand_on_tcpa`` (rule 17(b)),
-        and from then on.
+        as stand-on in a crossing once the CPA is within ``stand_on_tcpa`` while the
+        predicted outline CPA is still below the safety distance plus the margin (rule
+        17(b)), and from then on.
     """
 
     index: int
@@ -277,8 +281,10 @@ def assess(own_position: FloatArray, own_heading: float, own_velocity: FloatArra
         # here never react); one that is being overtaken acts at once, since a vessel
         # closing from astern on a collision course is apparently not keeping out of the way
         # and stepping aside takes the own ship long at this scale
+        # (only while it is a danger still: the stand-on vessel that finds the CPA safe, the
+        # own ship having moved for another vessel, say, keeps its course and speed)
         act = risk and (acting or situation != "crossing-stand-on"
-                        or t_cpa < settings.stand_on_tcpa)  # fmt: skip
+                        or (t_cpa < settings.stand_on_tcpa and danger))  # fmt: skip
         if risk:
             latched[i] = (situation, act)
         out.append(Encounter(i, situation, bearing, course, aspect, d_cpa, t_cpa, d_out, risk,

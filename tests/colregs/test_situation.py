@@ -88,6 +88,24 @@ def test_stand_on_keeps_course_until_the_tcpa_threshold_then_acts_and_stays_acti
     assert enc[0].act
 
 
+@given(st.floats(72.0, 78.0), st.floats(0.1, 0.2), st.floats(-0.2, 0.2))
+def test_stand_on_acts_only_while_the_crossing_is_still_a_danger(early, v, dh):
+    """Latched as stand-on, inside the TCPA threshold: the own ship acts (rule 17(b)) only
+    if the predicted CPA is still below the safety distance plus the margin; one whose CPA
+    has opened meanwhile (the own ship moved for another vessel) keeps course and speed."""
+    s = ColregSettings(stand_on_tcpa=100.0)
+    mem = EncounterMemory({0: ("crossing-stand-on", False)})
+    h = np.pi / 2 + dh  # from port, across the own track
+    f, meet = np.array([np.cos(h), np.sin(h)]), np.array([8.0, 0.0])  # the own ship at 80 s
+    collide = MovingObstacle(meet - v * 80.0 * f, h, v)
+    enc, _ = assess([0, 0], 0.0, [0.1, 0], [collide], mem, s)
+    assert enc[0].t_cpa < 100 and enc[0].d_outline < 2.5 and enc[0].act
+    ahead = MovingObstacle(meet - v * (80.0 - early) * f, h, v)  # there `early` s before
+    enc, mem2 = assess([0, 0], 0.0, [0.1, 0], [ahead], mem, s)
+    assert enc[0].t_cpa < 100 and enc[0].d_outline >= s.safety_distance + s.risk_margin
+    assert enc[0].risk and not enc[0].act and mem2.latched[0] == ("crossing-stand-on", False)
+
+
 def test_no_risk_when_the_outlines_pass_beyond_the_safety_distance():
     other = MovingObstacle([30, 4], np.pi, 0.1)  # 4 m off: outlines ~3.6 m apart
     e, mem = _assess(0.0, other)
