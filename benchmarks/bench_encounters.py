@@ -13,7 +13,8 @@ the path's joints) with each target met or missed; the table, summary and polar 
 ``--out``.
 
 Run: ``.venv/bin/python benchmarks/bench_encounters.py [--out out/bench_encounters]
-[--every N] [--seeds N] [--workers N]`` (the same as ``autovoyage encounters``; all 529
+[--every N] [--seeds N] [--first-seed N] [--workers N]`` (the same as ``autovoyage
+encounters``, with ``--first-seed`` for a fresh draw of the multi-vessel cases; all 529
 took 565 s on 2 otherwise idle cores at 2d99a30, and 2022 s at 786aca8 on the same 2 cores
 shared with other jobs, load 6-13).
 """
@@ -34,9 +35,12 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("out/bench_encounters"))
     ap.add_argument("--every", type=int, default=1)
     ap.add_argument("--seeds", type=int, default=7)
+    ap.add_argument("--first-seed", type=int, default=0,
+                    help="seed of the first multi-vessel draw (7: seeds 7-13, a fresh set)")
     ap.add_argument("--workers", type=int, default=None)
     args = ap.parse_args()
-    cases = (sweep_encounters() + multi_encounters(args.seeds))[:: args.every]
+    cases = (sweep_encounters() + multi_encounters(args.seeds, first_seed=args.first_seed)
+             )[:: args.every]  # fmt: skip
     t0 = time.perf_counter()
     outcomes, reference = run_encounters(cases, workers=args.workers)
     s = write_report(outcomes, reference, args.out, safety_distance=1.0)
