@@ -1,7 +1,7 @@
 """The ``autovoyage`` command line.
 
-Exit status: 0 on success, 1 on bad input, a failed check or a diverged voyage (one line
-``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse), 130 on SIGINT and 143 on
+Exit status: 0 on success, 1 on bad input, a failed check, a diverged voyage or an error of
+the system (a full disk: one line ``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse), 130 on SIGINT and 143 on
 SIGTERM (a voyage writes what was simulated first, marked ``"interrupted": true``).
 
 Results folders (``--out``) are checked before any work and replaced as a whole when the
@@ -373,6 +373,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"autovoyage: error: {message}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # the environment (a full disk, a permission), not a bug
+        if args.debug:
+            raise
+        print(f"autovoyage: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:  # before anything could be kept (see _run_voyage)
         if args.debug:

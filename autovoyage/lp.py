@@ -22,6 +22,7 @@ import highspy
 import numpy as np
 from scipy import sparse
 
+from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 
 __all__ = ["LPSolution", "solve_lp"]
@@ -63,6 +64,7 @@ def _solver() -> object:
         solver = core()
         solver.setOptionValue("output_flag", False)
         solver.setOptionValue("presolve", "off")
+        solver.setOptionValue("threads", 1)  # the dual simplex is serial: no worker threads
         _local.solver = solver
     return solver
 
@@ -91,31 +93,46 @@ def solve_lp(c: FloatArray, A_ub: FloatArray | None = None, b_ub: FloatArray | N
     Returns
     -------
     LPSolution
+
+    Raises
+    ------
+    InputError
+        A non-finite objective or matrix, a NaN right-hand side or bound, or a matrix whose
+        shape does not match ``c`` and its right-hand side.
     """
     c = np.asarray(c, dtype=float).reshape(-1)
     n = c.size
+    if not np.all(np.isfinite(c)):
+        raise InputError("LP: the objective `c` must be finite")
     blocks, lo, up = [], [], []
-    for A, b, equal in ((A_ub, b_ub, False), (A_eq, b_eq, True)):
+    for A, b, equal, name in ((A_ub, b_ub, False, "A_ub"), (A_eq, b_eq, True, "A_eq")):
         if A is None:
             continue
         b = np.asarray(b, dtype=float).reshape(-1)
-        dense = not sparse.issparse(A)
-        blocks.append(sparse.csc_array(np.asarray(A, dtype=float).reshape(b.size, n)
-                                       if dense else A))  # fmt: skip
+        A = sparse.csc_array(A if sparse.issparse(A) else np.asarray(A, dtype=float))
+        if A.shape != (b.size, n):
+            raise InputError(f"LP: `{name}` must have shape ({b.size}, {n}), got {A.shape}")
+        if not np.all(np.isfinite(A.data)) or np.any(np.isnan(b)):
+            raise InputError(f"LP: `{name}` must be finite and its right-hand side not NaN")
+        blocks.append(A)
         lo.append(b if equal else np.full(b.size, -_INF))
         up.append(b)
+    lower, upper = _bounds(lower, n), _bounds(upper, n)
+    if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
+        raise InputError("LP: the bounds must not be NaN")
     A = sparse.vstack(blocks, format="csc") if blocks else sparse.csc_array((0, n))
     m = A.shape[0]
     row_lower = np.concatenate(lo) if lo else np.zeros(0)
     row_upper = np.concatenate(up) if up else np.zeros(0)
     solver = _solver()
-    status = solver.passModel(n, m, A.nnz, _COLWISE, _MINIMISE, 0.0, c,
-                              _bounds(lower, n), _bounds(upper, n), row_lower, row_upper,
+    status = solver.passModel(n, m, A.nnz, _COLWISE, _MINIMISE, 0.0, c, lower, upper,
+                              row_lower, row_upper,
                               A.indptr.astype(np.int32), A.indices.astype(np.int32),
                               A.data.astype(float), np.zeros(n, dtype=np.int32))  # continuous
     if status == highspy.HighsStatus.kError:
         return LPSolution(np.zeros(0), float("nan"), False, "model refused by HiGHS")
-    solver.run()
+    if solver.run() == highspy.HighsStatus.kError:
+        return LPSolution(np.zeros(0), float("nan"), False, "HiGHS failed")
     status = solver.getModelStatus()
     name = solver.modelStatusToString(status)
     if status != highspy.HighsModelStatus.kOptimal:

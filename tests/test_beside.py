@@ -152,3 +152,77 @@ def test_a_failed_import_in_the_helper_is_reported_after_the_block(tmp_path: Pat
             with helper.beside(_write_pid, tmp_path / "never"):
                 ran.append(True)
     assert ran == [True] and not (tmp_path / "never").exists()
+
+
+def _fork_then_signal(real_fork, where: str, pids: list):
+    """os.fork that signals the child or the caller the instant it returns (where a signal
+    lands in the worst moment)."""
+    def fork() -> int:
+        pid = real_fork()
+        if pid == 0 and where == "child":
+            os.kill(os.getpid(), signal.SIGINT)
+            os.kill(os.getpid(), signal.SIGTERM)
+        if pid and where == "caller":  # SIGINT only: SIGTERM would end the test run
+            os.kill(os.getpid(), signal.SIGINT)
+        if pid:
+            pids.append(pid)
+        return pid
+    return fork
+
+
+def test_a_signal_at_the_fork_never_runs_the_callers_code_in_the_child(tmp_path, monkeypatch):
+    """Signals landing in the child right after the fork are ignored there: the child does
+    its work and nothing else (it never unwinds into the caller's code)."""
+    pids: list = []
+    monkeypatch.setattr(os, "fork", _fork_then_signal(os.fork, "child", pids))
+    mark = tmp_path / "child"
+    with Helper(fork=True) as helper, helper.beside(_write_pid, mark) as forked:
+        pass
+    assert forked and int(mark.read_text()) == pids[0]
+
+
+def test_a_signal_to_the_caller_at_the_fork_ends_the_helper_cleanly(monkeypatch):
+    """A signal held back across the fork is raised in the caller once the helper is set
+    up, and its child is killed and reaped, not left behind."""
+    pids: list = []
+    monkeypatch.setattr(os, "fork", _fork_then_signal(os.fork, "caller", pids))
+    with pytest.raises(KeyboardInterrupt):
+        Helper(fork=True)
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pids[0], os.WNOHANG)  # reaped already: no such child
+
+
+def test_a_second_helper_does_not_keep_the_first_ones_pipe_open(tmp_path) -> None:
+    """Two helpers at once: the first runs its work and ends although the second child was
+    forked while the first's pipe was open."""
+    mark = tmp_path / "first"
+    with Helper(fork=True) as first, Helper(fork=True) as second:
+        t0 = time.monotonic()
+        with first.beside(_write_pid, mark):
+            pass
+        assert time.monotonic() - t0 < 10 and mark.exists()
+        assert second.forked
+
+
+def test_a_failed_fork_runs_the_work_in_the_caller(monkeypatch) -> None:
+    """No fork to be had (a process limit): the work runs here, after the block."""
+    def no_fork() -> int:
+        raise BlockingIOError(11, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(os, "fork", no_fork)
+    order = []
+    with Helper(fork=True) as helper, helper.beside(order.append, "work") as forked:
+        order.append("block")
+    assert not forked and not helper.forked and order == ["block", "work"]
+
+
+def _disk_full(path: Path) -> None:
+    raise OSError(28, "No space left on device", str(path))
+
+
+def test_an_oserror_in_the_child_is_the_same_oserror_in_the_caller(tmp_path) -> None:
+    """A full disk in the child is an OSError here, with its errno and file (the command
+    line reports it in one line), not a ChildFailed traceback."""
+    with pytest.raises(OSError) as info, beside(_disk_full, tmp_path / "map.png", fork=True):
+        pass
+    assert info.value.errno == 28 and info.value.filename == str(tmp_path / "map.png")

@@ -200,3 +200,25 @@ def test_codegen_out_naming_a_file_is_one_line(tmp_path, capsys):
     f.write_text("")
     assert main(["codegen", "--out", str(f)]) == 1
     assert capsys.readouterr().err == f"autovoyage: error: `--out` {f} is a file, not a folder\n"
+
+
+def test_a_full_disk_while_writing_is_one_line_and_leaves_no_results(tmp_path, monkeypatch,
+                                                                     capsys):  # fmt: skip
+    """An OSError from writing the results (here the plots, which may be drawn in a child
+    process) is one line with the errno's text, exit 1, and no results folder."""
+    from autovoyage.sim import report
+
+    def full(r, path, *a, **k):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(report, "_plot_map", full)
+    scn = tmp_path / "short.toml"
+    src = Path("scenarios/complete_fig9_7.toml")
+    scn.write_text(src.read_text().replace("duration = ", "duration = 5.0 #"))
+    for f in src.parent.glob("*.geojson"):
+        (tmp_path / f.name).write_bytes(f.read_bytes())
+    out = tmp_path / "out"
+    assert main(["simulate", str(scn), "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "No space left on device" in err[0], err
+    assert err[0].startswith("autovoyage: error: ") and not out.exists()

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from scipy import sparse
 from scipy.optimize import linprog
 
+from autovoyage.errors import InputError
 from autovoyage.lp import solve_lp
 
 
@@ -66,3 +67,20 @@ def test_no_banner_on_stdout() -> None:
             "solve_lp(np.array([1.0]), np.array([[-1.0]]), np.array([-1.0]))")  # fmt: skip
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout == "" and "HiGHS" not in out.stderr
+
+
+@pytest.mark.parametrize("case, match", [
+    ({"c": [np.nan, 1.0]}, "objective"),
+    ({"c": [np.inf, 1.0]}, "objective"),
+    ({"A_ub": [[np.nan, 1.0]]}, "A_ub"),
+    ({"b_ub": [np.nan]}, "A_ub"),
+    ({"A_ub": [[1.0], [1.0]]}, "shape"),
+    ({"lower": np.nan}, "bounds"),
+])  # fmt: skip
+def test_bad_numbers_are_refused_by_name(case, match):
+    """NaN or inf where HiGHS would drop or misread it, and a matrix of the wrong shape, are
+    an InputError naming the part, never an 'optimal' answer."""
+    lp = {"c": [1.0, 1.0], "A_ub": [[-1.0, -1.0]], "b_ub": [-1.0], **case}
+    kw = {k: lp[k] for k in ("lower",) if k in lp}
+    with pytest.raises(InputError, match=match):
+        solve_lp(np.array(lp["c"]), np.array(lp["A_ub"]), np.array(lp["b_ub"]), **kw)

@@ -15,6 +15,7 @@ actually produced is reported in ``Allocation.tau``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -283,7 +284,7 @@ class ThrustAllocator:
         """
         intact = getattr(self, "_intact", None)
         if intact is not None and self.in_service.all():  # measured when it was built
-            return intact
+            return dataclasses.replace(intact, fraction=intact.fraction.copy())  # a copy
         qp = self.qp
         n, m = self.thrusters.count, qp.n_poly
         _, u = qp.bounds(self.in_service)

@@ -354,6 +354,10 @@ def call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
     """
     args = [np.asarray(a, dtype=float) for a in args]
     n = max((a.shape[1] for a in args if a.ndim == 2), default=1)
+    if n == 0:  # no point: CasADi has no map of 0
+        f = target_function(name, backend)
+        f = f.function if isinstance(f, GeneratedFunction) else f
+        return [np.zeros((f.numel_out(i), 0)) for i in range(f.n_out())]
     shared = tuple(i for i, a in enumerate(args) if a.ndim < 2)
     out = _mapped(name, backend, n, shared)(*args)
     if out is None:  # CasADi caught a SIGINT during the call and returned nothing

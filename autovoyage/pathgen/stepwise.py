@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from autovoyage.errors import InputError
-from autovoyage.inputs import real, show, vector
+from autovoyage.inputs import integer, real, show, vector
 from autovoyage.pathgen.speed_profile import ProfilePlan, SpeedLimits, plan_profile, plan_profiles
 from autovoyage.symbolic import pathgen as sym_pathgen
 from autovoyage.types import FloatArray
@@ -423,14 +423,21 @@ class StepwisePath:
         Parameters
         ----------
         per_segment : int
-            Points per segment (the last segment also gets its end point).
+            Points per segment, at least 1 (the last segment also gets its end point).
 
         Returns
         -------
         dict
             ``s`` (N,), ``p`` (2, N) m, ``psi`` (N,) rad, ``curvature`` (N,) 1/m.
+
+        Raises
+        ------
+        InputError
+            ``per_segment`` is not an integer from 1 to 100,000.
         """
         from autovoyage.codegen.load import call_many  # late, as _call
+
+        per_segment = integer(per_segment, "per_segment", lo=1, hi=100_000)
 
         if not self._segments:
             return {"s": np.zeros(0), "p": np.zeros((2, 0)), "psi": np.zeros(0),

@@ -220,8 +220,10 @@ def hull_clearance(
         if g is not None and not isinstance(g, BaseGeometry):
             raise InputError(f"obstacle {k} must be a shapely geometry, got {g!r}")
     geoms = np.array([g for g in items if g is not None and not g.is_empty], dtype=object)
-    # the distance to a union is the least distance to its pieces: no union is built
+    # the distance to a union is the least distance to its pieces: no union is built; a tree
+    # of the pieces gives each obstacle its nearest one (fast on a detailed coastline too)
     pieces = _swept_pieces(segment, params, samples, backend)
     if geoms.size == 0:
         return math.inf
-    return float(np.min(shapely.distance(pieces[:, None], geoms[None, :])))
+    _, d = shapely.STRtree(pieces).query_nearest(geoms, return_distance=True, all_matches=False)
+    return float(np.min(d))

@@ -114,7 +114,7 @@ def tau_capacity() -> tuple[float, float, float]:
         Largest pure surge force [N], sway force [N] and yaw moment [N m] of
         ``ThrustAllocator().capacity()``: about 8.8 N, 8.7 N and 9.1 N m for CSAD.
     """
-    from autovoyage.allocation.capacity import thrust_capacity  # scipy's LP: when needed
+    from autovoyage.allocation.capacity import thrust_capacity  # its LPs: when needed
 
     c = thrust_capacity()
     return float(c.X_max), float(c.Y_max), float(c.N_max)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from autovoyage.beside import Helper
+from autovoyage.beside import Helper, beside
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.errors import InputError
@@ -353,8 +353,13 @@ def write_outputs(
     if helper is not None and not isinstance(helper, Helper):
         raise InputError(f"`helper` must be an autovoyage.beside.Helper, got "
                          f"{type(helper).__name__}")  # fmt: skip
-    helper = helper if helper is not None else Helper() if plots else None
-    with helper.beside(_plot_all, r, out) if plots else contextlib.nullcontext():
+    if not plots:
+        plotting = contextlib.nullcontext()
+    elif helper is not None:  # forked earlier (the command line's): the work is pickled to it
+        plotting = helper.beside(_plot_all, r, out)
+    else:  # a child forked now, which has the voyage in memory already
+        plotting = beside(_plot_all, r, out)
+    with plotting:
         summary = json_safe(summarize(r))
         (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
         write_trajectory(r, out / f"trajectory.{trajectory_format}", trajectory_format)

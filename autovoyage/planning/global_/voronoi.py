@@ -99,8 +99,20 @@ def generator_bound(world: Map, spacing: float) -> int:
 
 
 def default_spacing(world: Map, clearance: float) -> float:
-    """The generators' spacing along the outlines [m]: the clearance, within 0.1 % and 2 %
-    of the map's size."""
+    """The generators' spacing along the outlines: the clearance, within 0.1-2 % of the map.
+
+    Parameters
+    ----------
+    world : Map
+        The map; its size is the larger side of the boundary's bounding box.
+    clearance : float
+        c [m].
+
+    Returns
+    -------
+    float
+        The spacing [m].
+    """
     minx, miny, maxx, maxy = world.boundary.bounds
     size = max(maxx - minx, maxy - miny)
     return min(max(clearance, 1e-3 * size), 0.02 * size)
