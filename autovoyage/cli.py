@@ -1,8 +1,9 @@
 """The ``autovoyage`` command line.
 
 Exit status: 0 on success, 1 on bad input, a failed check, a diverged voyage or an error of
-the system (a full disk: one line ``autovoyage: error: ...`` on stderr), 2 on bad usage (argparse), 130 on SIGINT and 143 on
-SIGTERM (a voyage writes what was simulated first, marked ``"interrupted": true``).
+the system (a full disk: one line ``autovoyage: error: ...`` on stderr), 2 on bad usage
+(argparse), 130 on SIGINT and 143 on SIGTERM (a voyage writes what was simulated first,
+marked ``"interrupted": true``).
 
 Results folders (``--out``) are checked before any work and replaced as a whole when the
 run ends (:mod:`autovoyage.outputs`): complete, or absent.
