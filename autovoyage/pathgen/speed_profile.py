@@ -17,13 +17,13 @@ program to be as fast as it may be while, at every sampled theta,
   from where the path point is, together with the next one.
 
 The last three are linear in the Bernstein coefficients once u <= u_d is used to bound the
-products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS, :mod:`autovoyage.lp`).
-The curvature vanishes at every joint (p'' = p''' = 0 there, eq. 7.6-7.7), so u_d at the
-joints is always allowed by the first two limits; a segment whose turn starts too close to its start to slow
-down within a_max gets the profile that breaks the limits least, and its ``slack`` (the
-largest relative excess of g over what the limits allow, g / g_allowed - 1) says by how
-much: 0.5 means 50 % faster than the hull can turn there, and a near-cusp, whose curvature
-no speed above g_min u_d can fly, has a large slack.
+products (u |u_l| <= u_d |u_l|), so the program is an LP (HiGHS, :mod:`autovoyage.lp`). The
+curvature vanishes at every joint (p'' = p''' = 0 there, eq. 7.6-7.7), so u_d at the joints is
+always allowed by the first two limits; a segment whose turn starts too close to its start to
+slow down within a_max gets the profile that breaks the limits least, and its ``slack`` (the
+largest relative excess of g over what the limits allow, g / g_allowed - 1) says by how much:
+0.5 means 50 % faster than the hull can turn there, and a near-cusp, whose curvature no speed
+above g_min u_d can fly, has a large slack.
 
 :meth:`SpeedLimits.for_vessel` derives the limits from CSAD's thrust capacity with a margin.
 """
