@@ -177,7 +177,26 @@ class Helper:
                 raise
 
     def _fork(self, imports: tuple, preset: tuple | None) -> bool:
-        """Fork the child with SIGINT and SIGTERM blocked until both sides are set up."""
+        """Fork the child with SIGINT and SIGTERM held until both sides are set up.
+
+        Held twice: blocked in this thread (the child inherits the mask, and ignores them
+        before it unblocks), and their Python handlers replaced by a recorder, since another
+        thread (a native one: OpenBLAS's) may take a signal for this one. A signal recorded
+        is raised once the child is known (:meth:`close` can then end it).
+        """
+        held: list[int] = []
+        main = threading.current_thread() is threading.main_thread()
+        old = {s: signal.signal(s, lambda signum, frame: held.append(signum))
+               for s in _SIGNALS} if main else {}  # fmt: skip
+        try:
+            return self._fork_held(imports, preset)
+        finally:
+            for s, handler in old.items():
+                signal.signal(s, handler)
+            for s in held[:1]:
+                signal.raise_signal(s)
+
+    def _fork_held(self, imports: tuple, preset: tuple | None) -> bool:
         mask = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
         fds: list[int] = []
         try:

@@ -159,13 +159,14 @@ def _fork_then_signal(real_fork, where: str, pids: list):
     lands in the worst moment)."""
     def fork() -> int:
         pid = real_fork()
+        if pid:
+            pids.append(pid)
         if pid == 0 and where == "child":
             os.kill(os.getpid(), signal.SIGINT)
             os.kill(os.getpid(), signal.SIGTERM)
         if pid and where == "caller":  # SIGINT only: SIGTERM would end the test run
             os.kill(os.getpid(), signal.SIGINT)
-        if pid:
-            pids.append(pid)
+            time.sleep(0.05)  # where another thread takes it, its handler has time to run
         return pid
     return fork
 
@@ -181,13 +182,24 @@ def test_a_signal_at_the_fork_never_runs_the_callers_code_in_the_child(tmp_path,
     assert forked and int(mark.read_text()) == pids[0]
 
 
-def test_a_signal_to_the_caller_at_the_fork_ends_the_helper_cleanly(monkeypatch):
+@pytest.mark.parametrize("threads", [0, 1])
+def test_a_signal_to_the_caller_at_the_fork_ends_the_helper_cleanly(monkeypatch, threads):
     """A signal held back across the fork is raised in the caller once the helper is set
-    up, and its child is killed and reaped, not left behind."""
+    up, and its child is killed and reaped, not left behind; also where another thread
+    (which blocks nothing) takes the signal for the caller."""
+    stop = threading.Event()
+    others = [threading.Thread(target=stop.wait) for _ in range(threads)]
+    for t in others:
+        t.start()
     pids: list = []
     monkeypatch.setattr(os, "fork", _fork_then_signal(os.fork, "caller", pids))
-    with pytest.raises(KeyboardInterrupt):
-        Helper(fork=True)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            Helper(fork=True)
+    finally:
+        stop.set()
+        for t in others:
+            t.join()
     with pytest.raises(ChildProcessError):
         os.waitpid(pids[0], os.WNOHANG)  # reaped already: no such child
 
