@@ -31,7 +31,9 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), its rule zones are left out and an
   escape lane, a band across its track from the own ship out to the side of the track the
   own ship is on, is cut out of its zones: holding there would let it run the own ship
-  down, so the landscape's way leads sideways out of its path.
+  down, so the landscape's way leads sideways out of its path (for a head-on vessel its
+  track farther on than the lane, behind the own ship, stays closed: backing away along
+  the track of a vessel that comes is no way out of its way).
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
@@ -227,6 +229,11 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
                         inner=inner, back=back, width=width, e_along=e_along,
                         e_across=e_across)  # fmt: skip
             if lane is not None:
+                if enc.situation == "head-on":
+                    # its track farther on than the lane stays closed: backing away along
+                    # the track of a vessel that comes is no way out of its way
+                    a_own, _ = _along(other, own_position)
+                    out.append(_box(other, a_own + gap / 2 + 1.0, a_own + FAR, width, width))
                 out = [z.difference(lane) for z in out]
         result += out
     return [z for z in result if z.is_valid and not z.is_empty]

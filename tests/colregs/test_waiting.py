@@ -126,3 +126,24 @@ def test_a_crosser_that_has_crossed_ahead_and_is_caught_up_is_overtaken(ahead, o
     crossing = MovingObstacle([ahead, -ahead], np.pi / 2, 0.1)  # from port, across the bow
     enc, _ = assess([0, 0], 0.0, [0.1, 0], [crossing], mem, s)
     assert enc[0].situation == "crossing-stand-on"
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-np.pi, np.pi), st.floats(6.0, 9.0), st.floats(-1.0, 1.0), st.floats(0.1, 0.15))
+def test_in_a_head_on_vessel_s_way_the_lane_leads_aside_not_back_along_its_track(h, d, b, v):
+    """A head-on vessel that would run down an own ship holding: the lane opens beside the
+    own ship, but its track farther on (behind the own ship, where it is going) stays
+    closed: backing away along it is no way out of its way."""
+    s = ColregSettings()
+    f = np.array([np.cos(h), np.sin(h)])
+    stbd = np.array([-f[1], f[0]])
+    own = b * stbd
+    other = MovingObstacle(d * f, h + np.pi, v)  # ahead, coming at the own ship
+    enc, _ = assess(own, h, 0.1 * f, [other], EncounterMemory(), s)
+    assert enc[0].situation == "head-on"
+    assert in_the_way(enc, [other], own, s, sweep=50.0, gap=6.0)
+    z = shapely.union_all(encounter_zones(enc, [other], own, h, s, sweep=50.0, gap=6.0))
+    side = 1.0 if b > -0.05 else -1.0  # the near side (on the track: starboard, rule 14)
+    assert not z.contains(shapely.Point(own + side * 3.5 * stbd))  # aside: open
+    for back in (6.0, 10.0):
+        assert z.contains(shapely.Point(own - back * f))  # back along its track: closed
