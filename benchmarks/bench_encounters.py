@@ -16,7 +16,8 @@ Run: ``.venv/bin/python benchmarks/bench_encounters.py [--out out/bench_encounte
 [--every N] [--seeds N] [--first-seed N] [--workers N]`` (the same as ``autovoyage
 encounters``, with ``--first-seed`` for a fresh draw of the multi-vessel cases; all 529
 took 565 s on 2 otherwise idle cores at 2d99a30, and 2022 s at 786aca8 on the same 2 cores
-shared with other jobs, load 6-13).
+shared with other jobs, load 6-13; 128 s at e74714a with ``--workers 2``, load 1.7-2.4, the
+generated C at -O2 since 5e670b6).
 """
 
 from __future__ import annotations
