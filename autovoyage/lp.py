@@ -5,8 +5,9 @@ thrust capacity of a thruster set (:mod:`autovoyage.allocation.azimuth_qp`) are 
 hundred variables. Through :func:`scipy.optimize.linprog` each cost about 10 ms, of which the
 dual simplex itself took 1.5 ms: the rest was linprog's input checks, its sparse matrix and
 the import of :mod:`scipy.optimize` (0.4 s of every command's start). Here the same HiGHS
-solves the same LP from a column-wise (CSC) matrix, with presolve off (it only slows
-these small, already reduced programs), on one solver object per thread.
+solves the same LP from a column-wise matrix assembled with numpy (scipy.sparse alone takes
+0.15 s to import), with presolve off (it only slows these small, already reduced programs),
+on one single-threaded solver object per thread.
 
 The problem is
 
@@ -20,17 +21,57 @@ from dataclasses import dataclass
 
 import highspy
 import numpy as np
-from scipy import sparse
 
 from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 
-__all__ = ["LPSolution", "solve_lp"]
+__all__ = ["Entries", "LPSolution", "solve_lp"]
 
 _INF = highspy.kHighsInf
 _COLWISE = int(highspy.MatrixFormat.kColwise)
 _MINIMISE = int(highspy.ObjSense.kMinimize)
 _local = threading.local()
+
+
+@dataclass(frozen=True)
+class Entries:
+    """A sparse matrix by its entries (coordinate form), built without scipy.sparse.
+
+    Parameters
+    ----------
+    rows, cols : ndarray of int, shape (k,)
+        Row and column of each entry.
+    values : ndarray, shape (k,)
+        The entries (no two at one place).
+    shape : (int, int)
+        Rows and columns of the matrix.
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    values: FloatArray
+    shape: tuple[int, int]
+
+
+def _entries(A: object, rows: int, n: int, name: str) -> Entries:
+    """``A`` (dense, :class:`Entries` or a scipy.sparse matrix) as Entries, checked."""
+    if isinstance(A, Entries):
+        e = A
+    elif hasattr(A, "tocoo"):  # scipy.sparse, without importing it here
+        coo = A.tocoo()
+        e = Entries(np.asarray(coo.row), np.asarray(coo.col), np.asarray(coo.data, float),
+                    tuple(coo.shape))  # fmt: skip
+    else:
+        dense = np.asarray(A, dtype=float)
+        if dense.ndim != 2:
+            raise InputError(f"LP: `{name}` must be a matrix, got {dense.ndim} dimensions")
+        r, c = np.nonzero(dense)
+        e = Entries(r, c, dense[r, c], dense.shape)
+    if tuple(e.shape) != (rows, n):
+        raise InputError(f"LP: `{name}` must have shape ({rows}, {n}), got {tuple(e.shape)}")
+    if not np.all(np.isfinite(e.values)):
+        raise InputError(f"LP: `{name}` must be finite")
+    return e
 
 
 @dataclass(frozen=True)
@@ -83,10 +124,10 @@ def solve_lp(c: FloatArray, A_ub: FloatArray | None = None, b_ub: FloatArray | N
     ----------
     c : ndarray, shape (n,)
         Objective coefficients (minimised).
-    A_ub, b_ub : ndarray or scipy.sparse array, shape (m_ub, n); ndarray (m_ub,); optional
-        Inequalities A_ub x <= b_ub.
-    A_eq, b_eq : ndarray or scipy.sparse array, shape (m_eq, n); ndarray (m_eq,); optional
-        Equalities A_eq x = b_eq.
+    A_ub, b_ub : ndarray, Entries or scipy.sparse matrix, shape (m_ub, n); ndarray (m_ub,)
+        Inequalities A_ub x <= b_ub (optional).
+    A_eq, b_eq : ndarray, Entries or scipy.sparse matrix, shape (m_eq, n); ndarray (m_eq,)
+        Equalities A_eq x = b_eq (optional).
     lower, upper : float or ndarray, shape (n,)
         Bounds on x (scipy's defaults: 0 and +inf; -inf and inf for a free variable).
 
@@ -104,31 +145,36 @@ def solve_lp(c: FloatArray, A_ub: FloatArray | None = None, b_ub: FloatArray | N
     n = c.size
     if not np.all(np.isfinite(c)):
         raise InputError("LP: the objective `c` must be finite")
-    blocks, lo, up = [], [], []
+    rows, cols, values, lo, up = [], [], [], [], []
+    m = 0
     for A, b, equal, name in ((A_ub, b_ub, False, "A_ub"), (A_eq, b_eq, True, "A_eq")):
         if A is None:
             continue
         b = np.asarray(b, dtype=float).reshape(-1)
-        A = sparse.csc_array(A if sparse.issparse(A) else np.asarray(A, dtype=float))
-        if A.shape != (b.size, n):
-            raise InputError(f"LP: `{name}` must have shape ({b.size}, {n}), got {A.shape}")
-        if not np.all(np.isfinite(A.data)) or np.any(np.isnan(b)):
-            raise InputError(f"LP: `{name}` must be finite and its right-hand side not NaN")
-        blocks.append(A)
+        if np.any(np.isnan(b)):
+            raise InputError(f"LP: the right-hand side of `{name}` must not be NaN")
+        e = _entries(A, b.size, n, name)
+        rows.append(np.asarray(e.rows, dtype=np.int64) + m)  # stacked below the blocks before
+        cols.append(np.asarray(e.cols, dtype=np.int64))
+        values.append(np.asarray(e.values, dtype=float))
         lo.append(b if equal else np.full(b.size, -_INF))
         up.append(b)
+        m += b.size
     lower, upper = _bounds(lower, n), _bounds(upper, n)
     if np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
         raise InputError("LP: the bounds must not be NaN")
-    A = sparse.vstack(blocks, format="csc") if blocks else sparse.csc_array((0, n))
-    m = A.shape[0]
+    row, col, value = (np.concatenate(v) if v else np.zeros(0, dt)
+                       for v, dt in ((rows, np.int64), (cols, np.int64), (values, float)))
+    order = np.lexsort((row, col))  # column by column, rows ascending: HiGHS' column-wise form
+    start = np.concatenate([[0], np.cumsum(np.bincount(col, minlength=n))]).astype(np.int32)
     row_lower = np.concatenate(lo) if lo else np.zeros(0)
     row_upper = np.concatenate(up) if up else np.zeros(0)
     solver = _solver()
-    status = solver.passModel(n, m, A.nnz, _COLWISE, _MINIMISE, 0.0, c, lower, upper,
-                              row_lower, row_upper,
-                              A.indptr.astype(np.int32), A.indices.astype(np.int32),
-                              A.data.astype(float), np.zeros(n, dtype=np.int32))  # continuous
+    # the last array: every variable continuous
+    status = solver.passModel(n, m, int(order.size), _COLWISE, _MINIMISE, 0.0, c, lower,
+                              upper, row_lower, row_upper, start,
+                              row[order].astype(np.int32), value[order],
+                              np.zeros(n, dtype=np.int32))  # fmt: skip
     if status == highspy.HighsStatus.kError:
         return LPSolution(np.zeros(0), float("nan"), False, "model refused by HiGHS")
     if solver.run() == highspy.HighsStatus.kError:

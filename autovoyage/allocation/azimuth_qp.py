@@ -21,10 +21,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from autovoyage.allocation.capacity import axis_extremes
 from autovoyage.allocation.qp import AllocationWeights, ScaledQP, build_qp, demand_direction
 from autovoyage.allocation.solvers import PROJECTED, GeneratedSolver, StepData, make_solver
 from autovoyage.errors import InfeasibleAllocationError, InputError
-from autovoyage.lp import solve_lp
 # A module, not names: autovoyage.symbolic.allocation imports this package's qp and solvers,
 # so whichever side is imported first, the other may still be initialising here.
 from autovoyage.symbolic import allocation as symbolic_allocation
@@ -285,19 +285,7 @@ class ThrustAllocator:
         intact = getattr(self, "_intact", None)
         if intact is not None and self.in_service.all():  # measured when it was built
             return dataclasses.replace(intact, fraction=intact.fraction.copy())  # a copy
-        qp = self.qp
-        n, m = self.thrusters.count, qp.n_poly
-        _, u = qp.bounds(self.in_service)
-        A_ub = qp.A[3 : 3 + n * m, : 2 * n]
-        extremes = []
-        for j in range(3):
-            others = [k for k in range(3) if k != j]
-            best = np.inf
-            for sign in (1.0, -1.0):
-                res = solve_lp(-sign * qp.B[j], A_ub, u[3 : 3 + n * m], qp.B[others],
-                               np.zeros(2), lower=-np.inf, upper=np.inf)  # fmt: skip
-                best = min(best, -res.fun if res.optimal else 0.0)
-            extremes.append(best * qp.scale[j])
+        extremes = axis_extremes(self.thrusters, self.weights, self.in_service)
         ref = np.array(extremes) if intact is None else np.array(
             [intact.X_max, intact.Y_max, intact.N_max]
         )  # fmt: skip

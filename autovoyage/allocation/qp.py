@@ -29,15 +29,19 @@ bit of demand, which is of order one); and when it is not, t is the largest atta
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 from autovoyage.vessel import Azimuths
 
-__all__ = ["AllocationWeights", "ScaledQP", "build_qp", "demand_direction"]
+if TYPE_CHECKING:  # scipy.sparse is imported where the QP is built (0.15 s to import)
+    import scipy.sparse as sp
+
+__all__ = ["AllocationWeights", "ScaledQP", "build_qp", "demand_direction", "force_map",
+           "polygon_facets"]
 
 T_BOUND_MAX = 1e20  # scaled: the bound |tau~| is capped here (no thruster set comes near it)
 
@@ -203,6 +207,48 @@ class ScaledQP:
         return np.append(-2.0 * weights.smoothing * f_prev_scaled, -weights.shortfall)
 
 
+def force_map(thrusters: Azimuths) -> tuple[FloatArray, FloatArray]:
+    """The scaled configuration matrix of the Cartesian forces, and the scales.
+
+    Parameters
+    ----------
+    thrusters : Azimuths
+        Positions in the body frame [m] and the thrust limit f_max [N].
+
+    Returns
+    -------
+    B : ndarray, shape (3, 2n)
+        Force columns fx_i -> [1, 0, -ly_i / L_ref], fy_i -> [0, 1, lx_i / L_ref].
+    scale : ndarray, shape (3,)
+        [f_max, f_max, f_max L_ref] [N, N, N m], L_ref the largest lever arm.
+    """
+    n = thrusters.count
+    lx, ly = thrusters.positions[:, 0], thrusters.positions[:, 1]
+    l_ref = float(np.max(np.hypot(lx, ly)))
+    scale = np.array([thrusters.thrust_max, thrusters.thrust_max, thrusters.thrust_max * l_ref])
+    # Force columns: fx_i -> [1, 0, -ly_i], fy_i -> [0, 1, lx_i] (tau = sum of T(alpha) f).
+    B = np.zeros((3, 2 * n))
+    B[0, 0::2], B[1, 1::2] = 1.0, 1.0
+    B[2, 0::2], B[2, 1::2] = -ly / l_ref, lx / l_ref
+    return B, scale
+
+
+def polygon_facets(m: int) -> FloatArray:
+    """Outward unit normals of a thruster's m-gon, shape (m, 2): a_k = (cos, sin)(2 pi k / m).
+
+    Parameters
+    ----------
+    m : int
+        Sides.
+
+    Returns
+    -------
+    ndarray, shape (m, 2)
+    """
+    angles = 2.0 * np.pi * np.arange(m) / m
+    return np.column_stack([np.cos(angles), np.sin(angles)])
+
+
 def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
     """Assemble the constant part of the scaled allocation QP for ``thrusters``.
 
@@ -218,17 +264,11 @@ def build_qp(thrusters: Azimuths, weights: AllocationWeights) -> ScaledQP:
     ScaledQP
         P, A, l and u with every thruster in service, the -d column of A zero.
     """
+    import scipy.sparse as sp
+
     n, m = thrusters.count, weights.polygon_sides
-    lx, ly = thrusters.positions[:, 0], thrusters.positions[:, 1]
-    l_ref = float(np.max(np.hypot(lx, ly)))
-    scale = np.array([thrusters.thrust_max, thrusters.thrust_max, thrusters.thrust_max * l_ref])
-    # Force columns: fx_i -> [1, 0, -ly_i], fy_i -> [0, 1, lx_i] (tau = sum of T(alpha) f).
-    B = np.zeros((3, 2 * n))
-    B[0, 0::2], B[1, 1::2] = 1.0, 1.0
-    B[2, 0::2], B[2, 1::2] = -ly / l_ref, lx / l_ref
-    angles = 2.0 * np.pi * np.arange(m) / m
-    facet = np.column_stack([np.cos(angles), np.sin(angles)])  # outward normals, (m, 2)
-    poly = sp.block_diag([facet] * n)
+    B, scale = force_map(thrusters)
+    poly = sp.block_diag([polygon_facets(m)] * n)
     d_col = np.ones((3, 1))  # placeholder values; the structure must hold all three entries
     A = sp.bmat(
         [[sp.csc_matrix(B), sp.csc_matrix(d_col)],

@@ -37,9 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
-from scipy import sparse
 from autovoyage.errors import InputError
-from autovoyage.lp import solve_lp
+from autovoyage.lp import Entries, solve_lp
 from autovoyage.symbolic.pathgen import GEOMETRY_SIZE, ORDER, PROFILE_DEGREE
 from autovoyage.types import FloatArray
 
@@ -302,10 +301,9 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
         # rows g <= g_max (1 + slack), dg <= dg_max, -dg <= dg_max over (coefficients,
         # slacks); the slack is relative, so a near-cusp counts for what it is
         rows, cols, values = _limit_rows(m)
-        A_ub.append(sparse.coo_array(
-            (np.r_[values, -np.maximum(g_max, _G_FLOOR)],
-             (np.r_[rows, np.arange(m)], np.r_[cols, n + 1 + np.arange(m)])),
-            shape=(3 * m, width)))  # fmt: skip
+        A_ub.append((np.r_[rows, np.arange(m)] + 3 * m * p,  # piece p's block on the diagonal
+                     np.r_[cols, n + 1 + np.arange(m)] + width * p,
+                     np.r_[values, -np.maximum(g_max, _G_FLOOR)]))  # fmt: skip
         cols = slice(p * width, p * width + n + 1)
         b_ub += [g_max, dg_max, dg_max]
         grids.append(g_max)
@@ -326,7 +324,9 @@ def plan_profiles(pieces: list[tuple[FloatArray, float]], limits: SpeedLimits, *
     eq_rhs.append(0.0)  # segment can start anywhere in [g_min, 1] (its b_1 = b_0)
     lower = np.tile(np.r_[np.full(n + 1, limits.g_min), np.zeros(m)], k)
     upper = np.tile(np.r_[np.ones(n + 1), np.full(m, np.inf)], k)
-    res = solve_lp(c_vec, sparse.block_diag(A_ub), np.concatenate(b_ub), np.array(eq_rows),
+    blocks = Entries(*(np.concatenate(part) for part in zip(*A_ub, strict=True)),
+                     shape=(3 * m * k, k * width))  # fmt: skip
+    res = solve_lp(c_vec, blocks, np.concatenate(b_ub), np.array(eq_rows),
                    np.array(eq_rhs), lower=lower, upper=upper)  # fmt: skip
     if not res.optimal:  # infeasible only from a start outside the limits
         raise RuntimeError(f"speed profile LP failed: {res.status}")
