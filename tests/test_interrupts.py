@@ -51,11 +51,11 @@ def test_a_signal_during_the_voyage_writes_what_was_simulated(signum, status, tm
     calls = {"n": 0}
     run = loop.LoopRunner.run
 
-    def run_then_signal(self, *args):
+    def run_then_signal(self, *args, **kwargs):
         calls["n"] += 1
         if calls["n"] == 5:
             os.kill(os.getpid(), signum)
-        return run(self, *args)
+        return run(self, *args, **kwargs)
 
     monkeypatch.setattr(loop.LoopRunner, "run", run_then_signal)
     out = tmp_path / "out"

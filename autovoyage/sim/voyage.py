@@ -295,6 +295,10 @@ def simulate_voyage(
     eta0 = np.array([*start, scn.heading], dtype=float)
     # grows with the steps simulated, not with duration / dt
     rec = Record(STATE.pack(eta=eta0, eta_hat=eta0, conf=1.0), LOG.size, n_total)
+    # one pair of stretch buffers for the voyage (the record copies what it keeps): fresh
+    # arrays per stretch cost their pages' first touch, about 0.1 us a step
+    out_X = np.empty((STATE.size, STRETCH_MAX), order="F")
+    out_log = np.empty((LOG.size, STRETCH_MAX), order="F")
     guard = guard or GuardLimits(stall_time=scn.stall_time)
     stall = StallWatch(guard)
     others = [MovingObstacle(m.start, m.heading, m.speed, m.size, m.inflate)
@@ -472,7 +476,8 @@ def simulate_voyage(
             consts = [C, float(i0), path.s_max, target[0], target[2], scn.speed,
                       np.asarray(scn.current, float), np.zeros(3), dt, gains,
                       np.asarray(scn.coverage, float)]  # fmt: skip
-            Xs, logs = runner.run(rec.state, noise, valid, in_service, consts)
+            Xs, logs = runner.run(rec.state, noise, valid, in_service, consts,
+                                  out=(out_X[:, :n], out_log[:, :n]))  # fmt: skip
             hit = np.flatnonzero(LOG.get(logs, "event") > 0.5)
             # steps up to and including the event (a runner may stop at it: fewer columns)
             m = int(hit[0]) + 1 if hit.size else logs.shape[1]
