@@ -307,8 +307,8 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     (rules 2(b) and 17(b): the own ship is in its way already), so the landscape's way
     leads sideways out of its path. The side is the one the own ship is on: the lane never
     crosses the track ahead of the vessel (an own ship within ``TIE`` of a head-on vessel's
-    track line, on neither side, escapes to starboard, rule 14). None when a stationary own ship is in no such
-    danger.
+    track line, on neither side, escapes to starboard, rule 14). None when a stationary own
+    ship is in no such danger.
     """
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2

@@ -418,7 +418,8 @@ class LocalPlanner:
         return self._blocked(position, here, steps, rejected)
 
     def _approach(self, here: tuple[int, int], heading: float,
-                  accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+                  accept: Callable[[FloatArray], bool] | None
+                  ) -> tuple[int, int] | None:  # fmt: skip
         """Where to close in while cut off: round to the target when it is boxed in, else on.
 
         The target boxed in by moving zones (its free cells, 8-connected, lie all within one
@@ -436,7 +437,8 @@ class LocalPlanner:
         return self._approach_near(here, heading, accept)
 
     def _approach_round(self, here: tuple[int, int], heading: float,
-                        accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+                        accept: Callable[[FloatArray], bool] | None
+                        ) -> tuple[int, int] | None:  # fmt: skip
         """The next cell towards where the own ship may wait nearest p_k+1, or None (hold).
 
         Of the free cells the own ship can reach from ``here`` (its moves,
@@ -487,7 +489,8 @@ class LocalPlanner:
         return None
 
     def _approach_near(self, here: tuple[int, int], heading: float,
-                  accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:  # fmt: skip
+                  accept: Callable[[FloatArray], bool] | None
+                  ) -> tuple[int, int] | None:  # fmt: skip
         """A free neighbour nearer the target where holding is safe, or None (hold here).
 
         Only with ``safe_wait`` (:meth:`set_moving_obstacles`). The candidates are the free
