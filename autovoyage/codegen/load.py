@@ -327,11 +327,15 @@ def call(name: str, backend: str, *args: object) -> list[FloatArray]:
     return [np.array(o, dtype=float).reshape(-1) for o in out]
 
 
+def _casadi_function(name: str, backend: str) -> ca.Function:
+    """Target ``name`` as a casadi.Function (the generated C's external, or the SX one)."""
+    f = target_function(name, backend)
+    return f.function if isinstance(f, GeneratedFunction) else f
+
+
 @lru_cache(maxsize=256)  # one per (target, point count): a sweep's counts vary
 def _mapped(name: str, backend: str, n: int, shared: tuple[int, ...]) -> ca.Function:
-    f = target_function(name, backend)
-    f = f.function if isinstance(f, GeneratedFunction) else f
-    return f.map(f"{name}_map{n}", "serial", n, list(shared), [])
+    return _casadi_function(name, backend).map(f"{name}_map{n}", "serial", n, list(shared), [])
 
 
 def call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
@@ -355,8 +359,7 @@ def call_many(name: str, backend: str, *args: object) -> list[FloatArray]:
     args = [np.asarray(a, dtype=float) for a in args]
     n = max((a.shape[1] for a in args if a.ndim == 2), default=1)
     if n == 0:  # no point: CasADi has no map of 0
-        f = target_function(name, backend)
-        f = f.function if isinstance(f, GeneratedFunction) else f
+        f = _casadi_function(name, backend)
         return [np.zeros((f.numel_out(i), 0)) for i in range(f.n_out())]
     shared = tuple(i for i, a in enumerate(args) if a.ndim < 2)
     out = _mapped(name, backend, n, shared)(*args)
