@@ -13,8 +13,9 @@ the path's joints) with each target met or missed; the table, summary and polar 
 ``--out``.
 
 Run: ``.venv/bin/python benchmarks/bench_encounters.py [--out out/bench_encounters]
-[--every N] [--seeds N] [--first-seed N] [--workers N]`` (the same as ``autovoyage
-encounters``, with ``--first-seed`` for a fresh draw of the multi-vessel cases; all 529
+[--every N] [--seeds N] [--draw K] [--workers N]`` (the same as ``autovoyage
+encounters``; ``--draw K`` for a fresh set of geometries,
+:func:`autovoyage.colregs.generator.encounter_set`; all 529
 took 565 s on 2 otherwise idle cores at 2d99a30, and 2022 s at 786aca8 on the same 2 cores
 shared with other jobs, load 6-13; 128 s at e74714a with ``--workers 2``, load 1.7-2.4, the
 generated C at -O2 since 5e670b6).
@@ -29,19 +30,18 @@ from pathlib import Path
 
 
 def main() -> None:
-    from autovoyage.colregs.generator import multi_encounters, sweep_encounters
+    from autovoyage.colregs.generator import encounter_set
     from autovoyage.colregs.report import run_encounters, write_report
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("out/bench_encounters"))
     ap.add_argument("--every", type=int, default=1)
     ap.add_argument("--seeds", type=int, default=7)
-    ap.add_argument("--first-seed", type=int, default=0,
-                    help="seed of the first multi-vessel draw (7: seeds 7-13, a fresh set)")
+    ap.add_argument("--draw", type=int, default=0,
+                    help="0: the standard set; K > 0: a fresh draw (encounter_set)")
     ap.add_argument("--workers", type=int, default=None)
     args = ap.parse_args()
-    cases = (sweep_encounters() + multi_encounters(args.seeds, first_seed=args.first_seed)
-             )[:: args.every]  # fmt: skip
+    cases = encounter_set(args.draw, args.seeds)[:: args.every]
     t0 = time.perf_counter()
     outcomes, reference = run_encounters(cases, workers=args.workers)
     s = write_report(outcomes, reference, args.out, safety_distance=1.0)

@@ -27,13 +27,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "encounters", help="run generated COLREG encounters and write their table and plot",
         description="Generate encounters (a sweep of relative bearings 0-345 deg in 15 deg "
         "steps x speed ratios 0.5-2 x CPA offsets, and 22 multi-vessel cases after the "
-        "Imazu set x --seeds draws), run every voyage and write encounters.csv (situation, "
+        "Imazu set x --seeds draws; --draw K for a fresh set), run every voyage and write encounters.csv (situation, "
         "rule, least hull-outline distance, side passed, delay), summary.json (the figures "
         "against issue 13's targets) and polar.png.",
     )  # fmt: skip
     p.add_argument("--out", type=Path, default=Path("out/encounters"), help="results folder")
     p.add_argument("--seeds", type=int, default=7, metavar="N",
                    help="draws per multi-vessel template (default 7; 0: sweep only)")  # fmt: skip
+    p.add_argument("--draw", type=int, default=0, metavar="K",
+                   help="which set of geometries: 0 (default) the standard set, 1, 2, ... a "
+                   "fresh draw of bearings, CPA offsets and seeds (encounters not tuned to)")
     p.add_argument("--every", type=int, default=1, metavar="N",
                    help="run every N-th generated case only (default 1: all)")  # fmt: skip
     p.add_argument("--workers", type=int, default=None, metavar="N",
@@ -44,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from autovoyage.colregs.generator import base_scenario, multi_encounters, sweep_encounters
+    from autovoyage.colregs.generator import base_scenario, encounter_set
     from autovoyage.colregs.report import run_encounters, write_report
 
     if args.every < 1:
@@ -53,6 +56,8 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(f"`--workers` must be >= 1, got {args.workers}")
     if args.seeds < 0:
         raise InputError(f"`--seeds` must be >= 0, got {args.seeds}")
+    if args.draw < 0:
+        raise InputError(f"`--draw` must be >= 0, got {args.draw}")
     d = args.safety_distance
     if d is not None and not (math.isfinite(d) and 0 < d <= SAFETY_DISTANCE_MAX):
         raise InputError(f"`--safety-distance` must be in (0, {SAFETY_DISTANCE_MAX:g}] m, "
@@ -65,7 +70,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.safety_distance is not None:
             base = replace(base, colregs=replace(base.colregs,
                                                  safety_distance=args.safety_distance))  # fmt: skip
-        cases = (sweep_encounters() + multi_encounters(args.seeds))[:: args.every]
+        cases = encounter_set(args.draw, args.seeds)[:: args.every]
         t0 = time.perf_counter()
         outcomes, reference = run_encounters(cases, base=base, workers=args.workers)
         s = write_report(outcomes, reference, folder.path,

@@ -35,8 +35,8 @@ from autovoyage.errors import InputError
 from autovoyage.sim.scenario import MovingObstacleSpec, Scenario
 
 __all__ = ["BEARINGS", "CPA_OFFSETS", "SPEED_RATIOS", "TEMPLATES", "EncounterCase",
-           "base_scenario", "collision_course", "multi_encounters", "sweep_encounters",
-           "with_vessels"]
+           "base_scenario", "collision_course", "encounter_set", "multi_encounters",
+           "sweep_encounters", "with_vessels"]
 
 BEARINGS = tuple(range(0, 360, 15))  # [deg] relative bearing at the start
 SPEED_RATIOS = (0.5, 0.75, 1.0, 1.5, 2.0)  # other vessel's speed / own speed
@@ -212,10 +212,66 @@ def sweep_encounters(*, bearings: tuple = BEARINGS, speed_ratios: tuple = SPEED_
                     v = collision_course(b, k, cpa_offset=c, near=near)
                     if v is not None:
                         tag = "n" if near else ""
-                        out.append(EncounterCase(f"sweep-b{b:03.0f}-k{k:.2f}{tag}-c{c:+.1f}",
-                                                 "sweep", (v,), float(b % 360), float(k),
-                                                 float(c)))  # fmt: skip
+                        name = f"sweep-b{_tag(b % 360, 0)}-k{k:.2f}{tag}-c{_tag(c, 1, '+')}"
+                        out.append(EncounterCase(name, "sweep", (v,), float(b % 360),
+                                                 float(k), float(c)))  # fmt: skip
     return out
+
+
+def _tag(value: float, digits: int, sign: str = "") -> str:
+    """``value`` in a case name with ``digits`` decimals, more where it has more (up to two).
+
+    Bearings (``sign`` "") are zero-padded to three integer digits: ``007.5``, ``345``.
+    """
+    d = next((d for d in (digits, digits + 1) if abs(round(value, d) - value) < 1e-9),
+             digits + 2)  # fmt: skip
+    return f"{value:+.{d}f}" if sign else f"{value:0{3 + (d + 1 if d else 0)}.{d}f}"
+
+
+def encounter_set(draw: int = 0, seeds: int = 7) -> list[EncounterCase]:
+    """Return the encounters of one draw: 0 the standard set, 1, 2, ... fresh sets.
+
+    Draw 0 is :func:`sweep_encounters` with its defaults and :func:`multi_encounters`
+    ``(seeds)``: the set the README's figures come from. A fresh draw ``k`` > 0 shifts every
+    bearing of the sweep by one offset drawn in (0, 15) deg, draws its five CPA offsets in
+    [-1, 1] m (one in each fifth of the range) and takes the multi-vessel seeds
+    ``7 k ... 7 k + seeds - 1``: geometries no earlier draw had, to judge the planner on
+    encounters it was not tuned to.
+
+    Parameters
+    ----------
+    draw : int, optional
+        Which draw, >= 0.
+    seeds : int, optional
+        Draws per multi-vessel template (:func:`multi_encounters`).
+
+    Returns
+    -------
+    list of EncounterCase
+
+    Raises
+    ------
+    InputError
+        ``draw`` or ``seeds`` negative.
+
+    Examples
+    --------
+    >>> len(encounter_set(0, 1)) == len(sweep_encounters()) + 22
+    True
+    >>> {c.name for c in encounter_set(1, 1)} & {c.name for c in encounter_set(0, 1)}
+    set()
+    """
+    if isinstance(draw, bool) or not isinstance(draw, int | np.integer) or draw < 0:
+        raise InputError(f"`draw` must be a whole number >= 0, got {draw!r}")
+    if draw == 0:
+        return sweep_encounters() + multi_encounters(seeds)
+    rng = np.random.default_rng([13, 0, int(draw)])
+    shift = float(rng.uniform(0.5, 14.5))
+    offsets = tuple(round(float(x), 2) for x in -1.0 + 0.4 * (np.arange(5) + rng.uniform(
+        0.05, 0.95, 5)))  # fmt: skip
+    return (sweep_encounters(bearings=tuple(b + round(shift, 1) for b in BEARINGS),
+                             cpa_offsets=offsets)
+            + multi_encounters(seeds, first_seed=7 * int(draw)))  # fmt: skip
 
 
 def multi_encounters(seeds: int = 7, *, first_seed: int = 0) -> list[EncounterCase]:

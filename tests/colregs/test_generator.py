@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from autovoyage.colregs.generator import (
-    T_MEET, U_OWN, collision_course, multi_encounters, sweep_encounters,
+    BEARINGS, T_MEET, U_OWN, collision_course, encounter_set, multi_encounters, sweep_encounters,
 )
 from autovoyage.errors import InputError
 
@@ -47,3 +47,32 @@ def test_bad_geometry_is_refused(k, t, match):
 def test_negative_seed_count_is_refused():
     with pytest.raises(InputError, match="seeds"):
         multi_encounters(-1)
+
+
+def test_draw_0_is_the_standard_set_and_fresh_draws_share_no_geometry_with_it():
+    """Draw 0 is the sweep and the multi-vessel seeds 0-6 in their order; each fresh draw
+    is reproducible, has unique names, none of draw 0's bearings, and no vessel geometry
+    of draw 0 or of the other fresh draws."""
+    standard = encounter_set(0)
+    assert [c.name for c in standard] == [c.name for c in sweep_encounters() + multi_encounters(7)]
+    sets = {0: standard}
+    for k in (1, 2, 3):
+        a, b = encounter_set(k), encounter_set(k)
+        assert [c.vessels for c in a] == [c.vessels for c in b]
+        assert len({c.name for c in a}) == len(a) >= 500
+        sets[k] = a
+    for k in (1, 2, 3):
+        sweep = [c for c in sets[k] if c.group == "sweep"]
+        bearings = {c.bearing for c in sweep}
+        assert len(bearings) == len(BEARINGS) and not bearings & set(map(float, BEARINGS))
+        for j in sets:
+            if j != k:
+                assert not {c.name for c in sets[k]} & {c.name for c in sets[j]}
+                assert not {c.vessels for c in sets[k]} & {c.vessels for c in sets[j]}
+        assert all(-1.0 <= c.cpa_offset <= 1.0 for c in sweep)
+
+
+@pytest.mark.parametrize("draw", [-1, 1.5, True])
+def test_a_draw_that_is_no_whole_number_from_0_is_refused(draw):
+    with pytest.raises(InputError, match="draw"):
+        encounter_set(draw)
