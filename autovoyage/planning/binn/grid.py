@@ -14,6 +14,7 @@ them all), indexed from 0; nothing is allocated for the columns outside it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -257,22 +258,31 @@ class LocalGrid:
                         axis=2)  # fmt: skip
         return shapely.polygons(self.to_ned(quad))
 
-    def touched_by(self, geometry: shapely.Geometry) -> np.ndarray:
-        """Return the boolean mask of the cells that a geometry touches.
+    def touched_by(self, geometry: shapely.Geometry | Sequence[shapely.Geometry]) -> np.ndarray:
+        """Return the boolean mask of the cells that a geometry, or any of several, touches.
+
+        Several geometries are tested one by one, not through their union: GEOS' union
+        (3.14.1, shapely 2.2) of a few valid rectangles that touch along nearly collinear
+        edges has been seen to drop some of them, silently, which opened water that a
+        vessel's COLREG zone closes.
 
         Parameters
         ----------
-        geometry : shapely.Geometry
-            Obstacles in NED [m], one geometry or a union.
+        geometry : shapely.Geometry or sequence of shapely.Geometry
+            Obstacles in NED [m].
 
         Returns
         -------
         ndarray of bool, shape (n_across, n_along)
-            True where a cell's rectangle intersects ``geometry`` (touching its edge counts).
+            True where a cell's rectangle intersects a geometry (touching its edge counts).
         """
         boxes = self.cell_boxes()
         tree = shapely.STRtree(boxes.ravel())
-        hits = tree.query(geometry, predicate="intersects")
+        if isinstance(geometry, shapely.Geometry):
+            hits = np.asarray(tree.query(geometry, predicate="intersects")).ravel()
+        else:  # (input, tree) index pairs; the cells are the second row
+            hits = np.asarray(tree.query(np.asarray(list(geometry), dtype=object),
+                                         predicate="intersects"))[1]  # fmt: skip
         mask = np.zeros(boxes.size, dtype=bool)
-        mask[np.asarray(hits).ravel()] = True
+        mask[hits] = True
         return mask.reshape(boxes.shape)

@@ -184,7 +184,7 @@ class LocalPlanner:
     def _rasterize(self) -> np.ndarray:
         """Static obstacle neurons of the grid (the window's columns only)."""
         static = self._static_geometry
-        mask = (self.grid.touched_by(shapely.union_all(static)) if static
+        mask = (self.grid.touched_by(static) if static
                 else np.zeros(self.grid.shape, dtype=bool))  # fmt: skip
         goal = self.grid.cell_of(self.grid.p_next)
         if goal is not None:
@@ -325,7 +325,7 @@ class LocalPlanner:
             shapes.append(other.footprint())
             shapes += colreg_zones(own_position, own_heading, other)
         self._moving = (
-            self.grid.touched_by(shapely.union_all(shapes)) if shapes
+            self.grid.touched_by(shapes) if shapes
             else np.zeros(self.grid.shape, dtype=bool)
         )  # fmt: skip
         own = self.grid.cell_of(own_position)
