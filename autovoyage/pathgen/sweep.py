@@ -47,6 +47,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from autovoyage.errors import InputError
+from autovoyage.geometry import union_all
 from autovoyage.pathgen.stepwise import PathSegment
 from autovoyage.types import FloatArray
 from autovoyage.vessel.csad import CSADParameters
@@ -149,7 +150,7 @@ def swept_hull(
     ...
     autovoyage.errors.InputError: `samples` must be an integer >= 2, got 1
     """
-    return shapely.union_all(_swept_pieces(segment, params, samples, backend))
+    return union_all(_swept_pieces(segment, params, samples, backend))
 
 
 def _swept_pieces(segment: PathSegment, params: CSADParameters | None, samples: int | None,

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from autovoyage.geometry import union_all
 from autovoyage.planning.binn import MovingObstacle
 from autovoyage.sim.obstacles import static_obstacles
 from autovoyage.sim.voyage import VoyageResult
@@ -144,7 +145,7 @@ def outline_distances(r: VoyageResult, *, every: int = 1) -> tuple[float, float]
     static = static_obstacles(r.world, r.local_obstacles)
     d_static = np.inf
     if static:
-        land = shapely.union_all(static)
+        land = union_all(static)
         shapely.prepare(land)
         lower, least = _centre_distance_bounds(centre, land)
         d_static = _least_outline_distance(outline, lower, radius, lambda h, i: land, least)

@@ -24,6 +24,7 @@ from autovoyage.colregs.zones import in_the_way
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
+from autovoyage.geometry import union_all
 from autovoyage.interrupts import Interrupted, signal_name, signal_of
 from autovoyage.pathgen import StepwisePath
 from autovoyage.pathgen.speed_profile import SpeedLimits
@@ -363,7 +364,7 @@ def simulate_voyage(
                         f"TCPA {e.t_cpa:.0f} s" if e.risk else f"vessel {e.index + 1}: clear")
                 events.append((step * dt, "colreg", text))
                 last_state[e.index] = state
-        area = shapely.union_all(list(local.grid.cell_boxes())).convex_hull
+        area = union_all(list(local.grid.cell_boxes())).convex_hull
         zones = encounter_zones(encs, now, eta_hat[:2], eta_hat[2], scn.colregs, sweep=sweep,
                                 gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
         astern = any(e.act and e.situation == "overtaken" for e in encs)

@@ -221,7 +221,7 @@ def _load(path: Path, margin: float) -> Map:
         if boundary is not None:
             outline = shapely.get_coordinates(boundary.exterior)
         else:
-            outline = shapely.get_coordinates(shapely.envelope(shapely.union_all(obstacles)))
+            outline = shapely.get_coordinates(shapely.box(*shapely.total_bounds(obstacles)))
         err = projection.scale_error(outline)
         if err > MAX_SCALE_ERROR:
             raise InputError(

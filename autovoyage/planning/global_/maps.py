@@ -14,6 +14,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from autovoyage.errors import InputError
+from autovoyage.geometry import union_all
 from autovoyage.inputs import MAX_COORDINATE, real, show, vector
 from autovoyage.planning.global_.geo import LocalProjection
 
@@ -122,7 +123,7 @@ class Map:
         shapely.Geometry
             A Polygon or MultiPolygon [m, NED]; an empty Polygon on a map without obstacles.
         """
-        return shapely.union_all(self.obstacles) if self.obstacles else Polygon()
+        return union_all(self.obstacles) if self.obstacles else Polygon()
 
     def land(self) -> tuple[Polygon, ...]:
         """Return every polygon of land inside the boundary: the obstacles, then the holes.

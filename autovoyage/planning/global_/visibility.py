@@ -30,6 +30,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from autovoyage.geometry import union_all
 from autovoyage.planning.global_.maps import Map
 from autovoyage.types import FloatArray
 
@@ -214,7 +215,7 @@ def free_parts(world: Map, clearance: float, *, quad_segs: int = FINE_QUAD_SEGS)
     land = world.land()
     if land:
         grown = shapely.buffer(np.array(land, dtype=object), r, quad_segs=quad_segs)
-        water = water.difference(shapely.union_all(grown))
+        water = water.difference(union_all(grown))
     return [g for g in getattr(water, "geoms", [water]) if not g.is_empty]
 
 
