@@ -228,7 +228,7 @@ def _tag(value: float, digits: int, sign: str = "") -> str:
     return f"{value:+.{d}f}" if sign else f"{value:0{3 + (d + 1 if d else 0)}.{d}f}"
 
 
-def encounter_set(draw: int = 0, seeds: int = 7) -> list[EncounterCase]:
+def encounter_set(draw: int = 0, seeds: int = 7, *, single: bool = True) -> list[EncounterCase]:
     """Return the encounters of one draw: 0 the standard set, 1, 2, ... fresh sets.
 
     Draw 0 is :func:`sweep_encounters` with its defaults and :func:`multi_encounters`
@@ -244,6 +244,8 @@ def encounter_set(draw: int = 0, seeds: int = 7) -> list[EncounterCase]:
         Which draw, >= 0.
     seeds : int, optional
         Draws per multi-vessel template (:func:`multi_encounters`).
+    single : bool, optional
+        Include the draw's single-vessel sweep (first, as always).
 
     Returns
     -------
@@ -264,14 +266,14 @@ def encounter_set(draw: int = 0, seeds: int = 7) -> list[EncounterCase]:
     if isinstance(draw, bool) or not isinstance(draw, int | np.integer) or draw < 0:
         raise InputError(f"`draw` must be a whole number >= 0, got {draw!r}")
     if draw == 0:
-        return sweep_encounters() + multi_encounters(seeds)
+        return (sweep_encounters() if single else []) + multi_encounters(seeds)
     rng = np.random.default_rng([13, 0, int(draw)])
     shift = float(rng.uniform(0.5, 14.5))
     offsets = tuple(round(float(x), 2) for x in -1.0 + 0.4 * (np.arange(5) + rng.uniform(
         0.05, 0.95, 5)))  # fmt: skip
-    return (sweep_encounters(bearings=tuple(b + round(shift, 1) for b in BEARINGS),
-                             cpa_offsets=offsets)
-            + multi_encounters(seeds, first_seed=7 * int(draw)))  # fmt: skip
+    swept = sweep_encounters(bearings=tuple(b + round(shift, 1) for b in BEARINGS),
+                             cpa_offsets=offsets) if single else []  # fmt: skip
+    return swept + multi_encounters(seeds, first_seed=7 * int(draw))
 
 
 def multi_encounters(seeds: int = 7, *, first_seed: int = 0) -> list[EncounterCase]:

@@ -14,8 +14,9 @@ rows, one results table):
 ``encounters`` takes ``single`` (the single-vessel sweep of relative bearings, speed ratios
 and CPA offsets: 375 cases; default true), ``seeds`` (draws per multi-vessel template, 22
 templates after the Imazu set; default 0), ``every`` (every N-th case, as ``autovoyage
-encounters --every``; default 1) and ``duration`` (each voyage's time limit [s]; default
-1500). The own voyage is the generator's (:func:`~autovoyage.colregs.generator.base_scenario`)
+encounters --every``; default 1), ``draw`` (0: the standard geometries; K >= 1 a fresh
+draw, as ``autovoyage encounters --draw``; default 0) and ``duration`` (each voyage's time
+limit [s]; default 1500). The own voyage is the generator's (:func:`~autovoyage.colregs.generator.base_scenario`)
 as a scenario document, with the case's vessels as ``[[moving_obstacles]]``; uniform, grid
 and derived keys apply on top. Each run's variables ``case``, ``group``, ``bearing`` [deg],
 ``speed_ratio`` and ``cpa_offset`` [m] are columns (and names for ``[sweep.derived]``).
@@ -44,7 +45,7 @@ __all__ = ["ENCOUNTER_VARIABLES", "EncounterSet", "encounter_cases", "encounter_
 
 #: The variables an encounter sweep gives each run (columns, names for derived expressions).
 ENCOUNTER_VARIABLES = ("case", "group", "bearing", "speed_ratio", "cpa_offset")
-_KEYS = {"single", "seeds", "every", "duration"}
+_KEYS = {"single", "seeds", "every", "draw", "duration"}
 
 
 @dataclass(frozen=True)
@@ -61,12 +62,16 @@ class EncounterSet:
         Every N-th case of the generated list.
     duration : float
         Time limit of each voyage [s].
+    draw : int
+        Which geometries: 0 the standard set, K >= 1 a fresh draw
+        (:func:`autovoyage.colregs.generator.encounter_set`).
     """
 
     single: bool = True
     seeds: int = 0
     every: int = 1
     duration: float = 1500.0
+    draw: int = 0
 
 
 def _whole(value: Any, where: str, low: int) -> int:
@@ -97,7 +102,7 @@ def encounter_set(value: Any) -> EncounterSet:
     Examples
     --------
     >>> encounter_set({"seeds": 2, "every": 5})
-    EncounterSet(single=True, seeds=2, every=5, duration=1500.0)
+    EncounterSet(single=True, seeds=2, every=5, duration=1500.0, draw=0)
     """
     if not isinstance(value, dict):
         raise InputError(f"`sweep.encounters` must be a table such as {{ seeds = 2, every = 5 "
@@ -110,6 +115,7 @@ def encounter_set(value: Any) -> EncounterSet:
         raise InputError(f"`sweep.encounters.single` must be true or false, got {single!r}")
     seeds = _whole(value.get("seeds", 0), "sweep.encounters.seeds", 0)
     every = _whole(value.get("every", 1), "sweep.encounters.every", 1)
+    draw = _whole(value.get("draw", 0), "sweep.encounters.draw", 0)
     duration = value.get("duration", 1500.0)
     if isinstance(duration, bool) or not isinstance(duration, int | float) \
             or not math.isfinite(duration) or duration <= 0:
@@ -117,7 +123,7 @@ def encounter_set(value: Any) -> EncounterSet:
                          f"got {duration!r}")  # fmt: skip
     if not single and seeds == 0:
         raise InputError("`sweep.encounters` selects no case: single = false and seeds = 0")
-    return EncounterSet(single, seeds, every, float(duration))
+    return EncounterSet(single, seeds, every, float(duration), draw)
 
 
 def encounter_cases(config: EncounterSet) -> list:
@@ -131,10 +137,9 @@ def encounter_cases(config: EncounterSet) -> list:
     -------
     list of EncounterCase
     """
-    from autovoyage.colregs.generator import multi_encounters, sweep_encounters
+    from autovoyage.colregs.generator import encounter_set as generated
 
-    cases = (sweep_encounters() if config.single else []) + multi_encounters(config.seeds)
-    return cases[:: config.every]
+    return generated(config.draw, config.seeds, single=config.single)[:: config.every]
 
 
 def encounter_document(case: Any, duration: float) -> dict[str, Any]:

@@ -4,8 +4,8 @@ from dataclasses import replace
 
 import pytest
 
-from autovoyage.colregs.generator import base_scenario, multi_encounters, sweep_encounters, \
-    with_vessels
+from autovoyage.colregs.generator import base_scenario, encounter_set, multi_encounters, \
+    sweep_encounters, with_vessels
 from autovoyage.errors import InputError
 from autovoyage.sweep import load_sweep, run_sweep, varied_columns, write_results
 
@@ -30,6 +30,15 @@ def test_runs_are_the_generators_cases_with_their_variables(tmp_path):
     assert len({r.fingerprint for r in spec.runs}) == len(cases)
 
 
+def test_a_fresh_draw_runs_that_draw_s_cases(tmp_path):
+    spec = load_sweep(_write(tmp_path, "encounters = { every = 40, seeds = 1, draw = 2 }\n"))
+    assert [r.values["case"] for r in spec.runs] == [c.name for c in encounter_set(2, 1)[::40]]
+    assert not {r.values["case"] for r in spec.runs} & {c.name for c in encounter_set(0, 1)}
+    multi = load_sweep(_write(tmp_path, "encounters = { single = false, seeds = 1, draw = 2 }\n"))
+    assert [r.values["case"] for r in multi.runs] == [
+        c.name for c in encounter_set(2, 1) if c.group == "multi"]
+
+
 def test_grid_keys_apply_to_every_case(tmp_path):
     spec = load_sweep(_write(tmp_path, 'encounters = { every = 125 }\n[sweep.grid]\n'
                                        '"colregs.safety_distance" = [1.0, 1.5]\n'
@@ -48,6 +57,7 @@ def test_grid_keys_apply_to_every_case(tmp_path):
         ("encounters = { seeds = -1 }\n", "`sweep.encounters.seeds` must be a whole number >= 0"),
         ("encounters = { every = 0 }\n", "`sweep.encounters.every` must be a whole number >= 1"),
         ("encounters = { every = 1.5 }\n", "`sweep.encounters.every` must be a whole number"),
+        ("encounters = { draw = -1 }\n", "`sweep.encounters.draw` must be a whole number >= 0"),
         ("encounters = { single = 1 }\n", "`sweep.encounters.single` must be true or false"),
         ("encounters = { duration = -5 }\n", "`sweep.encounters.duration` must be a positive"),
         ("encounters = { single = false }\n", "selects no case"),
