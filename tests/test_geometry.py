@@ -49,5 +49,23 @@ def test_a_union_covers_every_piece_and_equals_geos_where_geos_is_right(rects):
         assert shapely.equals_exact(u, geos, tolerance=0.0)  # bit for bit
 
 
+def test_the_parts_of_collections_are_checked_one_by_one():
+    """The same zones inside one GeometryCollection (a point of the collection is a point of
+    one part only) and as MultiPolygons: every part is in the union."""
+    zones = [shapely.Polygon(z) for z in ZONES]
+    for grouped in ([shapely.GeometryCollection(zones)],
+                    [shapely.MultiPolygon(zones[:3]), shapely.MultiPolygon(zones[3:])]):
+        u = union_all(grouped)
+        assert shapely.covers(u, shapely.point_on_surface(zones)).all()
+        assert u.area > 137.0
+
+
+def test_none_and_empty_inputs_count_for_nothing_and_keep_geos_result():
+    a, b = shapely.box(0, 0, 1, 1), shapely.box(1, 0, 2, 1)
+    u = union_all([a, None, shapely.Polygon(), b])
+    assert shapely.equals_exact(u, shapely.union_all([a, b]), tolerance=0.0)
+
+
 def test_no_geometries_give_an_empty_union():
     assert union_all([]).is_empty
+    assert union_all([None]).is_empty

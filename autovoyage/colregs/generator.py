@@ -219,12 +219,11 @@ def sweep_encounters(*, bearings: tuple = BEARINGS, speed_ratios: tuple = SPEED_
 
 
 def _tag(value: float, digits: int, sign: str = "") -> str:
-    """``value`` in a case name with ``digits`` decimals, more where it has more (up to two).
+    """``value`` in a case name with ``digits`` decimals, more where it has more (up to 6).
 
     Bearings (``sign`` "") are zero-padded to three integer digits: ``007.5``, ``345``.
     """
-    d = next((d for d in (digits, digits + 1) if abs(round(value, d) - value) < 1e-9),
-             digits + 2)  # fmt: skip
+    d = next((d for d in range(digits, 7) if abs(round(value, d) - value) < 1e-9), 6)
     return f"{value:+.{d}f}" if sign else f"{value:0{3 + (d + 1 if d else 0)}.{d}f}"
 
 
@@ -233,10 +232,11 @@ def encounter_set(draw: int = 0, seeds: int = 7, *, single: bool = True) -> list
 
     Draw 0 is :func:`sweep_encounters` with its defaults and :func:`multi_encounters`
     ``(seeds)``: the set the README's figures come from. A fresh draw ``k`` > 0 shifts every
-    bearing of the sweep by one offset drawn in (0, 15) deg, draws its five CPA offsets in
-    [-1, 1] m (one in each fifth of the range) and takes the multi-vessel seeds
-    ``7 k ... 7 k + seeds - 1``: geometries no earlier draw had, to judge the planner on
-    encounters it was not tuned to.
+    bearing of the sweep by one offset drawn in [0.5, 14.5] deg (to 0.01 deg: never a
+    bearing of draw 0), draws its five CPA offsets in [-1, 1] m (one in each fifth of the
+    range, to 0.01 m) and takes the multi-vessel seeds ``seeds k ... seeds k + seeds - 1``
+    (none of another draw's with the same ``seeds``): geometries that other draws almost
+    surely do not have, to judge the planner on encounters it was not tuned to.
 
     Parameters
     ----------
@@ -268,12 +268,12 @@ def encounter_set(draw: int = 0, seeds: int = 7, *, single: bool = True) -> list
     if draw == 0:
         return (sweep_encounters() if single else []) + multi_encounters(seeds)
     rng = np.random.default_rng([13, 0, int(draw)])
-    shift = float(rng.uniform(0.5, 14.5))
-    offsets = tuple(round(float(x), 2) for x in -1.0 + 0.4 * (np.arange(5) + rng.uniform(
-        0.05, 0.95, 5)))  # fmt: skip
-    swept = sweep_encounters(bearings=tuple(b + round(shift, 1) for b in BEARINGS),
+    shift = round(float(rng.uniform(0.5, 14.5)), 2)
+    offsets = tuple(round(float(x), 2) + 0.0 for x in -1.0 + 0.4 * (np.arange(5) + rng.uniform(
+        0.05, 0.95, 5)))  # fmt: skip (+ 0.0: no -0.0)
+    swept = sweep_encounters(bearings=tuple(b + shift for b in BEARINGS),
                              cpa_offsets=offsets) if single else []  # fmt: skip
-    return swept + multi_encounters(seeds, first_seed=7 * int(draw))
+    return swept + multi_encounters(seeds, first_seed=seeds * int(draw))
 
 
 def multi_encounters(seeds: int = 7, *, first_seed: int = 0) -> list[EncounterCase]:

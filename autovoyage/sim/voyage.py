@@ -283,7 +283,7 @@ def simulate_voyage(
     half_beam = CSADParameters().hull.beam / 2
     raw = static_obstacles(world, local_obs)  # the land beyond the boundary is one too
     static = [o.buffer(half_beam) for o in raw]
-    static_raw = shapely.union_all(raw) if raw else None  # what the swept hull must clear
+    static_raw = union_all(raw) if raw else None  # what the swept hull must clear
     rules = ChoiceRules(hull_clearance=scn.hull_clearance)
     decision_radius = max(scn.acceptance_radius, scn.decision_distance)
     chain = chain_cells(scn.chain_length, scn.cell[0])

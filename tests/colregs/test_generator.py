@@ -70,6 +70,9 @@ def test_draw_0_is_the_standard_set_and_fresh_draws_share_no_geometry_with_it():
                 assert not {c.name for c in sets[k]} & {c.name for c in sets[j]}
                 assert not {c.vessels for c in sets[k]} & {c.vessels for c in sets[j]}
         assert all(-1.0 <= c.cpa_offset <= 1.0 for c in sweep)
+    for seeds in (1, 8, 10):  # more seeds than 7: still no multi-vessel case shared
+        names = [{c.name for c in encounter_set(k, seeds, single=False)} for k in range(4)]
+        assert all(not names[i] & names[j] for i in range(4) for j in range(i))
 
 
 @pytest.mark.parametrize("draw", [-1, 1.5, True])
