@@ -36,7 +36,7 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.polynomial import polynomial as npoly
+
 from autovoyage.errors import InputError
 from autovoyage.lp import Entries, solve_lp
 from autovoyage.symbolic.pathgen import GEOMETRY_SIZE, ORDER, PROFILE_DEGREE
@@ -156,9 +156,22 @@ class ProfilePlan:
 
 
 def _tangents(c: FloatArray, theta: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
-    a, b = c[: ORDER + 1], c[ORDER + 1 : 2 * ORDER + 2]
-    return [(npoly.polyval(theta, npoly.polyder(a, j)), npoly.polyval(theta, npoly.polyder(b, j)))
-            for j in (1, 2, 3)]  # fmt: skip
+    """(x, y) of the segment's first three theta derivatives at ``theta``.
+
+    The arithmetic of numpy's ``polyder`` (``j * c[j]``, order by order) and ``polyval``
+    (Horner from the top), on x and y at once without their per-call overhead: bit for bit
+    the same numbers.
+    """
+    d = np.stack([c[: ORDER + 1], c[ORDER + 1 : 2 * ORDER + 2]])  # (2, ORDER + 1): x, y
+    theta = np.asarray(theta, float)
+    out = []
+    for _ in (1, 2, 3):
+        d = d[:, 1:] * np.arange(1, d.shape[1])
+        value = d[:, -1][:, None] + theta * 0
+        for i in range(2, d.shape[1] + 1):
+            value = d[:, -i][:, None] + value * theta
+        out.append((value[0], value[1]))
+    return out
 
 
 def curvature(c: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

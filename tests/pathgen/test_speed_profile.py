@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from autovoyage import InputError
 from autovoyage.allocation import ThrustAllocator
 from autovoyage.pathgen import StepwisePath, generate_path
-from autovoyage.pathgen.speed_profile import SpeedLimits, curvature, plan_profile
+from autovoyage.pathgen.speed_profile import SpeedLimits, _tangents, curvature, plan_profile
 from autovoyage.symbolic import pathgen as sym
 from autovoyage.vessel import CSADParameters
 
@@ -206,3 +206,18 @@ def test_a_preview_made_before_an_extend_is_built_again_from_the_new_end():
     np.testing.assert_array_equal(later.q0, [5.0, -1.0])  # from the path's new end
     path.lam_cap = 2.0  # a public setting the build reads: no stale segment either
     assert path.preview([6.0, 1.0], replan_from=0.5) is not later
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3), min_size=42, max_size=42),
+       st.lists(st.floats(0.0, 1.0), min_size=1, max_size=50))
+def test_tangents_are_numpy_s_polyder_and_polyval_bit_for_bit(c, theta):
+    """The segment's theta derivatives are the numbers numpy's polynomial routines give,
+    exactly (the speed profiles, and so every voyage, unchanged)."""
+    from numpy.polynomial import polynomial as npoly
+
+    c, theta = np.array(c), np.array(theta)
+    a, b = c[: sym.ORDER + 1], c[sym.ORDER + 1 : 2 * sym.ORDER + 2]
+    for j, (x, y) in zip((1, 2, 3), _tangents(c, theta), strict=True):
+        assert np.array_equal(x, npoly.polyval(theta, npoly.polyder(a, j)))
+        assert np.array_equal(y, npoly.polyval(theta, npoly.polyder(b, j)))

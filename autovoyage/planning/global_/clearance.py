@@ -15,6 +15,8 @@ from autovoyage.types import FloatArray
 
 __all__ = ["ClearanceChecker"]
 
+LEG_MEMORY = 65_536  # legs whose answer a checker keeps (then it starts afresh)
+
 
 class ClearanceChecker:
     """Answers "does this leg keep clearance c?" for one map, with an STRtree of obstacles.
@@ -45,6 +47,7 @@ class ClearanceChecker:
         inner = world.boundary.buffer(-self.clearance) if self.clearance > 0 else world.boundary
         self._inner = inner
         shapely.prepare(self._inner)
+        self._legs: dict[tuple[float, float, float, float], bool] = {}  # leg_ok's answers
 
     def legs_ok(self, starts: FloatArray, ends: FloatArray) -> np.ndarray:
         """Check the legs ``starts[k] -> ends[k]`` all at once (vectorised).
@@ -94,9 +97,20 @@ class ClearanceChecker:
         Returns
         -------
         bool
-            Whether it keeps the clearance, as in :meth:`legs_ok`.
+            Whether it keeps the clearance, as in :meth:`legs_ok`; a leg asked before is
+            answered from memory (a plan asks about half its legs twice).
         """
-        return bool(self.legs_ok(np.asarray(a, float)[None], np.asarray(b, float)[None])[0])
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        if a.shape != (2,) or b.shape != (2,):
+            return bool(self.legs_ok(a[None], b[None])[0])
+        key = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+        known = self._legs.get(key)
+        if known is None:
+            known = bool(self.legs_ok(a[None], b[None])[0])
+            if len(self._legs) >= LEG_MEMORY:
+                self._legs.clear()
+            self._legs[key] = known
+        return known
 
     def first_violation(self, waypoints: FloatArray) -> int | None:
         """Return the first leg waypoints[k] -> waypoints[k+1] that violates the clearance.

@@ -146,6 +146,20 @@ def test_collinear_removal_and_reduction_keep_clearance():
     assert checker.first_violation(reduced) is None and len(reduced) < len(wp)
 
 
+@given(st.lists(st.tuples(st.floats(-10, 110), st.floats(-10, 110), st.floats(-10, 110),
+                          st.floats(-10, 110)), min_size=1, max_size=30))
+def test_a_leg_asked_again_gets_the_same_answer_as_the_vectorised_check(legs):
+    """leg_ok answers from memory what it was asked before: every answer, first or
+    repeated, equals legs_ok's for the same leg."""
+    world = Map.from_coordinates([[[40, 40], [60, 40], [60, 60], [40, 60]]],
+                                 boundary=[[0, 0], [100, 0], [100, 100], [0, 100]])  # fmt: skip
+    checker = ClearanceChecker(world, 5.0)
+    xy = np.array(legs, float)
+    truth = checker.legs_ok(xy[:, :2], xy[:, 2:])
+    for _ in range(2):  # the second pass is answered from memory
+        assert [checker.leg_ok(r[:2], r[2:]) for r in xy] == truth.tolist()
+
+
 @pytest.mark.parametrize(
     ("p0", "pt", "error", "match"),
     [
