@@ -44,10 +44,10 @@ def main() -> None:
     cases = encounter_set(args.draw, args.seeds)[:: args.every]
     t0 = time.perf_counter()
     outcomes, reference = run_encounters(cases, workers=args.workers)
-    s = write_report(outcomes, reference, args.out, safety_distance=1.0)
+    s = write_report(outcomes, reference, args.out, safety_distance=1.0, draw=args.draw)
     wall = time.perf_counter() - t0
     print(f"{len(cases)} encounters in {wall:.0f} s ({wall / max(len(cases), 1):.2f} s each)")
-    keys = ("encounters", "vessels", "reference_arrival_s", "contacts", "below_safety",
+    keys = ("draw", "encounters", "vessels", "reference_arrival_s", "contacts", "below_safety",
             "min_distance_m", "rule_governed", "side_share", "median_delay",
             "max_finite_delay", "max_joint_jump", "situations", "met")  # fmt: skip
     print(json.dumps({k: s[k] for k in keys}, indent=1))

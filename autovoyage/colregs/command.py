@@ -74,7 +74,7 @@ def _run(args: argparse.Namespace) -> int:
         t0 = time.perf_counter()
         outcomes, reference = run_encounters(cases, base=base, workers=args.workers)
         s = write_report(outcomes, reference, folder.path,
-                         safety_distance=base.colregs.safety_distance)  # fmt: skip
+                         safety_distance=base.colregs.safety_distance, draw=args.draw)  # fmt: skip
     print(f"encounters: {s['encounters']} in {time.perf_counter() - t0:.0f} s; contacts "
           f"{s['contacts']}, below {s['safety_distance_m']:g} m {s['below_safety']}, least "
           f"{s['min_distance_m']:.2f} m; rule's side {100 * s['side_share']:.1f} % of "

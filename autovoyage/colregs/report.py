@@ -175,7 +175,7 @@ def _polar(outcomes: list[EncounterOutcome], path: Path, safety: float) -> None:
 
 
 def write_report(outcomes: list[EncounterOutcome], reference: float, out: Path, *,
-                 safety_distance: float) -> dict[str, object]:  # fmt: skip
+                 safety_distance: float, draw: int | None = None) -> dict[str, object]:  # fmt: skip
     """Write ``encounters.csv``, ``summary.json`` and ``polar.png`` into ``out``.
 
     Parameters
@@ -188,11 +188,15 @@ def write_report(outcomes: list[EncounterOutcome], reference: float, out: Path, 
         Folder, created if missing.
     safety_distance : float
         The safety distance between outlines [m].
+    draw : int, optional
+        Which set of geometries the cases are
+        (:func:`~autovoyage.colregs.generator.encounter_set`): recorded in the summary as
+        ``draw``.
 
     Returns
     -------
     dict
-        The summary (:func:`summarize_outcomes`).
+        The summary (:func:`summarize_outcomes`), with ``draw`` where given.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -209,6 +213,8 @@ def write_report(outcomes: list[EncounterOutcome], reference: float, out: Path, 
                             "" if v.side_ok is None else int(v.side_ok), f"{o.delay:.3f}",
                             int(o.reached)])  # fmt: skip
     summary = summarize_outcomes(outcomes, reference, safety_distance)
+    if draw is not None:
+        summary["draw"] = int(draw)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     _polar(outcomes, out / "polar.png", safety_distance)
     return summary

@@ -37,3 +37,4 @@ def test_encounters_writes_table_summary_and_polar_plot(tmp_path):
                  "1", "--out", str(fresh)]) == 0
     names = [r.split(",")[0] for r in (fresh / "encounters.csv").read_text().splitlines()[1:]]
     assert len(names) == 2 and not set(names) & {r.split(",")[0] for r in rows[1:]}
+    assert s["draw"] == 0 and json.loads((fresh / "summary.json").read_text())["draw"] == 1
