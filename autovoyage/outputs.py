@@ -14,14 +14,17 @@ from __future__ import annotations
 import contextlib
 import glob
 import json
+import math
 import os
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
+
 from autovoyage.errors import InputError
 
-__all__ = ["MARKER", "ResultsFolder", "check_folder", "check_out", "results_folder"]
+__all__ = ["MARKER", "ResultsFolder", "check_folder", "check_out", "json_safe", "results_folder"]
 
 MARKER = ".autovoyage.json"
 """The file in every results folder that says which command wrote it."""
@@ -254,3 +257,27 @@ def _remove(out: Path, owned: tuple[str, ...]) -> None:
     shutil.rmtree(old, ignore_errors=True)
     os.rename(out, old)
     shutil.rmtree(old, ignore_errors=True)
+
+
+def json_safe(value: object) -> object:
+    """Return ``value`` with every non-finite float replaced by None (strict JSON).
+
+    Parameters
+    ----------
+    value : object
+        Nested dicts, lists and tuples of JSON-able values, numpy scalars included.
+
+    Returns
+    -------
+    object
+        The same structure; numpy scalars as Python numbers, NaN and infinities as None.
+    """
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -27,8 +27,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "encounters", help="run generated COLREG encounters and write their table and plot",
         description="Generate encounters (a sweep of relative bearings 0-345 deg in 15 deg "
         "steps x speed ratios 0.5-2 x CPA offsets, and 22 multi-vessel cases after the "
-        "Imazu set x --seeds draws; --draw K for a fresh set), run every voyage and write encounters.csv (situation, "
-        "rule, least hull-outline distance, side passed, delay), summary.json (the figures "
+        "Imazu set x --seeds draws; --draw K for a fresh set), run every voyage and write "
+        "encounters.csv (situation, rule, least hull-outline distance, side passed, delay), "
+        "summary.json (the figures "
         "against issue 13's targets) and polar.png.",
     )  # fmt: skip
     p.add_argument("--out", type=Path, default=Path("out/encounters"), help="results folder")
@@ -47,7 +48,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from autovoyage.colregs.generator import base_scenario, encounter_set
+    from autovoyage.colregs.generator import MAX_SEEDS, base_scenario, encounter_set
     from autovoyage.colregs.report import run_encounters, write_report
 
     if args.every < 1:
@@ -58,10 +59,13 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(f"`--seeds` must be >= 0, got {args.seeds}")
     if args.draw < 0:
         raise InputError(f"`--draw` must be >= 0, got {args.draw}")
+    if args.seeds > MAX_SEEDS:
+        raise InputError(f"`--seeds` must be at most {MAX_SEEDS} (22 cases each), got "
+                         f"{args.seeds}")  # fmt: skip
     d = args.safety_distance
     if d is not None and not (math.isfinite(d) and 0 < d <= SAFETY_DISTANCE_MAX):
         raise InputError(f"`--safety-distance` must be in (0, {SAFETY_DISTANCE_MAX:g}] m, "
-                         f"got {d:g}")  # fmt: skip
+                         f"got {d!r}")  # fmt: skip
     from autovoyage.outputs import results_folder
 
     owned = ("encounters.csv", "summary.json", "polar.png")

@@ -34,7 +34,7 @@ import numpy as np
 from autovoyage.errors import InputError
 from autovoyage.sim.scenario import MovingObstacleSpec, Scenario
 
-__all__ = ["BEARINGS", "CPA_OFFSETS", "SPEED_RATIOS", "TEMPLATES", "EncounterCase",
+__all__ = ["BEARINGS", "CPA_OFFSETS", "MAX_SEEDS", "SPEED_RATIOS", "TEMPLATES", "EncounterCase",
            "base_scenario", "collision_course", "encounter_set", "multi_encounters",
            "sweep_encounters", "with_vessels"]
 
@@ -42,6 +42,7 @@ BEARINGS = tuple(range(0, 360, 15))  # [deg] relative bearing at the start
 SPEED_RATIOS = (0.5, 0.75, 1.0, 1.5, 2.0)  # other vessel's speed / own speed
 CPA_OFFSETS = (-1.0, -0.5, 0.0, 0.5, 1.0)  # [m] sideways shift of the other's track
 MIN_START = 8.0  # [m] closest start distance of another vessel's centre
+MAX_SEEDS = 1000  # draws per multi-vessel template at most: 22,000 cases
 U_OWN = 0.1  # [m/s] own speed
 LEG = 40.0  # [m] own voyage, north
 T_MEET = 200.0  # [s] undisturbed meeting time: the middle of the leg
@@ -302,8 +303,8 @@ def multi_encounters(seeds: int = 7, *, first_seed: int = 0) -> list[EncounterCa
     >>> len(multi_encounters(2))
     44
     """
-    if seeds < 0:
-        raise InputError(f"`seeds` must be >= 0, got {seeds!r}")
+    if not 0 <= seeds <= MAX_SEEDS:
+        raise InputError(f"`seeds` must be in [0, {MAX_SEEDS}], got {seeds!r}")
     out = []
     for n, template in enumerate(TEMPLATES, start=1):
         for s in range(first_seed, first_seed + seeds):

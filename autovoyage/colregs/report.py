@@ -24,6 +24,7 @@ import numpy as np
 from autovoyage.colregs.generator import EncounterCase, base_scenario, with_vessels
 from autovoyage.colregs.outcome import EncounterOutcome, measure_outcome
 from autovoyage.errors import InputError
+from autovoyage.outputs import json_safe
 from autovoyage.sim.scenario import Scenario
 
 __all__ = ["TARGETS", "run_encounters", "summarize_outcomes", "write_report"]
@@ -215,6 +216,7 @@ def write_report(outcomes: list[EncounterOutcome], reference: float, out: Path, 
     summary = summarize_outcomes(outcomes, reference, safety_distance)
     if draw is not None:
         summary["draw"] = int(draw)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "summary.json").write_text(json.dumps(json_safe(summary), indent=2,
+                                                 allow_nan=False) + "\n")  # strict JSON
     _polar(outcomes, out / "polar.png", safety_distance)
     return summary

@@ -19,6 +19,7 @@ from autovoyage.beside import Helper, beside
 from autovoyage.sim.metrics import check_targets, guidance_metrics, outline_distances
 from autovoyage.sim.metrics import wrap_angle as _wrap
 from autovoyage.errors import InputError
+from autovoyage.outputs import json_safe
 from autovoyage.sim.voyage import VoyageResult
 from autovoyage.symbolic.layout import LOG, STATE
 from autovoyage.types import FloatArray
@@ -37,30 +38,6 @@ OUTPUT_FILES = ("summary.json", *(f"trajectory.{f}" for f in TRAJECTORY_FORMATS)
 
 PLOT_POINTS = 4000
 """Most points of one plotted line; longer series are decimated keeping each bin's extremes."""
-
-
-def json_safe(value: object) -> object:
-    """Return ``value`` with every non-finite float replaced by None (strict JSON).
-
-    Parameters
-    ----------
-    value : object
-        Nested dicts, lists and tuples of JSON-able values, numpy scalars included.
-
-    Returns
-    -------
-    object
-        The same structure; numpy scalars as Python numbers, NaN and infinities as None.
-    """
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def summarize(r: VoyageResult) -> dict[str, object]:

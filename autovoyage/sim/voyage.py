@@ -271,7 +271,8 @@ def simulate_voyage(
     for i, m in enumerate(scn.moving_obstacles):
         if MovingObstacle(m.start, m.heading, m.speed, m.size, 1.0).footprint().intersects(own):
             raise InputError(f"`moving_obstacles[{i}]` starts on the own ship: its hull "
-                             f"overlaps the own hull at the start {tuple(start)}")  # fmt: skip
+                             f"overlaps the own hull at the start ({start[0]:g}, "
+                             f"{start[1]:g})")  # fmt: skip
     if world is not None and scn.use_global:
         route = GlobalPlanner(world, scn.clearance).plan(start, goal).waypoints
     else:

@@ -16,7 +16,8 @@ and CPA offsets: 375 cases; default true), ``seeds`` (draws per multi-vessel tem
 templates after the Imazu set; default 0), ``every`` (every N-th case, as ``autovoyage
 encounters --every``; default 1), ``draw`` (0: the standard geometries; K >= 1 a fresh
 draw, as ``autovoyage encounters --draw``; default 0) and ``duration`` (each voyage's time
-limit [s]; default 1500). The own voyage is the generator's (:func:`~autovoyage.colregs.generator.base_scenario`)
+limit [s]; default 1500). The own voyage is the generator's
+(:func:`~autovoyage.colregs.generator.base_scenario`)
 as a scenario document, with the case's vessels as ``[[moving_obstacles]]``; uniform, grid
 and derived keys apply on top. Each run's variables ``case``, ``group``, ``bearing`` [deg],
 ``speed_ratio`` and ``cpa_offset`` [m] are columns (and names for ``[sweep.derived]``).
@@ -39,6 +40,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from autovoyage.errors import InputError
+from autovoyage.outputs import json_safe
 
 __all__ = ["ENCOUNTER_VARIABLES", "EncounterSet", "encounter_cases", "encounter_document",
            "encounter_set", "encounter_summary", "measure_encounter"]
@@ -74,10 +76,12 @@ class EncounterSet:
     draw: int = 0
 
 
-def _whole(value: Any, where: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value) \
-            or value < low:
-        raise InputError(f"`{where}` must be a whole number >= {low}, got {value!r}")
+def _whole(value: Any, where: str, low: int, high: int | None = None) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | float) \
+            or not math.isfinite(value) or value != int(value) or value < low \
+            or (high is not None and value > high):  # fmt: skip
+        bound = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise InputError(f"`{where}` must be a whole number {bound}, got {value!r}")
     return int(value)
 
 
@@ -113,7 +117,9 @@ def encounter_set(value: Any) -> EncounterSet:
     single = value.get("single", True)
     if not isinstance(single, bool):
         raise InputError(f"`sweep.encounters.single` must be true or false, got {single!r}")
-    seeds = _whole(value.get("seeds", 0), "sweep.encounters.seeds", 0)
+    from autovoyage.colregs.generator import MAX_SEEDS  # here: the generator imports casadi
+
+    seeds = _whole(value.get("seeds", 0), "sweep.encounters.seeds", 0, MAX_SEEDS)
     every = _whole(value.get("every", 1), "sweep.encounters.every", 1)
     draw = _whole(value.get("draw", 0), "sweep.encounters.draw", 0)
     duration = value.get("duration", 1500.0)
@@ -295,15 +301,4 @@ def encounter_summary(rows: list[dict[str, Any]]) -> dict[str, Any] | None:
     mixed = {k: sorted({r[f"encounter.{k}"] for r in measured})
              for k in ("reference_s", "safety_distance_m")}  # fmt: skip
     summary["mixed"] = {k: v for k, v in mixed.items() if len(v) > 1}
-    return _finite(summary)
-
-
-def _finite(value: Any) -> Any:
-    """Non-finite floats to None, so summary.json stays strict JSON."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_finite(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    return json_safe(summary)

@@ -239,9 +239,9 @@ def write_results(rows: list[dict[str, Any]], varied: list[str], out: Path,
     _atomic(out / "results.parquet", lambda p: pq.write_table(table, p))
     _atomic(out / "results.csv", lambda p: pcsv.write_csv(table, p))
     summary = {**summarize_sweep(rows, varied), "interrupted": interrupted}
-    from autovoyage.sweep.encounters import _finite
+    from autovoyage.outputs import json_safe
 
-    text = json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"  # strict JSON
+    text = json.dumps(json_safe(summary), indent=2, allow_nan=False) + "\n"  # strict JSON
     _atomic(out / "summary.json", lambda p: p.write_text(text))
     if plots:
         _atomic(out / "parameters.png", lambda p: _plot_parameters(rows, varied, p))

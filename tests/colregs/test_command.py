@@ -10,6 +10,8 @@ from autovoyage.cli import main
     (["--workers", "0"], "--workers"),
     (["--seeds", "-1"], "seeds"),
     (["--draw", "-1"], "--draw"),
+    (["--seeds", "1000000000"], "--seeds"),  # 22 cases each, all made before --every
+    (["--safety-distance", "20.0000001"], "20.0000001"),  # the value itself, not rounded
 ])
 def test_bad_options_exit_1_with_one_line(argv, match, capsys):
     assert main(["encounters", *argv]) == 1
@@ -38,3 +40,18 @@ def test_encounters_writes_table_summary_and_polar_plot(tmp_path):
     names = [r.split(",")[0] for r in (fresh / "encounters.csv").read_text().splitlines()[1:]]
     assert len(names) == 2 and not set(names) & {r.split(",")[0] for r in rows[1:]}
     assert s["draw"] == 0 and json.loads((fresh / "summary.json").read_text())["draw"] == 1
+
+
+def test_summary_is_strict_json_when_no_voyage_arrives(tmp_path):
+    """A voyage that never arrives has an infinite delay: summary.json says null, not
+    Infinity (which strict JSON readers refuse)."""
+    from autovoyage.colregs.outcome import EncounterOutcome, VesselOutcome
+    from autovoyage.colregs.report import write_report
+
+    v = VesselOutcome("head-on", "14", 2.0, 100.0, "port", True)
+    o = EncounterOutcome("x", "sweep", 0.0, 1.0, 0.0, (v,), False, "time limit", 1500.0,
+                         float("inf"), 0.0)  # fmt: skip
+    write_report([o], 399.0, tmp_path, safety_distance=1.0, draw=3)
+    s = json.loads((tmp_path / "summary.json").read_text(),
+                   parse_constant=lambda c: pytest.fail(f"non-strict JSON constant {c}"))
+    assert s["median_delay"] is None and s["draw"] == 3 and s["not_arrived"] == ["x"]
