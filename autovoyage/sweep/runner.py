@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from autovoyage.sweep.spec import SweepRun, SweepSpec
-from autovoyage.sweep.worker import VoyageTask, gains_of, run_tasks
+from autovoyage.sweep.worker import VoyageTask, _values_columns, gains_of, run_tasks
 
 __all__ = ["SweepOutcome", "finished_rows", "pending_runs", "read_rows", "run_sweep",
            "task_size"]
@@ -134,12 +134,20 @@ def finished_rows(spec: SweepSpec, out: Path | str) -> list[dict[str, Any]]:
     """
     done = read_rows(Path(out))
     rows = []
-    for run in spec.runs:
-        if run.fingerprint in done:
-            row = dict(done[run.fingerprint])
-            row.update(run=run.index, grid_point=run.grid_point, sample=run.sample)
-            rows.append(row)
-    return rows
+    return [_row_of(run, done[run.fingerprint]) for run in spec.runs if run.fingerprint in done]
+
+
+def _row_of(run: SweepRun, row: dict[str, Any]) -> dict[str, Any]:
+    """``run``'s row from the row of the voyage it shares (by fingerprint) with other runs.
+
+    Runs whose scenarios are the same (a variable that only derived keys or the table read,
+    or one that leaves the scenario unchanged) are simulated once; each keeps its own index,
+    grid point, sample and values.
+    """
+    out = dict(row)
+    out.update(run=run.index, grid_point=run.grid_point, sample=run.sample,
+               **_values_columns(run.values))  # fmt: skip
+    return out
 
 
 def task_size(pending: int, workers: int, per_worker: int = 4, cap: int = 16) -> int:
@@ -301,11 +309,7 @@ def run_sweep(
                 _run_on(client, spec, chunks, record)
         finally:
             bar.close()
-    rows = []
-    for run in spec.runs:
-        row = dict(done[run.fingerprint])
-        row.update(run=run.index, grid_point=run.grid_point, sample=run.sample)
-        rows.append(row)
+    rows = [_row_of(run, done[run.fingerprint]) for run in spec.runs]
     failed = sum(r.get("status") != "ok" for r in rows)
     return SweepOutcome(rows, len(tasks), reused, failed, len(chunks), size, workers,
                         time.perf_counter() - t0)  # fmt: skip

@@ -150,3 +150,15 @@ def test_results_files_are_replaced_whole_or_not_at_all(write_sweep, tmp_path, m
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == []
     assert len(pq.read_table(out / "results.parquet")) == 1  # written before the failure
     json.loads((out / "summary.json").read_text())  # strict JSON, whole
+
+
+def test_runs_that_share_a_voyage_keep_their_own_values(write_sweep, tmp_path):
+    """A variable the scenario does not read (``foo``) makes every run the same voyage: it is
+    simulated once, and each row still shows its own run's value of ``foo``."""
+    spec = load_sweep(write_sweep("samples = 3\nseed = 1\n[sweep.uniform]\nfoo = [0.0, 1.0]\n"))
+    assert len({r.fingerprint for r in spec.runs}) == 1 < len(spec.runs) == 3
+    out = tmp_path / "out"
+    outcome = run_sweep(spec, out, progress=False)
+    rows = _table(spec, outcome, out)
+    assert [row["foo"] for row in rows] == [run.values["foo"] for run in spec.runs]
+    assert len({row["foo"] for row in rows}) == 3
