@@ -40,6 +40,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from autovoyage.errors import InputError
+from autovoyage.inputs import real, show
 from autovoyage.outputs import json_safe
 
 __all__ = ["ENCOUNTER_VARIABLES", "EncounterSet", "encounter_cases", "encounter_document",
@@ -77,12 +78,15 @@ class EncounterSet:
 
 
 def _whole(value: Any, where: str, low: int, high: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | float) \
-            or not math.isfinite(value) or value != int(value) or value < low \
-            or (high is not None and value > high):  # fmt: skip
+    try:
+        x = real(value, where)  # a number, finite as a float (10**400 is not)
+    except InputError:
+        x = math.nan
+    if not (x == int(x) if math.isfinite(x) else False) or x < low \
+            or (high is not None and x > high):  # fmt: skip
         bound = f">= {low}" if high is None else f"in [{low}, {high}]"
-        raise InputError(f"`{where}` must be a whole number {bound}, got {value!r}")
-    return int(value)
+        raise InputError(f"`{where}` must be a whole number {bound}, got {show(value)}")
+    return int(x)
 
 
 def encounter_set(value: Any) -> EncounterSet:
@@ -123,10 +127,11 @@ def encounter_set(value: Any) -> EncounterSet:
     every = _whole(value.get("every", 1), "sweep.encounters.every", 1)
     draw = _whole(value.get("draw", 0), "sweep.encounters.draw", 0)
     duration = value.get("duration", 1500.0)
-    if isinstance(duration, bool) or not isinstance(duration, int | float) \
-            or not math.isfinite(duration) or duration <= 0:
+    try:
+        duration = real(duration, "sweep.encounters.duration", lo=0, lo_open=True)
+    except InputError:
         raise InputError(f"`sweep.encounters.duration` must be a positive number of seconds, "
-                         f"got {duration!r}")  # fmt: skip
+                         f"got {show(duration)}") from None  # fmt: skip
     if not single and seeds == 0:
         raise InputError("`sweep.encounters` selects no case: single = false and seeds = 0")
     return EncounterSet(single, seeds, every, float(duration), draw)

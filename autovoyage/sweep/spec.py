@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from autovoyage.errors import InputError
-from autovoyage.inputs import load_toml, read_text
+from autovoyage.inputs import load_toml, read_text, real, show
 from autovoyage.sim.scenario import Scenario, scenario_from_dict
 from autovoyage.sweep.encounters import (
     ENCOUNTER_VARIABLES,
@@ -197,9 +197,7 @@ def build_scenario(document: dict[str, Any], base_dir: str, name: str) -> Scenar
 
 
 def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
-        raise InputError(f"`{where}` must be a finite number, got {value!r}")
-    return float(value)
+    return real(value, where)  # a huge integer too is refused in one line, not a traceback
 
 
 def _uniform(key: str, value: Any) -> tuple[Any, Any]:
@@ -413,6 +411,12 @@ def _run(index: int, g: int, s: int, rng: np.random.Generator, base: dict[str, A
         values[key] = _plain(evaluate(text, variables, key))
         if is_variable(key):
             variables[key] = values[key]
+    for key, value in values.items():
+        if not _column_value(value):  # checked before any voyage: results.* take it
+            raise InputError(f"run {index}: `{_table_of(key, uniform, grid)}` \"{key}\" = "
+                             f"{show(value)} cannot be a results column: give a finite number "
+                             f"(integers within +-2**63), true or false, a string, or a list "
+                             f"of them")  # fmt: skip
     doc = base
     for key, value in values.items():
         if not is_variable(key):
@@ -430,6 +434,17 @@ def _run(index: int, g: int, s: int, rng: np.random.Generator, base: dict[str, A
         varied = ", ".join(f"{k} = {v!r}" for k, v in values.items())
         raise InputError(f"run {index} ({varied}): {exc}") from None
     return SweepRun(index, g, s, values, doc, run_gains, _fingerprint(doc, run_gains))
+
+
+def _column_value(value: Any) -> bool:
+    """Whether ``value`` can be a results column (JSON, CSV and Arrow alike)."""
+    if isinstance(value, list):
+        return all(_column_value(v) for v in value)
+    if isinstance(value, bool | str):
+        return True
+    if isinstance(value, int):
+        return -(2**63) <= value < 2**63
+    return isinstance(value, float) and math.isfinite(value)
 
 
 def _table_of(key: str, uniform: tuple, grid: tuple) -> str:

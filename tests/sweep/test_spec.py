@@ -86,6 +86,14 @@ def test_gains_file_per_run_from_the_grid(write_sweep, tmp_path):
         ('[sweep.derived]\n"sensors.seed" = "runs + 1"\n', "sensors.seed"),
         ('[sweep.derived]\n"sensors.seed" = "__import__(1)"\n', "sensors.seed"),
         ("samples = 0\n", "sweep.samples"),
+        ("samples = 1%s\n" % ("0" * 400), "sweep.samples"),  # too large for a float
+        ("seed = 1%s\n" % ("0" * 400), "sweep.seed"),
+        # values no results column can hold, refused before any voyage runs
+        ("[sweep.grid]\nfoo = [1%s]\n" % ("0" * 30), "foo"),
+        ('[sweep.grid]\nfoo = [{ a = 1 }]\n', "foo"),
+        ("[sweep.grid]\nfoo = [1979-05-27]\n", "foo"),
+        ('[sweep.derived]\n"sensors.position_noise" = "round(1e300)"\n',
+         "sensors.position_noise"),
         ("repeat = 2\n", "sweep.repeat"),
         ('gains = "missing.toml"\n', "sweep.gains"),
     ],
