@@ -43,6 +43,7 @@ import numpy as np
 
 from autovoyage.colregs.cpa import cpa_tcpa, outline_cpa
 from autovoyage.errors import InputError
+from autovoyage.inputs import real
 from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 
@@ -52,6 +53,8 @@ __all__ = ["HEAD_ON_BEARING", "HEAD_ON_COURSE", "OVERTAKING_SECTOR", "RULES", "E
 OVERTAKING_SECTOR = np.deg2rad(112.5)  # [rad] 22.5 deg abaft the beam (rule 13(b))
 HEAD_ON_BEARING = np.deg2rad(22.5)  # [rad] "ahead or nearly ahead" (rule 14(b))
 HEAD_ON_COURSE = np.deg2rad(22.5)  # [rad] "reciprocal or nearly reciprocal" band (rule 14(a))
+DISTANCE_MAX = 1e3  # [m] largest safety distance, risk margin or zone margin (1e300 froze)
+TCPA_MAX = 1e5  # [s] largest TCPA horizon (1e300 overflowed the predicted positions)
 
 #: situation -> (the rules that govern it, the own ship's role)
 RULES = {
@@ -93,7 +96,8 @@ class ColregSettings:
     Raises
     ------
     InputError
-        A negative distance or margin, or a horizon that is not positive.
+        A distance or margin that is negative or above :data:`DISTANCE_MAX`, or a horizon
+        that is not positive or above :data:`TCPA_MAX`.
     """
 
     safety_distance: float = 1.0
@@ -105,13 +109,12 @@ class ColregSettings:
 
     def __post_init__(self) -> None:
         for key in ("safety_distance", "risk_margin", "margin"):
-            value = getattr(self, key)
-            if not (np.isfinite(value) and value >= 0):
-                raise InputError(f"`colregs.{key}` must be >= 0, got {value!r}")
-        if not (self.tcpa_horizon > 0 and self.stand_on_tcpa > 0):
-            raise InputError(f"`colregs.tcpa_horizon` and `colregs.stand_on_tcpa` must be "
-                             f"positive, got {self.tcpa_horizon!r} and "
-                             f"{self.stand_on_tcpa!r}")  # fmt: skip
+            value = real(getattr(self, key), f"colregs.{key}", lo=0, hi=DISTANCE_MAX, unit="m")
+            object.__setattr__(self, key, value)
+        for key in ("tcpa_horizon", "stand_on_tcpa"):
+            value = real(getattr(self, key), f"colregs.{key}", lo=0, lo_open=True, hi=TCPA_MAX,
+                         unit="s")  # fmt: skip
+            object.__setattr__(self, key, value)
 
 
 @dataclass(frozen=True)

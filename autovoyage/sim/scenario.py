@@ -101,7 +101,8 @@ def _check_moving(spec: object, where: str) -> dict[str, Any]:
     """The fields of a MovingObstacleSpec, checked (``where`` names it in messages)."""
     return {
         "start": _point(spec.start, f"{where}.start"),
-        "heading": real(spec.heading, f"{where}.heading"),
+        "heading": real(spec.heading, f"{where}.heading", lo=-HEADING_MAX, hi=HEADING_MAX,
+                    unit="rad"),
         "speed": real(spec.speed, f"{where}.speed", lo=0, hi=U_MAX, unit="m/s"),
         "size": _lengths(spec.size, f"{where}.size"),
         "inflate": real(spec.inflate, f"{where}.inflate", lo=1, hi=100),
@@ -501,6 +502,16 @@ def _check_sizes(v: dict[str, Any], name: Callable[[str], str]) -> None:
                 f"{v['dt']:g} s moves {step:g} m, not less than the circle of acceptance "
                 f"(2 x `{name('acceptance_radius')}` = {2 * v['acceptance_radius']:g} m): the "
                 "vessel can step over it; use a shorter step"
+            )
+    colregs = v.get("colregs")
+    if isinstance(colregs, ColregSettings) and colregs.enabled and "local_area" in v:
+        reach = colregs.safety_distance + colregs.margin  # each side of a vessel's track
+        if reach >= v["local_area"][0] / 2:
+            raise InputError(
+                f"`colregs.safety_distance` + `colregs.margin` = {reach:g} m reaches across "
+                f"half the local area (`{name('local_area')}[0]` = {v['local_area'][0]:g} m): "
+                "a vessel's zones would close the whole area and the own ship never pass it; "
+                "use a wider local area or a smaller safety distance"
             )
     if not all(k in v for k in ("cell", "local_area", "window")):
         return

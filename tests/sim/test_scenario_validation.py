@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from autovoyage import InputError
+from autovoyage.colregs.situation import ColregSettings
 from autovoyage.sim.random_voyages import random_voyage
 from autovoyage.sim.scenario import (
     DT_MAX,
@@ -55,6 +56,9 @@ def test_scenario_pair_of_bad_shape_or_type_is_input_error(key, value):
      r"`failures` takes out all six thrusters \(the last at t = 60 s\)"),
     ({"moving_obstacles": (1, 2)}, r"`moving_obstacles` must be a tuple of MovingObstacleSpec"),
     ({"colregs": {}}, r"`colregs` must be a ColregSettings"),
+    # zones as wide as the local area: the own ship could never pass a vessel (1e300: froze)
+    ({"colregs": ColregSettings(safety_distance=9.9)},
+     r"`colregs.safety_distance` \+ `colregs.margin` = 10\.15 m reaches across half the local"),
     ({"obstacles": 5}, r"`obstacles` must be a list of polygons"),
     ({"obstacles": (((0, 0), (1, 1), (1, 0), (0, 1)),)}, r"`obstacles\[0\]` is not a valid polygon"),
     ({"map_file": 5}, r"`map_file` must be a path string"),
@@ -108,6 +112,7 @@ def test_scenario_from_dict_of_a_non_table_is_input_error():
     ({"start": (0, 0), "speed": -0.1}, r"`moving obstacle\.speed` must be >= 0 m/s"),
     ({"start": (0, 0), "inflate": 0.5}, r"`moving obstacle\.inflate` must be >= 1"),
     ({"start": (0, 0), "size": (1.0, None)}, r"`moving obstacle\.size\[1\]` must be a number"),
+    ({"start": (0, 0), "heading": 1e16}, r"`moving obstacle\.heading` must be <= 1000 rad"),
 ])  # fmt: skip
 def test_moving_obstacle_spec_bad_value_is_input_error(kw, match):
     with pytest.raises(InputError, match=match):
@@ -138,3 +143,14 @@ def test_unknown_key_of_a_moving_obstacle_names_its_path_with_a_hint():
     with pytest.raises(InputError, match=r"unknown key `moving_obstacles\[0\]\.sped`; did you "
                                          r"mean speed\?"):  # fmt: skip
         scenario_from_dict(doc)
+
+
+def test_a_large_safety_distance_needs_a_local_area_wide_enough():
+    """The zones reach safety distance + margin either side of a vessel's track: within half
+    the local area's width a scenario is accepted; colregs values out of their bounds never."""
+    Scenario(**OK, colregs=ColregSettings(safety_distance=9.9), local_area=(40.0, 5.0))
+    Scenario(**OK, colregs=ColregSettings(safety_distance=9.9, enabled=False))  # no zones
+    for kw in ({"safety_distance": 1e300}, {"tcpa_horizon": math.inf}, {"risk_margin": 2e3},
+               {"stand_on_tcpa": 1e300}):
+        with pytest.raises(InputError, match=f"colregs.{next(iter(kw))}"):
+            ColregSettings(**kw)
