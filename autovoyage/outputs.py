@@ -70,6 +70,7 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
     Returns
     -------
     Path
+        ``out``, or where it points when it is a symbolic link (a dangling one included).
 
     Raises
     ------
@@ -126,6 +127,8 @@ def check_folder(out: Path, option: str = "--out", *, writable_at: Path | None =
 
 
 def _check_out(out: Path, option: str, owned: tuple[str, ...]) -> Path:
+    if out.is_symlink():  # the results go where the link points, and the link stays
+        out = Path(os.path.realpath(out))
     resolved, here = out.resolve(), Path.cwd().resolve()
     if resolved == here or resolved in here.parents or not resolved.name:
         raise InputError(f"`{option}` {out} is the current folder or one above it; results "

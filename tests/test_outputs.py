@@ -150,3 +150,18 @@ def test_folder_names_with_glob_characters_are_folders_like_any_other(name, tmp_
     with results_folder(tmp_path / name, "test") as f:
         (f.path / "a.txt").write_text("1")
     assert (tmp_path / name / "a.txt").read_text() == "1" and other.is_dir()
+
+
+@pytest.mark.parametrize("dangling", [False, True])
+def test_a_link_as_the_results_folder_gets_the_results_where_it_points(tmp_path, dangling):
+    """``--out LINK``: the results are written into the link's target (made when the link
+    dangles), the link itself stays a link, and nothing is left beside it."""
+    target, link = tmp_path / "target", tmp_path / "link"
+    if not dangling:
+        target.mkdir()
+    link.symlink_to(target)
+    for run in ("1", "2"):  # the second run replaces the first in the target
+        with results_folder(link, "test", ("a.txt",)) as f:
+            (f.path / "a.txt").write_text(run)
+        assert link.is_symlink() and (target / "a.txt").read_text() == run
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "target"]
