@@ -49,12 +49,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from autovoyage.colregs.generator import MAX_SEEDS, base_scenario, encounter_set
-    from autovoyage.colregs.report import run_encounters, write_report
+    from autovoyage.colregs.report import MAX_WORKERS, run_encounters, write_report
 
     if args.every < 1:
         raise InputError(f"`--every` must be >= 1, got {args.every}")
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"`--workers` must be >= 1, got {args.workers}")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise InputError(f"`--workers` must be in [1, {MAX_WORKERS}], got {args.workers}")
     if args.seeds < 0:
         raise InputError(f"`--seeds` must be >= 0, got {args.seeds}")
     if args.draw < 0:

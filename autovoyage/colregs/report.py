@@ -32,6 +32,7 @@ __all__ = ["TARGETS", "run_encounters", "summarize_outcomes", "write_report"]
 #: the issue's targets: encounters, share on the rule's side, median delay
 TARGETS = {"encounters": 500, "side_share": 0.98, "median_delay": 0.30}
 CONTINUITY = 1e-6  # largest joint jump that counts as C^3 (relative) and psi_d (rad)
+MAX_WORKERS = 1024  # processes at most (a pool starts them all at once)
 
 
 def _run(args: tuple[Scenario, EncounterCase, float]) -> EncounterOutcome:
@@ -53,7 +54,8 @@ def run_encounters(cases: list[EncounterCase], *, base: Scenario | None = None,
     base : Scenario, optional
         The own voyage (default :func:`~autovoyage.colregs.generator.base_scenario`).
     workers : int, optional
-        Processes (default: the CPUs); 1 runs them in this process.
+        Processes (default: the CPUs; never more than there are cases), at most
+        :data:`MAX_WORKERS`; 1 runs them in this process.
 
     Returns
     -------
@@ -65,14 +67,16 @@ def run_encounters(cases: list[EncounterCase], *, base: Scenario | None = None,
     Raises
     ------
     InputError
-        ``workers`` < 1, or the voyage without other vessels does not arrive.
+        ``workers`` not in [1, MAX_WORKERS], or the voyage without other vessels does not
+        arrive.
     """
     from autovoyage.sim.voyage import simulate_voyage
 
     base = base or base_scenario()
-    n = workers or os.cpu_count() or 1
-    if n < 1:
-        raise InputError(f"`workers` must be >= 1, got {workers!r}")
+    n = (os.cpu_count() or 1) if workers is None else workers
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_WORKERS:
+        raise InputError(f"`workers` must be a whole number in [1, {MAX_WORKERS}], got "
+                         f"{workers!r}")  # fmt: skip
     ref = simulate_voyage(replace(base, moving_obstacles=()), progress=False)
     if not ref.reached:
         raise InputError(f"the voyage without other vessels does not arrive: {ref.reason}")
@@ -80,7 +84,7 @@ def run_encounters(cases: list[EncounterCase], *, base: Scenario | None = None,
     jobs = [(base, c, reference) for c in cases]
     if n == 1 or len(cases) <= 1:
         return [_run(j) for j in jobs], reference
-    with ProcessPoolExecutor(max_workers=n) as pool:
+    with ProcessPoolExecutor(max_workers=min(n, len(cases))) as pool:  # no idle process
         return list(pool.map(_run, jobs, chunksize=4)), reference
 
 

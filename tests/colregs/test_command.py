@@ -8,6 +8,7 @@ from autovoyage.cli import main
 @pytest.mark.parametrize("argv, match", [
     (["--every", "0"], "--every"),
     (["--workers", "0"], "--workers"),
+    (["--workers", "100000"], "--workers"),  # a pool starts them all at once
     (["--seeds", "-1"], "seeds"),
     (["--draw", "-1"], "--draw"),
     (["--seeds", "1000000000"], "--seeds"),  # 22 cases each, all made before --every
