@@ -19,6 +19,7 @@ import json
 import math
 import numbers
 import stat
+import sys
 import tomllib
 from collections.abc import Iterable
 from pathlib import Path
@@ -129,6 +130,11 @@ def load_toml(path: Path | str, what: str) -> dict[str, Any]:
         raise InputError(f"{what} {path} is not valid TOML: {msg}") from None
     except RecursionError:
         raise InputError(f"{what} {path} is nested too deeply to read") from None
+    except InputError:
+        raise
+    except ValueError as exc:  # an integer of more digits than Python converts (4300)
+        raise InputError(f"{what} {path} holds a number too long to read (more than "
+                         f"{sys.get_int_max_str_digits()} digits)") from None  # fmt: skip
 
 
 def load_json(path: Path | str, what: str, *, constants: bool = False) -> Any:
@@ -166,6 +172,11 @@ def load_json(path: Path | str, what: str, *, constants: bool = False) -> Any:
                          f"column {exc.colno})") from None  # fmt: skip
     except RecursionError:
         raise InputError(f"{what} {path} is nested too deeply to read") from None
+    except InputError:
+        raise
+    except ValueError as exc:  # an integer of more digits than Python converts (4300)
+        raise InputError(f"{what} {path} holds a number too long to read (more than "
+                         f"{sys.get_int_max_str_digits()} digits)") from None  # fmt: skip
 
 
 def suggest(name: str, options: Iterable[str]) -> str:

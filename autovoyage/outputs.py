@@ -83,6 +83,8 @@ def check_out(out: Path, option: str = "--out", owned: tuple[str, ...] = ()) -> 
         return _check_out(Path(out), option, owned)
     except OSError as exc:  # a name too long, a folder that cannot be read, ...
         raise InputError(f"`{option}` {out}: {exc.strerror or exc}") from None
+    except RuntimeError as exc:  # pathlib's "Symlink loop" (Python 3.11)
+        raise InputError(f"`{option}` {out}: {exc}") from None
 
 
 def check_folder(out: Path, option: str = "--out", *, writable_at: Path | None = None) -> Path:

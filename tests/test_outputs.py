@@ -165,3 +165,10 @@ def test_a_link_as_the_results_folder_gets_the_results_where_it_points(tmp_path,
             (f.path / "a.txt").write_text(run)
         assert link.is_symlink() and (target / "a.txt").read_text() == run
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "target"]
+
+
+def test_a_link_to_itself_is_refused_in_one_line(tmp_path):
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    with pytest.raises(InputError, match=r"`--out` .*loop.*[Ss]ymlink loop|Too many levels"):
+        check_out(loop)

@@ -111,6 +111,8 @@ SCENARIO_CASES = [
     ("a table as a number", NO_MAP.replace("[simulation]", "[simulation.dt]\nx = 1\n[simulation]"),
      r"`simulation\.dt` must be a number, got \{'x': 1\}"),
     ("bad TOML", NO_MAP + "dt = = 1\n", r"is not valid TOML: Invalid value \(at line 8, column 6\)"),
+    ("a 5000-digit integer", NO_MAP.replace("[simulation]", "[simulation]\nseed = " + "9" * 5000),
+     r"holds a number too long to read \(more than \d+ digits\)"),
 ]  # fmt: skip
 
 
@@ -215,6 +217,8 @@ MAP_CASES = [
     ("open ring", _map(_set(["features", 1, "geometry", "coordinates"], [[[5, 1], [7, 3], [5, 1]]])),
      r"`features\[1\]\.geometry\.coordinates\[0\]` must be a closed ring of at least 4 positions"),
     ("truncated", MAP1.read_text()[:200], r"is not valid JSON: .*\(line \d+, column \d+\)"),
+    ("a 5000-digit coordinate", MAP1.read_text().replace("30", "9" * 5000, 1),
+     r"holds a number too long to read \(more than \d+ digits\)"),
 ]  # fmt: skip
 
 
@@ -236,3 +240,17 @@ def test_map_of_a_scenario_that_is_not_utf8_names_the_map(tmp_path, capsys):
     scenario.write_text(BASE.replace(str(MAP1), str(bad)))
     rc, err = _cli(["simulate", str(scenario), "--out", str(tmp_path / "out")], capsys)
     _one_line(rc, err, rf"map file {re.escape(str(bad))} is not UTF-8 text: byte 0xff at offset")
+
+
+def test_a_map_of_nearly_zero_size_is_one_line_not_a_qhull_traceback(tmp_path, capsys):
+    """A boundary 1e-12 m across gives the roadmap a single generator point: refused in one
+    line naming the map, not a QhullError from deep inside."""
+    path = tmp_path / "tiny.geojson"
+    ring = [[0, 0], [1e-12, 0], [1e-12, 1e-12], [0, 1e-12], [0, 0]]
+    boundary = {"type": "Feature", "properties": {"role": "boundary"},
+                "geometry": {"type": "Polygon", "coordinates": [ring]}}
+    path.write_text(json.dumps({"type": "FeatureCollection", "autovoyage:frame": "local_ned",
+                                "features": [boundary]}))
+    rc, err = _cli(["plan", str(path), "--start", "0,0", "--goal", "1e-12,1e-12", "--clearance",
+                    "1.0", "--out", str(tmp_path / "out")], capsys)  # fmt: skip
+    _one_line(rc, err, r"distinct roadmap generator point\(s\)")

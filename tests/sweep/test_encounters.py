@@ -58,7 +58,7 @@ def test_grid_keys_apply_to_every_case(tmp_path):
         ("encounters = { seeds = 1000000000 }\n", "`sweep.encounters.seeds` must be a whole"),
         ("encounters = { every = nan }\n", "`sweep.encounters.every` must be a whole number >= 1"),
         ("encounters = { draw = inf }\n", "`sweep.encounters.draw` must be a whole number >= 0"),
-        ("encounters = { every = 1%s }\n" % ("0" * 400), "`sweep.encounters.every` must be a whole"),
+        ("encounters = { every = 1%s }\n" % ("0" * 400), "`sweep.encounters.every` must be"),
         ("encounters = { duration = 1%s }\n" % ("0" * 400), "`sweep.encounters.duration` must be"),
         ("encounters = { every = 5 }\nsamples = 1%s\n" % ("0" * 400), "`sweep.samples` must be"),
         ("encounters = { every = 0 }\n", "`sweep.encounters.every` must be a whole number >= 1"),

@@ -167,9 +167,15 @@ def _voronoi(gens: FloatArray) -> tuple[FloatArray, np.ndarray, np.ndarray]:
     sites : ndarray of int, shape (E,)
         One of the two generators each ridge is equidistant from (the shared edge's).
     """
-    from scipy.spatial import Delaunay  # here: a cached roadmap never needs it (0.1 s import)
+    from scipy.spatial import Delaunay, QhullError  # here: a cached roadmap never needs it
 
-    tri = Delaunay(gens)
+    try:
+        tri = Delaunay(gens)
+    except QhullError:  # fewer than 3 distinct generators, or all on one line
+        n = len(np.unique(np.round(gens, 12), axis=0))
+        raise InputError(f"the map gives {n} distinct roadmap generator point(s), all on one "
+                         "line or too few for a Voronoi roadmap: is it smaller than the cells "
+                         "of its outline (a boundary of nearly zero size)?") from None  # fmt: skip
     a, b, c = (gens[tri.simplices[:, k]] for k in range(3))
     # circumcentre relative to a, u = b - a, v = c - a, d = 2 (u x v)
     u, v = b - a, c - a
@@ -227,7 +233,8 @@ def build_roadmap(
     Raises
     ------
     InputError
-        A map too detailed to build a roadmap of (:func:`check_size`).
+        A map too detailed to build a roadmap of (:func:`check_size`), or one so small or
+        flat that its generators span no triangle.
     """
     spacing = default_spacing(world, clearance) if spacing is None else spacing
     check_size(world, spacing)
