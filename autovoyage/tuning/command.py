@@ -14,6 +14,8 @@ from autovoyage.errors import InputError
 
 __all__ = ["TUNE_FILES", "add_parser", "check_out_folder", "check_tuning_options", "check_weights"]
 
+WEIGHT_MAX = 1e12  # largest cost weight (the cost's squares times 1e308 overflowed)
+
 #: The files a tuning run writes into its results folder.
 TUNE_FILES = ("gains.toml", "tuning.json", "convergence.png")
 
@@ -85,7 +87,7 @@ def check_weights(weights: object, name: str = "weights") -> tuple[float, float,
     Parameters
     ----------
     weights : sequence of 3 numbers
-        [w_pos, w_psi, w_tau]: finite, >= 0, not all 0.
+        [w_pos, w_psi, w_tau]: in [0, :data:`WEIGHT_MAX`], not all 0.
     name : str
         The argument's name in the message.
 
@@ -96,7 +98,7 @@ def check_weights(weights: object, name: str = "weights") -> tuple[float, float,
     Raises
     ------
     InputError
-        Not three real numbers, one not finite or negative, or all 0.
+        Not three real numbers, one not finite, negative or above WEIGHT_MAX, or all 0.
     """
     try:
         ws = tuple(float(w) for w in weights)  # type: ignore[union-attr]
@@ -108,6 +110,8 @@ def check_weights(weights: object, name: str = "weights") -> tuple[float, float,
     text = " ".join(f"{w:g}" for w in ws)
     if len(ws) != 3 or not all(math.isfinite(w) and w >= 0 for w in ws):
         raise InputError(f"`{name}` must be three finite numbers >= 0, got {text}")
+    if any(w > WEIGHT_MAX for w in ws):  # the cost sums weighted squares: 1e308 overflowed
+        raise InputError(f"`{name}` must be at most {WEIGHT_MAX:g} each, got {text}")
     if not any(w > 0 for w in ws):
         raise InputError(f"`{name}` {text} make every cost 0: give one > 0")
     return ws

@@ -49,6 +49,7 @@ CASES = [  # (extra arguments, text the message must hold)
     (["--weights", "1", "-1", "1"], "`--weights` must be three finite numbers >= 0, got 1 -1 1"),
     (["--weights", "1", "1", "inf"], "`--weights` must be three finite numbers >= 0, got 1 1 inf"),
     (["--weights", "0", "0", "0"], "`--weights` 0 0 0 make every cost 0"),
+    (["--weights", "1e308", "1", "1"], "`--weights` must be at most 1e+12 each, got 1e+308 1 1"),
     (["{d}/pid.toml"], "`--law`: the scenarios' laws differ ({d}/a.toml: backstepping, "
                        "{d}/pid.toml: pid)"),
     (["--out", "{d}/afile"], "`--out` {d}/afile is a file, not a folder"),
