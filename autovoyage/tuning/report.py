@@ -13,6 +13,7 @@ import numpy as np
 
 from autovoyage.control import ObserverGains, write_gains
 from autovoyage.errors import InputError
+from autovoyage.outputs import json_safe
 from autovoyage.tuning.tune import TuningResult
 
 __all__ = ["write_tuning"]
@@ -71,7 +72,8 @@ def write_tuning(
         "wall_time_s": result.wall_time_s, "history": result.history,
         "surrogate_before": result.surrogate_before, "surrogate_after": result.surrogate_after,
     }  # fmt: skip
-    (out / "tuning.json").write_text(json.dumps(info, indent=2) + "\n")
+    (out / "tuning.json").write_text(json.dumps(json_safe(info), indent=2, allow_nan=False)
+                                     + "\n")  # strict JSON: a non-finite cost is null
     _plot(result, out / "convergence.png")
 
 

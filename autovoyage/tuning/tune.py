@@ -209,14 +209,15 @@ class _VoyageJob:
 
 
 def _voyage_job(job: _VoyageJob) -> tuple[float, tuple | None]:
-    """The voyage's cost J and, if asked, (steps, segments, X0, C) of its twin (None: no step)."""
+    """The voyage's cost J and, if asked, (steps, segments, X0, C) of its twin (None: no
+    step, or no path: the own ship held at the start all the time, for a vessel in its way)."""
     b, p, o = job.gains
     r = simulate_voyage(job.scenario, backstepping=b, pid=p, observer=o, progress=False)
     cost = voyage_cost(r, job.weights)
     if not job.twin:
         return cost, None
     steps = r.X.shape[1] - 1
-    if steps < 1:
+    if steps < 1 or not r.path.segments:
         return cost, None
     C = np.column_stack([seg.c for seg in r.path.segments])
     return cost, (steps, len(r.path.segments), r.X[:, 0].copy(), C)

@@ -261,3 +261,18 @@ def test_the_python_api_refuses_what_the_command_line_refuses(args, kwargs, matc
     scn = load_scenario(Path(__file__).parents[2] / "scenarios" / "head_on_fig9_6.toml")
     with pytest.raises(InputError, match=match.replace("(", r"\(").replace("[", r"\[")):
         tune(*(args or (scn,)), method="nelder-mead", maxiter=1, horizon=1.0, **kwargs)
+
+
+def test_a_voyage_that_holds_at_the_start_all_the_horizon_has_no_twin_and_tunes_nothing():
+    """A vessel in the own ship's way at the start: the own ship holds for the whole
+    horizon, so its voyage has no path segment to build a gradient twin of; the gradient
+    method leaves the gains as they are instead of failing."""
+    from dataclasses import replace
+
+    from autovoyage.sim.scenario import MovingObstacleSpec, Scenario
+
+    scn = Scenario(start=(0.0, 0.0), goal=(40.0, 0.0), speed=0.1, use_global=False,
+                   moving_obstacles=(MovingObstacleSpec((4.0, 0.5), 3.14, 0.1),))  # fmt: skip
+    result = tune(replace(scn, name="held"), method="gradient", horizon=10.0, maxiter=1)
+    assert result.iterations == 0
+    assert result.cost_after == result.cost_before

@@ -24,6 +24,13 @@ __all__ = ["plot_route"]
 SEA = "#d6eaf8"  # chart colours: sea, land, coastline
 LAND = "#f3e2b8"
 COAST = "#5b4a2f"
+PLOT_SEGMENTS = 20_000  # roadmap edges drawn at most (2 million took 11 s of a plan's 18)
+
+
+def _decimated(segments: np.ndarray, label: str) -> tuple[np.ndarray, str]:
+    """At most :data:`PLOT_SEGMENTS` of ``segments`` (every k-th), and the legend's label."""
+    k = max(1, -(-len(segments) // PLOT_SEGMENTS))
+    return (segments, label) if k == 1 else (segments[::k], f"{label} (every {k}th edge)")
 
 
 def plot_route(planner: GlobalPlanner, route: Route, path: Path | str) -> None:
@@ -48,11 +55,11 @@ def plot_route(planner: GlobalPlanner, route: Route, path: Path | str) -> None:
     for i, obstacle in enumerate(world.land()):
         ox, oy = obstacle.exterior.xy
         ax.fill(oy, ox, fc="0.6", ec="0.3", label="obstacles" if i == 0 else None)
-    segs = planner.roadmap.all_edges[:, :, ::-1]
-    ax.add_collection(LineCollection(segs, colors="0.85", lw=0.5, label="Voronoi diagram"))
+    segs, label = _decimated(planner.roadmap.all_edges, "Voronoi diagram")
+    ax.add_collection(LineCollection(segs[:, :, ::-1], colors="0.85", lw=0.5, label=label))
     rm = planner.roadmap
-    kept = rm.nodes[rm.edges][:, :, ::-1]
-    ax.add_collection(LineCollection(kept, colors="tab:cyan", lw=0.6, label="roadmap"))
+    kept, label = _decimated(rm.nodes[rm.edges], "roadmap")
+    ax.add_collection(LineCollection(kept[:, :, ::-1], colors="tab:cyan", lw=0.6, label=label))
     for pts, style, label in (
         (route.astar_path, "b-", "A* path"),
         (route.reduced, "g--o", "reduced (Algorithm 3)"),

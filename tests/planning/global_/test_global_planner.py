@@ -261,3 +261,15 @@ def test_thesis_scenarios_are_planned_with_clearance(name, p0, pt):
     route = planner.plan(p0, pt)
     assert _keeps_clearance(world, 1.0, route.waypoints)
     assert len(route.waypoints) < len(route.astar_path)
+
+
+def test_route_plot_draws_at_most_plot_segments_of_a_roadmap():
+    """A roadmap of millions of edges is drawn decimated (every k-th edge, said in the
+    legend); a small one whole."""
+    from autovoyage.planning.global_.plot import PLOT_SEGMENTS, _decimated
+
+    many = np.zeros((5 * PLOT_SEGMENTS + 3, 2, 2))
+    segs, label = _decimated(many, "roadmap")
+    assert len(segs) <= PLOT_SEGMENTS and label == "roadmap (every 6th edge)"
+    few = np.zeros((10, 2, 2))
+    assert _decimated(few, "roadmap")[0] is few
