@@ -8,6 +8,9 @@ own ship among them, and the own ship stepped back into the other vessel's track
 therefore tested one by one.
 """
 
+import json
+from pathlib import Path
+
 import numpy as np
 import shapely
 from hypothesis import given, settings
@@ -16,34 +19,8 @@ from hypothesis import strategies as st
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.planning.binn.grid import LocalGrid
 
-# the zones of that decision, to full precision (NED, m)
-ZONES = [
-    [
-        (-19.110935398959764, 1.3161520498772368),
-        (-14.115147512542793, 1.1109609342571023),
-        (-14.08231693404357, 1.9102869960838178),
-        (-19.078104820460542, 2.1154781117039523)],
-    [
-        (-20.49321417259866, -0.9284458782764085),
-        (-12.921598051945093, -1.2394335331102844),
-        (-12.700038160404677, 4.154884924237463),
-        (-20.271654281058243, 4.465872579071339)],
-    [
-        (-20.49321417259866, -0.9284458782764085),
-        (-6.041612773183205, -1.5220139562378459),
-        (-5.820052881642789, 3.8723045011099018),
-        (-20.271654281058243, 4.465872579071339)],
-    [
-        (2.9508054223673454, -1.891357964354088),
-        (11.342596611565277, -2.2360325252665847),
-        (11.564156503105693, 3.1582859320811627),
-        (3.172365313907761, 3.502960492993659)],
-    [
-        (-6.041612773183205, -1.5220139562378459),
-        (2.9508054223673454, -1.891357964354088),
-        (3.01348449016282, -0.3653107635374926),
-        (-5.978933705387731, 0.004033244578749651)],
-]
+# the zones of that decision (tests/geos_lost_zones.json)
+ZONES = json.loads((Path(__file__).resolve().parent.parents[1] / "geos_lost_zones.json").read_text())["zones"]
 
 
 def _grid():
