@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from autovoyage.errors import InputError
 from autovoyage.sweep import sweep_from_dict
 from autovoyage.sweep.expr import evaluate
-from autovoyage.tuning.command import check_tuning_options
+from autovoyage.tuning.command import WEIGHT_MAX, check_tuning_options
 
 SCALARS = st.one_of(
     st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
@@ -90,7 +90,8 @@ FLOATS = st.floats(allow_nan=True, allow_infinity=True)
        st.one_of(st.none(), st.lists(FLOATS, min_size=3, max_size=3)))  # fmt: skip
 def test_tuning_options_are_accepted_exactly_when_they_name_a_tuning(horizon, maxiter, weights):
     ok = ((horizon is None or (math.isfinite(horizon) and horizon > 0)) and maxiter >= 1
-          and (weights is None or (all(math.isfinite(w) and w >= 0 for w in weights)
+          and (weights is None or (all(math.isfinite(w) and 0 <= w <= WEIGHT_MAX
+                                       for w in weights)
                                    and any(w > 0 for w in weights))))  # fmt: skip
     try:
         check_tuning_options(horizon, maxiter, weights)
