@@ -237,6 +237,10 @@ def _run_voyage(args: argparse.Namespace, scenario_path: Path, command: str) -> 
 
     out, stopped = args.out, None
     _check_backend(args.plots or args.animate is not None)
+    if args.animate is not None:  # mp4 needs ffmpeg: known before the voyage, not after it
+        from autovoyage.sim.animate import check_format
+
+        check_format(args.animate)
     with results_folder(out, command, owned=OUTPUT_FILES) as folder:  # checked before work
         scn = load_scenario(scenario_path)
         if getattr(args, "allocator", None) is not None:

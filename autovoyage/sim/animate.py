@@ -26,7 +26,7 @@ from autovoyage.errors import InputError
 from autovoyage.types import FloatArray
 from autovoyage.vessel.outline import hull_outline
 
-__all__ = ["ANIMATION_SUFFIXES", "landscape_record", "write_animation"]
+__all__ = ["ANIMATION_SUFFIXES", "check_format", "landscape_record", "write_animation"]
 
 ANIMATION_SUFFIXES = (".gif", ".mp4")
 """File types :func:`write_animation` writes."""
@@ -68,6 +68,22 @@ def _frames(n: int, max_frames: int) -> FloatArray:
     if n <= max_frames:
         return np.arange(n)
     return np.unique(np.round(np.linspace(0, n - 1, max_frames)).astype(int))
+
+
+def check_format(kind: str) -> None:
+    """Refuse an animation format this machine cannot write, before any work.
+
+    Parameters
+    ----------
+    kind : {"gif", "mp4"}
+        The format of ``autovoyage simulate --animate``.
+
+    Raises
+    ------
+    InputError
+        ``mp4`` without ffmpeg, or another format.
+    """
+    _writer(Path(f"animation.{kind}"), 10.0)
 
 
 def _writer(path: Path, fps: float) -> object:

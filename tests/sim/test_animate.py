@@ -1,5 +1,6 @@
 """write_animation: a GIF with the frames asked for, the landscape's geometry, its errors."""
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -82,3 +83,21 @@ def test_a_short_voyage_animates(tmp_path):
     assert write_animation(r, out, max_frames=6) == 6
     with Image.open(out) as im:
         assert im.n_frames == 6
+
+
+def test_mp4_without_ffmpeg_is_refused_before_the_voyage(tmp_path, monkeypatch, capsys):
+    """``simulate --animate mp4`` on a machine without ffmpeg: one line, exit 1, before any
+    voyage runs (the results folder is never made)."""
+    from matplotlib import animation
+
+    from autovoyage.cli import main
+    from autovoyage.sim import voyage
+
+    monkeypatch.setattr(animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
+    ran = []
+    monkeypatch.setattr(voyage, "simulate_voyage", lambda *a, **k: ran.append(1))
+    out = tmp_path / "out"
+    scenario = Path(__file__).resolve().parents[2] / "scenarios" / "head_on_fig9_6.toml"
+    assert main(["simulate", str(scenario), "--out", str(out), "--animate", "mp4"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "ffmpeg" in err[0] and not ran and not out.exists()
