@@ -70,6 +70,9 @@ def _coordinates(value: object, depth: int, key: str) -> None:
                 raise InputError(f"`{key}[{k}]` = {c:g} lies beyond {MAX_COORDINATE:g} (m of a "
                                  "local frame; degrees are within 180)")  # fmt: skip
         return
+    if depth >= 3 and not value:  # an obstacle or boundary that would vanish in silence
+        what = "a polygon needs its outer ring" if depth == 3 else "a MultiPolygon needs a polygon"
+        raise InputError(f"`{key}` is empty: {what}")
     for k, item in enumerate(value):
         _coordinates(item, depth - 1, f"{key}[{k}]")
     if depth == 2 and len(value) < 4:
