@@ -319,9 +319,11 @@ def _cmd_open_water(args: argparse.Namespace) -> int:
     from autovoyage.sim import default_manoeuvre, plot_open_water, simulate_open_water
 
     dt = 0.02
-    if not (np.isfinite(args.duration) and dt <= args.duration <= OPEN_WATER_MAX_S):
-        raise InputError(f"`--duration` must be a time from {dt} to {OPEN_WATER_MAX_S:g} s "
-                         "(the manoeuvre's inputs and states are held in memory), got "
+    shortest = 3 * dt  # the manoeuvre covers at least three steps
+    if not (np.isfinite(args.duration) and shortest <= args.duration <= OPEN_WATER_MAX_S):
+        raise InputError(f"`--duration` must be a time from {shortest:g} to "
+                         f"{OPEN_WATER_MAX_S:g} s (three steps of {dt:g} s at least; the "
+                         "manoeuvre's inputs and states are held in memory), got "
                          f"{args.duration:g}")  # fmt: skip
     with results_folder(args.out, "open-water", owned=("open_water.png", "summary.json")) as f:
         U = default_manoeuvre(args.duration, dt)

@@ -42,12 +42,12 @@ def test_open_water_writes_plot_and_summary(tmp_path, capsys):
     assert "real time" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("duration", ["-5", "0", "nan", "inf", "1e12"])
+@pytest.mark.parametrize("duration", ["-5", "0", "nan", "inf", "1e12", "0.02", "0.05"])
 def test_open_water_bad_duration_is_one_line_error_before_any_work(duration, tmp_path, capsys):
     # 1e12 s would need terabytes of inputs: refused up front, not a MemoryError traceback
     assert main(["open-water", "--out", str(tmp_path / "o"), "--duration", duration]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("autovoyage: error: `--duration` must be a time from 0.02 to")
+    assert err.startswith("autovoyage: error: `--duration` must be a time from 0.06 to")
     assert err.count("\n") == 1 and not (tmp_path / "o").exists()
 
 
