@@ -13,6 +13,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from autovoyage.colregs.cpa import rectangle_outline
 from autovoyage.geometry import union_all
 
 # the zones of that decision (tests/geos_lost_zones.json)
@@ -33,12 +34,8 @@ def test_the_zones_geos_loses_are_all_in_the_checked_union():
 @given(st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(0.1, 20),
                           st.floats(0.1, 5), st.floats(-np.pi, np.pi)), min_size=1, max_size=8))
 def test_a_union_covers_every_piece_and_equals_geos_where_geos_is_right(rects):
-    pieces = []
-    for x, y, length, width, a in rects:
-        f, s = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
-        c = np.array([x, y])
-        pieces.append(shapely.Polygon([c, c + length * f, c + length * f + width * s,
-                                       c + width * s]))
+    pieces = [shapely.Polygon(rectangle_outline((x, y), a, (length, width)))
+              for x, y, length, width, a in rects]
     u = union_all(pieces)
     assert shapely.covers(u, shapely.point_on_surface(pieces)).all()
     geos = shapely.union_all(pieces)

@@ -16,6 +16,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from autovoyage.colregs.cpa import rectangle_outline
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.planning.binn.grid import LocalGrid
 
@@ -54,11 +55,7 @@ def test_the_zones_that_a_union_dropped_all_mark_their_cells():
                           st.floats(0.1, 6), st.floats(-np.pi, np.pi)), min_size=1, max_size=6))
 def test_several_geometries_mark_exactly_the_cells_one_of_them_touches(rects):
     """Random rotated rectangles: the mask of the list is the union of the single masks."""
-    geoms = []
-    for x, y, length, width, angle in rects:
-        f, s = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle), np.cos(angle)])
-        c = np.array([x, y])
-        corners = ((0, -width), (length, -width), (length, width), (0, width))
-        geoms.append(shapely.Polygon([c + a * f + b * s for a, b in corners]))
+    geoms = [shapely.Polygon(rectangle_outline((x, y), angle, (length, 2 * half_b)))
+             for x, y, length, half_b, angle in rects]
     grid = _grid()
     assert np.array_equal(grid.touched_by(geoms), _each(grid, geoms))
