@@ -13,7 +13,12 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   point where it crosses the own ship's track: the own ship cannot cross ahead of it and
   passes astern, which for a vessel on the starboard side is a turn to starboard;
 - **head-on** (rule 14): its whole track ahead, and the water on its starboard side (the own
-  ship's port side of it) beside the track: the way round is to starboard, port to port;
+  ship's port side of it) beside the track: the way round is to starboard, port to port.
+  An own ship still far ahead on its starboard side (a vessel fine on the port bow whose
+  track passes the own ship to starboard) gets the turn to starboard across its track: the
+  track is closed only to ``cross_from`` ahead of it (two sweeps of its run, the own hull's
+  reach, the safety distance and the track's width) and behind the own ship, and its
+  starboard side up to 1.5 ``gap / 2`` short of the own ship;
 - **overtaking** (rule 13): the track ahead of it for ``ahead`` metres: the own ship keeps
   clear on either side until past and clear ahead;
 - **overtaken** (rules 13, 17(a)(ii)): its track ahead, but for a strip across it at the own
@@ -28,12 +33,15 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   turn to starboard;
 - **in its way already** (rules 2(b), 17(b)), any situation but overtaken: when a vessel
   would bring its outline within the safety distance of an own ship that stays where it is
-  within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), its rule zones are left out and an
-  escape lane, a band across its track from the own ship out to the side of the track the
-  own ship is on, is cut out of its zones: holding there would let it run the own ship
-  down, so the landscape's way leads sideways out of its path (for a head-on vessel its
-  track farther on than the lane, behind the own ship, stays closed: backing away along
-  the track of a vessel that comes is no way out of its way).
+  within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), its rule zones are left out, its
+  track stays closed (from its stern to ``FAR`` past the own ship) and an escape lane, a
+  band across its track from the own ship out to the side of the track the own ship is on,
+  is cut out of its zones: holding there would let it run the own ship down, so the
+  landscape's way leads sideways out of its path, not on along its track towards it, nor
+  across it, nor away along it (backing away along the track of a vessel that comes is no
+  way out of its way). Where no neighbour climbs, the planner still does not hold but takes
+  the open cell where holding is safe
+  (:meth:`~autovoyage.planning.binn.LocalPlanner.decide`).
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
@@ -63,6 +71,9 @@ FAR = 60.0  # [m] "to the edge of the local area" for the long zones
 SIDE = 12.0  # [m] width of the side closures
 LANE_SWEEPS = 2.0  # the escape lane opens this many sweeps before the vessel would arrive
 TIE = 0.05  # [m] an own ship this near a head-on vessel's track line escapes to starboard
+LANE_INNER = 1.0  # [m] the lane reaches this far past the own ship towards the track's far
+# side: the cells beside the own ship on the lane's side are then open whole (a sliver of
+# zone in one would close it, and the corner-cut rule the diagonal moves past it)
 
 
 def own_extent(course: float, params: CSADParameters | None = None) -> tuple[float, float]:
@@ -229,11 +240,11 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
                         inner=inner, back=back, width=width, e_along=e_along,
                         e_across=e_across)  # fmt: skip
             if lane is not None:
-                if enc.situation == "head-on":
-                    # its track farther on than the lane stays closed: backing away along
-                    # the track of a vessel that comes is no way out of its way
-                    a_own, _ = _along(other, own_position)
-                    out.append(_box(other, a_own + gap / 2 + 1.0, a_own + FAR, width, width))
+                # its track stays closed but for the lane: the way out of its way is
+                # sideways, not on along its track towards it, nor across it, nor (backing
+                # away along the track of a vessel that comes) away from it
+                a_own, _ = _along(other, own_position)
+                out.append(_box(other, back, a_own + FAR, width, width))
                 out = [z.difference(lane) for z in out]
         result += out
     return [z for z in result if z.is_valid and not z.is_empty]
@@ -241,7 +252,8 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
 
 def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
                own_position: FloatArray, settings: ColregSettings, *, sweep: float,
-               gap: float) -> bool:  # fmt: skip
+               gap: float, overtaken: bool = False,
+               heading: float | None = None) -> bool:  # fmt: skip
     """Return whether an own ship holding here would be run down: holding is no safe action.
 
     True when some vessel (other than one overtaking the own ship, which the own ship
@@ -263,6 +275,14 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
         Safety distance and margin.
     sweep, gap : float
         As for :func:`encounter_zones` [s], [m].
+    overtaken : bool, optional
+        Count a vessel that overtakes the own ship as well: whether holding at
+        ``own_position`` is safe at all (one coming up from astern runs down an own ship
+        that holds in its way as surely; where to hold, ``safe_wait``).
+    heading : float, optional
+        Own heading at ``own_position`` [rad], which sets how far the own hull reaches
+        across a vessel's track (after a side step the own ship lies across its leg);
+        default: the one each encounter was assessed at.
 
     Returns
     -------
@@ -281,9 +301,10 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
     if not settings.enabled:
         return False
     for enc, other in zip(encounters, others, strict=True):
-        if enc.situation == "overtaken":
+        if enc.situation == "overtaken" and not overtaken:
             continue
-        e_along, e_across = own_extent(enc.course)
+        course = enc.course if heading is None else other.heading - heading
+        e_along, e_across = own_extent(course)
         width = other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
         if _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
                         width=width, e_along=e_along) is not None:  # fmt: skip
@@ -301,11 +322,12 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     safety distance in the next ``LANE_SWEEPS sweep`` seconds, holding is no longer a safe
     action.
     The lane is a band across the other's track at the own ship (``gap / 2 + 1`` m either
-    way along it, never nearer its bow than the hull zone's front), from 0.5 m short of the
-    own ship out to the near side of the track and past every zone of that vessel. It is
-    cut out of this vessel's zones, and the vessel's rule zones are left out meanwhile
-    (rules 2(b) and 17(b): the own ship is in its way already), so the landscape's way
-    leads sideways out of its path. The side is the one the own ship is on: the lane never
+    way along it, never nearer its bow than the hull zone's front), from ``LANE_INNER``
+    short of the own ship out to the near side of the track and past every zone of that
+    vessel. It is cut out of this vessel's zones; the vessel's rule zones are left out
+    meanwhile (rules 2(b) and 17(b): the own ship is in its way already) but its track
+    stays closed outside the lane, so the landscape's way leads sideways out of its path,
+    not on along it. The side is the one the own ship is on: the lane never
     crosses the track ahead of the vessel (an own ship within ``TIE`` of a head-on vessel's
     track line, on neither side, escapes to starboard, rule 14). None when a stationary own
     ship is in no such danger.
@@ -313,7 +335,10 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2
     ds = settings.safety_distance
-    front = half_l + other.speed * LANE_SWEEPS * sweep + e_along + ds
+    # the vessel's run in LANE_SWEEPS sweeps, and never less than the own ship's (``gap``
+    # less 1 m: a cell and the decision radius): an own ship stuck where a slow vessel
+    # comes is run down as surely, only later
+    front = half_l + LANE_SWEEPS * max(other.speed * sweep, gap - 1.0) + e_along + ds
     bow = half_l + e_along + ds + settings.margin
     if not (abs(b_own) < width and bow < a_own < front):
         return None
@@ -322,7 +347,7 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
         side = -1.0  # on its track: out to the own starboard, port to port (rule 14)
     half = gap / 2 + 1.0
     lo, hi = max(a_own - half, bow), a_own + half
-    inner, outer = b_own - side * 0.5, side * (width + SIDE + 2.0)
+    inner, outer = b_own - side * LANE_INNER, side * (width + SIDE + 2.0)
     return _box(other, lo, hi, -min(inner, outer), max(inner, outer))
 
 
@@ -349,11 +374,20 @@ def _rule_zones(out: list[Polygon], enc: Encounter, other: MovingObstacle,
             out += _corridor(other, back_long, max(a_x + FAR, front), width, own_position,
                              step, near, 0)  # fmt: skip
     elif enc.situation == "head-on":
-        # its whole track ahead, the own ship's way out only to its starboard (the
-        # other's port side), and the water on the other's starboard side
-        out += _corridor(other, back, max(a_own + FAR, front), width, own_position, step,
-                         near, -1)  # fmt: skip
-        end = max(a_own - step, front)
+        _, b_own = _along(other, own_position)
+        cross_from = half_l + other.speed * LANE_SWEEPS * sweep + e_along + ds + m + width
+        if b_own > width + near and a_own - 1.5 * step > cross_from:
+            # the own ship on its starboard side, still far ahead of it: the turn to
+            # starboard crosses its track, well ahead of it (from ``cross_from`` on)
+            out.append(_box(other, back, cross_from, width, width))
+            out.append(_box(other, a_own + step, a_own + FAR, width, width))
+            end = max(a_own - 1.5 * step, front)
+        else:
+            # its whole track ahead, the own ship's way out only to its starboard (the
+            # other's port side)
+            out += _corridor(other, back, max(a_own + FAR, front), width, own_position,
+                             step, near, -1)  # fmt: skip
+            end = max(a_own - step, front)
         out.append(_box(other, back, end, -width, width + SIDE))  # its starboard side
     elif enc.situation == "overtaking":
         out.append(_box(other, back, front + 2 * width + 4.0, width, width))

@@ -147,3 +147,45 @@ def test_in_a_head_on_vessel_s_way_the_lane_leads_aside_not_back_along_its_track
     assert not z.contains(shapely.Point(own + side * 3.5 * stbd))  # aside: open
     for back in (6.0, 10.0):
         assert z.contains(shapely.Point(own - back * f))  # back along its track: closed
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(22.5, 25.0), st.floats(-0.9, -0.1), st.floats(1.1, 1.9), st.floats(17.0, 19.0))
+def test_where_holding_is_unsafe_and_only_a_turn_back_is_open_the_own_ship_takes_it(
+        wall, port, stbd, safe_x):  # fmt: skip
+    """Boxed in by a vessel's zones (ahead, to port, to starboard), in its way: holding
+    would let it run the own ship down (``hold=False``), and the only open cells lie astern,
+    turns back the ranking leaves out while vessels move. The own ship does not hold but
+    turns back to a cell where holding is safe; allowed to hold, it holds."""
+    zones = [box(wall, -30.0, 50.0, 30.0), box(-10.0, -30.0, wall, port),
+             box(18.2, stbd, wall, 30.0)]  # fmt: skip
+    lp = _planner()
+    pos = np.array([20.0, 0.5])
+
+    def safe(p):
+        return p[0] < safe_x  # astern is out of its way
+
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, hold=False, safe_wait=safe)
+    dec = lp.decide(pos, 0.0)
+    assert dec.status == "move" and safe(dec.waypoint) and not lp.obstacle[dec.cell]
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=safe)
+    assert lp.decide(pos, 0.0).status == "wait"
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-0.4, 0.4), st.floats(0.1, 3.9))
+def test_from_where_holding_is_safe_no_step_leads_to_where_it_is_not(y0, line):
+    """Open water, a vessel about: where holding is safe the own ship takes no step to a
+    cell where it is not (it would stand in the vessel's way once the next cell closes); it
+    holds instead. Standing where holding is unsafe already, it sails on."""
+    lp = _planner()
+    pos = np.array([20.0, 0.5 + y0])
+    zones = [box(30.0, 7.2, 34.0, 8.8)]  # the vessel's zone, well off the own way
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=lambda p: True)
+    free = lp.decide(pos, 0.0)
+    assert free.status == "move" and free.waypoint[0] > 22.0  # on towards the target
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=lambda p: p[0] < 20 + line)
+    dec = lp.decide(pos, 0.0)  # the cells 4 m on are unsafe: hold, or a side step at most
+    assert dec.status == "wait" or (dec.status == "move" and dec.waypoint[0] < 20 + line)
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=lambda p: p[0] > 20 + line)
+    assert lp.decide(pos, 0.0).status == "move"

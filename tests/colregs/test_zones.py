@@ -52,6 +52,26 @@ def test_head_on_zone_closes_the_own_port_side_and_leaves_starboard_open(b, k):
     assert not z.contains(shapely.Point(other.position - side * stbd_of_other))
 
 
+@given(st.floats(-14, -4), st.floats(0.75, 2.0))
+def test_head_on_from_the_port_bow_leaves_the_crossing_to_port_to_port_well_ahead_of_it(b, k):
+    """A head-on vessel fine on the port bow whose track passes the own ship to starboard:
+    port to port (rule 14) means crossing its track. Where the own ship lies on its
+    starboard side, well clear of its track, the track is open for that crossing just ahead
+    of the own ship, closed near its bow, and its starboard side stays closed."""
+    other = _vessel(b, k)
+    enc, z, _ = _zones(other)
+    assume(enc.situation == "head-on")  # (a finer bow and slower: crossing, stand-on)
+    f = np.array([np.cos(other.heading), np.sin(other.heading)])
+    n = np.array([-f[1], f[0]])  # its starboard
+    a_own, b_own = -other.position @ f, -other.position @ n
+    assume(b_own > 4.0)  # well clear of its track (width and own hull: about 3.2 m)
+    crossing = other.position + (a_own - 4.0) * f  # on its track, 4 m towards it
+    assert not z.contains(shapely.Point(crossing))
+    assert not z.contains(shapely.Point(crossing - 4.0 * n))  # and on to its port side
+    assert z.contains(shapely.Point(other.position + 6.0 * f))  # just ahead of its bow
+    assert z.contains(shapely.Point(other.position + 4.0 * n))  # its starboard side
+
+
 def test_stand_on_keeps_course_before_rule_17b_then_may_not_turn_to_port():
     other = MovingObstacle([20, -20], np.pi / 2, 0.1)  # from port, will cross to starboard
     enc, z, mem = _zones(other)
@@ -91,6 +111,10 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
     assert not z.contains(shapely.Point(beside))
     assert z.contains(shapely.Point(own - side * (b + 1.0) * n))  # the far side: closed
     assert z.contains(shapely.Point(other.position))
+    # its track stays closed beyond the lane, towards it and away from it: the way out is
+    # sideways, never on along its track
+    for along in (max(a - 5.5, 0.0), a + 5.5):
+        assert z.contains(shapely.Point(along * f))
     # farther ahead than two sweeps, or beside its track: no danger in holding, no lane
     for spot in ((a + 2 * v * 50.0 + 6.0) * f + side * b * n, a * f + side * 4.0 * n):
         enc, _ = assess(spot, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
@@ -98,3 +122,44 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
         assert _escape_lane(enc[0], other, spot, S, sweep=50.0, gap=6.0, width=2.74,
                             e_along=1.29) is None  # fmt: skip
         assert not in_the_way(enc, [other], spot, S, sweep=50.0, gap=6.0)
+
+
+@given(st.floats(-np.pi, np.pi), st.floats(0.01, 0.05), st.floats(5.0, 12.0), st.floats(-1.0, 1.0))
+def test_holding_on_a_slow_vessel_s_track_is_unsafe_as_far_ahead_as_the_own_ship_runs(h, v, a,
+                                                                                      b):  # fmt: skip
+    """A slow vessel coming along its track: holding on that track is unsafe as far ahead of
+    it as the own ship runs in two sweeps (2 x 5 m here), not only as far as the vessel
+    runs (0.5-2.5 m of its own run per sweep): stuck there, the own ship is run down as
+    surely, only later."""
+    other = MovingObstacle([0.0, 0.0], h, v)
+    f = np.array([np.cos(h), np.sin(h)])
+    n = np.array([-f[1], f[0]])
+    own = (a + 1.25) * f + b * n  # ``a`` m ahead of its bow, on its track
+    psi = h + np.pi  # about head-on to it
+    enc, _ = assess(own, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
+                    EncounterMemory(), S)  # fmt: skip
+    assert in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0)
+    far = (a + 1.25 + 10.0) * f + b * n  # past the own ship's two sweeps
+    enc, _ = assess(far, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
+                    EncounterMemory(), S)  # fmt: skip
+    assert not in_the_way(enc, [other], far, S, sweep=50.0, gap=6.0)
+
+
+@given(st.floats(-0.3, 0.3), st.floats(5.0, 10.0), st.sampled_from([-1.0, 1.0]))
+def test_whether_holding_is_safe_counts_a_vessel_from_astern_and_the_own_heading(dh, d, side):
+    """A vessel coming up from astern (overtaken): the hold rule leaves it out (the own ship
+    answers it by stepping aside), but holding in its way is unsafe all the same
+    (``overtaken=True``). And an own ship beside a track, clear of it along the track, lies
+    in it across the track (after a side step, as the path's tangent turns it)."""
+    f = np.array([np.cos(dh), np.sin(dh)])
+    other = MovingObstacle(-d * f, dh, 0.12)  # astern, on about the own course, at it
+    enc, _ = assess([0, 0], 0.0, [0.1, 0.0], [other], EncounterMemory(), S)
+    assert enc[0].situation == "overtaken"
+    assert not in_the_way(enc, [other], [0, 0], S, sweep=50.0, gap=6.0)
+    assert in_the_way(enc, [other], [0, 0], S, sweep=50.0, gap=6.0, overtaken=True)
+    beside = other.position + d * f + side * 2.45 * np.array([-f[1], f[0]])
+    enc, _ = assess(beside, 0.0, [0.1, 0.0], [other], EncounterMemory(), S)
+    assert not in_the_way(enc, [other], beside, S, sweep=50.0, gap=6.0, overtaken=True,
+                          heading=dh)  # fmt: skip
+    assert in_the_way(enc, [other], beside, S, sweep=50.0, gap=6.0, overtaken=True,
+                      heading=dh + np.pi / 2)  # fmt: skip

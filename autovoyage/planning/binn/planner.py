@@ -297,8 +297,10 @@ class LocalPlanner:
             of :func:`autovoyage.colregs.encounter_zones`) [m, NED].
         hold : bool, optional
             Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
-            target; False while a vessel closes from astern (holding would let it run the
-            own ship down), so the best climbing neighbour is taken even then.
+            target; False while a vessel closes from astern or would run down an own ship
+            that holds here (:func:`autovoyage.colregs.zones.in_the_way`), so the best
+            climbing neighbour is taken even then, and where none climbs, the open
+            neighbour where holding is safe (:meth:`decide`).
         safe_wait : callable, optional
             ``safe_wait(point) -> bool``: whether the own ship may hold at ``point`` (a cell
             centre [m, NED]) without a vessel that keeps its course coming within the safety
@@ -345,6 +347,12 @@ class LocalPlanner:
         above 135 degrees) after all others; the first that ``accept`` accepts is taken. A
         neighbour that is the target cell stands for p_k+1 itself, and so does the vessel's
         own cell once it is the target's: ``accept`` judges p_k+1 there.
+
+        With vessels about (:meth:`set_moving_obstacles`): from where holding is safe
+        (``safe_wait``), no candidate where it is not is taken (the own ship holds instead
+        of stepping into a vessel's way); where holding is no safe action (``hold=False``)
+        and no candidate is taken, the open neighbours are tried in turn, turns back
+        included, those where holding is safe first (:meth:`_escape`); only then it holds.
 
         Parameters
         ----------
@@ -404,9 +412,17 @@ class LocalPlanner:
                 return Decision("move", self.grid.centre(*cell), cell, steps)
             return Decision("wait", np.asarray(position, float).copy(), here, steps)
         rejected = 0
+        # From where holding is safe, no step to where it is not (a vessel's way within
+        # two sweeps of its bow, colregs.zones.in_the_way): the own ship would stand in its
+        # way once the next cell closes; holding here lets it pass (rule 8: a speed change)
+        safe = getattr(self, "_safe_wait", None) if self._moving.any() else None
+        stay_safe = safe is not None and safe(position)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
+            if stay_safe and not safe(waypoint):
+                rejected += 1
+                continue
             if _accepts(accept, waypoint):
                 if not reached and self.chain > 1 and not self._moving.any():
                     end, cells = self._chain(here, cell)
@@ -415,7 +431,40 @@ class LocalPlanner:
                                         cells)  # fmt: skip
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
+        if self._moving.any() and not getattr(self, "_may_hold", True):
+            cell = self._escape(here, heading, accept)
+            if cell is not None:
+                return Decision("move", self.grid.centre(*cell), cell, steps, rejected)
         return self._blocked(position, here, steps, rejected)
+
+    def _escape(self, here: tuple[int, int], heading: float,
+                accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:
+        """Where to go when holding here is no safe action and no neighbour climbs, or None.
+
+        A vessel would run an own ship that holds here down (``hold=False``,
+        :meth:`set_moving_obstacles`), and no open neighbour climbs the landscape (the
+        escape lane out of its way may lead astern, a turn the ranking leaves out while
+        vessels move). Any open neighbour will do then, turns back included: first those
+        where holding is safe (``safe_wait``), then the others; among equals the higher
+        activity, then the smaller turn. The first that ``accept`` passes (the path can
+        make it) is taken; None when none.
+        """
+        safe = getattr(self, "_safe_wait", None)
+        logx = self.net.z
+        c_here = self.grid.centre(*here)
+        options = []
+        for i, j in self.net.neighbours(here):
+            if (i, j) == self.target_cell:
+                continue  # the target is a choice of the ranking, not a way out
+            c = self.grid.centre(i, j)
+            d = c - c_here
+            diff = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - heading))))
+            unsafe = safe is not None and not safe(c)
+            options.append((unsafe, -float(logx[i, j]), diff, (i, j)))
+        for *_, cell in sorted(options):
+            if _accepts(accept, self.grid.centre(*cell)):
+                return cell
+        return None
 
     def _approach(self, here: tuple[int, int], heading: float,
                   accept: Callable[[FloatArray], bool] | None
