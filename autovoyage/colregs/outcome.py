@@ -162,7 +162,7 @@ def measure_outcome(result: object, case: object, reference: float) -> Encounter
         situation, rule, t_act = _situation(r, j)
         ok: bool | None = None
         if situation == "head-on":
-            ok = bearing < 0
+            ok = bool(bearing < 0)
         elif situation == "crossing-give-way":
             ok = bool(np.all(a[crossed] < 0))
         elif situation == "crossing-stand-on":

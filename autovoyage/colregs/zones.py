@@ -33,7 +33,8 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   turn to starboard;
 - **in its way already** (rules 2(b), 17(b)), any situation but overtaken: when a vessel
   would bring its outline within the safety distance of an own ship that stays where it is
-  within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), its rule zones are left out, its
+  within ``LANE_SWEEPS`` sweeps (:func:`in_the_way`), the rule zones of every vessel are
+  left out (the danger overrides the rules, rule 2(b); the hull zones stay), its
   track stays closed (from its stern to ``FAR`` past the own ship) and an escape lane, a
   band across its track from the own ship out to the side of the track the own ship is on,
   is cut out of its zones: holding there would let it run the own ship down, so the
@@ -42,6 +43,14 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   way out of its way). Where no neighbour climbs, the planner still does not hold but takes
   the open cell where holding is safe
   (:meth:`~autovoyage.planning.binn.LocalPlanner.decide`).
+- **where to stop** (rule 8, a speed change): the voyage's ``safe_wait`` asks
+  :func:`in_the_way` with a reach of at least ``HOLD_SWEEPS`` sweeps of the own run (a
+  hold lasts until the way opens), vessels
+  coming up from astern counted, when and as the own ship would lie there (the heading of
+  the way there: after a side step it lies across its leg); the planner takes no step from
+  where stopping is safe to where it is not. The reach of the lane's test too is at least
+  the own ship's run in its sweeps: an own ship stuck where a slow vessel comes is run down
+  too.
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
@@ -64,12 +73,15 @@ from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
 
-__all__ = ["LANE_SWEEPS", "encounter_zones", "in_the_way", "own_extent"]
+__all__ = ["HOLD_SWEEPS", "LANE_SWEEPS", "encounter_zones", "in_the_way", "own_extent"]
 
 TURN_ALLOWANCE = np.deg2rad(30.0)  # [rad] own heading change the extents allow for
 FAR = 60.0  # [m] "to the edge of the local area" for the long zones
 SIDE = 12.0  # [m] width of the side closures
 LANE_SWEEPS = 2.0  # the escape lane opens this many sweeps before the vessel would arrive
+HOLD_SWEEPS = 4.0  # where the own ship may stop (safe_wait): no vessel within this many
+# sweeps of the own run (a hold lasts until the way opens, often longer than the lane's two
+# sweeps, and an own ship that stopped across its leg after a side step cannot turn back)
 TIE = 0.05  # [m] an own ship this near a head-on vessel's track line escapes to starboard
 LANE_INNER = 1.0  # [m] the lane reaches this far past the own ship towards the track's far
 # side: the cells beside the own ship on the lane's side are then open whole (a sliver of
@@ -223,7 +235,17 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     result: list[Polygon] = []
     ds, m = settings.safety_distance, settings.margin
     inner = area.buffer(-passage) if area is not None else None
+    lanes = []  # each vessel's escape lane, None where the own ship is not in its way
     for enc, other in zip(encounters, others, strict=True):
+        e_along, e_across = own_extent(enc.course)
+        width = other.size[1] / 2 + e_across + ds + m
+        lanes.append(None if enc.situation == "overtaken" or not settings.enabled else
+                     _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
+                                  width=width, e_along=e_along))  # fmt: skip
+    # in some vessel's way already (rules 2(b), 17(b)): the danger overrides the rules, so
+    # no vessel's rule zones wall off the way out; the hull zones stay
+    danger = any(lane is not None for lane in lanes)
+    for enc, other, lane in zip(encounters, others, lanes, strict=True):
         out: list[Polygon] = []  # this vessel's zones
         half_l, half_b = other.size[0] / 2, other.size[1] / 2
         e_along, e_across = own_extent(enc.course)
@@ -231,11 +253,8 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
         width = half_b + e_across + ds + m
         out.append(other.footprint())  # the thesis' inflated footprint
         if settings.enabled:
-            lane = (None if enc.situation == "overtaken" else  # it never holds for those
-                    _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
-                                 width=width, e_along=e_along))  # fmt: skip
-            # in the way already (rules 2(b), 17(b)): only the hull zone, less the lane
-            _rule_zones(out, replace(enc, act=False) if lane is not None else enc, other,
+            # only the hull zones, less the lane, while in danger
+            _rule_zones(out, replace(enc, act=False) if danger else enc, other,
                         own_position, own_heading, settings, sweep=sweep, gap=gap,
                         inner=inner, back=back, width=width, e_along=e_along,
                         e_across=e_across)  # fmt: skip
@@ -252,8 +271,8 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
 
 def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
                own_position: FloatArray, settings: ColregSettings, *, sweep: float,
-               gap: float, overtaken: bool = False,
-               heading: float | None = None) -> bool:  # fmt: skip
+               gap: float, overtaken: bool = False, heading: float | None = None,
+               sweeps: float = LANE_SWEEPS) -> bool:  # fmt: skip
     """Return whether an own ship holding here would be run down: holding is no safe action.
 
     True when some vessel (other than one overtaking the own ship, which the own ship
@@ -283,6 +302,11 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
         Own heading at ``own_position`` [rad], which sets how far the own hull reaches
         across a vessel's track (after a side step the own ship lies across its leg);
         default: the one each encounter was assessed at.
+    sweeps : float, optional
+        The reach ahead of a vessel is its run in :data:`LANE_SWEEPS` sweeps but at least
+        the own ship's run in ``sweeps`` sweeps: :data:`LANE_SWEEPS` (the escape lane's),
+        or more for whether to stop there at all (:data:`HOLD_SWEEPS`: a hold lasts until
+        the way opens, and a slow vessel comes as surely).
 
     Returns
     -------
@@ -307,14 +331,14 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
         e_along, e_across = own_extent(course)
         width = other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
         if _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
-                        width=width, e_along=e_along) is not None:  # fmt: skip
+                        width=width, e_along=e_along, sweeps=sweeps) is not None:  # fmt: skip
             return True
     return False
 
 
 def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray,
                  settings: ColregSettings, *, sweep: float, gap: float, width: float,
-                 e_along: float) -> Polygon | None:  # fmt: skip
+                 e_along: float, sweeps: float = LANE_SWEEPS) -> Polygon | None:  # fmt: skip
     """The lane out of the way of a vessel that would run down an own ship holding here.
 
     The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
@@ -335,10 +359,11 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2
     ds = settings.safety_distance
-    # the vessel's run in LANE_SWEEPS sweeps, and never less than the own ship's (``gap``
-    # less 1 m: a cell and the decision radius): an own ship stuck where a slow vessel
-    # comes is run down as surely, only later
-    front = half_l + LANE_SWEEPS * max(other.speed * sweep, gap - 1.0) + e_along + ds
+    # the vessel's run in LANE_SWEEPS sweeps, and never less than the own ship's run in
+    # ``sweeps`` (``gap`` less 1 m a sweep: a cell and the decision radius): an own ship
+    # stuck where a slow vessel comes is run down as surely, only later
+    reach = max(LANE_SWEEPS * other.speed * sweep, sweeps * (gap - 1.0))
+    front = half_l + reach + e_along + ds
     bow = half_l + e_along + ds + settings.margin
     if not (abs(b_own) < width and bow < a_own < front):
         return None

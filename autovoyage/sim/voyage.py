@@ -20,7 +20,7 @@ from shapely.geometry import Polygon
 
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.colregs import EncounterMemory, assess, encounter_zones
-from autovoyage.colregs.zones import in_the_way
+from autovoyage.colregs.zones import HOLD_SWEEPS, in_the_way
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
@@ -387,7 +387,7 @@ def simulate_voyage(
             psi = float(np.arctan2(d[1], d[0])) if t_there > 0 else float(eta_hat[2])
             then = [o.moved(t_there) for o in now]
             return not in_the_way(encs, then, point, scn.colregs, sweep=sweep, gap=gap,
-                                  overtaken=True, heading=psi)  # fmt: skip
+                                  overtaken=True, heading=psi, sweeps=HOLD_SWEEPS)  # fmt: skip
 
         local.set_moving_obstacles(now, here, eta_hat[2], zones=zones,
                                    hold=not (astern or in_way), safe_wait=safe_wait)

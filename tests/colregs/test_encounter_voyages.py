@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from autovoyage.colregs.generator import (
-    EncounterCase, base_scenario, multi_encounters, sweep_encounters, with_vessels,
+    EncounterCase, base_scenario, collision_course, multi_encounters, sweep_encounters,
+    with_vessels,
 )
 from autovoyage.colregs.outcome import measure_outcome
 from autovoyage.sim.scenario import MovingObstacleSpec
@@ -43,6 +44,8 @@ def test_random_encounter_keeps_the_safety_distance_and_the_rules_side(kind, cas
     assert o.reached, o.reason
     v = o.vessels[0]
     assert v.min_distance >= SAFETY, (v.situation, v.min_distance)
+    # a Python bool or None (a numpy False would pass ``is not False``, as head-on's did)
+    assert v.side_ok is None or type(v.side_ok) is bool
     assert v.side_ok is not False, (v.situation, v.side)
     assert o.continuity < 1e-6  # C^3 at every joint, psi_d without jumps
 
@@ -63,3 +66,37 @@ def test_issue_starboard_crossing_gives_way_astern(reference):
     v = o.vessels[0]
     assert o.reached and v.situation == "crossing-give-way"
     assert v.min_distance >= SAFETY and v.side_ok and v.side.endswith("astern")
+
+
+# Geometries off the standard sweep's bearings (fresh draws, ``encounter_set(K)``) that ended
+# below the safety distance or on the wrong side before; one seeded random draw each
+FRESH = np.random.default_rng(1213)
+OFF_SWEEP = {
+    # head-on, fine on the port bow: its track passes the own ship's start to starboard,
+    # so port to port means crossing its track well ahead of it
+    "head-on-port-bow": dict(bearing=-FRESH.uniform(4.0, 10.0), k=FRESH.uniform(1.0, 2.0),
+                             cpa=FRESH.uniform(-1.0, 1.0)),
+    # a slow crosser from the port bow: the own ship stepped onto its track and held there
+    "stand-on-slow": dict(bearing=-FRESH.uniform(14.0, 22.0), k=FRESH.uniform(0.5, 0.8),
+                          cpa=FRESH.uniform(-1.0, 1.0)),
+    # overtaking a slow vessel whose track runs over the goal: the own ship, ahead of it,
+    # stepped across its track towards the goal and was caught there
+    "overtaking-over-the-goal": dict(bearing=FRESH.uniform(-8.0, 8.0), k=0.5,
+                                     cpa=FRESH.uniform(-1.0, 1.0), near=True),
+}
+
+
+@pytest.mark.parametrize("kind", list(OFF_SWEEP))
+def test_off_sweep_encounter_keeps_the_safety_distance_and_the_rules_side(kind, reference):
+    g = OFF_SWEEP[kind]
+    spec = collision_course(g["bearing"], g["k"], cpa_offset=g["cpa"], near=g.get("near", False))
+    assert spec is not None
+    case = EncounterCase(kind, "sweep", (spec,), g["bearing"] % 360.0, g["k"], g["cpa"])
+    o = _run(case, reference)
+    v = o.vessels[0]
+    assert o.reached, o.reason
+    assert v.min_distance >= SAFETY, (v.situation, v.min_distance)
+    assert v.side_ok is None or type(v.side_ok) is bool
+    assert v.side_ok is not False, (v.situation, v.side)  # (overtaking: either side)
+    if kind == "head-on-port-bow":
+        assert v.situation == "head-on" and v.side.startswith("port")

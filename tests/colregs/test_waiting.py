@@ -14,6 +14,7 @@ from shapely.geometry import box
 from autovoyage.colregs.situation import ColregSettings, EncounterMemory, assess
 from autovoyage.colregs.zones import encounter_zones, in_the_way
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
+from autovoyage.planning.binn.planner import SLIVER
 
 FAR_AWAY = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]  # the zones below stand for it
 
@@ -44,7 +45,8 @@ def test_cut_off_the_own_ship_closes_in_on_the_band_then_holds(x0, depth, y0):
         assert dec.status == "move"
         assert np.linalg.norm(dec.waypoint - [40, 0]) < np.linalg.norm(pos - [40, 0])
         assert not lp.obstacle[dec.cell]
-        assert not shapely.box(*lp.grid.cell_boxes()[dec.cell].bounds).intersects(band)
+        # (a cell that only touches the band, or grazes it by a sliver, is open)
+        assert lp.grid.cell_boxes()[dec.cell].intersection(band).area <= SLIVER * 4.0
         pos = dec.waypoint
     else:
         raise AssertionError("the approach did not stop at the band")
@@ -103,7 +105,7 @@ def test_a_boxed_in_target_is_gone_round_to_wait_beside_it(half, length, y0):
         if dec.status == "wait":
             break
         assert dec.status == "move" and not lp.obstacle[dec.cell]
-        assert not shapely.box(*lp.grid.cell_boxes()[dec.cell].bounds).intersects(zone)
+        assert lp.grid.cell_boxes()[dec.cell].intersection(zone).area <= SLIVER * 4.0
         d = dec.waypoint - pos
         hdg, pos = float(np.arctan2(d[1], d[0])), dec.waypoint
     else:

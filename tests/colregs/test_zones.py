@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 
 from autovoyage.colregs import ColregSettings, EncounterMemory, assess, encounter_zones
 from autovoyage.colregs.generator import collision_course
-from autovoyage.colregs.zones import _escape_lane, in_the_way
+from autovoyage.colregs.zones import HOLD_SWEEPS, _escape_lane, in_the_way
 from autovoyage.planning.binn import MovingObstacle
 
 S = ColregSettings()
@@ -125,8 +125,7 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
 
 
 @given(st.floats(-np.pi, np.pi), st.floats(0.01, 0.05), st.floats(5.0, 12.0), st.floats(-1.0, 1.0))
-def test_holding_on_a_slow_vessel_s_track_is_unsafe_as_far_ahead_as_the_own_ship_runs(h, v, a,
-                                                                                      b):  # fmt: skip
+def test_holding_on_a_slow_vessel_s_track_is_unsafe_as_far_as_the_own_ship_runs(h, v, a, b):
     """A slow vessel coming along its track: holding on that track is unsafe as far ahead of
     it as the own ship runs in two sweeps (2 x 5 m here), not only as far as the vessel
     runs (0.5-2.5 m of its own run per sweep): stuck there, the own ship is run down as
@@ -163,3 +162,34 @@ def test_whether_holding_is_safe_counts_a_vessel_from_astern_and_the_own_heading
                           heading=dh)  # fmt: skip
     assert in_the_way(enc, [other], beside, S, sweep=50.0, gap=6.0, overtaken=True,
                       heading=dh + np.pi / 2)  # fmt: skip
+
+
+@given(st.floats(-np.pi, np.pi), st.floats(0.01, 0.05), st.floats(14.0, 20.0))
+def test_where_to_stop_looks_further_ahead_than_the_escape_lane(h, v, a):
+    """A hold lasts until the way opens: whether to stop on a slow vessel's track at all
+    looks HOLD_SWEEPS (4) sweeps of the own run ahead, the escape lane two."""
+    other = MovingObstacle([0.0, 0.0], h, v)
+    f = np.array([np.cos(h), np.sin(h)])
+    own = (a + 1.25) * f
+    psi = h + np.pi
+    enc, _ = assess(own, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
+                    EncounterMemory(), S)  # fmt: skip
+    assert not in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0)
+    assert in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0, sweeps=HOLD_SWEEPS)
+
+
+def test_in_one_vessel_s_way_no_other_vessel_s_rule_zones_wall_off_the_way_out():
+    """Rule 2(b): standing in a head-on vessel's way, the own ship's way out is not walled
+    off by a crosser's rule zones (its track ahead, closed while the danger is away); the
+    crosser's hull zone stays."""
+    crosser = MovingObstacle([20.0, 20.0], -np.pi / 2, 0.1)  # from starboard, gives way
+    head_on = MovingObstacle([9.0, 0.0], np.pi, 0.1)  # 9 m dead ahead, coming
+    for vessels, danger in (([crosser], False), ([crosser, head_on], True)):
+        enc, _ = assess([0, 0], 0.0, [0.1, 0.0], vessels, EncounterMemory(), S)
+        assert enc[0].situation == "crossing-give-way" and enc[0].act
+        assert in_the_way(enc, vessels, [0, 0], S, sweep=50.0, gap=6.0) == danger
+        z = shapely.union_all(encounter_zones(enc, vessels, [0, 0], 0.0, S, sweep=50.0,
+                                              gap=6.0))  # fmt: skip
+        crossing_ahead = shapely.Point(20.0, -6.0)  # its track, well past its hull zone
+        assert z.contains(crossing_ahead) != danger
+        assert z.contains(shapely.Point(crosser.position))  # its hull, always

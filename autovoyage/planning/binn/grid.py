@@ -258,7 +258,8 @@ class LocalGrid:
                         axis=2)  # fmt: skip
         return shapely.polygons(self.to_ned(quad))
 
-    def touched_by(self, geometry: shapely.Geometry | Sequence[shapely.Geometry]) -> np.ndarray:
+    def touched_by(self, geometry: shapely.Geometry | Sequence[shapely.Geometry], *,
+                   min_area: float = 0.0) -> np.ndarray:  # fmt: skip
         """Return the boolean mask of the cells that a geometry, or any of several, touches.
 
         Several geometries are tested one by one, not through their union: GEOS' union
@@ -270,19 +271,31 @@ class LocalGrid:
         ----------
         geometry : shapely.Geometry or sequence of shapely.Geometry
             Obstacles in NED [m].
+        min_area : float, optional
+            Overlap with a geometry that a cell must exceed to count [m^2]; 0 (default):
+            any contact, touching its edge included.
 
         Returns
         -------
         ndarray of bool, shape (n_across, n_along)
-            True where a cell's rectangle intersects a geometry (touching its edge counts).
+            True where a cell's rectangle intersects a geometry (touching its edge counts,
+            with ``min_area`` 0) or overlaps one by more than ``min_area``.
         """
         boxes = self.cell_boxes()
-        tree = shapely.STRtree(boxes.ravel())
-        if isinstance(geometry, shapely.Geometry):
-            hits = np.asarray(tree.query(geometry, predicate="intersects")).ravel()
-        else:  # (input, tree) index pairs; the cells are the second row
-            hits = np.asarray(tree.query(np.asarray(list(geometry), dtype=object),
-                                         predicate="intersects"))[1]  # fmt: skip
+        flat = boxes.ravel()
+        tree = shapely.STRtree(flat)
+        geoms = np.asarray([geometry] if isinstance(geometry, shapely.Geometry)
+                           else list(geometry), dtype=object)  # fmt: skip
+        pairs = np.asarray(tree.query(geoms, predicate="intersects"))  # (input, cell) rows
+        if min_area > 0 and pairs.size:
+            # a cell covered whole needs no area; the others are measured
+            whole = shapely.covers(geoms[pairs[0]], flat[pairs[1]])
+            part = np.flatnonzero(~whole)
+            area = shapely.area(shapely.intersection(geoms[pairs[0, part]], flat[pairs[1, part]]))
+            keep = whole.copy()
+            keep[part] = area > min_area
+            pairs = pairs[:, keep]
+        hits = pairs[1]
         mask = np.zeros(boxes.size, dtype=bool)
         mask[hits] = True
         return mask.reshape(boxes.shape)

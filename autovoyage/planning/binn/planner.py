@@ -60,6 +60,9 @@ __all__ = ["MAX_CELLS", "WINDOW", "Decision", "LocalPlanner"]
 
 MAX_CELLS = 1_048_576  # largest network (n_across x window columns), 1024 x 1024 cells
 WINDOW = 256  # columns along the leg in the moving window of a long leg
+SLIVER = 0.005  # a moving zone closes a cell it overlaps by more than this share of it: a
+# zone's corner grazing a cell's far corner (its safety distance and margin are wider than
+# such a sliver) would otherwise close it and, by the corner rule, the diagonal past it
 
 
 @dataclass(frozen=True)
@@ -327,7 +330,8 @@ class LocalPlanner:
             shapes.append(other.footprint())
             shapes += colreg_zones(own_position, own_heading, other)
         self._moving = (
-            self.grid.touched_by(shapes) if shapes
+            self.grid.touched_by(shapes, min_area=SLIVER * self.grid.cell[0] * self.grid.cell[1])
+            if shapes
             else np.zeros(self.grid.shape, dtype=bool)
         )  # fmt: skip
         own = self.grid.cell_of(own_position)

@@ -59,3 +59,42 @@ def test_several_geometries_mark_exactly_the_cells_one_of_them_touches(rects):
              for x, y, length, half_b, angle in rects]
     grid = _grid()
     assert np.array_equal(grid.touched_by(geoms), _each(grid, geoms))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(-5, 40), st.floats(-9, 9), st.floats(0.1, 12),
+                          st.floats(0.1, 6), st.floats(-np.pi, np.pi)), min_size=1, max_size=6),
+       st.floats(0.005, 0.5))
+def test_with_a_least_overlap_a_cell_is_marked_exactly_when_a_geometry_covers_more(rects, least):
+    """Random rotated rectangles and a least overlap [m^2]: a cell counts exactly when one
+    geometry overlaps it by more than that (a sliver grazing its corner does not), and
+    never unless it counts with any contact."""
+    geoms = [shapely.Polygon(rectangle_outline((x, y), angle, (length, 2 * half_b)))
+             for x, y, length, half_b, angle in rects]
+    grid = _grid()
+    mask = grid.touched_by(geoms, min_area=least)
+    boxes = grid.cell_boxes()
+    want = np.zeros(grid.shape, dtype=bool)
+    for g in geoms:
+        want |= shapely.area(shapely.intersection(g, boxes)) > least
+    assert np.array_equal(mask, want)
+    assert not np.any(mask & ~grid.touched_by(geoms))
+
+
+@given(st.floats(0.02, 0.12), st.floats(0.6, 1.5))
+def test_a_moving_zone_closes_a_cell_it_overlaps_not_one_whose_corner_it_grazes(graze, cover):
+    """The planner's moving zones: a zone that grazes a neighbour cell's corner by a sliver
+    (well inside its safety distance and margin) leaves that cell open, and with it the
+    diagonal past it (the corner rule); one that overlaps the cell closes it."""
+    lp = LocalPlanner([0.0, 0.0], [40.0, 0.0], cell=(4.0, 1.0), width=20.0, extension=5.0,
+                      decision_steps=60)  # fmt: skip
+    far = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]
+    side = lp.grid.cell_of(np.array([20.0, 1.5]))  # beside the own cell (20, 0.5)
+    x0, y0, x1, y1 = lp.grid.cell_boxes()[side].bounds
+    corner = shapely.Polygon([(x1 - graze, y1), (x1, y1 - graze), (x1 + 3, y1 + 3)])
+    assert 0 < corner.intersection(lp.grid.cell_boxes()[side]).area < 0.01  # a sliver
+    lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[corner])
+    assert not lp.obstacle[side]
+    overlap = shapely.box(x1 - cover, y0, x1 + 3, y1 + 3)
+    lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[overlap])
+    assert lp.obstacle[side]
