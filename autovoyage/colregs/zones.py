@@ -16,9 +16,9 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   ship's port side of it) beside the track: the way round is to starboard, port to port.
   An own ship still far ahead on its starboard side (a vessel fine on the port bow whose
   track passes the own ship to starboard) gets the turn to starboard across its track: the
-  track is closed only to ``cross_from`` ahead of it (two sweeps of its run, the own hull's
-  reach, the safety distance and the track's width) and behind the own ship, and its
-  starboard side up to 1.5 ``gap / 2`` short of the own ship;
+  track is closed only to ``cross_from`` ahead of it (the front of the lane's test,
+  :func:`in_the_way`, plus the margin and the track's half width) and behind the own ship,
+  and its starboard side up to 1.5 ``gap / 2`` short of the own ship;
 - **overtaking** (rule 13): the track ahead of it for ``ahead`` metres: the own ship keeps
   clear on either side until past and clear ahead;
 - **overtaken** (rules 13, 17(a)(ii)): its track ahead, but for a strip across it at the own
@@ -41,16 +41,16 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   landscape's way leads sideways out of its path, not on along its track towards it, nor
   across it, nor away along it (backing away along the track of a vessel that comes is no
   way out of its way). Where no neighbour climbs, the planner still does not hold but takes
-  the open cell where holding is safe
+  an open neighbour, one where holding is safe first
   (:meth:`~autovoyage.planning.binn.LocalPlanner.decide`).
 - **where to stop** (rule 8, a speed change): the voyage's ``safe_wait`` asks
   :func:`in_the_way` with a reach of at least ``HOLD_SWEEPS`` sweeps of the own run (a
   hold lasts until the way opens), vessels
   coming up from astern counted, when and as the own ship would lie there (the heading of
   the way there: after a side step it lies across its leg); the planner takes no step from
-  where stopping is safe to where it is not. The reach of the lane's test too is at least
-  the own ship's run in its sweeps: an own ship stuck where a slow vessel comes is run down
-  too.
+  where stopping is safe to where it is not, and where stopping is not safe it makes for
+  the nearest open cell where it is before it holds. A vessel that does not move threatens
+  nobody (its footprint and hull zone are obstacles all the same).
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
@@ -237,8 +237,7 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     inner = area.buffer(-passage) if area is not None else None
     lanes = []  # each vessel's escape lane, None where the own ship is not in its way
     for enc, other in zip(encounters, others, strict=True):
-        e_along, e_across = own_extent(enc.course)
-        width = other.size[1] / 2 + e_across + ds + m
+        e_along, width = _reach_across(other, enc.course, settings)
         lanes.append(None if enc.situation == "overtaken" or not settings.enabled else
                      _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
                                   width=width, e_along=e_along))  # fmt: skip
@@ -247,10 +246,10 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     danger = any(lane is not None for lane in lanes)
     for enc, other, lane in zip(encounters, others, lanes, strict=True):
         out: list[Polygon] = []  # this vessel's zones
-        half_l, half_b = other.size[0] / 2, other.size[1] / 2
+        half_l = other.size[0] / 2
         e_along, e_across = own_extent(enc.course)
+        _, width = _reach_across(other, enc.course, settings)
         back = -half_l - e_along - ds - m
-        width = half_b + e_across + ds + m
         out.append(other.footprint())  # the thesis' inflated footprint
         if settings.enabled:
             # only the hull zones, less the lane, while in danger
@@ -272,15 +271,17 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
 def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
                own_position: FloatArray, settings: ColregSettings, *, sweep: float,
                gap: float, overtaken: bool = False, heading: float | None = None,
-               sweeps: float = LANE_SWEEPS) -> bool:  # fmt: skip
+               sweeps: float | None = None) -> bool:  # fmt: skip
     """Return whether an own ship holding here would be run down: holding is no safe action.
 
-    True when some vessel (other than one overtaking the own ship, which the own ship
-    answers by stepping aside anyway) would bring its outline within the safety distance of
-    an own ship that stays where it is within ``LANE_SWEEPS sweep`` seconds: the case in
-    which :func:`encounter_zones` cuts the escape lane. A voyage should then take the best
-    climbing neighbour instead of holding
+    By default (the escape lane's test, the case in which :func:`encounter_zones` cuts the
+    lane): True when some moving vessel other than one overtaking the own ship (which the
+    own ship answers by stepping aside anyway) would bring its outline within the safety
+    distance of an own ship that stays where it is within ``LANE_SWEEPS sweep`` seconds. A
+    voyage should then take the best climbing neighbour instead of holding
     (:meth:`~autovoyage.planning.binn.LocalPlanner.set_moving_obstacles` ``hold=False``).
+    With ``overtaken``, ``heading`` and ``sweeps`` it answers where the own ship may stop
+    at all (a voyage's ``safe_wait``).
 
     Parameters
     ----------
@@ -295,18 +296,17 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
     sweep, gap : float
         As for :func:`encounter_zones` [s], [m].
     overtaken : bool, optional
-        Count a vessel that overtakes the own ship as well: whether holding at
-        ``own_position`` is safe at all (one coming up from astern runs down an own ship
-        that holds in its way as surely; where to hold, ``safe_wait``).
+        Count a vessel that overtakes the own ship as well (one coming up from astern runs
+        down an own ship that holds in its way as surely).
     heading : float, optional
         Own heading at ``own_position`` [rad], which sets how far the own hull reaches
         across a vessel's track (after a side step the own ship lies across its leg);
         default: the one each encounter was assessed at.
     sweeps : float, optional
-        The reach ahead of a vessel is its run in :data:`LANE_SWEEPS` sweeps but at least
-        the own ship's run in ``sweeps`` sweeps: :data:`LANE_SWEEPS` (the escape lane's),
-        or more for whether to stop there at all (:data:`HOLD_SWEEPS`: a hold lasts until
-        the way opens, and a slow vessel comes as surely).
+        Reach ahead of a vessel at least the own ship's run in this many sweeps
+        (:data:`HOLD_SWEEPS` for where to stop: a hold lasts until the way opens, and a
+        slow vessel comes as surely, only later); default: the vessel's run in
+        :data:`LANE_SWEEPS` sweeps only.
 
     Returns
     -------
@@ -328,42 +328,57 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
         if enc.situation == "overtaken" and not overtaken:
             continue
         course = enc.course if heading is None else other.heading - heading
-        e_along, e_across = own_extent(course)
-        width = other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
+        e_along, width = _reach_across(other, course, settings)
         if _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
                         width=width, e_along=e_along, sweeps=sweeps) is not None:  # fmt: skip
             return True
     return False
 
 
+def _reach_across(other: MovingObstacle, course: float,
+                  settings: ColregSettings) -> tuple[float, float]:  # fmt: skip
+    """``(e_along, width)``: the own reach along its track, and its track zone's half width
+    (its half beam, the own reach across, the safety distance and the margin) [m]."""
+    e_along, e_across = own_extent(course)
+    return e_along, other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
+
+
+def _lane_reach(other: MovingObstacle, sweep: float, gap: float,
+                sweeps: float | None) -> float:  # fmt: skip
+    """How far ahead of it a vessel threatens an own ship that holds [m]: its run in
+    ``LANE_SWEEPS`` sweeps, at least the own run in ``sweeps`` sweeps (``gap`` less 1 m a
+    sweep, a cell and the decision radius) when given."""
+    run = LANE_SWEEPS * other.speed * sweep
+    return run if sweeps is None else max(run, sweeps * (gap - 1.0))
+
+
 def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray,
                  settings: ColregSettings, *, sweep: float, gap: float, width: float,
-                 e_along: float, sweeps: float = LANE_SWEEPS) -> Polygon | None:  # fmt: skip
+                 e_along: float, sweeps: float | None = None) -> Polygon | None:  # fmt: skip
     """The lane out of the way of a vessel that would run down an own ship holding here.
 
     The own cell is never an obstacle neuron, so the own ship can stand inside a zone; when
     it then holds (a speed change) where the other vessel's outline will pass within the
-    safety distance in the next ``LANE_SWEEPS sweep`` seconds, holding is no longer a safe
-    action.
+    safety distance (within its run in ``LANE_SWEEPS`` sweeps, or the reach that
+    ``sweeps`` sets, :func:`in_the_way`), holding is no longer a safe action.
     The lane is a band across the other's track at the own ship (``gap / 2 + 1`` m either
     way along it, never nearer its bow than the hull zone's front), from ``LANE_INNER``
     short of the own ship out to the near side of the track and past every zone of that
-    vessel. It is cut out of this vessel's zones; the vessel's rule zones are left out
-    meanwhile (rules 2(b) and 17(b): the own ship is in its way already) but its track
-    stays closed outside the lane, so the landscape's way leads sideways out of its path,
-    not on along it. The side is the one the own ship is on: the lane never
-    crosses the track ahead of the vessel (an own ship within ``TIE`` of a head-on vessel's
-    track line, on neither side, escapes to starboard, rule 14). None when a stationary own
-    ship is in no such danger.
+    vessel. :func:`encounter_zones` cuts it out of this vessel's zones and leaves out every
+    vessel's rule zones meanwhile (rules 2(b) and 17(b): the own ship is in its way
+    already), but this vessel's track stays closed outside the lane, so the landscape's way
+    leads sideways out of its path, not on along it. The side is the one the own ship is
+    on: the lane never crosses the track ahead of the vessel (an own ship within ``TIE`` of
+    a head-on vessel's track line, on neither side, escapes to starboard, rule 14). None
+    when a stationary own ship is in no such danger (a vessel that does not move threatens
+    nobody).
     """
+    if other.speed <= 1e-9:
+        return None
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2
     ds = settings.safety_distance
-    # the vessel's run in LANE_SWEEPS sweeps, and never less than the own ship's run in
-    # ``sweeps`` (``gap`` less 1 m a sweep: a cell and the decision radius): an own ship
-    # stuck where a slow vessel comes is run down as surely, only later
-    reach = max(LANE_SWEEPS * other.speed * sweep, sweeps * (gap - 1.0))
-    front = half_l + reach + e_along + ds
+    front = half_l + _lane_reach(other, sweep, gap, sweeps) + e_along + ds
     bow = half_l + e_along + ds + settings.margin
     if not (abs(b_own) < width and bow < a_own < front):
         return None
@@ -400,7 +415,7 @@ def _rule_zones(out: list[Polygon], enc: Encounter, other: MovingObstacle,
                              step, near, 0)  # fmt: skip
     elif enc.situation == "head-on":
         _, b_own = _along(other, own_position)
-        cross_from = half_l + other.speed * LANE_SWEEPS * sweep + e_along + ds + m + width
+        cross_from = half_l + _lane_reach(other, sweep, gap, None) + e_along + ds + m + width
         if b_own > width + near and a_own - 1.5 * step > cross_from:
             # the own ship on its starboard side, still far ahead of it: the turn to
             # starboard crosses its track, well ahead of it (from ``cross_from`` on)

@@ -345,15 +345,16 @@ def simulate_voyage(
     sweep = (scn.cell[0] + decision_radius) / scn.speed  # [s]
     gap = scn.cell[0] + decision_radius + 1.0  # [m]
 
-    def mark_moving(step: int, eta_hat: FloatArray, nu_hat: FloatArray,
-                    here: FloatArray) -> None:  # fmt: skip
-        """Mark the vessels and their zones for a decision made from ``here`` (the path's
-        end, where the own ship holds if it waits); the encounters are assessed from the
-        own ship's estimate ``eta_hat``, ``nu_hat`` as it sails now."""
+    def mark_moving(step: int, eta_hat: FloatArray, nu_hat: FloatArray, here: FloatArray,
+                    psi_here: float) -> None:  # fmt: skip
+        """Mark the vessels and their zones for a decision made from ``here`` at the path's
+        heading ``psi_here`` there (the path's end, where the own ship holds if it waits);
+        the encounters are assessed from the own ship's estimate ``eta_hat``, ``nu_hat`` as
+        it sails now."""
         nonlocal memory
         now = positions(step)
         if not now or not scn.colregs.enabled:
-            local.set_moving_obstacles(now, here, eta_hat[2])
+            local.set_moving_obstacles(now, here, psi_here)
             return
         c, s_ = np.cos(eta_hat[2]), np.sin(eta_hat[2])
         v_own = np.array([c * nu_hat[0] - s_ * nu_hat[1], s_ * nu_hat[0] + c * nu_hat[1]])
@@ -370,7 +371,7 @@ def simulate_voyage(
                 events.append((step * dt, "colreg", text))
                 last_state[e.index] = state
         area = union_all(list(local.grid.cell_boxes())).convex_hull
-        zones = encounter_zones(encs, now, here, eta_hat[2], scn.colregs, sweep=sweep,
+        zones = encounter_zones(encs, now, here, psi_here, scn.colregs, sweep=sweep,
                                 gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
         astern = any(e.act and e.situation == "overtaken" for e in encs)
         # holding is no safe action where a vessel that keeps its course would run the own
@@ -384,12 +385,12 @@ def simulate_voyage(
             # meanwhile, and its heading is about that of the way there
             d = np.asarray(point, float) - here
             t_there = float(np.linalg.norm(d)) / scn.speed
-            psi = float(np.arctan2(d[1], d[0])) if t_there > 0 else float(eta_hat[2])
+            psi = float(np.arctan2(d[1], d[0])) if t_there > 0 else psi_here
             then = [o.moved(t_there) for o in now]
             return not in_the_way(encs, then, point, scn.colregs, sweep=sweep, gap=gap,
                                   overtaken=True, heading=psi, sweeps=HOLD_SWEEPS)  # fmt: skip
 
-        local.set_moving_obstacles(now, here, eta_hat[2], zones=zones,
+        local.set_moving_obstacles(now, here, psi_here, zones=zones,
                                    hold=not (astern or in_way), safe_wait=safe_wait)
 
     vessels_move = any(o.speed > 1e-3 for o in others)  # [m/s]: waits for them end
@@ -426,7 +427,7 @@ def simulate_voyage(
                     replan: float | None = float(STATE.get(x_k, "s")) - (len(path.segments) - 1)
                 else:
                     here, psi_here, replan = eta_hat[:2], float(eta_hat[2]), None
-                mark_moving(k, eta_hat, STATE.get(x_k, "nu_hat"), here)
+                mark_moving(k, eta_hat, STATE.get(x_k, "nu_hat"), here, psi_here)
                 try:
                     dec, tier = choose_waypoint(local, path, here, psi_here, static_raw, rules,
                                                 replan_from=replan)  # fmt: skip

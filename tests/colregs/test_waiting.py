@@ -158,7 +158,9 @@ def test_where_holding_is_unsafe_and_only_a_turn_back_is_open_the_own_ship_takes
     """Boxed in by a vessel's zones (ahead, to port, to starboard), in its way: holding
     would let it run the own ship down (``hold=False``), and the only open cells lie astern,
     turns back the ranking leaves out while vessels move. The own ship does not hold but
-    turns back to a cell where holding is safe; allowed to hold, it holds."""
+    turns back to a cell where holding is safe. Allowed to hold (the vessel farther off),
+    it still makes for that cell while there is time; with no cell near where holding is
+    safe, it holds."""
     zones = [box(wall, -30.0, 50.0, 30.0), box(-10.0, -30.0, wall, port),
              box(18.2, stbd, wall, 30.0)]  # fmt: skip
     lp = _planner()
@@ -171,6 +173,9 @@ def test_where_holding_is_unsafe_and_only_a_turn_back_is_open_the_own_ship_takes
     dec = lp.decide(pos, 0.0)
     assert dec.status == "move" and safe(dec.waypoint) and not lp.obstacle[dec.cell]
     lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=safe)
+    dec = lp.decide(pos, 0.0)
+    assert dec.status == "move" and safe(dec.waypoint)
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=lambda p: p[0] < -30)
     assert lp.decide(pos, 0.0).status == "wait"
 
 
@@ -191,3 +196,50 @@ def test_from_where_holding_is_safe_no_step_leads_to_where_it_is_not(y0, line):
     assert dec.status == "wait" or (dec.status == "move" and dec.waypoint[0] < 20 + line)
     lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, safe_wait=lambda p: p[0] > 20 + line)
     assert lp.decide(pos, 0.0).status == "move"
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(22.5, 25.0), st.floats(0.6, 3.4), st.sampled_from([-1.0, 1.0]))
+def test_cut_off_where_holding_is_unsafe_the_own_ship_makes_for_where_it_is_safe(wall, off,
+                                                                                 side):  # fmt: skip
+    """Cut off by a band of zones ahead, standing where a hold would not be safe (a vessel
+    would come within HOLD_SWEEPS): rather than hold there, the own ship moves, cell by
+    cell, to the nearest open cell where holding is safe, and holds there."""
+    band = box(wall, -30.0, wall + 3.0, 30.0)
+    lp = _planner()
+    pos, hdg = np.array([20.0, 0.5]), 0.0
+
+    def safe(p):
+        return side * (p[1] - 0.5) > off  # that far aside, out of its way
+
+    for _ in range(8):
+        lp.set_moving_obstacles(FAR_AWAY, pos, hdg, zones=[band], safe_wait=safe)
+        dec = lp.decide(pos, hdg)
+        if dec.status == "wait":
+            break
+        assert dec.status == "move" and side * (dec.waypoint[1] - pos[1]) > 0  # aside
+        d = dec.waypoint - pos
+        hdg, pos = float(np.arctan2(d[1], d[0])), dec.waypoint
+    else:
+        raise AssertionError("the own ship did not settle")
+    assert safe(pos) and abs(pos[1] - 0.5) <= off + 1.0  # the nearest such cell
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(22.5, 25.0))
+def test_out_of_a_vessel_s_way_a_cell_where_holding_is_safe_comes_first(wall):
+    """The way out of a vessel's way when nothing climbs (``LocalPlanner._escape``): of the
+    open cells beside the own ship, the one where holding is safe is taken, whichever side
+    it is on, so safety and not the activity decides (for one of the two sides the activity
+    alone would have chosen the other)."""
+    lp = _planner()
+    pos = np.array([20.0, 0.5])
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[box(wall, -30.0, 50.0, 30.0)])
+    here = lp.grid.cell_of(pos)
+    for side in (-1.0, 1.0):
+        def safe(p, side=side):
+            return side * (p[1] - 0.5) > 0.5  # only beside, on that side
+        lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[box(wall, -30.0, 50.0, 30.0)],
+                                hold=False, safe_wait=safe)  # fmt: skip
+        cell = lp._escape(here, 0.0, None)
+        assert cell is not None and safe(lp.grid.centre(*cell)) and not lp.obstacle[cell]

@@ -124,24 +124,33 @@ def test_an_own_ship_in_a_vessel_s_way_gets_a_lane_out_to_its_near_side(h, v, s,
         assert not in_the_way(enc, [other], spot, S, sweep=50.0, gap=6.0)
 
 
-@given(st.floats(-np.pi, np.pi), st.floats(0.01, 0.05), st.floats(5.0, 12.0), st.floats(-1.0, 1.0))
-def test_holding_on_a_slow_vessel_s_track_is_unsafe_as_far_as_the_own_ship_runs(h, v, a, b):
-    """A slow vessel coming along its track: holding on that track is unsafe as far ahead of
-    it as the own ship runs in two sweeps (2 x 5 m here), not only as far as the vessel
-    runs (0.5-2.5 m of its own run per sweep): stuck there, the own ship is run down as
-    surely, only later."""
+@given(st.floats(-np.pi, np.pi), st.floats(0.01, 0.05), st.floats(7.5, 12.0), st.floats(-1.0, 1.0))
+def test_stopping_on_a_slow_vessel_s_track_is_unsafe_as_far_as_the_own_ship_runs(h, v, a, b):
+    """A slow vessel coming along its track: where to stop (``sweeps``) looks as far ahead
+    of it as the own ship runs in those sweeps (2 x 5 m here), not only as far as the
+    vessel runs (0.5-2.5 m a sweep): stuck there, the own ship is run down as surely, only
+    later. The escape lane's test (the default) counts the vessel's run; a vessel that does
+    not move is in nobody's way."""
     other = MovingObstacle([0.0, 0.0], h, v)
     f = np.array([np.cos(h), np.sin(h)])
     n = np.array([-f[1], f[0]])
     own = (a + 1.25) * f + b * n  # ``a`` m ahead of its bow, on its track
     psi = h + np.pi  # about head-on to it
-    enc, _ = assess(own, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
-                    EncounterMemory(), S)  # fmt: skip
-    assert in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0)
+
+    def enc_at(p, vessel):
+        return assess(p, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [vessel],
+                      EncounterMemory(), S)[0]  # fmt: skip
+
+    enc = enc_at(own, other)
+    assert in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0, sweeps=2.0)
+    assert not in_the_way(enc, [other], own, S, sweep=50.0, gap=6.0)  # beyond its run
     far = (a + 1.25 + 10.0) * f + b * n  # past the own ship's two sweeps
-    enc, _ = assess(far, psi, 0.1 * np.array([np.cos(psi), np.sin(psi)]), [other],
-                    EncounterMemory(), S)  # fmt: skip
-    assert not in_the_way(enc, [other], far, S, sweep=50.0, gap=6.0)
+    enc = enc_at(far, other)
+    assert not in_the_way(enc, [other], far, S, sweep=50.0, gap=6.0, sweeps=2.0)
+    moored = MovingObstacle([0.0, 0.0], h, 0.0)
+    near = 4.5 * f + b * n  # just off its bow
+    enc = enc_at(near, moored)
+    assert not in_the_way(enc, [moored], near, S, sweep=50.0, gap=6.0, sweeps=HOLD_SWEEPS)
 
 
 @given(st.floats(-0.3, 0.3), st.floats(5.0, 10.0), st.sampled_from([-1.0, 1.0]))

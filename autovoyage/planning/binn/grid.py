@@ -281,6 +281,8 @@ class LocalGrid:
             True where a cell's rectangle intersects a geometry (touching its edge counts,
             with ``min_area`` 0) or overlaps one by more than ``min_area``.
         """
+        if not (isinstance(min_area, int | float) and 0 <= min_area < np.inf):
+            raise InputError(f"`min_area` must be a finite area >= 0 in m^2, got {min_area!r}")
         boxes = self.cell_boxes()
         flat = boxes.ravel()
         tree = shapely.STRtree(flat)

@@ -60,6 +60,7 @@ __all__ = ["MAX_CELLS", "WINDOW", "Decision", "LocalPlanner"]
 
 MAX_CELLS = 1_048_576  # largest network (n_across x window columns), 1024 x 1024 cells
 WINDOW = 256  # columns along the leg in the moving window of a long leg
+LEAVE_MOVES = 4  # how far (in moves) the own ship looks for a cell where holding is safe
 SLIVER = 0.005  # a moving zone closes a cell it overlaps by more than this share of it: a
 # zone's corner grazing a cell's far corner (its safety distance and margin are wider than
 # such a sliver) would otherwise close it and, by the corner rule, the diagonal past it
@@ -321,6 +322,10 @@ class LocalPlanner:
         if zones is not None and (not isinstance(zones, list | tuple) or not all(
                 isinstance(z, shapely.Geometry) for z in zones)):  # fmt: skip
             raise InputError(f"`zones` must be a list of shapely Polygons, got {show(zones)}")
+        bad = [k for k, z in enumerate(zones or []) if not z.is_valid]
+        if bad:
+            raise InputError(f"`zones` [{bad[0]}] is not a valid geometry "
+                             f"({shapely.is_valid_reason(zones[bad[0]])})")  # fmt: skip
         if safe_wait is not None and not callable(safe_wait):
             raise InputError(f"`safe_wait` must be callable or None, got {show(safe_wait)}")
         self._may_hold = bool(hold)
@@ -411,22 +416,22 @@ class LocalPlanner:
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
             # look again at the next decision; first close in on the target where the cells
             # still reachable allow it and holding there is safe.
-            cell = self._approach(here, heading, accept)
+            cell = self._approach(here, heading, accept) or self._leave(position, here,
+                                                                         heading, accept)
             if cell is not None:
                 return Decision("move", self.grid.centre(*cell), cell, steps)
             return Decision("wait", np.asarray(position, float).copy(), here, steps)
         rejected = 0
-        # From where holding is safe, no step to where it is not (a vessel's way within
-        # two sweeps of its bow, colregs.zones.in_the_way): the own ship would stand in its
-        # way once the next cell closes; holding here lets it pass (rule 8: a speed change)
+        # From where holding is safe, no step to where it is not (``safe_wait``: a vessel's
+        # way, colregs.zones.in_the_way): the own ship would stand in its way once the next
+        # cell closes; holding here lets it pass (rule 8: a speed change)
         safe = getattr(self, "_safe_wait", None) if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
             if stay_safe and not safe(waypoint):
-                rejected += 1
-                continue
+                continue  # (not ``accept``'s: ``rejected`` counts the hull's refusals)
             if _accepts(accept, waypoint):
                 if not reached and self.chain > 1 and not self._moving.any():
                     end, cells = self._chain(here, cell)
@@ -435,14 +440,52 @@ class LocalPlanner:
                                         cells)  # fmt: skip
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
-        if self._moving.any() and not getattr(self, "_may_hold", True):
-            cell = self._escape(here, heading, accept)
+        if self._moving.any() and not stay_safe:  # (where holding is safe, it holds)
+            cell = (self._escape(here, heading, accept) if not getattr(self, "_may_hold", True)
+                    else self._leave(position, here, heading, accept))  # fmt: skip
             if cell is not None:
                 return Decision("move", self.grid.centre(*cell), cell, steps, rejected)
         return self._blocked(position, here, steps, rejected)
 
+    def _leave(self, position: FloatArray, here: tuple[int, int], heading: float,
+               accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:
+        """Before holding where it is not safe to (``safe_wait``): the first move towards the
+        nearest open cell where it is, or None (hold here).
+
+        A hold lasts until the way opens; where a vessel would come (``safe_wait`` looks
+        further ahead than the escape lane), the own ship makes for an open cell where
+        holding is safe while there is time, not when the vessel is upon it: the one the
+        fewest moves away (at most :data:`LEAVE_MOVES`; nearer the target among equals),
+        by a first move that ``accept`` passes. None when holding here is safe, or no such
+        cell is near.
+        """
+        safe = getattr(self, "_safe_wait", None)
+        if safe is None or safe(position):
+            return None
+        goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
+        first: dict[tuple[int, int], tuple[int, int]] = {}  # cell -> first move towards it
+        frontier = []
+        for nb in self.net.neighbours(here):
+            if nb != self.target_cell and _accepts(accept, self.grid.centre(*nb)):
+                first[nb] = nb
+                frontier.append(nb)
+        for _ in range(LEAVE_MOVES):
+            spots = [c for c in frontier if safe(self.grid.centre(*c))]
+            if spots:
+                best = min(spots, key=lambda c: float(np.linalg.norm(self.grid.centre(*c) - goal)))
+                return first[best]
+            nxt = []
+            for cell in frontier:
+                for nb in self.net.neighbours(cell):
+                    if nb not in first and nb != here and nb != self.target_cell:
+                        first[nb] = first[cell]
+                        nxt.append(nb)
+            frontier = nxt
+        return None
+
     def _escape(self, here: tuple[int, int], heading: float,
-                accept: Callable[[FloatArray], bool] | None) -> tuple[int, int] | None:
+                accept: Callable[[FloatArray], bool] | None, *,
+                safe_only: bool = False) -> tuple[int, int] | None:  # fmt: skip
         """Where to go when holding here is no safe action and no neighbour climbs, or None.
 
         A vessel would run an own ship that holds here down (``hold=False``,
@@ -451,7 +494,7 @@ class LocalPlanner:
         vessels move). Any open neighbour will do then, turns back included: first those
         where holding is safe (``safe_wait``), then the others; among equals the higher
         activity, then the smaller turn. The first that ``accept`` passes (the path can
-        make it) is taken; None when none.
+        make it) is taken; None when none (``safe_only``: none where holding is safe).
         """
         safe = getattr(self, "_safe_wait", None)
         logx = self.net.z
@@ -464,7 +507,8 @@ class LocalPlanner:
             d = c - c_here
             diff = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - heading))))
             unsafe = safe is not None and not safe(c)
-            options.append((unsafe, -float(logx[i, j]), diff, (i, j)))
+            if not (unsafe and safe_only):
+                options.append((unsafe, -float(logx[i, j]), diff, (i, j)))
         for *_, cell in sorted(options):
             if _accepts(accept, self.grid.centre(*cell)):
                 return cell

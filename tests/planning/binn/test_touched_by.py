@@ -98,3 +98,21 @@ def test_a_moving_zone_closes_a_cell_it_overlaps_not_one_whose_corner_it_grazes(
     overlap = shapely.box(x1 - cover, y0, x1 + 3, y1 + 3)
     lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[overlap])
     assert lp.obstacle[side]
+
+
+def test_an_invalid_zone_or_least_overlap_is_a_clear_error():
+    """A self-intersecting zone handed to the planner, or a least overlap that is no area,
+    is refused with a message that names it, not a GEOS exception from deep inside."""
+    import pytest
+
+    from autovoyage.errors import InputError
+
+    lp = LocalPlanner([0.0, 0.0], [40.0, 0.0], cell=(4.0, 1.0), width=20.0, extension=5.0,
+                      decision_steps=60)  # fmt: skip
+    far = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]
+    bowtie = shapely.Polygon([(10, -2), (14, 2), (14, -2), (10, 2)])
+    with pytest.raises(InputError, match=r"`zones` \[1\] is not a valid geometry"):
+        lp.set_moving_obstacles(far, [0.0, 0.5], 0.0, zones=[shapely.box(20, 1, 22, 3), bowtie])
+    for bad in (-1.0, float("nan"), float("inf"), "0.1"):
+        with pytest.raises(InputError, match="min_area"):
+            _grid().touched_by([shapely.box(0, 0, 1, 1)], min_area=bad)
