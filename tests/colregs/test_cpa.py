@@ -14,7 +14,9 @@ def test_cpa_is_the_least_centre_distance_over_time(x0, y0, u0, v0, x1, y1, u1, 
     t = np.linspace(-2000, 2000, 40001)
     rel = np.array([x1 - x0, y1 - y0])[:, None] + np.array([u1 - u0, v1 - v0])[:, None] * t
     dist = np.linalg.norm(rel, axis=0)
-    assert d_cpa <= dist.min() + 1e-9
+    # a relative speed below 1e-9 m/s counts as none (cpa_tcpa): over the 2000 s sampled
+    # that is at most 2e-6 m of closing it leaves out
+    assert d_cpa <= dist.min() + 1e-9 + 1e-9 * 2000
     if abs(t_cpa) < 1900:  # inside the sampled span: the distance there is the least
         k = np.argmin(np.abs(t - t_cpa))
         assert abs(dist[k] - d_cpa) < 0.05 + 1e-3 * abs(t_cpa) * 0
