@@ -47,14 +47,16 @@ from autovoyage.inputs import real
 from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 
-__all__ = ["HEAD_ON_BEARING", "HEAD_ON_COURSE", "OVERTAKING_SECTOR", "RULES", "Encounter",
-           "EncounterMemory", "ColregSettings", "assess", "classify"]
+__all__ = ["HEAD_ON_BEARING", "HEAD_ON_COURSE", "OVERTAKING_SECTOR", "RULES", "STILL",
+           "Encounter", "EncounterMemory", "ColregSettings", "assess", "classify"]
 
 OVERTAKING_SECTOR = np.deg2rad(112.5)  # [rad] 22.5 deg abaft the beam (rule 13(b))
 HEAD_ON_BEARING = np.deg2rad(22.5)  # [rad] "ahead or nearly ahead" (rule 14(b))
 HEAD_ON_COURSE = np.deg2rad(22.5)  # [rad] "reciprocal or nearly reciprocal" band (rule 14(a))
 DISTANCE_MAX = 1e3  # [m] largest safety distance, risk margin or zone margin (1e300 froze)
 TCPA_MAX = 1e5  # [s] largest TCPA horizon (1e300 overflowed the predicted positions)
+STILL = 1e-3  # [m/s] a vessel this slow does not move: an obstacle, never an encounter (its
+# heading says nothing of where it goes, and zones along it would never clear)
 
 #: situation -> (the rules that govern it, the own ship's role)
 RULES = {
@@ -267,7 +269,9 @@ def assess(own_position: FloatArray, own_heading: float, own_velocity: FloatArra
         d_out, _ = outline_cpa(p_o, own_heading, v_o, other.position, other.heading,
                                other.velocity, other.size, horizon=settings.tcpa_horizon)  # fmt: skip
         closing = t_cpa > 0
-        danger = d_out < settings.safety_distance + settings.risk_margin
+        # a vessel that does not move is an obstacle, no encounter: no rule governs it
+        danger = (other.speed > STILL
+                  and d_out < settings.safety_distance + settings.risk_margin)
         if i in latched and not closing and d_out >= settings.safety_distance:
             del latched[i]  # passed and clear: the encounter is over
         now_is = classify(bearing, course, aspect, closing)

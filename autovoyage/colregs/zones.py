@@ -53,7 +53,8 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
   nobody (its footprint and hull zone are obstacles all the same).
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
-speed (rule 17(a)(i)). A track zone that has the own ship inside leaves it a way out: a strip
+speed (rule 17(a)(i)). A vessel slower than ``STILL`` does not move: it is an obstacle (its
+footprint and hull zone), no encounter, and in nobody's way. A track zone that has the own ship inside leaves it a way out: a strip
 across the track at the own ship (``gap`` towards the other vessel, ``gap / 2`` beyond),
 open only towards the side it may
 leave by (to starboard in a head-on, else the nearer side); otherwise every neighbour cell
@@ -68,7 +69,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from autovoyage.colregs.situation import ColregSettings, Encounter
+from autovoyage.colregs.situation import STILL, ColregSettings, Encounter
 from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 from autovoyage.vessel import CSADParameters
@@ -252,8 +253,10 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
         back = -half_l - e_along - ds - m
         out.append(other.footprint())  # the thesis' inflated footprint
         if settings.enabled:
-            # only the hull zones, less the lane, while in danger
-            _rule_zones(out, replace(enc, act=False) if danger else enc, other,
+            # only the hull zones, less the lane, while in danger; a vessel that does not
+            # move is an obstacle, its hull zone only
+            _rule_zones(out, replace(enc, act=False) if danger or other.speed <= STILL
+                        else enc, other,
                         own_position, own_heading, settings, sweep=sweep, gap=gap,
                         inner=inner, back=back, width=width, e_along=e_along,
                         e_across=e_across)  # fmt: skip
@@ -373,7 +376,7 @@ def _escape_lane(enc: Encounter, other: MovingObstacle, own_position: FloatArray
     when a stationary own ship is in no such danger (a vessel that does not move threatens
     nobody).
     """
-    if other.speed <= 1e-9:
+    if other.speed <= STILL:
         return None
     a_own, b_own = _along(other, own_position)
     half_l = other.size[0] / 2

@@ -100,3 +100,20 @@ def test_off_sweep_encounter_keeps_the_safety_distance_and_the_rules_side(kind, 
     assert v.side_ok is not False, (v.situation, v.side)  # (overtaking: either side)
     if kind == "head-on-port-bow":
         assert v.situation == "head-on" and v.side.startswith("port")
+
+
+def test_a_moored_vessel_near_the_track_is_passed_clear(reference):
+    """A vessel with speed 0 beside or on the own track, at a seeded random place and
+    heading: the own ship goes round it, the safety distance kept, and arrives (before, a
+    moored vessel's COLREG zones along its heading could hold the own ship at the start for
+    good)."""
+    from autovoyage.sim.scenario import MovingObstacleSpec as Spec
+
+    rng = np.random.default_rng(31)
+    spec = Spec(start=(rng.uniform(5.0, 30.0), rng.uniform(-2.0, 2.0)),
+                heading=rng.uniform(-np.pi, np.pi), speed=0.0)  # fmt: skip
+    case = EncounterCase("moored", "sweep", (spec,), 0.0, 0.0, 0.0)
+    o = _run(case, reference)
+    assert o.reached, o.reason
+    assert o.vessels[0].situation == "no risk"
+    assert o.vessels[0].min_distance >= SAFETY

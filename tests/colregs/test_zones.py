@@ -202,3 +202,22 @@ def test_in_one_vessel_s_way_no_other_vessel_s_rule_zones_wall_off_the_way_out()
         crossing_ahead = shapely.Point(20.0, -6.0)  # its track, well past its hull zone
         assert z.contains(crossing_ahead) != danger
         assert z.contains(shapely.Point(crosser.position))  # its hull, always
+
+
+@given(st.floats(8.0, 30.0), st.floats(-3.0, 3.0), st.floats(-np.pi, np.pi))
+def test_a_vessel_that_does_not_move_is_an_obstacle_not_an_encounter(x, y, h):
+    """A moored vessel (speed below STILL): never a risk, no rule zones along a heading that
+    says nothing of where it goes (they would never clear), only its footprint and hull
+    zone; and it is in nobody's way."""
+    moored = MovingObstacle([x, y], h, 0.0)
+    enc, mem = assess([0, 0], 0.0, [0.1, 0.0], [moored], EncounterMemory(), S)
+    assert not enc[0].risk and not mem.latched
+    zones = encounter_zones(enc, [moored], [0, 0], 0.0, S, sweep=50.0, gap=6.0)
+    z = shapely.union_all(zones)
+    assert z.contains(shapely.Point(x, y))
+    f = np.array([np.cos(h), np.sin(h)])
+    assert not z.contains(shapely.Point(*(np.array([x, y]) + 12.0 * f)))  # no track zone
+    at_bow = np.array([x, y]) + 4.0 * f
+    enc, _ = assess(at_bow, h + np.pi, [0.0, 0.0], [moored], EncounterMemory(), S)
+    assert not in_the_way(enc, [moored], at_bow, S, sweep=50.0, gap=6.0, overtaken=True,
+                          sweeps=HOLD_SWEEPS)  # fmt: skip
