@@ -117,19 +117,23 @@ def test_a_voyage_of_no_steps_has_null_figures_not_zeros():
 
 def test_waiting_for_a_slow_crosser_is_not_a_stall_but_a_vessel_at_rest_is():
     # a long, slow vessel crossing the own track ahead: the own ship holds for longer than
-    # the stall time, then goes on (the wait is not counted); at rest, it never clears
-    def crosser(speed):
+    # the stall time, then goes on (the wait is not counted); at rest across the whole
+    # local area, it never clears (at rest it is an obstacle, no encounter: one that leaves
+    # a way round is passed, one that closes the area is a stall)
+    def crosser(speed, start=(20.0, 12.0), length=20.0):
         return _scenario(voyage={"goal": [40.0, 0.0]}, planner={"cell": [4.0, 1.0],
                          "local_area": [20.0, 4.0]},
-                         moving_obstacles=[{"start": [20.0, 12.0], "heading": -np.pi / 2,
-                                            "speed": speed, "size": [20.0, 1.0]}],
+                         moving_obstacles=[{"start": list(start), "heading": -np.pi / 2,
+                                            "speed": speed, "size": [length, 1.0]}],
                          simulation={"duration": 4000.0, "stall_time": 150.0})  # fmt: skip
 
     moving = simulate_voyage(crosser(0.015))
     assert moving.reached, moving.reason
     waits = [t for t, kind, _ in moving.events if kind == "wait"]
     assert waits and max(waits) - min(waits) > 150.0  # it did wait longer than stall_time
-    at_rest = simulate_voyage(crosser(0.0))
+    passed = simulate_voyage(crosser(0.0))  # at rest, 2 m clear of the own track
+    assert passed.reached, passed.reason
+    at_rest = simulate_voyage(crosser(0.0, start=(20.0, 0.0), length=30.0))
     assert not at_rest.reached and at_rest.reason.startswith("no progress for 150 s")
 
 
