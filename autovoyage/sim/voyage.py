@@ -20,6 +20,7 @@ from shapely.geometry import Polygon
 
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.colregs import EncounterMemory, assess, encounter_zones
+from autovoyage.colregs.situation import STILL
 from autovoyage.colregs.zones import HOLD_SWEEPS, in_the_way
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
@@ -393,7 +394,7 @@ def simulate_voyage(
         local.set_moving_obstacles(now, here, psi_here, zones=zones,
                                    hold=not (astern or in_way), safe_wait=safe_wait)
 
-    vessels_move = any(o.speed > 1e-3 for o in others)  # [m/s]: waits for them end
+    vessels_move = any(o.speed > STILL for o in others)  # waits for them end
 
     def to_go(eta: FloatArray) -> float:
         """Distance still to go along the route from ``eta`` [m] (the stall guard's)."""

@@ -181,6 +181,8 @@ class LocalPlanner:
             )
         self._static = self._rasterize()
         self._moving = np.zeros(self.grid.shape, dtype=bool)
+        self._may_hold = True  # set_moving_obstacles' hold and safe_wait
+        self._safe_wait: Callable[[FloatArray], bool] | None = None
         self.target_cell = self._target()
         self._update_inputs()
         self._prime(progress)
@@ -410,7 +412,7 @@ class LocalPlanner:
             return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
-        if self._moving.any() and getattr(self, "_may_hold", True) and not self._connected(here):
+        if self._moving.any() and self._may_hold and not self._connected(here):
             # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
             # activity around it is only the decaying remainder of an older landscape, and
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
@@ -425,7 +427,7 @@ class LocalPlanner:
         # From where holding is safe, no step to where it is not (``safe_wait``: a vessel's
         # way, colregs.zones.in_the_way): the own ship would stand in its way once the next
         # cell closes; holding here lets it pass (rule 8: a speed change)
-        safe = getattr(self, "_safe_wait", None) if self._moving.any() else None
+        safe = self._safe_wait if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
@@ -441,7 +443,7 @@ class LocalPlanner:
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
         if self._moving.any() and not stay_safe:  # (where holding is safe, it holds)
-            cell = (self._escape(here, heading, accept) if not getattr(self, "_may_hold", True)
+            cell = (self._escape(here, heading, accept) if not self._may_hold
                     else self._leave(position, here, heading, accept))  # fmt: skip
             if cell is not None:
                 return Decision("move", self.grid.centre(*cell), cell, steps, rejected)
@@ -459,7 +461,7 @@ class LocalPlanner:
         by a first move that ``accept`` passes. None when holding here is safe, or no such
         cell is near.
         """
-        safe = getattr(self, "_safe_wait", None)
+        safe = self._safe_wait
         if safe is None or safe(position):
             return None
         goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
@@ -496,7 +498,7 @@ class LocalPlanner:
         activity, then the smaller turn. The first that ``accept`` passes (the path can
         make it) is taken; None when none (``safe_only``: none where holding is safe).
         """
-        safe = getattr(self, "_safe_wait", None)
+        safe = self._safe_wait
         logx = self.net.z
         c_here = self.grid.centre(*here)
         options = []
@@ -544,7 +546,7 @@ class LocalPlanner:
         reversal (above 135 degrees from ``heading``), that ``safe_wait`` and ``accept``
         pass. None when ``here`` is that cell already, or no such move exists.
         """
-        safe = getattr(self, "_safe_wait", None)
+        safe = self._safe_wait
         if safe is None:
             return None
         goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
@@ -595,7 +597,7 @@ class LocalPlanner:
         nearer p_k+1 than ``here``, that ``safe_wait`` and ``accept`` pass; the nearest to
         p_k+1 wins, the smaller turn among equals.
         """
-        safe = getattr(self, "_safe_wait", None)
+        safe = self._safe_wait
         if safe is None:
             return None
         goal = self.grid.p_next if self._target_is_goal else self.grid.centre(*self.target_cell)
