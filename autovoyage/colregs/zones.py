@@ -54,11 +54,11 @@ starboard), grown by the safety distance, the own hull's extent towards it and a
 
 Before the stand-on vessel must act, only the hull zone is drawn, so it keeps its course and
 speed (rule 17(a)(i)). A vessel slower than ``STILL`` does not move: it is an obstacle (its
-footprint and hull zone), no encounter, and in nobody's way. A track zone that has the own ship inside leaves it a way out: a strip
-across the track at the own ship (``gap`` towards the other vessel, ``gap / 2`` beyond),
-open only towards the side it may
-leave by (to starboard in a head-on, else the nearer side); otherwise every neighbour cell
-would be closed and the own ship would hold where the other vessel is going.
+footprint and hull zone), no encounter, and in nobody's way. A track zone that has the own
+ship inside leaves it a way out: a strip across the track at the own ship (``gap`` towards
+the other vessel, ``gap / 2`` beyond), open only towards the side it may leave by (to
+starboard in a head-on, else the nearer side); otherwise every neighbour cell would be
+closed and the own ship would hold where the other vessel is going.
 """
 
 from __future__ import annotations
@@ -236,20 +236,21 @@ def encounter_zones(encounters: list[Encounter], others: list[MovingObstacle],
     result: list[Polygon] = []
     ds, m = settings.safety_distance, settings.margin
     inner = area.buffer(-passage) if area is not None else None
+    reach = [own_extent(enc.course) for enc in encounters]  # (e_along, e_across) each
     lanes = []  # each vessel's escape lane, None where the own ship is not in its way
-    for enc, other in zip(encounters, others, strict=True):
-        e_along, width = _reach_across(other, enc.course, settings)
+    for enc, other, (e_along, e_across) in zip(encounters, others, reach, strict=True):
         lanes.append(None if enc.situation == "overtaken" or not settings.enabled else
                      _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
-                                  width=width, e_along=e_along))  # fmt: skip
+                                  width=_track_width(other, e_across, settings),
+                                  e_along=e_along))  # fmt: skip
     # in some vessel's way already (rules 2(b), 17(b)): the danger overrides the rules, so
     # no vessel's rule zones wall off the way out; the hull zones stay
     danger = any(lane is not None for lane in lanes)
-    for enc, other, lane in zip(encounters, others, lanes, strict=True):
+    for enc, other, lane, (e_along, e_across) in zip(encounters, others, lanes, reach,
+                                                     strict=True):  # fmt: skip
         out: list[Polygon] = []  # this vessel's zones
         half_l = other.size[0] / 2
-        e_along, e_across = own_extent(enc.course)
-        _, width = _reach_across(other, enc.course, settings)
+        width = _track_width(other, e_across, settings)
         back = -half_l - e_along - ds - m
         out.append(other.footprint())  # the thesis' inflated footprint
         if settings.enabled:
@@ -330,20 +331,19 @@ def in_the_way(encounters: list[Encounter], others: list[MovingObstacle],
     for enc, other in zip(encounters, others, strict=True):
         if enc.situation == "overtaken" and not overtaken:
             continue
-        course = enc.course if heading is None else other.heading - heading
-        e_along, width = _reach_across(other, course, settings)
+        e_along, e_across = own_extent(enc.course if heading is None
+                                       else other.heading - heading)  # fmt: skip
         if _escape_lane(enc, other, own_position, settings, sweep=sweep, gap=gap,
-                        width=width, e_along=e_along, sweeps=sweeps) is not None:  # fmt: skip
+                        width=_track_width(other, e_across, settings), e_along=e_along,
+                        sweeps=sweeps) is not None:  # fmt: skip
             return True
     return False
 
 
-def _reach_across(other: MovingObstacle, course: float,
-                  settings: ColregSettings) -> tuple[float, float]:  # fmt: skip
-    """``(e_along, width)``: the own reach along its track, and its track zone's half width
-    (its half beam, the own reach across, the safety distance and the margin) [m]."""
-    e_along, e_across = own_extent(course)
-    return e_along, other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
+def _track_width(other: MovingObstacle, e_across: float, settings: ColregSettings) -> float:
+    """Half width of a vessel's track zone [m]: its half beam, the own reach across it
+    (:func:`own_extent`), the safety distance and the margin."""
+    return other.size[1] / 2 + e_across + settings.safety_distance + settings.margin
 
 
 def _lane_reach(other: MovingObstacle, sweep: float, gap: float,
@@ -407,7 +407,7 @@ def _rule_zones(out: list[Polygon], enc: Encounter, other: MovingObstacle,
     out.append(_box(other, back, half_l + reach + e_along + ds + m, width, width))
     if not enc.act:
         return
-    a_own, _ = _along(other, own_position)
+    a_own, b_own = _along(other, own_position)
     front = half_l + reach
     back_long = back if inner is None else _entry(other, inner, back)
     step, near = gap / 2, 0.5 + e_across
@@ -417,7 +417,6 @@ def _rule_zones(out: list[Polygon], enc: Encounter, other: MovingObstacle,
             out += _corridor(other, back_long, max(a_x + FAR, front), width, own_position,
                              step, near, 0)  # fmt: skip
     elif enc.situation == "head-on":
-        _, b_own = _along(other, own_position)
         cross_from = half_l + _lane_reach(other, sweep, gap, None) + e_along + ds + m + width
         if b_own > width + near and a_own - 1.5 * step > cross_from:
             # the own ship on its starboard side, still far ahead of it: the turn to
