@@ -47,14 +47,16 @@ from autovoyage.inputs import real
 from autovoyage.planning.binn.obstacles import MovingObstacle
 from autovoyage.types import FloatArray
 
-__all__ = ["HEAD_ON_BEARING", "HEAD_ON_COURSE", "OVERTAKING_SECTOR", "RULES", "STILL",
-           "Encounter", "EncounterMemory", "ColregSettings", "assess", "classify"]
+__all__ = ["HEAD_ON_BEARING", "HEAD_ON_COURSE", "OVERTAKING_SECTOR", "OVERTAKING_COURSE", "RULES",
+           "STILL", "Encounter", "EncounterMemory", "ColregSettings", "assess", "classify"]
 
 OVERTAKING_SECTOR = np.deg2rad(112.5)  # [rad] 22.5 deg abaft the beam (rule 13(b))
 HEAD_ON_BEARING = np.deg2rad(22.5)  # [rad] "ahead or nearly ahead" (rule 14(b))
 HEAD_ON_COURSE = np.deg2rad(22.5)  # [rad] "reciprocal or nearly reciprocal" band (rule 14(a))
 DISTANCE_MAX = 1e3  # [m] largest safety distance, risk margin or zone margin (1e300 froze)
 TCPA_MAX = 1e5  # [s] largest TCPA horizon (1e300 overflowed the predicted positions)
+OVERTAKING_COURSE = np.deg2rad(45.0)  # [rad] a vessel overtaken on about the own course (one
+# further off crosses the own leg, and holding back lets it clear the way: Encounter.needs_turn)
 STILL = 1e-3  # [m/s] a vessel this slow does not move: an obstacle, never an encounter (its
 # heading says nothing of where it goes, and zones along it would never clear)
 
@@ -164,6 +166,20 @@ class Encounter:
     def role(self) -> str:
         """``"give-way"`` or ``"stand-on"``."""
         return RULES[self.situation][1]
+
+    @property
+    def needs_turn(self) -> bool:
+        """Whether the own ship, acting, must alter course: holding back answers nothing.
+
+        Head-on (rule 14(a): each alters course to starboard), and overtaking a vessel on
+        about the own course (rule 13, within :data:`OVERTAKING_COURSE`: holding back behind
+        it never brings the own ship past). A speed change can answer any other encounter
+        (rule 8(e)): a crossing vessel, or one overtaken across the own leg, clears the way.
+        """
+        if not self.act:
+            return False
+        return self.situation == "head-on" or (self.situation == "overtaking"
+                                               and abs(_wrap(self.course)) < OVERTAKING_COURSE)
 
 
 @dataclass(frozen=True)

@@ -343,6 +343,7 @@ def simulate_voyage(
     # COLREGs (autovoyage.colregs): each decision assesses every vessel from CPA and TCPA and
     # marks the zones that keep the rules; the hull zones sweep the time one decision commits
     memory, assessed, last_state = EncounterMemory(), [], {}
+    held_from: float | None = None  # when the present hold began [s]; None while sailing
     sweep = (scn.cell[0] + decision_radius) / scn.speed  # [s]
     gap = scn.cell[0] + decision_radius + 1.0  # [m]
 
@@ -391,8 +392,17 @@ def simulate_voyage(
             return not in_the_way(encs, then, point, scn.colregs, sweep=sweep, gap=gap,
                                   overtaken=True, heading=psi, sweeps=HOLD_SWEEPS)  # fmt: skip
 
-        local.set_moving_obstacles(now, here, psi_here, zones=zones,
-                                   hold=not (astern or in_way), safe_wait=safe_wait)
+        # from where holding is safe, a hold (rule 8(e)) instead of a side step, unless a
+        # rule asks for a turn, or the way has not opened in HOLD_SWEEPS sweeps (a moored
+        # vessel ahead: waiting opens nothing)
+        held = 0.0 if held_from is None else step * dt - held_from
+        aside = any(e.needs_turn for e in encs) or held >= HOLD_SWEEPS * sweep
+        moored = [(e, o) for e, o in zip(encs, now, strict=True) if o.speed <= STILL]
+        still = encounter_zones([e for e, _ in moored], [o for _, o in moored], here, psi_here,
+                                scn.colregs, sweep=sweep, gap=gap) if moored else None  # fmt: skip
+        local.set_moving_obstacles(now, here, psi_here, zones=zones, still=still,
+                                   hold=not (astern or in_way), step_aside=aside,
+                                   safe_wait=safe_wait)  # fmt: skip
 
     vessels_move = any(o.speed > STILL for o in others)  # waits for them end
 
@@ -438,6 +448,10 @@ def simulate_voyage(
                 except NoPathError as exc:
                     reason = f"cannot proceed: {exc}"
                     break
+                if dec.status != "wait":
+                    held_from = None
+                elif held_from is None:
+                    held_from = k * dt
                 if record_landscapes:
                     landscapes.append(landscape_record(local, k * dt))
                 if dec.status == "wait" and not path.segments:

@@ -181,7 +181,9 @@ class LocalPlanner:
             )
         self._static = self._rasterize()
         self._moving = np.zeros(self.grid.shape, dtype=bool)
-        self._may_hold = True  # set_moving_obstacles' hold and safe_wait
+        self._may_hold = True  # set_moving_obstacles' hold, step_aside and safe_wait
+        self._step_aside = True
+        self._still = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that do not move
         self._safe_wait: Callable[[FloatArray], bool] | None = None
         self.target_cell = self._target()
         self._update_inputs()
@@ -232,6 +234,7 @@ class LocalPlanner:
             # so a fresh network is primed on the new window.
             self._static = self._rasterize()
             self._moving = np.zeros(self.grid.shape, dtype=bool)
+            self._still = np.zeros(self.grid.shape, dtype=bool)
             self.target_cell = self._target()
             self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, self.net.params,
                                        backend=self.net.backend)  # fmt: skip
@@ -239,9 +242,8 @@ class LocalPlanner:
             self._prime()
             return
         self._static = self._rasterize()
-        moving = np.zeros(self.grid.shape, dtype=bool)
-        moving[:, :-columns] = self._moving[:, columns:]
-        self._moving = moving
+        self._moving = _shifted(self._moving, columns)  # the marks move with the window
+        self._still = _shifted(self._still, columns)
         self.target_cell = self._target()
         target = np.zeros(self.grid.shape, dtype=bool)
         target[self.target_cell] = True
@@ -284,8 +286,8 @@ class LocalPlanner:
 
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float, *,
-        zones: list | None = None, hold: bool = True,
-        safe_wait: Callable[[FloatArray], bool] | None = None,
+        zones: list | None = None, still: list | None = None, hold: bool = True,
+        step_aside: bool = True, safe_wait: Callable[[FloatArray], bool] | None = None,
     ) -> None:  # fmt: skip
         """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
 
@@ -301,12 +303,22 @@ class LocalPlanner:
             The obstacle zones to mark instead of the footprints and
             :func:`~autovoyage.planning.binn.obstacles.colreg_zones` (the rule-keeping zones
             of :func:`autovoyage.colregs.encounter_zones`) [m, NED].
+        still : list of shapely Polygons, optional
+            Those of ``zones`` that belong to vessels that do not move (moored): waiting does
+            not open their cells (``step_aside``).
         hold : bool, optional
             Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
             target; False while a vessel closes from astern or would run down an own ship
             that holds here (:func:`autovoyage.colregs.zones.in_the_way`), so the best
             climbing neighbour is taken even then, and where none climbs, the open
             neighbour where holding is safe (:meth:`decide`).
+        step_aside : bool, optional
+            Whether :meth:`decide` may step straight across the leg (to a neighbour in the
+            same column, no nearer the target) from where holding is safe. False: it holds
+            instead, unless static obstacles or ``still`` zones close the column ahead
+            (waiting opens nothing there). The path's heading follows its tangent, so a side step turns the own
+            ship 90 degrees and back and costs it far longer than a passing vessel takes to
+            clear the cells ahead (a speed change, COLREG rule 8(e)).
         safe_wait : callable, optional
             ``safe_wait(point) -> bool``: whether the own ship may hold at ``point`` (a cell
             centre [m, NED]) without a vessel that keeps its course coming within the safety
@@ -328,9 +340,13 @@ class LocalPlanner:
         if bad:
             raise InputError(f"`zones` [{bad[0]}] is not a valid geometry "
                              f"({shapely.is_valid_reason(zones[bad[0]])})")  # fmt: skip
+        if still is not None and (not isinstance(still, list | tuple) or not all(
+                isinstance(z, shapely.Geometry) and z.is_valid for z in still)):  # fmt: skip
+            raise InputError(f"`still` must be a list of valid shapely Polygons, got {show(still)}")
         if safe_wait is not None and not callable(safe_wait):
             raise InputError(f"`safe_wait` must be callable or None, got {show(safe_wait)}")
         self._may_hold = bool(hold)
+        self._step_aside = bool(step_aside)
         self._safe_wait = safe_wait
         shapes = list(zones) if zones is not None else []
         for other in others if zones is None else []:
@@ -345,6 +361,9 @@ class LocalPlanner:
         if own is not None:
             self._moving[own] = False  # the own ship's cell is never its own obstacle
         self._moving[self.target_cell] = False
+        self._still = (self.grid.touched_by(list(still), min_area=SLIVER * self.grid.cell[0]
+                                            * self.grid.cell[1])
+                       if still else np.zeros(self.grid.shape, dtype=bool))  # fmt: skip
         self._update_inputs()
 
     # -- decisions -----------------------------------------------------------------------
@@ -361,7 +380,7 @@ class LocalPlanner:
 
         With vessels about (:meth:`set_moving_obstacles`): from where holding is safe
         (``safe_wait``), no candidate where it is not is taken (the own ship holds instead
-        of stepping into a vessel's way); where holding is no safe action (``hold=False``)
+        of stepping into a vessel's way), nor a side step unless ``step_aside``; where holding is no safe action (``hold=False``)
         and no candidate is taken, the open neighbours are tried in turn, turns back
         included, those where holding is safe first (:meth:`_escape`); only then it holds.
 
@@ -429,11 +448,14 @@ class LocalPlanner:
         # cell closes; holding here lets it pass (rule 8: a speed change)
         safe = self._safe_wait if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
+        aside = self._step_aside or not self._may_hold or self._ahead_closed(here)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
             if stay_safe and not safe(waypoint):
                 continue  # (not ``accept``'s: ``rejected`` counts the hull's refusals)
+            if stay_safe and not aside and cell[1] == here[1]:
+                continue  # a side step: holding lets the vessel clear the way ahead instead
             if _accepts(accept, waypoint):
                 if not reached and self.chain > 1 and not self._moving.any():
                     end, cells = self._chain(here, cell)
@@ -621,6 +643,17 @@ class LocalPlanner:
                 return cell
         return None
 
+    def _ahead_closed(self, here: tuple[int, int]) -> bool:
+        """Whether what waiting does not open (static obstacles, ``still`` zones) closes the
+        column ahead of ``here`` (its three neighbours towards the target), or the target
+        lies in the own column."""
+        j_t = self.target_cell[1]
+        if j_t == here[1]:
+            return True
+        j = here[1] + (1 if j_t > here[1] else -1)
+        rows = slice(max(here[0] - 1, 0), min(here[0] + 2, self.grid.shape[0]))
+        return bool(np.all(self._static[rows, j] | self._still[rows, j]))
+
     def _connected(self, here: tuple[int, int]) -> bool:
         """Whether free cells (8-connected) join ``here`` to the target neuron."""
         from scipy import ndimage  # here: rarely needed, and 0.1 s to import
@@ -740,6 +773,13 @@ class LocalPlanner:
                 raise NoPathError(f"the BINN path revisits cell {cell}: no progress")
             visited.add(cell)
         raise NoPathError(f"no arrival after {max_waypoints} waypoints")
+
+
+def _shifted(marks: np.ndarray, columns: int) -> np.ndarray:
+    """``marks`` of a window moved ``columns`` on along the leg (new columns unmarked)."""
+    out = np.zeros_like(marks)
+    out[:, :-columns] = marks[:, columns:]
+    return out
 
 
 def ndimage_label(free: np.ndarray) -> tuple[np.ndarray, int]:
