@@ -60,13 +60,18 @@ def test_where_holding_is_safe_a_vessel_s_zone_ahead_is_waited_for_not_stepped_r
 @given(cells)
 def test_where_waiting_opens_nothing_the_own_ship_steps_aside(ij):
     """The column ahead closed by a static obstacle, or by the zone of a vessel that does not
-    move (``still``): no hold would open it, so the side step is taken though ``step_aside``
-    is False; a moving zone elsewhere keeps the vessel rules in play."""
+    move (``still``), whole or but for a cell the corner rule bars: no hold would open it, so
+    the side step is taken though ``step_aside`` is False; a moving zone elsewhere keeps the
+    vessel rules in play."""
     pos = np.array([4.0 * ij[0], ij[1] + 0.5])
     wall = _wall_ahead(*pos)
+    # two of the three cells ahead: the third is open, but the corner rule bars the
+    # diagonal into it, and waiting opens nothing either
+    part = box(wall.bounds[0], pos[1] - 0.4, wall.bounds[2], pos[1] + 1.4)
     elsewhere = box(36.0, 8.0, 38.0, 9.0)  # a moving vessel's zone, off the own way
     for lp, zones, still in ((_planner((wall,)), [elsewhere], None),
-                             (_planner(), [wall, elsewhere], [wall])):  # fmt: skip
+                             (_planner(), [wall, elsewhere], [wall]),
+                             (_planner(), [part, elsewhere], [part])):  # fmt: skip
         here = lp.grid.cell_of(pos)
         lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, still=still,
                                 step_aside=False, safe_wait=lambda p: True)  # fmt: skip

@@ -315,10 +315,12 @@ class LocalPlanner:
         step_aside : bool, optional
             Whether :meth:`decide` may step straight across the leg (to a neighbour in the
             same column, no nearer the target) from where holding is safe. False: it holds
-            instead, unless static obstacles or ``still`` zones close the column ahead
-            (waiting opens nothing there). The path's heading follows its tangent, so a side step turns the own
-            ship 90 degrees and back and costs it far longer than a passing vessel takes to
-            clear the cells ahead (a speed change, COLREG rule 8(e)).
+            instead while a vessel that moves closes a cell of the column ahead (holding
+            lets it open them); where only static obstacles and ``still`` zones close them,
+            waiting opens nothing, and it steps aside. The path's heading follows its
+            tangent, so a side step turns the own ship 90 degrees and back and costs it far
+            longer than a passing vessel takes to clear the cells ahead (a speed change,
+            COLREG rule 8(e)).
         safe_wait : callable, optional
             ``safe_wait(point) -> bool``: whether the own ship may hold at ``point`` (a cell
             centre [m, NED]) without a vessel that keeps its course coming within the safety
@@ -376,13 +378,16 @@ class LocalPlanner:
         The open neighbours that climb the landscape are ranked by eq. 6.6, reversals (turns
         above 135 degrees) after all others; the first that ``accept`` accepts is taken. A
         neighbour that is the target cell stands for p_k+1 itself, and so does the vessel's
-        own cell once it is the target's: ``accept`` judges p_k+1 there.
+        own cell once it is the target's: ``accept`` judges p_k+1 there. In the target's
+        column, with the cells across to it open, p_k+1 is taken straight away.
 
         With vessels about (:meth:`set_moving_obstacles`): from where holding is safe
         (``safe_wait``), no candidate where it is not is taken (the own ship holds instead
-        of stepping into a vessel's way), nor a side step unless ``step_aside``; where holding is no safe action (``hold=False``)
-        and no candidate is taken, the open neighbours are tried in turn, turns back
-        included, those where holding is safe first (:meth:`_escape`); only then it holds.
+        of stepping into a vessel's way), nor a side step where ``step_aside`` is False and
+        holding lets a vessel open the way ahead; where holding is no safe action
+        (``hold=False``) and no candidate is taken, the open neighbours are tried in turn,
+        turns back included, those where holding is safe first (:meth:`_escape`); only then
+        it holds.
 
         Parameters
         ----------
@@ -448,7 +453,13 @@ class LocalPlanner:
         # cell closes; holding here lets it pass (rule 8: a speed change)
         safe = self._safe_wait if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
-        aside = self._step_aside or not self._may_hold or self._ahead_closed(here)
+        aside = self._step_aside or not self._may_hold or not self._waiting_opens(here)
+        if (self._target_is_goal and here[1] == self.target_cell[1] and self._column_open(here)
+                and not (stay_safe and not safe(self.grid.p_next))
+                and _accepts(accept, self.grid.p_next)):  # fmt: skip
+            # in the target's column, the open cells across lead straight to p_k+1: one
+            # turn, not a side step per cell (each turns the path 90 degrees and back)
+            return Decision("reached", self.grid.p_next.copy(), self.target_cell, steps)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
@@ -643,16 +654,21 @@ class LocalPlanner:
                 return cell
         return None
 
-    def _ahead_closed(self, here: tuple[int, int]) -> bool:
-        """Whether what waiting does not open (static obstacles, ``still`` zones) closes the
-        column ahead of ``here`` (its three neighbours towards the target), or the target
-        lies in the own column."""
+    def _column_open(self, here: tuple[int, int]) -> bool:
+        """Whether the cells of ``here``'s column from it to the target's row are open."""
+        lo, hi = sorted((here[0], self.target_cell[0]))
+        return not self.obstacle[lo:hi + 1, here[1]].any()
+
+    def _waiting_opens(self, here: tuple[int, int]) -> bool:
+        """Whether a vessel that moves closes a cell of the column ahead of ``here`` (its
+        three neighbours towards the target), which holding lets it open; False as well in
+        the target's own column."""
         j_t = self.target_cell[1]
         if j_t == here[1]:
-            return True
+            return False
         j = here[1] + (1 if j_t > here[1] else -1)
         rows = slice(max(here[0] - 1, 0), min(here[0] + 2, self.grid.shape[0]))
-        return bool(np.all(self._static[rows, j] | self._still[rows, j]))
+        return bool(np.any(self._moving[rows, j] & ~self._still[rows, j] & ~self._static[rows, j]))
 
     def _connected(self, here: tuple[int, int]) -> bool:
         """Whether free cells (8-connected) join ``here`` to the target neuron."""

@@ -209,3 +209,23 @@ def test_activity_flows_exactly_along_the_moves_without_corner_cutting(seed):
     net.step(2)
     reached = {tuple(int(v) for v in c) for c in np.argwhere(np.isfinite(net.log_activity()))}
     assert reached == {target_cell, *net.neighbours(target_cell)}
+
+
+@given(st.integers(2, 6), st.sampled_from([-1, 1]), st.booleans())
+def test_in_the_target_s_column_p_next_is_taken_straight_across(rows, side, walled):
+    """Beside p_k+1 in its column, ``rows`` cells off: with the cells across open the next
+    waypoint is p_k+1 itself (one turn, not a side step per cell); with an obstacle in
+    between, a neighbour cell is taken instead (never a waypoint through the obstacle)."""
+    probe = LocalPlanner([0, 0], [40, 0], cell=(4.0, 1.0), width=20.0, extension=5.0)
+    i_t, j_t = probe.target_cell
+    here = probe.grid.centre(i_t + side * rows, j_t)
+    between = probe.grid.centre(i_t + side * (rows // 2 + 1) - side, j_t)
+    wall = (box(between[0] - 0.5, between[1] - 0.3, between[0] + 0.5, between[1] + 0.3),)
+    lp = LocalPlanner([0, 0], [40, 0], cell=(4.0, 1.0), width=20.0, extension=5.0,
+                      obstacles=wall if walled else ())  # fmt: skip
+    dec = lp.decide(here, 0.0)
+    if walled:
+        assert dec.status == "move" and not lp.obstacle[dec.cell]
+        assert np.linalg.norm(dec.waypoint - here) < 4.2  # a neighbour
+    else:
+        assert dec.status == "reached" and np.allclose(dec.waypoint, [40.0, 0.0])
