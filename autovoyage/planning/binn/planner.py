@@ -453,7 +453,7 @@ class LocalPlanner:
         # cell closes; holding here lets it pass (rule 8: a speed change)
         safe = self._safe_wait if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
-        aside = self._step_aside or not self._may_hold or not self._waiting_opens(here)
+        aside = self._step_aside or not self._may_hold or not self._way_ahead(here)
         if (self._target_is_goal and here[1] == self.target_cell[1] and self._column_open(here)
                 and not (stay_safe and not safe(self.grid.p_next))
                 and _accepts(accept, self.grid.p_next)):  # fmt: skip
@@ -659,14 +659,17 @@ class LocalPlanner:
         lo, hi = sorted((here[0], self.target_cell[0]))
         return not self.obstacle[lo:hi + 1, here[1]].any()
 
-    def _waiting_opens(self, here: tuple[int, int]) -> bool:
-        """Whether a vessel that moves closes a cell of the column ahead of ``here`` (its
-        three neighbours towards the target), which holding lets it open; False as well in
-        the target's own column."""
+    def _way_ahead(self, here: tuple[int, int]) -> bool:
+        """Whether the way on from ``here`` lies ahead, not aside: a cell of the column ahead
+        (towards the target) is a move from it, or a vessel that moves closes one, which
+        holding lets it open. False where only static obstacles and ``still`` zones close
+        the moves ahead (the corner rule counted), and in the target's own column."""
         j_t = self.target_cell[1]
         if j_t == here[1]:
             return False
         j = here[1] + (1 if j_t > here[1] else -1)
+        if any(c[1] == j for c in self.net.neighbours(here)):
+            return True
         rows = slice(max(here[0] - 1, 0), min(here[0] + 2, self.grid.shape[0]))
         return bool(np.any(self._moving[rows, j] & ~self._still[rows, j] & ~self._static[rows, j]))
 
