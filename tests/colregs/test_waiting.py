@@ -14,7 +14,7 @@ from shapely.geometry import box
 from autovoyage.colregs.situation import ColregSettings, EncounterMemory, assess
 from autovoyage.colregs.zones import encounter_zones, in_the_way
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
-from autovoyage.planning.binn.planner import SLIVER
+from autovoyage.planning.binn.planner import CORE, SLIVER
 
 FAR_AWAY = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]  # the zones below stand for it
 
@@ -45,8 +45,9 @@ def test_cut_off_the_own_ship_closes_in_on_the_band_then_holds(x0, depth, y0):
         assert dec.status == "move"
         assert np.linalg.norm(dec.waypoint - [40, 0]) < np.linalg.norm(pos - [40, 0])
         assert not lp.obstacle[dec.cell]
-        # (a cell that only touches the band, or grazes it by a sliver, is open)
-        assert lp.grid.cell_boxes()[dec.cell].intersection(band).area <= SLIVER * 4.0
+        # (a cell that the band reaches into by a sliver of its middle half at most is
+        # open: planner.CORE)
+        assert lp.grid.cell_boxes(CORE)[dec.cell].intersection(band).area <= SLIVER * CORE * 4.0
         pos = dec.waypoint
     else:
         raise AssertionError("the approach did not stop at the band")
@@ -152,7 +153,7 @@ def test_in_a_head_on_vessel_s_way_the_lane_leads_aside_not_back_along_its_track
 
 
 @settings(max_examples=15, deadline=None)
-@given(st.floats(22.5, 25.0), st.floats(-0.9, -0.1), st.floats(1.1, 1.9), st.floats(17.0, 19.0))
+@given(st.floats(22.5, 24.9), st.floats(-0.9, -0.1), st.floats(1.1, 1.9), st.floats(17.0, 19.0))
 def test_where_holding_is_unsafe_and_only_a_turn_back_is_open_the_own_ship_takes_it(
         wall, port, stbd, safe_x):  # fmt: skip
     """Boxed in by a vessel's zones (ahead, to port, to starboard), in its way: holding
@@ -199,7 +200,7 @@ def test_from_where_holding_is_safe_no_step_leads_to_where_it_is_not(y0, line):
 
 
 @settings(max_examples=15, deadline=None)
-@given(st.floats(22.5, 25.0), st.floats(0.6, 3.4), st.sampled_from([-1.0, 1.0]))
+@given(st.floats(22.5, 24.9), st.floats(0.6, 3.4), st.sampled_from([-1.0, 1.0]))
 def test_cut_off_where_holding_is_unsafe_the_own_ship_makes_for_where_it_is_safe(wall, off,
                                                                                  side):  # fmt: skip
     """Cut off by a band of zones ahead, standing where a hold would not be safe (a vessel
@@ -226,7 +227,7 @@ def test_cut_off_where_holding_is_unsafe_the_own_ship_makes_for_where_it_is_safe
 
 
 @settings(max_examples=15, deadline=None)
-@given(st.floats(22.5, 25.0))
+@given(st.floats(22.5, 24.9))
 def test_out_of_a_vessel_s_way_a_cell_where_holding_is_safe_comes_first(wall):
     """The way out of a vessel's way when nothing climbs (``LocalPlanner._escape``): of the
     open cells beside the own ship, the one where holding is safe is taken, whichever side

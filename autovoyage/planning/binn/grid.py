@@ -240,8 +240,14 @@ class LocalGrid:
         n_across, n_along = self.shape
         return (i, j) if 0 <= i < n_across and 0 <= j < n_along else None
 
-    def cell_boxes(self) -> np.ndarray:
+    def cell_boxes(self, along_share: float = 1.0) -> np.ndarray:
         """Return shapely polygons of all cells in NED.
+
+        Parameters
+        ----------
+        along_share : float, optional
+            Share of each cell's length along the leg, about its centre, that the box
+            spans (the full width across always); 1 (default): the whole cell.
 
         Returns
         -------
@@ -252,14 +258,16 @@ class LocalGrid:
         along, across = self.cell
         x0, y0 = self._origin()
         xs = x0 + np.arange(n_across + 1) * across
-        ys = y0 + np.arange(n_along + 1) * along
-        corners = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1)
-        quad = np.stack([corners[:-1, :-1], corners[1:, :-1], corners[1:, 1:], corners[:-1, 1:]],
-                        axis=2)  # fmt: skip
+        ys = y0 + np.arange(n_along) * along
+        trim = 0.5 * (1.0 - along_share) * along
+        lo, hi = np.meshgrid(xs, ys + trim, indexing="ij"), np.meshgrid(xs, ys + along - trim,
+                                                                         indexing="ij")
+        lo, hi = np.stack(lo, axis=-1), np.stack(hi, axis=-1)
+        quad = np.stack([lo[:-1], lo[1:], hi[1:], hi[:-1]], axis=2)
         return shapely.polygons(self.to_ned(quad))
 
     def touched_by(self, geometry: shapely.Geometry | Sequence[shapely.Geometry], *,
-                   min_area: float = 0.0) -> np.ndarray:  # fmt: skip
+                   min_area: float = 0.0, along_share: float = 1.0) -> np.ndarray:  # fmt: skip
         """Return the boolean mask of the cells that a geometry, or any of several, touches.
 
         Several geometries are tested one by one, not through their union: GEOS' union
@@ -274,6 +282,12 @@ class LocalGrid:
         min_area : float, optional
             Overlap with a geometry that a cell must exceed to count [m^2]; 0 (default):
             any contact, touching its edge included.
+        along_share : float, optional
+            Share of each cell's length along the leg, about its centre, that a geometry
+            must reach into (:meth:`cell_boxes`; ``min_area`` is then the overlap with that
+            part); 1 (default): anywhere in the cell. A geometry that reaches into no cell's
+            part (a thin one across the boundary of two) counts wherever it overlaps a cell
+            by more than the same share of it: none goes unseen.
 
         Returns
         -------
@@ -283,21 +297,31 @@ class LocalGrid:
         """
         if not (isinstance(min_area, int | float) and 0 <= min_area < np.inf):
             raise InputError(f"`min_area` must be a finite area >= 0 in m^2, got {min_area!r}")
-        boxes = self.cell_boxes()
-        flat = boxes.ravel()
-        tree = shapely.STRtree(flat)
+        if not (isinstance(along_share, int | float) and 0 < along_share <= 1):
+            raise InputError(f"`along_share` must be in (0, 1], got {along_share!r}")
         geoms = np.asarray([geometry] if isinstance(geometry, shapely.Geometry)
                            else list(geometry), dtype=object)  # fmt: skip
-        pairs = np.asarray(tree.query(geoms, predicate="intersects"))  # (input, cell) rows
-        if min_area > 0 and pairs.size:
-            # a cell covered whole needs no area; the others are measured
-            whole = shapely.covers(geoms[pairs[0]], flat[pairs[1]])
-            part = np.flatnonzero(~whole)
-            area = shapely.area(shapely.intersection(geoms[pairs[0, part]], flat[pairs[1, part]]))
-            keep = whole.copy()
-            keep[part] = area > min_area
-            pairs = pairs[:, keep]
-        hits = pairs[1]
-        mask = np.zeros(boxes.size, dtype=bool)
-        mask[hits] = True
-        return mask.reshape(boxes.shape)
+        pairs = _overlaps(geoms, self.cell_boxes(along_share).ravel(), min_area)
+        hits = [pairs[1]]
+        unseen = np.setdiff1d(np.arange(geoms.size), pairs[0])
+        if along_share < 1 and unseen.size:
+            hits.append(_overlaps(geoms[unseen], self.cell_boxes().ravel(),
+                                  min_area / along_share)[1])  # fmt: skip
+        mask = np.zeros(self.shape, dtype=bool).ravel()
+        mask[np.concatenate(hits)] = True
+        return mask.reshape(self.shape)
+
+
+def _overlaps(geoms: np.ndarray, boxes: np.ndarray, min_area: float) -> np.ndarray:
+    """(geometry, box) index pairs, shape (2, n), of the boxes each geometry intersects
+    (``min_area`` 0) or overlaps by more than ``min_area`` [m^2]."""
+    pairs = np.asarray(shapely.STRtree(boxes).query(geoms, predicate="intersects"))
+    if min_area > 0 and pairs.size:
+        # a box covered whole needs no area; the others are measured
+        whole = shapely.covers(geoms[pairs[0]], boxes[pairs[1]])
+        part = np.flatnonzero(~whole)
+        area = shapely.area(shapely.intersection(geoms[pairs[0, part]], boxes[pairs[1, part]]))
+        keep = whole.copy()
+        keep[part] = area > min_area
+        pairs = pairs[:, keep]
+    return pairs

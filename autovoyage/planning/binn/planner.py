@@ -64,6 +64,11 @@ LEAVE_MOVES = 4  # how far (in moves) the own ship looks for a cell where holdin
 SLIVER = 0.005  # a moving zone closes a cell it overlaps by more than this share of it: a
 # zone's corner grazing a cell's far corner (its safety distance and margin are wider than
 # such a sliver) would otherwise close it and, by the corner rule, the diagonal past it
+CORE = 0.5  # a COLREG zone closes a cell where it reaches into the middle half of the cell's
+# length along the leg (the own ship's waypoint is the centre, and the zone holds the safety
+# distance, the own reach and the margin already): one whose edge only clips a 4 m cell's far
+# end would hold the own ship a whole cell short. A zone is 2.6 m wide or more across its
+# track, so it cannot lie within the outer quarters of two neighbouring cells unseen
 
 
 @dataclass(frozen=True)
@@ -183,6 +188,7 @@ class LocalPlanner:
         self._moving = np.zeros(self.grid.shape, dtype=bool)
         self._may_hold = True  # set_moving_obstacles' hold, step_aside and safe_wait
         self._step_aside = True
+        self._target_closed = False  # a moving vessel's zone lies over the target cell
         self._still = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that do not move
         self._safe_wait: Callable[[FloatArray], bool] | None = None
         self.target_cell = self._target()
@@ -354,19 +360,25 @@ class LocalPlanner:
         for other in others if zones is None else []:
             shapes.append(other.footprint())
             shapes += colreg_zones(own_position, own_heading, other)
-        self._moving = (
-            self.grid.touched_by(shapes, min_area=SLIVER * self.grid.cell[0] * self.grid.cell[1])
-            if shapes
-            else np.zeros(self.grid.shape, dtype=bool)
-        )  # fmt: skip
+        share = CORE if zones is not None else 1.0  # (the thesis' footprints: whole cells)
+        self._moving = self._touched(shapes, share)
         own = self.grid.cell_of(own_position)
         if own is not None:
             self._moving[own] = False  # the own ship's cell is never its own obstacle
+        self._still = self._touched(list(still or []), share)
+        # the target neuron stays open (the landscape's source), but a moving vessel's zone
+        # over it closes the way into it: p_k+1 is not taken while the vessel is there
+        self._target_closed = bool(self._moving[self.target_cell] & ~self._still[self.target_cell])
         self._moving[self.target_cell] = False
-        self._still = (self.grid.touched_by(list(still), min_area=SLIVER * self.grid.cell[0]
-                                            * self.grid.cell[1])
-                       if still else np.zeros(self.grid.shape, dtype=bool))  # fmt: skip
         self._update_inputs()
+
+    def _touched(self, shapes: list, share: float) -> np.ndarray:
+        """The cells that moving ``shapes`` close: overlapping the middle ``share`` of a
+        cell's length by more than :data:`SLIVER` of that part."""
+        if not shapes:
+            return np.zeros(self.grid.shape, dtype=bool)
+        area = SLIVER * share * self.grid.cell[0] * self.grid.cell[1]
+        return self.grid.touched_by(shapes, min_area=area, along_share=share)
 
     # -- decisions -----------------------------------------------------------------------
     def decide(
@@ -454,7 +466,8 @@ class LocalPlanner:
         safe = self._safe_wait if self._moving.any() else None
         stay_safe = safe is not None and safe(position)
         aside = self._step_aside or not self._may_hold or not self._way_ahead(here)
-        if (self._target_is_goal and here[1] == self.target_cell[1] and self._column_open(here)
+        if (self._target_is_goal and here[1] == self.target_cell[1] and not self._target_closed
+                and self._column_open(here)
                 and not (stay_safe and not safe(self.grid.p_next))
                 and _accepts(accept, self.grid.p_next)):  # fmt: skip
             # in the target's column, the open cells across lead straight to p_k+1: one
@@ -462,6 +475,8 @@ class LocalPlanner:
             return Decision("reached", self.grid.p_next.copy(), self.target_cell, steps)
         for cell in self._ranked(here, heading):
             reached = cell == self.target_cell and self._target_is_goal
+            if reached and self._target_closed:
+                continue  # a vessel's zone over p_k+1: hold until it has passed
             waypoint = self.grid.p_next.copy() if reached else self.grid.centre(*cell)
             if stay_safe and not safe(waypoint):
                 continue  # (not ``accept``'s: ``rejected`` counts the hull's refusals)

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from autovoyage.colregs.cpa import rectangle_outline
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
 from autovoyage.planning.binn.grid import LocalGrid
+from autovoyage.planning.binn.planner import SLIVER
 
 # the zones of that decision (tests/geos_lost_zones.json)
 ZONES = json.loads((Path(__file__).resolve().parent.parents[1] / "geos_lost_zones.json").read_text())["zones"]
@@ -81,11 +82,14 @@ def test_with_a_least_overlap_a_cell_is_marked_exactly_when_a_geometry_covers_mo
     assert not np.any(mask & ~grid.touched_by(geoms))
 
 
-@given(st.floats(0.02, 0.12), st.floats(0.6, 1.5))
-def test_a_moving_zone_closes_a_cell_it_overlaps_not_one_whose_corner_it_grazes(graze, cover):
+@given(st.floats(0.02, 0.12), st.floats(1.05, 3.0), st.floats(0.1, 0.95))
+def test_a_moving_zone_closes_a_cell_it_reaches_into_not_one_whose_end_it_clips(graze, cover,
+                                                                                clip):  # fmt: skip
     """The planner's moving zones: a zone that grazes a neighbour cell's corner by a sliver
     (well inside its safety distance and margin) leaves that cell open, and with it the
-    diagonal past it (the corner rule); one that overlaps the cell closes it."""
+    diagonal past it (the corner rule); so does one that clips only the outer quarter of
+    its length along the leg (planner.CORE: the own ship's waypoint is the centre); one
+    that reaches into its middle half closes it."""
     lp = LocalPlanner([0.0, 0.0], [40.0, 0.0], cell=(4.0, 1.0), width=20.0, extension=5.0,
                       decision_steps=60)  # fmt: skip
     far = [MovingObstacle([500.0, 500.0], 0.0, 0.1)]
@@ -95,9 +99,30 @@ def test_a_moving_zone_closes_a_cell_it_overlaps_not_one_whose_corner_it_grazes(
     assert 0 < corner.intersection(lp.grid.cell_boxes()[side]).area < 0.01  # a sliver
     lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[corner])
     assert not lp.obstacle[side]
+    end = shapely.box(x1 - clip, y0, x1 + 3, y1 + 3)  # x is north, along the leg
+    lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[end])
+    assert not lp.obstacle[side]
     overlap = shapely.box(x1 - cover, y0, x1 + 3, y1 + 3)
     lp.set_moving_obstacles(far, [20.0, 0.5], 0.0, zones=[overlap])
     assert lp.obstacle[side]
+
+
+@given(st.floats(0.05, 1.9), st.floats(-0.9, 0.9))
+def test_a_zone_too_thin_to_reach_any_cell_s_middle_still_closes_the_cells_it_crosses(depth,
+                                                                                     at):
+    """A band across the leg, thinner than the outer quarters of two neighbouring cells
+    (less than 2 m of 4 m cells) and lying across their boundary, reaches into neither
+    cell's middle half: it closes both all the same, so that no zone goes unseen."""
+    lp = LocalPlanner([0.0, 0.0], [40.0, 0.0], cell=(4.0, 1.0), width=20.0, extension=5.0,
+                      decision_steps=60)  # fmt: skip
+    _, _, x1, _ = lp.grid.cell_boxes()[lp.grid.cell_of(np.array([20.0, 0.5]))].bounds
+    edge = x1 + at * min(depth, 2.0 - depth) / 2  # about the boundary, inside both quarters
+    band = shapely.box(edge - depth / 2, -30.0, edge + depth / 2, 30.0)
+    lp.set_moving_obstacles([MovingObstacle([500.0, 500.0], 0.0, 0.1)], [4.0, 0.5], 0.0,
+                            zones=[band])  # fmt: skip
+    overlap = shapely.area(shapely.intersection(band, lp.grid.cell_boxes()))
+    crossed = overlap > SLIVER * 4.0  # (a sliver of a cell closes it nowhere)
+    assert crossed.any() and np.array_equal(lp.obstacle & crossed, crossed)
 
 
 def test_an_invalid_zone_or_least_overlap_is_a_clear_error():
