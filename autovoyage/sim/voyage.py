@@ -393,8 +393,8 @@ def simulate_voyage(
                                   overtaken=True, heading=psi, sweeps=HOLD_SWEEPS)  # fmt: skip
 
         # from where holding is safe, a hold (rule 8(e)) instead of a side step, unless a
-        # rule asks for a turn, or the way has not opened in HOLD_SWEEPS sweeps (a moored
-        # vessel ahead: waiting opens nothing)
+        # rule asks for a turn or the way has not opened in HOLD_SWEEPS sweeps of holding;
+        # the zones of moored vessels (``still``), like static obstacles, no hold opens
         held = 0.0 if held_from is None else step * dt - held_from
         aside = any(e.needs_turn for e in encs) or held >= HOLD_SWEEPS * sweep
         moored = [(e, o) for e, o in zip(encs, now, strict=True) if o.speed <= STILL]
