@@ -21,7 +21,7 @@ from shapely.geometry import Polygon
 from autovoyage.codegen.targets import STRETCH_STEPS
 from autovoyage.colregs import EncounterMemory, assess, encounter_zones
 from autovoyage.colregs.situation import STILL
-from autovoyage.colregs.zones import HOLD_SWEEPS, in_the_way
+from autovoyage.colregs.zones import HOLD_SWEEPS, in_the_way, own_extent
 from autovoyage.control import BacksteppingGains, ObserverGains, PIDGains
 from autovoyage.control.gains import pack_gains
 from autovoyage.errors import InputError, NoPathError
@@ -31,6 +31,7 @@ from autovoyage.pathgen import StepwisePath
 from autovoyage.pathgen.speed_profile import SpeedLimits
 from autovoyage.planning import GlobalPlanner, Map, load_geojson
 from autovoyage.planning.binn import LocalPlanner, MovingObstacle
+from autovoyage.planning.binn.planner import CORE
 from autovoyage.sim.choice import TIERS as CHOICE_TIERS
 from autovoyage.sim.choice import (
     ChoiceRules,
@@ -346,6 +347,11 @@ def simulate_voyage(
     held_from: float | None = None  # when the present hold began [s]; None while sailing
     sweep = (scn.cell[0] + decision_radius) / scn.speed  # [s]
     gap = scn.cell[0] + decision_radius + 1.0  # [m]
+    # a zone closes a cell where it reaches into the middle CORE of its length, more where
+    # the narrowest zone (a vessel's track, across it: the own reach, the safety distance
+    # and the margin either side) could otherwise lie within the outer parts of two cells
+    narrowest = 2.0 * (own_extent(0.0)[1] + scn.colregs.safety_distance + scn.colregs.margin)
+    core = min(max(CORE, 1.0 - narrowest / scn.cell[0]), 1.0)
 
     def mark_moving(step: int, eta_hat: FloatArray, nu_hat: FloatArray, here: FloatArray,
                     psi_here: float) -> None:  # fmt: skip
@@ -373,8 +379,16 @@ def simulate_voyage(
                 events.append((step * dt, "colreg", text))
                 last_state[e.index] = state
         area = union_all(list(local.grid.cell_boxes())).convex_hull
-        zones = encounter_zones(encs, now, here, psi_here, scn.colregs, sweep=sweep,
-                                gap=gap, area=area, passage=2.5 * scn.cell[1])  # fmt: skip
+        # the zones of the vessels that move, and apart those of moored ones (``still``:
+        # no hold opens them); the two sets are those of one call, danger and lanes being
+        # the moving vessels' only
+        def zones_of(ks: list[int]) -> list:
+            return encounter_zones([encs[k] for k in ks], [now[k] for k in ks], here, psi_here,
+                                   scn.colregs, sweep=sweep, gap=gap, area=area,
+                                   passage=2.5 * scn.cell[1])  # fmt: skip
+
+        zones = zones_of([k for k, o in enumerate(now) if o.speed > STILL])
+        still = zones_of([k for k, o in enumerate(now) if o.speed <= STILL])
         astern = any(e.act and e.situation == "overtaken" for e in encs)
         # holding is no safe action where a vessel that keeps its course would run the own
         # ship down (colregs.zones.in_the_way): then the best climbing neighbour, the escape
@@ -397,12 +411,12 @@ def simulate_voyage(
         # the zones of moored vessels (``still``), like static obstacles, no hold opens
         held = 0.0 if held_from is None else step * dt - held_from
         aside = any(e.needs_turn for e in encs) or held >= HOLD_SWEEPS * sweep
-        moored = [(e, o) for e, o in zip(encs, now, strict=True) if o.speed <= STILL]
-        still = encounter_zones([e for e, _ in moored], [o for _, o in moored], here, psi_here,
-                                scn.colregs, sweep=sweep, gap=gap) if moored else None  # fmt: skip
+        # the middle-half rule serves where to hold; while a head-on vessel asks for a turn
+        # (rule 14), zones close every cell they reach into
+        head_on = any(e.act and e.situation == "head-on" for e in encs)
         local.set_moving_obstacles(now, here, psi_here, zones=zones, still=still,
-                                   hold=not (astern or in_way), step_aside=aside,
-                                   safe_wait=safe_wait)  # fmt: skip
+                                   core=1.0 if head_on else core, hold=not (astern or in_way),
+                                   step_aside=aside, safe_wait=safe_wait)  # fmt: skip
 
     vessels_move = any(o.speed > STILL for o in others)  # waits for them end
 

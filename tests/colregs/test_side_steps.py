@@ -70,8 +70,8 @@ def test_where_waiting_opens_nothing_the_own_ship_steps_aside(ij):
     part = box(wall.bounds[0], pos[1] - 0.4, wall.bounds[2], pos[1] + 1.4)
     elsewhere = box(36.0, 8.0, 38.0, 9.0)  # a moving vessel's zone, off the own way
     for lp, zones, still in ((_planner((wall,)), [elsewhere], None),
-                             (_planner(), [wall, elsewhere], [wall]),
-                             (_planner(), [part, elsewhere], [part])):  # fmt: skip
+                             (_planner(), [elsewhere], [wall]),
+                             (_planner(), [elsewhere], [part])):  # fmt: skip
         here = lp.grid.cell_of(pos)
         lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=zones, still=still,
                                 step_aside=False, safe_wait=lambda p: True)  # fmt: skip
@@ -80,12 +80,18 @@ def test_where_waiting_opens_nothing_the_own_ship_steps_aside(ij):
         assert dec.cell[1] == here[1] and dec.cell[0] != here[0]
 
 
-def test_still_zones_must_be_valid_polygons():
-    """``still`` that is not a list of valid geometries is refused, naming the argument."""
+def test_still_zones_and_the_core_share_are_checked():
+    """``still`` that is not a list of valid polygons (or comes without ``zones``), and a
+    ``core`` share outside (0, 1], are refused, naming the argument."""
     bowtie = Polygon([(0, 0), (1, 1), (1, 0), (0, 1)])  # self-intersecting
-    for still in ("zone", [(0.0, 0.0)], [bowtie]):
+    for still in ("zone", [(0.0, 0.0)], [bowtie], [box(0, 0, 1, 1).exterior]):
         with pytest.raises(InputError, match="`still`"):
             _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, zones=[], still=still)
+    with pytest.raises(InputError, match="`still`"):  # marked as zones are: with them only
+        _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, still=[box(0, 0, 1, 1)])
+    for core in (0.0, 1.5, True, "half"):
+        with pytest.raises(InputError, match="`core`"):
+            _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, zones=[], core=core)
 
 
 def _encounter(situation, course, act=True):

@@ -244,3 +244,23 @@ def test_out_of_a_vessel_s_way_a_cell_where_holding_is_safe_comes_first(wall):
                                 hold=False, safe_wait=safe)  # fmt: skip
         cell = lp._escape(here, 0.0, None)
         assert cell is not None and safe(lp.grid.centre(*cell)) and not lp.obstacle[cell]
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-0.45, 0.45), st.floats(0.2, 0.9))
+def test_a_vessel_s_zone_over_the_goal_is_waited_for_a_moored_one_s_is_not(dy, size):
+    """A moving vessel's zone over p_k+1 only (the target cell is never an obstacle
+    neuron): the own ship beside it does not take p_k+1 (it holds or moves to another open
+    cell), nor reports "no path"; the same zone of a moored vessel (``still``) does not bar
+    the goal."""
+    lp = _planner()
+    i_t, j_t = lp.target_cell
+    pos = lp.grid.centre(i_t, j_t - 1)  # the cell before the target's
+    c = dy * size  # the zone's centre across: p_k+1 = (40, 0) well inside it
+    zone = box(40.0 - size, c - size, 40.0 + size, c + size)
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[zone], safe_wait=lambda p: True)
+    dec = lp.decide(pos, 0.0)  # (before: "reached", p_k+1 inside the zone)
+    assert dec.status in ("wait", "move") and not zone.intersects(shapely.Point(dec.waypoint))
+    lp.set_moving_obstacles(FAR_AWAY, pos, 0.0, zones=[], still=[zone], safe_wait=lambda p: True)
+    dec = lp.decide(pos, 0.0)
+    assert dec.status == "reached" and np.allclose(dec.waypoint, [40.0, 0.0])

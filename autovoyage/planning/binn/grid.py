@@ -254,6 +254,9 @@ class LocalGrid:
         ndarray of shapely.Polygon, shape (n_across, n_along)
             The rectangle of each cell, corners (north, east) [m].
         """
+        if not (isinstance(along_share, int | float | np.floating)
+                and not isinstance(along_share, bool) and 0 < along_share <= 1):  # fmt: skip
+            raise InputError(f"`along_share` must be a share in (0, 1], got {along_share!r}")
         n_across, n_along = self.shape
         along, across = self.cell
         x0, y0 = self._origin()
@@ -297,8 +300,6 @@ class LocalGrid:
         """
         if not (isinstance(min_area, int | float) and 0 <= min_area < np.inf):
             raise InputError(f"`min_area` must be a finite area >= 0 in m^2, got {min_area!r}")
-        if not (isinstance(along_share, int | float) and 0 < along_share <= 1):
-            raise InputError(f"`along_share` must be in (0, 1], got {along_share!r}")
         geoms = np.asarray([geometry] if isinstance(geometry, shapely.Geometry)
                            else list(geometry), dtype=object)  # fmt: skip
         pairs = _overlaps(geoms, self.cell_boxes(along_share).ravel(), min_area)

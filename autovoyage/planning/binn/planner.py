@@ -47,6 +47,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
+from shapely.geometry import MultiPolygon, Polygon
 
 from autovoyage.errors import InputError, NoPathError
 from autovoyage.inputs import real, show
@@ -189,6 +190,9 @@ class LocalPlanner:
         self._may_hold = True  # set_moving_obstacles' hold, step_aside and safe_wait
         self._step_aside = True
         self._target_closed = False  # a moving vessel's zone lies over the target cell
+        self._live = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that move
+        self._live_shapes: list = []
+        self._about = False  # vessels about: moving marks, or the target closed
         self._still = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that do not move
         self._safe_wait: Callable[[FloatArray], bool] | None = None
         self.target_cell = self._target()
@@ -241,7 +245,9 @@ class LocalPlanner:
             self._static = self._rasterize()
             self._moving = np.zeros(self.grid.shape, dtype=bool)
             self._still = np.zeros(self.grid.shape, dtype=bool)
+            self._live = np.zeros(self.grid.shape, dtype=bool)
             self.target_cell = self._target()
+            self._close_target()
             self.net = ShuntingNetwork(self.grid.shape, self.grid.cell, self.net.params,
                                        backend=self.net.backend)  # fmt: skip
             self._update_inputs()
@@ -250,7 +256,9 @@ class LocalPlanner:
         self._static = self._rasterize()
         self._moving = _shifted(self._moving, columns)  # the marks move with the window
         self._still = _shifted(self._still, columns)
+        self._live = _shifted(self._live, columns)
         self.target_cell = self._target()
+        self._close_target()
         target = np.zeros(self.grid.shape, dtype=bool)
         target[self.target_cell] = True
         self.net.shift(columns, target, self.obstacle)
@@ -292,8 +300,9 @@ class LocalPlanner:
 
     def set_moving_obstacles(
         self, others: list[MovingObstacle], own_position: FloatArray, own_heading: float, *,
-        zones: list | None = None, still: list | None = None, hold: bool = True,
-        step_aside: bool = True, safe_wait: Callable[[FloatArray], bool] | None = None,
+        zones: list | None = None, still: list | None = None, core: float = CORE,
+        hold: bool = True, step_aside: bool = True,
+        safe_wait: Callable[[FloatArray], bool] | None = None,
     ) -> None:  # fmt: skip
         """Mark the cells of moving obstacles, inflated, with the COLREG zones of each.
 
@@ -310,8 +319,14 @@ class LocalPlanner:
             :func:`~autovoyage.planning.binn.obstacles.colreg_zones` (the rule-keeping zones
             of :func:`autovoyage.colregs.encounter_zones`) [m, NED].
         still : list of shapely Polygons, optional
-            Those of ``zones`` that belong to vessels that do not move (moored): waiting does
-            not open their cells (``step_aside``).
+            The zones of vessels that do not move (moored), marked as ``zones`` are, but
+            waiting does not open their cells (``step_aside``) and they never close the way
+            into the target.
+        core : float, optional
+            Share of a cell's length along the leg, about its centre, that a zone of
+            ``zones`` or ``still`` must reach into to close the cell (:data:`CORE`; 1:
+            anywhere in it). A voyage raises it where its zones are narrower than the
+            cell's outer parts.
         hold : bool, optional
             Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
             target; False while a vessel closes from astern or would run down an own ship
@@ -348,9 +363,13 @@ class LocalPlanner:
         if bad:
             raise InputError(f"`zones` [{bad[0]}] is not a valid geometry "
                              f"({shapely.is_valid_reason(zones[bad[0]])})")  # fmt: skip
-        if still is not None and (not isinstance(still, list | tuple) or not all(
-                isinstance(z, shapely.Geometry) and z.is_valid for z in still)):  # fmt: skip
-            raise InputError(f"`still` must be a list of valid shapely Polygons, got {show(still)}")
+        if still is not None and (zones is None or not isinstance(still, list | tuple) or not all(
+                isinstance(z, Polygon | MultiPolygon) and z.is_valid for z in still)):  # fmt: skip
+            raise InputError(f"`still` must be a list of valid shapely Polygons, with `zones`, "
+                             f"got {show(still)}")  # fmt: skip
+        if not (isinstance(core, int | float | np.floating) and not isinstance(core, bool)
+                and 0 < core <= 1):  # fmt: skip
+            raise InputError(f"`core` must be a share in (0, 1], got {show(core)}")
         if safe_wait is not None and not callable(safe_wait):
             raise InputError(f"`safe_wait` must be callable or None, got {show(safe_wait)}")
         self._may_hold = bool(hold)
@@ -360,17 +379,25 @@ class LocalPlanner:
         for other in others if zones is None else []:
             shapes.append(other.footprint())
             shapes += colreg_zones(own_position, own_heading, other)
-        share = CORE if zones is not None else 1.0  # (the thesis' footprints: whole cells)
-        self._moving = self._touched(shapes, share)
+        share = float(core) if zones is not None else 1.0  # (the thesis' footprints: whole cells)
+        self._live_shapes = shapes  # (vessels that move: their zones open as they pass)
+        self._live = self._touched(shapes, share)
+        self._still = self._touched(list(still or []), share)
+        self._moving = self._live | self._still
         own = self.grid.cell_of(own_position)
         if own is not None:
             self._moving[own] = False  # the own ship's cell is never its own obstacle
-        self._still = self._touched(list(still or []), share)
-        # the target neuron stays open (the landscape's source), but a moving vessel's zone
-        # over it closes the way into it: p_k+1 is not taken while the vessel is there
-        self._target_closed = bool(self._moving[self.target_cell] & ~self._still[self.target_cell])
-        self._moving[self.target_cell] = False
+        self._close_target()
         self._update_inputs()
+
+    def _close_target(self) -> None:
+        """The target neuron stays open (the landscape's source); a moving vessel's zone
+        over any of its cell (p_k+1 need not be the centre) closes the way into it."""
+        self._target_closed = bool(self._live_shapes) and bool(self.grid.touched_by(
+            self._live_shapes, min_area=SLIVER * self.grid.cell[0] * self.grid.cell[1]
+        )[self.target_cell])  # fmt: skip
+        self._moving[self.target_cell] = False
+        self._about = bool(self._moving.any()) or self._target_closed
 
     def _touched(self, shapes: list, share: float) -> np.ndarray:
         """The cells that moving ``shapes`` close: overlapping the middle ``share`` of a
@@ -448,7 +475,7 @@ class LocalPlanner:
             return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
-        if self._moving.any() and self._may_hold and not self._connected(here):
+        if self._about and self._may_hold and not self._connected(here):
             # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
             # activity around it is only the decaying remainder of an older landscape, and
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
@@ -463,7 +490,7 @@ class LocalPlanner:
         # From where holding is safe, no step to where it is not (``safe_wait``: a vessel's
         # way, colregs.zones.in_the_way): the own ship would stand in its way once the next
         # cell closes; holding here lets it pass (rule 8: a speed change)
-        safe = self._safe_wait if self._moving.any() else None
+        safe = self._safe_wait if self._about else None
         stay_safe = safe is not None and safe(position)
         aside = self._step_aside or not self._may_hold or not self._way_ahead(here)
         if (self._target_is_goal and here[1] == self.target_cell[1] and not self._target_closed
@@ -483,14 +510,14 @@ class LocalPlanner:
             if stay_safe and not aside and cell[1] == here[1]:
                 continue  # a side step: holding lets the vessel clear the way ahead instead
             if _accepts(accept, waypoint):
-                if not reached and self.chain > 1 and not self._moving.any():
+                if not reached and self.chain > 1 and not self._about:
                     end, cells = self._chain(here, cell)
                     if cells > 1 and _accepts(accept, self.grid.centre(*end)):
                         return Decision("move", self.grid.centre(*end), end, steps, rejected,
                                         cells)  # fmt: skip
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
-        if self._moving.any() and not stay_safe:  # (where holding is safe, it holds)
+        if self._about and not stay_safe:  # (where holding is safe, it holds)
             cell = (self._escape(here, heading, accept) if not self._may_hold
                     else self._leave(position, here, heading, accept))  # fmt: skip
             if cell is not None:
@@ -675,18 +702,19 @@ class LocalPlanner:
         return not self.obstacle[lo:hi + 1, here[1]].any()
 
     def _way_ahead(self, here: tuple[int, int]) -> bool:
-        """Whether the way on from ``here`` lies ahead, not aside: a cell of the column ahead
-        (towards the target) is a move from it, or a vessel that moves closes one, which
-        holding lets it open. False where only static obstacles and ``still`` zones close
-        the moves ahead (the corner rule counted), and in the target's own column."""
+        """Whether the way on from ``here`` lies ahead, not aside, while vessels that move
+        shape the landscape: a cell of the column ahead (towards the target) is a move from
+        it, or such a vessel closes one, which holding lets it open. False where only static
+        obstacles and ``still`` zones close the moves ahead (the corner rule counted), with
+        no vessel that moves marked, and in the target's own column."""
         j_t = self.target_cell[1]
-        if j_t == here[1]:
+        if j_t == here[1] or not self._live.any():
             return False
         j = here[1] + (1 if j_t > here[1] else -1)
         if any(c[1] == j for c in self.net.neighbours(here)):
             return True
         rows = slice(max(here[0] - 1, 0), min(here[0] + 2, self.grid.shape[0]))
-        return bool(np.any(self._moving[rows, j] & ~self._still[rows, j] & ~self._static[rows, j]))
+        return bool(np.any(self._live[rows, j] & ~self._static[rows, j]))
 
     def _connected(self, here: tuple[int, int]) -> bool:
         """Whether free cells (8-connected) join ``here`` to the target neuron."""
@@ -718,7 +746,7 @@ class LocalPlanner:
         logx = self.net.z  # log x of free cells; -inf at obstacles (log_activity, uncopied)
         ahead, reverse = [], []  # (score, cell); turns above 135 degrees are a last resort
         # the network's own neighbours: free, inside the area, no corner cut past an obstacle
-        moving = self._moving.any()
+        moving = self._about
         j_t = self.target_cell[1]
         for i, j in self.net.neighbours(here):
             if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
@@ -746,7 +774,7 @@ class LocalPlanner:
         self, position: FloatArray, here: tuple[int, int], steps: int, rejected: int
     ) -> Decision:
         """Wait while something moves; otherwise no candidate will ever open: no path."""
-        if self._moving.any():
+        if self._about:
             return Decision("wait", np.asarray(position, float).copy(), here, steps, rejected)
         where = f"({position[0]:g}, {position[1]:g})"
         if rejected:
