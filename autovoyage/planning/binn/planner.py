@@ -68,8 +68,9 @@ SLIVER = 0.005  # a moving zone closes a cell it overlaps by more than this shar
 CORE = 0.5  # a COLREG zone closes a cell where it reaches into the middle half of the cell's
 # length along the leg (the own ship's waypoint is the centre, and the zone holds the safety
 # distance, the own reach and the margin already): one whose edge only clips a 4 m cell's far
-# end would hold the own ship a whole cell short. A zone is 2.6 m wide or more across its
-# track, so it cannot lie within the outer quarters of two neighbouring cells unseen
+# end would hold the own ship a whole cell short. A zone too thin to reach any middle half
+# still closes the cells it overlaps (LocalGrid.touched_by), and a voyage raises the share
+# where its narrowest zone could lie within the outer parts of two neighbouring cells
 
 
 @dataclass(frozen=True)
@@ -393,9 +394,10 @@ class LocalPlanner:
     def _close_target(self) -> None:
         """The target neuron stays open (the landscape's source); a moving vessel's zone
         over any of its cell (p_k+1 need not be the centre) closes the way into it."""
-        self._target_closed = bool(self._live_shapes) and bool(self.grid.touched_by(
-            self._live_shapes, min_area=SLIVER * self.grid.cell[0] * self.grid.cell[1]
-        )[self.target_cell])  # fmt: skip
+        cell = self.grid.cell_boxes()[self.target_cell]
+        overlap = shapely.area(shapely.intersection(np.asarray(self._live_shapes, dtype=object),
+                                                    cell))  # fmt: skip
+        self._target_closed = bool(np.any(overlap > SLIVER * shapely.area(cell)))
         self._moving[self.target_cell] = False
         self._about = bool(self._moving.any()) or self._target_closed
 
