@@ -89,7 +89,7 @@ def test_still_zones_and_the_core_share_are_checked():
             _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, zones=[], still=still)
     with pytest.raises(InputError, match="`still`"):  # marked as zones are: with them only
         _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, still=[box(0, 0, 1, 1)])
-    for core in (0.0, 1.5, True, "half"):
+    for core in (0.0, 1e-300, 0.005, 1.5, True, "half"):
         with pytest.raises(InputError, match="`core`"):
             _planner().set_moving_obstacles(FAR_AWAY, [4.0, 0.5], 0.0, zones=[], core=core)
 

@@ -25,7 +25,10 @@ from autovoyage.errors import InputError
 from autovoyage.inputs import real, show, vector
 from autovoyage.types import FloatArray
 
-__all__ = ["LocalGrid"]
+__all__ = ["MIN_SHARE", "LocalGrid"]
+
+MIN_SHARE = 0.01  # least share of a cell's length a box may span (a share of 1e-300 gave
+# boxes of no length that nothing intersects: a zone went unseen)
 
 
 @dataclass(frozen=True)
@@ -247,7 +250,8 @@ class LocalGrid:
         ----------
         along_share : float, optional
             Share of each cell's length along the leg, about its centre, that the box
-            spans (the full width across always); 1 (default): the whole cell.
+            spans (the full width across always), at least :data:`MIN_SHARE`; 1 (default):
+            the whole cell.
 
         Returns
         -------
@@ -255,8 +259,10 @@ class LocalGrid:
             The rectangle of each cell, corners (north, east) [m].
         """
         if not (isinstance(along_share, int | float | np.floating)
-                and not isinstance(along_share, bool) and 0 < along_share <= 1):  # fmt: skip
-            raise InputError(f"`along_share` must be a share in (0, 1], got {along_share!r}")
+                and not isinstance(along_share, bool)
+                and MIN_SHARE <= along_share <= 1):  # fmt: skip
+            raise InputError(f"`along_share` must be a share in [{MIN_SHARE:g}, 1], got "
+                             f"{along_share!r}")  # fmt: skip
         n_across, n_along = self.shape
         along, across = self.cell
         x0, y0 = self._origin()

@@ -53,7 +53,7 @@ from autovoyage.errors import InputError, NoPathError
 from autovoyage.inputs import real, show
 from autovoyage.pathgen.stepwise import _finite_point  # one check of a point (x, y)
 from autovoyage.planning.binn.dynamics import BINNParameters, ShuntingNetwork
-from autovoyage.planning.binn.grid import LocalGrid
+from autovoyage.planning.binn.grid import MIN_SHARE, LocalGrid
 from autovoyage.planning.binn.obstacles import MovingObstacle, colreg_zones
 from autovoyage.types import FloatArray
 
@@ -326,8 +326,8 @@ class LocalPlanner:
         core : float, optional
             Share of a cell's length along the leg, about its centre, that a zone of
             ``zones`` or ``still`` must reach into to close the cell (:data:`CORE`; 1:
-            anywhere in it). A voyage raises it where its zones are narrower than the
-            cell's outer parts.
+            anywhere in it; at least ``grid.MIN_SHARE``). A voyage raises it where its
+            zones are narrower than the cell's outer parts.
         hold : bool, optional
             Whether :meth:`decide` may hold when the landscape cuts the vessel off from the
             target; False while a vessel closes from astern or would run down an own ship
@@ -369,8 +369,8 @@ class LocalPlanner:
             raise InputError(f"`still` must be a list of valid shapely Polygons, with `zones`, "
                              f"got {show(still)}")  # fmt: skip
         if not (isinstance(core, int | float | np.floating) and not isinstance(core, bool)
-                and 0 < core <= 1):  # fmt: skip
-            raise InputError(f"`core` must be a share in (0, 1], got {show(core)}")
+                and MIN_SHARE <= core <= 1):  # fmt: skip
+            raise InputError(f"`core` must be a share in [{MIN_SHARE:g}, 1], got {show(core)}")
         if safe_wait is not None and not callable(safe_wait):
             raise InputError(f"`safe_wait` must be callable or None, got {show(safe_wait)}")
         self._may_hold = bool(hold)

@@ -141,7 +141,7 @@ def test_an_invalid_zone_or_least_overlap_is_a_clear_error():
     for bad in (-1.0, float("nan"), float("inf"), "0.1"):
         with pytest.raises(InputError, match="min_area"):
             _grid().touched_by([shapely.box(0, 0, 1, 1)], min_area=bad)
-    for bad in (0.0, -0.5, 1.5, float("nan"), True, "0.5"):
+    for bad in (0.0, 1e-300, 0.005, -0.5, 1.5, float("nan"), True, "0.5"):
         with pytest.raises(InputError, match="along_share"):
             _grid().touched_by([shapely.box(0, 0, 1, 1)], along_share=bad)
         with pytest.raises(InputError, match="along_share"):
