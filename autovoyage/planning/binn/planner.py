@@ -193,7 +193,6 @@ class LocalPlanner:
         self._target_closed = False  # a moving vessel's zone lies over the target cell
         self._live = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that move
         self._live_shapes: list = []
-        self._about = False  # vessels about: moving marks, or the target closed
         self._still = np.zeros(self.grid.shape, dtype=bool)  # cells of vessels that do not move
         self._safe_wait: Callable[[FloatArray], bool] | None = None
         self.target_cell = self._target()
@@ -267,8 +266,9 @@ class LocalPlanner:
     # -- landscape -----------------------------------------------------------------------
     @property
     def moving_present(self) -> bool:
-        """Whether any cell is marked by a moving obstacle (or its COLREG zones) now."""
-        return bool(self._moving.any())
+        """Whether any cell is marked by a moving obstacle (or its COLREG zones) now, or a
+        moving vessel's zone closes the way into the target (vessels about)."""
+        return bool(self._moving.any()) or self._target_closed
 
     @property
     def obstacle(self) -> np.ndarray:
@@ -399,7 +399,6 @@ class LocalPlanner:
                                                     cell))  # fmt: skip
         self._target_closed = bool(np.any(overlap > SLIVER * shapely.area(cell)))
         self._moving[self.target_cell] = False
-        self._about = bool(self._moving.any()) or self._target_closed
 
     def _touched(self, shapes: list, share: float) -> np.ndarray:
         """The cells that moving ``shapes`` close: overlapping the middle ``share`` of a
@@ -477,7 +476,7 @@ class LocalPlanner:
             return self._blocked(position, here, 0, 1)
         # warm start: the landscape carries over; a settled one needs no more steps
         steps = self.net.settle(self.decision_steps)
-        if self._about and self._may_hold and not self._connected(here):
+        if self.moving_present and self._may_hold and not self._connected(here):
             # Moving obstacles (or the COLREG zones) cut the vessel off from the target: the
             # activity around it is only the decaying remainder of an older landscape, and
             # climbing it leads nowhere (or back). Hold, a speed change (COLREG rule 8), and
@@ -492,7 +491,7 @@ class LocalPlanner:
         # From where holding is safe, no step to where it is not (``safe_wait``: a vessel's
         # way, colregs.zones.in_the_way): the own ship would stand in its way once the next
         # cell closes; holding here lets it pass (rule 8: a speed change)
-        safe = self._safe_wait if self._about else None
+        safe = self._safe_wait if self.moving_present else None
         stay_safe = safe is not None and safe(position)
         aside = self._step_aside or not self._may_hold or not self._way_ahead(here)
         if (self._target_is_goal and here[1] == self.target_cell[1] and not self._target_closed
@@ -512,14 +511,14 @@ class LocalPlanner:
             if stay_safe and not aside and cell[1] == here[1]:
                 continue  # a side step: holding lets the vessel clear the way ahead instead
             if _accepts(accept, waypoint):
-                if not reached and self.chain > 1 and not self._about:
+                if not reached and self.chain > 1 and not self.moving_present:
                     end, cells = self._chain(here, cell)
                     if cells > 1 and _accepts(accept, self.grid.centre(*end)):
                         return Decision("move", self.grid.centre(*end), end, steps, rejected,
                                         cells)  # fmt: skip
                 return Decision("reached" if reached else "move", waypoint, cell, steps, rejected)
             rejected += 1
-        if self._about and not stay_safe:  # (where holding is safe, it holds)
+        if self.moving_present and not stay_safe:  # (where holding is safe, it holds)
             cell = (self._escape(here, heading, accept) if not self._may_hold
                     else self._leave(position, here, heading, accept))  # fmt: skip
             if cell is not None:
@@ -748,7 +747,7 @@ class LocalPlanner:
         logx = self.net.z  # log x of free cells; -inf at obstacles (log_activity, uncopied)
         ahead, reverse = [], []  # (score, cell); turns above 135 degrees are a last resort
         # the network's own neighbours: free, inside the area, no corner cut past an obstacle
-        moving = self._about
+        moving = self.moving_present
         j_t = self.target_cell[1]
         for i, j in self.net.neighbours(here):
             if not np.isfinite(logx[i, j]) or logx[i, j] <= logx[here]:
@@ -776,7 +775,7 @@ class LocalPlanner:
         self, position: FloatArray, here: tuple[int, int], steps: int, rejected: int
     ) -> Decision:
         """Wait while something moves; otherwise no candidate will ever open: no path."""
-        if self._about:
+        if self.moving_present:
             return Decision("wait", np.asarray(position, float).copy(), here, steps, rejected)
         where = f"({position[0]:g}, {position[1]:g})"
         if rejected:
